@@ -1,0 +1,30 @@
+# The two commands: `make verify` (the main job) and `make test` (the whole suite).
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+export MPLBACKEND := Agg
+
+.PHONY: verify test bench lint clean
+
+# Re-install only when the pinned dependencies change: a second run installs nothing.
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+verify: $(STAMP)
+	$(BIN)/python -m verify all --out reports
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint
+	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest
+
+bench: $(STAMP)
+	$(BIN)/python -m verify bench --out reports
+
+clean:
+	rm -rf $(VENV) reports/*.json reports/*.sqlite reports/*.html reports/*.md reports/*.png

@@ -1,0 +1,18 @@
+"""Exceptions raised by the core package.
+
+Every error is a :class:`ValueError` subclass so that callers following the
+``core`` contract (``ValueError`` on bad input) can catch it without importing
+this module.
+"""
+
+
+class BoundsError(ValueError):
+    """Base class of every error raised by :mod:`core`."""
+
+
+class InvalidLimitsError(BoundsError):
+    """Joint limits are non-finite or inconsistent; the message names field and joint."""
+
+
+class InvalidStateError(BoundsError):
+    """A joint state or time step is non-finite, non-positive or of the wrong shape."""

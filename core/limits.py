@@ -1,0 +1,163 @@
+"""Joint limits: the feasible set F of eq. (3) and the acceleration box of problem (4).
+
+A :class:`JointLimits` holds, per joint, ``q_min <= q <= q_max``, ``|dq| <= dq_max`` and
+``ddq_min <= ddq <= ddq_max``. The paper uses symmetric acceleration limits
+(``ddq_min = -ddq_max``); asymmetric ones are supported throughout the core and reduce
+exactly to the paper when they are symmetric.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import InvalidLimitsError, InvalidStateError
+
+
+def _as_joint_vector(name: str, value) -> np.ndarray:
+    """Return ``value`` as a read-only 1-D float array (scalars become length 1)."""
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InvalidLimitsError(f"{name} must be numeric: {error}") from None
+    if array.ndim > 1:
+        raise InvalidLimitsError(f"{name} must be a scalar or a 1-D array, got shape {array.shape}")
+    array = np.atleast_1d(array)
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise InvalidLimitsError(f"{name}[{bad[0]}] is not finite ({array[bad[0]]})")
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class JointLimits:
+    """Position, velocity and acceleration limits of ``n`` joints.
+
+    Attributes:
+        q_min: Lower position limits [rad], shape ``(n,)``.
+        q_max: Upper position limits [rad], ``q_min < q_max``.
+        dq_max: Velocity limits [rad/s], ``dq_max > 0``; the velocity box is symmetric, eq. (3).
+        ddq_max: Upper acceleration limits [rad/s^2], ``ddq_max > 0``.
+        ddq_min: Lower acceleration limits [rad/s^2], ``ddq_min < 0``; ``-ddq_max`` by default.
+
+    Scalars broadcast to the number of joints implied by the longest argument. Invalid
+    values raise :class:`~core.exceptions.InvalidLimitsError` (a ``ValueError``) naming
+    the field and the joint index.
+    """
+
+    q_min: np.ndarray
+    q_max: np.ndarray
+    dq_max: np.ndarray
+    ddq_max: np.ndarray
+    ddq_min: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        raw = {
+            "q_min": self.q_min,
+            "q_max": self.q_max,
+            "dq_max": self.dq_max,
+            "ddq_max": self.ddq_max,
+        }
+        fields = {name: _as_joint_vector(name, value) for name, value in raw.items()}
+        if self.ddq_min is None:
+            fields["ddq_min"] = -fields["ddq_max"]
+        else:
+            fields["ddq_min"] = _as_joint_vector("ddq_min", self.ddq_min)
+        sizes = {array.size for array in fields.values()} - {1}
+        if len(sizes) > 1:
+            shapes = {name: array.shape for name, array in fields.items()}
+            raise InvalidLimitsError(f"joint limits do not broadcast to one joint count: {shapes}")
+        n = sizes.pop() if sizes else 1
+        for name, array in fields.items():
+            array = np.broadcast_to(array, (n,)).copy()
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        self._check("q_max", self.q_max > self.q_min, "must exceed q_min")
+        self._check("dq_max", self.dq_max > 0.0, "must be positive")
+        self._check("ddq_max", self.ddq_max > 0.0, "must be positive")
+        self._check("ddq_min", self.ddq_min < 0.0, "must be negative")
+
+    def _check(self, name: str, ok: np.ndarray, requirement: str) -> None:
+        bad = np.flatnonzero(~ok)
+        if bad.size:
+            j = bad[0]
+            raise InvalidLimitsError(
+                f"{name}[{j}] {requirement} (q_min={self.q_min[j]}, q_max={self.q_max[j]}, "
+                f"dq_max={self.dq_max[j]}, ddq_max={self.ddq_max[j]}, ddq_min={self.ddq_min[j]})"
+            )
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints."""
+        return self.q_min.size
+
+    @property
+    def is_symmetric(self) -> np.ndarray:
+        """Per joint, whether ``ddq_min == -ddq_max`` (the paper's setting)."""
+        return self.ddq_min == -self.ddq_max
+
+    def with_acc_limits(self, ddq_max, ddq_min=None) -> JointLimits:
+        """Return a copy with other acceleration limits (position and velocity unchanged)."""
+        return JointLimits(self.q_min, self.q_max, self.dq_max, ddq_max, ddq_min)
+
+    def mirrored(self) -> JointLimits:
+        """Limits of the mirrored joint ``q -> -q``: position and acceleration boxes flip."""
+        return JointLimits(-self.q_max, -self.q_min, self.dq_max, -self.ddq_min, -self.ddq_max)
+
+    def as_dict(self) -> dict[str, list[float]]:
+        """Plain-Python view, for JSON and TOML output."""
+        return {
+            "q_min": self.q_min.tolist(),
+            "q_max": self.q_max.tolist(),
+            "dq_max": self.dq_max.tolist(),
+            "ddq_max": self.ddq_max.tolist(),
+            "ddq_min": self.ddq_min.tolist(),
+        }
+
+
+def check_time_step(dt) -> float:
+    """Return ``dt`` as a float, or raise if it is not a finite positive scalar."""
+    try:
+        value = float(dt)
+    except (TypeError, ValueError):
+        raise InvalidStateError(f"dt must be a positive scalar, got {dt!r}") from None
+    if not (np.isfinite(value) and value > 0.0):
+        raise InvalidStateError(f"dt must be finite and positive, got {value}")
+    return value
+
+
+def check_state(q, dq, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(q, dq)`` as float arrays broadcast against each other and the joint axis.
+
+    The last axis is the joint axis (length ``limits.n_joints``, or 1 to broadcast); leading
+    axes are batch axes. Raises :class:`~core.exceptions.InvalidStateError` naming the field
+    and joint for non-finite values or shapes that do not broadcast.
+    """
+    q = np.asarray(q, dtype=float)
+    dq = np.asarray(dq, dtype=float)
+    n = limits.n_joints
+    # One state, the controller's case: a single dot product is non-finite iff an entry
+    # is (or the product overflowed, which the full check below sorts out).
+    if q.shape == dq.shape == (n,) and math.isfinite(q @ dq):
+        return q, dq
+    try:
+        shape = np.broadcast_shapes(q.shape, dq.shape, (n,))
+    except ValueError:
+        raise InvalidStateError(
+            f"q {q.shape} and dq {dq.shape} do not broadcast with {n} joints"
+        ) from None
+    for name, array in (("q", q), ("dq", dq)):
+        finite = np.isfinite(array)
+        if not finite.all():
+            index = np.argwhere(~finite)[0]
+            joint = int(index[-1]) if index.size else 0
+            raise InvalidStateError(
+                f"{name} is not finite at joint {joint} (index {tuple(index.tolist())})"
+            )
+    if q.shape != shape:
+        q = np.broadcast_to(q, shape)
+    if dq.shape != shape:
+        dq = np.broadcast_to(dq, shape)
+    return q, dq
