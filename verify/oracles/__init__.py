@@ -1,0 +1,1 @@
+"""Numerical oracles for problem (4) and (12); see :mod:`verify.oracles.base`."""

@@ -1,0 +1,66 @@
+"""The interface every oracle implements: built once per parameter set, solved per state.
+
+An oracle computes, independently of :mod:`core`, numerical ground truth for the interval
+of admissible initial accelerations at a state ``(q, dq)``:
+
+* horizon oracles (Ipopt, SOCP) solve problem (4) truncated at ``N`` steps, twice: the
+  *inner* variant with the terminal constraint ``dq_N = 0`` (a feasible set inside the true
+  one, exact once ``N >= N*`` under (11)) and the *outer* variant without it (a superset);
+  so ``lb_outer <= true lb <= lb`` and ``ub <= true ub <= ub_outer``;
+* the dense-time oracle solves problem (12) by sampling; it has no outer values (``nan``).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar
+
+from verify.parameters import ParameterSet
+
+#: Status of a successful solve; anything else is a failure description.
+OK = "ok"
+#: The oracle found no admissible acceleration (a state outside the kernel it sees).
+INFEASIBLE = "infeasible"
+
+
+@dataclass(frozen=True)
+class OracleResult:
+    """Bounds at one state. ``lb``/``ub`` are the inner (or only) values."""
+
+    lb: float
+    ub: float
+    lb_outer: float = math.nan
+    ub_outer: float = math.nan
+    status: str = OK
+    solve_time: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == OK
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Largest admissible |closed form - oracle|, with the reason for that number."""
+
+    value: float
+    justification: str
+
+
+class Oracle(ABC):
+    """Numerical ground truth for one parameter set."""
+
+    name: ClassVar[str]
+
+    def __init__(self, params: ParameterSet) -> None:
+        self.params = params
+
+    @abstractmethod
+    def tolerance(self) -> Tolerance:
+        """Tolerance on the bounds for this parameter set and the oracle's settings."""
+
+    @abstractmethod
+    def solve(self, q: float, dq: float) -> OracleResult:
+        """Bounds at ``(q, dq)``; solver failures are reported in ``status``, never raised."""
