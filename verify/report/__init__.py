@@ -1,0 +1,1 @@
+"""The comparison report: figures, tables and the page that holds them."""

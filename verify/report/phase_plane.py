@@ -1,0 +1,133 @@
+"""Figures in the (q, dq) plane, computed by core: Fig. 1 and Fig. 3 of the paper."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch
+
+from core import JointLimits, Region, max_viable_velocity, min_viable_velocity, upper_bound_region
+
+from .style import LIMIT_STYLE, method_color, new_figure, save
+
+#: Fig. 1 of the paper: q_max = -q_min = 1 rad, dq_max = 5 rad/s, ddq_max = 15 rad/s^2.
+FIG1_LIMITS = JointLimits(-1.0, 1.0, 5.0, 15.0)
+#: The paper's Fig. 1 has no time step; the baselines' curves use this one.
+FIG1_DT = 0.01
+#: Fig. 3 of the paper.
+FIG3_LIMITS = JointLimits(-0.5, 0.5, 2.0, 10.0)
+FIG3_DT = 0.1
+
+REGION_COLORS = {
+    Region.UNREACHABLE: "#d9d9d9",
+    Region.NOT_VIABLE: "#636363",
+    Region.POSITION: "#fdae61",
+    Region.VELOCITY: "#abd9e9",
+    Region.ACCELERATION: "#ffffbf",
+    Region.VIABILITY: "#d7191c",
+}
+REGION_LABELS = {
+    Region.UNREACHABLE: "0 unreachable",
+    Region.NOT_VIABLE: "1 not viable",
+    Region.POSITION: "2 position (13)",
+    Region.VELOCITY: "3 velocity (23)",
+    Region.ACCELERATION: "4 acceleration limit",
+    Region.VIABILITY: "5 viability (24)",
+}
+
+
+def naive_velocity_limit(q: np.ndarray, limits: JointLimits, dt: float) -> np.ndarray:
+    """Largest velocity at which eq. (2) with step ``dt`` still admits an acceleration.
+
+    Eq. (2)'s upper position bound meets ``-ddq_max`` when
+    ``q + dt dq - dt^2 ddq_max / 2 = q_max``, so it implies
+    ``dq <= (q_max - q) / dt + ddq_max dt / 2`` (and the velocity limit).
+    """
+    return np.minimum((limits.q_max - q) / dt + limits.ddq_max * dt / 2.0, limits.dq_max)
+
+
+def braking_velocity_limit(q: np.ndarray, limits: JointLimits, dt: float) -> np.ndarray:
+    """Largest velocity at which the braking-distance heuristic still admits an acceleration.
+
+    Its bound ``(sqrt(2 ddq_max (q_max - q)) - dq) / dt`` meets ``-ddq_max`` at
+    ``dq = sqrt(2 ddq_max (q_max - q)) + ddq_max dt``; eq. (2)'s limit also applies.
+    """
+    braking = max_viable_velocity(q, limits) + limits.ddq_max * dt
+    return np.minimum(braking, naive_velocity_limit(q, limits, dt))
+
+
+def _mirror(curve, q: np.ndarray, limits: JointLimits, dt: float):
+    """Lower branch of an upper velocity-limit curve: the joint mirrored about the centre."""
+    centre = 0.5 * (limits.q_min + limits.q_max)
+    return -curve(2.0 * centre - q, limits, dt)
+
+
+def figure_1(path: Path, limits: JointLimits = FIG1_LIMITS, dt: float = FIG1_DT) -> None:
+    """Fig. 1: limits, viability boundary (8)-(9), implicit position-acceleration boundary."""
+    q = np.linspace(limits.q_min[0], limits.q_max[0], 801)
+    fig, ax = new_figure(width=9.5)
+    dq_max = limits.dq_max[0]
+    ax.plot(
+        [q[0], q[-1], q[-1], q[0], q[0]],
+        [-dq_max, -dq_max, dq_max, dq_max, -dq_max],
+        label="position/velocity limits (3)",
+        **LIMIT_STYLE,
+    )
+    ax.plot(q, max_viable_velocity(q, limits), color="#1f77b4", lw=2, label="viability (8)-(9)")
+    ax.plot(q, min_viable_velocity(q, limits), color="#1f77b4", lw=2)
+    implicit = np.sqrt(2.0 * limits.ddq_max[0] * (q - limits.q_min[0]))
+    ax.plot(q, implicit, color="#2ca02c", lw=1.5, label="implicit position-acceleration")
+    ax.plot(q, -implicit[::-1], color="#2ca02c", lw=1.5)
+    curves = [("braking", braking_velocity_limit, dt, f"braking distance, step {dt:g} s")]
+    for factor in (1, 2, 5, 20):
+        method = "naive" if factor == 1 else f"naive_x{factor}"
+        curves.append(
+            (method, naive_velocity_limit, factor * dt, f"eq. (2), step {factor * dt:g} s")
+        )
+    for method, curve, step, label in curves:
+        style = {"color": method_color(method), "lw": 1}
+        ax.plot(q, curve(q, limits, step), label=label, **style)
+        ax.plot(q, _mirror(curve, q, limits, step), **style)
+    ax.set_ylim(-1.1 * dq_max, 1.1 * dq_max)
+    ax.set_xlabel("q [rad]")
+    ax.set_ylabel("dq [rad/s]")
+    ax.set_title(
+        f"State space, q in [{limits.q_min[0]:g}, {limits.q_max[0]:g}] rad, "
+        f"dq_max {dq_max:g} rad/s, ddq_max {limits.ddq_max[0]:g} rad/s$^2$"
+    )
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
+    save(fig, path)
+
+
+def region_map(limits: JointLimits, dt: float, resolution: int = 401):
+    """Grid of Fig. 3 regions: ``(q, dq, region)`` with ``region[i, j]`` at ``(q[j], dq[i])``."""
+    q = np.linspace(limits.q_min[0], limits.q_max[0], resolution)
+    dq = np.linspace(-limits.dq_max[0], limits.dq_max[0], resolution)
+    grid_q, grid_dq = np.meshgrid(q, dq)
+    region = upper_bound_region(grid_q[..., None], grid_dq[..., None], limits, dt)[..., 0]
+    return q, dq, region
+
+
+def figure_3(path: Path, limits: JointLimits = FIG3_LIMITS, dt: float = FIG3_DT) -> dict:
+    """Fig. 3: which upper bound is active over the feasible states. Returns region shares."""
+    q, dq, region = region_map(limits, dt)
+    fig, ax = new_figure()
+    cmap = ListedColormap([REGION_COLORS[r] for r in Region])
+    ax.pcolormesh(q, dq, region, cmap=cmap, vmin=-0.5, vmax=len(Region) - 0.5, shading="auto")
+    ax.legend(
+        handles=[Patch(color=REGION_COLORS[r], label=REGION_LABELS[r]) for r in Region],
+        loc="lower left",
+        fontsize=8,
+    )
+    ax.set_xlabel("q [rad]")
+    ax.set_ylabel("dq [rad/s]")
+    ax.set_title(
+        f"Active upper bound (Algorithm 3), q in [{limits.q_min[0]:g}, {limits.q_max[0]:g}] rad, "
+        f"dq_max {limits.dq_max[0]:g}, ddq_max {limits.ddq_max[0]:g}, dt {dt:g} s",
+        fontsize=9,
+    )
+    save(fig, path)
+    counts = np.bincount(region.ravel(), minlength=len(Region))
+    return {REGION_LABELS[r]: float(counts[r] / region.size) for r in Region}
