@@ -1,0 +1,126 @@
+"""Joint-space acceleration control, Section V-A: the QP (31) with the PD reference (32).
+
+At every step the controller computes the desired acceleration (32),
+``ddq_d = kp (q_r - q) - kd dq``, asks its :class:`~controllers.bounds.BoundsProvider` for
+``ddq_lb <= ddq <= ddq_ub`` and solves
+
+    minimize_ddq  ||ddq_d - ddq||^2   subject to  ddq_lb <= ddq <= ddq_ub        (31)
+
+with cvxpy and Clarabel. (31) is the Euclidean projection of ``ddq_d`` onto a box, i.e.
+``clip(ddq_d, lb, ub)``; the controller nevertheless solves the QP, as in the paper, and the
+clip only serves as the safe action when the solver fails.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from .bounds import BoundsProvider
+from .simulation import ControlStep
+
+#: Clarabel's default gap tolerances are relative to the objective and leave errors of
+#: ~1e-4 rad/s^2 on (31); these solve it to ~1e-8 in about as many iterations.
+CLARABEL_SETTINGS = {
+    "tol_gap_abs": 1e-12,
+    "tol_gap_rel": 1e-12,
+    "tol_feas": 1e-12,
+    "tol_ktratio": 1e-10,
+}
+
+
+def desired_acceleration(q, dq, q_ref, kp: float, kd: float) -> np.ndarray:
+    """Eq. (32): ``ddq_d = kp (q_r - q) - kd dq``."""
+    return kp * (np.asarray(q_ref) - q) - kd * np.asarray(dq)
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """Solution of (31).
+
+    Attributes:
+        ddq: The acceleration, inside ``[lb, ub]``.
+        status: cvxpy status (``"optimal"``, ...) or ``"solver_error"``.
+        fallback: The solver failed and ``ddq`` is the safe action ``clip(ddq_d, lb, ub)``.
+        residual: Largest distance of the solver's answer from the box, removed by
+            projecting it onto the box (0 when ``fallback``).
+    """
+
+    ddq: np.ndarray
+    status: str
+    fallback: bool
+    residual: float
+
+
+class JointSpaceQP:
+    """Problem (31) for ``n`` joints, DPP-parametrised: compiled once at construction and
+    re-solved every step with new parameter values."""
+
+    def __init__(self, n_joints: int) -> None:
+        self.n_joints = n_joints
+        self._ddq = cp.Variable(n_joints, name="ddq")
+        self._desired = cp.Parameter(n_joints, name="ddq_desired")
+        self._lb = cp.Parameter(n_joints, name="ddq_lb")
+        self._ub = cp.Parameter(n_joints, name="ddq_ub")
+        self.problem = cp.Problem(
+            cp.Minimize(cp.sum_squares(self._desired - self._ddq)),
+            [self._lb <= self._ddq, self._ddq <= self._ub],
+        )
+        if not self.problem.is_dcp(dpp=True):
+            raise RuntimeError("problem (31) must be DPP so that cvxpy compiles it once")
+        # The first solve compiles the problem: do it now, not inside the first control step.
+        self.solve(np.zeros(n_joints), -np.ones(n_joints), np.ones(n_joints))
+
+    def solve(self, ddq_desired, lb, ub) -> QPSolution:
+        """Solve (31); on solver failure return the safe action ``clip(ddq_d, lb, ub)``.
+
+        ``lb <= ub`` is required (the bounds providers guarantee it).
+        """
+        self._desired.value = ddq_desired
+        self._lb.value = lb
+        self._ub.value = ub
+        try:
+            self.problem.solve(solver=cp.CLARABEL, **CLARABEL_SETTINGS)
+            status = self.problem.status
+        except cp.SolverError:
+            status = "solver_error"
+        if status != cp.OPTIMAL or self._ddq.value is None:
+            return QPSolution(np.clip(ddq_desired, lb, ub), status, True, 0.0)
+        raw = self._ddq.value
+        ddq = np.clip(raw, lb, ub)
+        return QPSolution(ddq, status, False, float(np.max(np.abs(raw - ddq))))
+
+
+class JointSpaceController:
+    """The controller of Section V-A: (32) tracked through (31) within a provider's bounds."""
+
+    def __init__(self, bounds: BoundsProvider, q_ref, kp: float, kd: float) -> None:
+        self.bounds = bounds
+        self.q_ref = np.array(q_ref, dtype=float)
+        if self.q_ref.shape != (bounds.limits.n_joints,):
+            raise ValueError(
+                f"q_ref has shape {self.q_ref.shape}, expected ({bounds.limits.n_joints},)"
+            )
+        self.kp = kp
+        self.kd = kd
+        self.qp = JointSpaceQP(bounds.limits.n_joints)
+
+    def __call__(self, q, dq) -> ControlStep:
+        """One control step: bounds, (32), (31); timed from bounds to QP solution."""
+        start = time.perf_counter()
+        bounds = self.bounds.with_info(q, dq)
+        desired = desired_acceleration(q, dq, self.q_ref, self.kp, self.kd)
+        solution = self.qp.solve(desired, bounds.lb, bounds.ub)
+        seconds = time.perf_counter() - start
+        return ControlStep(
+            solution.ddq,
+            bounds.lb,
+            bounds.ub,
+            bounds.incompatible,
+            solution.status,
+            solution.fallback,
+            seconds,
+        )

@@ -1,0 +1,314 @@
+"""Fig. 4: joint-space acceleration control of the Baxter right arm (Section V-A).
+
+The controller (31)-(32) drives the first joint toward a reference 0.1 rad above its upper
+position limit, with the acceleration bounds of each method (naive (2), Algorithm 3, each
+also with 2x, 5x and 20x the control step, and the braking-distance heuristic).
+
+Parameters are the paper's where it gives them: dt = 0.01 s, kp = 1000, kd = 2 sqrt(kp); first
+joint (``right_s0``) q_max = 2 rad, dq_max = 2 rad/s, ddq_max = 12 rad/s^2; 4 s. Choices the
+paper leaves open, made here:
+
+* first joint ``q_min = -2`` rad, symmetric to the paper's ``q_max`` (the URDF's
+  [-1.70, 1.70] cannot be used, since the paper's ``q_max = 2`` is beyond it);
+* the other six joints keep their URDF position and velocity limits, with the same
+  ``ddq_max = 12`` rad/s^2 (the paper does not give theirs);
+* the arm starts at rest at the zero configuration clipped into the position limits (zero
+  is inside every limit of the Baxter arm); the other joints' reference is that initial
+  position, so (32) asks them to hold still.
+
+``quick`` shortens the horizon to 1.5 s, which still contains the first joint's arrival at
+its limit (about 1.1 s) and the naive methods' overshoot; the code path is the same.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from core import JointLimits, satisfies_discretization_condition
+
+from ..bounds import bounds_provider, parse_method
+from ..joint_space import JointSpaceController
+from ..robot import arm_joint_names, arm_limits, baxter_arm
+from ..simulation import Trajectory, simulate, trajectory_metrics
+
+METHODS = (
+    "naive",
+    "naive_x2",
+    "naive_x5",
+    "naive_x20",
+    "viability",
+    "viability_x2",
+    "viability_x5",
+    "viability_x20",
+    "braking",
+)
+DT = 0.01
+KP = 1000.0
+KD = 2.0 * math.sqrt(KP)
+DURATION = 4.0
+QUICK_DURATION = 1.5
+DDQ_MAX = 12.0
+#: The paper's first-joint limits (Fig. 4 caption); q_min is this module's choice.
+FIRST_JOINT_LIMITS = {"q_min": -2.0, "q_max": 2.0, "dq_max": 2.0}
+REFERENCE_OFFSET = 0.1
+_VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
+
+
+def _vector(name: str, value, n: int) -> np.ndarray:
+    array = np.array(value, dtype=float)
+    if array.shape != (n,):
+        raise ValueError(f"{name} must have one entry per joint ({n}), got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite, got {array}")
+    array.setflags(write=False)
+    return array
+
+
+def _positive(name: str, value, *, strict: bool = True) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and (value > 0.0 if strict else value >= 0.0)):
+        relation = "positive" if strict else "non-negative"
+        raise ValueError(f"{name} must be finite and {relation}, got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class JointSpaceScenario:
+    """A validated configuration of the joint-space scenario; invalid values raise ValueError.
+
+    Attributes:
+        limits: Joint limits (``n`` joints).
+        q0: Initial positions, inside the position limits.
+        q_ref: Reference positions of (32).
+        dq0: Initial velocities (zero by default), within the velocity limits.
+        dt: Control and integration time step [s].
+        kp: Proportional gain of (32).
+        kd: Derivative gain of (32).
+        duration: Simulated time [s], at least one step.
+        methods: Bounds methods to compare (names as in :func:`controllers.bounds.parse_method`).
+    """
+
+    limits: JointLimits
+    q0: np.ndarray
+    q_ref: np.ndarray
+    dq0: np.ndarray | None = None
+    dt: float = DT
+    kp: float = KP
+    kd: float = KD
+    duration: float = DURATION
+    methods: tuple[str, ...] = METHODS
+
+    def __post_init__(self) -> None:
+        n = self.limits.n_joints
+        dq0 = np.zeros(n) if self.dq0 is None else self.dq0
+        checked = {
+            "q0": _vector("q0", self.q0, n),
+            "q_ref": _vector("q_ref", self.q_ref, n),
+            "dq0": _vector("dq0", dq0, n),
+            "dt": _positive("dt", self.dt),
+            "kp": _positive("kp", self.kp, strict=False),
+            "kd": _positive("kd", self.kd, strict=False),
+            "duration": _positive("duration", self.duration),
+            "methods": tuple(self.methods),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+        outside = (self.q0 < self.limits.q_min) | (self.q0 > self.limits.q_max)
+        if outside.any():
+            raise ValueError(
+                f"q0 is outside the position limits at joints {np.flatnonzero(outside)}"
+            )
+        if (np.abs(self.dq0) > self.limits.dq_max).any():
+            raise ValueError("dq0 exceeds the velocity limits")
+        if self.duration < self.dt:
+            raise ValueError(f"duration ({self.duration}) is shorter than one step ({self.dt})")
+        if not self.methods or len(set(self.methods)) != len(self.methods):
+            raise ValueError(f"methods must be non-empty and distinct, got {self.methods}")
+        for method in self.methods:
+            parse_method(method)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control steps in ``duration``."""
+        return round(self.duration / self.dt)
+
+    def controller(self, method: str) -> JointSpaceController:
+        """The controller (31)-(32) with ``method``'s bounds."""
+        provider = bounds_provider(method, self.limits, self.dt)
+        return JointSpaceController(provider, self.q_ref, self.kp, self.kd)
+
+    def simulate(self, method: str) -> Trajectory:
+        """Run the scenario with ``method``'s bounds."""
+        return simulate(self.controller(method), self.q0, self.dq0, self.dt, self.n_steps)
+
+    def parameters(self) -> dict:
+        """JSON-ready description of the configuration."""
+        return {
+            "dt": self.dt,
+            "kp": self.kp,
+            "kd": self.kd,
+            "duration": self.duration,
+            "n_steps": self.n_steps,
+            "q0": self.q0.tolist(),
+            "dq0": self.dq0.tolist(),
+            "q_ref": self.q_ref.tolist(),
+            "limits": self.limits.as_dict(),
+            "methods": list(self.methods),
+            "condition_11": {
+                method: satisfies_discretization_condition(
+                    self.limits, parse_method(method)[1] * self.dt
+                ).tolist()
+                for method in self.methods
+            },
+        }
+
+
+def fig4_limits() -> JointLimits:
+    """URDF limits of the Baxter right arm with the paper's first joint and ddq_max = 12."""
+    urdf = arm_limits(baxter_arm("right"), DDQ_MAX)
+    fields = {name: np.array(getattr(urdf, name)) for name in FIRST_JOINT_LIMITS}
+    for name, value in FIRST_JOINT_LIMITS.items():
+        fields[name][0] = value
+    return JointLimits(fields["q_min"], fields["q_max"], fields["dq_max"], DDQ_MAX)
+
+
+def fig4_scenario(quick: bool = False) -> JointSpaceScenario:
+    """The Fig. 4 configuration (module docstring); ``quick`` shortens the horizon only."""
+    limits = fig4_limits()
+    q0 = np.clip(np.zeros(limits.n_joints), limits.q_min, limits.q_max)
+    q_ref = q0.copy()
+    q_ref[0] = limits.q_max[0] + REFERENCE_OFFSET
+    return JointSpaceScenario(limits, q0, q_ref, duration=QUICK_DURATION if quick else DURATION)
+
+
+def _measured(methods: dict, names, key: str) -> dict | None:
+    if any(key not in methods.get(name, {}) for name in names):
+        return None
+    return {name: methods[name][key] for name in names}
+
+
+def paper_claims(methods: dict) -> dict:
+    """The paper's statements on Fig. 4, each with what this run measured.
+
+    ``reproduced`` is ``None`` when a method it needs did not run. Viability violations are
+    also compared with one ulp of the limit (``np.spacing(q_max)``): rounding of the
+    simulated state can push a joint that brakes along the boundary of the viability
+    kernel one ulp past it, which exact arithmetic would not.
+    """
+    larger = ("naive_x2", "naive_x5", "naive_x20")
+    viability = ("viability", "viability_x2", "viability_x5", "viability_x20")
+    naive = _measured(methods, ("naive",), "max_position_violation")
+    larger_violation = _measured(methods, larger, "max_position_violation")
+    impact = _measured(methods, ("naive", *larger), "impact_velocity")
+    worst = {
+        name: max(methods[name][key] for key in _VIOLATIONS)
+        for name in viability
+        if all(key in methods.get(name, {}) for key in _VIOLATIONS)
+    }
+    jumps = _measured(methods, viability, "acceleration_jumps")
+    ulp = float(np.spacing(FIRST_JOINT_LIMITS["q_max"]))
+    return {
+        "naive_violates": {
+            "claim": "With the naive bounds (2) the first joint violates its upper position "
+            "limit (Fig. 4a).",
+            "measured": naive,
+            "reproduced": None if naive is None else naive["naive"] > 0.0,
+        },
+        "larger_dt_lowers_impact_but_violates": {
+            "claim": "A larger dt in (2) reduces the impact velocity, but the limit is still "
+            "violated (Fig. 4b).",
+            "measured": None if impact is None else {"violation": larger_violation, **impact},
+            "reproduced": None
+            if impact is None or larger_violation is None
+            else all(
+                larger_violation[name] > 0.0 and 0.0 < impact[name] < impact["naive"]
+                for name in larger
+            ),
+        },
+        "viability_never_violates": {
+            "claim": "With Algorithm 3 position and velocity limits are reached but never "
+            "violated, with the controller's dt and larger ones (Fig. 4c, 4d).",
+            "measured": worst or None,
+            "reproduced": None if len(worst) < len(viability) else max(worst.values()) == 0.0,
+            "reproduced_within_one_ulp": None
+            if len(worst) < len(viability)
+            else max(worst.values()) <= ulp,
+        },
+        "larger_dt_smooths_viability": {
+            "claim": "Algorithm 3 with the controller's dt makes the acceleration jump; larger "
+            "dt removes the discontinuities (Fig. 4c vs 4d).",
+            "measured": jumps,
+            "reproduced": None
+            if jumps is None
+            else all(jumps[name] < jumps["viability"] for name in viability[1:]),
+        },
+    }
+
+
+def run(out_dir, quick: bool = False) -> dict:
+    """Run every method; write ``joint_space.json`` and ``joint_space_trajectories.npz``.
+
+    A method that raises is recorded with its error (and ``ok`` becomes false); the others
+    still run. Trajectory arrays are stored as ``f"{method}/{field}"`` with the fields of
+    :meth:`controllers.simulation.Trajectory.arrays`.
+    """
+    scenario = fig4_scenario(quick)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    methods: dict[str, dict] = {}
+    arrays: dict[str, np.ndarray] = {}
+    for method in scenario.methods:
+        try:
+            trajectory = scenario.simulate(method)
+        except Exception as error:  # recorded in the summary, not hidden: ok becomes false
+            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            continue
+        _, multiple = parse_method(method)
+        methods[method] = {
+            **trajectory_metrics(trajectory, scenario.limits),
+            "bounds_dt": multiple * scenario.dt,
+        }
+        arrays.update({f"{method}/{name}": value for name, value in trajectory.arrays().items()})
+    summary = {
+        "ok": all("error" not in entry for entry in methods.values()),
+        "scenario": "joint-space acceleration control, Fig. 4",
+        "quick": quick,
+        "methods": methods,
+        "parameters": {**scenario.parameters(), "joint_names": arm_joint_names("right")},
+        "paper_claims": paper_claims(methods),
+    }
+    (out_dir / "joint_space.json").write_text(json.dumps(summary, indent=2) + "\n")
+    np.savez(out_dir / "joint_space_trajectories.npz", **arrays)
+    return summary
+
+
+def _number(value, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def format_summary(summary: dict) -> str:
+    """A compact table: one row per method, then the paper's claims."""
+    header = (
+        f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
+        f"{'rule fired':>12}{'solver fail':>13}{'median ms':>11}"
+    )
+    lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
+    for name, m in summary["methods"].items():
+        if "error" in m:
+            lines.append(f"{name:<14}ERROR {m['error']}")
+            continue
+        lines.append(
+            f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
+            f"{_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
+            f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
+        )
+    for name, claim in summary["paper_claims"].items():
+        extra = claim.get("reproduced_within_one_ulp")
+        note = "" if extra is None else f" (within one ulp: {extra})"
+        lines.append(f"claim {name}: reproduced={claim['reproduced']}{note}")
+    return "\n".join(lines)

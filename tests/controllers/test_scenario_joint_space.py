@@ -1,0 +1,107 @@
+"""Tests of controllers.scenarios.joint_space: the Fig. 4 outcome of every method."""
+
+import json
+
+import numpy as np
+import pytest
+
+from controllers.scenarios import joint_space
+from controllers.scenarios.joint_space import METHODS, JointSpaceScenario, fig4_scenario
+
+VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("joint_space")
+    return out, joint_space.run(out, quick=True)
+
+
+def test_run_writes_the_contracted_outputs(quick_run):
+    out, summary = quick_run
+    assert summary["ok"] is True
+    written = json.loads((out / "joint_space.json").read_text())
+    assert set(written["methods"]) == set(METHODS)
+    for metrics in written["methods"].values():
+        assert set(VIOLATIONS) <= set(metrics)
+    assert written["parameters"]["dt"] == 0.01 and written["parameters"]["kp"] == 1000.0
+    arrays = np.load(out / "joint_space_trajectories.npz")
+    n_steps = written["parameters"]["n_steps"]
+    assert arrays["naive/q"].shape == (n_steps + 1, 7)
+    assert arrays["viability_x20/lb"].shape == (n_steps, 7)
+
+
+@pytest.mark.parametrize("method", ["naive", "naive_x2", "naive_x5", "naive_x20", "braking"])
+def test_heuristics_violate_the_position_limit(quick_run, method):
+    metrics = quick_run[1]["methods"][method]
+    assert metrics["max_position_violation"] > 0.0
+    assert metrics["impact_velocity"] > 0.0
+
+
+def test_larger_dt_lowers_the_naive_impact_velocity(quick_run):
+    methods = quick_run[1]["methods"]
+    impact = [methods[name]["impact_velocity"] for name in METHODS[:4]]
+    assert impact == sorted(impact, reverse=True) and impact[0] > 1.5
+
+
+@pytest.mark.parametrize("method", ["viability_x2", "viability_x5", "viability_x20"])
+def test_viability_with_larger_dt_never_violates(quick_run, method):
+    metrics = quick_run[1]["methods"][method]
+    assert all(metrics[key] == 0.0 for key in VIOLATIONS)
+    assert metrics["steps_with_violation"] == 0 and metrics["solver_failures"] == 0
+
+
+def test_viability_with_the_control_dt_violates_by_at_most_one_ulp(quick_run):
+    # Braking along the boundary of the viability kernel at -ddq_max, rounding of eq. (1)
+    # pushes the state one ulp outside V; no acceleration then keeps the apex below q_max,
+    # and it is one ulp above (a finding recorded in the report, not a controller bug).
+    metrics = quick_run[1]["methods"]["viability"]
+    assert metrics["max_velocity_violation"] == metrics["max_acceleration_violation"] == 0.0
+    assert metrics["max_position_violation"] <= np.spacing(2.0)
+    assert metrics["solver_failures"] == 0
+
+
+def test_claims_and_summary(quick_run):
+    summary = quick_run[1]
+    claims = summary["paper_claims"]
+    assert claims["naive_violates"]["reproduced"] is True
+    assert claims["larger_dt_lowers_impact_but_violates"]["reproduced"] is True
+    assert claims["viability_never_violates"]["reproduced_within_one_ulp"] is True
+    table = joint_space.format_summary(summary)
+    assert all(name in table for name in METHODS)
+
+
+@pytest.fixture(scope="module")
+def fig4():
+    return fig4_scenario(quick=True)
+
+
+def configured(fig4, **changes):
+    fields = {"limits": fig4.limits, "q0": fig4.q0, "q_ref": fig4.q_ref, **changes}
+    return JointSpaceScenario(**fields)
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"methods": ("naive", "magic")}, "magic"),
+        ({"methods": ("viability_x0",)}, "viability_x0"),
+        ({"dt": 0.0}, "dt"),
+        ({"dt": -0.01}, "dt"),
+        ({"q0": np.zeros(6)}, "q0"),
+        ({"q_ref": np.zeros(8)}, "q_ref"),
+        ({"q0": np.full(7, 5.0)}, "q0"),
+        ({"duration": 0.001}, "duration"),
+        ({"kp": -1.0}, "kp"),
+    ],
+)
+def test_bad_configuration_is_refused(fig4, changes, message):
+    with pytest.raises(ValueError, match=message):
+        configured(fig4, **changes)
+
+
+def test_fig4_configuration(fig4):
+    assert fig4.limits.n_joints == 7
+    assert (fig4.limits.q_max[0], fig4.limits.dq_max[0], fig4.limits.ddq_max[0]) == (2, 2, 12)
+    assert fig4.q_ref[0] == pytest.approx(2.1) and (fig4.q_ref[1:] == fig4.q0[1:]).all()
+    assert fig4.n_steps == 150 and fig4_scenario().n_steps == 400
