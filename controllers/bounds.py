@@ -15,8 +15,8 @@ the larger-``dt`` variant of the paper's references [1], [2] (Fig. 4b, 4d).
 Incompatible bounds (one rule for every method)
 -----------------------------------------------
 Eq. (2) and the braking heuristic can return ``lb > ub``: the QP (31) is then infeasible.
-Wherever a provider's interval is empty, :func:`resolve_incompatible` replaces it by the
-single acceleration
+Every provider resolves such intervals with the core's own empty-interval policy,
+:func:`core.resolve_empty_intervals`: the single acceleration
 
     a* = (clip(lb) + clip(ub)) / 2,     clip = projection onto [ddq_min, ddq_max].
 
@@ -26,11 +26,8 @@ term that protects the limit the joint is heading to (e.g. eq. (2) with
 ``q_max - q < dt dq``: ``ub < ddq_min <= lb``), both projections are the same acceleration
 limit and ``a*`` is full braking away from that limit, i.e. the position-related bound wins
 within the acceleration box. The rule needs only ``(lb, ub)`` and the acceleration limits,
-so it applies unchanged to any provider. It is the empty-interval policy of
-:mod:`core.acceleration_bounds` written on the combined bounds (projecting ``min(kin, acc)``
-onto the box equals projecting ``kin``), so the viability provider passes the raw
-Algorithm 3 interval through the same rule and returns exactly :func:`core.acc_bounds`, and
-every method counts the states where the rule fired the same way.
+so it applies unchanged to any provider; for Algorithm 3 it is what :func:`core.acc_bounds`
+already does, and every method counts the states where the rule fired the same way.
 """
 
 from __future__ import annotations
@@ -47,6 +44,7 @@ from core import (
     JointLimits,
     braking_distance_acc_bounds,
     naive_acc_bounds,
+    resolve_empty_intervals,
 )
 from core.limits import check_time_step
 
@@ -113,20 +111,8 @@ class AccelerationBounds:
 
 
 def resolve_incompatible(lb, ub, limits: JointLimits) -> AccelerationBounds:
-    """The module's rule for empty intervals: ``a* = (clip(lb) + clip(ub)) / 2`` where ``lb > ub``.
-
-    ``clip`` projects onto ``[ddq_min, ddq_max]``; see the module docstring for the argument.
-    Non-empty intervals are returned unchanged.
-    """
-    lb = np.asarray(lb, dtype=float)
-    ub = np.asarray(ub, dtype=float)
-    empty = ~(lb <= ub)
-    if np.any(empty):
-        low, high = limits.ddq_min, limits.ddq_max
-        point = 0.5 * (np.clip(lb, low, high) + np.clip(ub, low, high))
-        lb = np.where(empty, point, lb)
-        ub = np.where(empty, point, ub)
-    return AccelerationBounds(lb, ub, empty)
+    """Compatible bounds: :func:`core.resolve_empty_intervals` with the joints' limits."""
+    return AccelerationBounds(*resolve_empty_intervals(lb, ub, limits.ddq_min, limits.ddq_max))
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from .acceleration_bounds import (
     Constraint,
     acc_bounds,
     acc_bounds_with_info,
+    resolve_empty_intervals,
 )
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
 from .exceptions import BoundsError, InvalidLimitsError, InvalidStateError
@@ -60,6 +61,7 @@ __all__ = [
     "max_viable_velocity",
     "min_viable_velocity",
     "naive_acc_bounds",
+    "resolve_empty_intervals",
     "satisfies_discretization_condition",
     "upper_bound_region",
 ]

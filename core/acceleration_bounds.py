@@ -11,16 +11,18 @@ For states inside ``V`` the interval is never empty in exact arithmetic, but it 
 one point on the boundary of ``Vc`` (where rounding can make it empty by an ulp), and a
 state outside ``V`` (a disturbance, a model error, or a limit violated already) has no
 feasible acceleration at all. A QP cannot take ``lb > ub``, so wherever the computed
-interval is empty :func:`acc_bounds` returns the single point
+interval is empty :func:`resolve_empty_intervals` replaces it by the single point
 
-    a* = (clip(lb_kin) + clip(ub_kin)) / 2,
+    a* = (clip(lb) + clip(ub)) / 2,
 
-where ``lb_kin, ub_kin`` are the tightest position/velocity/viability bounds and ``clip``
-projects onto ``[ddq_min, ddq_max]``. The acceleration limit always holds (an actuator
-saturates); in the usual case, one kinematic bound beyond the acceleration limit, ``a*`` is
-full braking away from that limit; on the boundary of ``Vc`` it is the exact one-point
-interval. :func:`acc_bounds_with_info` reports per joint where the policy was applied
-(``AccBounds.repaired``). The output is finite for every finite input.
+where ``clip`` projects onto ``[ddq_min, ddq_max]``. The acceleration limit always holds
+(an actuator saturates); in the usual case, one kinematic bound pushed beyond the
+acceleration limit by the limit the joint is heading to, both projections are the same
+acceleration limit and ``a*`` is full braking away from that limit; on the boundary of
+``Vc`` it is the exact one-point interval. :func:`acc_bounds_with_info` reports per joint
+where the policy was applied (``AccBounds.repaired``). The output is finite for every
+finite input. The rule needs nothing but ``(lb, ub)``, so controllers apply the same one to
+heuristics that return incompatible bounds.
 """
 
 from __future__ import annotations
@@ -78,6 +80,27 @@ class AccBounds:
         return np.argmin(self.upper, axis=0)
 
 
+def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
+    """The module's policy: replace each empty interval by ``(clip(lb) + clip(ub)) / 2``.
+
+    Args:
+        lb, ub: Bounds, possibly with ``lb > ub``.
+        ddq_min, ddq_max: The acceleration limits ``clip`` projects onto (broadcastable).
+
+    Returns:
+        ``(lb, ub, empty)`` with ``lb <= ub`` everywhere and ``empty`` the mask of the
+        intervals that were replaced; non-empty intervals are returned unchanged.
+    """
+    lb = np.asarray(lb, dtype=float)
+    ub = np.asarray(ub, dtype=float)
+    empty = ~(lb <= ub)
+    if np.count_nonzero(empty):
+        point = 0.5 * (np.clip(lb, ddq_min, ddq_max) + np.clip(ub, ddq_min, ddq_max))
+        lb = np.where(empty, point, lb)
+        ub = np.where(empty, point, ub)
+    return lb, ub, empty
+
+
 class AccBoundsCalculator:
     """Algorithm 3 for fixed limits and time step, with the limit-only terms precomputed.
 
@@ -114,15 +137,7 @@ class AccBoundsCalculator:
     def _combine(kinematic: np.ndarray, acc: np.ndarray):
         """Final bounds and the mask of empty intervals repaired by the module's policy."""
         bound = np.minimum(kinematic, acc)
-        lb, ub = -bound[LOWER], bound[UPPER]
-        empty = lb > ub
-        if np.count_nonzero(empty):
-            ub_kin = np.clip(kinematic[UPPER], -acc[LOWER], acc[UPPER])
-            lb_kin = np.clip(-kinematic[LOWER], -acc[LOWER], acc[UPPER])
-            point = 0.5 * (lb_kin + ub_kin)
-            lb = np.where(empty, point, lb)
-            ub = np.where(empty, point, ub)
-        return lb, ub, empty
+        return resolve_empty_intervals(-bound[LOWER], bound[UPPER], -acc[LOWER], acc[UPPER])
 
     def _bounds(self, q: np.ndarray, dq: np.ndarray, k=None) -> tuple[np.ndarray, np.ndarray]:
         position, velocity, viability, acc = self._terms(q, dq, k)
