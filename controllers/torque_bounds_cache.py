@@ -1,0 +1,140 @@
+"""On-disk cache of Algorithm 4 (:func:`core.torque.torque_acc_bounds`) results.
+
+Algorithm 4 with the paper's ``N = 1e6`` takes seconds; scenarios and the report reuse the
+result. An entry is keyed by a SHA-256 of everything the result depends on:
+
+* the model: joint types, placements, body inertias, position/velocity/effort limits and
+  gravity, hashed bit for bit (:func:`model_fingerprint`);
+* the settings: ``n_samples``, ``seed``, ``tau_max`` and ``coupled_acc_max`` (the variant);
+* :data:`CACHE_FORMAT`, bumped whenever the sampler or the stored fields change.
+
+The directory is ``cache_dir`` if given, else ``$VIABILITY_BOUNDS_CACHE``, else
+``$XDG_CACHE_HOME/viability-bounds`` (``~/.cache/viability-bounds`` without it). Entries are
+``.npz`` files written atomically (temporary file, then rename), so concurrent runs never
+read a partial entry.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from core import torque
+
+#: Version of the entry layout and of the sampler it was produced with.
+CACHE_FORMAT = 1
+#: Environment variable overriding the default cache directory.
+CACHE_ENV = "VIABILITY_BOUNDS_CACHE"
+
+
+def default_cache_dir() -> Path:
+    """``$VIABILITY_BOUNDS_CACHE``, else the user cache directory (XDG) / viability-bounds."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "viability-bounds"
+
+
+def model_fingerprint(model: pin.Model) -> str:
+    """SHA-256 of the model data Algorithm 4 depends on (bitwise on the floats)."""
+    digest = hashlib.sha256()
+
+    def add(*values) -> None:
+        for value in values:
+            digest.update(np.ascontiguousarray(value, dtype=float).tobytes())
+
+    for joint_id in range(1, model.njoints):
+        digest.update(f"{model.names[joint_id]}:{model.joints[joint_id].shortname()}".encode())
+        digest.update(str(model.parents[joint_id]).encode())
+        inertia = model.inertias[joint_id]
+        add(model.jointPlacements[joint_id].homogeneous, inertia.mass, inertia.lever)
+        add(inertia.inertia)
+    add(model.lowerPositionLimit, model.upperPositionLimit, model.velocityLimit)
+    add(model.effortLimit, model.armature, model.gravity.vector)
+    return digest.hexdigest()
+
+
+def cache_key(model: pin.Model, n_samples: int, seed: int, tau_max, coupled_acc_max) -> str:
+    """Hex key of one Algorithm 4 run (module docstring)."""
+    tau_max = np.broadcast_to(
+        np.array(model.effortLimit if tau_max is None else tau_max, dtype=float), (model.nv,)
+    )
+    coupled = (
+        "paper"
+        if coupled_acc_max is None
+        else np.broadcast_to(np.array(coupled_acc_max, dtype=float), (model.nv,)).tobytes().hex()
+    )
+    text = "|".join(
+        [
+            f"format={CACHE_FORMAT}",
+            model_fingerprint(model),
+            f"n={int(n_samples)}",
+            f"seed={int(seed)}",
+            f"tau_max={np.ascontiguousarray(tau_max).tobytes().hex()}",
+            f"coupled={coupled}",
+        ]
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+_ARRAYS = ("lb", "ub", "lb_sample", "ub_sample", "tau_max")
+_SCALARS = ("n_samples", "seed", "seconds", "workers")
+
+
+def _save(path: Path, result: torque.TorqueAccBounds) -> None:
+    fields = {name: getattr(result, name) for name in (*_ARRAYS, *_SCALARS)}
+    coupled = result.coupled_acc_max
+    fields["coupled_acc_max"] = np.empty(0) if coupled is None else coupled
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as file:
+        np.savez(file, **fields)
+    os.replace(file.name, path)
+
+
+def _load(path: Path) -> torque.TorqueAccBounds:
+    with np.load(path) as entry:
+        coupled = entry["coupled_acc_max"]
+        return torque.TorqueAccBounds(
+            **{name: entry[name] for name in _ARRAYS},
+            coupled_acc_max=coupled if coupled.size else None,
+            n_samples=int(entry["n_samples"]),
+            seed=int(entry["seed"]),
+            seconds=float(entry["seconds"]),
+            workers=int(entry["workers"]),
+        )
+
+
+def cached_torque_acc_bounds(
+    model: pin.Model,
+    n_samples: int,
+    *,
+    tau_max=None,
+    seed: int = 0,
+    coupled_acc_max=None,
+    workers: int | None = None,
+    cache_dir: Path | str | None = None,
+) -> tuple[torque.TorqueAccBounds, bool]:
+    """:func:`core.torque.torque_acc_bounds`, read from the cache when present.
+
+    Returns the result (``seconds`` is that of the run that produced it) and whether it
+    came from the cache. ``workers`` does not affect the result, hence not the key.
+    """
+    key = cache_key(model, n_samples, seed, tau_max, coupled_acc_max)
+    path = Path(cache_dir or default_cache_dir()) / f"algorithm4-{key}.npz"
+    if path.exists():
+        return _load(path), True
+    result = torque.torque_acc_bounds(
+        model,
+        n_samples,
+        tau_max=tau_max,
+        seed=seed,
+        coupled_acc_max=coupled_acc_max,
+        workers=workers,
+    )
+    _save(path, result)
+    return result, False
