@@ -32,8 +32,12 @@ def upper_acc_bound_from_position(state: SideState, k: StepConstants) -> np.ndar
     elsewhere, and ``-inf`` where ``d < 0`` (or ``d = 0`` with ``v > 0``).
     """
     bound = (state.d - state.dtv) * k.two_over_dt2
+    # The apex test 2 d < dt v, written so that a tiny v at d = 0 cannot underflow dt v to 0;
+    # and -v^2 / (2 d) as (v / -2d) v, so that v^2 cannot underflow to 0 / 0 at d = 0.
+    apex = state.two_d * k.inv_dt < state.v
     with np.errstate(divide="ignore"):
-        np.divide(state.v * state.v, -state.two_d, out=bound, where=state.two_d < state.dtv)
+        np.divide(state.v, -state.two_d, out=bound, where=apex)
+    np.multiply(bound, state.v, out=bound, where=apex)
     np.copyto(bound, -np.inf, where=state.d < k.zero)
     return bound
 

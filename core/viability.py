@@ -90,4 +90,10 @@ def limits_satisfying_discretization_condition(limits: JointLimits, dt) -> Joint
     scale = np.minimum.reduce(
         [np.ones_like(span), limits.dq_max / (dt * np.maximum(up, down)), span / drop]
     )
-    return limits.with_acc_limits(scale * limits.ddq_max, scale * limits.ddq_min)
+    # The quotients are rounded to nearest; step down by ulps until (11) holds in floats.
+    while True:
+        scaled = limits.with_acc_limits(scale * limits.ddq_max, scale * limits.ddq_min)
+        failing = ~satisfies_discretization_condition(scaled, dt)
+        if not failing.any():
+            return scaled
+        scale = np.where(failing, np.nextafter(scale, 0.0), scale)

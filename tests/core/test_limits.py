@@ -1,0 +1,196 @@
+"""JointLimits and input validation (core.limits, core.exceptions)."""
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+import core
+from core import (
+    AccBoundsCalculator,
+    BoundsError,
+    InvalidLimitsError,
+    InvalidStateError,
+    JointLimits,
+)
+
+# core.limits.check_state tests one state with ``math.isfinite(q @ dq)``; with a NaN or inf
+# entry numpy warns ("invalid value encountered in matmul") before the InvalidStateError is
+# raised. The error is what these tests check; the warning is expected noise.
+pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+
+
+def names_field_and_joint(message: str, field: str, joint: int) -> bool:
+    """The message names the field and the joint, as ``field[j]`` or ``field ... joint j``."""
+    pattern = rf"\b{field}\[{joint}\]|\b{field}\b.*\bjoint {joint}\b"
+    return re.search(pattern, message) is not None
+
+
+def test_scalars_broadcast_to_the_joint_count():
+    limits = JointLimits(-1.0, [1.0, 2.0, 3.0], 2.0, 10.0)
+    assert limits.n_joints == 3
+    np.testing.assert_array_equal(limits.q_min, [-1.0, -1.0, -1.0])
+    np.testing.assert_array_equal(limits.dq_max, [2.0, 2.0, 2.0])
+    np.testing.assert_array_equal(limits.ddq_min, [-10.0, -10.0, -10.0])  # default -ddq_max
+    assert limits.is_symmetric.all()
+    single = JointLimits(-1.0, 1.0, 2.0, 10.0)
+    assert single.n_joints == 1 and single.q_max.shape == (1,)
+
+
+def test_asymmetric_limits_are_kept():
+    limits = JointLimits(-1.0, 1.0, 2.0, [10.0, 10.0], [-3.0, -10.0])
+    np.testing.assert_array_equal(limits.ddq_min, [-3.0, -10.0])
+    assert limits.is_symmetric.tolist() == [False, True]
+
+
+def test_fields_are_read_only_copies():
+    q_max = np.array([1.0, 2.0])
+    limits = JointLimits(-1.0, q_max, 2.0, 10.0)
+    q_max[0] = 50.0
+    assert limits.q_max[0] == 1.0
+    with pytest.raises(ValueError):
+        limits.q_max[0] = 3.0
+
+
+def test_mirrored_limits_flip_position_and_acceleration():
+    limits = JointLimits([-1.0, -0.2], [0.5, 0.7], [2.0, 3.0], [10.0, 4.0], [-3.0, -30.0])
+    mirror = limits.mirrored()
+    np.testing.assert_array_equal(mirror.q_min, [-0.5, -0.7])
+    np.testing.assert_array_equal(mirror.q_max, [1.0, 0.2])
+    np.testing.assert_array_equal(mirror.dq_max, [2.0, 3.0])
+    np.testing.assert_array_equal(mirror.ddq_max, [3.0, 30.0])
+    np.testing.assert_array_equal(mirror.ddq_min, [-10.0, -4.0])
+
+
+def test_error_classes_are_value_errors():
+    assert issubclass(InvalidLimitsError, BoundsError)
+    assert issubclass(InvalidStateError, BoundsError)
+    assert issubclass(BoundsError, ValueError)
+
+
+# --------------------------------------------------------------------------------------------
+# Invalid limits: InvalidLimitsError naming the field and the joint
+# --------------------------------------------------------------------------------------------
+
+GOOD = {
+    "q_min": [-1.0, -1.0, -1.0],
+    "q_max": [1.0, 1.0, 1.0],
+    "dq_max": [2.0, 2.0, 2.0],
+    "ddq_max": [10.0, 10.0, 10.0],
+    "ddq_min": [-10.0, -10.0, -10.0],
+}
+
+INVALID_LIMITS = [
+    # (field, joint, value) set at that joint, and the field the message must name
+    ("q_max", 1, -1.0, "q_max"),  # q_min == q_max
+    ("q_max", 2, -2.0, "q_max"),  # q_min > q_max
+    ("q_min", 0, 1.5, "q_max"),  # the inconsistency is reported on q_max
+    ("dq_max", 1, 0.0, "dq_max"),
+    ("dq_max", 2, -1.0, "dq_max"),
+    ("ddq_max", 0, 0.0, "ddq_max"),
+    ("ddq_max", 2, -5.0, "ddq_max"),
+    ("ddq_min", 1, 0.0, "ddq_min"),
+    ("ddq_min", 2, 3.0, "ddq_min"),
+    ("q_min", 2, math.nan, "q_min"),
+    ("q_max", 1, math.inf, "q_max"),
+    ("dq_max", 0, math.nan, "dq_max"),
+    ("ddq_max", 1, math.inf, "ddq_max"),
+    ("ddq_min", 2, -math.inf, "ddq_min"),
+]
+
+
+@pytest.mark.parametrize(("field", "joint", "value", "named"), INVALID_LIMITS)
+def test_invalid_limits_name_field_and_joint(field, joint, value, named):
+    values = {name: list(v) for name, v in GOOD.items()}
+    values[field][joint] = value
+    with pytest.raises(InvalidLimitsError) as error:
+        JointLimits(**values)
+    assert isinstance(error.value, ValueError)
+    assert names_field_and_joint(str(error.value), named, joint), str(error.value)
+
+
+def test_invalid_scalar_limit_names_joint_zero():
+    with pytest.raises(InvalidLimitsError, match=r"dq_max\[0\]"):
+        JointLimits(-1.0, 1.0, 0.0, 10.0)
+
+
+def test_limits_of_different_lengths_are_rejected():
+    with pytest.raises(InvalidLimitsError, match="q_max"):
+        JointLimits([-1.0, -1.0], [1.0, 1.0, 1.0], 2.0, 10.0)
+
+
+@pytest.mark.parametrize("value", [[[1.0, 2.0]], "abc", None])
+def test_non_vector_limits_are_rejected(value):
+    with pytest.raises(InvalidLimitsError, match="dq_max"):
+        JointLimits(-1.0, 1.0, value, 10.0)
+
+
+# --------------------------------------------------------------------------------------------
+# Invalid states and time steps: InvalidStateError
+# --------------------------------------------------------------------------------------------
+
+LIMITS = JointLimits(-1.0, 1.0, 2.0, 10.0, [-10.0, -5.0, -10.0])
+STATE_FUNCTIONS = [
+    core.acc_bounds,
+    core.acc_bounds_with_info,
+    core.acc_bounds_from_pos_limits,
+    core.acc_bounds_from_vel_limits,
+    core.acc_bounds_from_viability,
+    core.naive_acc_bounds,
+    core.braking_distance_acc_bounds,
+    lambda q, dq, limits, dt: AccBoundsCalculator(limits, dt)(q, dq),
+]
+
+
+@pytest.mark.parametrize("function", STATE_FUNCTIONS)
+@pytest.mark.parametrize(
+    ("field", "joint", "value"),
+    [("q", 1, math.nan), ("q", 2, math.inf), ("dq", 0, -math.inf), ("dq", 2, math.nan)],
+)
+def test_non_finite_state_names_field_and_joint(function, field, joint, value):
+    state = {"q": np.zeros(3), "dq": np.zeros(3)}
+    state[field][joint] = value
+    with pytest.raises(InvalidStateError) as error:
+        function(state["q"], state["dq"], LIMITS, 0.01)
+    assert names_field_and_joint(str(error.value), field, joint), str(error.value)
+
+
+def test_non_finite_state_in_a_batch_names_the_joint():
+    q = np.zeros((4, 5, 3))
+    q[2, 3, 1] = math.nan
+    with pytest.raises(InvalidStateError) as error:
+        core.acc_bounds(q, np.zeros(3), LIMITS, 0.01)
+    assert names_field_and_joint(str(error.value), "q", 1), str(error.value)
+
+
+def test_inf_times_zero_in_the_fast_path_is_still_caught():
+    # One state of the controller's shape: q @ dq would be inf * 0 = nan, still non-finite.
+    with pytest.raises(InvalidStateError, match="q"):
+        core.acc_bounds(np.array([math.inf, 0.0, 0.0]), np.zeros(3), LIMITS, 0.01)
+
+
+@pytest.mark.parametrize("function", STATE_FUNCTIONS)
+@pytest.mark.parametrize(("q_shape", "dq_shape"), [((2,), (2,)), ((4,), (3,)), ((5, 3), (4, 3))])
+def test_shapes_that_do_not_broadcast(function, q_shape, dq_shape):
+    with pytest.raises(InvalidStateError):
+        function(np.zeros(q_shape), np.zeros(dq_shape), LIMITS, 0.01)
+
+
+TIME_STEP_FUNCTIONS = [
+    *STATE_FUNCTIONS,
+    lambda q, dq, limits, dt: core.satisfies_discretization_condition(limits, dt),
+    lambda q, dq, limits, dt: core.limits_satisfying_discretization_condition(limits, dt),
+]
+
+
+@pytest.mark.parametrize("function", TIME_STEP_FUNCTIONS)
+@pytest.mark.parametrize("dt", [0.0, -0.01, math.nan, math.inf, "abc", [0.01, 0.02]])
+def test_invalid_time_step(function, dt):
+    with pytest.raises(InvalidStateError, match="dt"):
+        function(np.zeros(3), np.zeros(3), LIMITS, dt)
+
+
+def test_valid_inputs_pass_through():
+    lb, ub = core.acc_bounds(np.zeros(3), np.zeros(3), LIMITS, 0.01)
+    assert np.all(lb <= ub) and np.isfinite(lb).all() and np.isfinite(ub).all()
