@@ -67,7 +67,8 @@ body { font-family: system-ui, sans-serif; max-width: 70rem; margin: 2rem auto; 
 table { border-collapse: collapse; margin: 0.5rem 0 1rem; font-size: 0.9rem; }
 th, td { border: 1px solid #ccc; padding: 0.25rem 0.6rem; text-align: right; }
 th { background: #f3f3f3; }
-td:first-child, th:first-child { text-align: left; }
+td:first-child, th:first-child, td.text { text-align: left; }
+td { vertical-align: top; } .scroll { overflow-x: auto; }
 figure { margin: 1rem 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption, caption { font-size: 0.9rem; color: #555; }
 code { background: #f6f6f6; padding: 0 0.2rem; }
@@ -79,6 +80,12 @@ def _inline(text: str) -> str:
     """Escape text, turning `code` spans into <code> (the only inline markup used)."""
     parts = html.escape(text).split("`")
     return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
+
+
+def _cell(text: str) -> str:
+    """A table cell: numbers stay right-aligned, prose (long cells) is left-aligned."""
+    css = ' class="text"' if len(text) > 24 else ""
+    return f"<td{css}>{_inline(text)}</td>"
 
 
 def to_html(title: str, sections: list[Section]) -> str:
@@ -95,10 +102,12 @@ def to_html(title: str, sections: list[Section]) -> str:
                 caption = f"<caption>{_inline(block.caption)}</caption>" if block.caption else ""
                 head = "".join(f"<th>{_inline(h)}</th>" for h in block.header)
                 rows = "".join(
-                    "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>"
-                    for row in block.rows
+                    "<tr>" + "".join(_cell(c) for c in row) + "</tr>" for row in block.rows
                 )
-                body.append(f"<table>{caption}<thead><tr>{head}</tr></thead>{rows}</table>")
+                body.append(
+                    f'<div class="scroll"><table>{caption}<thead><tr>{head}</tr></thead>'
+                    f"{rows}</table></div>"
+                )
             elif isinstance(block, Figure):
                 src, alt = html.escape(block.path), html.escape(block.caption)
                 body.append(

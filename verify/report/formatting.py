@@ -1,0 +1,78 @@
+"""Cell formatting for the report's tables: numbers, verdicts, times, absent values."""
+
+from __future__ import annotations
+
+import math
+
+#: What a table cell shows for an absent value.
+ABSENT = "–"
+
+
+def num(value, digits: int = 3) -> str:
+    """A number with ``digits`` significant digits (``ABSENT`` for None/NaN/non-numbers)."""
+    if value is None or isinstance(value, bool):
+        return ABSENT if value is None else str(value).lower()
+    if isinstance(value, int):
+        return str(value)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if math.isnan(value):
+        return ABSENT
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    if value == 0.0:
+        return "0"
+    if 1e-3 <= abs(value) < 1e5:
+        text = f"{value:.{digits}g}"
+        return f"{value:.0f}" if "e" in text else text
+    return f"{value:.{max(digits - 1, 0)}e}"
+
+
+def fixed(value, decimals: int = 3) -> str:
+    """A number with a fixed number of decimals."""
+    if value is None:
+        return ABSENT
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return ABSENT if math.isnan(value) else f"{value:.{decimals}f}"
+
+
+def percent(value, decimals: int = 1) -> str:
+    """A fraction as a percentage."""
+    if value is None:
+        return ABSENT
+    value = float(value)
+    return ABSENT if math.isnan(value) else f"{100.0 * value:.{decimals}f} %"
+
+
+def yes_no(value) -> str:
+    """``yes``/``no``; ``ABSENT`` for None."""
+    if value is None:
+        return ABSENT
+    return "yes" if value else "no"
+
+
+def verdict(value) -> str:
+    """A reproduction verdict: ``reproduced``, ``not reproduced`` or ``not measured``."""
+    if value is None:
+        return "not measured"
+    if isinstance(value, str):
+        return value
+    return "reproduced" if value else "not reproduced"
+
+
+def seconds(value) -> str:
+    """A duration with an SI prefix (``1.23 ms``)."""
+    if value is None:
+        return ABSENT
+    value = float(value)
+    if math.isnan(value):
+        return ABSENT
+    for unit, scale in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("ns", 1e-9)):
+        if abs(value) >= scale:
+            return f"{value / scale:.3g} {unit}"
+    return f"{value:.3g} s"
