@@ -1,0 +1,87 @@
+"""The shared mathematics of the truncated problem (4): verify.oracles.horizon (no solver)."""
+
+import numpy as np
+import pytest
+
+from verify.oracles.horizon import (
+    certificate,
+    horizon_length,
+    in_feasible_set,
+    position_margins,
+    recursion_residuals,
+)
+from verify.parameters import ParameterSet
+
+FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
+
+
+def _certified(c0, c1, c2, h):
+    """Whether some mu >= 0 satisfies the certificate, by a scan of mu plus the best mu.
+
+    For fixed coefficients ``4 y z - x^2`` is concave in ``mu`` with maximiser
+    ``h c1 + 2 c0``; ``z`` grows with ``mu``, so the scan covers the larger values too.
+    """
+    best = max(h * c1 + 2.0 * c0, 0.0)
+    mu = np.concatenate([[best], np.linspace(0.0, 10.0 * (abs(best) + abs(h * c1) + 1.0), 4001)])
+    x, y, z = certificate(c0, c1, c2, mu, h)
+    return bool(np.any((y >= 0) & (z >= 0) & (x * x <= 4.0 * y * z)))
+
+
+def test_certificate_is_exactly_nonnegativity_on_the_step():
+    """DESIGN §3: c0 + c1 t + c2 t^2 >= 0 on [0, h] iff the certificate holds for some mu."""
+    rng = np.random.default_rng(3)
+    h = 0.1
+    t = np.linspace(0.0, h, 20001)
+    checked = 0
+    for _ in range(1500):
+        c0 = rng.uniform(-0.05, 1.0) * 10.0 ** rng.uniform(-3, 0)
+        c1, c2 = rng.normal(0.0, 2.0), rng.normal(0.0, 20.0)
+        lowest = np.min(c0 + c1 * t + c2 * t * t)
+        if abs(lowest) < 1e-6:  # too close to call on a finite t grid
+            continue
+        assert _certified(c0, c1, c2, h) == (lowest >= 0), (c0, c1, c2, lowest)
+        checked += 1
+    assert checked > 1000
+
+
+def test_certificate_of_a_tangent_step_is_on_the_cone_boundary():
+    """A margin touching zero inside the step (an active limit) has x^2 = 4 y z, mu = 0."""
+    h, dq, a = 0.1, 0.5, -10.0  # peak at t = 0.05, margin 0 there
+    c0 = dq * dq / (2.0 * -a)
+    x, y, z = certificate(c0, -dq, -0.5 * a, 0.0, h)
+    assert x * x == pytest.approx(4.0 * y * z)
+    assert not _certified(c0 * (1.0 - 1e-6), -dq, -0.5 * a, h)
+
+
+def test_recursion_residuals_vanish_on_eq_1():
+    rng = np.random.default_rng(0)
+    dt, a = 0.1, rng.uniform(-10.0, 10.0, 6)
+    q, dq = [0.1], [0.3]
+    for a_k in a:  # eq. (1), step by step
+        q.append(q[-1] + dt * dq[-1] + 0.5 * dt * dt * a_k)
+        dq.append(dq[-1] + dt * a_k)
+    for residual in recursion_residuals(np.array(q), np.array(dq), a, dt):
+        np.testing.assert_allclose(residual, 0.0, atol=1e-15)
+
+
+def test_position_margins_are_the_distances_to_the_limits_inside_a_step():
+    q, dq, a, t = 0.2, -0.7, 3.0, 0.037
+    position = q + t * dq + 0.5 * t * t * a  # eq. (5)
+    margins = position_margins(q, dq, a, FIG3.limits)
+    c0, c1, c2 = margins["upper"]
+    assert c0 + c1 * t + c2 * t * t == pytest.approx(FIG3.q_max - position)
+    c0, c1, c2 = margins["lower"]
+    assert c0 + c1 * t + c2 * t * t == pytest.approx(position - FIG3.q_min)
+
+
+def test_horizon_length_defaults_to_n_star():
+    assert horizon_length(FIG3) == FIG3.stopping_steps == 4
+    assert horizon_length(FIG3, 9) == 9
+    with pytest.raises(ValueError, match="at least one step"):
+        horizon_length(FIG3, 0)
+
+
+def test_feasible_set_is_eq_3():
+    assert in_feasible_set(0.5, -2.0, FIG3.limits)
+    assert not in_feasible_set(0.5 + 1e-12, 0.0, FIG3.limits)
+    assert not in_feasible_set(0.0, 2.0 + 1e-12, FIG3.limits)
