@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.bounds import bounds_provider
-from controllers.joint_space import JointSpaceController
+from controllers.joint_space import JointSpaceController, desired_acceleration
 from controllers.scenarios.joint_space import DT, KD, KP, fig4_limits
 
 from .entries import Entry
@@ -23,7 +23,7 @@ def controller_step(quick: bool = False) -> Entry:
     q_ref = q.copy()
     q_ref[0] = limits.q_max[0] + 0.1
     controller = JointSpaceController(bounds_provider("viability", limits, DT), q_ref, KP, KD)
-    desired = np.full(n, 3.0)
+    desired = desired_acceleration(q, dq, q_ref, KP, KD)
     lb, ub = controller.bounds(q, dq)
     repeats = 3 if quick else 7
     timing = measure(lambda: controller(q, dq), repeats=repeats)

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from tqdm import tqdm
 
-from . import controller_bench, core_bench, torque_bench
+from . import controller_bench, core_bench, oracle_bench, torque_bench
 from .entries import Entry
 from .timing import machine
 
@@ -15,6 +15,8 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_batch,
     core_bench.core_single_call,
     torque_bench.torque_bounds,
+    oracle_bench.oracle_ipopt,
+    oracle_bench.oracle_socp,
     controller_bench.controller_step,
 ]
 
@@ -22,6 +24,8 @@ ENTRIES: list[Callable[[bool], Entry]] = [
 CURVES = {
     "core_batch_size": core_bench.batch_scaling,
     "core_joints": core_bench.joint_scaling,
+    "oracle_horizon_ipopt": oracle_bench.ipopt_horizon_scaling,
+    "oracle_horizon_socp": oracle_bench.socp_horizon_scaling,
 }
 
 

@@ -505,7 +505,7 @@ def performance(ctx: Context) -> Section:
                     + " (log-log).",
                 )
             )
-        if "oracle_horizon" not in curves:
+        if not any(curve.startswith("oracle_horizon") for curve in curves):
             section.add("No oracle-versus-horizon curve in `benchmarks.json` (not benchmarked).")
     return section
 
