@@ -1,0 +1,173 @@
+"""``python -m verify certify`` end to end (verify.commands.certify)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import core
+import verify.campaign
+from verify import cli, executors
+from verify.oracles.base import Oracle, OracleResult, Tolerance
+
+ROOT = Path(__file__).resolve().parents[2]
+
+TINY = """
+[[parameter_sets]]
+name = "fig3"
+q_min = -0.5
+q_max = 0.5
+dq_max = 2.0
+ddq_max = 10.0
+dt = 0.1
+
+[[parameter_sets]]
+name = "violates_11"
+q_min = -0.05
+q_max = 0.05
+dq_max = 0.5
+ddq_max = 10.0
+dt = 0.1
+"""
+
+
+class ClosedFormDouble(Oracle):
+    """Test double: the closed form itself (``flaky``: fails at the velocity limit)."""
+
+    name = "double"
+
+    def __init__(self, params, flaky=False, **options):
+        super().__init__(params)
+        self.flaky = flaky
+
+    def tolerance(self):
+        return Tolerance(1e-9, "test double")
+
+    def solve(self, q, dq):
+        p = self.params
+        if self.flaky and abs(dq) == p.dq_max:
+            return OracleResult(math.nan, math.nan, status="Solve_Failed")
+        if not core.is_viable([q], [dq], p.limits)[0]:
+            return OracleResult(math.nan, math.nan, status="infeasible")
+        lb, ub = core.acc_bounds([q], [dq], p.limits, p.dt)
+        return OracleResult(float(lb[0]), float(ub[0]))
+
+
+def factory(name, params, **options):
+    return ClosedFormDouble(params, flaky=name == "flaky", **options)
+
+
+@pytest.fixture
+def cli_with_doubles(monkeypatch):
+    """``cli.main`` with only the certify command and the doubles as the oracle registry."""
+    monkeypatch.setattr(cli, "COMMANDS", {"certify": cli.COMMANDS["certify"]})
+    monkeypatch.setattr(executors, "DaskExecutor", executors.UnavailableDaskExecutor)
+    monkeypatch.setattr(executors, "_dask_executor_class", lambda: executors.DaskExecutor)
+    monkeypatch.setattr(verify.campaign, "default_oracle_factory", factory)
+    monkeypatch.setattr(
+        verify.campaign, "available_oracles", lambda: ("ipopt", "socp", "dense", "flaky")
+    )
+    return cli.main
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    return path
+
+
+def certify(main, tmp_path, tiny, *extra):
+    argv = ["certify", "--out", str(tmp_path / "out"), "--config", str(tiny), "--samples", "8"]
+    return main([*argv, "--workers", "1", "--no-progress", *extra])
+
+
+def test_end_to_end_with_doubles(cli_with_doubles, tmp_path, tiny, capsys):
+    assert certify(cli_with_doubles, tmp_path, tiny) == 0
+    out = capsys.readouterr().out
+    assert "certified: true" in out and "violates_11" in out
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
+    assert cert["certified"] is True
+    assert set(cert["oracles"]) == {"ipopt", "socp", "dense"}
+    assert [p["name"] for p in cert["parameter_sets"]] == ["fig3", "violates_11"]
+    assert cert["parameter_sets"][1]["oracle_options"]["ipopt"] == {"n_steps": 12}
+    assert sum(cert["regions"].values()) == 16
+    assert (tmp_path / "out" / "campaign.sqlite").is_file()
+    # resume of a finished run redoes nothing and certifies the same
+    assert certify(cli_with_doubles, tmp_path, tiny, "--resume") == 0
+    captured = capsys.readouterr()
+    assert "resume: 2 of 2 tasks already complete" in captured.err
+    assert "(2 tasks, 2 resumed" in captured.out
+
+
+def test_not_certified_exits_1(cli_with_doubles, tmp_path, tiny, capsys):
+    assert certify(cli_with_doubles, tmp_path, tiny, "--oracles", "flaky") == 1
+    assert "certified: false" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--executor", "dask", "--scheduler", "tcp://127.0.0.1:8786"], "dask executor not"),
+        (["--oracles", "nope"], "unknown oracle(s) ['nope']"),
+        (["--samples", "0"], "--samples must be >= 1"),
+    ],
+)
+def test_errors_exit_2(cli_with_doubles, tmp_path, tiny, capsys, extra, message):
+    assert certify(cli_with_doubles, tmp_path, tiny, *extra) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_bad_config_and_resume_mismatch(cli_with_doubles, tmp_path, tiny, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(TINY.replace("dq_max = 2.0", "dq_max = -2.0"))
+    assert certify(cli_with_doubles, tmp_path, bad) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "parameter_sets[0] (name 'fig3')" in err and "dq_max" in err
+    assert certify(cli_with_doubles, tmp_path, tiny) == 0
+    assert certify(cli_with_doubles, tmp_path, tiny, "--resume", "--seed", "3") == 2
+    assert "seed: stored 0, requested 3" in capsys.readouterr().err
+
+
+def _real_cli_available() -> bool:
+    from verify.campaign import available_oracles
+
+    if not {"ipopt", "socp", "dense"} <= set(available_oracles() or ()):
+        return False
+    modules = {module for module, _ in cli.COMMANDS.values()}
+    return all(importlib.util.find_spec(f"verify.commands.{m}") for m in modules)
+
+
+@pytest.mark.skipif(not _real_cli_available(), reason="oracles or other commands not there yet")
+def test_real_cli_tiny_campaign(tmp_path, tiny):
+    one = tmp_path / "one.toml"
+    one.write_text(TINY.split('[[parameter_sets]]\nname = "violates_11"')[0])
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "verify",
+            "certify",
+            "--out",
+            str(tmp_path / "out"),
+            "--config",
+            str(one),
+            "--samples",
+            "6",
+            "--workers",
+            "1",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
+    assert cert["certified"] is True

@@ -1,0 +1,106 @@
+"""The SQLite store (verify.store)."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+
+import pytest
+
+from verify.parameters import ConfigError
+from verify.store import STORE_NAME, CampaignStore, ResultRow, config_differences
+
+CONFIG = {"seed": 0, "samples": 3, "oracles": ["a"], "oracle_options": {"s": {"a": {"n": 4}}}}
+
+
+def row(index: int, oracle: str = "a", task: str = "s#0000", lb: float = -1.0, **kw) -> ResultRow:
+    values = dict(
+        parameter_set="s",
+        state_index=index,
+        oracle=oracle,
+        task_id=task,
+        q=0.1 * index,
+        dq=0.0,
+        stratum="corner",
+        region=4,
+        viable=True,
+        repaired=False,
+        margin=0.5,
+        cf_lb=-1.0,
+        cf_ub=1.0,
+        lb=lb,
+        ub=1.0,
+        lb_outer=math.nan,
+        ub_outer=math.nan,
+        err_lb=abs(-1.0 - lb),
+        err_ub=0.0,
+        status="ok",
+        solve_time=0.01,
+    )
+    values.update(kw)
+    return ResultRow(**values)
+
+
+def test_rows_round_trip_with_nan(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        rows = [row(0), row(1, lb=math.nan, status="infeasible", err_lb=math.nan)]
+        store.write_tasks([("s#0000", "s", rows)])
+        back = store.rows()
+    assert back[0] == rows[0]
+    assert math.isnan(back[1].lb) and math.isnan(back[1].lb_outer)
+    assert back[1].status == "infeasible"
+
+
+def test_no_duplicated_rows(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tasks([("s#0000", "s", [row(0), row(1)])])
+        store.write_tasks([("s#0000", "s", [row(0, lb=-0.5), row(1)])])  # task redone
+        store.write_tasks([("s#0001", "s", [row(1, task="s#0001", lb=-0.25)])])  # same key
+        assert store.count_rows() == 2
+        assert {r.state_index: r.lb for r in store.rows()} == {0: -0.5, 1: -0.25}
+        assert store.completed_tasks() == {"s#0000", "s#0001"}
+    with pytest.raises(sqlite3.IntegrityError):
+        connection = sqlite3.connect(tmp_path / STORE_NAME)
+        values = tuple(getattr(row(0), c) for c in ResultRow.__dataclass_fields__)
+        connection.execute(f"INSERT INTO results VALUES ({', '.join('?' * len(values))})", values)
+
+
+def test_resume_checks_configuration(tmp_path):
+    CampaignStore.open(tmp_path, CONFIG, resume=False).close()
+    CampaignStore.open(tmp_path, CONFIG, resume=True).close()
+    other = {**CONFIG, "seed": 1, "oracle_options": {"s": {"a": {"n": 8}}}}
+    with pytest.raises(ConfigError) as error:
+        CampaignStore.open(tmp_path, other, resume=True)
+    message = str(error.value)
+    assert "--resume" in message and "seed: stored 0, requested 1" in message
+    assert "oracle_options.s.a.n: stored 4, requested 8" in message
+
+
+def test_fresh_run_replaces_store(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tasks([("s#0000", "s", [row(0)])])
+    with CampaignStore.open(tmp_path, {**CONFIG, "seed": 5}, resume=False) as store:
+        assert store.count_rows() == 0
+        assert store.config()["seed"] == 5
+
+
+def test_tolerances(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tolerances([("s", "a", 1e-6, "why"), ("s", "b", math.nan, "failed")])
+        store.write_tolerances([("s", "a", 2e-6, "why now")])
+        tol = store.tolerances()
+    assert tol[("s", "a")] == (2e-6, "why now")
+    assert math.isnan(tol[("s", "b")][0])
+    with CampaignStore.open(tmp_path, CONFIG, resume=True) as store:
+        # a failed build elsewhere never erases a known tolerance; a known one replaces nan
+        store.write_tasks([], [("s", "a", math.nan, "failed"), ("s", "b", 3e-6, "built")])
+        tol = store.tolerances()
+    assert tol[("s", "a")] == (2e-6, "why now") and tol[("s", "b")] == (3e-6, "built")
+
+
+def test_config_differences():
+    assert config_differences({"a": 1}, {"a": 1}) == []
+    assert config_differences({"a": 1}, {"b": 1}) == [
+        'a: stored 1, requested "<absent>"',
+        'b: stored "<absent>", requested 1',
+    ]

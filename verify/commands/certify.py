@@ -1,0 +1,137 @@
+"""``python -m verify certify``: certify Algorithm 3 against the numerical oracles.
+
+Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (DESIGN contract), prints the
+summary table and exits 0 when certified, 1 when not, 2 on a configuration or executor
+error, 130 when interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and
+``--resume`` continues). ``--quick`` only lowers the number of states per set (same code path).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from pathlib import Path
+
+#: States per parameter set of the default run and of --quick. The default campaign (18 sets,
+#: three oracles, 3600 states) took about 3-5 minutes on the 2-core development machine
+#: (--quick: about 13 s); see the report of the campaign issue for the measurements.
+DEFAULT_SAMPLES = 200
+QUICK_SAMPLES = 12
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="TOML file of [[parameter_sets]] tables (default: the built-in sets)",
+    )
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help=f"states per parameter set (default {DEFAULT_SAMPLES}, {QUICK_SAMPLES} with --quick)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help=f"worker processes (default os.cpu_count() = {os.cpu_count()})",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the campaign in --out (same configuration required)",
+    )
+    parser.add_argument(
+        "--executor", choices=("local", "dask"), default="local", help="where tasks run"
+    )
+    parser.add_argument(
+        "--scheduler", default=None, help="dask scheduler address (with --executor dask)"
+    )
+    parser.add_argument(
+        "--oracles",
+        default=None,
+        help="comma-separated oracle names (default: ipopt,socp,dense)",
+    )
+    parser.add_argument("--chunk-size", type=int, default=None, help="states per task (default 20)")
+    parser.add_argument("--quick", action="store_true", help="few states per set, for smoke tests")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def build_config(args):
+    """The :class:`~verify.campaign.CampaignConfig` of the command line."""
+    from verify.campaign import DEFAULT_CHUNK_SIZE, DEFAULT_ORACLES, CampaignConfig
+    from verify.config import default_parameter_sets, load_parameter_sets
+
+    sets = load_parameter_sets(args.config) if args.config else default_parameter_sets()
+    samples = args.samples
+    if samples is None:
+        samples = QUICK_SAMPLES if args.quick else DEFAULT_SAMPLES
+    oracles = DEFAULT_ORACLES
+    if args.oracles:
+        oracles = tuple(name.strip() for name in args.oracles.split(",") if name.strip())
+    return CampaignConfig(
+        parameter_sets=tuple(sets),
+        samples=samples,
+        seed=args.seed,
+        oracles=oracles,
+        chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
+    )
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM as Ctrl-C: the campaign commits what has finished before it stops."""
+    raise KeyboardInterrupt
+
+
+def run(args) -> int:
+    from verify.campaign import run_campaign
+    from verify.certificate import format_summary
+    from verify.executors import ExecutorError, make_executor
+    from verify.parameters import ConfigError
+
+    try:
+        config = build_config(args)
+        executor = make_executor(args.executor, args.workers, args.scheduler)
+    except (ConfigError, ExecutorError) as error:
+        print(f"certify: error: {error}", file=sys.stderr)
+        return 2
+    print(
+        f"certify: {len(config.parameter_sets)} parameter sets x {config.samples} states, "
+        f"oracles {', '.join(config.oracles)}, seed {config.seed}, {executor.describe()}"
+        + (", resuming" if args.resume else ""),
+        file=sys.stderr,
+    )
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        with executor:
+            outcome = run_campaign(
+                config,
+                args.out,
+                executor=executor,
+                resume=args.resume,
+                progress=not args.no_progress,
+                log=lambda message: print(f"certify: {message}", file=sys.stderr),
+            )
+    except (ConfigError, ExecutorError) as error:
+        print(f"certify: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"certify: interrupted; finished tasks are in {args.out}/campaign.sqlite, "
+            "rerun with --resume (and the same options) to continue",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    print(format_summary(outcome.certificate))
+    print(
+        f"wrote {outcome.certificate_path} and {outcome.store_path} "
+        f"({outcome.tasks_total} tasks, {outcome.tasks_skipped} resumed, "
+        f"{outcome.wall_time:.1f} s)"
+    )
+    return 0 if outcome.certificate["certified"] else 1

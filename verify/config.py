@@ -1,0 +1,198 @@
+"""Parameter sets of a certification campaign: a TOML file or the built-in defaults.
+
+A configuration file holds one ``[[parameter_sets]]`` table per set, with the six fields
+of the DESIGN contract::
+
+    [[parameter_sets]]
+    name = "fig3"
+    q_min = -0.5      # rad
+    q_max = 0.5       # rad
+    dq_max = 2.0      # rad/s
+    ddq_max = 10.0    # rad/s^2 (symmetric: ddq_min = -ddq_max, as in the paper)
+    dt = 0.1          # s
+
+Every problem raises :class:`~verify.parameters.ConfigError` naming the file, the table
+(index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
+paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
+set that violates condition (11).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from verify.parameters import FIELDS, ConfigError, ParameterSet
+
+#: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
+#: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
+BAXTER_DDQ_MAX = 12.0
+#: Control time steps of the Baxter sets [s]: the paper's 0.01 s and twice it.
+BAXTER_TIME_STEPS = (0.01, 0.02)
+
+#: Top-level keys a configuration file may hold.
+TOP_LEVEL_KEYS = ("parameter_sets",)
+
+
+def _where(path, index: int, table) -> str:
+    name = table.get("name") if isinstance(table, dict) else None
+    label = f"parameter_sets[{index}]"
+    if isinstance(name, str) and name:
+        label += f" (name {name!r})"
+    return f"{path}: {label}"
+
+
+def _check_table(path, index: int, table) -> ParameterSet:
+    """Validate one ``[[parameter_sets]]`` table field by field."""
+    where = _where(path, index, table)
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
+    unknown = sorted(set(table) - set(FIELDS))
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)}"
+        )
+    for field in FIELDS:
+        if field not in table:
+            raise ConfigError(f"{where}: missing key {field!r}")
+    name = table["name"]
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"{where}: field 'name' must be a non-empty string, got {name!r}")
+    for field in FIELDS[1:]:
+        value = table[field]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(
+                f"{where}: field {field!r} must be a number, got {type(value).__name__} {value!r}"
+            )
+        if not math.isfinite(value):
+            raise ConfigError(f"{where}: field {field!r} must be finite, got {value!r}")
+    if table["q_min"] >= table["q_max"]:
+        raise ConfigError(
+            f"{where}: field 'q_min' must be < q_max, got q_min={table['q_min']} >= "
+            f"q_max={table['q_max']}"
+        )
+    for field in ("dq_max", "ddq_max", "dt"):
+        if table[field] <= 0:
+            raise ConfigError(f"{where}: field {field!r} must be positive, got {table[field]}")
+    try:
+        return ParameterSet(**{field: table[field] for field in FIELDS})
+    except ConfigError as error:  # anything ParameterSet checks beyond the above
+        raise ConfigError(f"{where}: {error}") from None
+
+
+def check_unique(sets: list[ParameterSet], where: str = "parameter sets") -> list[ParameterSet]:
+    """Refuse two sets with the same name (names key the store and the certificate)."""
+    seen: dict[str, int] = {}
+    for index, params in enumerate(sets):
+        if params.name in seen:
+            raise ConfigError(
+                f"{where}: parameter_sets[{index}]: duplicate name {params.name!r} "
+                f"(already used by parameter_sets[{seen[params.name]}])"
+            )
+        seen[params.name] = index
+    return sets
+
+
+def parse_parameter_sets(data: dict, path: str | Path = "<config>") -> list[ParameterSet]:
+    """Parameter sets from an already parsed TOML document."""
+    unknown = sorted(set(data) - set(TOP_LEVEL_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"{path}: unknown top-level key(s) {unknown}; expected [[parameter_sets]] tables"
+        )
+    tables = data.get("parameter_sets")
+    if tables is None:
+        raise ConfigError(f"{path}: no [[parameter_sets]] table")
+    if not isinstance(tables, list) or not tables:
+        raise ConfigError(f"{path}: 'parameter_sets' must be a non-empty array of tables")
+    sets = [_check_table(path, index, table) for index, table in enumerate(tables)]
+    return check_unique(sets, str(path))
+
+
+def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
+    """Read and validate a TOML file of ``[[parameter_sets]]`` tables."""
+    path = Path(path)
+    try:
+        with path.open("rb") as file:
+            data = tomllib.load(file)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: configuration file not found") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: invalid TOML: {error}") from None
+    return parse_parameter_sets(data, path)
+
+
+def paper_parameter_sets() -> list[ParameterSet]:
+    """The parameter sets of the paper's figures.
+
+    * ``fig1``: Fig. 1 gives no time step; 0.01 s (the paper's control step, Section V) is
+      used.
+    * ``fig3``: Fig. 3, exactly as printed (dt = 0.1 s).
+    * ``fig4``: Fig. 4 gives only ``q_max = 2`` rad for the first Baxter joint; the symmetric
+      ``q_min = -2`` rad is used (the lower limit is never approached in that scenario).
+    """
+    return [
+        ParameterSet("fig1", q_min=-1.0, q_max=1.0, dq_max=5.0, ddq_max=15.0, dt=0.01),
+        ParameterSet("fig3", q_min=-0.5, q_max=0.5, dq_max=2.0, ddq_max=10.0, dt=0.1),
+        ParameterSet("fig4", q_min=-2.0, q_max=2.0, dq_max=2.0, ddq_max=12.0, dt=0.01),
+    ]
+
+
+def baxter_parameter_sets(
+    side: str = "right",
+    ddq_max: float = BAXTER_DDQ_MAX,
+    time_steps: tuple[float, ...] = BAXTER_TIME_STEPS,
+) -> list[ParameterSet]:
+    """One set per Baxter arm joint and time step, with the URDF position/velocity limits.
+
+    The limits are read through :func:`controllers.robot.baxter_arm` and
+    :func:`controllers.robot.arm_limits`; the URDF has no acceleration limits, so every
+    joint gets ``ddq_max`` (default 12 rad/s^2, the paper's Fig. 4 value).
+    """
+    from controllers.robot import arm_joint_names, arm_limits, baxter_arm
+
+    limits = arm_limits(baxter_arm(side), ddq_max)
+    sets = []
+    for dt in time_steps:
+        for j, joint in enumerate(arm_joint_names(side)):
+            sets.append(
+                ParameterSet(
+                    f"baxter_{joint}_dt{dt:g}",
+                    q_min=float(limits.q_min[j]),
+                    q_max=float(limits.q_max[j]),
+                    dq_max=float(limits.dq_max[j]),
+                    ddq_max=float(limits.ddq_max[j]),
+                    dt=dt,
+                )
+            )
+    return sets
+
+
+def violating_parameter_set() -> ParameterSet:
+    """A set outside condition (11): ``dq_max = 0.5 < dt ddq_max = 1``.
+
+    With ``q`` in [-0.05, 0.05] rad and dt = 0.1 s, ``V`` is strictly smaller than ``Vc``;
+    the campaign measures how far Algorithm 3 is from (4) there instead of assuming it.
+    """
+    params = ParameterSet("violates_11", q_min=-0.05, q_max=0.05, dq_max=0.5, ddq_max=10.0, dt=0.1)
+    assert not params.condition_11
+    return params
+
+
+def default_parameter_sets() -> list[ParameterSet]:
+    """The built-in campaign: 3 paper sets, 14 Baxter sets and 1 set violating (11)."""
+    sets = [*paper_parameter_sets(), *baxter_parameter_sets(), violating_parameter_set()]
+    return check_unique(sets, "built-in parameter sets")
+
+
+def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
+    """Serialise parameter sets in the format :func:`load_parameter_sets` reads."""
+    lines = []
+    for params in sets:
+        lines.append("[[parameter_sets]]")
+        lines.append(f'name = "{params.name}"')
+        for field in FIELDS[1:]:
+            lines.append(f"{field} = {getattr(params, field)!r}")
+        lines.append("")
+    return "\n".join(lines)

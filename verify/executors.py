@@ -1,0 +1,208 @@
+"""Where campaign tasks run: one small interface, several back ends.
+
+An :class:`Executor` maps a picklable, module-level function over a sequence of tasks and
+yields the results *in completion order* (the campaign writes each result as it arrives
+and does not care about order). Implementations:
+
+* :class:`SerialExecutor`: in this process, in order (``--workers 1``, tests, debugging);
+* :class:`LocalExecutor`: a :class:`concurrent.futures.ProcessPoolExecutor` with
+  ``--workers`` processes (default ``os.cpu_count()``);
+* ``DaskExecutor``: a ``distributed`` cluster at ``--scheduler ADDR``, implemented in
+  :mod:`verify.dask_executor` (another issue); while that module is absent,
+  ``--executor dask`` raises :class:`ExecutorError` ("dask executor not available yet").
+
+A new back end only has to implement :meth:`Executor.map` (and :meth:`Executor.close` if
+it holds resources); the function it runs caches expensive state (the oracles) per worker
+process itself, see :mod:`verify.campaign`.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+EXECUTORS = ("local", "dask")
+
+#: Thread pools limited to one thread in each worker process: the campaign parallelises
+#: over processes, and nested thread pools on a small machine only oversubscribe it.
+SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _init_worker(parent: int) -> None:
+    """Runs in each worker before any task (and so before numpy or a solver is imported).
+
+    Limits thread pools, and starts a watchdog that ends the worker when the campaign
+    process disappears: a hard-killed run (SIGKILL) leaves no orphan workers behind (they
+    would otherwise wait forever on the task queue, whose other end their siblings hold).
+    """
+    for name in SINGLE_THREAD_ENV:
+        os.environ.setdefault(name, "1")
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+class ExecutorError(RuntimeError):
+    """An executor cannot be created or lost its workers."""
+
+
+class Executor(ABC):
+    """Runs ``fn(task)`` for every task and yields the results as they complete."""
+
+    name = "executor"
+
+    @abstractmethod
+    def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
+        """Yield ``fn(task)`` for each task, in completion order.
+
+        An exception raised by ``fn`` propagates out of the iterator (the campaign's task
+        function never raises for a solver failure: it records it in the result).
+        """
+
+    def close(self) -> None:  # noqa: B027 - optional hook, most executors hold nothing
+        """Release workers; the executor is not used afterwards."""
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def describe(self) -> str:
+        return self.name
+
+
+class SerialExecutor(Executor):
+    """Everything in the calling process, in task order."""
+
+    name = "serial"
+
+    def map(self, fn, tasks):
+        for task in tasks:
+            yield fn(task)
+
+
+class LocalExecutor(Executor):
+    """A pool of local worker processes (:class:`concurrent.futures.ProcessPoolExecutor`).
+
+    Workers are started with the ``spawn`` method by default: the parent may hold threads
+    (tqdm's monitor, solver thread pools) that ``fork`` would copy in an undefined state.
+    At most ``2 * workers`` tasks are in flight, so a long task list is not pickled at once.
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None, mp_context: str = "spawn") -> None:
+        workers = (os.cpu_count() or 1) if workers is None else int(workers)
+        if workers < 1:
+            raise ExecutorError(f"--workers must be >= 1, got {workers}")
+        self.workers = workers
+        self.mp_context = mp_context
+        self._pool: ProcessPoolExecutor | None = None
+
+    def _ensure_pool(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            context = multiprocessing.get_context(self.mp_context)
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=context,
+                initializer=_init_worker,
+                initargs=(os.getpid(),),
+            )
+        return self._pool
+
+    def map(self, fn, tasks):
+        pool = self._ensure_pool()
+        pending = iter(tasks)
+        running = set()
+        window = 2 * self.workers
+        try:
+            for task in pending:
+                running.add(pool.submit(fn, task))
+                if len(running) >= window:
+                    break
+            while running:
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool as error:
+                        raise ExecutorError(
+                            f"a worker process died ({error}); what finished is stored, "
+                            "rerun with --resume to continue"
+                        ) from error
+                    yield result
+                    for task in pending:
+                        running.add(pool.submit(fn, task))
+                        break
+        finally:
+            for future in running:
+                future.cancel()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def describe(self) -> str:
+        return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"
+
+
+class UnavailableDaskExecutor(Executor):
+    """Stand-in for the ``distributed`` back end while :mod:`verify.dask_executor` is absent."""
+
+    name = "dask"
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None) -> None:
+        raise ExecutorError(
+            "dask executor not available yet (use --executor local); "
+            f"requested scheduler {scheduler!r}"
+        )
+
+    def map(self, fn, tasks):  # pragma: no cover - never constructed
+        raise NotImplementedError
+
+
+#: The class behind ``--executor dask``: :class:`verify.dask_executor.DaskExecutor` when that
+#: module exists (imported lazily by :func:`make_executor`), else the stand-in.
+DaskExecutor: type[Executor] = UnavailableDaskExecutor
+
+
+def _dask_executor_class() -> type[Executor]:
+    if DaskExecutor is not UnavailableDaskExecutor:  # set explicitly (e.g. by a test)
+        return DaskExecutor
+    try:
+        from verify.dask_executor import DaskExecutor as implementation
+    except ImportError:
+        return UnavailableDaskExecutor
+    return implementation
+
+
+def make_executor(kind: str = "local", workers: int | None = None, scheduler: str | None = None):
+    """The executor for ``--executor KIND --workers W --scheduler ADDR``.
+
+    ``local`` with one worker runs in this process (:class:`SerialExecutor`): same code path,
+    no process start-up.
+    """
+    if kind == "local":
+        if scheduler is not None:
+            raise ExecutorError("--scheduler is only meaningful with --executor dask")
+        n = (os.cpu_count() or 1) if workers is None else int(workers)
+        if n < 1:
+            raise ExecutorError(f"--workers must be >= 1, got {n}")
+        return SerialExecutor() if n == 1 else LocalExecutor(n)
+    if kind == "dask":
+        return _dask_executor_class()(scheduler, workers)
+    raise ExecutorError(f"unknown executor {kind!r}; choose from {', '.join(EXECUTORS)}")
