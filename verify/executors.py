@@ -7,9 +7,9 @@ and does not care about order). Implementations:
 * :class:`SerialExecutor`: in this process, in order (``--workers 1``, tests, debugging);
 * :class:`LocalExecutor`: a :class:`concurrent.futures.ProcessPoolExecutor` with
   ``--workers`` processes (default ``os.cpu_count()``);
-* ``DaskExecutor``: a ``distributed`` cluster at ``--scheduler ADDR``, implemented in
-  :mod:`verify.dask_executor` (another issue); while that module is absent,
-  ``--executor dask`` raises :class:`ExecutorError` ("dask executor not available yet").
+* :class:`verify.dask_executor.DaskExecutor`: a ``distributed`` cluster at
+  ``--scheduler ADDR`` (or a local cluster of ``--workers`` processes without it), imported
+  lazily by :func:`make_executor` so that local runs never import ``distributed``.
 
 A new back end only has to implement :meth:`Executor.map` (and :meth:`Executor.close` if
 it holds resources); the function it runs caches expensive state (the oracles) per worker
@@ -160,36 +160,6 @@ class LocalExecutor(Executor):
         return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"
 
 
-class UnavailableDaskExecutor(Executor):
-    """Stand-in for the ``distributed`` back end while :mod:`verify.dask_executor` is absent."""
-
-    name = "dask"
-
-    def __init__(self, scheduler: str | None = None, workers: int | None = None) -> None:
-        raise ExecutorError(
-            "dask executor not available yet (use --executor local); "
-            f"requested scheduler {scheduler!r}"
-        )
-
-    def map(self, fn, tasks):  # pragma: no cover - never constructed
-        raise NotImplementedError
-
-
-#: The class behind ``--executor dask``: :class:`verify.dask_executor.DaskExecutor` when that
-#: module exists (imported lazily by :func:`make_executor`), else the stand-in.
-DaskExecutor: type[Executor] = UnavailableDaskExecutor
-
-
-def _dask_executor_class() -> type[Executor]:
-    if DaskExecutor is not UnavailableDaskExecutor:  # set explicitly (e.g. by a test)
-        return DaskExecutor
-    try:
-        from verify.dask_executor import DaskExecutor as implementation
-    except ImportError:
-        return UnavailableDaskExecutor
-    return implementation
-
-
 def make_executor(kind: str = "local", workers: int | None = None, scheduler: str | None = None):
     """The executor for ``--executor KIND --workers W --scheduler ADDR``.
 
@@ -204,5 +174,7 @@ def make_executor(kind: str = "local", workers: int | None = None, scheduler: st
             raise ExecutorError(f"--workers must be >= 1, got {n}")
         return SerialExecutor() if n == 1 else LocalExecutor(n)
     if kind == "dask":
-        return _dask_executor_class()(scheduler, workers)
+        from verify.dask_executor import DaskExecutor
+
+        return DaskExecutor(scheduler, workers)
     raise ExecutorError(f"unknown executor {kind!r}; choose from {', '.join(EXECUTORS)}")

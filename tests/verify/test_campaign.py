@@ -7,7 +7,6 @@ exercised at the end when the registry provides them.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import os
 import signal
@@ -21,7 +20,6 @@ from pathlib import Path
 import pytest
 
 import core
-from verify import executors
 from verify.campaign import (
     CampaignConfig,
     available_oracles,
@@ -287,11 +285,6 @@ def test_run_task_builds_each_oracle_once_per_worker():
 def test_executor_choices():
     assert isinstance(make_executor("local", 1), SerialExecutor)
     assert isinstance(make_executor("local", 2), LocalExecutor)
-    with pytest.raises(ExecutorError, match="dask executor not available yet"):
-        executors.UnavailableDaskExecutor("tcp://127.0.0.1:8786")
-    if importlib.util.find_spec("verify.dask_executor") is None:
-        with pytest.raises(ExecutorError, match="dask executor not available yet"):
-            make_executor("dask", scheduler="tcp://127.0.0.1:8786")
     with pytest.raises(ExecutorError, match="only meaningful with --executor dask"):
         make_executor("local", 2, "tcp://x")
     with pytest.raises(ExecutorError, match=">= 1"):

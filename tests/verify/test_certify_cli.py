@@ -13,7 +13,7 @@ import pytest
 
 import core
 import verify.campaign
-from verify import cli, executors
+from verify import cli
 from verify.oracles.base import Oracle, OracleResult, Tolerance
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,8 +67,6 @@ def factory(name, params, **options):
 def cli_with_doubles(monkeypatch):
     """``cli.main`` with only the certify command and the doubles as the oracle registry."""
     monkeypatch.setattr(cli, "COMMANDS", {"certify": cli.COMMANDS["certify"]})
-    monkeypatch.setattr(executors, "DaskExecutor", executors.UnavailableDaskExecutor)
-    monkeypatch.setattr(executors, "_dask_executor_class", lambda: executors.DaskExecutor)
     monkeypatch.setattr(verify.campaign, "default_oracle_factory", factory)
     monkeypatch.setattr(
         verify.campaign, "available_oracles", lambda: ("ipopt", "socp", "dense", "flaky")
@@ -114,7 +112,7 @@ def test_not_certified_exits_1(cli_with_doubles, tmp_path, tiny, capsys):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--executor", "dask", "--scheduler", "tcp://127.0.0.1:8786"], "dask executor not"),
+        (["--scheduler", "tcp://127.0.0.1:8786"], "only meaningful with --executor dask"),
         (["--oracles", "nope"], "unknown oracle(s) ['nope']"),
         (["--samples", "0"], "--samples must be >= 1"),
     ],

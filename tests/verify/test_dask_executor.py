@@ -33,7 +33,6 @@ import core  # noqa: E402
 from verify import campaign, dask_executor, executors  # noqa: E402
 from verify.campaign import (  # noqa: E402
     CampaignConfig,
-    available_oracles,
     certificate_without_timing,
     make_tasks,
     run_campaign,
@@ -447,12 +446,6 @@ def test_certify_cli_reports_an_unreachable_scheduler(tmp_path, capsys, quick_co
     assert "cannot connect to the dask scheduler" in capsys.readouterr().err
 
 
-REAL = available_oracles() or ()
-
-
-@pytest.mark.skipif(
-    not {"ipopt", "socp", "dense"} <= set(REAL), reason="verify.oracles registry not complete"
-)
 def test_certify_cli_on_a_cluster_equals_a_local_run(tmp_path, two_workers, quick_connect_timeout):
     """``certify --executor dask --scheduler ADDR`` with the real oracles = a local run."""
     from verify.cli import main
