@@ -193,13 +193,17 @@ _ORACLE_CACHE: OrderedDict = OrderedDict()
 
 
 def _oracle(task: Task, name: str, options: tuple):
-    """The oracle of ``(params, name, options)``, built once per worker process."""
-    key = (task.params, name, options, task.factory)
+    """The oracle of ``(params, name, options)``, built once per worker process.
+
+    The key holds the factory actually called, so that oracles of another factory (a test
+    double, or a replaced default) are never served from the cache.
+    """
+    factory = task.factory or default_oracle_factory
+    key = (task.params, name, options, factory)
     if key in _ORACLE_CACHE:
         _ORACLE_CACHE.move_to_end(key)
         return _ORACLE_CACHE[key], 0.0
     start = time.perf_counter()
-    factory = task.factory or default_oracle_factory
     oracle = factory(name, task.params, **dict(options))
     elapsed = time.perf_counter() - start
     _ORACLE_CACHE[key] = oracle

@@ -22,7 +22,6 @@ import pytest
 import core
 from verify.campaign import (
     CampaignConfig,
-    available_oracles,
     certificate_without_timing,
     make_tasks,
     run_campaign,
@@ -293,13 +292,7 @@ def test_executor_choices():
 
 # -- the real oracles --------------------------------------------------------------------
 
-REAL = available_oracles() or ()
-needs_real = pytest.mark.skipif(
-    not {"ipopt", "socp", "dense"} <= set(REAL), reason="verify.oracles registry not complete"
-)
 
-
-@needs_real
 def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
     bad = violating_parameter_set()
     cfg = CampaignConfig(parameter_sets=(bad,), samples=14, oracles=("socp", "dense"))
@@ -315,7 +308,6 @@ def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
     assert dense["out_of_tolerance"] == 0
 
 
-@needs_real
 def test_real_oracles_certify_a_small_campaign(tmp_path):
     cfg = CampaignConfig(parameter_sets=(FIG3,), samples=14)
     cert = run_campaign(cfg, tmp_path, progress=False).certificate
@@ -327,7 +319,6 @@ def test_real_oracles_certify_a_small_campaign(tmp_path):
         assert cert["oracles"][name]["n_states"] == 14
 
 
-@needs_real
 def test_real_oracles_resume_equals_uninterrupted(tmp_path):
     cfg = CampaignConfig(parameter_sets=(FIG3,), samples=12, chunk_size=3)
     full = run_campaign(cfg, tmp_path / "full", progress=False).certificate
