@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import subprocess
@@ -133,16 +132,6 @@ def test_bad_config_and_resume_mismatch(cli_with_doubles, tmp_path, tiny, capsys
     assert "seed: stored 0, requested 3" in capsys.readouterr().err
 
 
-def _real_cli_available() -> bool:
-    from verify.campaign import available_oracles
-
-    if not {"ipopt", "socp", "dense"} <= set(available_oracles() or ()):
-        return False
-    modules = {module for module, _ in cli.COMMANDS.values()}
-    return all(importlib.util.find_spec(f"verify.commands.{m}") for m in modules)
-
-
-@pytest.mark.skipif(not _real_cli_available(), reason="oracles or other commands not there yet")
 def test_real_cli_tiny_campaign(tmp_path, tiny):
     one = tmp_path / "one.toml"
     one.write_text(TINY.split('[[parameter_sets]]\nname = "violates_11"')[0])

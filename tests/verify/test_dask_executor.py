@@ -25,24 +25,23 @@ import warnings
 from collections import Counter
 from pathlib import Path
 
+import distributed
 import pytest
 
-distributed = pytest.importorskip("distributed")
-
-import core  # noqa: E402
-from verify import campaign, dask_executor, executors  # noqa: E402
-from verify.campaign import (  # noqa: E402
+import core
+from verify import campaign, dask_executor, executors
+from verify.campaign import (
     CampaignConfig,
     certificate_without_timing,
     make_tasks,
     run_campaign,
 )
-from verify.dask_executor import DaskExecutor  # noqa: E402
-from verify.executors import ExecutorError, SerialExecutor  # noqa: E402
-from verify.oracles.base import Oracle, OracleResult, Tolerance  # noqa: E402
-from verify.parameters import ParameterSet  # noqa: E402
-from verify.sampler import sample_states  # noqa: E402
-from verify.store import STORE_NAME, CampaignStore  # noqa: E402
+from verify.dask_executor import DaskExecutor
+from verify.executors import ExecutorError, SerialExecutor
+from verify.oracles.base import Oracle, OracleResult, Tolerance
+from verify.parameters import ParameterSet
+from verify.sampler import sample_states
+from verify.store import STORE_NAME, CampaignStore
 
 ROOT = Path(__file__).resolve().parents[2]
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
