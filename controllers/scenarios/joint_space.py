@@ -22,10 +22,8 @@ its limit (about 1.1 s) and the naive methods' overshoot; the code path is the s
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -35,6 +33,7 @@ from ..bounds import bounds_provider, parse_method
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import Trajectory, simulate, trajectory_metrics
+from .outputs import format_number, write_outputs
 
 METHODS = (
     "naive",
@@ -258,8 +257,6 @@ def run(out_dir, quick: bool = False) -> dict:
     :meth:`controllers.simulation.Trajectory.arrays`.
     """
     scenario = fig4_scenario(quick)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     methods: dict[str, dict] = {}
     arrays: dict[str, np.ndarray] = {}
     for method in scenario.methods:
@@ -282,13 +279,8 @@ def run(out_dir, quick: bool = False) -> dict:
         "parameters": {**scenario.parameters(), "joint_names": arm_joint_names("right")},
         "paper_claims": paper_claims(methods),
     }
-    (out_dir / "joint_space.json").write_text(json.dumps(summary, indent=2) + "\n")
-    np.savez(out_dir / "joint_space_trajectories.npz", **arrays)
+    write_outputs(out_dir, "joint_space", summary, arrays)
     return summary
-
-
-def _number(value, spec: str) -> str:
-    return "-" if value is None else format(value, spec)
 
 
 def format_summary(summary: dict) -> str:
@@ -304,7 +296,7 @@ def format_summary(summary: dict) -> str:
             continue
         lines.append(
             f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
+            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
             f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
         )
     for name, claim in summary["paper_claims"].items():

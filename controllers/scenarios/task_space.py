@@ -43,10 +43,8 @@ the same.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -61,6 +59,7 @@ from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from ..task_space import TaskSpaceController, TaskSpaceGains, TaskSpaceStep
 from ..torque_bounds_cache import cached_torque_acc_bounds
+from .outputs import format_number, write_outputs
 
 METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking")
 DT = 0.01
@@ -348,8 +347,6 @@ def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
     with its error (and ``ok`` becomes false); the others still run. Trajectory arrays are
     stored as ``f"{method}/{field}"`` with the fields of :meth:`TaskSpaceRun.arrays`.
     """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     scenario = fig5_scenario(quick, cache_dir)
     urdf, urdf_cached = algorithm4(scenario.model, None, scenario.algorithm4.n_samples, cache_dir)
     arrays: dict[str, np.ndarray] = {}
@@ -393,13 +390,8 @@ def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
             "paper_claims": paper_claims(acceleration_hold),
         },
     }
-    (out_dir / "task_space.json").write_text(json.dumps(summary, indent=2) + "\n")
-    np.savez(out_dir / "task_space_trajectories.npz", **arrays)
+    write_outputs(out_dir, "task_space", summary, arrays)
     return summary
-
-
-def _number(value, spec: str) -> str:
-    return "-" if value is None else format(value, spec)
 
 
 def _rows(methods: dict) -> list[str]:
@@ -408,9 +400,9 @@ def _rows(methods: dict) -> list[str]:
         if "error" in m:
             rows.append(f"{name:<14}ERROR {m['error']}")
             continue
-        paper = _number(PAPER_IMPACT_VELOCITY.get(name), ".1f")
+        paper = format_number(PAPER_IMPACT_VELOCITY.get(name), ".1f")
         rows.append(
-            f"{name:<14}{_number(m['elbow_impact_velocity'], '.3f'):>11}{paper:>7}"
+            f"{name:<14}{format_number(m['elbow_impact_velocity'], '.3f'):>11}{paper:>7}"
             f"{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
             f"{m['final_ee_error']:>14.3g}{m['solver_failures']:>11d}"
             f"{m['step_time_median_ms']:>11.3f}"
