@@ -38,7 +38,8 @@ def add_arguments(parser) -> None:
         "--workers",
         type=int,
         default=None,
-        help=f"worker processes (default os.cpu_count() = {os.cpu_count()})",
+        help="worker processes: the local pool, or the local dask cluster of --executor dask "
+        f"without --scheduler (default os.cpu_count() = {os.cpu_count()})",
     )
     parser.add_argument(
         "--resume",
@@ -49,7 +50,10 @@ def add_arguments(parser) -> None:
         "--executor", choices=("local", "dask"), default="local", help="where tasks run"
     )
     parser.add_argument(
-        "--scheduler", default=None, help="dask scheduler address (with --executor dask)"
+        "--scheduler",
+        default=None,
+        help="dask scheduler address, e.g. tcp://host:8786 (with --executor dask; "
+        "without it a local cluster is started)",
     )
     parser.add_argument(
         "--oracles",
