@@ -1,14 +1,20 @@
 """The shared mathematics of the truncated problem (4): verify.oracles.horizon (no solver)."""
 
+import math
+
 import numpy as np
 import pytest
 
 from verify.oracles.horizon import (
     certificate,
+    first_step_bounds,
+    frame_limits,
+    from_frame,
     horizon_length,
     in_feasible_set,
     position_margins,
     recursion_residuals,
+    to_frame,
 )
 from verify.parameters import ParameterSet
 
@@ -85,3 +91,62 @@ def test_feasible_set_is_eq_3():
     assert in_feasible_set(0.5, -2.0, FIG3.limits)
     assert not in_feasible_set(0.5 + 1e-12, 0.0, FIG3.limits)
     assert not in_feasible_set(0.0, 2.0 + 1e-12, FIG3.limits)
+
+
+def _first_step_sampled(q, dq, limits, h):
+    """The step-0 interval of a_0 from (5) sampled at geometric times (an outer estimate)."""
+    t = h * np.geomspace(1e-9, 1.0, 200001)
+    up = np.min(2.0 * ((limits.q_max[0] - q) - dq * t) / (t * t))
+    lo = np.max(-2.0 * ((q - limits.q_min[0]) + dq * t) / (t * t))
+    return lo, up
+
+
+@pytest.mark.parametrize(
+    ("q", "dq", "binds"),
+    [
+        (0.47, 0.7, "peak"),  # peak inside the step: -v^2 / (2 m)
+        (0.3, 1.5, "end"),  # 2 (m - v h) / h^2
+        (0.45, 0.5, "end"),
+        (0.5 - 1e-10, 1e-5, "peak"),  # a hair from the limit, approached slowly
+        (0.5, -0.3, "end"),  # on the limit, leaving it
+        (0.0, 0.0, "end"),
+    ],
+)
+def test_first_step_bounds_is_the_exact_step_0_constraint(q, dq, binds):
+    """The closed form matches (5) over [0, h], from above by at most the sampling error."""
+    h = FIG3.dt
+    for sign in (1.0, -1.0):  # the lower limit is the mirror of the upper one
+        lo, hi = first_step_bounds(sign * q, sign * dq, FIG3.limits, h)
+        lo_s, hi_s = _first_step_sampled(sign * q, sign * dq, FIG3.limits, h)
+        lo_s, hi_s = np.clip([lo_s, hi_s], -FIG3.ddq_max, FIG3.ddq_max)  # |a_0| <= ddq_max
+        if sign < 0:
+            lo, hi, lo_s, hi_s = -hi, -lo, -hi_s, -lo_s
+        assert hi <= hi_s and hi_s - hi <= 1e-6 * abs(hi) + 1e-9, (binds, hi, hi_s)
+        assert lo >= lo_s and lo - lo_s <= 1e-6 * abs(lo) + 1e-9, (binds, lo, lo_s)
+        if binds == "peak":
+            m, v = FIG3.q_max - q, dq
+            assert v * h >= 2.0 * m and hi == pytest.approx(-v * v / (2.0 * m), rel=1e-12)
+
+
+def test_first_step_bounds_leaving_f_at_once_is_empty():
+    """At the limit moving outward no a_0 keeps step 0 inside: the interval is empty."""
+    lo, hi = first_step_bounds(FIG3.q_max, 1e-9, FIG3.limits, FIG3.dt)
+    assert hi == -math.inf and lo == -FIG3.ddq_max
+    lo, hi = first_step_bounds(FIG3.q_min, -1e-9, FIG3.limits, FIG3.dt)
+    assert lo == math.inf and hi == FIG3.ddq_max
+    assert first_step_bounds(FIG3.q_max, 0.0, FIG3.limits, FIG3.dt) == (-FIG3.ddq_max, 0.0)
+    # Far from the limits the step-0 constraint is loose: the acceleration limits remain.
+    assert first_step_bounds(0.0, 0.0, FIG3.limits, FIG3.dt) == (-FIG3.ddq_max, FIG3.ddq_max)
+
+
+def test_near_limit_frame_is_exact_and_mirrors_the_lower_limit():
+    params = ParameterSet("s0", -1.70167993878, 1.70167993878, 1.5, 12.0, 0.01)
+    limits = frame_limits(params)
+    assert limits.q_min[0] == -(params.q_max - params.q_min) and limits.q_max[0] == 0.0
+    q = -1.701538058788125  # 1.4e-4 rad above q_min: mirrored, the margin to the last bit
+    q0, dq0, mirrored = to_frame(q, -0.055, params)
+    assert mirrored and dq0 == 0.055 and -q0 == q - params.q_min
+    q0, dq0, mirrored = to_frame(1.7, 0.2, params)
+    assert not mirrored and (q0, dq0) == (1.7 - params.q_max, 0.2)
+    assert from_frame(-1.0, 2.0, True) == (-2.0, 1.0)
+    assert from_frame(-1.0, 2.0, False) == (-1.0, 2.0)

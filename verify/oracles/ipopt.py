@@ -1,10 +1,14 @@
 """Horizon oracle: the truncated problem (4) as a smooth convex NLP, by Ipopt through CasADi.
 
+Everything is in the near-limit frame of :mod:`verify.oracles.horizon` (positions measured
+from the limit nearer to the initial state, limits ``[-(q_max - q_min), 0]``).
 Variables: the accelerations ``a_k``, the states ``(q_k, dq_k)`` at the step ends and, per
-step and side, the certificate term ``z = h^2 c2 + mu`` of :mod:`verify.oracles.horizon`.
-Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``, ``|dq_k| <= dq_max`` (and
-``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` (variable bounds), and the
-certificate of DESIGN §3 as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
+step ``k >= 1`` and side, the certificate term ``z = h^2 c2 + mu`` of
+:mod:`verify.oracles.horizon`. Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``,
+``|dq_k| <= dq_max`` (and ``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` and
+the exact step-0 interval of ``a_0`` (:func:`~verify.oracles.horizon.first_step_bounds`;
+all variable bounds, set per solve), and the certificate of DESIGN §3 for the steps
+``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
 
     (4 y z - x^2) / (y + z) = y + z - (x^2 + (y - z)^2) / (y + z) >= 0.
 
@@ -14,14 +18,23 @@ margin of the step when it binds. So the NLP is convex, every KKT point is the o
 ``constr_viol_tol`` is a tolerance in radians. (The plain product ``4 y z - x^2 >= 0`` is
 neither: near a limit its values are ~1e-10 rad^2, so Ipopt's absolute tolerance accepted
 trajectories through the limit, and bounds off by more than ``ddq_max / 10`` came back as
-solved.)
+solved.) The step-0 certificate, degenerate at a corner (``y = 0`` forces ``x = z = 0``,
+where the function above is 0/0), made the corner ``(q_min, 0)`` end in
+"Error_In_Step_Computation"; as a bound it is exact and harmless, and it removed the errors
+of up to ``ddq_max`` that Ipopt reported as solved within 1e-12 rad of a limit.
 
-The initial state and the sense are the NLP parameter ``p = (q_0, dq_0, s)``, the objective
-``-s a_0``: one ``nlpsol`` per variant (and one for the retry with the options
-:data:`RETRY_OPTIONS`) serves every state and both senses. Every solve starts
-from the same neutral point (at rest at mid-range): warm starts from the previous state's
-solution took more iterations (median 15 against 10) and failed more often, as interior-point
-warm starts tend to.
+The frame state and the sense are the NLP parameter ``p = (q_0, dq_0, s)``, the objective
+``-s a_0``: one ``nlpsol`` per variant (and one with the options :data:`RETRY_OPTIONS`)
+serves every state and both senses. A solve starts from the state's braking trajectory
+(:meth:`IpoptHorizonOracle.braking_start`, feasible from any state of ``V``); if that does
+not succeed, from a neutral point (at rest at mid-range), then from it with the adaptive
+barrier (:data:`ATTEMPTS`). Measured on the boundary and corner states of a 1000-state
+campaign: median 27 ms per state against 42 ms from the neutral start alone (16 Ipopt
+iterations per solve against 22 on stratified and near-limit states), and the one-point
+interval at the boundary of ``Vc`` that stalled at "Solved_To_Acceptable_Level" from the
+neutral start succeeds. (Warm starts from the previous state's solution took more iterations
+and failed more often, as interior-point warm starts tend to.) Only "Solve_Succeeded" is a
+value: "Solved_To_Acceptable_Level" is retried and, if it persists, reported as a failure.
 """
 
 from __future__ import annotations
@@ -38,10 +51,14 @@ from verify.oracles.horizon import (
     SIDES,
     VARIANTS,
     certificate,
+    first_step_bounds,
+    frame_limits,
+    from_frame,
     horizon_length,
     in_feasible_set,
     position_margins,
     recursion_residuals,
+    to_frame,
 )
 from verify.parameters import ParameterSet
 
@@ -61,10 +78,15 @@ IPOPT_OPTIONS = {
     "max_iter": 500,
 }
 
-#: A failed solve (neither success nor infeasibility) is repeated once with these options:
-#: the adaptive barrier rescues the one-point intervals on the boundary of ``Vc``, where the
-#: monotone one can stall at "Solved_To_Acceptable_Level".
+#: Options of the last attempt: the adaptive barrier rescues some one-point intervals on
+#: the boundary of ``Vc``, where the monotone one can stall at "Solved_To_Acceptable_Level".
 RETRY_OPTIONS = {"mu_strategy": "adaptive"}
+
+#: The attempts at one solve, in order, until one succeeds or proves infeasibility:
+#: ``(options, start)`` with options ``"default"`` (:data:`IPOPT_OPTIONS`) or ``"retry"``
+#: (plus :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's braking trajectory,
+#: :meth:`IpoptHorizonOracle.braking_start`) or ``"neutral"`` (at rest at mid-range).
+ATTEMPTS = (("default", "braking"), ("default", "neutral"), ("retry", "neutral"))
 
 #: The senses of the optimisation of ``a_0`` and the value of ``s`` in ``p = (q0, dq0, s)``.
 SENSES = {"max": 1.0, "min": -1.0}
@@ -87,27 +109,27 @@ class IpoptHorizonOracle(Oracle):
         super().__init__(params)
         self.n_steps = horizon_length(params, n_steps)
         self.ipopt_options = {**IPOPT_OPTIONS, **(ipopt_options or {})}
-        retry = {**self.ipopt_options, **RETRY_OPTIONS}
+        self.limits = frame_limits(params)
+        options = {"default": self.ipopt_options, "retry": {**self.ipopt_options, **RETRY_OPTIONS}}
         self._solvers = {
-            variant: [self._build(variant, options) for options in (self.ipopt_options, retry)]
+            (variant, name): self._build(variant, opts)
             for variant in VARIANTS
+            for name, opts in options.items()
         }
-        # A fixed neutral start (rest at mid-range): measured faster and more reliable than
-        # warm starts from the previous state's solution or from a braking trajectory.
-        mid = 0.5 * (params.q_min + params.q_max)
-        self._x0 = np.concatenate(
-            [np.zeros(self.n_steps), np.full(self.n_steps, mid), np.zeros(3 * self.n_steps)]
-        )
+        n, mid = self.n_steps, 0.5 * float(self.limits.q_min[0])
+        self._neutral = np.concatenate([np.zeros(n), np.full(n, mid), np.zeros(3 * n - 2)])
 
     def _build(self, variant: str, options: dict):
-        """The ``nlpsol`` of one variant and its variable and constraint bounds."""
-        n, dt, limits = self.n_steps, self.params.dt, self.params.limits
+        """The ``nlpsol`` of one variant and its variable and constraint bounds (frame)."""
+        n, dt, limits = self.n_steps, self.params.dt, self.limits
         a, q, dq = (ca.SX.sym(name, n) for name in ("a", "q", "dq"))
-        z = {side: ca.SX.sym(f"z_{side}", n) for side in SIDES}
+        z = {side: ca.SX.sym(f"z_{side}", n - 1) for side in SIDES}
         p = ca.SX.sym("p", 3)
         q_all, dq_all = ca.vertcat(p[0], q), ca.vertcat(p[1], dq)
         rows = [(g, 0.0, 0.0) for g in recursion_residuals(q_all, dq_all, a, dt)]
-        margins = position_margins(q_all[:n], dq_all[:n], a, limits)
+        # Step 0 is the bound on a_0 set per solve (horizon.first_step_bounds); the
+        # certificates cover the steps 1 .. N - 1.
+        margins = position_margins(q[: n - 1], dq[: n - 1], a[1:], limits)
         for side, (c0, c1, c2) in margins.items():
             mu = z[side] - dt * dt * c2
             x, y, _ = certificate(c0, c1, c2, mu, dt)
@@ -132,43 +154,86 @@ class IpoptHorizonOracle(Oracle):
         )
         ddq_max, dq_max = float(limits.ddq_max[0]), float(limits.dq_max[0])
         dq_last = 0.0 if variant == "inner" else dq_max
-        lower = [-ddq_max, limits.q_min[0], -dq_max, 0.0, 0.0]
-        upper = [ddq_max, limits.q_max[0], dq_max, np.inf, np.inf]
+        sizes = [n, n, n, n - 1, n - 1]
         bounds = {
-            "lbx": np.repeat(lower, n),
-            "ubx": np.repeat(upper, n),
-            "lbg": np.repeat([row[1] for row in rows], n),
-            "ubg": np.repeat([row[2] for row in rows], n),
+            "lbx": np.repeat([-ddq_max, limits.q_min[0], -dq_max, 0.0, 0.0], sizes),
+            "ubx": np.repeat([ddq_max, limits.q_max[0], dq_max, np.inf, np.inf], sizes),
+            "lbg": np.concatenate([np.full(g.shape[0], lo) for g, lo, _ in rows]),
+            "ubg": np.concatenate([np.full(g.shape[0], hi) for g, _, hi in rows]),
         }
         bounds["lbx"][3 * n - 1], bounds["ubx"][3 * n - 1] = -dq_last, dq_last
         return solver, bounds
 
     def tolerance(self) -> Tolerance:
-        ddq_max = self.params.ddq_max
+        ddq_max, h = self.params.ddq_max, self.params.dt
+        eps = IPOPT_OPTIONS["constr_viol_tol"]
+        bound = 2.0 * eps / (h * h) + IPOPT_OPTIONS["compl_inf_tol"]
         return Tolerance(
             1e-6 * ddq_max,
-            "Ipopt stops at an unscaled complementarity of 1e-10 (compl_inf_tol; for the "
-            "active constraint of a_0, multiplier x slack is the objective error in rad/s^2) "
-            "and a constraint violation of 1e-10 rad (the certificate is in position units), "
-            "with no bound relaxation; the scaled KKT error tol = 1e-8. A violation eps "
-            "becomes an acceleration error through the sensitivity 2 / t^2 of the binding "
-            "constraint at the binding time t, up to ~1e5 s^-2 near a limit: ~1e-5 rad/s^2 "
-            "at worst. Measured: at most 2e-11 ddq_max over the stratified states of the "
-            "Fig. 3 / Fig. 4 limits; 1e-6 ddq_max leaves the worst case its margin. States "
-            "within ~1e-8 rad of a limit, approached at ~1e-5 rad/s, have sensitivities "
-            "beyond 1e9 and exceed it (so does any solver at double precision).",
+            "Ipopt succeeds at an unscaled complementarity of 1e-10 (compl_inf_tol; for the "
+            "active bound of a_0, multiplier x slack is the objective error in rad/s^2) and "
+            f"an unscaled constraint violation eps = {eps:g} rad (recursion and certificates "
+            "in position units), with no bound relaxation (|a|, |dq|, the positions and the "
+            "exact step-0 interval of a_0 are variable bounds, met exactly). Step 0, where a "
+            "margin binding at time t has the unbounded sensitivity 2 / t^2, is that exact "
+            "bound; the certificates of the steps k >= 1 bind at t >= h, where a change "
+            "delta of a_0 moves every position by at least delta h^2 / 2, so eps costs at "
+            "most 2 eps / h^2 (e.g. the next state's braking condition dq_1^2 <= 2 ddq_max "
+            "m_1: d a_0 / d m_1 = 2 ddq_max / (2 dq_1 h + ddq_max h^2) <= 2 / h^2). Bound "
+            f"here: 2 eps / h^2 + 1e-10 = {bound:.2g} rad/s^2 (h = {h:g} s), within "
+            f"1e-6 ddq_max = {1e-6 * ddq_max:.2g} for h >= "
+            f"{math.sqrt(2.0 * eps / (1e-6 * ddq_max)):.2g} s. Measured: at most 3.6e-7 "
+            "rad/s^2 (3e-8 ddq_max, a state 2e-9 dq_max from the boundary of Vc) over the "
+            "default campaign, at most 3.3e-10 over near-limit states 1e-12 .. 1e-2 rad "
+            "from a limit at every approach speed.",
         )
 
-    def _solve_one(self, variant: str, sense: str, q: float, dq: float) -> tuple[float, str]:
-        """``a_0`` maximised or minimised, and the status of the solve.
+    def braking_start(self, q: float, dq: float) -> np.ndarray:
+        """The NLP variables of the braking trajectory from the frame state ``(q, dq)``.
 
-        The first attempt that succeeds gives the value; an infeasible verdict ends the
-        attempts; if every attempt fails, the status lists each attempt's Ipopt status.
+        ``a_k = -sign(dq_k) min(ddq_max, |dq_k| / h)``: full braking, then rest. From a
+        state of ``V`` it is feasible for both variants (it stops within ``N*`` steps under
+        (11)), so Ipopt starts next to the feasible set instead of across it; each
+        certificate term is that of the best multiplier ``mu = max(h c1 + 2 c0, 0)``, the
+        maximiser of ``4 y z - x^2``. (Ipopt moves the start inside the variable bounds.)
+        """
+        n, h, ddq_max = self.n_steps, self.params.dt, self.params.ddq_max
+        a, q_all, dq_all = np.zeros(n), np.full(n + 1, q), np.full(n + 1, dq)
+        for k in range(n):
+            a[k] = -math.copysign(min(ddq_max, abs(dq_all[k]) / h), dq_all[k])
+            q_all[k + 1] = q_all[k] + h * dq_all[k] + 0.5 * h * h * a[k]
+            dq_all[k + 1] = dq_all[k] + h * a[k]
+        margins = position_margins(q_all[1:n], dq_all[1:n], a[1:], self.limits)
+        z = [
+            h * h * c2 + np.maximum(h * c1 + 2.0 * c0, 0.0)
+            for c0, c1, c2 in (margins[side] for side in SIDES)
+        ]
+        return np.concatenate([a, q_all[1:], dq_all[1:], *z])
+
+    def _solve_one(
+        self, variant: str, sense: str, q: float, dq: float, a0: tuple[float, float]
+    ) -> tuple[float, str]:
+        """``a_0`` maximised or minimised from the frame state ``(q, dq)``, and the status.
+
+        ``a0`` is the interval of :func:`~verify.oracles.horizon.first_step_bounds`. The
+        first of the :data:`ATTEMPTS` that succeeds gives the value; an infeasible verdict
+        ends the attempts; if every attempt fails, the status lists each attempt's status.
         """
         failures = []
-        for solver, bounds in self._solvers[variant]:
+        starts = {"braking": self.braking_start(q, dq), "neutral": self._neutral}
+        for options, start in ATTEMPTS:
+            solver, bounds = self._solvers[variant, options]
+            lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
+            lbx[0], ubx[0] = a0
             try:
-                sol = solver(p=[q, dq, SENSES[sense]], x0=self._x0, **bounds)
+                sol = solver(
+                    p=[q, dq, SENSES[sense]],
+                    x0=starts[start],
+                    lbx=lbx,
+                    ubx=ubx,
+                    lbg=bounds["lbg"],
+                    ubg=bounds["ubg"],
+                )
             except RuntimeError as error:  # CasADi raises on evaluation errors only
                 failures.append(str(error))
                 continue
@@ -182,18 +247,31 @@ class IpoptHorizonOracle(Oracle):
 
     def solve(self, q: float, dq: float) -> OracleResult:
         start = time.perf_counter()
-        status = OK if in_feasible_set(q, dq, self.params.limits) else INFEASIBLE
+        status, mirrored = INFEASIBLE, False
+        if in_feasible_set(q, dq, self.params.limits):
+            q0, dq0, mirrored = to_frame(q, dq, self.params)
+            a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
+            if a0[0] <= a0[1]:
+                status = OK
         values: dict[tuple[str, str], float] = {}
         # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
         for variant, sense in itertools.product(VARIANTS, SENSES):
             if status != OK:
                 break
-            values[variant, sense], status = self._solve_one(variant, sense, q, dq)
+            values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0)
+        bounds = {
+            variant: from_frame(
+                values.get((variant, "min"), math.nan),
+                values.get((variant, "max"), math.nan),
+                mirrored,
+            )
+            for variant in VARIANTS
+        }
         return OracleResult(
-            lb=values.get(("inner", "min"), math.nan),
-            ub=values.get(("inner", "max"), math.nan),
-            lb_outer=values.get(("outer", "min"), math.nan),
-            ub_outer=values.get(("outer", "max"), math.nan),
+            lb=bounds["inner"][0],
+            ub=bounds["inner"][1],
+            lb_outer=bounds["outer"][0],
+            ub_outer=bounds["outer"][1],
             status=status,
             solve_time=time.perf_counter() - start,
         )

@@ -1,20 +1,28 @@
 """Horizon oracle: the truncated problem (4) as a second-order cone program (Clarabel).
 
-The same truncated problem as :mod:`verify.oracles.ipopt`, written as what it is, a convex
-conic program (DESIGN §3): the recursion (1) and the velocity and acceleration limits are
-linear, and the certificate of each step and side is one rotated second-order cone
-``||(x, y - z)||_2 <= y + z`` (:func:`verify.oracles.horizon.certificate`). The initial state
-enters as two ``cp.Parameter`` objects and every expression is affine in them, so each of the
+The same truncated problem as :mod:`verify.oracles.ipopt`, in the same near-limit frame
+(:mod:`verify.oracles.horizon`: positions measured from the limit nearer to the initial
+state), written as what it is, a convex conic program (DESIGN §3): the recursion (1), the
+velocity and acceleration limits and the exact step-0 interval of ``a_0``
+(:func:`~verify.oracles.horizon.first_step_bounds`) are linear, and the certificate of each
+later step and side is one rotated second-order cone ``||(x, y - z)||_2 <= y + z``
+(:func:`verify.oracles.horizon.certificate`). The frame state and the step-0 interval enter
+as four ``cp.Parameter`` objects and every expression is affine in them, so each of the
 four problems (inner/outer, max/min) is DPP: cvxpy canonicalises it once, and a solve only
 substitutes the parameters and calls Clarabel (an interior-point method, so there is no warm
-start to give it).
+start to give it). Every solve builds a fresh Clarabel solver (``warm_start=False``):
+cvxpy's default reuses the previous solver through ``update``, which keeps some of the
+previous state's data scaling, so a state's result depended on the states solved before it
+(one state went from "optimal" to "optimal_inaccurate" with the order of a batch).
 
 Tuning, measured on the stratified Fig. 3 / Fig. 4 states: Clarabel's default static
 regularisation (1e-8) left near-limit solves crawling to "almost solved" (cvxpy's
 ``optimal_inaccurate``) with errors up to 0.4 rad/s^2; 1e-12 removes that. Gap and
 feasibility tolerances of 1e-11 or 1e-12 buy accuracy on most states but turn a few percent
-of the near-limit and boundary solves into ``optimal_inaccurate``; 1e-10 fails about one
-solve in 500, which a retry with shorter steps (:data:`RETRY_OPTIONS`) solves.
+of the near-limit and boundary solves into ``optimal_inaccurate``. With 1e-10 about one solve
+in 500 ends "almost solved" (mostly within 1e-5 rad of a limit, approached slowly); a retry
+with the regularisation 1e-11 (:data:`RETRY_OPTIONS`) solved all of them (19 of 9532 solves
+on near-limit and stratified states; shorter steps, ``max_step_fraction = 0.95``, 17).
 """
 
 from __future__ import annotations
@@ -28,13 +36,16 @@ import cvxpy as cp
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon import (
-    SIDES,
     VARIANTS,
     certificate,
+    first_step_bounds,
+    frame_limits,
+    from_frame,
     horizon_length,
     in_feasible_set,
     position_margins,
     recursion_residuals,
+    to_frame,
 )
 from verify.parameters import ParameterSet
 
@@ -51,8 +62,8 @@ CLARABEL_OPTIONS = {
 }
 
 #: A failed solve (neither optimal nor infeasible) is repeated once with these settings:
-#: shorter interior-point steps rescue the rare solves that end "almost solved".
-RETRY_OPTIONS = {"max_step_fraction": 0.95}
+#: a little more regularisation rescues the rare solves that end "almost solved".
+RETRY_OPTIONS = {"static_regularization_constant": 1e-11}
 
 #: The senses of the optimisation of ``a_0``, one DPP problem each.
 SENSES = {"max": cp.Maximize, "min": cp.Minimize}
@@ -75,42 +86,58 @@ class SocpHorizonOracle(Oracle):
         super().__init__(params)
         self.n_steps = horizon_length(params, n_steps)
         self.clarabel_options = {**CLARABEL_OPTIONS, **(clarabel_options or {})}
+        self.limits = frame_limits(params)
         self.q0 = cp.Parameter(name="q0")
         self.dq0 = cp.Parameter(name="dq0")
+        self.a0_lo = cp.Parameter(name="a0_lo")
+        self.a0_hi = cp.Parameter(name="a0_hi")
         self._problems = {
             (variant, sense): self._build(variant, SENSES[sense])
             for variant, sense in itertools.product(VARIANTS, SENSES)
         }
 
     def _build(self, variant: str, sense) -> cp.Problem:
-        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``."""
-        n, dt, limits = self.n_steps, self.params.dt, self.params.limits
+        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
+        n, dt, limits = self.n_steps, self.params.dt, self.limits
         a, q, dq = (cp.Variable(n, name=name) for name in ("a", "q", "dq"))
-        mu = {side: cp.Variable(n, nonneg=True, name=f"mu_{side}") for side in SIDES}
         q_all, dq_all = cp.hstack([self.q0, q]), cp.hstack([self.dq0, dq])
         constraints = [residual == 0 for residual in recursion_residuals(q_all, dq_all, a, dt)]
-        constraints += [cp.abs(a) <= limits.ddq_max[0], cp.abs(dq) <= limits.dq_max[0]]
+        # a_0: the exact step-0 interval within |a_0| <= ddq_max (horizon.first_step_bounds).
+        constraints += [a[0] >= self.a0_lo, a[0] <= self.a0_hi, cp.abs(dq) <= limits.dq_max[0]]
         if variant == "inner":
             constraints.append(dq[n - 1] == 0)
-        margins = position_margins(q_all[:n], dq_all[:n], a, limits)
-        for side, coefficients in margins.items():
-            x, y, z = certificate(*coefficients, mu[side], dt)
-            constraints.append(cp.SOC(y + z, cp.vstack([x, y - z]), axis=0))
+        if n > 1:  # steps 1 .. N - 1: one certificate cone per step and side
+            constraints.append(cp.abs(a[1:]) <= limits.ddq_max[0])
+            margins = position_margins(q[: n - 1], dq[: n - 1], a[1:], limits)
+            for side, coefficients in margins.items():
+                mu = cp.Variable(n - 1, nonneg=True, name=f"mu_{side}")
+                x, y, z = certificate(*coefficients, mu, dt)
+                constraints.append(cp.SOC(y + z, cp.vstack([x, y - z]), axis=0))
         problem = cp.Problem(sense(a[0]), constraints)
         assert problem.is_dcp(dpp=True), "the truncated (4) must be DPP"
         return problem
 
     def tolerance(self) -> Tolerance:
-        ddq_max = self.params.ddq_max
+        ddq_max, h = self.params.ddq_max, self.params.dt
+        eps = 1e-9  # rad: Clarabel's 1e-10, relative to data and iterate norms up to ~10
+        bound = 2.0 * eps / (h * h)
         return Tolerance(
             2e-6 * ddq_max,
-            "Clarabel stops at duality-gap and feasibility residuals of 1e-10 (relative); the "
-            "cone terms are in position units, so the optimal a_0 inherits a residual "
-            "eps ~ 1e-10 rad times the sensitivity of the binding constraint, 2 / t^2 at a "
-            "binding time t inside a step: up to ~1e5 s^-2 near a position limit (the peak "
-            "of (13) at the end of a step, or a next state a hair from the limit), i.e. "
-            "~1e-5 rad/s^2. Measured: typically 1e-10 ddq_max, at most 4.7e-7 ddq_max over "
-            "~1000 stratified states of the Fig. 3 / Fig. 4 limits; hence 2e-6 ddq_max.",
+            "Clarabel stops at duality-gap and feasibility residuals of 1e-10, relative to "
+            "the norms of the (equilibrated) data and iterate, which hold positions, "
+            "velocities and accelerations (up to ~10): position residuals eps <= ~1e-9 rad "
+            "(measured up to 1e-9). Step 0, where a margin binding at time t has the "
+            "unbounded sensitivity 2 / t^2, is imposed as its exact interval of a_0 (linear "
+            "bounds, residual in rad/s^2); the cones of the steps k >= 1 bind at t >= h, "
+            "where a change delta of a_0 moves every position by at least delta h^2 / 2, "
+            "so eps costs at most 2 eps / h^2 (e.g. the next state's braking condition "
+            "dq_1^2 <= 2 ddq_max m_1: d a_0 / d m_1 = 2 ddq_max / (2 dq_1 h + ddq_max h^2) "
+            f"<= 2 / h^2). Bound here: 2 eps / h^2 = {bound:.2g} rad/s^2 (h = {h:g} s), "
+            f"within 2e-6 ddq_max = {2e-6 * ddq_max:.2g} for h >= "
+            f"{math.sqrt(2.0 * eps / (2e-6 * ddq_max)):.2g} s. Measured: at most 8.1e-7 "
+            "rad/s^2 (7e-8 ddq_max) over the default campaign, at most 2e-6 over near-limit "
+            "states 1e-12 .. 1e-2 rad from a limit at every approach speed (a next state "
+            "1e-10 rad from the limit: eps = 1e-10 rad through 2 / h^2).",
         )
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
@@ -125,7 +152,7 @@ class SocpHorizonOracle(Oracle):
             try:
                 with warnings.catch_warnings():  # "solution may be inaccurate": in the status
                     warnings.simplefilter("ignore", UserWarning)
-                    problem.solve(solver=cp.CLARABEL, **options)
+                    problem.solve(solver=cp.CLARABEL, warm_start=False, **options)
             except cp.SolverError as error:
                 failures.append(str(error))
                 continue
@@ -138,19 +165,33 @@ class SocpHorizonOracle(Oracle):
 
     def solve(self, q: float, dq: float) -> OracleResult:
         start = time.perf_counter()
-        status = OK if in_feasible_set(q, dq, self.params.limits) else INFEASIBLE
-        self.q0.value, self.dq0.value = q, dq
+        status, mirrored = INFEASIBLE, False
+        if in_feasible_set(q, dq, self.params.limits):
+            q0, dq0, mirrored = to_frame(q, dq, self.params)
+            lo, hi = first_step_bounds(q0, dq0, self.limits, self.params.dt)
+            if lo <= hi:
+                status = OK
+                self.q0.value, self.dq0.value = q0, dq0
+                self.a0_lo.value, self.a0_hi.value = lo, hi
         values: dict[tuple[str, str], float] = {}
         # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
         for variant, sense in self._problems:
             if status != OK:
                 break
             values[variant, sense], status = self._solve_one(variant, sense)
+        bounds = {
+            variant: from_frame(
+                values.get((variant, "min"), math.nan),
+                values.get((variant, "max"), math.nan),
+                mirrored,
+            )
+            for variant in VARIANTS
+        }
         return OracleResult(
-            lb=values.get(("inner", "min"), math.nan),
-            ub=values.get(("inner", "max"), math.nan),
-            lb_outer=values.get(("outer", "min"), math.nan),
-            ub_outer=values.get(("outer", "max"), math.nan),
+            lb=bounds["inner"][0],
+            ub=bounds["inner"][1],
+            lb_outer=bounds["outer"][0],
+            ub_outer=bounds["outer"][1],
             status=status,
             solve_time=time.perf_counter() - start,
         )
