@@ -71,8 +71,9 @@ def core_single_call(quick: bool = False) -> Entry:
     """One 7-joint state, the controller's case, against the scalar transcription."""
     dt, n_joints = 0.01, 7
     limits = _arm_limits(n_joints)
-    q, dq = _states(1, n_joints, seed=1)
-    q, dq = q[0], dq[0]
+    # A state well inside the viability kernel, as a controller sees it at almost every step.
+    rng = np.random.default_rng(1)
+    q, dq = rng.uniform(-1.0, 1.0, n_joints), rng.uniform(-1.0, 1.0, n_joints)
     calculator = AccBoundsCalculator(limits, dt)
     timing = measure(lambda: calculator(q, dq))
     naive = measure(lambda: naive_acc_bounds(q, dq, limits, dt))
