@@ -139,9 +139,9 @@ def first_step_bounds(q: float, dq: float, limits: JointLimits, dt: float) -> tu
     otherwise (the end of the step binds). The lower limit is the mirror: ``m = q - q_min``,
     ``v = -dq``, a bound on ``-a``. The interval returned is intersected with the
     acceleration limits, ``|a_0| <= ddq_max``, so that ``a_0`` has one bound per side (a
-    duplicate or a loose bound of ``a_0`` next to ``|a| <= ddq_max`` cost Clarabel three
-    orders of magnitude of accuracy); ``lo > hi`` proves the state infeasible. Each end is a
-    few roundings of the margin, which the near-limit frame holds exactly.
+    loose bound of ``a_0`` next to ``|a| <= ddq_max`` cost Clarabel two orders of magnitude
+    of accuracy); ``lo > hi`` proves the state infeasible. Each end is a few roundings of
+    the margin, which the near-limit frame holds exactly.
     """
     q_min, q_max = float(limits.q_min[0]), float(limits.q_max[0])
     ddq_max = float(limits.ddq_max[0])

@@ -129,7 +129,7 @@ class IpoptHorizonOracle(Oracle):
         rows = [(g, 0.0, 0.0) for g in recursion_residuals(q_all, dq_all, a, dt)]
         # Step 0 is the bound on a_0 set per solve (horizon.first_step_bounds); the
         # certificates cover the steps 1 .. N - 1.
-        margins = position_margins(q[: n - 1], dq[: n - 1], a[1:], limits)
+        margins = position_margins(q[: n - 1], dq[: n - 1], a[1:], limits) if n > 1 else {}
         for side, (c0, c1, c2) in margins.items():
             mu = z[side] - dt * dt * c2
             x, y, _ = certificate(c0, c1, c2, mu, dt)
@@ -182,10 +182,10 @@ class IpoptHorizonOracle(Oracle):
             "m_1: d a_0 / d m_1 = 2 ddq_max / (2 dq_1 h + ddq_max h^2) <= 2 / h^2). Bound "
             f"here: 2 eps / h^2 + 1e-10 = {bound:.2g} rad/s^2 (h = {h:g} s), within "
             f"1e-6 ddq_max = {1e-6 * ddq_max:.2g} for h >= "
-            f"{math.sqrt(2.0 * eps / (1e-6 * ddq_max)):.2g} s. Measured: at most 3.6e-7 "
-            "rad/s^2 (3e-8 ddq_max, a state 2e-9 dq_max from the boundary of Vc) over the "
-            "default campaign, at most 3.3e-10 over near-limit states 1e-12 .. 1e-2 rad "
-            "from a limit at every approach speed.",
+            f"{math.sqrt(2.0 * eps / (1e-6 * ddq_max)):.2g} s. Measured: at most 1.3e-7 "
+            "rad/s^2 over the default campaign, 1.2e-6 (8e-8 ddq_max) over a 1000-state one "
+            "(seed 1; states 2e-9 dq_max from the boundary of Vc), 2.9e-9 over near-limit "
+            "states 1e-12 .. 1e-2 rad from a limit at every approach speed.",
         )
 
     def braking_start(self, q: float, dq: float) -> np.ndarray:
@@ -211,16 +211,17 @@ class IpoptHorizonOracle(Oracle):
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
 
     def _solve_one(
-        self, variant: str, sense: str, q: float, dq: float, a0: tuple[float, float]
+        self, variant: str, sense: str, q: float, dq: float, a0: tuple[float, float], braking
     ) -> tuple[float, str]:
         """``a_0`` maximised or minimised from the frame state ``(q, dq)``, and the status.
 
-        ``a0`` is the interval of :func:`~verify.oracles.horizon.first_step_bounds`. The
-        first of the :data:`ATTEMPTS` that succeeds gives the value; an infeasible verdict
-        ends the attempts; if every attempt fails, the status lists each attempt's status.
+        ``a0`` is the interval of :func:`~verify.oracles.horizon.first_step_bounds` and
+        ``braking`` the state's :meth:`braking_start`. The first of the :data:`ATTEMPTS`
+        that succeeds gives the value; an infeasible verdict ends the attempts; if every
+        attempt fails, the status lists each attempt's status.
         """
         failures = []
-        starts = {"braking": self.braking_start(q, dq), "neutral": self._neutral}
+        starts = {"braking": braking, "neutral": self._neutral}
         for options, start in ATTEMPTS:
             solver, bounds = self._solvers[variant, options]
             lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
@@ -252,13 +253,15 @@ class IpoptHorizonOracle(Oracle):
             q0, dq0, mirrored = to_frame(q, dq, self.params)
             a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
             if a0[0] <= a0[1]:
-                status = OK
+                status, braking = OK, self.braking_start(q0, dq0)
         values: dict[tuple[str, str], float] = {}
         # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
         for variant, sense in itertools.product(VARIANTS, SENSES):
             if status != OK:
                 break
-            values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0)
+            values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0, braking)
+        if mirrored and status not in (OK, INFEASIBLE):
+            status += " (nearer q_min: in the mirrored frame, so min/max are swapped)"
         bounds = {
             variant: from_frame(
                 values.get((variant, "min"), math.nan),

@@ -11,18 +11,21 @@ as four ``cp.Parameter`` objects and every expression is affine in them, so each
 four problems (inner/outer, max/min) is DPP: cvxpy canonicalises it once, and a solve only
 substitutes the parameters and calls Clarabel (an interior-point method, so there is no warm
 start to give it). Every solve builds a fresh Clarabel solver (``warm_start=False``):
-cvxpy's default reuses the previous solver through ``update``, which keeps some of the
-previous state's data scaling, so a state's result depended on the states solved before it
-(one state went from "optimal" to "optimal_inaccurate" with the order of a batch).
+cvxpy's default reuses the previous solver through Clarabel's ``update``, and a state's
+result then depended on the states solved before it (one state went from "optimal" to
+"optimal_inaccurate" with the order of a batch), so a resumed or differently chunked
+campaign could not reproduce its rows. It costs ~0.8 ms (9 %) per state.
 
 Tuning, measured on the stratified Fig. 3 / Fig. 4 states: Clarabel's default static
 regularisation (1e-8) left near-limit solves crawling to "almost solved" (cvxpy's
 ``optimal_inaccurate``) with errors up to 0.4 rad/s^2; 1e-12 removes that. Gap and
 feasibility tolerances of 1e-11 or 1e-12 buy accuracy on most states but turn a few percent
 of the near-limit and boundary solves into ``optimal_inaccurate``. With 1e-10 about one solve
-in 500 ends "almost solved" (mostly within 1e-5 rad of a limit, approached slowly); a retry
-with the regularisation 1e-11 (:data:`RETRY_OPTIONS`) solved all of them (19 of 9532 solves
-on near-limit and stratified states; shorter steps, ``max_step_fraction = 0.95``, 17).
+in 500 ends "almost solved" (mostly within 1e-5 rad of a limit, approached slowly, or a hair
+from the boundary of ``Vc``); a retry with the regularisation 1e-11 solved 19 of the 19 such
+solves among 9532 on near-limit and stratified states (shorter steps,
+``max_step_fraction = 0.95``, solved 17), and both together the one left in a 1000-state
+campaign (:data:`RETRY_OPTIONS`, tried in order).
 """
 
 from __future__ import annotations
@@ -61,9 +64,13 @@ CLARABEL_OPTIONS = {
     "max_iter": 100,
 }
 
-#: A failed solve (neither optimal nor infeasible) is repeated once with these settings:
-#: a little more regularisation rescues the rare solves that end "almost solved".
-RETRY_OPTIONS = {"static_regularization_constant": 1e-11}
+#: A failed solve (neither optimal nor infeasible) is repeated with these settings, in
+#: order: a little more regularisation, then also shorter interior-point steps, rescue the
+#: rare solves that end "almost solved".
+RETRY_OPTIONS = (
+    {"static_regularization_constant": 1e-11},
+    {"static_regularization_constant": 1e-11, "max_step_fraction": 0.95},
+)
 
 #: The senses of the optimisation of ``a_0``, one DPP problem each.
 SENSES = {"max": cp.Maximize, "min": cp.Minimize}
@@ -125,8 +132,8 @@ class SocpHorizonOracle(Oracle):
             2e-6 * ddq_max,
             "Clarabel stops at duality-gap and feasibility residuals of 1e-10, relative to "
             "the norms of the (equilibrated) data and iterate, which hold positions, "
-            "velocities and accelerations (up to ~10): position residuals eps <= ~1e-9 rad "
-            "(measured up to 1e-9). Step 0, where a margin binding at time t has the "
+            "velocities and accelerations (up to ~10): position residuals eps <= ~1e-9 rad. "
+            "Step 0, where a margin binding at time t has the "
             "unbounded sensitivity 2 / t^2, is imposed as its exact interval of a_0 (linear "
             "bounds, residual in rad/s^2); the cones of the steps k >= 1 bind at t >= h, "
             "where a change delta of a_0 moves every position by at least delta h^2 / 2, "
@@ -134,10 +141,11 @@ class SocpHorizonOracle(Oracle):
             "dq_1^2 <= 2 ddq_max m_1: d a_0 / d m_1 = 2 ddq_max / (2 dq_1 h + ddq_max h^2) "
             f"<= 2 / h^2). Bound here: 2 eps / h^2 = {bound:.2g} rad/s^2 (h = {h:g} s), "
             f"within 2e-6 ddq_max = {2e-6 * ddq_max:.2g} for h >= "
-            f"{math.sqrt(2.0 * eps / (2e-6 * ddq_max)):.2g} s. Measured: at most 8.1e-7 "
-            "rad/s^2 (7e-8 ddq_max) over the default campaign, at most 2e-6 over near-limit "
-            "states 1e-12 .. 1e-2 rad from a limit at every approach speed (a next state "
-            "1e-10 rad from the limit: eps = 1e-10 rad through 2 / h^2).",
+            f"{math.sqrt(2.0 * eps / (2e-6 * ddq_max)):.2g} s. Measured: at most 1.3e-7 "
+            "rad/s^2 over the default campaign, 1.3e-6 (1.1e-7 ddq_max) over a 1000-state "
+            "one (seed 1), 2e-6 over near-limit states 1e-12 .. 1e-2 rad from a limit at "
+            "every approach speed (a next state 1e-10 rad from the limit: eps = 1e-10 rad "
+            "through 2 / h^2).",
         )
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
@@ -148,7 +156,8 @@ class SocpHorizonOracle(Oracle):
         """
         problem = self._problems[variant, sense]
         failures = []
-        for options in (self.clarabel_options, {**self.clarabel_options, **RETRY_OPTIONS}):
+        retries = [{**self.clarabel_options, **options} for options in RETRY_OPTIONS]
+        for options in (self.clarabel_options, *retries):
             try:
                 with warnings.catch_warnings():  # "solution may be inaccurate": in the status
                     warnings.simplefilter("ignore", UserWarning)
@@ -179,6 +188,8 @@ class SocpHorizonOracle(Oracle):
             if status != OK:
                 break
             values[variant, sense], status = self._solve_one(variant, sense)
+        if mirrored and status not in (OK, INFEASIBLE):
+            status += " (nearer q_min: in the mirrored frame, so min/max are swapped)"
         bounds = {
             variant: from_frame(
                 values.get((variant, "min"), math.nan),
