@@ -66,8 +66,10 @@ CasADi (Ipopt) and cvxpy (SOCP) expressions and plain numpy values alike.
 from __future__ import annotations
 
 import math
+import time
 
 from core import JointLimits
+from verify.oracles.base import INFEASIBLE, OK, OracleResult
 from verify.parameters import ParameterSet
 
 #: The two variants of the truncated problem (DESIGN §2), in the order the oracles solve them.
@@ -170,3 +172,33 @@ def horizon_length(params: ParameterSet, n_steps: int | None = None) -> int:
     if n < 1:
         raise ValueError(f"the horizon needs at least one step, got n_steps={n_steps}")
     return n
+
+
+def horizon_result(
+    values: dict[tuple[str, str], float], status: str, mirrored: bool, start: float
+) -> OracleResult:
+    """The result of a horizon oracle from its solves in the near-limit frame.
+
+    ``values[(variant, sense)]`` are the optimal ``a_0`` of the solves that ran (missing
+    ones are ``nan``); they are mapped back to the joint's frame, and a failure ``status``
+    notes when the mirrored frame swapped ``min`` and ``max``. ``start`` is the
+    ``time.perf_counter()`` of the solve's beginning.
+    """
+    if mirrored and status not in (OK, INFEASIBLE):
+        status += " (nearer q_min: in the mirrored frame, so min/max are swapped)"
+    bounds = {
+        variant: from_frame(
+            values.get((variant, "min"), math.nan),
+            values.get((variant, "max"), math.nan),
+            mirrored,
+        )
+        for variant in VARIANTS
+    }
+    return OracleResult(
+        lb=bounds["inner"][0],
+        ub=bounds["inner"][1],
+        lb_outer=bounds["outer"][0],
+        ub_outer=bounds["outer"][1],
+        status=status,
+        solve_time=time.perf_counter() - start,
+    )

@@ -53,8 +53,8 @@ from verify.oracles.horizon import (
     certificate,
     first_step_bounds,
     frame_limits,
-    from_frame,
     horizon_length,
+    horizon_result,
     in_feasible_set,
     position_margins,
     recursion_residuals,
@@ -260,21 +260,4 @@ class IpoptHorizonOracle(Oracle):
             if status != OK:
                 break
             values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0, braking)
-        if mirrored and status not in (OK, INFEASIBLE):
-            status += " (nearer q_min: in the mirrored frame, so min/max are swapped)"
-        bounds = {
-            variant: from_frame(
-                values.get((variant, "min"), math.nan),
-                values.get((variant, "max"), math.nan),
-                mirrored,
-            )
-            for variant in VARIANTS
-        }
-        return OracleResult(
-            lb=bounds["inner"][0],
-            ub=bounds["inner"][1],
-            lb_outer=bounds["outer"][0],
-            ub_outer=bounds["outer"][1],
-            status=status,
-            solve_time=time.perf_counter() - start,
-        )
+        return horizon_result(values, status, mirrored, start)
