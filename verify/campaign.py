@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 import core
+import core.paper
 from verify.certificate import CERTIFICATE_NAME, build_certificate, write_certificate
 from verify.executors import Executor, SerialExecutor
 from verify.parameters import ConfigError, ParameterSet
@@ -288,8 +289,8 @@ def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
     limits = params.limits
     terms = np.stack(
         [
-            core.max_viable_velocity(q, limits) - dq,
-            dq - core.min_viable_velocity(q, limits),
+            core.paper.max_viable_velocity(q, limits) - dq,
+            dq - core.paper.min_viable_velocity(q, limits),
             params.dq_max - np.abs(dq),
             (params.q_max - q) / params.dt,
             (q - params.q_min) / params.dt,

@@ -41,7 +41,7 @@ import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from core import Region
+from core.paper import Region
 from verify.parameters import ParameterSet
 from verify.store import ResultRow
 

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import core
+import core.paper
 from core import Constraint
 from verify.parameters import ParameterSet
 
@@ -77,7 +78,7 @@ class StateSample:
         q: Positions [rad], shape ``(n,)``.
         dq: Velocities [rad/s], shape ``(n,)``.
         stratum: Stratum name of each state (see the module docstring).
-        region: Fig. 3 region of the upper bound (:class:`core.Region` value) of each state.
+        region: Fig. 3 region of the upper bound (:class:`core.paper.Region` value) of each state.
     """
 
     params: ParameterSet
@@ -178,8 +179,8 @@ class _Candidates:
         upper = rng.random(n) < 0.5
         edge = np.where(
             upper,
-            core.max_viable_velocity(q, self.limits),
-            core.min_viable_velocity(q, self.limits),
+            core.paper.max_viable_velocity(q, self.limits),
+            core.paper.min_viable_velocity(q, self.limits),
         )
         edge = np.clip(edge, -p.dq_max, p.dq_max)
         # gap: 0 for a quarter of the states, else log-uniform in [1e-9, 1e-1] dq_max
@@ -215,8 +216,8 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
             predicates[f"{side}_{constraint.name.lower()}"] = viable & (active == constraint)
     # On or inside the Vc boundary by at most 10 % of dq_max, where that boundary is the
     # viability curve (8)/(9) and not the velocity limit.
-    vm = core.max_viable_velocity(q, limits)
-    vn = core.min_viable_velocity(q, limits)
+    vm = core.paper.max_viable_velocity(q, limits)
+    vn = core.paper.min_viable_velocity(q, limits)
     gap_up = vm - dq
     gap_down = dq - vn
     tol = 0.1 * params.dq_max
@@ -366,7 +367,9 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     q = np.array([state[0] for s in STRATA for state in taken[s]], dtype=float)
     dq = np.array([state[1] for s in STRATA for state in taken[s]], dtype=float)
     if q.size:
-        region = core.upper_bound_region(q[:, None], dq[:, None], params.limits, params.dt)[:, 0]
+        region = core.paper.upper_bound_region(q[:, None], dq[:, None], params.limits, params.dt)[
+            :, 0
+        ]
     else:
         region = np.empty(0, dtype=int)
     return StateSample(params, q, dq, tuple(labels), np.asarray(region, dtype=int))

@@ -13,11 +13,13 @@ from core import (
     Constraint,
     JointLimits,
     acc_bounds,
+    acc_bounds_with_info,
+    resolve_empty_intervals,
+)
+from core.paper import (
     acc_bounds_from_pos_limits,
     acc_bounds_from_vel_limits,
     acc_bounds_from_viability,
-    acc_bounds_with_info,
-    resolve_empty_intervals,
 )
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import core
+import core.paper
 from core import (
     AccBoundsCalculator,
     BoundsError,
@@ -134,9 +135,9 @@ LIMITS = JointLimits(-1.0, 1.0, 2.0, 10.0, [-10.0, -5.0, -10.0])
 STATE_FUNCTIONS = [
     core.acc_bounds,
     core.acc_bounds_with_info,
-    core.acc_bounds_from_pos_limits,
-    core.acc_bounds_from_vel_limits,
-    core.acc_bounds_from_viability,
+    core.paper.acc_bounds_from_pos_limits,
+    core.paper.acc_bounds_from_vel_limits,
+    core.paper.acc_bounds_from_viability,
     core.naive_acc_bounds,
     core.braking_distance_acc_bounds,
     lambda q, dq, limits, dt: AccBoundsCalculator(limits, dt)(q, dq),
@@ -180,7 +181,7 @@ def test_shapes_that_do_not_broadcast(function, q_shape, dq_shape):
 TIME_STEP_FUNCTIONS = [
     *STATE_FUNCTIONS,
     lambda q, dq, limits, dt: core.satisfies_discretization_condition(limits, dt),
-    lambda q, dq, limits, dt: core.limits_satisfying_discretization_condition(limits, dt),
+    lambda q, dq, limits, dt: core.paper.limits_satisfying_discretization_condition(limits, dt),
 ]
 
 

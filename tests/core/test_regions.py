@@ -4,7 +4,8 @@ import core_reference as ref
 import numpy as np
 import pytest
 
-from core import JointLimits, Region, lower_bound_region, upper_bound_region
+from core import JointLimits
+from core.paper import Region, lower_bound_region, upper_bound_region
 
 FIG3, DT = ref.FIG3, 0.1
 LIMITS = JointLimits(-0.5, 0.5, 2.0, 10.0)

@@ -4,7 +4,8 @@ import core_reference as ref
 import numpy as np
 import pytest
 
-from core import JointLimits, acc_bounds_from_vel_limits
+from core import JointLimits
+from core.paper import acc_bounds_from_vel_limits
 
 FIG3, DT = ref.FIG3, 0.1
 LIMITS = JointLimits(FIG3.q_min, FIG3.q_max, FIG3.dq_max, FIG3.ddq_max)

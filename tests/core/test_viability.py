@@ -7,14 +7,12 @@ import core_reference as ref
 import numpy as np
 import pytest
 
-from core import (
-    JointLimits,
+from core import JointLimits, is_viable, satisfies_discretization_condition
+from core.paper import (
     braking_drop,
-    is_viable,
     limits_satisfying_discretization_condition,
     max_viable_velocity,
     min_viable_velocity,
-    satisfies_discretization_condition,
 )
 
 FIG3 = ref.FIG3

@@ -6,7 +6,8 @@ import core_reference as ref
 import numpy as np
 import pytest
 
-from core import JointLimits, acc_bounds_from_viability
+from core import JointLimits
+from core.paper import acc_bounds_from_viability
 
 FIG3, DT = ref.FIG3, 0.1
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import core
+import core.paper
 from core import Constraint
 from verify.config import paper_parameter_sets, violating_parameter_set
 from verify.parameters import ParameterSet
@@ -78,8 +79,8 @@ def test_every_stratum_is_covered_and_labels_hold(params):
         zip(s.q[corner], s.dq[corner], strict=True)
     )
     boundary = labels == "vc_boundary"
-    vm = core.max_viable_velocity(s.q[boundary], limits)
-    vn = core.min_viable_velocity(s.q[boundary], limits)
+    vm = core.paper.max_viable_velocity(s.q[boundary], limits)
+    vn = core.paper.min_viable_velocity(s.q[boundary], limits)
     gap = np.minimum(vm - s.dq[boundary], s.dq[boundary] - vn)
     assert (gap >= 0).all() and (gap <= 0.1 * params.dq_max).all()
     assert (gap == 0).any()  # some exactly on the boundary
@@ -88,7 +89,9 @@ def test_every_stratum_is_covered_and_labels_hold(params):
 
 def test_region_column_is_fig3_upper_region():
     s = sample_states(FIG3, 80)
-    expected = core.upper_bound_region(s.q[:, None], s.dq[:, None], FIG3.limits, FIG3.dt)[:, 0]
+    expected = core.paper.upper_bound_region(s.q[:, None], s.dq[:, None], FIG3.limits, FIG3.dt)[
+        :, 0
+    ]
     np.testing.assert_array_equal(s.region, expected)
 
 

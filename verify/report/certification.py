@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from core import JointLimits, max_viable_velocity, min_viable_velocity
+from core import JointLimits
+from core.paper import max_viable_velocity, min_viable_velocity
 
 from .document import Figure, Table
 from .formatting import ABSENT, num, yes_no
@@ -178,7 +179,7 @@ def coverage_tables(cert: dict) -> list[Table]:
             Table(
                 ["Fig. 3 region (active upper bound)", "states", "share"],
                 [[k, str(v), f"{100 * v / total3:.1f} %"] for k, v in fig3.items()],
-                "States per Fig. 3 region of their upper bound (core.upper_bound_region).",
+                "States per Fig. 3 region of their upper bound (core.paper.upper_bound_region).",
             )
         )
     strata = list(regions)

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from core import JointLimits, Region, acc_bounds, upper_bound_region
+from core import JointLimits, acc_bounds
+from core.paper import Region, upper_bound_region
 
 from .document import Figure, Table
 from .formatting import num

@@ -8,7 +8,8 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from core import JointLimits, Region, max_viable_velocity, min_viable_velocity, upper_bound_region
+from core import JointLimits
+from core.paper import Region, max_viable_velocity, min_viable_velocity, upper_bound_region
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
 

@@ -133,7 +133,7 @@ def fig3(ctx: Context) -> Section:
         f"q_max = -q_min = {limits.q_max[0]:g} rad, dq_max = {limits.dq_max[0]:g} rad/s, "
         f"ddq_max = {limits.ddq_max[0]:g} rad/s^2, dt = {dt:g} s (the paper's parameters); "
         "each state of a 401 x 401 grid is coloured by the term of Algorithm 3 that sets its "
-        "upper bound (`core.upper_bound_region`).",
+        "upper bound (`core.paper.upper_bound_region`).",
         Figure(ctx.ref(name), "Fig. 3: regions of the feasible state space by active upper bound."),
         Table(
             ["region", "share of the grid"],
