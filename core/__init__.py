@@ -3,9 +3,11 @@
 This namespace is what a controller author needs: the limits, Algorithm 3 and its
 calculator, viability and condition (11), the baselines, Algorithm 4 and the errors.
 The individual equations and algorithms the bounds are assembled from live in
-:mod:`core.paper`. Everything is vectorised over leading batch axes and the joint axis (last).
-The torque module (Algorithm 4) is the only one that needs pinocchio; it is imported
-lazily so that ``import core`` stays light.
+:mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
+(last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
+and compiled (or loaded from its disk cache) on first use; the torque module (Algorithm 4)
+is the only one that needs pinocchio. Both are imported lazily so that ``import core``
+stays light.
 """
 
 from .acceleration_bounds import (

@@ -3,10 +3,11 @@
 The bounds are the tightest of four constraints, in the paper's order:
 ``POSITION`` (Algorithm 1), ``VELOCITY`` (eq. (23)), ``VIABILITY`` (Algorithm 2) and
 ``ACCELERATION`` (``ddq_min <= a <= ddq_max``). Under condition (11), (12) equals the
-infinite-horizon problem (4).
+infinite-horizon problem (4). The arithmetic is the compiled kernel of :mod:`core.kernel`;
+this module normalises the inputs, allocates the outputs and raises the errors.
 
-Empty intervals (the policy of DESIGN §5)
------------------------------------------
+Empty intervals
+---------------
 For states inside ``V`` the interval is never empty in exact arithmetic, but it shrinks to
 one point on the boundary of ``Vc`` (where rounding can make it empty by an ulp), and a
 state outside ``V`` (a disturbance, a model error, or a limit violated already) has no
@@ -33,11 +34,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .limits import JointLimits, check_state, check_time_step
-from .position_bounds import upper_acc_bound_from_position
-from .sides import LOWER, UPPER, SideState, StepConstants
-from .velocity_bounds import upper_acc_bound_from_velocity
-from .viability_bounds import upper_acc_bound_from_viability
+from .inputs import drivers, flat, kernel_state, output_pair, reject_output
+from .limits import JointLimits, check_finite, check_time_step
 
 
 class Constraint(IntEnum):
@@ -91,88 +89,84 @@ def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
         ``(lb, ub, empty)`` with ``lb <= ub`` everywhere and ``empty`` the mask of the
         intervals that were replaced; non-empty intervals are returned unchanged.
     """
-    lb = np.asarray(lb, dtype=float)
-    ub = np.asarray(ub, dtype=float)
-    empty = ~(lb <= ub)
-    if np.count_nonzero(empty):
-        point = 0.5 * (np.clip(lb, ddq_min, ddq_max) + np.clip(ub, ddq_min, ddq_max))
-        lb = np.where(empty, point, lb)
-        ub = np.where(empty, point, ub)
-    return lb, ub, empty
+    arrays = np.broadcast_arrays(
+        *(np.asarray(x, dtype=np.float64) for x in (lb, ub, ddq_min, ddq_max))
+    )
+    shape = arrays[0].shape
+    inputs = [np.array(x, dtype=np.float64, order="C").reshape(-1) for x in arrays]
+    out_lb, out_ub = np.empty(shape), np.empty(shape)
+    empty = np.empty(shape, dtype=bool)
+    drivers().resolve(*inputs, flat(out_lb), flat(out_ub), flat(empty))
+    return out_lb, out_ub, empty
 
 
 class AccBoundsCalculator:
-    """Algorithm 3 for fixed limits and time step, with the limit-only terms precomputed.
+    """Algorithm 3 for fixed limits and time step: the controller's entry point.
 
-    ``AccBoundsCalculator(limits, dt)(q, dq)`` equals ``acc_bounds(q, dq, limits, dt)``; a
-    controller that calls it every step saves the set-up. Large batches are processed in
-    blocks of ``block_size`` states so that the temporaries stay in cache.
+    ``AccBoundsCalculator(limits, dt)(q, dq)`` equals ``acc_bounds(q, dq, limits, dt)``.
+    Building it prepares the limit table of the compiled kernel (and compiles the kernel,
+    or loads it from the disk cache, on the first use in a process); each call then costs
+    about a microsecond for a 7-joint state. ``calculator(q, dq, out=(lb, ub))`` writes into
+    preallocated arrays and allocates nothing. Batches of at least
+    ``PARALLEL_MIN_SIZE`` joint-states (:mod:`core.kernel.batch`) are split over threads;
+    results do not depend on the number of threads.
     """
-
-    block_size = 8192
 
     def __init__(self, limits: JointLimits, dt: float) -> None:
         self.limits = limits
         self.dt = check_time_step(dt)
-        self._constants = {ndim: StepConstants.build(limits, self.dt, ndim - 1) for ndim in (1, 2)}
-        # Blocks are transposed to (joint, state) so that numpy's inner loops run over states.
-        self._block_constants = StepConstants.build(limits, self.dt, 1, joint_axis=1)
+        self._batch = drivers()
+        self._table = self._batch.limit_table(limits)
+        self._n = limits.n_joints
 
-    def _constants_for(self, ndim: int) -> StepConstants:
-        k = self._constants.get(ndim)
-        if k is None:
-            k = self._constants[ndim] = StepConstants.build(self.limits, self.dt, ndim - 1)
-        return k
+    def __call__(self, q, dq, *, out=None) -> tuple[np.ndarray, np.ndarray]:
+        """Algorithm 3: ``(lb, ub)``, each of shape ``broadcast(q, dq)``.
 
-    def _terms(self, q: np.ndarray, dq: np.ndarray, k: StepConstants | None = None):
-        """Position, velocity and viability one-sided bounds and the acceleration limit."""
-        k = k or self._constants_for(q.ndim)
-        state = SideState.from_state(q, dq, k)
-        position = upper_acc_bound_from_position(state, k)
-        velocity = upper_acc_bound_from_velocity(state, k)
-        viability = upper_acc_bound_from_viability(state, k)
-        return position, velocity, viability, k.acc
-
-    @staticmethod
-    def _combine(kinematic: np.ndarray, acc: np.ndarray):
-        """Final bounds and the mask of empty intervals repaired by the module's policy."""
-        bound = np.minimum(kinematic, acc)
-        return resolve_empty_intervals(-bound[LOWER], bound[UPPER], -acc[LOWER], acc[UPPER])
-
-    def _bounds(self, q: np.ndarray, dq: np.ndarray, k=None) -> tuple[np.ndarray, np.ndarray]:
-        position, velocity, viability, acc = self._terms(q, dq, k)
-        kinematic = np.minimum(np.minimum(position, velocity), viability)
-        lb, ub, _ = self._combine(kinematic, acc)
+        With ``out=(lb, ub)`` (writable C-contiguous float64 arrays of that shape) the bounds
+        are written there and ``out`` is returned.
+        """
+        q, dq, shape = kernel_state(q, dq, self._n)
+        if out is None:
+            lb, ub = np.empty(shape), np.empty(shape)
+        else:
+            lb, ub = output_pair(out, shape)
+        try:
+            if len(shape) == 1:  # one state: the serial loop, without reshaping
+                failure = self._batch.fill_bounds(ALGORITHM_3, q, dq, self._table, self.dt, lb, ub)
+            else:
+                failure = self._batch.bounds(
+                    ALGORITHM_3, q, dq, self._table, self.dt, flat(lb), flat(ub)
+                )
+        except TypeError as error:
+            raise reject_output(error) from None
+        if failure >= 0:
+            check_finite(q.reshape(shape), dq.reshape(shape))
         return lb, ub
-
-    def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
-        """Algorithm 3: ``(lb, ub)``, each of shape ``broadcast(q, dq)``."""
-        q, dq = check_state(q, dq, self.limits)
-        if q.size <= self.block_size * self.limits.n_joints:
-            return self._bounds(q, dq)
-        shape = q.shape
-        q = q.reshape(-1, shape[-1])
-        dq = dq.reshape(-1, shape[-1])
-        lb = np.empty_like(q)
-        ub = np.empty_like(q)
-        k = self._block_constants
-        for start in range(0, q.shape[0], self.block_size):
-            block = slice(start, start + self.block_size)
-            block_q = np.ascontiguousarray(q[block].T)
-            block_dq = np.ascontiguousarray(dq[block].T)
-            lb_t, ub_t = self._bounds(block_q, block_dq, k)
-            lb[block] = lb_t.T
-            ub[block] = ub_t.T
-        return lb.reshape(shape), ub.reshape(shape)
 
     def with_info(self, q, dq) -> AccBounds:
         """Algorithm 3 with per-constraint bounds and the repair mask, see :class:`AccBounds`."""
-        q, dq = check_state(q, dq, self.limits)
-        position, velocity, viability, acc = self._terms(q, dq)
-        kinematic = np.minimum(np.minimum(position, velocity), viability)
-        lb, ub, repaired = self._combine(kinematic, acc)
-        terms = np.stack(np.broadcast_arrays(position, velocity, viability, acc))
-        return AccBounds(lb, ub, -terms[:, LOWER], terms[:, UPPER], repaired)
+        q, dq, shape = kernel_state(q, dq, self._n)
+        lb, ub = np.empty(shape), np.empty(shape)
+        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
+        repaired = np.empty(shape, dtype=bool)
+        failure = self._batch.bounds_with_terms(
+            q,
+            dq,
+            self._table,
+            self.dt,
+            flat(lb),
+            flat(ub),
+            lower.reshape(4, -1),
+            upper.reshape(4, -1),
+            flat(repaired),
+        )
+        if failure >= 0:
+            check_finite(q.reshape(shape), dq.reshape(shape))
+        return AccBounds(lb, ub, lower, upper, repaired)
+
+
+#: Method of the kernel's ``bounds`` (see :mod:`core.kernel.joints`).
+ALGORITHM_3 = 0
 
 
 @lru_cache(maxsize=32)

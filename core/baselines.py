@@ -1,15 +1,26 @@
 """The heuristics that Algorithm 3 replaces, for comparison.
 
-None of these repairs an empty interval: returning ``lb > ub`` is precisely the failure the
-paper points out for eq. (2), and a controller must decide what to do with it.
+Both run in the compiled kernel (:mod:`core.kernel.baselines`), as controllers call them
+every step. None of these repairs an empty interval: returning ``lb > ub`` is precisely the
+failure the paper points out for eq. (2), and a controller must decide what to do with it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .limits import JointLimits, check_state, check_time_step
-from .viability import max_viable_velocity, min_viable_velocity
+from .inputs import drivers, flat, kernel_state
+from .limits import JointLimits, check_finite, check_time_step
+
+
+def _heuristic(method: int, q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+    dt = check_time_step(dt)
+    batch = drivers()
+    q, dq, shape = kernel_state(q, dq, limits.n_joints)
+    lb, ub = np.empty(shape), np.empty(shape)
+    if batch.bounds(method, q, dq, batch.limit_table(limits), dt, flat(lb), flat(ub)) >= 0:
+        check_finite(q.reshape(shape), dq.reshape(shape))
+    return lb, ub
 
 
 def naive_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
@@ -19,23 +30,7 @@ def naive_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.nda
     for ``lb``. Passing a multiple of the control step as ``dt`` gives the larger-``dt``
     heuristic of the paper's references [1], [2].
     """
-    dt = check_time_step(dt)
-    q, dq = check_state(q, dq, limits)
-    ub = np.minimum.reduce(
-        [
-            np.broadcast_to(limits.ddq_max, q.shape),
-            (limits.dq_max - dq) / dt,
-            2.0 * (limits.q_max - q - dt * dq) / (dt * dt),
-        ]
-    )
-    lb = np.maximum.reduce(
-        [
-            np.broadcast_to(limits.ddq_min, q.shape),
-            (-limits.dq_max - dq) / dt,
-            2.0 * (limits.q_min - q - dt * dq) / (dt * dt),
-        ]
-    )
-    return lb, ub
+    return _heuristic(drivers().NAIVE, q, dq, limits, dt)
 
 
 def braking_distance_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
@@ -45,8 +40,4 @@ def braking_distance_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndar
     before the limit, ``dq(dt) <= sqrt(2 |ddq_min| (q_max - q))`` (eq. (8) at the current
     position, not the next one), and the mirror toward ``q_min``.
     """
-    lb, ub = naive_acc_bounds(q, dq, limits, dt)
-    dq = np.asarray(dq, dtype=float)
-    ub = np.minimum(ub, (max_viable_velocity(q, limits) - dq) / dt)
-    lb = np.maximum(lb, (min_viable_velocity(q, limits) - dq) / dt)
-    return lb, ub
+    return _heuristic(drivers().BRAKING_DISTANCE, q, dq, limits, dt)

@@ -8,7 +8,6 @@ exactly to the paper when they are symmetric.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -137,17 +136,31 @@ def check_state(q, dq, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
     """
     q = np.asarray(q, dtype=float)
     dq = np.asarray(dq, dtype=float)
-    n = limits.n_joints
-    # One state, the controller's case: a single dot product is non-finite iff an entry
-    # is (or the product overflowed, which the full check below sorts out).
-    if q.shape == dq.shape == (n,) and math.isfinite(q @ dq):
-        return q, dq
+    shape = broadcast_state_shape(q, dq, limits.n_joints)
+    check_finite(q, dq)
+    if q.shape != shape:
+        q = np.broadcast_to(q, shape)
+    if dq.shape != shape:
+        dq = np.broadcast_to(dq, shape)
+    return q, dq
+
+
+def broadcast_state_shape(q: np.ndarray, dq: np.ndarray, n_joints: int) -> tuple[int, ...]:
+    """The common shape of ``q``, ``dq`` and the joint axis, or :class:`InvalidStateError`."""
     try:
-        shape = np.broadcast_shapes(q.shape, dq.shape, (n,))
+        return np.broadcast_shapes(q.shape, dq.shape, (n_joints,))
     except ValueError:
         raise InvalidStateError(
-            f"q {q.shape} and dq {dq.shape} do not broadcast with {n} joints"
+            f"q {q.shape} and dq {dq.shape} do not broadcast with {n_joints} joints"
         ) from None
+
+
+def check_finite(q: np.ndarray, dq: np.ndarray) -> None:
+    """Raise :class:`InvalidStateError` naming the field, joint and index of a non-finite value.
+
+    Called by :func:`check_state`, and with the kernel's flat arrays reshaped when the
+    kernel reports a non-finite state.
+    """
     for name, array in (("q", q), ("dq", dq)):
         finite = np.isfinite(array)
         if not finite.all():
@@ -156,8 +169,3 @@ def check_state(q, dq, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
             raise InvalidStateError(
                 f"{name} is not finite at joint {joint} (index {tuple(index.tolist())})"
             )
-    if q.shape != shape:
-        q = np.broadcast_to(q, shape)
-    if dq.shape != shape:
-        dq = np.broadcast_to(dq, shape)
-    return q, dq

@@ -1,6 +1,6 @@
 """Algorithm 3 (core.acceleration_bounds) against hand-derived values, a brute-force solver of
 problem (12), and a transcription of the paper's algorithms; edge states, the empty-interval
-policy, broadcasting and the block path of AccBoundsCalculator."""
+policy and broadcasting."""
 
 import math
 
@@ -396,7 +396,7 @@ def test_constraint_indices_follow_algorithm_3():
 
 
 # --------------------------------------------------------------------------------------------
-# Broadcasting and the block path
+# Broadcasting
 # --------------------------------------------------------------------------------------------
 
 THREE = [FIG3, FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
@@ -442,37 +442,6 @@ def test_state_arguments_broadcast_against_each_other():
     lb, ub = acc_bounds(0.0, 0.0, limits, DT4)
     assert lb.shape == (3,)
     np.testing.assert_array_equal(lb, acc_bounds(np.zeros(3), np.zeros(3), limits, DT4)[0])
-
-
-@pytest.mark.parametrize("shape", [(9000,), (3, 4000), (20000,)])
-def test_calculator_block_path_equals_small_batches(shape):
-    limits = limits_of(*THREE)
-    calculator = AccBoundsCalculator(limits, DT4)
-    q, dq = random_states(np.random.default_rng(13), shape, THREE)
-    assert q.size // 3 > AccBoundsCalculator.block_size  # the block path is taken
-    lb, ub = calculator(q, dq)
-    assert lb.shape == ub.shape == q.shape
-    flat_q, flat_dq = q.reshape(-1, 3), dq.reshape(-1, 3)
-    parts = [calculator(flat_q[s : s + 1000], flat_dq[s : s + 1000]) for s in range(0, 9000, 1000)]
-    np.testing.assert_array_equal(lb.reshape(-1, 3)[:9000], np.concatenate([p[0] for p in parts]))
-    np.testing.assert_array_equal(ub.reshape(-1, 3)[:9000], np.concatenate([p[1] for p in parts]))
-    info = acc_bounds_with_info(q, dq, limits, DT4)  # the unblocked path, same arithmetic
-    assert info.repaired.any()
-    np.testing.assert_array_equal(lb, info.lb)
-    np.testing.assert_array_equal(ub, info.ub)
-    for index in [0, 8191, 8192, 8193, flat_q.shape[0] - 1]:
-        one_lb, one_ub = acc_bounds(flat_q[index], flat_dq[index], limits, DT4)
-        np.testing.assert_array_equal(lb.reshape(-1, 3)[index], one_lb)
-        np.testing.assert_array_equal(ub.reshape(-1, 3)[index], one_ub)
-
-
-def test_calculator_block_path_with_one_joint():
-    calculator = AccBoundsCalculator(limits_of(FIG4), DT4)
-    q, dq = random_states(np.random.default_rng(14), (8193,), [FIG4])
-    lb, ub = calculator(q, dq)
-    small = [calculator(q[s : s + 4096], dq[s : s + 4096]) for s in range(0, 8193, 4096)]
-    np.testing.assert_array_equal(lb, np.concatenate([p[0] for p in small]))
-    np.testing.assert_array_equal(ub, np.concatenate([p[1] for p in small]))
 
 
 def test_calculator_equals_acc_bounds():

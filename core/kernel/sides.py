@@ -1,0 +1,119 @@
+"""One side of problem (12): the largest acceleration toward one limit, per constraint.
+
+Every function takes the state seen from that limit (``d``, ``v``, ``brake``, ``acc``; see
+:mod:`core.kernel`) and returns an upper bound on the acceleration toward it. These names
+are stable: kernels built on Algorithm 3 (robust bounds at a shifted state, say) call them
+with their own arguments and combine the two sides with :func:`interval_from_sides`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .jit import kernel
+
+
+@kernel
+def position_bound(d, v, dt):
+    """Algorithm 1 (accBoundsFromPosLimits), one side: ``q(t) <= q_max`` on ``[0, dt]``.
+
+    With constant acceleration ``a`` the position ``q + t v + t^2 a / 2`` stays below the
+    limit at a fixed ``t > 0`` iff ``a <= g(t) = 2 (d - t v) / t^2``. ``g`` has its only
+    stationary point at the apex time ``t* = 2 d / v``, where it equals
+    ``ddq_M2 = -v^2 / (2 d)`` (eq. (19)); otherwise its minimum over ``(0, dt]`` is at
+    ``t = dt``, ``ddq_M3 = 2 (d - dt v) / dt^2`` (eq. (20)). So the bound is ``ddq_M2`` if
+    the apex falls inside the step (``2 d < dt v``, which implies ``v > 0``) and ``ddq_M3``
+    otherwise: the paper's case analysis over the orderings of Fig. 2a as one test.
+
+    The test is strict, so ``v = 0`` takes ``ddq_M3`` (= 0 at ``d = 0``): no 0/0 at the limit
+    at rest, where the printed algorithm divides 0 by 0. It is written ``2 d / dt < v`` so
+    that a tiny ``v`` at ``d = 0`` cannot underflow ``dt v`` to 0, and ``ddq_M2`` as
+    ``(v / -2d) v`` so that ``v^2`` cannot underflow to ``0 / 0``. A position beyond the
+    limit (``d < 0``), or on it moving outward, admits no acceleration: ``-inf``.
+    """
+    if d < 0.0:
+        return -math.inf
+    two_d = d + d
+    if two_d * (1.0 / dt) < v:
+        return v / -two_d * v
+    return (d - dt * v) * (2.0 / (dt * dt))
+
+
+@kernel
+def velocity_bound(v, dq_max, dt):
+    """Eq. (23), one side: the velocity is linear in time, so ``v + dt a <= dq_max``."""
+    return dq_max / dt - (1.0 / dt) * v
+
+
+@kernel
+def viability_bound(d, v, brake, dt):
+    """Algorithm 2 (accBoundsFromViability), one side: the next state satisfies eq. (8).
+
+    Eq. (24) asks ``v + dt a <= sqrt(2 B (d - dt v - dt^2 a / 2))`` with ``B = brake``. It
+    holds for ``a <= ddq_1 = -v / dt`` (eq. (25)) and, beyond, between the roots
+    ``ddq_2 <= ddq_3`` of the parabola (26)-(28). The parabola's vertex is
+    ``ddq_1 - B / 2 < ddq_1`` and its value at ``ddq_1`` is ``B (dt v - 2 d)``, so the
+    feasible set is connected (the paper's argument of Fig. 2b) and the bound is
+    ``max(ddq_1, ddq_3)``.
+
+    In the next velocity ``w = v + dt a``, (26) reads ``w^2 + B dt w - K <= 0`` with
+    ``K = B (2 d - dt v)``, whose larger root ``w_3 = 2 K / (B dt + sqrt(B^2 dt^2 + 4 K))``
+    is a sum of positive terms without the cancellation of the quadratic formula (28) near
+    the boundary of ``Vc``. ``K < 0`` is exactly the case ``ddq_3 < ddq_1`` (or no real
+    root), where the bound is ``w = 0``: clamping ``K`` at zero gives
+    ``max(ddq_1, ddq_3) = (max(w_3, 0) - v) / dt`` in one expression.
+    """
+    four_k = (4.0 * brake) * ((d + d) - dt * v)
+    if four_k < 0.0:
+        four_k = 0.0
+    brake_dt = brake * dt
+    root = math.sqrt(brake_dt * brake_dt + four_k)
+    return four_k / (brake_dt + root) * (0.5 / dt) - (1.0 / dt) * v
+
+
+@kernel
+def side_bounds(d, v, brake, dt, dq_max):
+    """The kinematic constraints of (12) toward one limit: ``(position, velocity, viability)``.
+
+    Algorithm 1, eq. (23) and Algorithm 2, in the order of Algorithm 3.
+    """
+    return (
+        position_bound(d, v, dt),
+        velocity_bound(v, dq_max, dt),
+        viability_bound(d, v, brake, dt),
+    )
+
+
+@kernel
+def tightest(position, velocity, viability, acc):
+    """Algorithm 3, one side: the smallest of the four upper bounds of (12)."""
+    return min(min(min(position, velocity), viability), acc)
+
+
+@kernel
+def side_bound(d, v, brake, acc, dt, dq_max):
+    """Algorithm 3, one side: the tightest of :func:`side_bounds` and the acceleration limit."""
+    position, velocity, viability = side_bounds(d, v, brake, dt, dq_max)
+    return tightest(position, velocity, viability, acc)
+
+
+@kernel
+def resolve_empty_interval(lb, ub, ddq_min, ddq_max):
+    """The empty-interval policy: ``(lb, ub, empty)``, an empty interval becoming one point.
+
+    Where ``lb <= ub`` fails, both ends become ``(clip(lb) + clip(ub)) / 2``, ``clip`` the
+    projection onto ``[ddq_min, ddq_max]`` (see :mod:`core.acceleration_bounds`).
+    """
+    if lb <= ub:
+        return lb, ub, False
+    point = 0.5 * (min(max(lb, ddq_min), ddq_max) + min(max(ub, ddq_min), ddq_max))
+    return point, point, True
+
+
+@kernel
+def interval_from_sides(lower, upper, ddq_min, ddq_max):
+    """Combine the two sides: ``lb = -lower``, ``ub = upper``, then the empty-interval policy.
+
+    ``lower`` is the bound of the mirrored (lower) side, ``upper`` that of the upper side.
+    """
+    return resolve_empty_interval(-lower, upper, ddq_min, ddq_max)
