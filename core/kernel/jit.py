@@ -9,11 +9,57 @@ Scalar functions (:func:`kernel`) are compiled for the types their callers pass.
 points called from Python (:func:`entry`) are compiled for one explicit signature when their
 module is imported, and compile nothing else: a call with other argument types raises
 ``TypeError`` instead of silently compiling a new specialisation.
+
+numba invalidates a cached function when its own source file changes, not when a function
+it calls (and inlines) does. The cache of every function of :mod:`core` is therefore
+stamped with a hash of all the package's sources, so that editing any of them recompiles
+everything that could depend on it.
 """
 
 from __future__ import annotations
 
+import hashlib
+from functools import cache
+from pathlib import Path
+
 import numba
+from numba.core import caching
+
+_PACKAGE = Path(__file__).resolve().parents[1]
+
+
+@cache
+def source_fingerprint() -> str:
+    """SHA-256 of the sources of the package, the stamp of its cached machine code."""
+    digest = hashlib.sha256()
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        digest.update(path.relative_to(_PACKAGE).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+class _PackageStamp:
+    """Cache locator mixin: functions of this package, stamped with :func:`source_fingerprint`."""
+
+    def get_source_stamp(self) -> str:
+        return source_fingerprint()
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not Path(py_file).resolve().is_relative_to(_PACKAGE):
+            return None
+        return super().from_function(py_func, py_file)
+
+
+class UserDirLocator(_PackageStamp, caching.UserProvidedCacheLocator):
+    """In ``NUMBA_CACHE_DIR`` when it is set."""
+
+
+class InTreeLocator(_PackageStamp, caching.InTreeCacheLocator):
+    """In the package's ``__pycache__`` directories otherwise."""
+
+
+caching.CacheImpl._locator_classes[:0] = [UserDirLocator, InTreeLocator]
 
 _OPTIONS = {"cache": True, "error_model": "numpy"}
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from core import AccBoundsCalculator, BoundsError, JointLimits, acc_bounds, acc_bounds_with_info
-from core.kernel import batch, parallel, sides
+from core.kernel import batch, jit, parallel, sides
 
 JOINTS = [ref.FIG3, ref.FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
 DT = 0.01
@@ -175,3 +175,11 @@ def test_joint_bounds_are_the_two_mirrored_sides():
 def test_import_core_does_not_import_numba():
     code = "import sys, core; assert 'numba' not in sys.modules, 'numba imported'"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_cached_code_is_stamped_with_the_whole_package_source():
+    # A change in a function that others inline (core.kernel.sides) must invalidate them too.
+    for entry in [batch.fill_bounds, parallel.fill_bounds_parallel, sides.position_bound]:
+        locator = entry._cache._impl.locator
+        assert isinstance(locator, jit.UserDirLocator | jit.InTreeLocator), type(locator)
+        assert locator.get_source_stamp() == jit.source_fingerprint()
