@@ -14,6 +14,7 @@ from .timing import machine
 ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_batch,
     core_bench.core_single_call,
+    core_bench.core_first_call,
     torque_bench.torque_bounds,
     oracle_bench.oracle_ipopt,
     oracle_bench.oracle_socp,

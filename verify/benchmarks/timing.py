@@ -30,6 +30,12 @@ class Timing:
     def as_dict(self) -> dict:
         return asdict(self) | {"spread": self.spread}
 
+    @classmethod
+    def from_samples(cls, samples: list[float], number: int = 1) -> Timing:
+        """Statistics of measurements taken elsewhere (seconds per call, ``number`` calls each)."""
+        q1, median, q3 = np.percentile(samples, [25, 50, 75])
+        return cls(float(median), float(q1), float(q3), float(min(samples)), len(samples), number)
+
 
 def measure(fn: Callable[[], object], *, repeats: int = 7, min_time: float = 0.05) -> Timing:
     """Time ``fn``: calibrate ``number`` so that one measurement lasts ``min_time``, then repeat."""
@@ -49,8 +55,7 @@ def measure(fn: Callable[[], object], *, repeats: int = 7, min_time: float = 0.0
         for _ in range(number):
             fn()
         samples.append((time.perf_counter() - start) / number)
-    q1, median, q3 = np.percentile(samples, [25, 50, 75])
-    return Timing(float(median), float(q1), float(q3), float(min(samples)), repeats, number)
+    return Timing.from_samples(samples, number)
 
 
 def machine() -> dict:
