@@ -36,6 +36,7 @@ import numpy as np
 
 from .inputs import drivers, flat, kernel_state, output_pair, reject_output
 from .limits import JointLimits, check_finite, check_time_step
+from .units import kernel_table
 
 
 class Constraint(IntEnum):
@@ -116,7 +117,7 @@ class AccBoundsCalculator:
         self.limits = limits
         self.dt = check_time_step(dt)
         self._batch = drivers()
-        self._table = self._batch.limit_table(limits)
+        self._table = kernel_table(limits, self.dt)
         self._n = limits.n_joints
 
     def __call__(self, q, dq, *, out=None) -> tuple[np.ndarray, np.ndarray]:
@@ -132,11 +133,9 @@ class AccBoundsCalculator:
             lb, ub = output_pair(out, shape)
         try:
             if len(shape) == 1:  # one state: the serial loop, without reshaping
-                failure = self._batch.fill_bounds(ALGORITHM_3, q, dq, self._table, self.dt, lb, ub)
+                failure = self._batch.fill_bounds(ALGORITHM_3, q, dq, self._table, lb, ub)
             else:
-                failure = self._batch.bounds(
-                    ALGORITHM_3, q, dq, self._table, self.dt, flat(lb), flat(ub)
-                )
+                failure = self._batch.bounds(ALGORITHM_3, q, dq, self._table, flat(lb), flat(ub))
         except TypeError as error:
             raise reject_output(error) from None
         if failure >= 0:
@@ -153,7 +152,6 @@ class AccBoundsCalculator:
             q,
             dq,
             self._table,
-            self.dt,
             flat(lb),
             flat(ub),
             lower.reshape(4, -1),

@@ -11,6 +11,7 @@ import numpy as np
 
 from .inputs import drivers, flat, kernel_state
 from .limits import JointLimits, check_finite, check_time_step
+from .units import kernel_table
 
 
 def _heuristic(method: int, q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
@@ -18,7 +19,7 @@ def _heuristic(method: int, q, dq, limits: JointLimits, dt) -> tuple[np.ndarray,
     batch = drivers()
     q, dq, shape = kernel_state(q, dq, limits.n_joints)
     lb, ub = np.empty(shape), np.empty(shape)
-    if batch.bounds(method, q, dq, batch.limit_table(limits), dt, flat(lb), flat(ub)) >= 0:
+    if batch.bounds(method, q, dq, kernel_table(limits, dt), flat(lb), flat(ub)) >= 0:
         check_finite(q.reshape(shape), dq.reshape(shape))
     return lb, ub
 

@@ -1,88 +1,126 @@
-"""One joint: its state mirrored onto both limits, and the two sides combined.
+"""One joint: its state in kernel units, mirrored onto both limits, the two sides combined.
 
-The limits of a joint arrive as one column of the table built by :func:`limit_table`.
+The limits of joint ``j`` are column ``j`` of the table of :func:`core.units.kernel_table`,
+in the kernel's units (the joint's range and ``dt`` rounded to powers of two). A state is
+converted to them (exactly, by powers of two), the distance and velocity clamped to
+``STATE_BOUND``, the sides evaluated, and the bounds converted back.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
+from ..units import (
+    DDQ_MAX,
+    DDQ_MIN,
+    DQ_MAX,
+    DT,
+    FROM_ACCELERATION,
+    Q_MAX,
+    Q_MIN,
+    STATE_BOUND,
+    TO_POSITION,
+    TO_VELOCITY,
+)
 from .baselines import braking_distance_bound, naive_bound
 from .jit import kernel
 from .sides import interval_from_sides, side_bound, side_bounds, tightest
-
-#: Rows of the limit table.
-Q_MIN, Q_MAX, DQ_MAX, DDQ_MAX, DDQ_MIN = range(5)
 
 #: The bounds :func:`joint_bounds` computes.
 ALGORITHM_3, NAIVE, BRAKING_DISTANCE = range(3)
 
 
-def limit_table(limits) -> np.ndarray:
-    """The limits of :class:`core.JointLimits` as one contiguous ``(5, n)`` float64 array."""
-    rows = [limits.q_min, limits.q_max, limits.dq_max, limits.ddq_max, limits.ddq_min]
-    return np.ascontiguousarray(np.stack(rows), dtype=np.float64)
+@kernel
+def clamp(x):
+    """``x`` limited to ``[-STATE_BOUND, STATE_BOUND]`` (infinities included)."""
+    return min(max(x, -STATE_BOUND), STATE_BOUND)
 
 
 @kernel
-def toward_upper(q, dq, q_max, ddq_max, ddq_min):
-    """The state seen from ``q_max``: ``(q_max - q, dq, -ddq_min, ddq_max)``."""
-    return q_max - q, dq, -ddq_min, ddq_max
+def to_kernel_units(x, factor):
+    """``x * factor`` (a power of two), exact but for underflow, which keeps the sign.
+
+    A tiny nonzero position offset or velocity that would round to zero in kernel units
+    becomes the smallest float of its sign instead: which side of a limit a state is on,
+    and which way it moves, survive the change of units.
+    """
+    y = x * factor
+    if y == 0.0 and x != 0.0:
+        return math.copysign(5e-324, x)
+    return y
 
 
 @kernel
-def toward_lower(q, dq, q_min, ddq_max, ddq_min):
+def toward_upper(q, dq, table, j):
+    """The state seen from ``q_max``: ``(d, v, brake, acc) = (q_max - q, dq, -ddq_min, ddq_max)``.
+
+    ``q`` and ``dq`` in the caller's units, the result in kernel units.
+    """
+    d = table[Q_MAX, j] - to_kernel_units(q, table[TO_POSITION, j])
+    v = to_kernel_units(dq, table[TO_VELOCITY, j])
+    return clamp(d), clamp(v), -table[DDQ_MIN, j], table[DDQ_MAX, j]
+
+
+@kernel
+def toward_lower(q, dq, table, j):
     """The mirrored state seen from ``q_min``: ``(q - q_min, -dq, ddq_max, -ddq_min)``.
 
     Both return ``(d, v, brake, acc)``, the arguments of :mod:`core.kernel.sides`.
     """
-    return q - q_min, -dq, ddq_max, -ddq_min
+    d = to_kernel_units(q, table[TO_POSITION, j]) - table[Q_MIN, j]
+    v = -to_kernel_units(dq, table[TO_VELOCITY, j])
+    return clamp(d), clamp(v), table[DDQ_MAX, j], -table[DDQ_MIN, j]
 
 
 @kernel
-def joint_bounds(method, q, dq, limits, j, dt):
-    """``(lb, ub, repaired)`` of joint ``j`` by ``method``.
+def joint_bounds(method, q, dq, table, j):
+    """``(lb, ub)`` of joint ``j`` by ``method``, in the caller's units.
 
     ``ALGORITHM_3``: Algorithm 3 with the empty-interval policy. ``NAIVE`` (eq. (2)) and
-    ``BRAKING_DISTANCE``: the heuristics, unrepaired (``repaired`` is always false).
+    ``BRAKING_DISTANCE``: the heuristics, unrepaired.
     """
-    dq_max, ddq_max, ddq_min = limits[DQ_MAX, j], limits[DDQ_MAX, j], limits[DDQ_MIN, j]
-    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, limits[Q_MAX, j], ddq_max, ddq_min)
-    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, limits[Q_MIN, j], ddq_max, ddq_min)
+    dt, dq_max = table[DT, j], table[DQ_MAX, j]
+    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
+    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
     if method == NAIVE:
         upper = naive_bound(d_up, v_up, acc_up, dt, dq_max)
         lower = naive_bound(d_lo, v_lo, acc_lo, dt, dq_max)
-        return -lower, upper, False
-    if method == BRAKING_DISTANCE:
+        lb, ub = -lower, upper
+    elif method == BRAKING_DISTANCE:
         upper = braking_distance_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
         lower = braking_distance_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
-        return -lower, upper, False
-    upper = side_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
-    lower = side_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
-    return interval_from_sides(lower, upper, ddq_min, ddq_max)
+        lb, ub = -lower, upper
+    else:
+        upper = side_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
+        lower = side_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
+        lb, ub, _ = interval_from_sides(lower, upper, -acc_lo, acc_up)
+    unit = table[FROM_ACCELERATION, j]
+    return lb * unit, ub * unit
 
 
 @kernel
-def joint_terms(q, dq, limits, j, dt, lower, upper, i):
-    """Algorithm 3 for joint ``j`` with its per-constraint bounds.
+def joint_terms(q, dq, table, j, lower, upper, i):
+    """Algorithm 3 for joint ``j`` with its per-constraint bounds, in the caller's units.
 
     Writes the position, velocity, viability and acceleration bounds (the order of
     :class:`core.Constraint`) into ``lower[:, i]`` and ``upper[:, i]`` and returns
     ``(lb, ub, repaired)``.
     """
-    dq_max, ddq_max, ddq_min = limits[DQ_MAX, j], limits[DDQ_MAX, j], limits[DDQ_MIN, j]
-    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, limits[Q_MAX, j], ddq_max, ddq_min)
-    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, limits[Q_MIN, j], ddq_max, ddq_min)
+    dt, dq_max = table[DT, j], table[DQ_MAX, j]
+    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
+    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
     up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
     lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
-    for c in range(3):
-        upper[c, i] = up[c]
-        lower[c, i] = -lo[c]
-    upper[3, i] = acc_up
-    lower[3, i] = -acc_lo
-    return interval_from_sides(
+    lb, ub, repaired = interval_from_sides(
         tightest(lo[0], lo[1], lo[2], acc_lo),
         tightest(up[0], up[1], up[2], acc_up),
-        ddq_min,
-        ddq_max,
+        -acc_lo,
+        acc_up,
     )
+    unit = table[FROM_ACCELERATION, j]
+    for c in range(3):
+        upper[c, i] = up[c] * unit
+        lower[c, i] = -lo[c] * unit
+    upper[3, i] = acc_up * unit
+    lower[3, i] = -acc_lo * unit
+    return lb * unit, ub * unit, repaired

@@ -27,33 +27,29 @@ def first_failure(failures):
     return -1
 
 
-@parallel_entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, float64, {STATES}, {STATES})")
-def fill_bounds_parallel(method, q, dq, limits, dt, lb, ub):
+@parallel_entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+def fill_bounds_parallel(method, q, dq, table, lb, ub):
     """:func:`core.kernel.batch.bounds_range` over every state, one chunk per task."""
-    n = limits.shape[1]
+    n = table.shape[1]
     m = q.size // n
     chunk = max(1, CHUNK_SIZE // n)
     n_chunks = (m + chunk - 1) // chunk
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
         stop = min(m, (c + 1) * chunk)
-        failures[c] = bounds_range(method, q, dq, limits, dt, lb, ub, c * chunk, stop)
+        failures[c] = bounds_range(method, q, dq, table, lb, ub, c * chunk, stop)
     return first_failure(failures)
 
 
-@parallel_entry(
-    f"int64({STATES}, {STATES}, {TABLE}, float64, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})"
-)
-def fill_terms_parallel(q, dq, limits, dt, lb, ub, lower, upper, repaired):
+@parallel_entry(f"int64({STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})")
+def fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired):
     """:func:`core.kernel.batch.terms_range` over every state, one chunk per task."""
-    n = limits.shape[1]
+    n = table.shape[1]
     m = q.size // n
     chunk = max(1, CHUNK_SIZE // n)
     n_chunks = (m + chunk - 1) // chunk
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
         stop = min(m, (c + 1) * chunk)
-        failures[c] = terms_range(
-            q, dq, limits, dt, lb, ub, lower, upper, repaired, c * chunk, stop
-        )
+        failures[c] = terms_range(q, dq, table, lb, ub, lower, upper, repaired, c * chunk, stop)
     return first_failure(failures)

@@ -4,6 +4,11 @@ Every function takes the state seen from that limit (``d``, ``v``, ``brake``, ``
 :mod:`core.kernel`) and returns an upper bound on the acceleration toward it. These names
 are stable: kernels built on Algorithm 3 (robust bounds at a shifted state, say) call them
 with their own arguments and combine the two sides with :func:`interval_from_sides`.
+
+The formulas are homogeneous in position and time, so any consistent units do; the
+kernel's callers use those of :mod:`core.units` (:mod:`core.kernel.joints`), in which no
+operation here overflows and no division is by zero except the intended ``-inf`` of
+Algorithm 1.
 """
 
 from __future__ import annotations
@@ -98,6 +103,15 @@ def side_bound(d, v, brake, acc, dt, dq_max):
 
 
 @kernel
+def midpoint(a, b):
+    """``(a + b) / 2``, without overflow when ``a + b`` exceeds the float range."""
+    total = a + b
+    if math.isfinite(total):
+        return 0.5 * total
+    return 0.5 * a + 0.5 * b
+
+
+@kernel
 def resolve_empty_interval(lb, ub, ddq_min, ddq_max):
     """The empty-interval policy: ``(lb, ub, empty)``, an empty interval becoming one point.
 
@@ -106,7 +120,7 @@ def resolve_empty_interval(lb, ub, ddq_min, ddq_max):
     """
     if lb <= ub:
         return lb, ub, False
-    point = 0.5 * (min(max(lb, ddq_min), ddq_max) + min(max(ub, ddq_min), ddq_max))
+    point = midpoint(min(max(lb, ddq_min), ddq_max), min(max(ub, ddq_min), ddq_max))
     return point, point, True
 
 
