@@ -19,6 +19,7 @@ verify: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy core
 
 test: lint
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest

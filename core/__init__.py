@@ -24,7 +24,7 @@ from .limits import JointLimits
 from .viability import is_viable, satisfies_discretization_condition
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     if name == "acc_bounds_from_torque":
         from .torque import acc_bounds_from_torque
 

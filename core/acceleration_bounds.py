@@ -33,9 +33,10 @@ from enum import IntEnum
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from .inputs import drivers, flat, kernel_state, output_pair, reject_output
-from .limits import JointLimits, check_finite, check_time_step
+from .limits import FloatArray, JointLimits, check_finite, check_time_step
 from .units import kernel_table
 
 
@@ -62,24 +63,26 @@ class AccBounds:
             replaced it by one point.
     """
 
-    lb: np.ndarray
-    ub: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    repaired: np.ndarray
+    lb: FloatArray
+    ub: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    repaired: npt.NDArray[np.bool_]
 
     @property
-    def active_lower(self) -> np.ndarray:
+    def active_lower(self) -> npt.NDArray[np.intp]:
         """Index (:class:`Constraint`) of the constraint that sets ``lb``."""
         return np.argmax(self.lower, axis=0)
 
     @property
-    def active_upper(self) -> np.ndarray:
+    def active_upper(self) -> npt.NDArray[np.intp]:
         """Index (:class:`Constraint`) of the constraint that sets ``ub``."""
         return np.argmin(self.upper, axis=0)
 
 
-def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
+def resolve_empty_intervals(
+    lb: npt.ArrayLike, ub: npt.ArrayLike, ddq_min: npt.ArrayLike, ddq_max: npt.ArrayLike
+) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
     """The module's policy: replace each empty interval by ``(clip(lb) + clip(ub)) / 2``.
 
     Args:
@@ -120,7 +123,13 @@ class AccBoundsCalculator:
         self._table = kernel_table(limits, self.dt)
         self._n = limits.n_joints
 
-    def __call__(self, q, dq, *, out=None) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(
+        self,
+        q: npt.ArrayLike,
+        dq: npt.ArrayLike,
+        *,
+        out: tuple[FloatArray, FloatArray] | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
         """Algorithm 3: ``(lb, ub)``, each of shape ``broadcast(q, dq)``.
 
         With ``out=(lb, ub)`` (writable C-contiguous float64 arrays of that shape) the bounds
@@ -142,7 +151,7 @@ class AccBoundsCalculator:
             check_finite(q.reshape(shape), dq.reshape(shape))
         return lb, ub
 
-    def with_info(self, q, dq) -> AccBounds:
+    def with_info(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> AccBounds:
         """Algorithm 3 with per-constraint bounds and the repair mask, see :class:`AccBounds`."""
         q, dq, shape = kernel_state(q, dq, self._n)
         lb, ub = np.empty(shape), np.empty(shape)
@@ -172,7 +181,9 @@ def _calculator(limits: JointLimits, dt: float) -> AccBoundsCalculator:
     return AccBoundsCalculator(limits, dt)
 
 
-def acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def acc_bounds(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Algorithm 3: the exact interval of accelerations solving problem (12) (and (4) under (11)).
 
     Args:
@@ -190,6 +201,8 @@ def acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
     return _calculator(limits, check_time_step(dt))(q, dq)
 
 
-def acc_bounds_with_info(q, dq, limits: JointLimits, dt) -> AccBounds:
+def acc_bounds_with_info(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> AccBounds:
     """:func:`acc_bounds` with the per-constraint bounds and where the empty-set policy fired."""
     return _calculator(limits, check_time_step(dt)).with_info(q, dq)

@@ -8,23 +8,27 @@ failure the paper points out for eq. (2), and a controller must decide what to d
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from .inputs import drivers, flat, kernel_state
-from .limits import JointLimits, check_finite, check_time_step
+from .limits import FloatArray, JointLimits, check_finite, check_time_step
 from .units import kernel_table
 
 
-def _heuristic(method: int, q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
-    dt = check_time_step(dt)
-    batch = drivers()
-    q, dq, shape = kernel_state(q, dq, limits.n_joints)
+def _heuristic(
+    method: int, q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
+    table = kernel_table(limits, check_time_step(dt))
+    q_flat, dq_flat, shape = kernel_state(q, dq, limits.n_joints)
     lb, ub = np.empty(shape), np.empty(shape)
-    if batch.bounds(method, q, dq, kernel_table(limits, dt), flat(lb), flat(ub)) >= 0:
-        check_finite(q.reshape(shape), dq.reshape(shape))
+    if drivers().bounds(method, q_flat, dq_flat, table, flat(lb), flat(ub)) >= 0:
+        check_finite(q_flat.reshape(shape), dq_flat.reshape(shape))
     return lb, ub
 
 
-def naive_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def naive_acc_bounds(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Eq. (2): keep the next position and velocity within limits, ignoring what follows.
 
     ``ub = min(ddq_max, (dq_max - dq) / dt, 2 (q_max - q - dt dq) / dt^2)`` and the mirror
@@ -34,7 +38,9 @@ def naive_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.nda
     return _heuristic(drivers().NAIVE, q, dq, limits, dt)
 
 
-def braking_distance_acc_bounds(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def braking_distance_acc_bounds(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Eq. (2) plus a braking-distance velocity limit, as in IK libraries (Flacco et al. 2015).
 
     The next velocity must not exceed the speed from which the joint can still brake

@@ -10,18 +10,22 @@ infinite for states outside the position limits.
 
 from __future__ import annotations
 
-import numpy as np
+import numpy.typing as npt
 
 from .acceleration_bounds import Constraint, acc_bounds_with_info
-from .limits import JointLimits
+from .limits import FloatArray, JointLimits
 
 
-def _constraint(constraint: Constraint, q, dq, limits: JointLimits, dt):
+def _constraint(
+    constraint: Constraint, q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     info = acc_bounds_with_info(q, dq, limits, dt)
     return info.lower[constraint], info.upper[constraint]
 
 
-def acc_bounds_from_pos_limits(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def acc_bounds_from_pos_limits(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Algorithm 1: the interval of accelerations keeping ``q_min <= q(t) <= q_max`` on ``[0, dt]``.
 
     Broadcasts over leading batch axes; the last axis is the joint axis.
@@ -29,7 +33,9 @@ def acc_bounds_from_pos_limits(q, dq, limits: JointLimits, dt) -> tuple[np.ndarr
     return _constraint(Constraint.POSITION, q, dq, limits, dt)
 
 
-def acc_bounds_from_vel_limits(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def acc_bounds_from_vel_limits(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Eq. (23): ``(-dq_max - dq) / dt <= a <= (dq_max - dq) / dt``, per joint.
 
     ``q`` only sets the broadcast shape, so that every ``acc_bounds_from_*`` has one signature.
@@ -37,7 +43,9 @@ def acc_bounds_from_vel_limits(q, dq, limits: JointLimits, dt) -> tuple[np.ndarr
     return _constraint(Constraint.VELOCITY, q, dq, limits, dt)
 
 
-def acc_bounds_from_viability(q, dq, limits: JointLimits, dt) -> tuple[np.ndarray, np.ndarray]:
+def acc_bounds_from_viability(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> tuple[FloatArray, FloatArray]:
     """Algorithm 2: the interval of accelerations whose next state lies in ``Vc``, eq. (10).
 
     Only the viability inequalities (8)-(9) at ``t = dt`` are imposed; Algorithm 3 combines

@@ -11,11 +11,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .exceptions import InvalidLimitsError, InvalidStateError
 
+#: The arrays of the core: float64, any shape.
+FloatArray = npt.NDArray[np.float64]
 
-def _as_joint_vector(name: str, value) -> np.ndarray:
+
+def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     """Return ``value`` as a read-only 1-D float array (scalars become length 1)."""
     try:
         array = np.array(value, dtype=float)
@@ -30,7 +34,7 @@ def _as_joint_vector(name: str, value) -> np.ndarray:
     return array
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class JointLimits:
     """Position, velocity and acceleration limits of ``n`` joints.
 
@@ -41,29 +45,33 @@ class JointLimits:
         ddq_max: Upper acceleration limits [rad/s^2], ``ddq_max > 0``.
         ddq_min: Lower acceleration limits [rad/s^2], ``ddq_min < 0``; ``-ddq_max`` by default.
 
-    Scalars broadcast to the number of joints implied by the longest argument. Invalid
-    values raise :class:`~core.exceptions.InvalidLimitsError` (a ``ValueError``) naming
-    the field and the joint index.
+    The constructor takes scalars or sequences (anything ``numpy.asarray`` takes); scalars
+    broadcast to the number of joints implied by the longest argument. The attributes are
+    read-only float64 arrays of shape ``(n,)``. Invalid values raise
+    :class:`~core.exceptions.InvalidLimitsError` (a ``ValueError``) naming the field and the
+    joint index.
     """
 
-    q_min: np.ndarray
-    q_max: np.ndarray
-    dq_max: np.ndarray
-    ddq_max: np.ndarray
-    ddq_min: np.ndarray | None = None
+    q_min: FloatArray
+    q_max: FloatArray
+    dq_max: FloatArray
+    ddq_max: FloatArray
+    ddq_min: FloatArray
 
-    def __post_init__(self) -> None:
-        raw = {
-            "q_min": self.q_min,
-            "q_max": self.q_max,
-            "dq_max": self.dq_max,
-            "ddq_max": self.ddq_max,
-        }
+    def __init__(
+        self,
+        q_min: npt.ArrayLike,
+        q_max: npt.ArrayLike,
+        dq_max: npt.ArrayLike,
+        ddq_max: npt.ArrayLike,
+        ddq_min: npt.ArrayLike | None = None,
+    ) -> None:
+        raw = {"q_min": q_min, "q_max": q_max, "dq_max": dq_max, "ddq_max": ddq_max}
         fields = {name: _as_joint_vector(name, value) for name, value in raw.items()}
-        if self.ddq_min is None:
+        if ddq_min is None:
             fields["ddq_min"] = -fields["ddq_max"]
         else:
-            fields["ddq_min"] = _as_joint_vector("ddq_min", self.ddq_min)
+            fields["ddq_min"] = _as_joint_vector("ddq_min", ddq_min)
         sizes = {array.size for array in fields.values()} - {1}
         if len(sizes) > 1:
             shapes = {name: array.shape for name, array in fields.items()}
@@ -78,7 +86,7 @@ class JointLimits:
         self._check("ddq_max", self.ddq_max > 0.0, "must be positive")
         self._check("ddq_min", self.ddq_min < 0.0, "must be negative")
 
-    def _check(self, name: str, ok: np.ndarray, requirement: str) -> None:
+    def _check(self, name: str, ok: npt.NDArray[np.bool_], requirement: str) -> None:
         bad = np.flatnonzero(~ok)
         if bad.size:
             j = bad[0]
@@ -93,11 +101,13 @@ class JointLimits:
         return self.q_min.size
 
     @property
-    def is_symmetric(self) -> np.ndarray:
+    def is_symmetric(self) -> npt.NDArray[np.bool_]:
         """Per joint, whether ``ddq_min == -ddq_max`` (the paper's setting)."""
         return self.ddq_min == -self.ddq_max
 
-    def with_acc_limits(self, ddq_max, ddq_min=None) -> JointLimits:
+    def with_acc_limits(
+        self, ddq_max: npt.ArrayLike, ddq_min: npt.ArrayLike | None = None
+    ) -> JointLimits:
         """Return a copy with other acceleration limits (position and velocity unchanged)."""
         return JointLimits(self.q_min, self.q_max, self.dq_max, ddq_max, ddq_min)
 
@@ -116,10 +126,10 @@ class JointLimits:
         }
 
 
-def check_time_step(dt) -> float:
+def check_time_step(dt: object) -> float:
     """Return ``dt`` as a float, or raise if it is not a finite positive scalar."""
     try:
-        value = float(dt)
+        value = float(dt)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise InvalidStateError(f"dt must be a positive scalar, got {dt!r}") from None
     if not (np.isfinite(value) and value > 0.0):
@@ -127,22 +137,20 @@ def check_time_step(dt) -> float:
     return value
 
 
-def check_state(q, dq, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
+def check_state(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits
+) -> tuple[FloatArray, FloatArray]:
     """Return ``(q, dq)`` as float arrays broadcast against each other and the joint axis.
 
     The last axis is the joint axis (length ``limits.n_joints``, or 1 to broadcast); leading
     axes are batch axes. Raises :class:`~core.exceptions.InvalidStateError` naming the field
     and joint for non-finite values or shapes that do not broadcast.
     """
-    q = np.asarray(q, dtype=float)
-    dq = np.asarray(dq, dtype=float)
-    shape = broadcast_state_shape(q, dq, limits.n_joints)
-    check_finite(q, dq)
-    if q.shape != shape:
-        q = np.broadcast_to(q, shape)
-    if dq.shape != shape:
-        dq = np.broadcast_to(dq, shape)
-    return q, dq
+    q_array = np.asarray(q, dtype=np.float64)
+    dq_array = np.asarray(dq, dtype=np.float64)
+    shape = broadcast_state_shape(q_array, dq_array, limits.n_joints)
+    check_finite(q_array, dq_array)
+    return np.broadcast_to(q_array, shape), np.broadcast_to(dq_array, shape)
 
 
 def broadcast_state_shape(q: np.ndarray, dq: np.ndarray, n_joints: int) -> tuple[int, ...]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from enum import IntEnum
 
 import numpy as np
+import numpy.typing as npt
 
 from .acceleration_bounds import Constraint, acc_bounds_with_info
 from .limits import JointLimits
@@ -34,7 +35,7 @@ _REGION_OF_CONSTRAINT = np.array(
 )
 
 
-def reachable(q, dq, limits: JointLimits) -> np.ndarray:
+def reachable(q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits) -> npt.NDArray[np.bool_]:
     """Whether ``(q, dq)`` lies below the implicit position-acceleration boundary of Fig. 1.
 
     Starting at rest at ``q_min`` and accelerating at ``ddq_max`` the speed at ``q`` is
@@ -48,7 +49,9 @@ def reachable(q, dq, limits: JointLimits) -> np.ndarray:
     return (dq <= fastest_up) & (dq >= -fastest_down)
 
 
-def upper_bound_region(q, dq, limits: JointLimits, dt) -> np.ndarray:
+def upper_bound_region(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> npt.NDArray[np.intp]:
     """Region of Fig. 3 (a :class:`Region` value) for each state."""
     info = acc_bounds_with_info(q, dq, limits, dt)
     region = _REGION_OF_CONSTRAINT[info.active_upper]
@@ -56,7 +59,9 @@ def upper_bound_region(q, dq, limits: JointLimits, dt) -> np.ndarray:
     return np.where(is_viable(q, dq, limits), region, Region.NOT_VIABLE)
 
 
-def lower_bound_region(q, dq, limits: JointLimits, dt) -> np.ndarray:
+def lower_bound_region(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+) -> npt.NDArray[np.intp]:
     """Region of the mirrored joint: which constraint sets the lower bound."""
     return upper_bound_region(
         -np.asarray(q, dtype=float), -np.asarray(dq, dtype=float), limits.mirrored(), dt

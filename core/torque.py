@@ -33,9 +33,14 @@ import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
+
+from .exceptions import BoundsError, InvalidLimitsError
+from .limits import FloatArray
 
 #: Samples per chunk: the unit of work of a worker process and of the vectorised bookkeeping.
 CHUNK_SIZE = 16384
@@ -93,7 +98,9 @@ class TorqueAccBounds:
         return bool(np.all(~self.empty & (magnitude <= self.coupled_acc_max)))
 
 
-def sample_states(model: pin.Model, start: int, count: int, seed: int = 0):
+def sample_states(
+    model: pin.Model, start: int, count: int, seed: int = 0
+) -> tuple[FloatArray, FloatArray]:
     """States ``start`` to ``start + count - 1`` of Algorithm 4's sampler, as ``(q, dq)``.
 
     ``q`` is uniform in ``[lowerPositionLimit, upperPositionLimit]`` and ``dq`` in
@@ -109,17 +116,19 @@ def sample_states(model: pin.Model, start: int, count: int, seed: int = 0):
     return q, dq
 
 
-def _state_box(model: pin.Model):
+def _state_box(model: pin.Model) -> tuple[FloatArray, FloatArray, FloatArray]:
     if model.nq != model.nv:
-        raise ValueError(f"Algorithm 4 needs nq == nv (revolute/prismatic joints), got {model}")
+        raise InvalidLimitsError(
+            f"Algorithm 4 needs nq == nv (revolute/prismatic joints), got {model}"
+        )
     box = {
         name: np.array(getattr(model, name), dtype=float)
         for name in ("lowerPositionLimit", "upperPositionLimit", "velocityLimit")
     }
     for name, array in box.items():
         if not np.all(np.isfinite(array)):
-            raise ValueError(f"model.{name} must be finite to sample states, got {array}")
-    return tuple(box.values())
+            raise InvalidLimitsError(f"model.{name} must be finite to sample states, got {array}")
+    return box["lowerPositionLimit"], box["upperPositionLimit"], box["velocityLimit"]
 
 
 def _chunk_bounds(model, data, start, count, seed, tau_max, coupled_acc_max):
@@ -155,23 +164,26 @@ def _init_worker(model: pin.Model) -> None:
     _worker = (model, model.createData())
 
 
-def _worker_chunk(args):
+def _worker_chunk(args: tuple) -> tuple:
+    assert _worker is not None, "worker not initialised"
     return _chunk_bounds(*_worker, *args)
 
 
 def _default_workers(n_samples: int) -> int:
     if n_samples < PARALLEL_MIN_SAMPLES:
         return 1
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 def torque_acc_bounds(
     model: pin.Model,
     n_samples: int,
     *,
-    tau_max=None,
+    tau_max: npt.ArrayLike | None = None,
     seed: int = 0,
-    coupled_acc_max=None,
+    coupled_acc_max: npt.ArrayLike | None = None,
     workers: int | None = None,
 ) -> TorqueAccBounds:
     """Algorithm 4 on a ``pinocchio.Model``, with the samples that set each bound.
@@ -192,17 +204,19 @@ def torque_acc_bounds(
     began = time.perf_counter()
     n_samples = int(n_samples)
     if n_samples <= 0:
-        raise ValueError(f"n_samples must be positive, got {n_samples}")
+        raise BoundsError(f"n_samples must be positive, got {n_samples}")
     _state_box(model)
     tau_max = np.broadcast_to(
         np.array(model.effortLimit if tau_max is None else tau_max, dtype=float), (model.nv,)
     ).copy()
     if not np.all(np.isfinite(tau_max) & (tau_max > 0.0)):
-        raise ValueError(f"tau_max must be finite and positive, got {tau_max}")
+        raise InvalidLimitsError(f"tau_max must be finite and positive, got {tau_max}")
     if coupled_acc_max is not None:
         coupled_acc_max = np.broadcast_to(np.array(coupled_acc_max, dtype=float), (model.nv,))
         if not np.all(np.isfinite(coupled_acc_max) & (coupled_acc_max >= 0.0)):
-            raise ValueError(f"coupled_acc_max must be finite and >= 0, got {coupled_acc_max}")
+            raise InvalidLimitsError(
+                f"coupled_acc_max must be finite and >= 0, got {coupled_acc_max}"
+            )
         coupled_acc_max = coupled_acc_max.copy()
     chunks = [
         (start, min(CHUNK_SIZE, n_samples - start), seed, tau_max, coupled_acc_max)
@@ -237,8 +251,13 @@ def torque_acc_bounds(
 
 
 def acc_bounds_from_torque(
-    model: pin.Model, n_samples: int, *, tau_max=None, seed: int = 0, **options
-) -> tuple[np.ndarray, np.ndarray]:
+    model: pin.Model,
+    n_samples: int,
+    *,
+    tau_max: npt.ArrayLike | None = None,
+    seed: int = 0,
+    **options: Any,
+) -> tuple[FloatArray, FloatArray]:
     """Algorithm 4: ``(ddq_lb, ddq_ub)`` estimated from the torque limits (the core contract).
 
     Joints whose interval is empty keep ``lb > ub``; use :func:`torque_acc_bounds` to see

@@ -8,11 +8,12 @@ formula below is the paper's.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
-from .limits import JointLimits, check_state, check_time_step
+from .limits import FloatArray, JointLimits, check_state, check_time_step
 
 
-def max_viable_velocity(q, limits: JointLimits) -> np.ndarray:
+def max_viable_velocity(q: npt.ArrayLike, limits: JointLimits) -> FloatArray:
     """Eq. (8): ``sqrt(2 |ddq_min| (q_max - q))``, the fastest approach that can still stop.
 
     Positions beyond ``q_max`` return 0 (the kernel is empty there; see :func:`is_viable`).
@@ -21,13 +22,15 @@ def max_viable_velocity(q, limits: JointLimits) -> np.ndarray:
     return np.sqrt(2.0 * -limits.ddq_min * np.maximum(limits.q_max - q, 0.0))
 
 
-def min_viable_velocity(q, limits: JointLimits) -> np.ndarray:
+def min_viable_velocity(q: npt.ArrayLike, limits: JointLimits) -> FloatArray:
     """Eq. (9): ``-sqrt(2 ddq_max (q - q_min))``; positions below ``q_min`` return 0."""
     q = np.asarray(q, dtype=float)
     return -np.sqrt(2.0 * limits.ddq_max * np.maximum(q - limits.q_min, 0.0))
 
 
-def is_viable(q, dq, limits: JointLimits, *, tol: float = 0.0) -> np.ndarray:
+def is_viable(
+    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, *, tol: float = 0.0
+) -> npt.NDArray[np.bool_]:
     """Eq. (10): whether ``(q, dq)`` lies in ``Vc`` (equal to ``V`` under condition (11)).
 
     ``tol`` relaxes each of the inequalities by that amount (in rad or rad/s), for states
@@ -43,7 +46,7 @@ def is_viable(q, dq, limits: JointLimits, *, tol: float = 0.0) -> np.ndarray:
     return in_box & can_stop
 
 
-def braking_drop(brake, accelerate, dt) -> np.ndarray:
+def braking_drop(brake: npt.ArrayLike, accelerate: npt.ArrayLike, dt: float) -> FloatArray:
     """Worst-case overshoot behind a limit reached at rest, the left-hand sides of (11).
 
     The joint reaches its limit with zero velocity just after a step started while
@@ -61,7 +64,7 @@ def braking_drop(brake, accelerate, dt) -> np.ndarray:
     return 0.5 * brake * dt * dt + stop
 
 
-def satisfies_discretization_condition(limits: JointLimits, dt) -> np.ndarray:
+def satisfies_discretization_condition(limits: JointLimits, dt: float) -> npt.NDArray[np.bool_]:
     """Condition (11), per joint: ``q_max - q_min >= dt^2 ddq_max`` and ``dq_max >= dt ddq_max``.
 
     Under (11) the discrete-time kernel ``V`` equals ``Vc`` and Algorithm 3 solves (4)
@@ -75,7 +78,7 @@ def satisfies_discretization_condition(limits: JointLimits, dt) -> np.ndarray:
     return velocity_ok & position_ok
 
 
-def limits_satisfying_discretization_condition(limits: JointLimits, dt) -> JointLimits:
+def limits_satisfying_discretization_condition(limits: JointLimits, dt: float) -> JointLimits:
     """The paper's remedy for (11): the largest acceleration limits that satisfy it.
 
     Joints that satisfy (11) keep their limits; the others have both acceleration limits

@@ -12,9 +12,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
+
 from .jit import MASK, STATES, TABLE, entry, kernel
 from .joints import ALGORITHM_3, BRAKING_DISTANCE, NAIVE, joint_bounds, joint_terms
 from .sides import resolve_empty_interval
+
+FloatArray = npt.NDArray[np.float64]
+Mask = npt.NDArray[np.bool_]
 
 #: Inputs of at least this many joint-states are split over threads.
 PARALLEL_MIN_SIZE = 1 << 16
@@ -78,24 +84,43 @@ def fill_resolved(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty):
         )
 
 
-def bounds(method: int, q, dq, table, lb, ub) -> int:
+def bounds(
+    method: int, q: FloatArray, dq: FloatArray, table: FloatArray, lb: FloatArray, ub: FloatArray
+) -> int:
     """Fill ``lb`` and ``ub`` by ``method``; the index of a non-finite state, or ``-1``."""
     if q.size < PARALLEL_MIN_SIZE:
-        return fill_bounds(method, q, dq, table, lb, ub)
+        return int(fill_bounds(method, q, dq, table, lb, ub))
     from .parallel import fill_bounds_parallel
 
-    return fill_bounds_parallel(method, q, dq, table, lb, ub)
+    return int(fill_bounds_parallel(method, q, dq, table, lb, ub))
 
 
-def bounds_with_terms(q, dq, table, lb, ub, lower, upper, repaired) -> int:
+def bounds_with_terms(
+    q: FloatArray,
+    dq: FloatArray,
+    table: FloatArray,
+    lb: FloatArray,
+    ub: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    repaired: Mask,
+) -> int:
     """Algorithm 3 with the per-constraint bounds ``(4, m n)`` and the repair mask."""
     if q.size < PARALLEL_MIN_SIZE:
-        return fill_terms(q, dq, table, lb, ub, lower, upper, repaired)
+        return int(fill_terms(q, dq, table, lb, ub, lower, upper, repaired))
     from .parallel import fill_terms_parallel
 
-    return fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired)
+    return int(fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired))
 
 
-def resolve(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty) -> None:
+def resolve(
+    lb: FloatArray,
+    ub: FloatArray,
+    ddq_min: FloatArray,
+    ddq_max: FloatArray,
+    out_lb: FloatArray,
+    out_ub: FloatArray,
+    empty: Mask,
+) -> None:
     """The empty-interval policy over flat arrays of one length."""
     fill_resolved(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty)

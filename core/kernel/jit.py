@@ -19,8 +19,10 @@ everything that could depend on it.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numba
 from numba.core import caching
@@ -38,7 +40,7 @@ def source_fingerprint() -> str:
     return digest.hexdigest()
 
 
-class _PackageStamp:
+class _PackageStamp(caching._CacheLocator):
     """Cache locator mixin: functions of this package, stamped with :func:`source_fingerprint`."""
 
     def get_source_stamp(self) -> str:
@@ -61,10 +63,8 @@ class InTreeLocator(_PackageStamp, caching.InTreeCacheLocator):
 
 caching.CacheImpl._locator_classes[:0] = [UserDirLocator, InTreeLocator]
 
-_OPTIONS = {"cache": True, "error_model": "numpy"}
-
 #: Decorator for the scalar functions and the loops called from compiled code.
-kernel = numba.njit(inline="always", **_OPTIONS)
+kernel = numba.njit(cache=True, error_model="numpy", inline="always")
 
 #: Argument types of the entry points.
 STATES = "float64[::1]"  # flat joint-states (q, dq, lb, ub)
@@ -72,11 +72,11 @@ TABLE = "float64[:, ::1]"  # the limit table, or per-constraint bounds (4, size)
 MASK = "boolean[::1]"
 
 
-def entry(signature: str):
+def entry(signature: str) -> Callable[[Callable[..., Any]], Any]:
     """Decorator for an entry point called from Python, compiled for ``signature`` only."""
-    return numba.njit(signature, **_OPTIONS)
+    return numba.njit(signature, cache=True, error_model="numpy")
 
 
-def parallel_entry(signature: str):
+def parallel_entry(signature: str) -> Callable[[Callable[..., Any]], Any]:
     """:func:`entry` for a loop split over threads with ``numba.prange``."""
-    return numba.njit(signature, parallel=True, **_OPTIONS)
+    return numba.njit(signature, cache=True, error_model="numpy", parallel=True)

@@ -160,12 +160,12 @@ def test_coupled_variant_is_conservative_and_sound(model):
     ],
 )
 def test_invalid_arguments(model, kwargs, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(core.BoundsError, match=match):  # a ValueError, like every core error
         torque_acc_bounds(model, **kwargs)
 
 
 def test_infinite_limits_rejected():
     model = sample_manipulator()
     model.velocityLimit = np.full(model.nv, np.inf)
-    with pytest.raises(ValueError, match="velocityLimit"):
+    with pytest.raises(core.InvalidLimitsError, match="velocityLimit"):
         torque_acc_bounds(model, 10)
