@@ -1,4 +1,5 @@
-"""Algorithm 1 (core.position_bounds): position limits over the whole time step, eq. (13)."""
+"""Algorithm 1 (core.kernel.sides.position_bound, through core.paper): position limits over
+the whole time step, eq. (13)."""
 
 import math
 

@@ -1,4 +1,5 @@
-"""Eq. (23) (core.velocity_bounds): the velocity is linear in time, so only t = dt matters."""
+"""Eq. (23) (core.kernel.sides.velocity_bound, through core.paper): the velocity is linear in
+time, so only t = dt matters."""
 
 import core_reference as ref
 import numpy as np

@@ -1,4 +1,5 @@
-"""Algorithm 2 (core.viability_bounds): the next state must be viable, eqs. (24)-(29)."""
+"""Algorithm 2 (core.kernel.sides.viability_bound, through core.paper): the next state must be
+viable, eqs. (24)-(29)."""
 
 import math
 
