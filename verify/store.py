@@ -82,7 +82,7 @@ class ResultRow:
     ``nan`` unless the oracle solved (status ``ok``). ``nan`` is stored as SQL ``NULL``.
     ``viable`` is :func:`core.is_viable`, ``repaired`` whether Algorithm 3's empty-interval
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
-    (:func:`verify.campaign.viability_margin`).
+    (:func:`verify.campaign.rows.viability_margin`).
     """
 
     parameter_set: str

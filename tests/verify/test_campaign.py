@@ -22,7 +22,6 @@ import pytest
 import core
 from verify.campaign import (
     CampaignConfig,
-    certificate_without_timing,
     make_tasks,
     run_campaign,
     run_task,
@@ -123,7 +122,7 @@ def test_horizon_option():
 
 def test_campaign_with_exact_double_is_certified(tmp_path):
     outcome = run(tmp_path)
-    cert = outcome.certificate
+    cert = outcome.certificate.to_json()
     assert cert["certified"] is True
     assert (tmp_path / "certificate.json").is_file() and (tmp_path / STORE_NAME).is_file()
     with CampaignStore(tmp_path / STORE_NAME) as store:
@@ -138,7 +137,8 @@ def test_campaign_with_exact_double_is_certified(tmp_path):
 
 
 def test_solver_failures_are_counted_not_dropped(tmp_path):
-    cert = run(tmp_path, config(oracles=("double", "flaky", "raising", "broken"))).certificate
+    cfg = config(oracles=("double", "flaky", "raising", "broken"))
+    cert = run(tmp_path, cfg).certificate.to_json()
     at_limit = cert["regions"]["velocity_limit"]
     assert at_limit > 0
     assert cert["oracles"]["double"]["passed"] is True
@@ -156,7 +156,7 @@ def test_solver_failures_are_counted_not_dropped(tmp_path):
 
 
 def test_out_of_tolerance_fails(tmp_path):
-    cert = run(tmp_path, config(oracles=("biased",))).certificate
+    cert = run(tmp_path, config(oracles=("biased",))).certificate.to_json()
     o = cert["oracles"]["biased"]
     assert o["failures"] == 0 and o["out_of_tolerance"] == o["n_compared"] > 0
     assert o["max_abs_err_ub"] == pytest.approx(1e-3)
@@ -198,8 +198,8 @@ def test_resume_after_interrupt_equals_uninterrupted_run(tmp_path):
     with CampaignStore(store_path) as store:
         assert store.count_rows() == 2 * 30 * 2
         assert all(r.lb != 99.0 for r in store.rows())
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(full)
-    assert resumed.certificate["timing"]["tasks_resumed_from_store"] == 2
+    assert resumed.certificate.without_timing() == full.without_timing()
+    assert resumed.certificate.timing["tasks_resumed_from_store"] == 2
 
 
 def test_resume_refuses_other_configuration(tmp_path):
@@ -253,9 +253,7 @@ def test_killed_subprocess_resumes(tmp_path):
     resumed = run(out, cfg, resume=True)
     assert 4 <= resumed.tasks_skipped < resumed.tasks_total
     full = run(tmp_path / "full", cfg)
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(
-        full.certificate
-    )
+    assert resumed.certificate.without_timing() == full.certificate.without_timing()
     with CampaignStore(store_path) as store:
         assert store.count_rows() == 40
 
@@ -265,8 +263,8 @@ def test_local_process_pool_matches_serial(tmp_path):
     serial = run(tmp_path / "serial", cfg).certificate
     with LocalExecutor(2, mp_context="fork") as executor:
         pooled = run(tmp_path / "pool", cfg, executor=executor).certificate
-    assert certificate_without_timing(pooled) == certificate_without_timing(serial)
-    assert pooled["timing"]["executor"].startswith("local (2 worker")
+    assert pooled.without_timing() == serial.without_timing()
+    assert pooled.timing["executor"].startswith("local (2 worker")
 
 
 def test_run_task_builds_each_oracle_once_per_worker():
@@ -296,7 +294,7 @@ def test_executor_choices():
 def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
     bad = violating_parameter_set()
     cfg = CampaignConfig(parameter_sets=(bad,), samples=14, oracles=("socp", "dense"))
-    cert = run_campaign(cfg, tmp_path, progress=False).certificate
+    cert = run_campaign(cfg, tmp_path, progress=False).certificate.to_json()
     entry = cert["parameter_sets"][0]
     assert entry["condition_11"] is False
     assert entry["exact"] is False
@@ -310,7 +308,7 @@ def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
 
 def test_real_oracles_certify_a_small_campaign(tmp_path):
     cfg = CampaignConfig(parameter_sets=(FIG3,), samples=14)
-    cert = run_campaign(cfg, tmp_path, progress=False).certificate
+    cert = run_campaign(cfg, tmp_path, progress=False).certificate.to_json()
     assert cert["certified"] is True, [
         (d["oracle"], d["failures"], d["out_of_tolerance"], d["first_failure"])
         for d in cert["details"]
@@ -326,4 +324,4 @@ def test_real_oracles_resume_equals_uninterrupted(tmp_path):
         run_campaign(cfg, tmp_path / "cut", executor=DyingExecutor(2), progress=False)
     resumed = run_campaign(cfg, tmp_path / "cut", resume=True, progress=False)
     assert resumed.tasks_skipped == 2
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(full)
+    assert resumed.certificate.without_timing() == full.without_timing()

@@ -1,11 +1,17 @@
-"""Verdicts of the certificate (verify.certificate) on hand-made rows."""
+"""Verdicts of the certificate (verify.certificate) on hand-made rows, and its JSON form."""
 
 from __future__ import annotations
 
 import json
 import math
 
-from verify.certificate import build_certificate, evaluate_pair, format_summary, write_certificate
+import pytest
+
+from verify.artifacts.base import ArtifactError
+from verify.artifacts.certificate import Certificate
+from verify.certificate.aggregate import build_certificate
+from verify.certificate.rules import evaluate_pair
+from verify.certificate.summary import format_summary
 from verify.parameters import ParameterSet
 from verify.store import ResultRow
 
@@ -63,18 +69,14 @@ def test_classification():
         row(4, viable=False, margin=-1e-9, cf=(-10.0, -10.0), oracle=(-10.0, -10.0)),
     ]
     e = evaluate_pair(GOOD, "socp", rows, 5, TOL, 1e-6)
-    assert e["passed"] and e["failures"] == 0
-    assert (
-        e["n_compared"] == 2
-        and abs(e["max_abs_err_ub"] - 5e-7) < 1e-15
-        and e["max_abs_err_lb"] == 0.0
-    )
-    assert e["agreed_infeasible"] == 1
-    assert e["borderline_infeasible"] == 1 and e["borderline_feasible"] == 1
+    assert e.passed and e.failures == 0
+    assert e.n_compared == 2 and abs(e.max_abs_err_ub - 5e-7) < 1e-15 and e.max_abs_err_lb == 0.0
+    assert e.agreed_infeasible == 1
+    assert e.borderline_infeasible == 1 and e.borderline_feasible == 1
     # margin 0 but a wide interval (a corner (q_max, 0)): not borderline
     corner = evaluate_pair(GOOD, "socp", [row(0, status="infeasible", margin=0.0)], 1, TOL, 1e-6)
-    assert corner["false_infeasible"] == 1 and not corner["passed"]
-    assert abs(e["max_gap_ub"] - 1.0) < 1e-6 and e["worst_ub"]["state_index"] == 1
+    assert corner.false_infeasible == 1 and not corner.passed
+    assert abs(e.max_gap_ub - 1.0) < 1e-6 and e.worst_ub.state_index == 1
 
 
 def test_failures_and_tolerance():
@@ -85,14 +87,14 @@ def test_failures_and_tolerance():
         row(3, oracle=(-1.0, 0.9)),  # out of tolerance
     ]
     e = evaluate_pair(GOOD, "socp", rows, 4, TOL, 1e-6)
-    assert not e["passed"]
-    assert (e["false_infeasible"], e["false_feasible"], e["solver_failures"]) == (1, 1, 1)
-    assert e["failures"] == 3 and e["out_of_tolerance"] == 1
-    assert e["status_counts"] == {"Maximum_Iterations_Exceeded": 1, "infeasible": 1, "ok": 2}
-    assert e["first_failure"]["status"] == "Maximum_Iterations_Exceeded"
+    assert not e.passed
+    assert (e.false_infeasible, e.false_feasible, e.solver_failures) == (1, 1, 1)
+    assert e.failures == 3 and e.out_of_tolerance == 1
+    assert e.status_counts == {"Maximum_Iterations_Exceeded": 1, "infeasible": 1, "ok": 2}
+    assert e.first_failure.status == "Maximum_Iterations_Exceeded"
     # a missing row or a missing tolerance also fails
-    assert not evaluate_pair(GOOD, "socp", [row(0)], 2, TOL, 1e-6)["passed"]
-    assert not evaluate_pair(GOOD, "socp", [row(0)], 1, (math.nan, "x"), 1e-6)["passed"]
+    assert not evaluate_pair(GOOD, "socp", [row(0)], 2, TOL, 1e-6).passed
+    assert not evaluate_pair(GOOD, "socp", [row(0)], 1, (math.nan, "x"), 1e-6).passed
 
 
 CONFIG = {
@@ -123,7 +125,8 @@ def test_set_outside_11_is_measured_not_certified():
         row(1, name="bad", oracle=(-1.0, 0.7)),  # closed form admits 0.3 too much
         row(2, name="bad", status="infeasible"),  # viable by Vc, no horizon can save
     ]
-    cert = certificate(bad_rows(socp))
+    typed = certificate(bad_rows(socp))
+    cert = typed.to_json()
     assert cert["certified"] is True  # only the set satisfying (11) is certified
     good, bad = cert["parameter_sets"]
     assert good["exact"] is True and good["condition_11"] is True
@@ -135,17 +138,18 @@ def test_set_outside_11_is_measured_not_certified():
     assert cert["oracles"]["socp"]["n_states"] == 3  # scope: sets satisfying (11)
     assert cert["scope"] == {"certified_sets": ["good"], "measured_only_sets": ["bad"]}
     assert cert["regions"] == {"vc_boundary": 6, "corner": 0}
-    assert "violates (11); exact=false" in format_summary(cert)
+    assert "violates (11); exact=false" in format_summary(typed)
 
 
 def test_set_outside_11_exact_when_oracle_agrees():
     cert = certificate(bad_rows([row(i, name="bad") for i in range(3)]))
-    assert cert["parameter_sets"][1]["exact"] is True
+    assert cert.parameter_sets[1].exact is True
 
 
 def test_contract_fields_and_json(tmp_path):
     cert = certificate(bad_rows([row(i, name="bad") for i in range(3)]))
-    path = write_certificate(cert, tmp_path / "certificate.json")
+    path = cert.write(tmp_path)
+    assert path.name == "certificate.json"
     back = json.loads(path.read_text())
     assert isinstance(back["certified"], bool)
     for o in back["oracles"].values():
@@ -163,3 +167,23 @@ def test_contract_fields_and_json(tmp_path):
         } <= set(p)
     assert isinstance(back["regions"], dict)
     assert "NaN" not in path.read_text()
+
+
+def test_json_round_trip(tmp_path):
+    socp = [row(0, name="bad"), row(1, name="bad", status="infeasible")]
+    cert = certificate(bad_rows(socp))
+    cert.write(tmp_path)
+    back = Certificate.read(tmp_path)
+    assert back.to_json() == cert.to_json()
+    assert back.parameter_sets[1].outside_11 is not None
+    assert back.parameter_set("bad").outside_11.no_horizon_can_save == 1
+
+
+def test_another_schema_version_is_refused_with_the_command(tmp_path):
+    data = certificate(bad_rows([])).to_json()
+    data["schema_version"] = 0
+    (tmp_path / "certificate.json").write_text(json.dumps(data))
+    with pytest.raises(ArtifactError, match="python -m verify certify"):
+        Certificate.read(tmp_path)
+    with pytest.raises(ArtifactError, match="missing: run `python -m verify certify`"):
+        Certificate.read(tmp_path / "elsewhere")

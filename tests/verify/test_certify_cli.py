@@ -66,10 +66,8 @@ def factory(name, params, **options):
 def cli_with_doubles(monkeypatch):
     """``cli.main`` with only the certify command and the doubles as the oracle registry."""
     monkeypatch.setattr(cli, "COMMANDS", {"certify": cli.COMMANDS["certify"]})
-    monkeypatch.setattr(verify.campaign, "default_oracle_factory", factory)
-    monkeypatch.setattr(
-        verify.campaign, "available_oracles", lambda: ("ipopt", "socp", "dense", "flaky")
-    )
+    monkeypatch.setattr(verify.campaign.worker, "build_oracle", factory)
+    monkeypatch.setitem(verify.oracles.ORACLES, "flaky", "tests.verify.test_certify_cli:factory")
     return cli.main
 
 

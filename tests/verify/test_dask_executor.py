@@ -1,4 +1,4 @@
-"""verify.dask_executor on real ``distributed.LocalCluster`` s (2 worker processes x 1 thread).
+"""verify.executors.dask_cluster on real ``distributed.LocalCluster`` s (2 workers x 1 thread).
 
 The functions and test-double oracles below run on the dask workers, which import this
 module by reference as ``tests.verify.test_dask_executor``. LocalCluster workers are
@@ -29,15 +29,16 @@ import distributed
 import pytest
 
 import core
-from verify import campaign, dask_executor, executors
+from verify import executors
+from verify.artifacts.certificate import Certificate
 from verify.campaign import (
     CampaignConfig,
-    certificate_without_timing,
     make_tasks,
     run_campaign,
+    worker,
 )
-from verify.dask_executor import DaskExecutor
-from verify.executors import ExecutorError, SerialExecutor
+from verify.executors import ExecutorError, SerialExecutor, dask_cluster
+from verify.executors.dask_cluster import DaskExecutor
 from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.parameters import ParameterSet
 from verify.sampler import sample_states
@@ -88,7 +89,7 @@ def worker_builds() -> dict:
 
 def reset_worker_caches() -> None:
     BUILDS.clear()
-    campaign._ORACLE_CACHE.clear()
+    worker.clear_oracle_cache()
 
 
 def echo(task):
@@ -168,7 +169,7 @@ def serial_reference(tmp_path_factory):
     outcome = run_campaign(config(), out, oracle_factory=double_factory, progress=False)
     with CampaignStore(out / STORE_NAME) as store:
         rows = store.rows()
-    return certificate_without_timing(outcome.certificate), rows
+    return outcome.certificate.without_timing(), rows
 
 
 def store_rows(directory):
@@ -348,8 +349,8 @@ def test_campaign_on_the_cluster_equals_a_local_run(tmp_path, two_workers, seria
     outcome = run_campaign(
         config(), tmp_path, executor=executor, oracle_factory=double_factory, progress=False
     )
-    assert certificate_without_timing(outcome.certificate) == certificate
-    assert outcome.certificate["timing"]["executor"].startswith("dask (tcp://")
+    assert outcome.certificate.without_timing() == certificate
+    assert outcome.certificate.timing["executor"].startswith("dask (tcp://")
     stored, done = store_rows(tmp_path)
     assert stored == rows and len(done) == outcome.tasks_total == 12
     # Oracles built once per worker process and parameter set, not per task or state.
@@ -382,7 +383,7 @@ def test_campaign_survives_a_killed_worker(tmp_path, two_workers, serial_referen
         config(), tmp_path, executor=executor, oracle_factory=double_factory, progress=False
     )
     assert executor.killed_pid is not None
-    assert certificate_without_timing(outcome.certificate) == certificate
+    assert outcome.certificate.without_timing() == certificate
     stored, done = store_rows(tmp_path)
     assert stored == rows and len(done) == 12  # every row, once (the key forbids more)
 
@@ -418,7 +419,7 @@ def test_resume_on_the_cluster_after_a_partial_local_run(tmp_path, two_workers, 
         resume=True,
     )
     assert outcome.tasks_skipped == 5
-    assert certificate_without_timing(outcome.certificate) == serial_reference[0]
+    assert outcome.certificate.without_timing() == serial_reference[0]
     assert store_rows(tmp_path)[0] == serial_reference[1]
 
 
@@ -428,7 +429,7 @@ def test_resume_on_the_cluster_after_a_partial_local_run(tmp_path, two_workers, 
 @pytest.fixture
 def quick_connect_timeout(monkeypatch):
     """``--executor dask`` as wired in :func:`verify.executors.make_executor`, quick to fail."""
-    monkeypatch.setattr(dask_executor, "CONNECT_TIMEOUT", 0.5)
+    monkeypatch.setattr(dask_cluster, "CONNECT_TIMEOUT", 0.5)
 
 
 def test_make_executor_gives_the_dask_executor(quick_connect_timeout):
@@ -461,7 +462,7 @@ def test_certify_cli_on_a_cluster_equals_a_local_run(tmp_path, two_workers, quic
     assert dask == local  # the verdict is the oracles' business; equality is ours
 
     def certificate(directory):
-        return certificate_without_timing(json.loads((directory / "certificate.json").read_text()))
+        return Certificate.read(directory).without_timing()
 
     assert certificate(tmp_path) == certificate(tmp_path / "local")
 

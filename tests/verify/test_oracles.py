@@ -152,8 +152,8 @@ def test_states_outside_v_are_infeasible(name, set_name):
 @pytest.mark.parametrize(
     ("name", "options"),
     [
-        ("ipopt", {"ipopt_options": {"max_iter": 1}}),
-        ("socp", {"clarabel_options": {"max_iter": 1}}),
+        ("ipopt", {"solver_options": {"max_iter": 1}}),
+        ("socp", {"solver_options": {"max_iter": 1}}),
     ],
 )
 def test_solver_failure_is_reported_not_raised(name, options):

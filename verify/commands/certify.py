@@ -1,6 +1,6 @@
 """``python -m verify certify``: certify Algorithm 3 against the numerical oracles.
 
-Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (DESIGN contract), prints the
+Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (see ``docs/design.md``), prints the
 summary table and exits 0 when certified, 1 when not, 2 on a configuration or executor
 error, 130 when interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and
 ``--resume`` continues). ``--quick`` only lowers the number of states per set (same code path).
@@ -93,7 +93,7 @@ def _terminate(signum, frame) -> None:
 
 def run(args) -> int:
     from verify.campaign import run_campaign
-    from verify.certificate import format_summary
+    from verify.certificate.summary import format_summary
     from verify.executors import ExecutorError, make_executor
     from verify.parameters import ConfigError
 
@@ -138,4 +138,4 @@ def run(args) -> int:
         f"({outcome.tasks_total} tasks, {outcome.tasks_skipped} resumed, "
         f"{outcome.wall_time:.1f} s)"
     )
-    return 0 if outcome.certificate["certified"] else 1
+    return 0 if outcome.certificate.certified else 1

@@ -17,6 +17,10 @@ ORACLES = {
     "socp": "verify.oracles.socp:SocpHorizonOracle",
     "dense": "verify.oracles.dense_time:DenseTimeOracle",
 }
+#: The oracles that solve the truncated problem (4) (subclasses of
+#: :class:`verify.oracles.horizon_base.HorizonOracle`): they take the horizon ``n_steps`` and
+#: return inner and outer values.
+HORIZON_ORACLES = ("ipopt", "socp")
 
 
 def oracle_class(name: str) -> type[Oracle]:
@@ -34,6 +38,7 @@ def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:
 
 
 __all__ = [
+    "HORIZON_ORACLES",
     "INFEASIBLE",
     "OK",
     "ORACLES",

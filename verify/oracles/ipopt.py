@@ -7,8 +7,8 @@ step ``k >= 1`` and side, the certificate term ``z = h^2 c2 + mu`` of
 :mod:`verify.oracles.horizon`. Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``,
 ``|dq_k| <= dq_max`` (and ``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` and
 the exact step-0 interval of ``a_0`` (:func:`~verify.oracles.horizon.first_step_bounds`;
-all variable bounds, set per solve), and the certificate of DESIGN §3 for the steps
-``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
+all variable bounds, set per solve), and the certificate of :mod:`verify.oracles.horizon`
+for the steps ``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
 
     (4 y z - x^2) / (y + z) = y + z - (x^2 + (y - z)^2) / (y + z) >= 0.
 
@@ -39,28 +39,20 @@ value: "Solved_To_Acceptable_Level" is retried and, if it persists, reported as 
 
 from __future__ import annotations
 
-import itertools
 import math
-import time
 
 import casadi as ca
 import numpy as np
 
-from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
+from verify.oracles.base import INFEASIBLE, OK, Tolerance
 from verify.oracles.horizon import (
     SIDES,
     VARIANTS,
     certificate,
-    first_step_bounds,
-    frame_limits,
-    horizon_length,
-    horizon_result,
-    in_feasible_set,
     position_margins,
     recursion_residuals,
-    to_frame,
 )
-from verify.parameters import ParameterSet
+from verify.oracles.horizon_oracle import HorizonOracle
 
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone
 #: barrier (the adaptive one failed more often on these degenerate problems) and
@@ -92,25 +84,18 @@ ATTEMPTS = (("default", "braking"), ("default", "neutral"), ("retry", "neutral")
 SENSES = {"max": 1.0, "min": -1.0}
 
 
-class IpoptHorizonOracle(Oracle):
-    """Truncated (4) at ``n_steps`` steps (default ``N*``) by Ipopt: 4 solves per state.
-
-    ``ipopt_options`` override :data:`IPOPT_OPTIONS` (e.g. ``{"max_iter": 1}``).
-    """
+class IpoptHorizonOracle(HorizonOracle):
+    """Truncated (4) by Ipopt through CasADi (see the module docstring)."""
 
     name = "ipopt"
+    DEFAULT_OPTIONS = IPOPT_OPTIONS
+    attempts = ATTEMPTS
 
-    def __init__(
-        self,
-        params: ParameterSet,
-        n_steps: int | None = None,
-        ipopt_options: dict | None = None,
-    ) -> None:
-        super().__init__(params)
-        self.n_steps = horizon_length(params, n_steps)
-        self.ipopt_options = {**IPOPT_OPTIONS, **(ipopt_options or {})}
-        self.limits = frame_limits(params)
-        options = {"default": self.ipopt_options, "retry": {**self.ipopt_options, **RETRY_OPTIONS}}
+    def build(self) -> None:
+        options = {
+            "default": self.solver_options,
+            "retry": {**self.solver_options, **RETRY_OPTIONS},
+        }
         self._solvers = {
             (variant, name): self._build(variant, opts)
             for variant in VARIANTS
@@ -118,6 +103,7 @@ class IpoptHorizonOracle(Oracle):
         }
         n, mid = self.n_steps, 0.5 * float(self.limits.q_min[0])
         self._neutral = np.concatenate([np.zeros(n), np.full(n, mid), np.zeros(3 * n - 2)])
+        self._state: tuple[float, float, tuple[float, float], np.ndarray] | None = None
 
     def _build(self, variant: str, options: dict):
         """The ``nlpsol`` of one variant and its variable and constraint bounds (frame)."""
@@ -210,54 +196,31 @@ class IpoptHorizonOracle(Oracle):
         ]
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
 
-    def _solve_one(
-        self, variant: str, sense: str, q: float, dq: float, a0: tuple[float, float], braking
-    ) -> tuple[float, str]:
-        """``a_0`` maximised or minimised from the frame state ``(q, dq)``, and the status.
+    def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        self._state = (q0, dq0, a0, self.braking_start(q0, dq0))
 
-        ``a0`` is the interval of :func:`~verify.oracles.horizon.first_step_bounds` and
-        ``braking`` the state's :meth:`braking_start`. The first of the :data:`ATTEMPTS`
-        that succeeds gives the value; an infeasible verdict ends the attempts; if every
-        attempt fails, the status lists each attempt's status.
-        """
-        failures = []
-        starts = {"braking": braking, "neutral": self._neutral}
-        for options, start in ATTEMPTS:
-            solver, bounds = self._solvers[variant, options]
-            lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
-            lbx[0], ubx[0] = a0
-            try:
-                sol = solver(
-                    p=[q, dq, SENSES[sense]],
-                    x0=starts[start],
-                    lbx=lbx,
-                    ubx=ubx,
-                    lbg=bounds["lbg"],
-                    ubg=bounds["ubg"],
-                )
-            except RuntimeError as error:  # CasADi raises on evaluation errors only
-                failures.append(str(error))
-                continue
-            status = solver.stats()["return_status"]
-            if status == "Solve_Succeeded":
-                return float(sol["x"][0]), OK
-            if status == "Infeasible_Problem_Detected":
-                return math.nan, INFEASIBLE
-            failures.append(status)
-        return math.nan, f"ipopt {variant} {sense}: {'; retried: '.join(failures)}"
-
-    def solve(self, q: float, dq: float) -> OracleResult:
-        start = time.perf_counter()
-        status, mirrored = INFEASIBLE, False
-        if in_feasible_set(q, dq, self.params.limits):
-            q0, dq0, mirrored = to_frame(q, dq, self.params)
-            a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
-            if a0[0] <= a0[1]:
-                status, braking = OK, self.braking_start(q0, dq0)
-        values: dict[tuple[str, str], float] = {}
-        # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
-        for variant, sense in itertools.product(VARIANTS, SENSES):
-            if status != OK:
-                break
-            values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0, braking)
-        return horizon_result(values, status, mirrored, start)
+    def attempt(self, variant: str, sense: str, attempt: tuple[str, str]) -> tuple[float, str]:
+        """One of the :data:`ATTEMPTS` from the state set by :meth:`prepare`."""
+        assert self._state is not None, "prepare() sets the state first"
+        q0, dq0, a0, braking = self._state
+        options, start = attempt
+        solver, bounds = self._solvers[variant, options]
+        lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
+        lbx[0], ubx[0] = a0
+        try:
+            sol = solver(
+                p=[q0, dq0, SENSES[sense]],
+                x0=braking if start == "braking" else self._neutral,
+                lbx=lbx,
+                ubx=ubx,
+                lbg=bounds["lbg"],
+                ubg=bounds["ubg"],
+            )
+        except RuntimeError as error:  # CasADi raises on evaluation errors only
+            return math.nan, str(error)
+        status = solver.stats()["return_status"]
+        if status == "Solve_Succeeded":
+            return float(sol["x"][0]), OK
+        if status == "Infeasible_Problem_Detected":
+            return math.nan, INFEASIBLE
+        return math.nan, status

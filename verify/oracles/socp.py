@@ -2,7 +2,7 @@
 
 The same truncated problem as :mod:`verify.oracles.ipopt`, in the same near-limit frame
 (:mod:`verify.oracles.horizon`: positions measured from the limit nearer to the initial
-state), written as what it is, a convex conic program (DESIGN §3): the recursion (1), the
+state), written as what it is, a convex conic program: the recursion (1), the
 velocity and acceleration limits and the exact step-0 interval of ``a_0``
 (:func:`~verify.oracles.horizon.first_step_bounds`) are linear, and the certificate of each
 later step and side is one rotated second-order cone ``||(x, y - z)||_2 <= y + z``
@@ -32,25 +32,13 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 import warnings
 
 import cvxpy as cp
 
-from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
-from verify.oracles.horizon import (
-    VARIANTS,
-    certificate,
-    first_step_bounds,
-    frame_limits,
-    horizon_length,
-    horizon_result,
-    in_feasible_set,
-    position_margins,
-    recursion_residuals,
-    to_frame,
-)
-from verify.parameters import ParameterSet
+from verify.oracles.base import INFEASIBLE, OK, Tolerance
+from verify.oracles.horizon import VARIANTS, certificate, position_margins, recursion_residuals
+from verify.oracles.horizon_oracle import HorizonOracle
 
 #: Clarabel settings (see the module docstring for the tuning).
 CLARABEL_OPTIONS = {
@@ -76,24 +64,13 @@ RETRY_OPTIONS = (
 SENSES = {"max": cp.Maximize, "min": cp.Minimize}
 
 
-class SocpHorizonOracle(Oracle):
-    """Truncated (4) at ``n_steps`` steps (default ``N*``) by Clarabel: 4 solves per state.
-
-    ``clarabel_options`` override :data:`CLARABEL_OPTIONS` (e.g. ``{"max_iter": 1}``).
-    """
+class SocpHorizonOracle(HorizonOracle):
+    """Truncated (4) by Clarabel through cvxpy (see the module docstring)."""
 
     name = "socp"
+    DEFAULT_OPTIONS = CLARABEL_OPTIONS
 
-    def __init__(
-        self,
-        params: ParameterSet,
-        n_steps: int | None = None,
-        clarabel_options: dict | None = None,
-    ) -> None:
-        super().__init__(params)
-        self.n_steps = horizon_length(params, n_steps)
-        self.clarabel_options = {**CLARABEL_OPTIONS, **(clarabel_options or {})}
-        self.limits = frame_limits(params)
+    def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
         self.dq0 = cp.Parameter(name="dq0")
         self.a0_lo = cp.Parameter(name="a0_lo")
@@ -102,6 +79,11 @@ class SocpHorizonOracle(Oracle):
             (variant, sense): self._build(variant, SENSES[sense])
             for variant, sense in itertools.product(VARIANTS, SENSES)
         }
+
+    @property
+    def attempts(self) -> tuple[dict, ...]:
+        """The settings, then each of :data:`RETRY_OPTIONS` on top of them."""
+        return (self.solver_options, *({**self.solver_options, **o} for o in RETRY_OPTIONS))
 
     def _build(self, variant: str, sense) -> cp.Problem:
         """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
@@ -148,44 +130,21 @@ class SocpHorizonOracle(Oracle):
             "through 2 / h^2).",
         )
 
-    def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
-        """``a_0`` maximised or minimised at the current parameters, and the status.
+    def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        self.q0.value, self.dq0.value = q0, dq0
+        self.a0_lo.value, self.a0_hi.value = a0
 
-        The first attempt that is optimal gives the value; an infeasible verdict ends the
-        attempts; if every attempt fails, the status lists each attempt's cvxpy status.
-        """
+    def attempt(self, variant: str, sense: str, attempt: dict) -> tuple[float, str]:
+        """One solve with the Clarabel settings ``attempt`` at the prepared parameters."""
         problem = self._problems[variant, sense]
-        failures = []
-        retries = [{**self.clarabel_options, **options} for options in RETRY_OPTIONS]
-        for options in (self.clarabel_options, *retries):
-            try:
-                with warnings.catch_warnings():  # "solution may be inaccurate": in the status
-                    warnings.simplefilter("ignore", UserWarning)
-                    problem.solve(solver=cp.CLARABEL, warm_start=False, **options)
-            except cp.SolverError as error:
-                failures.append(str(error))
-                continue
-            if problem.status == cp.OPTIMAL:
-                return float(problem.value), OK
-            if problem.status == cp.INFEASIBLE:
-                return math.nan, INFEASIBLE
-            failures.append(problem.status)
-        return math.nan, f"socp {variant} {sense}: {'; retried: '.join(failures)}"
-
-    def solve(self, q: float, dq: float) -> OracleResult:
-        start = time.perf_counter()
-        status, mirrored = INFEASIBLE, False
-        if in_feasible_set(q, dq, self.params.limits):
-            q0, dq0, mirrored = to_frame(q, dq, self.params)
-            lo, hi = first_step_bounds(q0, dq0, self.limits, self.params.dt)
-            if lo <= hi:
-                status = OK
-                self.q0.value, self.dq0.value = q0, dq0
-                self.a0_lo.value, self.a0_hi.value = lo, hi
-        values: dict[tuple[str, str], float] = {}
-        # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
-        for variant, sense in self._problems:
-            if status != OK:
-                break
-            values[variant, sense], status = self._solve_one(variant, sense)
-        return horizon_result(values, status, mirrored, start)
+        try:
+            with warnings.catch_warnings():  # "solution may be inaccurate": in the status
+                warnings.simplefilter("ignore", UserWarning)
+                problem.solve(solver=cp.CLARABEL, warm_start=False, **attempt)
+        except cp.SolverError as error:
+            return math.nan, str(error)
+        if problem.status == cp.OPTIMAL:
+            return float(problem.value), OK
+        if problem.status == cp.INFEASIBLE:
+            return math.nan, INFEASIBLE
+        return math.nan, str(problem.status)

@@ -1,20 +1,4 @@
-"""Where campaign tasks run: one small interface, several back ends.
-
-An :class:`Executor` maps a picklable, module-level function over a sequence of tasks and
-yields the results *in completion order* (the campaign writes each result as it arrives
-and does not care about order). Implementations:
-
-* :class:`SerialExecutor`: in this process, in order (``--workers 1``, tests, debugging);
-* :class:`LocalExecutor`: a :class:`concurrent.futures.ProcessPoolExecutor` with
-  ``--workers`` processes (default ``os.cpu_count()``);
-* :class:`verify.dask_executor.DaskExecutor`: a ``distributed`` cluster at
-  ``--scheduler ADDR`` (or a local cluster of ``--workers`` processes without it), imported
-  lazily by :func:`make_executor` so that local runs never import ``distributed``.
-
-A new back end only has to implement :meth:`Executor.map` (and :meth:`Executor.close` if
-it holds resources); the function it runs caches expensive state (the oracles) per worker
-process itself, see :mod:`verify.campaign`.
-"""
+"""A pool of local worker processes (``--executor local --workers W``)."""
 
 from __future__ import annotations
 
@@ -22,13 +6,10 @@ import multiprocessing
 import os
 import threading
 import time
-from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any
 
-EXECUTORS = ("local", "dask")
+from verify.executors.base import Executor, ExecutorError
 
 #: Thread pools limited to one thread in each worker process: the campaign parallelises
 #: over processes, and nested thread pools on a small machine only oversubscribe it.
@@ -52,46 +33,6 @@ def _init_worker(parent: int) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
-
-
-class ExecutorError(RuntimeError):
-    """An executor cannot be created or lost its workers."""
-
-
-class Executor(ABC):
-    """Runs ``fn(task)`` for every task and yields the results as they complete."""
-
-    name = "executor"
-
-    @abstractmethod
-    def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
-        """Yield ``fn(task)`` for each task, in completion order.
-
-        An exception raised by ``fn`` propagates out of the iterator (the campaign's task
-        function never raises for a solver failure: it records it in the result).
-        """
-
-    def close(self) -> None:  # noqa: B027 - optional hook, most executors hold nothing
-        """Release workers; the executor is not used afterwards."""
-
-    def __enter__(self) -> Executor:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def describe(self) -> str:
-        return self.name
-
-
-class SerialExecutor(Executor):
-    """Everything in the calling process, in task order."""
-
-    name = "serial"
-
-    def map(self, fn, tasks):
-        for task in tasks:
-            yield fn(task)
 
 
 class LocalExecutor(Executor):
@@ -158,23 +99,3 @@ class LocalExecutor(Executor):
 
     def describe(self) -> str:
         return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"
-
-
-def make_executor(kind: str = "local", workers: int | None = None, scheduler: str | None = None):
-    """The executor for ``--executor KIND --workers W --scheduler ADDR``.
-
-    ``local`` with one worker runs in this process (:class:`SerialExecutor`): same code path,
-    no process start-up.
-    """
-    if kind == "local":
-        if scheduler is not None:
-            raise ExecutorError("--scheduler is only meaningful with --executor dask")
-        n = (os.cpu_count() or 1) if workers is None else int(workers)
-        if n < 1:
-            raise ExecutorError(f"--workers must be >= 1, got {n}")
-        return SerialExecutor() if n == 1 else LocalExecutor(n)
-    if kind == "dask":
-        from verify.dask_executor import DaskExecutor
-
-        return DaskExecutor(scheduler, workers)
-    raise ExecutorError(f"unknown executor {kind!r}; choose from {', '.join(EXECUTORS)}")

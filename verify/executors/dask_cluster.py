@@ -6,7 +6,8 @@ identity (``run_task-<run token>-<index>-<task_id>``), and the results are yield
 completion order through :class:`distributed.as_completed`. What the campaign relies on:
 
 * **Task contents are not touched.** Each task object is pickled to a worker as it is; the
-  deterministic partition of states into tasks stays the campaign's (:func:`make_tasks`).
+  deterministic partition of states into tasks stays the campaign's
+  (:func:`verify.campaign.tasks.make_tasks`).
 * **Each result exactly once.** A future completes once, and the iterator yields each key
   once (a repeat would be skipped). When a worker dies, the scheduler reschedules the tasks
   it was running or held results of on the other workers, so a killed worker costs time, not
@@ -15,7 +16,7 @@ completion order through :class:`distributed.as_completed`. What the campaign re
   :class:`~verify.executors.ExecutorError`: the campaign keeps what it committed and
   ``--resume`` continues.
 * **Oracles built once per worker and parameter set.** The task function caches the oracles
-  in a module-level dict of the worker *process* (``verify.campaign._ORACLE_CACHE``), so
+  in a module-level dict of the worker *process* (:mod:`verify.campaign.worker`), so
   with the recommended one thread per worker process (``dask worker --nthreads 1``) each
   process builds the oracles of a set once. A worker with several threads would share that
   cache and the oracle objects (a CasADi ``nlpsol``, cvxpy parameters) between threads,
@@ -29,8 +30,8 @@ Without a scheduler address the executor starts a :class:`distributed.LocalClust
 ``workers`` processes with one thread each (the same code path on one machine).
 
 The scheduler and the workers need the client's environment: this package installed (the
-scheduler unpickles the submitted tasks, the workers import ``verify.campaign`` and this
-module by reference to run them) and the same solver versions. The executor checks the
+scheduler unpickles the submitted tasks, the workers import :mod:`verify.campaign.worker`
+and this module by reference to run them) and the same solver versions. The executor checks the
 import on the workers present when it connects. An ``oracle_factory`` (tests) must be
 importable on the workers too: one pickled by value would be a new object in every task and
 miss the per-process oracle cache, whose key includes it. Nanny-started workers get
@@ -52,7 +53,7 @@ from collections.abc import Callable, Iterator, Sequence
 from functools import partial
 from typing import Any
 
-from verify.executors import Executor, ExecutorError
+from verify.executors.base import Executor, ExecutorError
 
 #: Seconds to wait for the scheduler to accept the connection.
 CONNECT_TIMEOUT = 10.0
@@ -76,12 +77,12 @@ def worker_environment() -> dict:
     """What a worker runs (called there by :meth:`DaskExecutor._check_workers`)."""
     import sys
 
-    import verify.campaign
+    import verify
 
     return {
         "pid": os.getpid(),
         "python": sys.version.split()[0],
-        "verify": os.path.dirname(verify.campaign.__file__),
+        "verify": os.path.dirname(verify.__file__),
     }
 
 

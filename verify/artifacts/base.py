@@ -1,0 +1,162 @@
+"""The base class of every artifact: a dataclass with a schema version and a JSON form.
+
+``to_json`` turns the dataclass (nested dataclasses, lists, dicts, numbers) into plain JSON
+values, with non-finite floats written as ``null`` (JSON has no NaN); ``from_json`` reads
+them back into the annotated types and refuses a file written under another schema version.
+A field declared with ``metadata=OMIT_NONE`` is left out of the JSON while it is ``None``, so
+optional keys stay optional in the file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import types
+import typing
+from pathlib import Path
+from typing import Any, ClassVar, Self
+
+from verify.artifacts.registry import ArtifactSpec
+
+#: Field metadata: the key is omitted from the JSON while the value is ``None``.
+OMIT_NONE = {"omit_none": True}
+#: The key under which every artifact stores its schema version.
+SCHEMA_KEY = "schema_version"
+
+
+class ArtifactError(ValueError):
+    """An artifact is missing, unreadable or of another schema; the message says how to fix it."""
+
+
+def to_plain(value: Any) -> Any:
+    """``value`` as JSON-able data (dataclasses as dicts, tuples as lists, NaN as ``None``)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        out = {}
+        for f in dataclasses.fields(value):
+            item = getattr(value, f.name)
+            if item is None and f.metadata.get("omit_none"):
+                continue
+            out[f.name] = to_plain(item)
+        return out
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): to_plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_plain(v) for v in value]
+    if hasattr(value, "item") and callable(value.item):  # numpy scalars
+        return to_plain(value.item())
+    return value
+
+
+def from_plain(tp: Any, value: Any, where: str) -> Any:
+    """``value`` (JSON data) converted to the annotated type ``tp``."""
+    origin = typing.get_origin(tp)
+    if tp is Any or tp is object:
+        return value
+    if origin in (types.UnionType, typing.Union):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return from_plain(inner[0], value, where) if len(inner) == 1 else value
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        return dataclass_from_plain(tp, value, where)
+    if origin is list:
+        (item,) = typing.get_args(tp) or (Any,)
+        return [from_plain(item, v, f"{where}[{i}]") for i, v in enumerate(_expect(list, value))]
+    if origin is tuple:
+        args = typing.get_args(tp)
+        item = args[0] if args else Any
+        return tuple(from_plain(item, v, where) for v in _expect(list, value))
+    if origin is dict:
+        _, item = typing.get_args(tp) or (str, Any)
+        return {k: from_plain(item, v, f"{where}.{k}") for k, v in _expect(dict, value).items()}
+    if tp is dict:
+        return _expect(dict, value)
+    if tp is float:
+        if value is None:  # a non-finite float written as null
+            return math.nan
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ArtifactError(f"{where}: expected a number, got {value!r}")
+        return float(value)
+    if tp in (int, str, bool):
+        if not isinstance(value, tp) or (tp is int and isinstance(value, bool)):
+            raise ArtifactError(f"{where}: expected {tp.__name__}, got {value!r}")
+        return value
+    return value
+
+
+def _expect(kind: type, value: Any) -> Any:
+    if not isinstance(value, kind):
+        raise ArtifactError(f"expected a JSON {kind.__name__}, got {type(value).__name__}")
+    return value
+
+
+def dataclass_from_plain(cls: type, data: Any, where: str) -> Any:
+    """The dataclass ``cls`` from a JSON object; missing keys take the field's default."""
+    data = _expect(dict, data)
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for f in dataclasses.fields(cls):
+        if not f.init:
+            continue
+        if f.name in data:
+            values[f.name] = from_plain(hints[f.name], data[f.name], f"{where}.{f.name}")
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise ArtifactError(f"{where}: missing key {f.name!r}")
+    return cls(**values)
+
+
+class Artifact:
+    """Mixin of the artifact dataclasses: JSON form, schema version, file in the registry.
+
+    Subclasses set :attr:`SPEC` (the registry entry) and :attr:`SCHEMA_VERSION` (raise it
+    whenever a key changes meaning or disappears).
+    """
+
+    SPEC: ClassVar[ArtifactSpec]
+    SCHEMA_VERSION: ClassVar[int] = 1
+
+    def to_json(self) -> dict:
+        """The artifact as a JSON object (the schema version first)."""
+        return {SCHEMA_KEY: self.SCHEMA_VERSION, **to_plain(self)}
+
+    @classmethod
+    def from_json(cls, data: dict) -> Self:
+        """Read back what :meth:`to_json` wrote; another schema version is an error."""
+        version = data.get(SCHEMA_KEY) if isinstance(data, dict) else None
+        if version != cls.SCHEMA_VERSION:
+            raise ArtifactError(
+                f"{cls.SPEC.file} has schema version {version}, this code reads "
+                f"{cls.SCHEMA_VERSION}: rerun `{cls.SPEC.hint()}`"
+            )
+        body = {k: v for k, v in data.items() if k != SCHEMA_KEY}
+        result: Self = dataclass_from_plain(cls, body, cls.SPEC.file)
+        return result
+
+    def write(self, out_dir: str | Path) -> Path:
+        """Write the artifact to its registered file in ``out_dir``."""
+        path = Path(out_dir) / self.SPEC.file
+        path.write_text(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n", "utf-8")
+        return path
+
+    @classmethod
+    def path(cls, out_dir: str | Path) -> Path:
+        return Path(out_dir) / cls.SPEC.file
+
+    @classmethod
+    def read(cls, out_dir: str | Path) -> Self:
+        """The artifact in ``out_dir``; :class:`ArtifactError` names the command if absent."""
+        path = cls.path(out_dir)
+        if not path.is_file():
+            raise ArtifactError(f"`{cls.SPEC.file}` is missing: run `{cls.SPEC.hint()}`")
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            raise ArtifactError(
+                f"`{cls.SPEC.file}` is unreadable ({type(error).__name__}: {error}): "
+                f"rerun `{cls.SPEC.hint()}`"
+            ) from None
+        return cls.from_json(data)

@@ -1,0 +1,166 @@
+"""``certificate.json``: the verdict of a campaign (written by ``python -m verify certify``).
+
+The top-level keys ``certified``, ``oracles``, ``parameter_sets`` and ``regions`` are the
+command's contract; the meaning of each count is in :data:`verify.certificate.rules.DEFINITIONS`,
+which the certificate also carries under ``definitions``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from verify.artifacts import registry
+from verify.artifacts.base import OMIT_NONE, Artifact
+
+
+@dataclass(frozen=True)
+class StateRecord:
+    """One row of the campaign, as quoted in the certificate (a worst case or a failure)."""
+
+    state_index: int
+    q: float
+    dq: float
+    stratum: str
+    closed_form: list[float | None]
+    oracle: list[float | None]
+    status: str
+
+
+@dataclass(frozen=True)
+class PairVerdict:
+    """The verdict of one oracle on one parameter set (an entry of ``details``).
+
+    The fields from ``max_gap_ub`` on exist for horizon oracles only (inner and outer values).
+    """
+
+    parameter_set: str
+    oracle: str
+    condition_11: bool
+    n_states: int
+    n_expected: int
+    n_compared: int
+    max_abs_err_lb: float | None
+    max_abs_err_ub: float | None
+    tolerance: float | None
+    tolerance_justification: str
+    failures: int
+    solver_failures: int
+    false_infeasible: int
+    false_feasible: int
+    borderline_infeasible: int
+    borderline_feasible: int
+    agreed_infeasible: int
+    agreed_empty: int
+    out_of_tolerance: int
+    status_counts: dict[str, int]
+    passed: bool
+    worst_lb: StateRecord | None
+    worst_ub: StateRecord | None
+    first_failure: StateRecord | None
+    timing: dict[str, float | None]
+    max_gap_ub: float | None = field(default=None, metadata=OMIT_NONE)
+    max_gap_lb: float | None = field(default=None, metadata=OMIT_NONE)
+    ub_excess: float | None = field(default=None, metadata=OMIT_NONE)
+    lb_excess: float | None = field(default=None, metadata=OMIT_NONE)
+    no_horizon_can_save: int | None = field(default=None, metadata=OMIT_NONE)
+    closed_form_empty_too: int | None = field(default=None, metadata=OMIT_NONE)
+    outer_infeasible_too: int | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class Outside11:
+    """What the campaign measured on a set that violates (11), from its inner horizon oracles."""
+
+    horizon_oracles: list[str]
+    ub_excess: float | None = None
+    lb_excess: float | None = None
+    no_horizon_can_save: int | None = None
+    no_horizon_can_save_by_oracle: dict[str, int] = field(default_factory=dict)
+    closed_form_empty_too_by_oracle: dict[str, int] = field(default_factory=dict)
+    outer_infeasible_too_by_oracle: dict[str, int] = field(default_factory=dict)
+    out_of_tolerance_by_oracle: dict[str, int] = field(default_factory=dict)
+    reason: str | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class ParameterSetVerdict:
+    """One parameter set: its limits, condition (11) and the measured verdict ``exact``."""
+
+    name: str
+    q_min: float
+    q_max: float
+    dq_max: float
+    ddq_max: float
+    dt: float
+    condition_11: bool
+    exact: bool
+    stopping_steps: int
+    oracle_options: dict[str, dict]
+    passed: dict[str, bool]
+    n_states: int
+    regions: dict[str, int]
+    outside_11: Outside11 | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class OracleSummary:
+    """One oracle over every parameter set that satisfies (11)."""
+
+    scope: str
+    n_sets: int
+    n_states: int
+    n_compared: int
+    max_abs_err_lb: float | None
+    max_abs_err_ub: float | None
+    tolerance: float | None
+    failures: int
+    out_of_tolerance: int
+    agreed_infeasible: int
+    passed: bool
+    tolerance_justifications: list[str]
+    timing: dict[str, float | None]
+
+
+@dataclass(frozen=True)
+class Scope:
+    """Which sets the verdict ``certified`` covers, and which are only measured."""
+
+    certified_sets: list[str]
+    measured_only_sets: list[str]
+
+
+@dataclass(frozen=True)
+class Certificate(Artifact):
+    """The certificate of a campaign (see :mod:`verify.certificate`)."""
+
+    SPEC = registry.CERTIFICATE
+
+    certified: bool
+    scope: Scope
+    oracles: dict[str, OracleSummary]
+    parameter_sets: list[ParameterSetVerdict]
+    regions: dict[str, int]
+    fig3_regions: dict[str, int]
+    details: list[PairVerdict]
+    config: dict
+    definitions: dict[str, str]
+    timing: dict = field(default_factory=dict)
+
+    def without_timing(self) -> dict:
+        """The JSON form minus every timing field: what two equivalent runs share."""
+        data = self.to_json()
+        data.pop("timing", None)
+        for entry in (*data["details"], *data["oracles"].values()):
+            entry.pop("timing", None)
+        return data
+
+    def parameter_set(self, name: str) -> ParameterSetVerdict:
+        """The entry of the set ``name`` (``KeyError`` if the campaign has none)."""
+        for entry in self.parameter_sets:
+            if entry.name == name:
+                return entry
+        raise KeyError(name)
+
+    def pairs(self, parameter_set: str) -> list[PairVerdict]:
+        """The per-oracle verdicts of one set, in campaign order."""
+        return [d for d in self.details if d.parameter_set == parameter_set]

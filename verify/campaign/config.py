@@ -1,0 +1,103 @@
+"""The configuration of a certification campaign: everything that determines its rows.
+
+The configuration is stored in the campaign's SQLite store (``--resume`` refuses a store of
+another configuration) and copied into the certificate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from verify.oracles import HORIZON_ORACLES
+from verify.parameters import ConfigError, ParameterSet
+from verify.sampler import SAMPLER_VERSION
+
+#: The oracles of a default campaign (names of ``verify.oracles.ORACLES``).
+DEFAULT_ORACLES = ("ipopt", "socp", "dense")
+#: Name of the horizon-length option of the horizon oracles.
+HORIZON_OPTION = "n_steps"
+#: Horizon outside condition (11), in multiples of ``N*``: ``N*`` is only guaranteed to be
+#: long enough to stop under (11), so sets violating it get a longer inner horizon.
+HORIZON_FACTOR_OUTSIDE_11 = 4
+#: States per task.
+DEFAULT_CHUNK_SIZE = 20
+
+CONFIG_VERSION = 1
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """Everything that determines the rows of a campaign (and nothing that does not).
+
+    Attributes:
+        parameter_sets: The sets to certify (unique names).
+        samples: States per parameter set.
+        seed: Seed of the sampler.
+        oracles: Oracle names.
+        oracle_options: Extra options per oracle name, passed to ``build_oracle``.
+        chunk_size: States per task.
+        horizon_factor: Horizon of the horizon oracles outside (11), in multiples of ``N*``.
+        boundary_slack: States whose viability margin
+            (:func:`verify.campaign.rows.viability_margin`, in units of ``dq_max``) is below
+            this, and whose interval is (nearly) one point, are *borderline*: an oracle may
+            call them feasible or infeasible without failing, see
+            :func:`verify.certificate.rules.is_borderline`.
+    """
+
+    parameter_sets: tuple[ParameterSet, ...]
+    samples: int
+    seed: int = 0
+    oracles: tuple[str, ...] = DEFAULT_ORACLES
+    oracle_options: dict = field(default_factory=dict)
+    chunk_size: int = DEFAULT_CHUNK_SIZE
+    horizon_factor: int = HORIZON_FACTOR_OUTSIDE_11
+    boundary_slack: float = 1e-6
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "parameter_sets", tuple(self.parameter_sets))
+        object.__setattr__(self, "oracles", tuple(self.oracles))
+        if not self.parameter_sets:
+            raise ConfigError("a campaign needs at least one parameter set")
+        names = [p.name for p in self.parameter_sets]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ConfigError(f"duplicate parameter set names: {duplicates}")
+        if self.samples < 1:
+            raise ConfigError(f"--samples must be >= 1, got {self.samples}")
+        if self.chunk_size < 1:
+            raise ConfigError(f"chunk size must be >= 1, got {self.chunk_size}")
+        if not self.oracles or len(set(self.oracles)) != len(self.oracles):
+            raise ConfigError(f"oracles must be distinct and non-empty, got {self.oracles}")
+
+    def options_for(self, params: ParameterSet, oracle: str) -> dict:
+        """Options of ``oracle`` on ``params``: the horizon for horizon oracles, then extras.
+
+        Under (11) the horizon is ``N* = params.stopping_steps`` (the inner value is exact
+        from there on, see ``docs/design.md``); outside (11) ``horizon_factor * N*``.
+        """
+        options = {}
+        if oracle in HORIZON_ORACLES:
+            n_star = params.stopping_steps
+            options[HORIZON_OPTION] = (
+                n_star if params.condition_11 else self.horizon_factor * n_star
+            )
+        options.update(self.oracle_options.get(oracle, {}))
+        return options
+
+    def as_dict(self) -> dict:
+        """JSON-able form, stored in the campaign's ``meta`` table and the certificate."""
+        return {
+            "version": CONFIG_VERSION,
+            "sampler_version": SAMPLER_VERSION,
+            "seed": self.seed,
+            "samples": self.samples,
+            "chunk_size": self.chunk_size,
+            "horizon_factor_outside_11": self.horizon_factor,
+            "boundary_slack": self.boundary_slack,
+            "oracles": list(self.oracles),
+            "parameter_sets": [p.to_dict() for p in self.parameter_sets],
+            "oracle_options": {
+                p.name: {o: self.options_for(p, o) for o in self.oracles}
+                for p in self.parameter_sets
+            },
+        }

@@ -1,0 +1,109 @@
+"""The store rows of a campaign: each oracle's result joined with the state and Algorithm 3.
+
+The closed form is evaluated once per parameter set in the campaign process
+(:func:`closed_form`), vectorised over its states; a worker returns only the oracle's
+numbers, and :func:`result_rows` joins them into :class:`verify.store.ResultRow` s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import core
+import core.paper
+from verify.campaign.worker import TaskResult
+from verify.oracles import OK
+from verify.parameters import ParameterSet
+from verify.sampler import StateSample
+from verify.store import ResultRow
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """Algorithm 3 on the states of one set, with what the certificate needs to know.
+
+    ``repaired``: where Algorithm 3 found the interval empty and its policy returned one
+    point (:attr:`core.AccBounds.repaired`).
+    """
+
+    lb: np.ndarray
+    ub: np.ndarray
+    viable: np.ndarray
+    repaired: np.ndarray
+    margin: np.ndarray
+
+
+def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
+    """Signed distance to the boundary of ``Vc`` in velocity units, divided by ``dq_max``.
+
+    The smallest of ``dq_VM(q) - dq``, ``dq - dq_Vm(q)`` (eqs. (8)-(9)), ``dq_max - |dq|``
+    and the position margins ``(q_max - q) / dt``, ``(q - q_min) / dt``; positive inside
+    ``Vc``, negative outside.
+    """
+    q = np.asarray(q, dtype=float)
+    dq = np.asarray(dq, dtype=float)
+    limits = params.limits
+    terms = np.stack(
+        [
+            core.paper.max_viable_velocity(q, limits) - dq,
+            dq - core.paper.min_viable_velocity(q, limits),
+            params.dq_max - np.abs(dq),
+            (params.q_max - q) / params.dt,
+            (q - params.q_min) / params.dt,
+        ]
+    )
+    return terms.min(axis=0) / params.dq_max
+
+
+def closed_form(sample: StateSample) -> ClosedForm:
+    """Algorithm 3, the kernel ``Vc`` and the viability margin at every state of ``sample``."""
+    p = sample.params
+    q, dq = sample.q[:, None], sample.dq[:, None]
+    info = core.acc_bounds_with_info(q, dq, p.limits, p.dt)
+    viable = core.is_viable(q, dq, p.limits)[:, 0]
+    return ClosedForm(
+        info.lb[:, 0],
+        info.ub[:, 0],
+        viable,
+        info.repaired[:, 0],
+        viability_margin(sample.q, sample.dq, p),
+    )
+
+
+def result_rows(
+    result: TaskResult, sample: StateSample, cf: ClosedForm, task_id: str
+) -> list[ResultRow]:
+    """Store rows of one task: the worker's solves joined with the state and closed form."""
+    rows = []
+    for s in result.solves:
+        i = s.state_index
+        ok = s.status == OK
+        rows.append(
+            ResultRow(
+                parameter_set=result.parameter_set,
+                state_index=i,
+                oracle=s.oracle,
+                task_id=task_id,
+                q=float(sample.q[i]),
+                dq=float(sample.dq[i]),
+                stratum=sample.stratum[i],
+                region=int(sample.region[i]),
+                viable=bool(cf.viable[i]),
+                repaired=bool(cf.repaired[i]),
+                margin=float(cf.margin[i]),
+                cf_lb=float(cf.lb[i]),
+                cf_ub=float(cf.ub[i]),
+                lb=s.lb,
+                ub=s.ub,
+                lb_outer=s.lb_outer,
+                ub_outer=s.ub_outer,
+                err_lb=abs(float(cf.lb[i]) - s.lb) if ok else math.nan,
+                err_ub=abs(float(cf.ub[i]) - s.ub) if ok else math.nan,
+                status=s.status,
+                solve_time=s.solve_time,
+            )
+        )
+    return rows

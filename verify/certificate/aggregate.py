@@ -1,0 +1,136 @@
+"""The certificate of a campaign, aggregated from its store alone (rows and tolerances).
+
+Each (parameter set, oracle) pair is judged by :func:`verify.certificate.rules.evaluate_pair`;
+this module combines the verdicts: per set (``exact``, and the measurements outside (11)),
+per oracle over the sets satisfying (11), and ``certified``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from core.paper import Region
+from verify.artifacts.certificate import (
+    Certificate,
+    OracleSummary,
+    PairVerdict,
+    ParameterSetVerdict,
+    Scope,
+)
+from verify.certificate.rules import DEFINITIONS, evaluate_pair, finite_max, outside_11
+from verify.parameters import ParameterSet
+from verify.store import ResultRow
+
+
+def _set_verdict(
+    params: ParameterSet, pairs: list[PairVerdict], config: dict, strata: dict[str, int]
+) -> ParameterSetVerdict:
+    if params.condition_11:
+        exact, measured = all(e.passed for e in pairs), None
+    else:
+        exact, measured = outside_11(pairs)
+    return ParameterSetVerdict(
+        **params.to_dict(),
+        condition_11=params.condition_11,
+        exact=exact,
+        outside_11=measured,
+        stopping_steps=params.stopping_steps,
+        oracle_options=config["oracle_options"][params.name],
+        passed={e.oracle: e.passed for e in pairs},
+        n_states=sum(strata.values()),
+        regions={k: v for k, v in strata.items() if v},
+    )
+
+
+def _oracle_summary(pairs: list[PairVerdict]) -> OracleSummary:
+    return OracleSummary(
+        scope="parameter sets satisfying (11)",
+        n_sets=len(pairs),
+        n_states=sum(e.n_states for e in pairs),
+        n_compared=sum(e.n_compared for e in pairs),
+        max_abs_err_lb=finite_max(e.max_abs_err_lb for e in pairs),
+        max_abs_err_ub=finite_max(e.max_abs_err_ub for e in pairs),
+        tolerance=finite_max(e.tolerance for e in pairs),
+        failures=sum(e.failures for e in pairs),
+        out_of_tolerance=sum(e.out_of_tolerance for e in pairs),
+        agreed_infeasible=sum(e.agreed_infeasible for e in pairs),
+        passed=bool(pairs) and all(e.passed for e in pairs),
+        tolerance_justifications=sorted({e.tolerance_justification for e in pairs}),
+        timing={"solve_time_total_s": sum(e.timing["solve_time_total_s"] or 0.0 for e in pairs)},
+    )
+
+
+def build_certificate(
+    config: dict,
+    parameter_sets: Sequence[ParameterSet],
+    rows: Sequence[ResultRow],
+    tolerances: dict[tuple[str, str], tuple[float, str]],
+    strata: dict[str, dict[str, int]],
+    timing: dict | None = None,
+) -> Certificate:
+    """The certificate from the store's rows and tolerances.
+
+    Args:
+        config: The campaign configuration (:meth:`verify.campaign.CampaignConfig.as_dict`).
+        parameter_sets: The sets, in campaign order.
+        rows: Every result row.
+        tolerances: ``(set, oracle) -> (value, justification)``.
+        strata: ``set -> stratum -> number of states`` (the sampler's counts).
+        timing: Wall time etc.; kept under ``timing``, outside what two runs must share.
+    """
+    oracles = list(config["oracles"])
+    slack = float(config["boundary_slack"])
+    by_pair: dict[tuple[str, str], list[ResultRow]] = {}
+    for row in rows:
+        by_pair.setdefault((row.parameter_set, row.oracle), []).append(row)
+    details: list[PairVerdict] = []
+    entries = []
+    for params in parameter_sets:
+        n_expected = sum(strata[params.name].values())
+        pairs = [
+            evaluate_pair(
+                params,
+                oracle,
+                by_pair.get((params.name, oracle), []),
+                n_expected,
+                tolerances.get((params.name, oracle)),
+                slack,
+            )
+            for oracle in oracles
+        ]
+        details.extend(pairs)
+        entries.append(_set_verdict(params, pairs, config, strata[params.name]))
+
+    summary = {
+        oracle: _oracle_summary([e for e in details if e.oracle == oracle and e.condition_11])
+        for oracle in oracles
+    }
+    regions: dict[str, int] = {}
+    for counts in strata.values():
+        for name, count in counts.items():
+            regions[name] = regions.get(name, 0) + count
+    fig3: dict[str, int] = {}
+    seen = set()
+    for row in rows:
+        key = (row.parameter_set, row.state_index)
+        if key not in seen:
+            seen.add(key)
+            name = Region(row.region).name.lower()
+            fig3[name] = fig3.get(name, 0) + 1
+
+    certified_sets = [p.name for p in parameter_sets if p.condition_11]
+    return Certificate(
+        certified=bool(certified_sets) and all(e.passed for e in details if e.condition_11),
+        scope=Scope(
+            certified_sets=certified_sets,
+            measured_only_sets=[p.name for p in parameter_sets if not p.condition_11],
+        ),
+        oracles=summary,
+        parameter_sets=entries,
+        regions=regions,
+        fig3_regions=dict(sorted(fig3.items())),
+        details=details,
+        config=config,
+        definitions=DEFINITIONS,
+        timing=timing or {},
+    )

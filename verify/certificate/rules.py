@@ -1,0 +1,212 @@
+"""The pass/fail rules of the certificate: how one oracle's rows on one set are judged.
+
+Definitions (also written into the certificate under ``definitions``):
+
+* A row is one (parameter set, state, oracle). The closed form is Algorithm 3
+  (:func:`core.acc_bounds`), ``viable`` is :func:`core.is_viable` (``Vc``, eq. (10)).
+* **Compared** rows: the state is viable and the oracle solved it (status ``ok``). Only they
+  enter ``max_abs_err_lb = max |lb_closed_form - lb_oracle|`` and ``max_abs_err_ub``
+  (for horizon oracles, against the *inner* value: exact under (11) with ``N >= N*``).
+* **Agreed infeasible**: not viable, and the oracle says ``infeasible`` (expected).
+* **Borderline**: the state's viability margin (distance to the boundary of ``Vc`` in units
+  of ``dq_max``) is within ``boundary_slack`` of zero *and* the closed-form interval has
+  shrunk to (nearly) one point, ``ub - lb <= 4 boundary_slack max(1, dq_max / (ddq_max dt))
+  ddq_max`` (the width that such a margin leaves next to the curve (8)/(9)). A solver with a
+  feasibility tolerance cannot decide feasibility there, so either answer is accepted; a
+  borderline viable state that the oracle solves is compared. Corners ``(q_max, 0)`` and the
+  velocity limit have margin 0 but a wide interval: they are not borderline.
+* **Agreed empty**: viable, but Algorithm 3 found the interval empty (its documented policy
+  returned one point, ``repaired``), and the oracle says ``infeasible``: agreement.
+* **Failures** (``failures``): solver failures (status other than ``ok``/``infeasible``,
+  including exceptions and oracles that could not be built), *false infeasible* (viable,
+  closed-form interval not empty, not borderline, oracle infeasible) and *false feasible*
+  (not viable, not borderline, oracle ok). Under (11) ``V = Vc``, so each is a disagreement
+  or a missing answer; none is dropped.
+* A (set, oracle) pair **passes** when its tolerance is finite, every state has a row,
+  ``failures == 0`` and every compared row is within the tolerance.
+* ``certified``: at least one parameter set satisfies (11), and on every such set every
+  oracle passes. Sets violating (11) never affect ``certified``; their ``exact`` is measured.
+* ``exact`` (per set): under (11), every oracle passes. Outside (11), the closed form agrees
+  with the inner horizon oracle(s) on every state: no compared row out of tolerance, no
+  viable non-borderline state they find infeasible, no solver failure. Also reported there:
+  ``ub_excess`` (largest ``ub_closed_form - ub_inner``, how much more the closed form admits),
+  ``lb_excess`` (largest ``lb_inner - lb_closed_form``) and ``no_horizon_can_save``, the
+  states that ``Vc`` calls viable but the inner horizon oracle finds infeasible.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+from verify.artifacts.certificate import Outside11, PairVerdict, StateRecord
+from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
+from verify.parameters import ParameterSet
+from verify.store import ResultRow
+
+DEFINITIONS = {
+    "compared": "viable state (core.is_viable) that the oracle solved (status ok); only these "
+    "enter max_abs_err_lb/ub = max |closed form - oracle| (inner value for horizon oracles)",
+    "agreed_infeasible": "state outside Vc that the oracle calls infeasible (expected)",
+    "agreed_empty": "state inside Vc where Algorithm 3 itself found the interval empty "
+    "(core's empty-interval policy fired) and the oracle calls it infeasible: agreement",
+    "borderline": "|viability margin| <= boundary_slack (margin: distance to the boundary of "
+    "Vc in units of dq_max) and closed-form width ub - lb <= 4 boundary_slack "
+    "max(1, dq_max / (ddq_max dt)) ddq_max; either feasibility answer is accepted there",
+    "failures": "solver failures + false infeasible (viable, closed-form interval not empty, "
+    "not borderline, oracle infeasible) + false feasible (not viable, not borderline, oracle ok)",
+    "passed": "finite tolerance, a row for every state, no failures, every compared row "
+    "within tolerance",
+    "certified": "some set satisfies (11) and every oracle passes on every such set",
+    "exact": "under (11): every oracle passes; outside (11): the closed form agrees with "
+    "the inner horizon oracle(s) on every state within tolerance (no out-of-tolerance, no "
+    "false infeasible, no solver failure)",
+    "no_horizon_can_save": "states viable by Vc that the inner horizon oracle finds infeasible",
+    "closed_form_empty_too": "of those, states where Algorithm 3 found the interval empty "
+    "too (its policy point was returned): the closed form does not claim them",
+    "outer_infeasible_too": "of those, states where the outer problem (no terminal "
+    "constraint: a relaxation of (4)) is infeasible too, which proves them outside V",
+    "ub_excess": "max(ub_closed_form - ub_inner) over compared states: how much more the "
+    "closed form admits than the horizon oracle",
+    "lb_excess": "max(lb_inner - lb_closed_form) over compared states",
+}
+
+
+def finite_max(values: Iterable[float | None]) -> float | None:
+    """The largest finite value, ``None`` if there is none."""
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return max(finite) if finite else None
+
+
+def _state(row: ResultRow) -> StateRecord:
+    return StateRecord(
+        state_index=row.state_index,
+        q=row.q,
+        dq=row.dq,
+        stratum=row.stratum,
+        closed_form=[row.cf_lb, row.cf_ub],
+        oracle=[row.lb, row.ub],
+        status=row.status,
+    )
+
+
+def _status_kind(status: str) -> str:
+    if status in (OK, INFEASIBLE):
+        return status
+    return status.split(":", 1)[0][:40] if status.startswith("error") else status[:60]
+
+
+def is_borderline(params: ParameterSet, row: ResultRow, boundary_slack: float) -> bool:
+    """Whether feasibility at the row's state is beyond what a solver can decide."""
+    steps = max(1.0, params.dq_max / (params.ddq_max * params.dt))
+    width = 4.0 * boundary_slack * steps * params.ddq_max
+    return abs(row.margin) <= boundary_slack and row.cf_ub - row.cf_lb <= width
+
+
+def evaluate_pair(
+    params: ParameterSet,
+    oracle: str,
+    rows: Sequence[ResultRow],
+    n_expected: int,
+    tolerance: tuple[float, str] | None,
+    boundary_slack: float,
+) -> PairVerdict:
+    """The verdict of one oracle on one parameter set (see the module docstring)."""
+    tol, justification = tolerance if tolerance is not None else (math.nan, "no tolerance")
+    compared = [r for r in rows if r.viable and r.status == OK]
+    borderline = [is_borderline(params, r, boundary_slack) for r in rows]
+    solver_failures = [r for r in rows if r.status not in (OK, INFEASIBLE)]
+    infeasible = [(r, b) for r, b in zip(rows, borderline, strict=True) if r.status == INFEASIBLE]
+    # Viable by Vc, but Algorithm 3 found its interval empty (and returned the policy point):
+    # the closed form agrees that nothing is admissible (outside (11) only, or an ulp).
+    agreed_empty = sum(1 for r, _ in infeasible if r.viable and r.repaired)
+    viable_infeasible = [(r, b) for r, b in infeasible if r.viable and not r.repaired]
+    outside_ok = [
+        (r, b) for r, b in zip(rows, borderline, strict=True) if not r.viable and r.status == OK
+    ]
+    false_infeasible = [r for r, b in viable_infeasible if not b]
+    false_feasible = [r for r, b in outside_ok if not b]
+    within = math.isfinite(tol)
+    out_of_tolerance = [r for r in compared if not (within and max(r.err_lb, r.err_ub) <= tol)]
+    failed = solver_failures + false_infeasible + false_feasible
+    worst_lb = max(compared, key=lambda r: r.err_lb, default=None)
+    worst_ub = max(compared, key=lambda r: r.err_ub, default=None)
+    statuses: dict[str, int] = {}
+    for r in rows:
+        kind = _status_kind(r.status)
+        statuses[kind] = statuses.get(kind, 0) + 1
+    horizon: dict = {}
+    if oracle in HORIZON_ORACLES:
+        saved_none = [r for r, _ in infeasible if r.viable]
+        horizon = {
+            "max_gap_ub": finite_max(r.ub_outer - r.ub for r in compared),
+            "max_gap_lb": finite_max(r.lb - r.lb_outer for r in compared),
+            "ub_excess": finite_max(r.cf_ub - r.ub for r in compared),
+            "lb_excess": finite_max(r.lb - r.cf_lb for r in compared),
+            "no_horizon_can_save": len(saved_none),
+            "closed_form_empty_too": sum(1 for r in saved_none if r.repaired),
+            # ... of which even the outer problem (no terminal constraint, a relaxation of
+            # (4)) is infeasible: a proof that the state is outside V, whatever the horizon.
+            "outer_infeasible_too": sum(
+                1
+                for r in saved_none
+                if not (math.isfinite(r.lb_outer) or math.isfinite(r.ub_outer))
+            ),
+        }
+    return PairVerdict(
+        parameter_set=params.name,
+        oracle=oracle,
+        condition_11=params.condition_11,
+        n_states=len(rows),
+        n_expected=n_expected,
+        n_compared=len(compared),
+        max_abs_err_lb=worst_lb.err_lb if worst_lb else None,
+        max_abs_err_ub=worst_ub.err_ub if worst_ub else None,
+        tolerance=tol if within else None,
+        tolerance_justification=justification,
+        failures=len(failed),
+        solver_failures=len(solver_failures),
+        false_infeasible=len(false_infeasible),
+        false_feasible=len(false_feasible),
+        borderline_infeasible=sum(1 for _, b in viable_infeasible if b),
+        borderline_feasible=sum(1 for _, b in outside_ok if b),
+        agreed_infeasible=sum(1 for r, _ in infeasible if not r.viable),
+        agreed_empty=agreed_empty,
+        out_of_tolerance=len(out_of_tolerance),
+        status_counts=dict(sorted(statuses.items())),
+        passed=within and len(rows) == n_expected and not failed and not out_of_tolerance,
+        worst_lb=_state(worst_lb) if worst_lb else None,
+        worst_ub=_state(worst_ub) if worst_ub else None,
+        first_failure=_state(failed[0]) if failed else None,
+        timing={
+            "solve_time_total_s": sum(r.solve_time for r in rows),
+            "solve_time_max_s": finite_max(r.solve_time for r in rows),
+        },
+        **horizon,
+    )
+
+
+def outside_11(pairs: Sequence[PairVerdict]) -> tuple[bool, Outside11]:
+    """The measured exactness of a set violating (11), from its inner horizon oracle(s)."""
+    horizon = [e for e in pairs if e.oracle in HORIZON_ORACLES]
+    if not horizon:
+        return False, Outside11([], reason="no horizon oracle in the campaign")
+    exact = all(
+        e.n_states == e.n_expected
+        and e.solver_failures == 0
+        and e.false_infeasible == 0
+        and e.false_feasible == 0
+        and e.out_of_tolerance == 0
+        and e.tolerance is not None
+        for e in horizon
+    )
+    return exact, Outside11(
+        horizon_oracles=[e.oracle for e in horizon],
+        ub_excess=finite_max(e.ub_excess for e in horizon),
+        lb_excess=finite_max(e.lb_excess for e in horizon),
+        no_horizon_can_save=max(e.no_horizon_can_save or 0 for e in horizon),
+        no_horizon_can_save_by_oracle={e.oracle: e.no_horizon_can_save or 0 for e in horizon},
+        closed_form_empty_too_by_oracle={e.oracle: e.closed_form_empty_too or 0 for e in horizon},
+        outer_infeasible_too_by_oracle={e.oracle: e.outer_infeasible_too or 0 for e in horizon},
+        out_of_tolerance_by_oracle={e.oracle: e.out_of_tolerance for e in horizon},
+    )

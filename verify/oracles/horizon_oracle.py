@@ -1,0 +1,105 @@
+"""The base class of the oracles that solve problem (4) truncated at ``N`` steps.
+
+A horizon oracle is built once per parameter set (its solver problems are compiled in
+:meth:`HorizonOracle.build`) and solves each state four times: ``a_0`` maximised and
+minimised for the *outer* variant (no terminal constraint) and the *inner* one
+(``dq_N = 0``), see :mod:`verify.oracles.horizon`. What differs between back ends is how one
+attempt at one of these solves runs (:meth:`HorizonOracle.attempt`) and which attempts are
+tried in order (:attr:`HorizonOracle.attempts`); the frame, the exact step-0 interval, the
+order of the solves, the retries and the result are shared here.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from abc import abstractmethod
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult
+from verify.oracles.horizon import (
+    VARIANTS,
+    first_step_bounds,
+    frame_limits,
+    horizon_length,
+    horizon_result,
+    in_feasible_set,
+    to_frame,
+)
+from verify.parameters import ParameterSet
+
+#: The senses of the optimisation of ``a_0``.
+SENSES = ("max", "min")
+
+
+class HorizonOracle(Oracle):
+    """Truncated (4) at ``n_steps`` steps (default ``N*``): 4 solves per state.
+
+    Args:
+        params: The parameter set.
+        n_steps: Horizon ``N`` (default ``params.stopping_steps``, i.e. ``N*``).
+        solver_options: Override entries of :attr:`DEFAULT_OPTIONS` (e.g. ``{"max_iter": 1}``).
+    """
+
+    #: The back end's solver settings.
+    DEFAULT_OPTIONS: ClassVar[dict[str, Any]]
+
+    def __init__(
+        self,
+        params: ParameterSet,
+        n_steps: int | None = None,
+        solver_options: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(params)
+        self.n_steps = horizon_length(params, n_steps)
+        self.solver_options = {**self.DEFAULT_OPTIONS, **(solver_options or {})}
+        #: The limits in the near-limit frame (:func:`verify.oracles.horizon.frame_limits`).
+        self.limits = frame_limits(params)
+        self.build()
+
+    @property
+    @abstractmethod
+    def attempts(self) -> Sequence[Any]:
+        """The attempts at one solve, tried in order until one is optimal or infeasible."""
+
+    @abstractmethod
+    def build(self) -> None:
+        """Compile the solver problems of both variants (called once, by the constructor)."""
+
+    @abstractmethod
+    def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        """Set the frame state ``(q0, dq0)`` and the step-0 interval ``a0`` for the solves."""
+
+    @abstractmethod
+    def attempt(self, variant: str, sense: str, attempt: Any) -> tuple[float, str]:
+        """One try at ``sense(a_0)`` of ``variant``: ``(value, OK)``, ``(nan, INFEASIBLE)``
+        or ``(nan, description of the failure)``; solver errors are returned, not raised."""
+
+    def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
+        """The first attempt that is optimal or infeasible, else every attempt's failure."""
+        failures = []
+        value = float("nan")
+        for attempt in self.attempts:
+            value, status = self.attempt(variant, sense, attempt)
+            if status in (OK, INFEASIBLE):
+                return value, status
+            failures.append(status)
+        return value, f"{self.name} {variant} {sense}: {'; retried: '.join(failures)}"
+
+    def solve(self, q: float, dq: float) -> OracleResult:
+        start = time.perf_counter()
+        status, mirrored = INFEASIBLE, False
+        if in_feasible_set(q, dq, self.params.limits):
+            q0, dq0, mirrored = to_frame(q, dq, self.params)
+            a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
+            if a0[0] <= a0[1]:
+                status = OK
+                self.prepare(q0, dq0, a0)
+        values: dict[tuple[str, str], float] = {}
+        # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
+        for variant, sense in itertools.product(VARIANTS, SENSES):
+            if status != OK:
+                break
+            values[variant, sense], status = self._solve_one(variant, sense)
+        return horizon_result(values, status, mirrored, start)
