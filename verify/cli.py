@@ -1,47 +1,17 @@
-"""``python -m verify``: one sub-command per module of :mod:`verify.commands`.
+"""The command line: ``python -m verify COMMAND`` and the ``viability-bounds`` script.
 
-Every command takes ``--out DIR`` (default ``reports/``), prints a short summary and exits
-non-zero on failure. Command modules are imported only when their command runs, so that
-``--help`` does not pay for CasADi, cvxpy or pinocchio.
+The commands are in :mod:`verify.commands`.
 """
 
 from __future__ import annotations
 
-import argparse
-import importlib
-from pathlib import Path
+import sys
 
-#: name -> (module under verify.commands, one-line help)
-COMMANDS: dict[str, tuple[str, str]] = {
-    "certify": ("certify", "certify Algorithm 3 against the numerical oracles"),
-    "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
-    "report": ("report", "build the comparison report (index.html, report.md, figures)"),
-    "bench": ("bench", "time the core, oracles and controllers against baselines"),
-    "all": ("run_all", "the main job: certify, both simulations, bench and report"),
-}
+from verify.commands import COMMANDS, build_parser, main
+
+__all__ = ["COMMANDS", "build_parser", "main", "run"]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="python -m verify",
-        description="Certify, compare and benchmark exact joint acceleration bounds.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name, (module, help_text) in COMMANDS.items():
-        command = sub.add_parser(name, help=help_text, description=help_text)
-        command.add_argument(
-            "--out", type=Path, default=Path("reports"), help="output directory (default: reports)"
-        )
-        command.set_defaults(module=module)
-        _command_module(module).add_arguments(command)
-    return parser
-
-
-def _command_module(module: str):
-    return importlib.import_module(f"verify.commands.{module}")
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    return int(_command_module(args.module).run(args) or 0)
+def run() -> None:
+    """Entry point of the ``viability-bounds`` console script."""
+    sys.exit(main())

@@ -1,5 +1,7 @@
 """The paper's simulation scenarios: Fig. 4 (joint space) and Fig. 5 (task space).
 
-Each scenario module exposes ``run(out_dir, quick=False) -> dict`` (writes its JSON and
-trajectories into ``out_dir``) and ``format_summary(summary) -> str``.
+Each scenario module exposes ``run(quick=False) -> ScenarioOutput`` (the metrics of every
+bounds method and the trajectories, :class:`~controllers.scenarios.outputs.ScenarioOutput`)
+and ``format_summary(summary) -> str``. The scenarios measure; judging the paper's claims
+on their results is not their job.
 """

@@ -33,7 +33,7 @@ from ..bounds import bounds_provider, parse_method
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import Trajectory, simulate, trajectory_metrics
-from .outputs import format_number, write_outputs
+from .outputs import ScenarioOutput, format_number
 
 METHODS = (
     "naive",
@@ -55,7 +55,6 @@ DDQ_MAX = 12.0
 #: The paper's first-joint limits (Fig. 4 caption); q_min is this module's choice.
 FIRST_JOINT_LIMITS = {"q_min": -2.0, "q_max": 2.0, "dq_max": 2.0}
 REFERENCE_OFFSET = 0.1
-_VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
 
 
 def _vector(name: str, value, n: int) -> np.ndarray:
@@ -185,72 +184,8 @@ def fig4_scenario(quick: bool = False) -> JointSpaceScenario:
     return JointSpaceScenario(limits, q0, q_ref, duration=QUICK_DURATION if quick else DURATION)
 
 
-def _measured(methods: dict, names, key: str) -> dict | None:
-    if any(key not in methods.get(name, {}) for name in names):
-        return None
-    return {name: methods[name][key] for name in names}
-
-
-def paper_claims(methods: dict) -> dict:
-    """The paper's statements on Fig. 4, each with what this run measured.
-
-    ``reproduced`` is ``None`` when a method it needs did not run. Viability violations are
-    also compared with one ulp of the limit (``np.spacing(q_max)``): rounding of the
-    simulated state can push a joint that brakes along the boundary of the viability
-    kernel one ulp past it, which exact arithmetic would not.
-    """
-    larger = ("naive_x2", "naive_x5", "naive_x20")
-    viability = ("viability", "viability_x2", "viability_x5", "viability_x20")
-    naive = _measured(methods, ("naive",), "max_position_violation")
-    larger_violation = _measured(methods, larger, "max_position_violation")
-    impact = _measured(methods, ("naive", *larger), "impact_velocity")
-    worst = {
-        name: max(methods[name][key] for key in _VIOLATIONS)
-        for name in viability
-        if all(key in methods.get(name, {}) for key in _VIOLATIONS)
-    }
-    jumps = _measured(methods, viability, "acceleration_jumps")
-    ulp = float(np.spacing(FIRST_JOINT_LIMITS["q_max"]))
-    return {
-        "naive_violates": {
-            "claim": "With the naive bounds (2) the first joint violates its upper position "
-            "limit (Fig. 4a).",
-            "measured": naive,
-            "reproduced": None if naive is None else naive["naive"] > 0.0,
-        },
-        "larger_dt_lowers_impact_but_violates": {
-            "claim": "A larger dt in (2) reduces the impact velocity, but the limit is still "
-            "violated (Fig. 4b).",
-            "measured": None if impact is None else {"violation": larger_violation, **impact},
-            "reproduced": None
-            if impact is None or larger_violation is None
-            else all(
-                larger_violation[name] > 0.0 and 0.0 < impact[name] < impact["naive"]
-                for name in larger
-            ),
-        },
-        "viability_never_violates": {
-            "claim": "With Algorithm 3 position and velocity limits are reached but never "
-            "violated, with the controller's dt and larger ones (Fig. 4c, 4d).",
-            "measured": worst or None,
-            "reproduced": None if len(worst) < len(viability) else max(worst.values()) == 0.0,
-            "reproduced_within_one_ulp": None
-            if len(worst) < len(viability)
-            else max(worst.values()) <= ulp,
-        },
-        "larger_dt_smooths_viability": {
-            "claim": "Algorithm 3 with the controller's dt makes the acceleration jump; larger "
-            "dt removes the discontinuities (Fig. 4c vs 4d).",
-            "measured": jumps,
-            "reproduced": None
-            if jumps is None
-            else all(jumps[name] < jumps["viability"] for name in viability[1:]),
-        },
-    }
-
-
-def run(out_dir, quick: bool = False) -> dict:
-    """Run every method; write ``joint_space.json`` and ``joint_space_trajectories.npz``.
+def run(quick: bool = False) -> ScenarioOutput:
+    """Run every method of the Fig. 4 scenario.
 
     A method that raises is recorded with its error (and ``ok`` becomes false); the others
     still run. Trajectory arrays are stored as ``f"{method}/{field}"`` with the fields of
@@ -277,14 +212,12 @@ def run(out_dir, quick: bool = False) -> dict:
         "quick": quick,
         "methods": methods,
         "parameters": {**scenario.parameters(), "joint_names": arm_joint_names("right")},
-        "paper_claims": paper_claims(methods),
     }
-    write_outputs(out_dir, "joint_space", summary, arrays)
-    return summary
+    return ScenarioOutput(summary, arrays)
 
 
 def format_summary(summary: dict) -> str:
-    """A compact table: one row per method, then the paper's claims."""
+    """A compact table: one row per method."""
     header = (
         f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
         f"{'rule fired':>12}{'solver fail':>13}{'median ms':>11}"
@@ -299,8 +232,4 @@ def format_summary(summary: dict) -> str:
             f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
             f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
         )
-    for name, claim in summary["paper_claims"].items():
-        extra = claim.get("reproduced_within_one_ulp")
-        note = "" if extra is None else f" (within one ulp: {extra})"
-        lines.append(f"claim {name}: reproduced={claim['reproduced']}{note}")
     return "\n".join(lines)

@@ -1,19 +1,21 @@
-"""What every scenario writes: ``<stem>.json`` (the summary) and ``<stem>_trajectories.npz``."""
+"""What a scenario returns: its summary (JSON-ready) and its trajectories (for ``.npz``)."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
 
-def write_outputs(out_dir: Path, stem: str, summary: dict, arrays: dict) -> None:
-    """Write the summary as JSON and the trajectories (``method/field`` keys) as npz."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / f"{stem}.json").write_text(json.dumps(summary, indent=2) + "\n")
-    np.savez(out_dir / f"{stem}_trajectories.npz", **arrays)
+@dataclass(frozen=True)
+class ScenarioOutput:
+    """A scenario's results: ``summary`` holds ``ok``, ``scenario``, ``quick``, ``methods``
+    (the metrics of each bounds method) and ``parameters``; ``arrays`` the trajectories as
+    ``f"{method}/{field}"``. Writing them is the caller's job (``python -m verify simulate``).
+    """
+
+    summary: dict
+    arrays: dict[str, np.ndarray]
 
 
 def format_number(value, spec: str) -> str:

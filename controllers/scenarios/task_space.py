@@ -20,9 +20,10 @@ leaves open, made here:
   before it reaches the bound, as the paper's 1.4 rad/s impact suggests);
 * torque limits: the URDF effort limits, except ``right_s1`` raised from 50 to 100 N m.
   With 50 N m, gravity at the shoulder exceeds the limit in part of the state box
-  (DESIGN §7): Algorithm 4 returns an empty interval for ``right_s1``, and the arm cannot
-  even hold itself still in those configurations. The real Baxter balances that joint with
-  springs that the URDF does not model; 100 N m stands in for them. The same limits enter
+  (``docs/design.md``, "Algorithm 4 on Baxter"): Algorithm 4 returns an empty interval for
+  ``right_s1``, and the arm cannot even hold itself still in those configurations. The real
+  Baxter balances that joint with springs that the URDF does not model; 100 N m stands in
+  for them (:mod:`controllers.scenarios.algorithm4`). The same limits enter
   Algorithm 4 and the QP's ``|tau| <= tau_max``. The JSON also reports Algorithm 4 with
   the URDF limits;
 * acceleration limits: Algorithm 4's ``[lb, ub]`` per joint (asymmetric), with the URDF
@@ -36,7 +37,7 @@ leaves open, made here:
   torque gives constant acceleration" exact: the difference between both runs is the
   effect of that approximation, not of the bounds.
 
-Algorithm 4 results come from :mod:`controllers.torque_bounds_cache`. ``quick`` uses 50 000
+Algorithm 4 runs through :mod:`controllers.scenarios.algorithm4`. ``quick`` uses 50 000
 samples and a 1.5 s horizon (the elbow reaches its limit at about 0.7 s); the code path is
 the same.
 """
@@ -58,8 +59,15 @@ from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from ..task_space import TaskSpaceController, TaskSpaceGains, TaskSpaceStep
-from ..torque_bounds_cache import cached_torque_acc_bounds
-from .outputs import format_number, write_outputs
+from .algorithm4 import (
+    N_SAMPLES,
+    QUICK_N_SAMPLES,
+    TORQUE_LIMIT_OVERRIDES,
+    algorithm4,
+    algorithm4_summary,
+    torque_limits,
+)
+from .outputs import ScenarioOutput, format_number
 
 METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking")
 DT = 0.01
@@ -68,28 +76,11 @@ FRAME = "right_gripper"
 ELBOW = "right_e1"
 Q0 = (0.07, -0.05, -1.13, 0.8, -1.16, 0.54, -1.2)
 Q_DESIRED = (0.16, -0.48, 0.58, -0.13, 0.89, 0.58, 0.67)
-TORQUE_LIMIT_OVERRIDES = {"right_s1": 100.0}
-N_SAMPLES = 1_000_000
-QUICK_N_SAMPLES = 50_000
-SEED = 0
 DURATION = 4.0
 QUICK_DURATION = 1.5
 N_SUBSTEPS = 10
-#: Paper, Section V-B: elbow speed when it reaches its lower limit [rad/s].
-PAPER_IMPACT_VELOCITY = {"naive_x2": 1.4, "naive_x20": 0.3, "viability_x2": 0.0}
-PAPER_METHODS = tuple(PAPER_IMPACT_VELOCITY)
-#: Elbow speed [rad/s] below which it "reaches its lower bound with zero velocity": the scale
-#: of the QP's solver tolerance (an exact arrival at rest measures about 1e-9 rad/s).
-AT_REST_SPEED = 1e-6
-
-
-def torque_limits(model: pin.Model) -> np.ndarray:
-    """The URDF effort limits with :data:`TORQUE_LIMIT_OVERRIDES` (module docstring)."""
-    tau_max = np.array(model.effortLimit, dtype=float)
-    names = list(model.names)
-    for joint, value in TORQUE_LIMIT_OVERRIDES.items():
-        tau_max[model.joints[names.index(joint)].idx_v] = value
-    return tau_max
+#: The paper's three methods, also run with the acceleration held over each step.
+ACCELERATION_HOLD_METHODS = ("naive_x2", "naive_x20", "viability_x2")
 
 
 def lower_impact_velocity(q, dq, ddq, dt, q_limit: float) -> float | None:
@@ -229,15 +220,6 @@ class TaskSpaceScenario:
         }
 
 
-def algorithm4(
-    model: pin.Model, tau_max, n_samples: int, cache_dir=None
-) -> tuple[TorqueAccBounds, bool]:
-    """Algorithm 4 (paper's variant, seed :data:`SEED`) through the on-disk cache."""
-    return cached_torque_acc_bounds(
-        model, n_samples, tau_max=tau_max, seed=SEED, cache_dir=cache_dir
-    )
-
-
 def fig5_scenario(quick: bool = False, cache_dir=None) -> TaskSpaceScenario:
     """The Fig. 5 configuration (module docstring); ``quick``: fewer samples, shorter run."""
     model = baxter_arm("right")
@@ -255,69 +237,6 @@ def fig5_scenario(quick: bool = False, cache_dir=None) -> TaskSpaceScenario:
         duration=QUICK_DURATION if quick else DURATION,
         algorithm4_from_cache=cached,
     )
-
-
-def algorithm4_summary(result: TorqueAccBounds, cached: bool) -> dict:
-    """JSON view of an Algorithm 4 result, per joint by name."""
-    names = arm_joint_names("right")
-    return {
-        "tau_max": dict(zip(names, result.tau_max.tolist(), strict=True)),
-        "lb": dict(zip(names, result.lb.tolist(), strict=True)),
-        "ub": dict(zip(names, result.ub.tolist(), strict=True)),
-        "lb_sample": dict(zip(names, result.lb_sample.tolist(), strict=True)),
-        "ub_sample": dict(zip(names, result.ub_sample.tolist(), strict=True)),
-        "empty_joints": [names[j] for j in result.empty_joints],
-        "samples": result.n_samples,
-        "seed": result.seed,
-        "seconds": result.seconds,
-        "workers": result.workers,
-        "from_cache": cached,
-    }
-
-
-def paper_claims(methods: dict) -> dict:
-    """The paper's statements on Fig. 5 beside this run's measurements.
-
-    "Zero velocity" means at most :data:`AT_REST_SPEED`. ``reproduced`` is ``None`` when a
-    method it needs did not run.
-    """
-
-    def get(name: str, key: str):
-        return methods.get(name, {}).get(key)
-
-    impact = {name: get(name, "elbow_impact_velocity") for name in PAPER_IMPACT_VELOCITY}
-    violation = {name: get(name, "max_position_violation") for name in PAPER_IMPACT_VELOCITY}
-    missing = any("error" in methods.get(name, {"error": 1}) for name in PAPER_IMPACT_VELOCITY)
-    fast, slow = impact["naive_x2"], impact["naive_x20"]
-    return {
-        "naive_x2_impacts": {
-            "claim": "Naive bounds (2) with 2x dt: the elbow reaches its lower limit at "
-            "1.4 rad/s (Fig. 5a).",
-            "paper": PAPER_IMPACT_VELOCITY["naive_x2"],
-            "measured": fast,
-            "reproduced": None if missing else bool(fast and violation["naive_x2"] > 0.0),
-        },
-        "naive_x20_lower_impact": {
-            "claim": "Naive bounds with 20x dt: a lower impact velocity, 0.3 rad/s, but still "
-            "an impact.",
-            "paper": PAPER_IMPACT_VELOCITY["naive_x20"],
-            "measured": slow,
-            "reproduced": None if missing else bool(fast and slow and 0.0 < slow < fast),
-        },
-        "viability_x2_at_rest": {
-            "claim": "Algorithm 3 with 2x dt: the elbow reaches its lower limit with zero "
-            "velocity and no constraint is violated (Fig. 5b).",
-            "paper": PAPER_IMPACT_VELOCITY["viability_x2"],
-            "measured": {
-                "impact_velocity": impact["viability_x2"],
-                "max_position_violation": violation["viability_x2"],
-            },
-            "reproduced": None
-            if missing
-            else (impact["viability_x2"] or 0.0) <= AT_REST_SPEED
-            and violation["viability_x2"] == 0.0,
-        },
-    }
 
 
 def _run_methods(scenario: TaskSpaceScenario, names, hold: str, arrays: dict) -> dict:
@@ -339,8 +258,8 @@ def _run_methods(scenario: TaskSpaceScenario, names, hold: str, arrays: dict) ->
     return methods
 
 
-def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
-    """Run every method; write ``task_space.json`` and ``task_space_trajectories.npz``.
+def run(quick: bool = False, cache_dir=None) -> ScenarioOutput:
+    """Run every method of the Fig. 5 scenario.
 
     Every method runs with the torque held over each step (``methods``); the paper's three
     also with the acceleration held (``acceleration_hold``). A method that raises is recorded
@@ -351,7 +270,7 @@ def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
     urdf, urdf_cached = algorithm4(scenario.model, None, scenario.algorithm4.n_samples, cache_dir)
     arrays: dict[str, np.ndarray] = {}
     methods = _run_methods(scenario, scenario.methods, "torque", arrays)
-    acceleration_hold = _run_methods(scenario, PAPER_METHODS, "acceleration", arrays)
+    acceleration_hold = _run_methods(scenario, ACCELERATION_HOLD_METHODS, "acceleration", arrays)
     step_times = [m["step_time_median_ms"] for m in methods.values() if "error" not in m]
     summary = {
         "ok": all("error" not in m for m in (*methods.values(), *acceleration_hold.values())),
@@ -382,16 +301,13 @@ def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
             "used": algorithm4_summary(scenario.algorithm4, scenario.algorithm4_from_cache),
             "urdf_effort_limits": algorithm4_summary(urdf, urdf_cached),
         },
-        "paper_claims": paper_claims(methods),
         "acceleration_hold": {
             "note": "the same controllers with the acceleration aba(q_k, dq_k, tau_k) held over "
             "each step (Section IV's approximation) instead of the torque",
             "methods": acceleration_hold,
-            "paper_claims": paper_claims(acceleration_hold),
         },
     }
-    write_outputs(out_dir, "task_space", summary, arrays)
-    return summary
+    return ScenarioOutput(summary, arrays)
 
 
 def _rows(methods: dict) -> list[str]:
@@ -400,9 +316,8 @@ def _rows(methods: dict) -> list[str]:
         if "error" in m:
             rows.append(f"{name:<14}ERROR {m['error']}")
             continue
-        paper = format_number(PAPER_IMPACT_VELOCITY.get(name), ".1f")
         rows.append(
-            f"{name:<14}{format_number(m['elbow_impact_velocity'], '.3f'):>11}{paper:>7}"
+            f"{name:<14}{format_number(m['elbow_impact_velocity'], '.3f'):>11}"
             f"{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
             f"{m['final_ee_error']:>14.3g}{m['solver_failures']:>11d}"
             f"{m['step_time_median_ms']:>11.3f}"
@@ -411,10 +326,10 @@ def _rows(methods: dict) -> list[str]:
 
 
 def format_summary(summary: dict) -> str:
-    """A compact table: one row per method, the paper's elbow impact velocity beside ours
-    (torque held, then acceleration held), Algorithm 4 and the paper's claims."""
+    """A compact table: one row per method (torque held, then acceleration held), then
+    Algorithm 4."""
     header = (
-        f"{'method':<14}{'impact vel':>11}{'paper':>7}{'max pos viol':>14}"
+        f"{'method':<14}{'impact vel':>11}{'max pos viol':>14}"
         f"{'max vel viol':>14}{'final ee err':>14}{'fallbacks':>11}{'median ms':>11}"
     )
     held = summary["acceleration_hold"]
@@ -430,7 +345,4 @@ def format_summary(summary: dict) -> str:
             f"Algorithm 4 ({label}): N={entry['samples']}, {entry['seconds']:.2f} s"
             f"{' (cached)' if entry['from_cache'] else ''}, empty: {entry['empty_joints'] or '-'}"
         )
-    for name, claim in summary["paper_claims"].items():
-        again = held["paper_claims"][name]["reproduced"]
-        lines.append(f"claim {name}: reproduced={claim['reproduced']} (acceleration held: {again})")
     return "\n".join(lines)

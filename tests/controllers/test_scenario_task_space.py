@@ -8,84 +8,86 @@ assumes (Section IV). With the acceleration held instead (that assumption made e
 arrives at rest without any violation, as in the paper.
 """
 
-import json
-
-import numpy as np
 import pytest
 
-from controllers.scenarios import task_space
+from controllers.scenarios import algorithm4, task_space
+from verify.paper import AT_REST_SPEED
 
 
 @pytest.fixture(scope="module")
-def outcome(tmp_path_factory):
-    out = tmp_path_factory.mktemp("task_space")
-    summary = task_space.run(out, quick=True, cache_dir=out / "cache")
-    return out, summary
+def output(tmp_path_factory):
+    return task_space.run(quick=True, cache_dir=tmp_path_factory.mktemp("cache"))
+
+
+@pytest.fixture(scope="module")
+def outcome(output):
+    return output.arrays, output.summary
 
 
 def test_outputs(outcome):
-    out, summary = outcome
+    arrays, summary = outcome
     assert summary["ok"] and summary["quick"]
-    on_disk = json.loads((out / "task_space.json").read_text())
-    assert on_disk["methods"].keys() == set(task_space.METHODS)
-    for metrics in on_disk["methods"].values():
+    assert summary["methods"].keys() == set(task_space.METHODS)
+    for metrics in summary["methods"].values():
         for key in ("elbow_impact_velocity", "max_position_violation", "final_ee_error"):
             assert key in metrics
         assert metrics["solver_failures"] == 0
-    arrays = np.load(out / "task_space_trajectories.npz")
     for method in task_space.METHODS:
         n = round(task_space.QUICK_DURATION / task_space.DT)
         assert arrays[f"{method}/q"].shape == (n + 1, 7)
         for field in ("t", "dq", "ddq", "tau", "ee_error"):
             assert f"{method}/{field}" in arrays
     assert "viability_x2@acceleration/q_sub" in arrays
-    assert on_disk["parameters"]["kp"] == 10.0 and on_disk["parameters"]["w"] == 1e-3
+    assert summary["parameters"]["kp"] == 10.0 and summary["parameters"]["w"] == 1e-3
 
 
 def test_algorithm4_reported(outcome):
     _, summary = outcome
     used, urdf = summary["algorithm4"]["used"], summary["algorithm4"]["urdf_effort_limits"]
     assert used["empty_joints"] == [] and used["tau_max"]["right_s1"] == 100.0
-    assert urdf["empty_joints"] == ["right_s1"]  # DESIGN §7: gravity beats 50 N m there
+    assert urdf["empty_joints"] == ["right_s1"]  # gravity beats 50 N m at the shoulder
     assert urdf["lb"]["right_s1"] > urdf["ub"]["right_s1"]
-    assert used["samples"] == task_space.QUICK_N_SAMPLES and not used["from_cache"]
+    assert used["samples"] == algorithm4.QUICK_N_SAMPLES and not used["from_cache"]
     limits = summary["parameters"]["limits"]
     assert limits["ddq_max"] == list(used["ub"].values())
 
 
+def _elbow_dq_max(summary) -> float:
+    limits, names = summary["parameters"]["limits"], summary["parameters"]["joint_names"]
+    return limits["dq_max"][names.index(task_space.ELBOW)]
+
+
 def test_naive_bounds_hit_the_elbow_limit(outcome):
-    methods = outcome[1]["methods"]
+    summary = outcome[1]
+    methods = summary["methods"]
     fast, slow = methods["naive_x2"], methods["naive_x20"]
-    assert fast["elbow_impact_velocity"] > 0.5 and fast["max_position_violation"] > 0.0
+    assert fast["max_position_violation"] > 0.0 and slow["max_position_violation"] > 0.0
     assert 0.0 < slow["elbow_impact_velocity"] < fast["elbow_impact_velocity"]
-    assert slow["max_position_violation"] > 0.0
-    assert methods["braking"]["elbow_impact_velocity"] > 0.5
+    assert fast["elbow_impact_velocity"] <= _elbow_dq_max(summary)
+    assert methods["braking"]["elbow_impact_velocity"] > slow["elbow_impact_velocity"]
 
 
-def test_viability_with_torque_hold_nearly_at_rest(outcome):
-    """The constant-acceleration assumption leaves a small overshoot under a torque hold."""
+def test_viability_with_torque_hold_is_far_safer_than_naive(outcome):
+    """A held torque breaks the constant acceleration Algorithm 3 assumes (Section IV), so
+    the bounds alone do not guarantee zero violation here; they do cut the overshoot and the
+    impact by orders of magnitude against the naive bounds with the same step."""
     methods = outcome[1]["methods"]
-    viability = methods["viability_x2"]
-    assert 0.0 < viability["max_position_violation"] < 1e-4
-    assert viability["elbow_impact_velocity"] < 0.1 * methods["naive_x2"]["elbow_impact_velocity"]
-    assert methods["viability"]["max_position_violation"] < 2e-3
+    viability, naive = methods["viability_x2"], methods["naive_x2"]
+    assert viability["max_position_violation"] < 0.01 * naive["max_position_violation"]
+    assert viability["elbow_impact_velocity"] < 0.1 * naive["elbow_impact_velocity"]
 
 
 def test_viability_with_acceleration_hold_arrives_at_rest(outcome):
+    """With the acceleration held (Algorithm 3's model made exact): no violation, no impact."""
     held = outcome[1]["acceleration_hold"]
     viability = held["methods"]["viability_x2"]
     assert viability["max_position_violation"] == 0.0
-    assert (viability["elbow_impact_velocity"] or 0.0) <= task_space.AT_REST_SPEED
-    assert all(claim["reproduced"] for claim in held["paper_claims"].values())
+    assert viability["max_velocity_violation"] == 0.0
+    assert (viability["elbow_impact_velocity"] or 0.0) <= AT_REST_SPEED
 
 
-def test_paper_claims_and_summary(outcome):
-    _, summary = outcome
-    claims = summary["paper_claims"]
-    assert claims["naive_x2_impacts"]["reproduced"]
-    assert claims["naive_x20_lower_impact"]["reproduced"]
-    assert claims["viability_x2_at_rest"]["reproduced"] is False  # torque hold, see above
-    text = task_space.format_summary(summary)
+def test_summary_table(outcome):
+    text = task_space.format_summary(outcome[1])
     for method in task_space.METHODS:
         assert method in text
-    assert "right_s1" in text and "claim viability_x2_at_rest" in text
+    assert "right_s1" in text

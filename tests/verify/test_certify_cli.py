@@ -12,6 +12,8 @@ import pytest
 
 import core
 import verify.campaign
+import verify.commands
+import verify.oracles
 from verify import cli
 from verify.oracles.base import Oracle, OracleResult, Tolerance
 
@@ -65,7 +67,9 @@ def factory(name, params, **options):
 @pytest.fixture
 def cli_with_doubles(monkeypatch):
     """``cli.main`` with only the certify command and the doubles as the oracle registry."""
-    monkeypatch.setattr(cli, "COMMANDS", {"certify": cli.COMMANDS["certify"]})
+    monkeypatch.setattr(
+        verify.commands, "COMMANDS", {"certify": verify.commands.COMMANDS["certify"]}
+    )
     monkeypatch.setattr(verify.campaign.worker, "build_oracle", factory)
     monkeypatch.setitem(verify.oracles.ORACLES, "flaky", "tests.verify.test_certify_cli:factory")
     return cli.main

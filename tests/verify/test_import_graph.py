@@ -9,6 +9,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("core", "verify", "controllers")
 
@@ -112,3 +114,23 @@ def test_core_imports_neither_verify_nor_controllers():
 def test_controllers_never_import_verify():
     for module in (m for m in MODULES if m.split(".")[0] == "controllers"):
         assert not any(m.split(".")[0] == "verify" for m in GRAPH[module]), module
+
+
+@pytest.mark.parametrize(
+    "forbidden",
+    [
+        "verify.cli",
+        "verify.commands",
+        "verify.campaign",
+        "verify.oracles",
+        "verify.studies.horizon",
+    ],
+)
+def test_the_report_imports_no_solver_cli_or_campaign(forbidden):
+    report = [m for m in MODULES if m.startswith("verify.report")]
+    for module in report:
+        reached = _reachable(module)
+        assert not any(m == forbidden or m.startswith(forbidden + ".") for m in reached), (
+            module,
+            sorted(m for m in reached if m.startswith(forbidden)),
+        )

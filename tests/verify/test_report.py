@@ -1,30 +1,30 @@
-"""The comparison report (verify.report, ``python -m verify report``).
+"""The report: built from the artifacts of real (small) stages, and only from them.
 
-The main fixture builds one report from real outputs: a two-set certification campaign run
-with the real SOCP oracle (the oracle registry may not be complete, so the oracle is passed
-to the campaign directly), and the joint-space scenario, the task-space scenario and
-``bench --quick``, all three run *by the report itself* because their outputs are missing.
-Only the horizon study is shrunk (fewer horizons), to keep the test fast.
+The fixture runs every stage the way ``python -m verify all`` does, on a small campaign
+(the Fig. 3 set and one set violating (11), SOCP oracle, 8 states) and a tiny horizon study,
+then renders the report; the tests read the HTML back and compare its tables with the
+artifacts.
 """
 
 from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
-import numpy as np
 import pytest
 
+from verify import paper
+from verify.artifacts.certificate import Certificate
+from verify.commands import main
 from verify.parameters import ParameterSet
-from verify.report import claims, conservativeness, horizon
 from verify.report.build import build_report
-from verify.report.document import Table
-from verify.report.formatting import num
-from verify.report.inputs import PRODUCERS, ensure_outputs
+from verify.studies import conservativeness, horizon
 
-FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
+ROOT = Path(__file__).resolve().parents[2]
 VIOLATES = ParameterSet("violates_11", -0.05, 0.05, 0.5, 10.0, 0.1)
 
 VOID = {"meta", "img", "br", "hr", "link", "input", "source", "col", "wbr"}
@@ -76,26 +76,24 @@ def socp_factory(name, params, **options):
     return SocpHorizonOracle(params, **options)
 
 
-def run_small_campaign(out: Path) -> None:
+def run_stages(out: Path, monkeypatch) -> None:
+    """Every stage of ``all``, small: campaign, studies, scenarios, bench, claims."""
     from verify.campaign import CampaignConfig, run_campaign
 
-    config = CampaignConfig(parameter_sets=(FIG3, VIOLATES), samples=8, oracles=("socp",))
+    config = CampaignConfig(parameter_sets=(paper.FIG3, VIOLATES), samples=8, oracles=("socp",))
     run_campaign(config, out, progress=False, oracle_factory=socp_factory)
-
-
-def tiny_study(monkeypatch) -> None:
-    """Shrink the horizon study: the Fig. 3 set only, four horizons."""
     monkeypatch.setattr(horizon, "STUDY_SETS", horizon.STUDY_SETS[:1])
     monkeypatch.setattr(horizon, "QUICK_HORIZONS", 3)
-
-
-def no_study(monkeypatch) -> None:
-    """Skip the horizon study (its section then says it is unavailable)."""
-
-    def unavailable(*args, **kwargs):
-        raise ImportError("stubbed out by the test")
-
-    monkeypatch.setattr(horizon, "load_or_run", unavailable)
+    for argv in (
+        ["study", "horizon", "--quick"],
+        ["study", "conservativeness", "--quick"],
+        ["study", "outside-11"],
+        ["simulate", "joint-space", "--quick"],
+        ["simulate", "task-space", "--quick"],
+        ["bench", "--quick"],
+        ["claims"],
+    ):
+        assert main([*argv, "--out", str(out)]) == 0, argv
 
 
 @pytest.fixture(scope="module")
@@ -104,10 +102,9 @@ def built(tmp_path_factory):
     with pytest.MonkeyPatch.context() as monkeypatch:
         monkeypatch.setenv("VIABILITY_BOUNDS_CACHE", str(out / "cache"))
         monkeypatch.setenv("MPLBACKEND", "Agg")
-        tiny_study(monkeypatch)
-        run_small_campaign(out)
+        run_stages(out, monkeypatch)
         messages: list[str] = []
-        result = build_report(out, quick=True, log=messages.append)
+        result = build_report(out, log=messages.append)
     return out, result, messages
 
 
@@ -126,19 +123,15 @@ def table_after(parser: StrictParser, header_start: list[str]) -> list[list[str]
     raise AssertionError(f"no table with header {header_start}")
 
 
-def test_report_runs_missing_producers_and_builds(built):
-    out, result, messages = built
-    assert result.errors == {}
-    actions = {run.file: run.action for run in result.runs}
-    assert actions == {
-        "certificate.json": "present",
-        "joint_space.json": "ran",
-        "task_space.json": "ran",
-        "benchmarks.json": "ran",
-    }
-    for name in ("joint_space.json", "task_space.json", "benchmarks.json"):
-        assert json.loads((out / name).read_text())["quick"] is True
-    assert any("joint_space.json missing" in m for m in messages)
+def section_of(out: Path, title: str) -> str:
+    markdown = (out / "report.md").read_text(encoding="utf-8")
+    return markdown.split(f"## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_report_builds_from_every_artifact(built):
+    _, result, messages = built
+    assert result.errors == {} and result.problems == {}
+    assert messages == []
     assert result.html.is_file() and result.markdown.is_file()
 
 
@@ -200,204 +193,83 @@ def test_tables_hold_one_row_per_method_and_parameter_set(built):
     assert len(study) == 4  # one state per Fig. 3 region, Fig. 3 set only (tiny study)
 
 
-def test_claims_table_covers_the_paper(built):
+def test_claims_table_is_the_claims_artifact(built):
     out, _, _ = built
     rows = table_after(html_of(out), ["where", "the paper"])
-    where = " ".join(r[0] for r in rows)
-    for place in ("Fig. 4a", "Fig. 4b", "Fig. 5a", "Fig. 5b", "Fig. 3", "III-A2", "Abstract"):
-        assert place in where
-    paper_values = {r[2] for r in rows}
-    assert {"1.4 rad/s", "0.3 rad/s", "0 rad/s", "about 300 s"} <= paper_values
-    verdicts = {r[-1] for r in rows}
-    assert "reproduced" in verdicts
+    claims = json.loads((out / "claims.json").read_text())["claims"]
+    assert [[c["where"], c["claim"], c["paper"], c["ours"], c["verdict"]] for c in claims] == rows
+    assert [r[0] for r in rows] == [c.where for c in paper.CLAIMS]
     naive = next(r for r in rows if r[0].startswith("Fig. 4a"))
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
 
 
-def test_outside_11_study_shows_a_counterexample(built):
-    out, _, _ = built
-    markdown = (out / "report.md").read_text(encoding="utf-8")
-    section = markdown.split("The study outside (11):", 1)[1].split("## ", 1)[0]
+def test_outside_11_section_shows_a_counterexample(built):
+    section = section_of(built[0], "The study outside (11)")
     assert "violates_11" in section
     assert "Worst counterexample" in section or "admits more" in section
 
 
-def test_report_reuses_outputs_and_cached_study(built, monkeypatch):
-    out, _, _ = built
-    tiny_study(monkeypatch)
-
-    def refuse(*args, **kwargs):
-        raise AssertionError("the cached horizon study must be reused")
-
-    monkeypatch.setattr(horizon, "run_study", refuse)
-    result = build_report(out, quick=True, log=lambda m: None)
-    assert result.errors == {}
-    assert {run.action for run in result.runs} == {"present"}
-    assert "read from `horizon_study.json`" in result.markdown.read_text(encoding="utf-8")
-
-
-def test_missing_inputs_degrade_with_a_message(tmp_path, monkeypatch):
-    no_study(monkeypatch)
-    result = build_report(tmp_path, quick=True, run_missing=False, log=lambda m: None)
+def test_missing_artifacts_are_named_with_their_command(tmp_path):
+    result = build_report(tmp_path, log=lambda m: None)
     assert result.errors == {}
     markdown = result.markdown.read_text(encoding="utf-8")
-    for needed in ("joint_space.json", "task_space.json", "benchmarks.json", "certificate.json"):
+    for needed, command in (
+        ("joint_space.json", "simulate joint-space"),
+        ("task_space.json", "simulate task-space"),
+        ("benchmarks.json", "bench"),
+        ("certificate.json", "certify"),
+        ("horizon_study.json", "study horizon"),
+        ("conservativeness.json", "study conservativeness"),
+        ("claims.json", "claims"),
+    ):
         assert f"needs `{needed}`" in markdown
-    assert "python -m verify simulate joint-space" in markdown
-    assert "Horizon study not available" in markdown
+        assert f"`python -m verify {command}`" in markdown
+    assert not (tmp_path / "certificate.json").exists()  # nothing was computed
     parser = html_of(tmp_path)
     assert parser.errors == []
     for src in parser.images:
         assert (tmp_path / src).is_file()
 
 
-def test_absent_fields_degrade(tmp_path, monkeypatch):
-    """Outputs with fields missing: the sections still build and show what is absent."""
-    no_study(monkeypatch)
-    (tmp_path / "joint_space.json").write_text(json.dumps({"methods": {"naive": {}}}))
-    (tmp_path / "task_space.json").write_text(json.dumps({"methods": {}, "algorithm4": {}}))
-    (tmp_path / "benchmarks.json").write_text(json.dumps({"entries": {"x": {}}, "curves": {}}))
-    (tmp_path / "certificate.json").write_text(json.dumps({"certified": False}))
-    result = build_report(tmp_path, quick=True, run_missing=False, log=lambda m: None)
+def test_an_artifact_of_another_schema_is_refused_by_name(built, tmp_path):
+    out, _, _ = built
+    data = json.loads((out / "certificate.json").read_text())
+    data["schema_version"] = Certificate.SCHEMA_VERSION + 1
+    (tmp_path / "certificate.json").write_text(json.dumps(data))
+    (tmp_path / "joint_space.json").write_text("{not json")
+    result = build_report(tmp_path, log=lambda m: None)
     assert result.errors == {}
-    assert html_of(tmp_path).errors == []
+    assert "rerun `python -m verify certify`" in result.problems["certificate.json"]
+    assert "unreadable" in result.problems["joint_space.json"]
 
 
 def test_a_failing_section_is_reported_not_fatal(tmp_path, monkeypatch):
     from verify.report import sections
-
-    no_study(monkeypatch)
+    from verify.report.sections import performance
 
     def broken(ctx):
         raise RuntimeError("boom")
 
-    broken.__name__ = "performance"
-    monkeypatch.setattr(
-        sections,
-        "SECTIONS",
-        tuple(broken if s is sections.performance else s for s in sections.SECTIONS),
-    )
-    result = build_report(tmp_path, quick=True, run_missing=False, log=lambda m: None)
+    broken.__module__ = performance.__name__
+    replaced = tuple(broken if s is performance.section else s for s in sections.SECTIONS)
+    monkeypatch.setattr(sections, "SECTIONS", replaced)
+    result = build_report(tmp_path, log=lambda m: None)
     assert "performance" in result.errors
     assert "could not be built: RuntimeError: boom" in result.markdown.read_text()
+    assert "sections that failed to build: performance" in result.markdown.read_text()
 
 
-def test_ensure_outputs_passes_quick_and_out(tmp_path, monkeypatch):
-    calls = []
-
-    def fake_main(argv):
-        calls.append(argv)
-        out = Path(argv[argv.index("--out") + 1])
-        for name, command in PRODUCERS.items():
-            if argv[: len(command)] == command and command != ["bench"]:
-                (out / name).write_text("{}")
-        return 1 if argv[0] == "certify" else 0
-
-    import verify.cli
-
-    monkeypatch.setattr(verify.cli, "main", fake_main)
-    runs = ensure_outputs(tmp_path, quick=True, log=lambda m: None)
-    assert all("--quick" in argv and str(tmp_path) in argv for argv in calls)
-    assert [argv[:2] for argv in calls] == [
-        ["certify", "--out"],
-        ["simulate", "joint-space"],
-        ["simulate", "task-space"],
-        ["bench", "--out"],
-    ]
-    actions = {run.file: run.action for run in runs}
-    # certify exits 1 (not certified) but wrote its certificate: that counts as ran.
-    assert actions["certificate.json"] == "ran"
-    assert actions["benchmarks.json"] == "failed"
-    calls.clear()
-    ensure_outputs(tmp_path, quick=False, log=lambda m: None)
-    assert calls == [["bench", "--out", str(tmp_path)]]
+def test_the_report_loads_no_solver_and_no_command_line():
+    code = (
+        "import sys, verify.report.build, verify.report.sections; "
+        "bad = [m for m in ('casadi', 'cvxpy', 'clarabel', 'distributed', 'verify.cli', "
+        "'verify.commands', 'verify.campaign', 'verify.oracles') if m in sys.modules]; "
+        "assert not bad, bad"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
 
 
-def test_cli_report_no_run(tmp_path, monkeypatch):
-    from verify.cli import main
-
-    no_study(monkeypatch)
-    assert main(["report", "--quick", "--no-run", "--out", str(tmp_path)]) == 0
+def test_cli_report(tmp_path):
+    assert main(["report", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "index.html").is_file()
     assert (tmp_path / "report.md").is_file()
-
-
-# -- the pieces --------------------------------------------------------------------------
-
-
-def test_horizon_study_brackets_the_closed_form(tmp_path, monkeypatch):
-    tiny_study(monkeypatch)
-    study, cached = horizon.load_or_run(tmp_path, quick=True, log=lambda m: None)
-    assert not cached
-    (s,) = study["sets"]
-    assert s["n_star"] == FIG3.stopping_steps == 4
-    assert s["horizons"] == [1, 4, 5, 8]
-    assert len(s["states"]) == 4
-    tol = s["tolerance"]
-    for state in s["states"]:
-        for entry in state["by_n"]:
-            if entry["status"] != "ok":
-                continue
-            # inner <= true ub <= outer, and the inner value is exact from N* on (under (11))
-            assert entry["ub_inner"] <= state["core_ub"] + tol
-            assert entry["ub_outer"] >= state["core_ub"] - tol
-            if entry["n"] >= s["n_star"]:
-                assert entry["ub_inner"] == pytest.approx(state["core_ub"], abs=tol)
-    again, cached = horizon.load_or_run(tmp_path, quick=True, log=lambda m: None)
-    assert cached and again == study
-
-
-def test_horizon_helpers():
-    assert horizon.horizons(4, quick=True) == list(range(1, 9))
-    quick = horizon.horizons(19, quick=True)
-    assert 19 in quick and quick[0] == 1 and quick[-1] == 38 and len(quick) <= 13
-    assert horizon.horizons(19, quick=False) == list(range(1, 39))
-    by_n = [
-        {"n": 1, "status": "infeasible", "ub_inner": None},
-        {"n": 2, "status": "ok", "ub_inner": 1.0},
-        {"n": 3, "status": "error", "ub_inner": None},
-        {"n": 4, "status": "ok", "ub_inner": 1.0},
-    ]
-    assert horizon.first_converged(by_n, "ub_inner", 1.0, 1e-9) == 2
-    assert horizon._ranges([1, 2, 3, 7, 9, 10]) == "1-3, 7, 9-10"
-
-
-def test_interval_overlap():
-    o = conservativeness.interval_overlap(
-        np.array([0.0, 0.0, 1.0, 0.0]),
-        np.array([2.0, 2.0, 1.0, 2.0]),
-        np.array([-1.0, 1.0, 0.0, 3.0]),
-        np.array([3.0, 5.0, 2.0, 1.0]),
-        tol=1e-12,
-    )
-    np.testing.assert_allclose(o["admitted"], [1.0, 0.5, 1.0, 0.0])
-    np.testing.assert_allclose(o["outside"], [2.0, 3.0, 2.0, 0.0])
-    np.testing.assert_array_equal(o["empty"], [False, False, False, True])
-
-
-def test_conservativeness_of_the_exact_method_and_naive():
-    from core import JointLimits, acc_bounds
-
-    limits = JointLimits(-0.5, 0.5, 2.0, 10.0)
-    q, dq = conservativeness.sample_viable(limits, 2000)
-    assert conservativeness.compare(limits, 0.1, q, dq)["naive"]["unsafe"] > 0.0
-    lb, ub = acc_bounds(q[:, None], dq[:, None], limits, 0.1)
-    o = conservativeness.interval_overlap(lb[:, 0], ub[:, 0], lb[:, 0], ub[:, 0], 1e-9)
-    assert o["admitted"].min() == 1.0 and o["outside"].max() == 0.0
-
-
-def test_claims_without_inputs_are_not_measured(tmp_path):
-    from verify.report.inputs import load_inputs
-
-    table = claims.claims_table(load_inputs(tmp_path))
-    assert isinstance(table, Table)
-    assert {row[-1] for row in table.rows} == {"not measured"}
-
-
-def test_num_formatting():
-    assert num(1000.0) == "1000"
-    assert num(0.5) == "0.5"
-    assert num(1.23456e-9) == "1.23e-09"
-    assert num(None) == num(float("nan")) == "–"
-    assert num(3) == "3"
-    assert num(True) == "true"

@@ -1,20 +1,26 @@
-"""``python -m verify all``: the main job, every command with its defaults, into one directory.
+"""``python -m verify all``: the main job, every stage in order, then the report.
 
-Runs certify, both simulations, bench and report in that order (the report reads the
-others' outputs). ``--quick`` passes ``--quick`` to each: smaller runs, same code paths.
-Every step runs even when an earlier one fails; the exit code is non-zero if any failed.
+Each stage writes one artifact into ``--out``; the report reads them. ``--quick`` passes
+``--quick`` to each stage that takes it: smaller runs, same code paths. Every stage runs even
+when an earlier one fails (a later stage whose input is missing says so); the exit code is
+non-zero if any failed.
 """
 
 from __future__ import annotations
 
 import time
 
-STEPS = (
-    ["certify"],
-    ["simulate", "joint-space"],
-    ["simulate", "task-space"],
-    ["bench"],
-    ["report"],
+#: The stages, in data-flow order: (argv after ``python -m verify``, takes --quick).
+STAGES: tuple[tuple[tuple[str, ...], bool], ...] = (
+    (("certify",), True),
+    (("study", "horizon"), True),
+    (("study", "conservativeness"), True),
+    (("study", "outside-11"), False),
+    (("simulate", "joint-space"), True),
+    (("simulate", "task-space"), True),
+    (("bench",), True),
+    (("claims",), False),
+    (("report",), False),
 )
 
 
@@ -23,19 +29,20 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from verify.cli import main
+    from verify.commands import main
 
     failed = []
-    for step in STEPS:
-        argv = [*step, "--out", str(args.out)] + (["--quick"] if args.quick else [])
+    for stage, takes_quick in STAGES:
+        argv = [*stage, "--out", str(args.out)] + (
+            ["--quick"] if args.quick and takes_quick else []
+        )
         print(f"== python -m verify {' '.join(argv)}", flush=True)
         start = time.perf_counter()
         code = main(argv)
-        print(
-            f"== {' '.join(step)}: exit {code} in {time.perf_counter() - start:.1f} s", flush=True
-        )
+        elapsed = time.perf_counter() - start
+        print(f"== {' '.join(stage)}: exit {code} in {elapsed:.1f} s", flush=True)
         if code:
-            failed.append(" ".join(step))
+            failed.append(" ".join(stage))
     if failed:
         print(f"failed: {', '.join(failed)}")
     return 1 if failed else 0

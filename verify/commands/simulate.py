@@ -1,13 +1,18 @@
-"""``python -m verify simulate {joint-space,task-space}``: the Fig. 4 and Fig. 5 scenarios."""
+"""``python -m verify simulate {joint-space,task-space}``: the Fig. 4 and Fig. 5 scenarios.
+
+Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
+(``joint_space.json`` or ``task_space.json``) and trajectories (``.npz``). Exits 1 when a
+method raised (it is recorded in the artifact), 0 otherwise.
+"""
 
 from __future__ import annotations
 
 import importlib
 
-#: scenario -> module of controllers.scenarios exposing run(out_dir, quick) -> dict
+#: scenario -> (module of controllers.scenarios, artifact class in verify.artifacts.scenarios)
 SCENARIOS = {
-    "joint-space": "controllers.scenarios.joint_space",
-    "task-space": "controllers.scenarios.task_space",
+    "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults"),
+    "task-space": ("controllers.scenarios.task_space", "TaskSpaceResults"),
 }
 
 
@@ -17,7 +22,17 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    scenario = importlib.import_module(SCENARIOS[args.scenario])
-    summary = scenario.run(args.out, quick=args.quick)
-    print(scenario.format_summary(summary))
-    return 0 if summary.get("ok", True) else 1
+    import numpy as np
+
+    from verify.artifacts import scenarios
+
+    module, artifact = SCENARIOS[args.scenario]
+    scenario = importlib.import_module(module)
+    output = scenario.run(quick=args.quick)
+    cls = getattr(scenarios, artifact)
+    results = cls.from_json({"schema_version": cls.SCHEMA_VERSION, **output.summary})
+    path = results.write(args.out)
+    np.savez(args.out / cls.TRAJECTORIES.file, **output.arrays)
+    print(scenario.format_summary(output.summary))
+    print(f"wrote {path} and {args.out / cls.TRAJECTORIES.file}")
+    return 0 if results.ok else 1

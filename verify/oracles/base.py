@@ -18,11 +18,9 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from verify.parameters import ParameterSet
+from verify.status import INFEASIBLE, OK
 
-#: Status of a successful solve; anything else is a failure description.
-OK = "ok"
-#: The oracle found no admissible acceleration (a state outside the kernel it sees).
-INFEASIBLE = "infeasible"
+__all__ = ["INFEASIBLE", "OK", "Oracle", "OracleResult", "Tolerance"]
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
 """Build the report: ``DIR/index.html``, ``DIR/report.md`` and the figures in ``DIR/figures``.
 
-:func:`build_report` first runs the command of every missing input (``--quick`` when the
-report is quick; see :func:`verify.report.inputs.ensure_outputs`), then builds each section
-from what is there. A section that raises is replaced by one that shows the error, so one
-broken input never costs the rest of the report; the failure is reported in the result.
+:func:`build_report` reads the artifacts in ``DIR`` (:mod:`verify.report.inputs`) and renders
+each section (:mod:`verify.report.sections`); it computes nothing that a stage computes. A
+section that raises is replaced by one that shows the error, so one broken artifact never
+costs the rest of the report; the failure is reported in the result.
 """
 
 from __future__ import annotations
@@ -16,64 +16,53 @@ from pathlib import Path
 
 import matplotlib
 
+from verify.artifacts import registry
+
 from .document import Section, Table, to_html, to_markdown
-from .inputs import ProducerRun, ensure_outputs, load_inputs
+from .inputs import load_inputs
 
 TITLE = "Exact joint acceleration bounds (Del Prete, RA-L 2018): comparison report"
-FIGURE_DIR = "figures"
 
 
 @dataclass
 class ReportResult:
-    """Where the report went and what went wrong."""
+    """Where the report went, what it could not read and which sections failed."""
 
     html: Path
     markdown: Path
     figures: list[Path]
-    runs: list[ProducerRun]
+    problems: dict[str, str]
     errors: dict[str, str] = field(default_factory=dict)
     seconds: float = 0.0
 
 
-def _section_title(builder) -> str:
-    return builder.__name__.replace("_", " ")
-
-
-def build_report(
-    out: Path,
-    quick: bool = False,
-    run_missing: bool = True,
-    log: Callable[[str], None] = print,
-) -> ReportResult:
-    """Build the report in ``out`` (see the module docstring)."""
+def build_report(out: Path, log: Callable[[str], None] = print) -> ReportResult:
+    """Build the report from the artifacts in ``out`` (see the module docstring)."""
     matplotlib.use("Agg")
     from . import sections
 
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = ensure_outputs(out, quick, run_missing, log)
-    inputs = load_inputs(out, runs)
-    fig_dir = out / FIGURE_DIR
+    inputs = load_inputs(out)
+    fig_dir = out / registry.FIGURE_DIR
     fig_dir.mkdir(exist_ok=True)
     for stale in fig_dir.glob("*.png"):
         stale.unlink()
-    ctx = sections.Context(inputs=inputs, fig_dir=fig_dir, quick=quick, log=log)
-    built: list[Section] = []
+    ctx = sections.Context(inputs=inputs, fig_dir=fig_dir, log=log)
     errors: dict[str, str] = {}
-    for builder in sections.SECTIONS:
-        built.append(_safely(builder, ctx, errors, log))
-    ctx.notes["errors"] = list(errors)
-    built.insert(0, _safely(sections.overview, ctx, errors, log))
-    html = out / "index.html"
-    markdown = out / "report.md"
+    built = [_safely(builder, ctx, errors, log) for builder in sections.SECTIONS]
+    ctx.failed = list(errors)
+    built.insert(0, _safely(sections.OVERVIEW, ctx, errors, log))
+    html = out / registry.REPORT_HTML.file
+    markdown = out / registry.REPORT_MARKDOWN.file
     html.write_text(to_html(TITLE, built), encoding="utf-8")
     markdown.write_text(to_markdown(TITLE, _markdown_safe(built)), encoding="utf-8")
     return ReportResult(
         html=html,
         markdown=markdown,
         figures=sorted(fig_dir.glob("*.png")),
-        runs=runs,
+        problems=dict(inputs.problems),
         errors=errors,
         seconds=time.perf_counter() - start,
     )
@@ -99,7 +88,7 @@ def _safely(builder, ctx, errors: dict[str, str], log) -> Section:
     try:
         return builder(ctx)
     except Exception as error:  # shown in the report and in the result, not hidden
-        name = _section_title(builder)
+        name = builder.__module__.rpartition(".")[2].replace("_", " ")
         errors[name] = f"{type(error).__name__}: {error}"
         log(f"report: section {name!r} failed: {errors[name]}")
         detail = traceback.format_exc(limit=3).strip().splitlines()[-1]

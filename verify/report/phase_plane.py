@@ -9,17 +9,11 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from core import JointLimits
-from core.paper import Region, max_viable_velocity, min_viable_velocity, upper_bound_region
+from core.paper import Region, max_viable_velocity, min_viable_velocity
+from verify import paper
+from verify.studies.regions import REGION_LABELS, region_map
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
-
-#: Fig. 1 of the paper: q_max = -q_min = 1 rad, dq_max = 5 rad/s, ddq_max = 15 rad/s^2.
-FIG1_LIMITS = JointLimits(-1.0, 1.0, 5.0, 15.0)
-#: The paper's Fig. 1 has no time step; the baselines' curves use this one.
-FIG1_DT = 0.01
-#: Fig. 3 of the paper.
-FIG3_LIMITS = JointLimits(-0.5, 0.5, 2.0, 10.0)
-FIG3_DT = 0.1
 
 REGION_COLORS = {
     Region.UNREACHABLE: "#d9d9d9",
@@ -28,14 +22,6 @@ REGION_COLORS = {
     Region.VELOCITY: "#abd9e9",
     Region.ACCELERATION: "#ffffbf",
     Region.VIABILITY: "#d7191c",
-}
-REGION_LABELS = {
-    Region.UNREACHABLE: "0 unreachable",
-    Region.NOT_VIABLE: "1 not viable",
-    Region.POSITION: "2 position (13)",
-    Region.VELOCITY: "3 velocity (23)",
-    Region.ACCELERATION: "4 acceleration limit",
-    Region.VIABILITY: "5 viability (24)",
 }
 
 
@@ -65,7 +51,9 @@ def _mirror(curve, q: np.ndarray, limits: JointLimits, dt: float):
     return -curve(2.0 * centre - q, limits, dt)
 
 
-def figure_1(path: Path, limits: JointLimits = FIG1_LIMITS, dt: float = FIG1_DT) -> None:
+def figure_1(
+    path: Path, limits: JointLimits = paper.FIG1.limits, dt: float = paper.FIG1.dt
+) -> None:
     """Fig. 1: limits, viability boundary (8)-(9), implicit position-acceleration boundary."""
     q = np.linspace(limits.q_min[0], limits.q_max[0], 801)
     fig, ax = new_figure(width=9.5)
@@ -102,17 +90,10 @@ def figure_1(path: Path, limits: JointLimits = FIG1_LIMITS, dt: float = FIG1_DT)
     save(fig, path)
 
 
-def region_map(limits: JointLimits, dt: float, resolution: int = 401):
-    """Grid of Fig. 3 regions: ``(q, dq, region)`` with ``region[i, j]`` at ``(q[j], dq[i])``."""
-    q = np.linspace(limits.q_min[0], limits.q_max[0], resolution)
-    dq = np.linspace(-limits.dq_max[0], limits.dq_max[0], resolution)
-    grid_q, grid_dq = np.meshgrid(q, dq)
-    region = upper_bound_region(grid_q[..., None], grid_dq[..., None], limits, dt)[..., 0]
-    return q, dq, region
-
-
-def figure_3(path: Path, limits: JointLimits = FIG3_LIMITS, dt: float = FIG3_DT) -> dict:
-    """Fig. 3: which upper bound is active over the feasible states. Returns region shares."""
+def figure_3(
+    path: Path, limits: JointLimits = paper.FIG3.limits, dt: float = paper.FIG3.dt
+) -> None:
+    """Fig. 3: which upper bound is active over the feasible states."""
     q, dq, region = region_map(limits, dt)
     fig, ax = new_figure()
     cmap = ListedColormap([REGION_COLORS[r] for r in Region])
@@ -130,5 +111,3 @@ def figure_3(path: Path, limits: JointLimits = FIG3_LIMITS, dt: float = FIG3_DT)
         fontsize=9,
     )
     save(fig, path)
-    counts = np.bincount(region.ravel(), minlength=len(Region))
-    return {REGION_LABELS[r]: float(counts[r] / region.size) for r in Region}

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from verify.artifacts.scenarios import ScenarioResults, TaskSpaceResults
+
 from .style import LIMIT_STYLE, method_color, new_figure, save
 
 #: Fig. 4 panels: (file suffix, title, methods), as in the paper.
@@ -54,16 +56,16 @@ def _label(method: str, methods: dict, dt: float | None) -> str:
 
 
 def figure_4(
-    trajectories: dict, summary: dict, out_dir: Path, joint: int = 0
+    trajectories: dict, summary: ScenarioResults, out_dir: Path, joint: int = 0
 ) -> list[tuple[str, str, list[str]]]:
     """The four panels of Fig. 4, one PNG each: ``[(file name, caption, missing methods)]``.
 
     Each panel stacks q, dq and ddq of ``joint`` over time with the limits dashed and the
     reference position dotted. Methods absent from ``trajectories`` are listed, not drawn.
     """
-    params = summary.get("parameters", {})
+    params = summary.parameters
     limits = params.get("limits", {})
-    methods = summary.get("methods", {})
+    methods = summary.methods
     names = params.get("joint_names") or []
     joint_name = names[joint] if joint < len(names) else f"joint {joint}"
     dt = params.get("dt")
@@ -134,19 +136,22 @@ def _limit_lines(axes, limits: dict, joint: int, q_ref) -> None:
         )
 
 
-def figure_5(trajectories: dict, summary: dict, path: Path, variant: str = "") -> list[str] | None:
+def figure_5(
+    trajectories: dict, summary: TaskSpaceResults, path: Path, variant: str = ""
+) -> list[str] | None:
     """Fig. 5: the elbow's q and dq for naive (2x, 20x dt) and Algorithm 3 (2x dt).
 
     Left column: the whole run; right column: around the first contact with the lower limit.
     ``variant="@acceleration"`` draws the runs with the acceleration held over each step
-    (``summary["acceleration_hold"]``). Returns the methods that could not be drawn, or
+    (``summary.acceleration_hold``). Returns the methods that could not be drawn, or
     ``None`` if none could.
     """
-    params = summary.get("parameters", {})
+    params = summary.parameters
     if variant:
-        methods = (summary.get("acceleration_hold") or {}).get("methods", {})
+        held = summary.acceleration_hold
+        methods = held.methods if held is not None else {}
     else:
-        methods = summary.get("methods", {})
+        methods = summary.methods
     names = params.get("joint_names") or []
     elbow_name = params.get("elbow", "right_e1")
     if elbow_name not in names:

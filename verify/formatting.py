@@ -1,4 +1,4 @@
-"""Cell formatting for the report's tables: numbers, verdicts, times, absent values."""
+"""Formatting of numbers, verdicts, times and absent values for tables and claims."""
 
 from __future__ import annotations
 
@@ -28,17 +28,6 @@ def num(value, digits: int = 3) -> str:
         text = f"{value:.{digits}g}"
         return f"{value:.0f}" if "e" in text else text
     return f"{value:.{max(digits - 1, 0)}e}"
-
-
-def fixed(value, decimals: int = 3) -> str:
-    """A number with a fixed number of decimals."""
-    if value is None:
-        return ABSENT
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    return ABSENT if math.isnan(value) else f"{value:.{decimals}f}"
 
 
 def percent(value, decimals: int = 1) -> str:

@@ -1,0 +1,158 @@
+"""verify.paper: the reference parameters agree with the scenarios, and each rule judges
+hand-made measurements the way the paper's statement reads."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from controllers.scenarios import joint_space, task_space
+from verify import paper
+from verify.artifacts.scenarios import AccelerationHold, JointSpaceResults, TaskSpaceResults
+
+
+def test_reference_parameters_are_the_ones_the_scenarios_use():
+    fig4 = joint_space.fig4_scenario(quick=True)
+    first = {k: float(getattr(fig4.limits, k)[0]) for k in ("q_min", "q_max", "dq_max", "ddq_max")}
+    assert first == {
+        "q_min": paper.FIG4.q_min,
+        "q_max": paper.FIG4.q_max,
+        "dq_max": paper.FIG4.dq_max,
+        "ddq_max": paper.FIG4.ddq_max,
+    }
+    assert fig4.dt == paper.FIG4.dt
+    assert set(paper.FIG5_IMPACT_VELOCITY) == set(task_space.ACCELERATION_HOLD_METHODS)
+    assert set(paper.FIG5_IMPACT_VELOCITY) <= set(task_space.METHODS)
+    assert {*paper.NAIVE_LARGER, *paper.VIABILITY_ALL} <= set(joint_space.METHODS)
+    assert paper.FIG3.condition_11 and paper.FIG4.condition_11
+
+
+def joint_space_results(**methods) -> JointSpaceResults:
+    return JointSpaceResults(
+        scenario="joint-space",
+        quick=False,
+        ok=True,
+        methods=methods,
+        parameters={"limits": {"q_max": [paper.FIG4.q_max]}},
+    )
+
+
+def metrics(position=0.0, impact=None, jumps=0, velocity=0.0):
+    return {
+        "max_position_violation": position,
+        "max_velocity_violation": velocity,
+        "max_acceleration_violation": 0.0,
+        "impact_velocity": impact,
+        "acceleration_jumps": jumps,
+    }
+
+
+def verdicts(evidence) -> dict[str, str]:
+    return {f"{v.where}: {v.claim}": v.verdict for v in paper.judge_claims(evidence)}
+
+
+def fig4_verdicts(**methods) -> list[str]:
+    evidence = paper.Evidence(joint_space=joint_space_results(**methods))
+    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("Fig. 4")]
+
+
+def paper_like_fig4(**changes):
+    methods = {
+        "naive": metrics(0.05, 2.0),
+        "naive_x2": metrics(0.04, 1.5),
+        "naive_x5": metrics(0.03, 1.0),
+        "naive_x20": metrics(0.01, 0.5),
+        "viability": metrics(jumps=10),
+        "viability_x2": metrics(jumps=2),
+        "viability_x5": metrics(jumps=1),
+        "viability_x20": metrics(jumps=0),
+    }
+    methods.update(changes)
+    return methods
+
+
+def test_fig4_as_the_paper_describes_it_is_reproduced():
+    # the oscillation claim needs the trajectories: not measured here
+    assert fig4_verdicts(**paper_like_fig4()) == ["reproduced"] * 3 + ["not measured"] + [
+        "reproduced"
+    ]
+
+
+@pytest.mark.parametrize(
+    ("change", "index"),
+    [
+        ({"naive": metrics(0.0, None)}, 0),  # naive does not violate
+        ({"naive_x20": metrics(0.0, 0.5)}, 1),  # a larger dt removes the violation
+        ({"naive_x5": metrics(0.03, 2.5)}, 1),  # a larger dt raises the impact velocity
+        ({"viability_x5": metrics(1e-3)}, 2),  # Algorithm 3 violates
+        ({"viability_x20": metrics(jumps=10)}, 4),  # larger dt does not smooth
+    ],
+)
+def test_fig4_against_the_paper_is_not_reproduced(change, index):
+    assert fig4_verdicts(**paper_like_fig4(**change))[index] == "not reproduced"
+
+
+def test_one_ulp_past_the_limit_is_reported_as_such():
+    ulp = float(np.spacing(paper.FIG4.q_max))
+    verdict = fig4_verdicts(**paper_like_fig4(viability=metrics(ulp, jumps=10)))[2]
+    assert verdict == "reproduced within one ulp"
+    verdict = fig4_verdicts(**paper_like_fig4(viability=metrics(3 * ulp, jumps=10)))[2]
+    assert verdict == "not reproduced"
+
+
+def test_oscillation_counts_sign_changes_after_reaching_the_limit():
+    q_max = 2.0
+    t = np.linspace(0.0, 1.0, 101)
+    q = np.minimum(q_max - 1e-4 * np.abs(np.sin(20 * t)), q_max)[:, None]
+    q[:10] = 0.0
+    dq = np.gradient(q[:, 0], t)[:, None]
+    found = paper.oscillation({"viability/q": q, "viability/dq": dq}, "viability", q_max)
+    assert found["reached"] and found["sign_changes"] > 0
+    assert paper.oscillation({}, "viability", q_max) is None
+
+
+def task_space_results(torque: dict, held: dict) -> TaskSpaceResults:
+    return TaskSpaceResults(
+        scenario="task-space",
+        quick=False,
+        ok=True,
+        methods=torque,
+        parameters={},
+        acceleration_hold=AccelerationHold("held", held),
+    )
+
+
+def elbow(impact, violation=0.0):
+    return {"elbow_impact_velocity": impact, "max_position_violation": violation}
+
+
+def fig5_verdicts(torque, held) -> list[str]:
+    evidence = paper.Evidence(task_space=task_space_results(torque, held))
+    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("Fig. 5")]
+
+
+def test_fig5_verdicts_compare_both_holds_and_the_paper_numbers():
+    exact = {
+        "naive_x2": elbow(1.4, 0.01),
+        "naive_x20": elbow(0.3, 0.01),
+        "viability_x2": elbow(0.0),
+    }
+    assert fig5_verdicts(exact, exact) == ["reproduced"] * 3
+    slower = {**exact, "naive_x2": elbow(0.7, 0.01), "naive_x20": elbow(0.1, 0.01)}
+    assert (
+        fig5_verdicts(slower, slower)[:2] == ["reproduced qualitatively (the number differs)"] * 2
+    )
+    overshoot = {**exact, "viability_x2": elbow(0.05, 1e-5)}
+    assert fig5_verdicts(overshoot, exact)[2] == "partly (acceleration held only)"
+
+
+def test_without_artifacts_nothing_is_measured():
+    assert set(verdicts(paper.Evidence()).values()) == {"not measured"}
+
+
+def test_every_claim_names_where_the_paper_makes_it():
+    for claim in paper.CLAIMS:
+        assert claim.where and claim.statement and claim.paper
+    assert math.isclose(paper.ALGORITHM4_SECONDS, 300.0)

@@ -1,0 +1,62 @@
+"""``python -m verify study {horizon,conservativeness,outside-11}``: the report's studies.
+
+* ``horizon``: the truncated (4) against its horizon N (SOCP oracle) -> ``horizon_study.json``;
+* ``conservativeness``: the heuristics against the exact interval, on states uniform in
+  ``Vc`` and on the campaign's stratified states when ``campaign.sqlite`` is there ->
+  ``conservativeness.json``;
+* ``outside-11``: the counterexamples of the sets violating (11), from ``certificate.json``
+  and ``campaign.sqlite`` (run ``certify`` first) -> ``outside_11.json``.
+
+Exits 2 when an input artifact is missing (the message names the command that makes it).
+"""
+
+from __future__ import annotations
+
+import sys
+
+STUDIES = ("horizon", "conservativeness", "outside-11")
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("study", choices=STUDIES, help="which study to run")
+    parser.add_argument("--quick", action="store_true", help="fewer horizons or states")
+
+
+def run(args) -> int:
+    from verify.artifacts import registry
+    from verify.artifacts.base import ArtifactError
+
+    try:
+        if args.study == "horizon":
+            from verify.studies.horizon import run_horizon_study
+
+            artifact = run_horizon_study(quick=args.quick)
+            summary = f"{len(artifact.sets)} sets in {artifact.seconds:.1f} s"
+        elif args.study == "conservativeness":
+            from verify.studies.conservativeness import run_conservativeness_study
+
+            artifact = run_conservativeness_study(args.quick, args.out / registry.STORE.file)
+            summary = f"{artifact.samples} states per set, sources: {', '.join(artifact.sources)}"
+        else:
+            from verify.artifacts.certificate import Certificate
+            from verify.studies.outside_11 import run_outside_11_study
+
+            store = args.out / registry.STORE.file
+            if not store.is_file():
+                raise ArtifactError(
+                    f"`{registry.STORE.file}` is missing: run `{registry.STORE.hint()}`"
+                )
+            artifact = run_outside_11_study(Certificate.read(args.out), store)
+            summary = (
+                ", ".join(
+                    f"{s.name}: {len(s.unsavable)} unsavable, {len(s.excess)} solved"
+                    for s in artifact.sets
+                )
+                or "no set violates (11)"
+            )
+    except ArtifactError as error:
+        print(f"study {args.study}: error: {error}", file=sys.stderr)
+        return 2
+    path = artifact.write(args.out)
+    print(f"study {args.study}: {summary}; wrote {path}")
+    return 0

@@ -1,0 +1,200 @@
+"""The certification section: the certificate's verdicts and the sampler's coverage."""
+
+from __future__ import annotations
+
+from verify.artifacts import registry
+from verify.artifacts.certificate import Certificate, PairVerdict
+from verify.formatting import ABSENT, num, yes_no
+
+from ..document import Section, Table
+from ..inputs import missing
+from .context import Context
+
+
+def _verdict(entry: PairVerdict) -> str:
+    if not entry.condition_11:
+        return "measured (outside (11))"
+    return "pass" if entry.passed else "FAIL"
+
+
+def summary_paragraph(cert: Certificate) -> str:
+    certified = cert.certified
+    sets = cert.scope.certified_sets
+    measured = cert.scope.measured_only_sets
+    oracles = ", ".join(cert.oracles) or ABSENT
+    states = cert.config.get("samples")
+    text = (
+        f"Certified: {yes_no(certified)}. Oracles: {oracles}. Parameter sets satisfying (11), "
+        f"which decide the verdict: {len(sets)}; violating it, only measured: {len(measured)}"
+    )
+    if states is not None:
+        text += f"; {states} states per set (seed {cert.config.get('seed', '?')})"
+    return text + "."
+
+
+def oracle_table(cert: Certificate) -> Table:
+    """One row per oracle: its totals over the sets satisfying (11)."""
+    rows = []
+    for name, o in cert.oracles.items():
+        rows.append(
+            [
+                name,
+                num(o.n_sets),
+                num(o.n_states),
+                num(o.n_compared),
+                num(o.max_abs_err_lb),
+                num(o.max_abs_err_ub),
+                num(o.tolerance),
+                num(o.failures),
+                num(o.out_of_tolerance),
+                "pass" if o.passed else "FAIL",
+            ]
+        )
+    return Table(
+        [
+            "oracle",
+            "sets",
+            "states",
+            "compared",
+            "max err lb [rad/s^2]",
+            "max err ub [rad/s^2]",
+            "tolerance (max)",
+            "failures",
+            "out of tol.",
+            "verdict",
+        ],
+        rows,
+        "Per oracle, over the parameter sets satisfying (11) (the scope of the certificate).",
+    )
+
+
+def detail_table(cert: Certificate) -> Table:
+    """One row per (parameter set, oracle)."""
+    rows = []
+    for e in cert.details:
+        rows.append(
+            [
+                e.parameter_set,
+                yes_no(e.condition_11),
+                e.oracle,
+                num(e.n_states),
+                num(e.n_compared),
+                num(e.max_abs_err_lb),
+                num(e.max_abs_err_ub),
+                num(e.tolerance),
+                num(e.failures),
+                num(e.out_of_tolerance),
+                num(e.agreed_infeasible),
+                _verdict(e),
+            ]
+        )
+    return Table(
+        [
+            "parameter set",
+            "(11)",
+            "oracle",
+            "states",
+            "compared",
+            "max err lb",
+            "max err ub",
+            "tolerance",
+            "failures",
+            "out of tol.",
+            "agreed infeasible",
+            "verdict",
+        ],
+        rows,
+        "Per parameter set and oracle: states checked, largest |closed form - oracle| "
+        "(rad/s^2; inner value for horizon oracles), tolerance and verdict.",
+    )
+
+
+def parameter_set_table(cert: Certificate) -> Table:
+    """One row per parameter set: limits, (11), N*, the measured verdict ``exact``."""
+    rows = []
+    for p in cert.parameter_sets:
+        horizon = {k: v.get("n_steps") for k, v in p.oracle_options.items() if v}
+        rows.append(
+            [
+                p.name,
+                f"[{num(p.q_min)}, {num(p.q_max)}]",
+                num(p.dq_max),
+                num(p.ddq_max),
+                num(p.dt),
+                yes_no(p.condition_11),
+                num(p.stopping_steps),
+                ", ".join(f"{k} {v}" for k, v in horizon.items() if v is not None) or ABSENT,
+                num(p.n_states),
+                yes_no(p.exact),
+            ]
+        )
+    return Table(
+        [
+            "parameter set",
+            "q range [rad]",
+            "dq_max [rad/s]",
+            "ddq_max [rad/s^2]",
+            "dt [s]",
+            "(11)",
+            "N*",
+            "horizon N",
+            "states",
+            "exact (measured)",
+        ],
+        rows,
+        "Parameter sets. `exact` is the measured verdict: under (11) every oracle passes; "
+        "outside (11) the closed form agrees with the inner horizon oracle on every state.",
+    )
+
+
+def coverage_tables(cert: Certificate) -> list[Table]:
+    """States per sampler stratum (total and per set) and per Fig. 3 region."""
+    tables = []
+    regions = cert.regions
+    total = sum(regions.values()) or 1
+    if regions:
+        tables.append(
+            Table(
+                ["stratum", "states", "share"],
+                [[k, str(v), f"{100 * v / total:.1f} %"] for k, v in regions.items()],
+                "States per sampler stratum, all parameter sets.",
+            )
+        )
+    fig3 = cert.fig3_regions
+    if fig3:
+        total3 = sum(fig3.values()) or 1
+        tables.append(
+            Table(
+                ["Fig. 3 region (active upper bound)", "states", "share"],
+                [[k, str(v), f"{100 * v / total3:.1f} %"] for k, v in fig3.items()],
+                "States per Fig. 3 region of their upper bound (core.paper.upper_bound_region).",
+            )
+        )
+    strata = list(regions)
+    sets = cert.parameter_sets
+    if strata and sets:
+        rows = [[p.name] + [str(p.regions.get(s, 0)) for s in strata] for p in sets]
+        tables.append(
+            Table(
+                ["parameter set", *strata],
+                rows,
+                "States per stratum and parameter set (0: the stratum is empty for these "
+                "limits, its share went to the others).",
+            )
+        )
+    return tables
+
+
+def section(ctx: Context) -> Section:
+    section = Section("Certification")
+    cert = ctx.inputs.certificate
+    if cert is None:
+        return section.add(missing("the certification tables", registry.CERTIFICATE, ctx.inputs))
+    return section.add(
+        summary_paragraph(cert),
+        oracle_table(cert),
+        parameter_set_table(cert),
+        detail_table(cert),
+        "Coverage of the state space by the stratified sampler:",
+        *coverage_tables(cert),
+    )

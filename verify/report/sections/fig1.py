@@ -1,0 +1,27 @@
+"""Fig. 1: the state space, the viability boundary and the heuristics' velocity limits."""
+
+from __future__ import annotations
+
+from verify import paper
+
+from .. import phase_plane
+from ..document import Figure, Section
+from .context import Context
+
+
+def section(ctx: Context) -> Section:
+    name = "fig1.png"
+    phase_plane.figure_1(ctx.fig_dir / name)
+    p = paper.FIG1
+    return Section("Fig. 1: the state space").add(
+        f"q_max = -q_min = {p.q_max:g} rad, dq_max = {p.dq_max:g} rad/s, "
+        f"ddq_max = {p.ddq_max:g} rad/s^2, computed by `core`. The paper's curves of "
+        "[5] and [6] are not implemented; the heuristics compared in this project are drawn "
+        f"instead, with step {p.dt:g} s (the paper's Fig. 1 has no time step).",
+        Figure(
+            ctx.ref(name),
+            "Fig. 1: position/velocity limits (3), viability boundary (8)-(9), the implicit "
+            "position-acceleration boundary, and the largest velocity at which eq. (2) (1x-20x "
+            "dt) and the braking-distance heuristic still admit an acceleration.",
+        ),
+    )
