@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MPLBACKEND := Agg
 
-.PHONY: verify test bench lint clean
+.PHONY: verify test bench lint clean browser
 
 # Re-install only when the pinned dependencies change: a second run installs nothing.
 $(STAMP): pyproject.toml
@@ -13,18 +13,25 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-verify: $(STAMP)
+# Headless Chromium for the report's browser check (Debian's package), installed only when
+# missing: a second run does nothing.
+browser:
+	@command -v chromium >/dev/null 2>&1 || (apt-get update && apt-get install -y chromium)
+
+verify: $(STAMP) browser
 	$(BIN)/python -m verify all --out reports
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy verify controllers
 
-test: lint
+test: lint browser
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest
 
 bench: $(STAMP)
 	$(BIN)/python -m verify bench --out reports
 
 clean:
-	rm -rf $(VENV) reports/*.json reports/*.sqlite reports/*.html reports/*.md reports/*.png
+	rm -rf $(VENV) reports/*.json reports/*.sqlite reports/*.npz reports/*.html reports/report.md \
+		reports/*.png reports/figures

@@ -69,7 +69,7 @@ class JointSpaceQP:
             cp.Minimize(cp.sum_squares(self._desired - self._ddq)),
             [self._lb <= self._ddq, self._ddq <= self._ub],
         )
-        if not self.problem.is_dcp(dpp=True):
+        if not self.problem.is_dcp(dpp=True):  # type: ignore[call-arg]
             raise RuntimeError("problem (31) must be DPP so that cvxpy compiles it once")
         # The first solve compiles the problem: do it now, not inside the first control step.
         self.solve(np.zeros(n_joints), -np.ones(n_joints), np.ones(n_joints))

@@ -153,8 +153,8 @@ def position_extrema(q, dq, ddq, dt) -> tuple[np.ndarray, np.ndarray]:
 
 def _rounded_apex(q: float, dq: float, ddq: float) -> float:
     """The apex position ``q - dq^2 / (2 ddq)``, exact, then rounded once to a float."""
-    q, dq, ddq = (Fraction(x) for x in (q, dq, ddq))
-    return float(q - dq * dq / (2 * ddq))
+    qf, dqf, ddqf = (Fraction(x) for x in (q, dq, ddq))
+    return float(qf - dqf * dqf / (2 * ddqf))
 
 
 def position_violation(q, dq, ddq, dt, limits: JointLimits) -> np.ndarray:

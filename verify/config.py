@@ -1,7 +1,7 @@
 """Parameter sets of a certification campaign: a TOML file or the built-in defaults.
 
 A configuration file holds one ``[[parameter_sets]]`` table per set, with the six fields
-of the DESIGN contract::
+of the ``certify`` command (README, "Command line")::
 
     [[parameter_sets]]
     name = "fig3"
@@ -23,6 +23,7 @@ import math
 import tomllib
 from pathlib import Path
 
+from verify import paper
 from verify.parameters import FIELDS, ConfigError, ParameterSet
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
@@ -132,11 +133,7 @@ def paper_parameter_sets() -> list[ParameterSet]:
     * ``fig4``: Fig. 4 gives only ``q_max = 2`` rad for the first Baxter joint; the symmetric
       ``q_min = -2`` rad is used (the lower limit is never approached in that scenario).
     """
-    return [
-        ParameterSet("fig1", q_min=-1.0, q_max=1.0, dq_max=5.0, ddq_max=15.0, dt=0.01),
-        ParameterSet("fig3", q_min=-0.5, q_max=0.5, dq_max=2.0, ddq_max=10.0, dt=0.1),
-        ParameterSet("fig4", q_min=-2.0, q_max=2.0, dq_max=2.0, ddq_max=12.0, dt=0.01),
-    ]
+    return [paper.FIG1, paper.FIG3, paper.FIG4]
 
 
 def baxter_parameter_sets(

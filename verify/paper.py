@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from verify.artifacts import registry
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.claims import ClaimVerdict
@@ -407,7 +408,9 @@ def _figure_1(e: Evidence) -> Judgement:
 
 # -- the claims ------------------------------------------------------------------------------
 
-CERT, JS, TS = "certificate.json", "joint_space.json", "task_space.json"
+CERT, JS, TS = (
+    spec.file for spec in (registry.CERTIFICATE, registry.JOINT_SPACE, registry.TASK_SPACE)
+)
 
 #: Every claim of the paper that this project checks, in the report's order.
 CLAIMS: tuple[Claim, ...] = (
@@ -471,7 +474,7 @@ CLAIMS: tuple[Claim, ...] = (
         "Fig. 4c, V-A2",
         "the system never reaches the steady state (q_max, 0); dq oscillates around 0",
         "qualitative",
-        "joint_space_trajectories.npz",
+        registry.JOINT_SPACE_TRAJECTORIES.file,
         _never_at_rest,
     ),
     Claim(
@@ -514,14 +517,14 @@ CLAIMS: tuple[Claim, ...] = (
         "V-B",
         "Algorithm 4 with N = 1e6 samples takes about 5 minutes",
         "about 300 s",
-        "task_space.json algorithm4 and bench",
+        f"{registry.TASK_SPACE.file} algorithm4 and {registry.BENCHMARKS.file}",
         _algorithm4_time,
     ),
     Claim(
         "Abstract, VI",
         "the method is computationally efficient, suitable for high-frequency control",
         "qualitative",
-        "benchmarks.json",
+        registry.BENCHMARKS.file,
         _efficient,
     ),
 )

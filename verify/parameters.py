@@ -1,7 +1,8 @@
 """One-joint parameter sets: the unit a certification campaign samples and checks.
 
-A parameter set is the six numbers of the DESIGN contract: ``q_min, q_max, dq_max,
-ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in the paper).
+A parameter set is the six fields of a config file's ``[[parameter_sets]]`` table:
+``q_min, q_max, dq_max, ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in
+the paper).
 """
 
 from __future__ import annotations
@@ -9,9 +10,16 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from core import JointLimits, satisfies_discretization_condition
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
+
+
+def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) -> JointLimits:
+    """:class:`core.JointLimits` of a single joint (arrays of shape ``(1,)``)."""
+    return JointLimits(*(np.array([float(x)]) for x in (q_min, q_max, dq_max, ddq_max)))
 
 
 class ConfigError(ValueError):
@@ -46,24 +54,14 @@ class ParameterSet:
         except ValueError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
 
-    @classmethod
-    def from_dict(cls, data: dict, where: str = "parameter set") -> ParameterSet:
-        """Build from a TOML table; unknown or missing keys raise :class:`ConfigError`."""
-        if not isinstance(data, dict):
-            raise ConfigError(f"{where}: expected a table, got {type(data).__name__}")
-        missing = [f for f in FIELDS if f not in data]
-        unknown = sorted(set(data) - set(FIELDS))
-        if missing or unknown:
-            raise ConfigError(f"{where}: missing keys {missing}, unknown keys {unknown}")
-        return cls(**{f: data[f] for f in FIELDS})
-
     def to_dict(self) -> dict:
+        """The six fields, as a config file's ``[[parameter_sets]]`` table holds them."""
         return asdict(self)
 
     @property
     def limits(self) -> JointLimits:
         """The one-joint :class:`core.JointLimits`."""
-        return JointLimits(self.q_min, self.q_max, self.dq_max, self.ddq_max)
+        return one_joint_limits(self.q_min, self.q_max, self.dq_max, self.ddq_max)
 
     @property
     def condition_11(self) -> bool:
@@ -74,6 +72,6 @@ class ParameterSet:
     def stopping_steps(self) -> int:
         """``N* = ceil(dq_max / (ddq_max dt)) + 2``: under (11) a viable state stops within it.
 
-        See DESIGN §2: the truncated (4) with ``dq_N = 0`` is exact once ``N >= N*``.
+        The truncated (4) with ``dq_N = 0`` is exact once ``N >= N*`` (``docs/design.md``).
         """
         return math.ceil(self.dq_max / (self.ddq_max * self.dt) - 1e-12) + 2

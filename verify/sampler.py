@@ -1,4 +1,4 @@
-"""Stratified sampling of joint states for certification (DESIGN, Mathematics §6).
+"""Stratified sampling of joint states for certification (``docs/design.md``, "sampling").
 
 Uniform states mostly land where ``+-ddq_max`` is the active bound (region 4 of Fig. 3),
 so a uniform campaign says little about the other terms of Algorithm 3. The states of a
@@ -273,18 +273,18 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
             dq = 0.0
         qs.append(q)
         dqs.append(dq)
-    q = np.array(qs, dtype=float)
-    dq = np.array(dqs, dtype=float)
-    if q.size and core.is_viable(q[:, None], dq[:, None], p.limits).any():
+    q_out = np.array(qs, dtype=float)
+    dq_out = np.array(dqs, dtype=float)
+    if q_out.size and core.is_viable(q_out[:, None], dq_out[:, None], p.limits).any():
         raise AssertionError(f"{p.name}: an 'outside' state is viable")  # pragma: no cover
-    return q, dq
+    return q_out, dq_out
 
 
 def _rejection_pools(params: ParameterSet, rng: np.random.Generator, want: dict[str, int]):
     """Candidates of every rejection stratum, at least ``want[s]`` each where possible."""
     candidates = _Candidates(params, rng)
-    found_q = {s: [] for s in want}
-    found_dq = {s: [] for s in want}
+    found_q: dict[str, list[np.ndarray]] = {s: [] for s in want}
+    found_dq: dict[str, list[np.ndarray]] = {s: [] for s in want}
     have = dict.fromkeys(want, 0)
     for _ in range(MAX_ROUNDS):
         if all(have[s] >= want[s] for s in want):
@@ -373,8 +373,3 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     else:
         region = np.empty(0, dtype=int)
     return StateSample(params, q, dq, tuple(labels), np.asarray(region, dtype=int))
-
-
-def format_counts(counts: dict[str, int]) -> str:
-    """One line ``stratum=count ...`` (empty strata omitted)."""
-    return " ".join(f"{s}={c}" for s, c in counts.items() if c)

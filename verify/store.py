@@ -25,9 +25,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from verify.artifacts import registry
 from verify.parameters import ConfigError
 
-STORE_NAME = "campaign.sqlite"
+STORE_NAME = registry.STORE.file
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (
@@ -211,8 +212,11 @@ class CampaignStore:
 
         ``tasks`` yields ``(task_id, parameter_set, rows)``. Rows replace any earlier row with
         the same key (a task redone after a kill), so the table never holds duplicates.
-        ``tolerances`` (see :meth:`write_tolerances`) go in the same transaction, so a task
-        marked done always has the tolerances of its oracles.
+        ``tolerances`` are ``(parameter_set, oracle, value, justification)`` with ``nan`` where
+        the oracle could not be built; they go in the same transaction, so a task marked done
+        always has the tolerances of its oracles. A known (finite) tolerance is never
+        replaced by ``nan`` (one worker failing to build an oracle that another built), so
+        the outcome does not depend on task order.
         """
         placeholders = ", ".join("?" * len(COLUMNS))
         insert = f"INSERT OR REPLACE INTO results ({', '.join(COLUMNS)}) VALUES ({placeholders})"
@@ -228,15 +232,6 @@ class CampaignStore:
                     "VALUES (?, ?, ?)",
                     (task_id, parameter_set, len(rows)),
                 )
-
-    def write_tolerances(self, entries: Iterable[tuple[str, str, float, str]]) -> None:
-        """``(parameter_set, oracle, value, justification)``; ``nan`` if the oracle failed.
-
-        A known (finite) tolerance is never replaced by ``nan`` (one worker failing to build
-        an oracle that another built), so the outcome does not depend on task order.
-        """
-        with self.connection:
-            self._write_tolerances(entries)
 
     def _write_tolerances(self, entries) -> None:
         self.connection.executemany(

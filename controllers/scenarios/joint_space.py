@@ -104,10 +104,11 @@ class JointSpaceScenario:
     def __post_init__(self) -> None:
         n = self.limits.n_joints
         dq0 = np.zeros(n) if self.dq0 is None else self.dq0
+        dq0 = _vector("dq0", dq0, n)
         checked = {
             "q0": _vector("q0", self.q0, n),
             "q_ref": _vector("q_ref", self.q_ref, n),
-            "dq0": _vector("dq0", dq0, n),
+            "dq0": dq0,
             "dt": _positive("dt", self.dt),
             "kp": _positive("kp", self.kp, strict=False),
             "kd": _positive("kd", self.kd, strict=False),
@@ -121,7 +122,7 @@ class JointSpaceScenario:
             raise ValueError(
                 f"q0 is outside the position limits at joints {np.flatnonzero(outside)}"
             )
-        if (np.abs(self.dq0) > self.limits.dq_max).any():
+        if (np.abs(dq0) > self.limits.dq_max).any():
             raise ValueError("dq0 exceeds the velocity limits")
         if self.duration < self.dt:
             raise ValueError(f"duration ({self.duration}) is shorter than one step ({self.dt})")
@@ -153,7 +154,7 @@ class JointSpaceScenario:
             "duration": self.duration,
             "n_steps": self.n_steps,
             "q0": self.q0.tolist(),
-            "dq0": self.dq0.tolist(),
+            "dq0": np.asarray(self.dq0).tolist(),
             "q_ref": self.q_ref.tolist(),
             "limits": self.limits.as_dict(),
             "methods": list(self.methods),
@@ -172,7 +173,8 @@ def fig4_limits() -> JointLimits:
     fields = {name: np.array(getattr(urdf, name)) for name in FIRST_JOINT_LIMITS}
     for name, value in FIRST_JOINT_LIMITS.items():
         fields[name][0] = value
-    return JointLimits(fields["q_min"], fields["q_max"], fields["dq_max"], DDQ_MAX)
+    ddq_max = np.full(urdf.n_joints, DDQ_MAX)
+    return JointLimits(fields["q_min"], fields["q_max"], fields["dq_max"], ddq_max)
 
 
 def fig4_scenario(quick: bool = False) -> JointSpaceScenario:
@@ -220,7 +222,7 @@ def format_summary(summary: dict) -> str:
     """A compact table: one row per method."""
     header = (
         f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
-        f"{'rule fired':>12}{'solver fail':>13}{'median ms':>11}"
+        f"{'incompatible':>13}{'solver fail':>12}{'median ms':>11}"
     )
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
     for name, m in summary["methods"].items():
@@ -229,7 +231,7 @@ def format_summary(summary: dict) -> str:
             continue
         lines.append(
             f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
-            f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
+            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>13d}"
+            f"{m['solver_failures']:>12d}{m['step_time_median_ms']:>11.3f}"
         )
     return "\n".join(lines)

@@ -319,7 +319,7 @@ def _rows(methods: dict) -> list[str]:
         rows.append(
             f"{name:<14}{format_number(m['elbow_impact_velocity'], '.3f'):>11}"
             f"{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{m['final_ee_error']:>14.3g}{m['solver_failures']:>11d}"
+            f"{m['final_ee_error']:>14.3g}{m['solver_failures']:>12d}"
             f"{m['step_time_median_ms']:>11.3f}"
         )
     return rows
@@ -330,7 +330,7 @@ def format_summary(summary: dict) -> str:
     Algorithm 4."""
     header = (
         f"{'method':<14}{'impact vel':>11}{'max pos viol':>14}"
-        f"{'max vel viol':>14}{'final ee err':>14}{'fallbacks':>11}{'median ms':>11}"
+        f"{'max vel viol':>14}{'final ee err':>14}{'solver fail':>12}{'median ms':>11}"
     )
     held = summary["acceleration_hold"]
     lines = [

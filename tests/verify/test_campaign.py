@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-import core
+from tests.verify.conftest import double_factory
 from verify.campaign import (
     CampaignConfig,
     make_tasks,
@@ -28,7 +28,6 @@ from verify.campaign import (
 )
 from verify.config import violating_parameter_set
 from verify.executors import ExecutorError, LocalExecutor, SerialExecutor, make_executor
-from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.parameters import ParameterSet
 from verify.sampler import sample_states
 from verify.store import STORE_NAME, CampaignStore
@@ -36,55 +35,6 @@ from verify.store import STORE_NAME, CampaignStore
 ROOT = Path(__file__).resolve().parents[2]
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 SMALL = ParameterSet("small", -1.0, 1.0, 3.0, 10.0, 0.05)
-
-
-class DoubleOracle(Oracle):
-    """The closed form, ``infeasible`` outside Vc; ``mode`` injects failures."""
-
-    name = "double"
-
-    def __init__(self, params, mode="exact", n_steps=None, delay=0.0):
-        super().__init__(params)
-        if mode == "broken":
-            raise RuntimeError("cannot build")
-        self.mode, self.n_steps, self.delay = mode, n_steps, delay
-
-    def tolerance(self):
-        return Tolerance(1e-9, f"test double ({self.mode})")
-
-    def solve(self, q, dq):
-        if self.delay:
-            time.sleep(self.delay)
-        p = self.params
-        if self.mode == "flaky" and abs(dq) == p.dq_max:
-            return OracleResult(math.nan, math.nan, status="Maximum_Iterations_Exceeded")
-        if self.mode == "raising" and dq == 0.0 and q == p.q_max:
-            raise ZeroDivisionError("corner")
-        if not core.is_viable([q], [dq], p.limits)[0]:
-            return OracleResult(math.nan, math.nan, status="infeasible", solve_time=1e-4)
-        lb, ub = core.acc_bounds([q], [dq], p.limits, p.dt)
-        shift = 1e-3 if self.mode == "biased" else 0.0
-        return OracleResult(
-            float(lb[0]),
-            float(ub[0]) + shift,
-            float(lb[0]) - 1.0,
-            float(ub[0]) + 1.0,
-            solve_time=1e-4,
-        )
-
-
-def double_factory(name, params, **options):
-    modes = {
-        "double": "exact",
-        "other": "exact",
-        "flaky": "flaky",
-        "raising": "raising",
-        "broken": "broken",
-        "biased": "biased",
-        "slow": "exact",
-    }
-    delay = 0.02 if name == "slow" else 0.0
-    return DoubleOracle(params, modes[name], delay=delay, **options)
 
 
 def config(**kw) -> CampaignConfig:

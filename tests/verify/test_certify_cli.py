@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-import core
 import verify.campaign
 import verify.commands
 import verify.oracles
+from tests.verify.conftest import double_factory
 from verify import cli
-from verify.oracles.base import Oracle, OracleResult, Tolerance
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -38,40 +36,14 @@ dt = 0.1
 """
 
 
-class ClosedFormDouble(Oracle):
-    """Test double: the closed form itself (``flaky``: fails at the velocity limit)."""
-
-    name = "double"
-
-    def __init__(self, params, flaky=False, **options):
-        super().__init__(params)
-        self.flaky = flaky
-
-    def tolerance(self):
-        return Tolerance(1e-9, "test double")
-
-    def solve(self, q, dq):
-        p = self.params
-        if self.flaky and abs(dq) == p.dq_max:
-            return OracleResult(math.nan, math.nan, status="Solve_Failed")
-        if not core.is_viable([q], [dq], p.limits)[0]:
-            return OracleResult(math.nan, math.nan, status="infeasible")
-        lb, ub = core.acc_bounds([q], [dq], p.limits, p.dt)
-        return OracleResult(float(lb[0]), float(ub[0]))
-
-
-def factory(name, params, **options):
-    return ClosedFormDouble(params, flaky=name == "flaky", **options)
-
-
 @pytest.fixture
 def cli_with_doubles(monkeypatch):
     """``cli.main`` with only the certify command and the doubles as the oracle registry."""
     monkeypatch.setattr(
         verify.commands, "COMMANDS", {"certify": verify.commands.COMMANDS["certify"]}
     )
-    monkeypatch.setattr(verify.campaign.worker, "build_oracle", factory)
-    monkeypatch.setitem(verify.oracles.ORACLES, "flaky", "tests.verify.test_certify_cli:factory")
+    monkeypatch.setattr(verify.campaign.worker, "build_oracle", double_factory)
+    monkeypatch.setitem(verify.oracles.ORACLES, "flaky", "tests.verify.conftest:double_factory")
     return cli.main
 
 

@@ -134,3 +134,20 @@ def test_the_report_imports_no_solver_cli_or_campaign(forbidden):
             module,
             sorted(m for m in reached if m.startswith(forbidden)),
         )
+
+
+#: The curated core API that verify and controllers may use (and the one exception).
+CORE_API = {"core", "core.paper", "core.torque"}
+ALLOWED_CORE_INTERNALS = {
+    ("controllers.bounds", "core.limits"),
+    ("controllers.simulation", "core.limits"),
+}
+
+
+def test_public_code_uses_only_the_curated_core_api():
+    for module in MODULES:
+        if module.split(".")[0] == "core":
+            continue
+        for target in GRAPH[module]:
+            if target.split(".")[0] == "core" and target not in CORE_API:
+                assert (module, target) in ALLOWED_CORE_INTERNALS, (module, target)

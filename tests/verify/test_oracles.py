@@ -95,7 +95,9 @@ def test_horizon_oracles_agree_inner_and_outer(set_name):
 @pytest.mark.parametrize("set_name", PARAMS)
 @pytest.mark.parametrize("name", ["ipopt", "socp"])
 def test_horizon_oracles_bracket(name, set_name):
-    """DESIGN §2: lb_outer <= lb <= ub <= ub_outer (outer relaxes inner)."""
+    """``docs/design.md``, "bracketing (4)": lb_outer <= lb <= ub <= ub_outer (outer relaxes
+    inner).
+    """
     tol = oracle(name, set_name).tolerance().value
     for r in results(name, set_name)[-1]:
         assert r.lb_outer <= r.lb + tol and r.ub <= r.ub_outer + tol and r.lb <= r.ub + tol
@@ -163,11 +165,31 @@ def test_solver_failure_is_reported_not_raised(name, options):
     assert math.isnan(r.lb) and math.isnan(r.ub) and r.solve_time > 0.0
 
 
-@pytest.mark.parametrize("name", ORACLES)
-def test_tolerance_is_justified(name):
-    params = PARAMS["fig4"]
-    tol = oracle(name, "fig4").tolerance()
-    assert 0.0 < tol.value <= 2e-6 * params.ddq_max and len(tol.justification) > 80
+@pytest.mark.parametrize("set_name", ["fig3", "fig4"])
+def test_horizon_tolerances_cover_the_solver_residuals(set_name):
+    """A position residual eps moves a_0 by at most 2 eps / h^2 (steps k >= 1 bind at
+    t >= h); the tolerance must cover that for the solvers' own settings."""
+    h = PARAMS[set_name].dt
+    ipopt = oracle("ipopt", set_name)
+    residual = ipopt.solver_options["constr_viol_tol"]
+    bound = 2.0 * residual / h**2 + ipopt.solver_options["compl_inf_tol"]
+    assert ipopt.tolerance().value >= bound
+    socp = oracle("socp", set_name)
+    # Clarabel's feasibility tolerance is relative to data and iterate norms of up to ~10
+    residual = 10.0 * socp.solver_options["tol_feas"]
+    assert socp.tolerance().value >= 2.0 * residual / h**2
+
+
+def test_dense_tolerance_covers_the_chord_error_between_samples():
+    """Between geometric samples t_j < t < t_{j+1} the sampled position misses at most
+    |a| (t - t_j) (t_{j+1} - t) / 2, which costs delta = that / (t^2 / 2) in acceleration:
+    maximised by brute force over every interval, it stays within the tolerance."""
+    o = oracle("dense", "fig4")
+    ddq_max, t = o.params.ddq_max, o.times
+    u = np.linspace(0.0, 1.0, 101)[None, :]
+    s = t[:-1, None] + u * (t[1:] - t[:-1])[:, None]
+    chord = ddq_max * (s - t[:-1, None]) * (t[1:, None] - s) / s**2
+    assert 0.0 < chord.max() <= o.tolerance().value
 
 
 def test_registry_and_lazy_imports():

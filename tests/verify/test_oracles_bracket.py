@@ -26,7 +26,9 @@ def socp(params: ParameterSet, n_steps: int):
 
 @pytest.mark.parametrize("state", STATES)
 def test_bracket_closes_as_the_horizon_grows(state):
-    """DESIGN §2: outer decreases and inner increases in N, inner exact from N = N*."""
+    """``docs/design.md``, "bracketing (4)": outer decreases and inner increases in N, inner exact
+    from N = N*.
+    """
     lb, ub = (b[0] for b in core.acc_bounds(*state, FIG3.limits, FIG3.dt))
     tol = socp(FIG3, 1).tolerance().value
     previous = None

@@ -34,7 +34,9 @@ def _certified(c0, c1, c2, h):
 
 
 def test_certificate_is_exactly_nonnegativity_on_the_step():
-    """DESIGN §3: c0 + c1 t + c2 t^2 >= 0 on [0, h] iff the certificate holds for some mu."""
+    """``docs/design.md``, "continuous-time position limits": c0 + c1 t + c2 t^2 >= 0 on [0, h]
+    iff the certificate holds for some mu.
+    """
     rng = np.random.default_rng(3)
     h = 0.1
     t = np.linspace(0.0, h, 20001)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 from html.parser import HTMLParser
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.verify.conftest import socp_factory
 from verify import paper
 from verify.artifacts.certificate import Certificate
 from verify.commands import main
@@ -67,13 +69,6 @@ class StrictParser(HTMLParser):
     def handle_data(self, data):
         if self._cell is not None:
             self._cell.append(data)
-
-
-def socp_factory(name, params, **options):
-    from verify.oracles.socp import SocpHorizonOracle
-
-    assert name == "socp"
-    return SocpHorizonOracle(params, **options)
 
 
 def run_stages(out: Path, monkeypatch) -> None:
@@ -270,6 +265,33 @@ def test_the_report_loads_no_solver_and_no_command_line():
 
 
 def test_cli_report(tmp_path):
-    assert main(["report", "--out", str(tmp_path)]) == 0
+    assert main(["report", "--no-browser", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "index.html").is_file()
     assert (tmp_path / "report.md").is_file()
+
+
+def test_the_report_in_a_real_browser(built, tmp_path):
+    """Headless Chromium loads ``index.html`` from disk: every image loads, the console shows
+    no error, and the screenshot is a PNG of the page's width."""
+    from verify.report.browser import check_in_browser
+
+    out, result, _ = built
+    check = check_in_browser(result.html, tmp_path / "report.png")
+    assert set(check.images) == set(html_of(out).images)
+    assert check.ok, check.describe()
+    png = (tmp_path / "report.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert int.from_bytes(png[16:20], "big") == 1280  # IHDR width
+
+
+def test_the_browser_check_sees_a_missing_image(built, tmp_path):
+    out, _, _ = built
+    from verify.report.browser import check_in_browser
+
+    shutil.copy(out / "index.html", tmp_path / "index.html")
+    shutil.copytree(out / "figures", tmp_path / "figures")
+    (tmp_path / "figures" / "fig1.png").unlink()
+    check = check_in_browser(tmp_path / "index.html", tmp_path / "report.png")
+    assert check.images["figures/fig1.png"] is False
+    assert not check.ok
+    assert sum(check.images.values()) == len(check.images) - 1

@@ -86,8 +86,8 @@ def test_fresh_run_replaces_store(tmp_path):
 
 def test_tolerances(tmp_path):
     with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
-        store.write_tolerances([("s", "a", 1e-6, "why"), ("s", "b", math.nan, "failed")])
-        store.write_tolerances([("s", "a", 2e-6, "why now")])
+        store.write_tasks([], [("s", "a", 1e-6, "why"), ("s", "b", math.nan, "failed")])
+        store.write_tasks([], [("s", "a", 2e-6, "why now")])
         tol = store.tolerances()
     assert tol[("s", "a")] == (2e-6, "why now")
     assert math.isnan(tol[("s", "b")][0])

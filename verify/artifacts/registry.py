@@ -34,7 +34,7 @@ OUTSIDE_11 = ArtifactSpec("outside_11.json", ("study", "outside-11"))
 CLAIMS = ArtifactSpec("claims.json", ("claims",))
 REPORT_HTML = ArtifactSpec("index.html", ("report",))
 REPORT_MARKDOWN = ArtifactSpec("report.md", ("report",))
-REPORT_SCREENSHOT = ArtifactSpec("report.png", ("report", "--screenshot"))
+REPORT_SCREENSHOT = ArtifactSpec("report.png", ("report",))
 
 #: The directory of the report's figures (relative to the report).
 FIGURE_DIR = "figures"

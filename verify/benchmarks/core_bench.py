@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from core import AccBoundsCalculator, JointLimits, naive_acc_bounds
@@ -13,7 +15,10 @@ from .timing import measure
 
 def _arm_limits(n_joints: int) -> JointLimits:
     return JointLimits(
-        np.full(n_joints, -2.0), np.full(n_joints, 2.0), np.full(n_joints, 2.0), 12.0
+        np.full(n_joints, -2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 12.0),
     )
 
 
@@ -109,7 +114,7 @@ def batch_scaling(quick: bool = False) -> dict:
             calc = AccBoundsCalculator(_arm_limits(1), dt)
         else:
             calc = calculator
-        timing = measure(lambda calc=calc, q=q, dq=dq: calc(q, dq), repeats=3, min_time=0.02)
+        timing = measure(partial(calc, q, dq), repeats=3, min_time=0.02)
         curve.append(
             {"joint_states": q.size, "median": timing.median, "rate": q.size / timing.median}
         )
@@ -124,6 +129,6 @@ def joint_scaling(quick: bool = False) -> dict:
     for n_joints in counts:
         calculator = AccBoundsCalculator(_arm_limits(n_joints), dt)
         q, dq = _states(1, n_joints, seed=2)
-        timing = measure(lambda c=calculator, q=q[0], dq=dq[0]: c(q, dq), repeats=3, min_time=0.02)
+        timing = measure(partial(calculator, q[0], dq[0]), repeats=3, min_time=0.02)
         curve.append({"n_joints": n_joints, "median": timing.median})
     return {"points": curve}

@@ -31,10 +31,12 @@ CURVES = {
 
 def run_benchmarks(quick: bool = False) -> dict:
     """Run every entry and curve; the result is what ``benchmarks.json`` holds."""
-    entries, curves = {}, {}
-    jobs = [(e.__name__, e, entries) for e in ENTRIES] + [
-        (name, curve, curves) for name, curve in CURVES.items()
+    entries: dict[str, dict] = {}
+    curves: dict[str, dict] = {}
+    jobs: list[tuple[str, Callable[[bool], Entry | dict], dict[str, dict]]] = [
+        (e.__name__, e, entries) for e in ENTRIES
     ]
+    jobs += [(name, curve, curves) for name, curve in CURVES.items()]
     for name, job, target in tqdm(jobs, desc="bench", unit="entry", leave=False):
         result = job(quick)
         target[name] = result.as_dict() if isinstance(result, Entry) else result

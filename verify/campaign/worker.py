@@ -87,7 +87,7 @@ def run_task(task: Task) -> TaskResult:
     A failure to build an oracle, an exception in ``solve`` or a non-finite "ok" result is
     recorded as the status ``error: ...`` of the affected rows: it is counted, not dropped.
     """
-    solves = []
+    solves: list[Solve] = []
     tolerances = []
     build_time = 0.0
     for name, options in task.oracles:

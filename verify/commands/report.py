@@ -1,9 +1,14 @@
 """``python -m verify report``: render the artifacts in ``--out`` as ``index.html`` and
-``report.md`` (with the figures in ``figures/``).
+``report.md`` (with the figures in ``figures/``), then open it in headless Chromium.
 
 The report reads the artifacts the stages wrote and computes nothing a stage computes; a
-section whose artifact is missing names the command that makes it. Exits 1 when a section
-could not be built, 0 otherwise (missing artifacts are listed, not fatal).
+section whose artifact is missing names the command that makes it. The browser check
+(:mod:`verify.report.browser`) loads ``index.html`` as a reader would, checks that every
+image loads and that the console shows no error, and writes ``report.png``; without a
+``chromium`` on ``PATH`` it is skipped with a note (``make`` installs one).
+
+Exits 1 when a section could not be built or the browser check fails, 0 otherwise (missing
+artifacts are listed, not fatal).
 """
 
 from __future__ import annotations
@@ -12,10 +17,14 @@ import sys
 
 
 def add_arguments(parser) -> None:
-    pass
+    parser.add_argument(
+        "--no-browser", action="store_true", help="do not open the report in headless Chromium"
+    )
 
 
 def run(args) -> int:
+    from verify.artifacts import registry
+    from verify.report.browser import BrowserError, check_in_browser, find_chromium
     from verify.report.build import build_report
 
     result = build_report(args.out, log=lambda message: print(message, file=sys.stderr))
@@ -27,4 +36,16 @@ def run(args) -> int:
         f"wrote {result.html} and {result.markdown} ({len(result.figures)} figures) "
         f"in {result.seconds:.1f} s"
     )
-    return 1 if result.errors else 0
+    failed = bool(result.errors)
+    if args.no_browser:
+        return 1 if failed else 0
+    if find_chromium() is None:
+        print("browser check skipped: no chromium on PATH")
+        return 1 if failed else 0
+    try:
+        check = check_in_browser(result.html, args.out / registry.REPORT_SCREENSHOT.file)
+    except BrowserError as error:
+        print(f"browser check failed: {error}")
+        return 1
+    print(f"browser: {check.describe()}; wrote {check.screenshot}")
+    return 1 if failed or not check.ok else 0

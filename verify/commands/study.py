@@ -24,19 +24,21 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from verify.artifacts import registry
-    from verify.artifacts.base import ArtifactError
+    from verify.artifacts.base import Artifact, ArtifactError
 
     try:
         if args.study == "horizon":
             from verify.studies.horizon import run_horizon_study
 
-            artifact = run_horizon_study(quick=args.quick)
-            summary = f"{len(artifact.sets)} sets in {artifact.seconds:.1f} s"
+            study = run_horizon_study(quick=args.quick)
+            artifact: Artifact = study
+            summary = f"{len(study.sets)} sets in {study.seconds:.1f} s"
         elif args.study == "conservativeness":
             from verify.studies.conservativeness import run_conservativeness_study
 
-            artifact = run_conservativeness_study(args.quick, args.out / registry.STORE.file)
-            summary = f"{artifact.samples} states per set, sources: {', '.join(artifact.sources)}"
+            compared = run_conservativeness_study(args.quick, args.out / registry.STORE.file)
+            artifact = compared
+            summary = f"{compared.samples} states per set, sources: {', '.join(compared.sources)}"
         else:
             from verify.artifacts.certificate import Certificate
             from verify.studies.outside_11 import run_outside_11_study
@@ -46,11 +48,12 @@ def run(args) -> int:
                 raise ArtifactError(
                     f"`{registry.STORE.file}` is missing: run `{registry.STORE.hint()}`"
                 )
-            artifact = run_outside_11_study(Certificate.read(args.out), store)
+            outside = run_outside_11_study(Certificate.read(args.out), store)
+            artifact = outside
             summary = (
                 ", ".join(
                     f"{s.name}: {len(s.unsavable)} unsavable, {len(s.excess)} solved"
-                    for s in artifact.sets
+                    for s in outside.sets
                 )
                 or "no set violates (11)"
             )

@@ -5,7 +5,8 @@ Problem (12) asks for the accelerations ``a`` with ``|a| <= ddq_max`` whose step
 linear in ``t``, so its limit is checked at ``t = dt``; the viability conditions are checked
 exactly at the next state (1); only the position constraint (13) is sampled, at ``M`` times.
 
-**The feasible set is an interval** (DESIGN §4). Every constraint of (12) is monotone in
+**The feasible set is an interval** (``docs/design.md``, "problem (12) is one-dimensional"). Every
+constraint of (12) is monotone in
 ``a``: the position ``q + t dq + t^2 a / 2`` at each ``t``, the next velocity ``dq + dt a`` and
 ``dq_1 -+ sqrt(2 ddq_max (q_max - q_1))`` (resp. ``(q_1 - q_min)``) all increase with ``a``. So the
 *upper-side* constraints (toward ``q_max`` and ``+dq_max``) hold on ``a <= U`` and the
@@ -17,8 +18,9 @@ all the same, and intervals narrower than the bisection bracket are returned as 
 exactly on that boundary rounding decides, and some such states come out infeasible
 by an ulp of the viability test (the campaign's *borderline* states).
 
-**Sampling error, in acceleration** (DESIGN §3). Sampling keeps the constraints at the
-sample times only, an outer approximation: ``U_sampled >= U`` and ``L_sampled <= L``. Between
+**Sampling error, in acceleration** (``docs/design.md``, "continuous-time position limits").
+Sampling keeps the constraints at the sample times only, an outer approximation:
+``U_sampled >= U`` and ``L_sampled <= L``. Between
 two samples ``t_j < t < t_{j+1}`` a concave step (``a < 0``) exceeds the chord through its
 samples by ``|a| (t - t_j) (t_{j+1} - t) / 2``, at most ``|a| s^2 / 8`` for a spacing ``s``.
 That position error becomes an acceleration error through the sensitivity ``2 / t^2`` of the

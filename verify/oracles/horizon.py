@@ -22,7 +22,8 @@ CasADi (Ipopt) and cvxpy (SOCP) expressions and plain numpy values alike.
 * **Velocity limits.** The velocity (5) is linear inside a step, so ``|dq_k| <= dq_max`` at the
   step ends ``k = 1 .. N`` is the whole continuous-time constraint (``k = 0`` is data, checked
   by :func:`in_feasible_set`).
-* **Position limits in continuous time** (DESIGN §3). Inside step ``k`` the margins to the
+* **Position limits in continuous time** (``docs/design.md``, "continuous-time position limits").
+  Inside step ``k`` the margins to the
   limits are quadratics in ``t in [0, h]``, by (5)::
 
       upper:  p(t) = (q_max - q_k) - dq_k t - a_k t^2 / 2
@@ -31,7 +32,8 @@ CasADi (Ipopt) and cvxpy (SOCP) expressions and plain numpy values alike.
   In the normalised time ``tau = t / h`` a margin ``p = c0 + c1 t + c2 t^2`` reads
   ``P(tau) = c0 + h c1 tau + h^2 c2 tau^2``. By Lukács' theorem a polynomial of degree <= 2 is
   nonnegative on ``[0, 1]`` iff ``P(tau) = s(tau) + mu tau (1 - tau)`` with ``s`` a sum of
-  squares and ``mu >= 0`` (DESIGN §3 with ``mu = lam h^2``). The remainder
+  squares and ``mu >= 0`` (``docs/design.md``, "continuous-time position limits", with ``mu = lam
+  h^2``). The remainder
   ``s = c0 + (h c1 - mu) tau + (h^2 c2 + mu) tau^2`` is a sum of squares iff it is nonnegative
   on the real line, i.e. iff, with ``x = h c1 - mu``, ``y = c0`` and ``z = h^2 c2 + mu``,
 
@@ -57,7 +59,8 @@ CasADi (Ipopt) and cvxpy (SOCP) expressions and plain numpy values alike.
 * **Variants.** The *inner* problem adds ``dq_N = 0``: a stopped state inside the limits can
   stay there with ``a = 0``, so every feasible truncated sequence extends to an infinite one
   and the optimum under-estimates (4). The *outer* problem drops it: it only asks for ``N``
-  feasible steps and over-estimates (4) (DESIGN §2). Each oracle solves the outer variant
+  feasible steps and over-estimates (4) (``docs/design.md``, "bracketing (4)"). Each oracle solves
+  the outer variant
   first: if it is infeasible so is the inner one (status ``infeasible``, no value); if only
   the inner one is (``N`` too short to stop), the status is ``infeasible`` with the outer
   values kept. A state whose step-0 interval is empty is infeasible without a solve.
@@ -70,9 +73,10 @@ import time
 
 from core import JointLimits
 from verify.oracles.base import INFEASIBLE, OK, OracleResult
-from verify.parameters import ParameterSet
+from verify.parameters import ParameterSet, one_joint_limits
 
-#: The two variants of the truncated problem (DESIGN §2), in the order the oracles solve them.
+#: The two variants of the truncated problem (``docs/design.md``, "bracketing (4)"), in the order
+#: the oracles solve them.
 VARIANTS = ("outer", "inner")
 #: The two position limits, each with its margin polynomial and certificate.
 SIDES = ("upper", "lower")
@@ -85,7 +89,7 @@ def in_feasible_set(q: float, dq: float, limits: JointLimits) -> bool:
 
 def frame_limits(params: ParameterSet) -> JointLimits:
     """The limits in the near-limit frame: ``[-(q_max - q_min), 0]``, same ``dq_max, ddq_max``."""
-    return JointLimits(-(params.q_max - params.q_min), 0.0, params.dq_max, params.ddq_max)
+    return one_joint_limits(-(params.q_max - params.q_min), 0.0, params.dq_max, params.ddq_max)
 
 
 def to_frame(q: float, dq: float, params: ParameterSet) -> tuple[float, float, bool]:

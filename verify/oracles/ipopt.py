@@ -15,13 +15,12 @@ for the steps ``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a boun
 That function is concave (``y + z`` minus a quadratic-over-linear), smooth where ``y + z > 0``
 (interior iterates keep ``z > 0``), and in position units: about four times the lowest
 margin of the step when it binds. So the NLP is convex, every KKT point is the optimum, and
-``constr_viol_tol`` is a tolerance in radians. (The plain product ``4 y z - x^2 >= 0`` is
-neither: near a limit its values are ~1e-10 rad^2, so Ipopt's absolute tolerance accepted
-trajectories through the limit, and bounds off by more than ``ddq_max / 10`` came back as
-solved.) The step-0 certificate, degenerate at a corner (``y = 0`` forces ``x = z = 0``,
-where the function above is 0/0), made the corner ``(q_min, 0)`` end in
-"Error_In_Step_Computation"; as a bound it is exact and harmless, and it removed the errors
-of up to ``ddq_max`` that Ipopt reported as solved within 1e-12 rad of a limit.
+``constr_viol_tol`` is a tolerance in radians. The plain product ``4 y z - x^2 >= 0`` is
+neither: near a limit its values are ~1e-10 rad^2, below Ipopt's absolute tolerance, which
+then accepts trajectories through the limit with bounds off by more than ``ddq_max / 10``.
+At step 0 the certificate degenerates at a corner (``y = 0`` forces ``x = z = 0``, where the
+function above is 0/0) and its sensitivity is unbounded near a limit; the exact step-0
+interval, a variable bound, has neither problem.
 
 The frame state and the sense are the NLP parameter ``p = (q_0, dq_0, s)``, the objective
 ``-s a_0``: one ``nlpsol`` per variant (and one with the options :data:`RETRY_OPTIONS`)
@@ -57,12 +56,15 @@ from verify.oracles.horizon_oracle import HorizonOracle
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone
 #: barrier (the adaptive one failed more often on these degenerate problems) and
 #: infeasibility detection early (states outside ``V`` otherwise hit ``max_iter``).
-IPOPT_OPTIONS = {
+#: Ipopt's unscaled constraint violation [rad] and complementarity tolerances.
+CONSTR_VIOL_TOL = 1e-10
+COMPL_INF_TOL = 1e-10
+IPOPT_OPTIONS: dict[str, int | float | str] = {
     "print_level": 0,
     "sb": "yes",
     "tol": 1e-8,
-    "constr_viol_tol": 1e-10,
-    "compl_inf_tol": 1e-10,
+    "constr_viol_tol": CONSTR_VIOL_TOL,
+    "compl_inf_tol": COMPL_INF_TOL,
     "acceptable_iter": 0,
     "bound_relax_factor": 0.0,
     "mu_strategy": "monotone",
@@ -152,8 +154,8 @@ class IpoptHorizonOracle(HorizonOracle):
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
-        eps = IPOPT_OPTIONS["constr_viol_tol"]
-        bound = 2.0 * eps / (h * h) + IPOPT_OPTIONS["compl_inf_tol"]
+        eps = CONSTR_VIOL_TOL
+        bound = 2.0 * eps / (h * h) + COMPL_INF_TOL
         return Tolerance(
             1e-6 * ddq_max,
             "Ipopt succeeds at an unscaled complementarity of 1e-10 (compl_inf_tol; for the "

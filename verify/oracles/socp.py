@@ -98,12 +98,12 @@ class SocpHorizonOracle(HorizonOracle):
         if n > 1:  # steps 1 .. N - 1: one certificate cone per step and side
             constraints.append(cp.abs(a[1:]) <= limits.ddq_max[0])
             margins = position_margins(q[: n - 1], dq[: n - 1], a[1:], limits)
-            for side, coefficients in margins.items():
+            for side, (c0, c1, c2) in margins.items():
                 mu = cp.Variable(n - 1, nonneg=True, name=f"mu_{side}")
-                x, y, z = certificate(*coefficients, mu, dt)
+                x, y, z = certificate(c0, c1, c2, mu, dt)
                 constraints.append(cp.SOC(y + z, cp.vstack([x, y - z]), axis=0))
         problem = cp.Problem(sense(a[0]), constraints)
-        assert problem.is_dcp(dpp=True), "the truncated (4) must be DPP"
+        assert problem.is_dcp(dpp=True), "the truncated (4) must be DPP"  # type: ignore[call-arg]
         return problem
 
     def tolerance(self) -> Tolerance:

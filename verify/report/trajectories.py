@@ -212,8 +212,8 @@ def figure_5(
             ]
             top = max(float(np.max(w)) for w in window)
             axes[0, 1].set_ylim(q_min - 0.04, min(top, q_min + 0.2))
-    held = " (acceleration held over each step)" if variant else ""
-    axes[0, 0].set_title(f"Fig. 5 {elbow_name}: whole run{held}", fontsize=10)
+    note = " (acceleration held over each step)" if variant else ""
+    axes[0, 0].set_title(f"Fig. 5 {elbow_name}: whole run{note}", fontsize=10)
     axes[0, 1].set_title("around the first contact with q_min (dots)", fontsize=10)
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[1, 0].legend(loc="lower right", fontsize=8)

@@ -30,7 +30,8 @@ def _value(x: float) -> float | None:
 
 def counterexamples(rows: Sequence[ResultRow]) -> tuple[list[Counterexample], list[Counterexample]]:
     """``(unsavable, excess)`` of the module docstring, worst first."""
-    unsavable, excess = [], []
+    unsavable: list[Counterexample] = []
+    excess: list[Counterexample] = []
     for r in rows:
         if r.oracle not in HORIZON_ORACLES or not r.viable:
             continue

@@ -30,14 +30,16 @@ def _inner_infeasible(entry: HorizonSolve) -> bool:
 
 def _ranges(values: list[int]) -> str:
     """``[1, 2, 3, 7, 9, 10]`` -> ``"1-3, 7, 9-10"``."""
-    parts, start, prev = [], None, None
+    parts: list[str] = []
+    start: int | None = None
+    prev = 0
     for v in [*values, None]:
         if start is not None and (v is None or v != prev + 1):
             parts.append(str(start) if start == prev else f"{start}-{prev}")
             start = None
         if v is not None and start is None:
             start = v
-        prev = v
+        prev = v if v is not None else prev
     return ", ".join(parts)
 
 

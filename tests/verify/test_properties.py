@@ -1,0 +1,204 @@
+"""Hypothesis properties of the verification side: round trips of what the stages hand to
+each other (sampler -> store, store, certificate, config), and two geometric facts the
+certificate relies on, with the corners ``(q_max, 0)``, ``(q_min, 0)`` and ``|dq| = dq_max``
+as explicit examples."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import numpy as np
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+import core
+from tests.verify.conftest import DoubleOracle
+from verify import paper
+from verify.artifacts.certificate import Certificate
+from verify.campaign import CampaignConfig
+from verify.campaign.rows import closed_form, viability_margin
+from verify.certificate.aggregate import build_certificate
+from verify.config import parameter_sets_to_toml, parse_parameter_sets
+from verify.oracles.horizon import first_step_bounds, frame_limits, from_frame, to_frame
+from verify.parameters import ParameterSet
+from verify.sampler import sample_states
+from verify.store import CampaignStore, ResultRow
+
+SETS = {"fig3": paper.FIG3, "fig4": paper.FIG4}
+finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@st.composite
+def parameter_sets(draw) -> ParameterSet:
+    """Valid one-joint sets: any finite limits with q_min < q_max and positive rates."""
+    q_min = draw(st.floats(-10.0, 9.0))
+    span = draw(st.floats(1e-3, 10.0))
+    return ParameterSet(
+        draw(st.from_regex(r"[a-z][a-z0-9_]{0,11}", fullmatch=True)),
+        q_min,
+        q_min + span,
+        draw(st.floats(1e-2, 20.0)),
+        draw(st.floats(1e-1, 100.0)),
+        draw(st.floats(1e-4, 0.5)),
+    )
+
+
+@given(st.lists(parameter_sets(), min_size=1, max_size=4, unique_by=lambda p: p.name))
+def test_config_file_round_trip(sets):
+    """What ``parameter_sets_to_toml`` writes, the config reader reads back exactly."""
+    assert parse_parameter_sets(tomllib.loads(parameter_sets_to_toml(sets))) == sets
+
+
+def _states(name: str) -> st.SearchStrategy[tuple[float, float]]:
+    p = SETS[name]
+    return st.tuples(st.floats(p.q_min, p.q_max), st.floats(-p.dq_max, p.dq_max))
+
+
+def _rows(sample, oracle: str = "double") -> list[ResultRow]:
+    cf = closed_form(sample)
+    double = DoubleOracle(sample.params)
+    rows = []
+    for i in range(len(sample)):
+        r = double.solve(float(sample.q[i]), float(sample.dq[i]))
+        ok = r.status == "ok"
+        rows.append(
+            ResultRow(
+                parameter_set=sample.params.name,
+                state_index=i,
+                oracle=oracle,
+                task_id=f"{sample.params.name}#0000",
+                q=float(sample.q[i]),
+                dq=float(sample.dq[i]),
+                stratum=sample.stratum[i],
+                region=int(sample.region[i]),
+                viable=bool(cf.viable[i]),
+                repaired=bool(cf.repaired[i]),
+                margin=float(cf.margin[i]),
+                cf_lb=float(cf.lb[i]),
+                cf_ub=float(cf.ub[i]),
+                lb=r.lb,
+                ub=r.ub,
+                lb_outer=r.lb_outer,
+                ub_outer=r.ub_outer,
+                err_lb=abs(float(cf.lb[i]) - r.lb) if ok else math.nan,
+                err_ub=abs(float(cf.ub[i]) - r.ub) if ok else math.nan,
+                status=r.status,
+                solve_time=r.solve_time,
+            )
+        )
+    return rows
+
+
+def _same(a: ResultRow, b: ResultRow) -> bool:
+    for field in a.__dataclass_fields__:
+        x, y = getattr(a, field), getattr(b, field)
+        if isinstance(x, float) and math.isnan(x):
+            if not (isinstance(y, float) and math.isnan(y)):
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+#: Examples of the properties that sample, solve and store states (each one ~0.1 s).
+HEAVY = settings(max_examples=25)
+
+
+@HEAVY
+@given(
+    name=st.sampled_from(sorted(SETS)),
+    n=st.integers(1, 40),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_sampler_through_the_store_round_trip(tmp_path_factory, name, n, seed):
+    """A sample written to the store as rows reads back as the same sample: same states,
+    strata and regions, bit for bit, in state order (what --resume and the certificate
+    rely on); and the sampler is a function of (set, n, seed)."""
+    sample = sample_states(SETS[name], n, seed)
+    again = sample_states(SETS[name], n, seed)
+    np.testing.assert_array_equal(sample.q, again.q)
+    np.testing.assert_array_equal(sample.dq, again.dq)
+    rows = _rows(sample)
+    with CampaignStore.open(tmp_path_factory.mktemp("store"), {"c": 1}, resume=False) as store:
+        store.write_tasks([(rows[0].task_id, name, rows)])
+        back = store.rows(name)
+    assert len(back) == len(rows) and all(_same(a, b) for a, b in zip(rows, back, strict=True))
+    np.testing.assert_array_equal([r.q for r in back], sample.q)
+    np.testing.assert_array_equal([r.dq for r in back], sample.dq)
+    assert tuple(r.stratum for r in back) == sample.stratum
+
+
+@HEAVY
+@given(
+    name=st.sampled_from(sorted(SETS)),
+    n=st.integers(1, 30),
+    seed=st.integers(0, 1000),
+    biased=st.integers(0, 29),
+)
+def test_certificate_json_round_trip(name, n, seed, biased):
+    """The certificate read back from its JSON is the certificate written, and its verdicts
+    add up: failures are the sum of their kinds, a pair passes only without failures."""
+    params = SETS[name]
+    sample = sample_states(params, n, seed)
+    rows = _rows(sample)
+    if biased < len(rows) and rows[biased].status == "ok":  # one state out of tolerance
+        r = rows[biased]
+        rows[biased] = ResultRow(**{**r.__dict__, "ub": r.ub + 1e-3, "err_ub": 1e-3})
+    config = CampaignConfig(parameter_sets=(params,), samples=n, seed=seed, oracles=("double",))
+    cert = build_certificate(
+        config.as_dict(),
+        [params],
+        rows,
+        {(name, "double"): (1e-9, "test double")},
+        {name: sample.counts()},
+    )
+    assert Certificate.from_json(cert.to_json()).to_json() == cert.to_json()
+    (pair,) = cert.details
+    assert pair.failures == pair.solver_failures + pair.false_infeasible + pair.false_feasible
+    assert pair.passed == (pair.failures == 0 and pair.out_of_tolerance == 0)
+    assert cert.certified == pair.passed
+    assert pair.n_compared + pair.agreed_infeasible + pair.agreed_empty <= pair.n_states == n
+
+
+@given(state=_states("fig3"), name=st.just("fig3"))
+@example(state=(0.5, 0.0), name="fig3")  # (q_max, 0)
+@example(state=(-0.5, 0.0), name="fig3")  # (q_min, 0)
+@example(state=(0.0, 2.0), name="fig3")  # |dq| = dq_max
+@example(state=(0.0, -2.0), name="fig3")
+@example(state=(2.0, 0.0), name="fig4")
+@example(state=(-2.0, 0.0), name="fig4")
+@example(state=(0.0, 2.0), name="fig4")
+def test_viability_margin_has_the_sign_of_the_kernel(state, name):
+    """The certificate's margin (in units of dq_max) is >= 0 exactly on Vc (eq. (10)), and
+    0 on its boundary: the corners and the velocity limit have margin 0."""
+    q, dq = state
+    p = SETS[name]
+    margin = float(viability_margin(np.array([q]), np.array([dq]), p)[0])
+    viable = bool(core.is_viable([[q]], [[dq]], p.limits)[0, 0])
+    assert (margin >= 0.0) == viable
+    if q in (p.q_min, p.q_max) or abs(dq) == p.dq_max:
+        assert margin <= 0.0
+
+
+@given(state=_states("fig4"), name=st.just("fig4"))
+@example(state=(2.0, 0.0), name="fig4")  # (q_max, 0)
+@example(state=(-2.0, 0.0), name="fig4")  # (q_min, 0)
+@example(state=(0.0, 2.0), name="fig4")  # |dq| = dq_max
+@example(state=(0.0, -2.0), name="fig4")
+@example(state=(0.5, 0.0), name="fig3")
+@example(state=(-0.5, 0.0), name="fig3")
+@example(state=(0.0, -2.0), name="fig3")
+def test_the_oracles_step_0_interval_contains_algorithm_3(state, name):
+    """The horizon oracles' exact step-0 interval (position limits inside the step and the
+    acceleration limits only, computed without core) contains Algorithm 3's interval, which
+    adds the velocity and viability constraints."""
+    q, dq = state
+    p = SETS[name]
+    if not core.is_viable([[q]], [[dq]], p.limits)[0, 0]:
+        return
+    q0, dq0, mirrored = to_frame(q, dq, p)
+    lo, hi = from_frame(*first_step_bounds(q0, dq0, frame_limits(p), p.dt), mirrored)
+    lb, ub = (float(b[0]) for b in core.acc_bounds([q], [dq], p.limits, p.dt))
+    slack = 1e-9 * p.ddq_max
+    assert lo - slack <= lb and ub <= hi + slack
