@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import os
 import signal
 import subprocess
@@ -28,7 +27,7 @@ from pathlib import Path
 import distributed
 import pytest
 
-import core
+from tests.verify.conftest import DoubleOracle
 from verify import executors
 from verify.artifacts.certificate import Certificate
 from verify.campaign import (
@@ -39,7 +38,6 @@ from verify.campaign import (
 )
 from verify.executors import ExecutorError, SerialExecutor, dask_cluster
 from verify.executors.dask_cluster import DaskExecutor
-from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.parameters import ParameterSet
 from verify.sampler import sample_states
 from verify.store import STORE_NAME, CampaignStore
@@ -56,31 +54,10 @@ BUILDS: Counter = Counter()
 DELAYS = {"double": 0.0, "slow": 0.02}
 
 
-class ClosedFormOracle(Oracle):
-    """The closed form itself (``infeasible`` outside Vc): tests the machinery, not the math."""
-
-    name = "double"
-
-    def __init__(self, params, delay=0.0):
-        super().__init__(params)
-        self.delay = delay
-
-    def tolerance(self):
-        return Tolerance(1e-9, "test double")
-
-    def solve(self, q, dq):
-        if self.delay:
-            time.sleep(self.delay)
-        p = self.params
-        if not core.is_viable([q], [dq], p.limits)[0]:
-            return OracleResult(math.nan, math.nan, status="infeasible", solve_time=1e-4)
-        lb, ub = core.acc_bounds([q], [dq], p.limits, p.dt)
-        return OracleResult(float(lb[0]), float(ub[0]), solve_time=1e-4)
-
-
 def double_factory(name, params, **options):
+    """The shared double (:mod:`tests.verify.conftest`), counting builds per process."""
     BUILDS[(params.name, name)] += 1
-    return ClosedFormOracle(params, DELAYS[name])
+    return DoubleOracle(params, delay=DELAYS[name])
 
 
 def worker_builds() -> dict:

@@ -18,7 +18,7 @@ ORACLES = {
     "dense": "verify.oracles.dense_time:DenseTimeOracle",
 }
 #: The oracles that solve the truncated problem (4) (subclasses of
-#: :class:`verify.oracles.horizon_base.HorizonOracle`): they take the horizon ``n_steps`` and
+#: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
 HORIZON_ORACLES = ("ipopt", "socp")
 

@@ -1,1 +1,2 @@
-"""The comparison report: figures, tables and the page that holds them."""
+"""The comparison report: renders the stages' artifacts (figures, tables, the HTML and
+Markdown pages) and checks the page in a browser; it computes nothing a stage computes."""
