@@ -69,6 +69,8 @@ class SocpHorizonOracle(HorizonOracle):
 
     name = "socp"
     DEFAULT_OPTIONS = CLARABEL_OPTIONS
+    #: The retries of a failed solve (a subclass with other programs may tune its own).
+    retry_options: tuple[dict, ...] = RETRY_OPTIONS
 
     def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
@@ -82,8 +84,8 @@ class SocpHorizonOracle(HorizonOracle):
 
     @property
     def attempts(self) -> tuple[dict, ...]:
-        """The settings, then each of :data:`RETRY_OPTIONS` on top of them."""
-        return (self.solver_options, *({**self.solver_options, **o} for o in RETRY_OPTIONS))
+        """The settings, then each of :attr:`retry_options` on top of them."""
+        return (self.solver_options, *({**self.solver_options, **o} for o in self.retry_options))
 
     def _build(self, variant: str, sense) -> cp.Problem:
         """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
