@@ -19,17 +19,15 @@ from pathlib import Path
 
 import pytest
 
-import core
+from tests.verify.conftest import double_factory
 from verify.campaign import (
     CampaignConfig,
-    certificate_without_timing,
     make_tasks,
     run_campaign,
     run_task,
 )
 from verify.config import violating_parameter_set
 from verify.executors import ExecutorError, LocalExecutor, SerialExecutor, make_executor
-from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.parameters import ParameterSet
 from verify.sampler import sample_states
 from verify.store import STORE_NAME, CampaignStore
@@ -37,55 +35,6 @@ from verify.store import STORE_NAME, CampaignStore
 ROOT = Path(__file__).resolve().parents[2]
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 SMALL = ParameterSet("small", -1.0, 1.0, 3.0, 10.0, 0.05)
-
-
-class DoubleOracle(Oracle):
-    """The closed form, ``infeasible`` outside Vc; ``mode`` injects failures."""
-
-    name = "double"
-
-    def __init__(self, params, mode="exact", n_steps=None, delay=0.0):
-        super().__init__(params)
-        if mode == "broken":
-            raise RuntimeError("cannot build")
-        self.mode, self.n_steps, self.delay = mode, n_steps, delay
-
-    def tolerance(self):
-        return Tolerance(1e-9, f"test double ({self.mode})")
-
-    def solve(self, q, dq):
-        if self.delay:
-            time.sleep(self.delay)
-        p = self.params
-        if self.mode == "flaky" and abs(dq) == p.dq_max:
-            return OracleResult(math.nan, math.nan, status="Maximum_Iterations_Exceeded")
-        if self.mode == "raising" and dq == 0.0 and q == p.q_max:
-            raise ZeroDivisionError("corner")
-        if not core.is_viable([q], [dq], p.limits)[0]:
-            return OracleResult(math.nan, math.nan, status="infeasible", solve_time=1e-4)
-        lb, ub = core.acc_bounds([q], [dq], p.limits, p.dt)
-        shift = 1e-3 if self.mode == "biased" else 0.0
-        return OracleResult(
-            float(lb[0]),
-            float(ub[0]) + shift,
-            float(lb[0]) - 1.0,
-            float(ub[0]) + 1.0,
-            solve_time=1e-4,
-        )
-
-
-def double_factory(name, params, **options):
-    modes = {
-        "double": "exact",
-        "other": "exact",
-        "flaky": "flaky",
-        "raising": "raising",
-        "broken": "broken",
-        "biased": "biased",
-        "slow": "exact",
-    }
-    delay = 0.02 if name == "slow" else 0.0
-    return DoubleOracle(params, modes[name], delay=delay, **options)
 
 
 def config(**kw) -> CampaignConfig:
@@ -123,7 +72,7 @@ def test_horizon_option():
 
 def test_campaign_with_exact_double_is_certified(tmp_path):
     outcome = run(tmp_path)
-    cert = outcome.certificate
+    cert = outcome.certificate.to_json()
     assert cert["certified"] is True
     assert (tmp_path / "certificate.json").is_file() and (tmp_path / STORE_NAME).is_file()
     with CampaignStore(tmp_path / STORE_NAME) as store:
@@ -138,7 +87,8 @@ def test_campaign_with_exact_double_is_certified(tmp_path):
 
 
 def test_solver_failures_are_counted_not_dropped(tmp_path):
-    cert = run(tmp_path, config(oracles=("double", "flaky", "raising", "broken"))).certificate
+    cfg = config(oracles=("double", "flaky", "raising", "broken"))
+    cert = run(tmp_path, cfg).certificate.to_json()
     at_limit = cert["regions"]["velocity_limit"]
     assert at_limit > 0
     assert cert["oracles"]["double"]["passed"] is True
@@ -156,7 +106,7 @@ def test_solver_failures_are_counted_not_dropped(tmp_path):
 
 
 def test_out_of_tolerance_fails(tmp_path):
-    cert = run(tmp_path, config(oracles=("biased",))).certificate
+    cert = run(tmp_path, config(oracles=("biased",))).certificate.to_json()
     o = cert["oracles"]["biased"]
     assert o["failures"] == 0 and o["out_of_tolerance"] == o["n_compared"] > 0
     assert o["max_abs_err_ub"] == pytest.approx(1e-3)
@@ -198,8 +148,8 @@ def test_resume_after_interrupt_equals_uninterrupted_run(tmp_path):
     with CampaignStore(store_path) as store:
         assert store.count_rows() == 2 * 30 * 2
         assert all(r.lb != 99.0 for r in store.rows())
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(full)
-    assert resumed.certificate["timing"]["tasks_resumed_from_store"] == 2
+    assert resumed.certificate.without_timing() == full.without_timing()
+    assert resumed.certificate.timing["tasks_resumed_from_store"] == 2
 
 
 def test_resume_refuses_other_configuration(tmp_path):
@@ -253,9 +203,7 @@ def test_killed_subprocess_resumes(tmp_path):
     resumed = run(out, cfg, resume=True)
     assert 4 <= resumed.tasks_skipped < resumed.tasks_total
     full = run(tmp_path / "full", cfg)
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(
-        full.certificate
-    )
+    assert resumed.certificate.without_timing() == full.certificate.without_timing()
     with CampaignStore(store_path) as store:
         assert store.count_rows() == 40
 
@@ -265,8 +213,8 @@ def test_local_process_pool_matches_serial(tmp_path):
     serial = run(tmp_path / "serial", cfg).certificate
     with LocalExecutor(2, mp_context="fork") as executor:
         pooled = run(tmp_path / "pool", cfg, executor=executor).certificate
-    assert certificate_without_timing(pooled) == certificate_without_timing(serial)
-    assert pooled["timing"]["executor"].startswith("local (2 worker")
+    assert pooled.without_timing() == serial.without_timing()
+    assert pooled.timing["executor"].startswith("local (2 worker")
 
 
 def test_run_task_builds_each_oracle_once_per_worker():
@@ -296,7 +244,7 @@ def test_executor_choices():
 def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
     bad = violating_parameter_set()
     cfg = CampaignConfig(parameter_sets=(bad,), samples=14, oracles=("socp", "dense"))
-    cert = run_campaign(cfg, tmp_path, progress=False).certificate
+    cert = run_campaign(cfg, tmp_path, progress=False).certificate.to_json()
     entry = cert["parameter_sets"][0]
     assert entry["condition_11"] is False
     assert entry["exact"] is False
@@ -310,7 +258,7 @@ def test_real_oracles_set_outside_11_is_not_exact(tmp_path):
 
 def test_real_oracles_certify_a_small_campaign(tmp_path):
     cfg = CampaignConfig(parameter_sets=(FIG3,), samples=14)
-    cert = run_campaign(cfg, tmp_path, progress=False).certificate
+    cert = run_campaign(cfg, tmp_path, progress=False).certificate.to_json()
     assert cert["certified"] is True, [
         (d["oracle"], d["failures"], d["out_of_tolerance"], d["first_failure"])
         for d in cert["details"]
@@ -326,4 +274,4 @@ def test_real_oracles_resume_equals_uninterrupted(tmp_path):
         run_campaign(cfg, tmp_path / "cut", executor=DyingExecutor(2), progress=False)
     resumed = run_campaign(cfg, tmp_path / "cut", resume=True, progress=False)
     assert resumed.tasks_skipped == 2
-    assert certificate_without_timing(resumed.certificate) == certificate_without_timing(full)
+    assert resumed.certificate.without_timing() == full.without_timing()

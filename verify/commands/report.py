@@ -1,9 +1,14 @@
-"""``python -m verify report``: the comparison report, ``DIR/index.html`` and ``DIR/report.md``.
+"""``python -m verify report``: render the artifacts in ``--out`` as ``index.html`` and
+``report.md`` (with the figures in ``figures/``), then open it in headless Chromium.
 
-Built from the outputs of certify, simulate and bench in ``--out``; each missing output is
-produced first by running its command (with ``--quick`` when the report is ``--quick``),
-unless ``--no-run``. Exits 1 when a section could not be built or an input could not be
-produced, 0 otherwise.
+The report reads the artifacts the stages wrote and computes nothing a stage computes; a
+section whose artifact is missing names the command that makes it. The browser check
+(:mod:`verify.report.browser`) loads ``index.html`` as a reader would, checks that every
+image loads and that the console shows no error, and writes ``report.png``; without a
+``chromium`` on ``PATH`` it is skipped with a note (``make`` installs one).
+
+Exits 1 when a section could not be built or the browser check fails, 0 otherwise (missing
+artifacts are listed, not fatal).
 """
 
 from __future__ import annotations
@@ -13,34 +18,34 @@ import sys
 
 def add_arguments(parser) -> None:
     parser.add_argument(
-        "--quick",
-        action="store_true",
-        help="smaller runs for smoke tests (also passed to the commands run for missing inputs)",
-    )
-    parser.add_argument(
-        "--no-run",
-        action="store_true",
-        help="do not run the commands of missing inputs; their sections say they are missing",
+        "--no-browser", action="store_true", help="do not open the report in headless Chromium"
     )
 
 
 def run(args) -> int:
+    from verify.artifacts import registry
+    from verify.report.browser import BrowserError, check_in_browser, find_chromium
     from verify.report.build import build_report
 
-    result = build_report(
-        args.out,
-        quick=args.quick,
-        run_missing=not args.no_run,
-        log=lambda message: print(message, file=sys.stderr, flush=True),
-    )
-    for run in result.runs:
-        if run.action != "present":
-            print(f"{run.file}: {run.describe()}")
+    result = build_report(args.out, log=lambda message: print(message, file=sys.stderr))
+    for file, problem in result.problems.items():
+        print(f"{file}: {problem}")
     for name, error in result.errors.items():
         print(f"section {name!r} failed: {error}")
     print(
         f"wrote {result.html} and {result.markdown} ({len(result.figures)} figures) "
         f"in {result.seconds:.1f} s"
     )
-    failed = [r for r in result.runs if r.action == "failed"]
-    return 1 if result.errors or failed else 0
+    failed = bool(result.errors)
+    if args.no_browser:
+        return 1 if failed else 0
+    if find_chromium() is None:
+        print("browser check skipped: no chromium on PATH")
+        return 1 if failed else 0
+    try:
+        check = check_in_browser(result.html, args.out / registry.REPORT_SCREENSHOT.file)
+    except BrowserError as error:
+        print(f"browser check failed: {error}")
+        return 1
+    print(f"browser: {check.describe()}; wrote {check.screenshot}")
+    return 1 if failed or not check.ok else 0

@@ -7,21 +7,20 @@ step ``k >= 1`` and side, the certificate term ``z = h^2 c2 + mu`` of
 :mod:`verify.oracles.horizon`. Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``,
 ``|dq_k| <= dq_max`` (and ``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` and
 the exact step-0 interval of ``a_0`` (:func:`~verify.oracles.horizon.first_step_bounds`;
-all variable bounds, set per solve), and the certificate of DESIGN §3 for the steps
-``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
+all variable bounds, set per solve), and the certificate of :mod:`verify.oracles.horizon`
+for the steps ``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
 
     (4 y z - x^2) / (y + z) = y + z - (x^2 + (y - z)^2) / (y + z) >= 0.
 
 That function is concave (``y + z`` minus a quadratic-over-linear), smooth where ``y + z > 0``
 (interior iterates keep ``z > 0``), and in position units: about four times the lowest
 margin of the step when it binds. So the NLP is convex, every KKT point is the optimum, and
-``constr_viol_tol`` is a tolerance in radians. (The plain product ``4 y z - x^2 >= 0`` is
-neither: near a limit its values are ~1e-10 rad^2, so Ipopt's absolute tolerance accepted
-trajectories through the limit, and bounds off by more than ``ddq_max / 10`` came back as
-solved.) The step-0 certificate, degenerate at a corner (``y = 0`` forces ``x = z = 0``,
-where the function above is 0/0), made the corner ``(q_min, 0)`` end in
-"Error_In_Step_Computation"; as a bound it is exact and harmless, and it removed the errors
-of up to ``ddq_max`` that Ipopt reported as solved within 1e-12 rad of a limit.
+``constr_viol_tol`` is a tolerance in radians. The plain product ``4 y z - x^2 >= 0`` is
+neither: near a limit its values are ~1e-10 rad^2, below Ipopt's absolute tolerance, which
+then accepts trajectories through the limit with bounds off by more than ``ddq_max / 10``.
+At step 0 the certificate degenerates at a corner (``y = 0`` forces ``x = z = 0``, where the
+function above is 0/0) and its sensitivity is unbounded near a limit; the exact step-0
+interval, a variable bound, has neither problem.
 
 The frame state and the sense are the NLP parameter ``p = (q_0, dq_0, s)``, the objective
 ``-s a_0``: one ``nlpsol`` per variant (and one with the options :data:`RETRY_OPTIONS`)
@@ -39,38 +38,33 @@ value: "Solved_To_Acceptable_Level" is retried and, if it persists, reported as 
 
 from __future__ import annotations
 
-import itertools
 import math
-import time
 
 import casadi as ca
 import numpy as np
 
-from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
+from verify.oracles.base import INFEASIBLE, OK, Tolerance
 from verify.oracles.horizon import (
     SIDES,
     VARIANTS,
     certificate,
-    first_step_bounds,
-    frame_limits,
-    horizon_length,
-    horizon_result,
-    in_feasible_set,
     position_margins,
     recursion_residuals,
-    to_frame,
 )
-from verify.parameters import ParameterSet
+from verify.oracles.horizon_oracle import HorizonOracle
 
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone
 #: barrier (the adaptive one failed more often on these degenerate problems) and
 #: infeasibility detection early (states outside ``V`` otherwise hit ``max_iter``).
-IPOPT_OPTIONS = {
+#: Ipopt's unscaled constraint violation [rad] and complementarity tolerances.
+CONSTR_VIOL_TOL = 1e-10
+COMPL_INF_TOL = 1e-10
+IPOPT_OPTIONS: dict[str, int | float | str] = {
     "print_level": 0,
     "sb": "yes",
     "tol": 1e-8,
-    "constr_viol_tol": 1e-10,
-    "compl_inf_tol": 1e-10,
+    "constr_viol_tol": CONSTR_VIOL_TOL,
+    "compl_inf_tol": COMPL_INF_TOL,
     "acceptable_iter": 0,
     "bound_relax_factor": 0.0,
     "mu_strategy": "monotone",
@@ -92,25 +86,18 @@ ATTEMPTS = (("default", "braking"), ("default", "neutral"), ("retry", "neutral")
 SENSES = {"max": 1.0, "min": -1.0}
 
 
-class IpoptHorizonOracle(Oracle):
-    """Truncated (4) at ``n_steps`` steps (default ``N*``) by Ipopt: 4 solves per state.
-
-    ``ipopt_options`` override :data:`IPOPT_OPTIONS` (e.g. ``{"max_iter": 1}``).
-    """
+class IpoptHorizonOracle(HorizonOracle):
+    """Truncated (4) by Ipopt through CasADi (see the module docstring)."""
 
     name = "ipopt"
+    DEFAULT_OPTIONS = IPOPT_OPTIONS
+    attempts = ATTEMPTS
 
-    def __init__(
-        self,
-        params: ParameterSet,
-        n_steps: int | None = None,
-        ipopt_options: dict | None = None,
-    ) -> None:
-        super().__init__(params)
-        self.n_steps = horizon_length(params, n_steps)
-        self.ipopt_options = {**IPOPT_OPTIONS, **(ipopt_options or {})}
-        self.limits = frame_limits(params)
-        options = {"default": self.ipopt_options, "retry": {**self.ipopt_options, **RETRY_OPTIONS}}
+    def build(self) -> None:
+        options = {
+            "default": self.solver_options,
+            "retry": {**self.solver_options, **RETRY_OPTIONS},
+        }
         self._solvers = {
             (variant, name): self._build(variant, opts)
             for variant in VARIANTS
@@ -118,6 +105,7 @@ class IpoptHorizonOracle(Oracle):
         }
         n, mid = self.n_steps, 0.5 * float(self.limits.q_min[0])
         self._neutral = np.concatenate([np.zeros(n), np.full(n, mid), np.zeros(3 * n - 2)])
+        self._state: tuple[float, float, tuple[float, float], np.ndarray] | None = None
 
     def _build(self, variant: str, options: dict):
         """The ``nlpsol`` of one variant and its variable and constraint bounds (frame)."""
@@ -166,8 +154,8 @@ class IpoptHorizonOracle(Oracle):
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
-        eps = IPOPT_OPTIONS["constr_viol_tol"]
-        bound = 2.0 * eps / (h * h) + IPOPT_OPTIONS["compl_inf_tol"]
+        eps = CONSTR_VIOL_TOL
+        bound = 2.0 * eps / (h * h) + COMPL_INF_TOL
         return Tolerance(
             1e-6 * ddq_max,
             "Ipopt succeeds at an unscaled complementarity of 1e-10 (compl_inf_tol; for the "
@@ -210,54 +198,31 @@ class IpoptHorizonOracle(Oracle):
         ]
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
 
-    def _solve_one(
-        self, variant: str, sense: str, q: float, dq: float, a0: tuple[float, float], braking
-    ) -> tuple[float, str]:
-        """``a_0`` maximised or minimised from the frame state ``(q, dq)``, and the status.
+    def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        self._state = (q0, dq0, a0, self.braking_start(q0, dq0))
 
-        ``a0`` is the interval of :func:`~verify.oracles.horizon.first_step_bounds` and
-        ``braking`` the state's :meth:`braking_start`. The first of the :data:`ATTEMPTS`
-        that succeeds gives the value; an infeasible verdict ends the attempts; if every
-        attempt fails, the status lists each attempt's status.
-        """
-        failures = []
-        starts = {"braking": braking, "neutral": self._neutral}
-        for options, start in ATTEMPTS:
-            solver, bounds = self._solvers[variant, options]
-            lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
-            lbx[0], ubx[0] = a0
-            try:
-                sol = solver(
-                    p=[q, dq, SENSES[sense]],
-                    x0=starts[start],
-                    lbx=lbx,
-                    ubx=ubx,
-                    lbg=bounds["lbg"],
-                    ubg=bounds["ubg"],
-                )
-            except RuntimeError as error:  # CasADi raises on evaluation errors only
-                failures.append(str(error))
-                continue
-            status = solver.stats()["return_status"]
-            if status == "Solve_Succeeded":
-                return float(sol["x"][0]), OK
-            if status == "Infeasible_Problem_Detected":
-                return math.nan, INFEASIBLE
-            failures.append(status)
-        return math.nan, f"ipopt {variant} {sense}: {'; retried: '.join(failures)}"
-
-    def solve(self, q: float, dq: float) -> OracleResult:
-        start = time.perf_counter()
-        status, mirrored = INFEASIBLE, False
-        if in_feasible_set(q, dq, self.params.limits):
-            q0, dq0, mirrored = to_frame(q, dq, self.params)
-            a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
-            if a0[0] <= a0[1]:
-                status, braking = OK, self.braking_start(q0, dq0)
-        values: dict[tuple[str, str], float] = {}
-        # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
-        for variant, sense in itertools.product(VARIANTS, SENSES):
-            if status != OK:
-                break
-            values[variant, sense], status = self._solve_one(variant, sense, q0, dq0, a0, braking)
-        return horizon_result(values, status, mirrored, start)
+    def attempt(self, variant: str, sense: str, attempt: tuple[str, str]) -> tuple[float, str]:
+        """One of the :data:`ATTEMPTS` from the state set by :meth:`prepare`."""
+        assert self._state is not None, "prepare() sets the state first"
+        q0, dq0, a0, braking = self._state
+        options, start = attempt
+        solver, bounds = self._solvers[variant, options]
+        lbx, ubx = bounds["lbx"].copy(), bounds["ubx"].copy()
+        lbx[0], ubx[0] = a0
+        try:
+            sol = solver(
+                p=[q0, dq0, SENSES[sense]],
+                x0=braking if start == "braking" else self._neutral,
+                lbx=lbx,
+                ubx=ubx,
+                lbg=bounds["lbg"],
+                ubg=bounds["ubg"],
+            )
+        except RuntimeError as error:  # CasADi raises on evaluation errors only
+            return math.nan, str(error)
+        status = solver.stats()["return_status"]
+        if status == "Solve_Succeeded":
+            return float(sol["x"][0]), OK
+        if status == "Infeasible_Problem_Detected":
+            return math.nan, INFEASIBLE
+        return math.nan, status
