@@ -10,13 +10,12 @@ flat index of the first one that is not (``-1`` when all are); the callers raise
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import numpy.typing as npt
 
-from .jit import MASK, STATES, TABLE, entry, kernel
-from .joints import ALGORITHM_3, BRAKING_DISTANCE, NAIVE, joint_bounds, joint_terms
+from .jit import MASK, STATES, TABLE, entry
+from .joints import ALGORITHM_3, BRAKING_DISTANCE, NAIVE
+from .ranges import bounds_range, terms_range
 from .sides import resolve_empty_interval
 
 FloatArray = npt.NDArray[np.float64]
@@ -34,32 +33,6 @@ __all__ = [
     "bounds_with_terms",
     "resolve",
 ]
-
-
-@kernel
-def bounds_range(method, q, dq, table, lb, ub, start, stop):
-    """``lb``, ``ub`` of states ``start`` to ``stop`` by ``method`` (see ``joint_bounds``)."""
-    n = table.shape[1]
-    for s in range(start, stop):
-        for j in range(n):
-            i = s * n + j
-            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
-                return i
-            lb[i], ub[i] = joint_bounds(method, q[i], dq[i], table, j)
-    return -1
-
-
-@kernel
-def terms_range(q, dq, table, lb, ub, lower, upper, repaired, start, stop):
-    """Algorithm 3 of states ``start`` to ``stop``, with per-constraint bounds and repairs."""
-    n = table.shape[1]
-    for s in range(start, stop):
-        for j in range(n):
-            i = s * n + j
-            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
-                return i
-            lb[i], ub[i], repaired[i] = joint_terms(q[i], dq[i], table, j, lower, upper, i)
-    return -1
 
 
 @entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")

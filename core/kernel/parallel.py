@@ -11,8 +11,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .batch import bounds_range, terms_range
 from .jit import MASK, STATES, TABLE, kernel, parallel_entry
+from .ranges import bounds_range, terms_range
 
 #: Joint-states per task.
 CHUNK_SIZE = 1 << 13
@@ -29,7 +29,7 @@ def first_failure(failures):
 
 @parallel_entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
 def fill_bounds_parallel(method, q, dq, table, lb, ub):
-    """:func:`core.kernel.batch.bounds_range` over every state, one chunk per task."""
+    """:func:`core.kernel.ranges.bounds_range` over every state, one chunk per task."""
     n = table.shape[1]
     m = q.size // n
     chunk = max(1, CHUNK_SIZE // n)
@@ -43,7 +43,7 @@ def fill_bounds_parallel(method, q, dq, table, lb, ub):
 
 @parallel_entry(f"int64({STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})")
 def fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired):
-    """:func:`core.kernel.batch.terms_range` over every state, one chunk per task."""
+    """:func:`core.kernel.ranges.terms_range` over every state, one chunk per task."""
     n = table.shape[1]
     m = q.size // n
     chunk = max(1, CHUNK_SIZE // n)

@@ -1,0 +1,41 @@
+"""The loops over a range of states that every entry point of the kernel runs.
+
+States arrive flattened: ``q`` and ``dq`` are contiguous float64 arrays of ``m * n`` values,
+state ``s`` and joint ``j`` at index ``s n + j``. Each loop first checks that the state is
+finite and returns the flat index of the first one that is not (``-1`` when all are). The
+serial entry points (:mod:`core.kernel.batch`) run one range over every state; the threaded
+ones (:mod:`core.kernel.parallel`) one range per chunk.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .jit import kernel
+from .joints import joint_bounds, joint_terms
+
+
+@kernel
+def bounds_range(method, q, dq, table, lb, ub, start, stop):
+    """``lb``, ``ub`` of states ``start`` to ``stop`` by ``method`` (see ``joint_bounds``)."""
+    n = table.shape[1]
+    for s in range(start, stop):
+        for j in range(n):
+            i = s * n + j
+            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
+                return i
+            lb[i], ub[i] = joint_bounds(method, q[i], dq[i], table, j)
+    return -1
+
+
+@kernel
+def terms_range(q, dq, table, lb, ub, lower, upper, repaired, start, stop):
+    """Algorithm 3 of states ``start`` to ``stop``, with per-constraint bounds and repairs."""
+    n = table.shape[1]
+    for s in range(start, stop):
+        for j in range(n):
+            i = s * n + j
+            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
+                return i
+            lb[i], ub[i], repaired[i] = joint_terms(q[i], dq[i], table, j, lower, upper, i)
+    return -1
