@@ -111,15 +111,30 @@ def parse_parameter_sets(data: dict, path: str | Path = "<config>") -> list[Para
 
 
 def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
-    """Read and validate a TOML file of ``[[parameter_sets]]`` tables."""
+    """Read and validate a TOML file of ``[[parameter_sets]]`` tables.
+
+    Every failure -- missing, a directory, unreadable, binary or not UTF-8, invalid or too
+    deeply nested TOML, a bad field -- is a :class:`ConfigError` naming the file.
+    """
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a directory, not a configuration file")
     try:
         with path.open("rb") as file:
-            data = tomllib.load(file)
+            text = file.read().decode("utf-8")
+        data = tomllib.loads(text)
     except FileNotFoundError:
         raise ConfigError(f"{path}: configuration file not found") from None
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read the configuration ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(
+            f"{path}: not a UTF-8 text file (byte {error.start}); a configuration is TOML"
+        ) from None
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{path}: invalid TOML: {error}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: invalid TOML: nested too deeply") from None
     return parse_parameter_sets(data, path)
 
 

@@ -9,9 +9,14 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from core import JointLimits, satisfies_discretization_condition
+import numpy as np
+
+from core import JointLimits, acc_bounds, satisfies_discretization_condition
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
+#: The longest stopping horizon ``N*`` a campaign accepts: the horizon oracles solve a
+#: problem of ``N*`` (or a few times ``N*``) steps per state.
+MAX_STOPPING_STEPS = 10_000
 
 
 class ConfigError(ValueError):
@@ -45,6 +50,45 @@ class ParameterSet:
             self.limits  # noqa: B018 - validates the limits
         except ValueError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
+        self._check_scale()
+
+    def _check_scale(self) -> None:
+        """Refuse limits whose derived quantities overflow or underflow in double precision.
+
+        The campaign needs ``ddq_max dt^2`` (one step's travel), ``dq_max^2 / ddq_max`` (the
+        braking distance of (8)-(9)) and ``N*`` (:attr:`stopping_steps`) to be finite,
+        positive and ``N* <= MAX_STOPPING_STEPS``, and Algorithm 3 to return finite bounds at
+        the corners of the state box.
+        """
+        where = f"parameter set {self.name!r}"
+        step = self.ddq_max * self.dt * self.dt
+        braking = self.dq_max * self.dq_max / self.ddq_max
+        span = self.q_max - self.q_min
+        if not all(math.isfinite(x) and x > 0.0 for x in (step, braking, span)):
+            raise ConfigError(
+                f"{where}: limits out of the representable range (ddq_max dt^2 = {step:g}, "
+                f"dq_max^2 / ddq_max = {braking:g}, q_max - q_min = {span:g}); rescale the units"
+            )
+        steps = self.dq_max / (self.ddq_max * self.dt)
+        if not steps <= MAX_STOPPING_STEPS:
+            raise ConfigError(
+                f"{where}: dq_max / (ddq_max dt) = {steps:g} steps to stop, more than "
+                f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
+            )
+        q = np.array(
+            [self.q_min, self.q_min, self.q_max, self.q_max, 0.5 * (self.q_min + self.q_max)]
+        )
+        dq = np.array([-self.dq_max, self.dq_max, -self.dq_max, self.dq_max, 0.0])
+        try:
+            with np.errstate(all="ignore"):
+                lb, ub = acc_bounds(q[:, None], dq[:, None], self.limits, self.dt)
+        except (ValueError, ArithmeticError) as error:
+            raise ConfigError(f"{where}: Algorithm 3 fails on these limits ({error})") from None
+        if not (np.isfinite(lb).all() and np.isfinite(ub).all()):
+            raise ConfigError(
+                f"{where}: Algorithm 3 is not finite at the corners of the state box; "
+                "rescale the units"
+            )
 
     @classmethod
     def from_dict(cls, data: dict, where: str = "parameter set") -> ParameterSet:

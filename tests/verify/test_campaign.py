@@ -239,7 +239,8 @@ def test_killed_subprocess_resumes(tmp_path):
             if process.poll() is not None:
                 break
             try:
-                with sqlite3.connect(store_path) as connection:
+                # read-only: polling must never create the file the run is about to create
+                with sqlite3.connect(f"file:{store_path}?mode=ro", uri=True) as connection:
                     done = connection.execute("SELECT COUNT(*) FROM tasks").fetchone()[0]
             except sqlite3.Error:
                 continue

@@ -111,7 +111,7 @@ def test_not_certified_exits_1(cli_with_doubles, tmp_path, tiny, capsys):
     [
         (["--scheduler", "tcp://127.0.0.1:8786"], "only meaningful with --executor dask"),
         (["--oracles", "nope"], "unknown oracle(s) ['nope']"),
-        (["--samples", "0"], "--samples must be >= 1"),
+        (["--samples", "0"], "argument --samples: must be >= 1"),
     ],
 )
 def test_errors_exit_2(cli_with_doubles, tmp_path, tiny, capsys, extra, message):

@@ -61,7 +61,7 @@ def test_no_duplicated_rows(tmp_path):
         assert store.completed_tasks() == {"s#0000", "s#0001"}
     with pytest.raises(sqlite3.IntegrityError):
         connection = sqlite3.connect(tmp_path / STORE_NAME)
-        values = tuple(getattr(row(0), c) for c in ResultRow.__dataclass_fields__)
+        values = (*(getattr(row(0), c) for c in ResultRow.__dataclass_fields__), "digest")
         connection.execute(f"INSERT INTO results VALUES ({', '.join('?' * len(values))})", values)
 
 

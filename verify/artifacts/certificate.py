@@ -145,6 +145,8 @@ class Certificate(Artifact):
     config: dict
     definitions: dict[str, str]
     timing: dict = field(default_factory=dict)
+    #: Project version and commit, solver versions, digest of the store.
+    provenance: dict = field(default_factory=dict)
 
     def without_timing(self) -> dict:
         """The JSON form minus every timing field: what two equivalent runs share."""

@@ -8,7 +8,7 @@ import sys
 class Progress:
     """tqdm on stderr (disabled when stderr is not a terminal), counting states."""
 
-    def __init__(self, total: int, enabled: bool) -> None:
+    def __init__(self, total: int, enabled: bool, desc: str = "certify") -> None:
         self.bar = None
         if enabled and total:
             from tqdm import tqdm
@@ -18,7 +18,7 @@ class Progress:
                 unit="state",
                 file=sys.stderr,
                 disable=not sys.stderr.isatty(),
-                desc="certify",
+                desc=desc,
                 dynamic_ncols=True,
             )
 

@@ -3,22 +3,31 @@
 The closed form is evaluated once per parameter set in the campaign process
 (:func:`closed_form`), vectorised over its states; a worker returns only the oracle's
 numbers, and :func:`result_rows` joins them into :class:`verify.store.ResultRow` s.
+
+Only the oracle's answer in a stored row is an expensive measurement: the state comes from
+the sampler (a function of the configuration) and Algorithm 3 is cheap. The certificate is
+therefore built from :func:`rejoined_rows`, the stored answers joined again with the
+sampler's states and the closed form of the code that builds it, so that it never carries a
+closed-form number the current code does not compute. Edited answers are caught by the row
+digests of :mod:`verify.store`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 import core
 import core.paper
-from verify.campaign.worker import TaskResult
+from verify.campaign.worker import Solve, TaskResult
 from verify.oracles import OK
 from verify.parameters import ParameterSet
 from verify.sampler import StateSample
-from verify.store import ResultRow
+from verify.store import NAMED_ROWS, ResultRow, StoreError
 
 
 @dataclass(frozen=True)
@@ -107,3 +116,51 @@ def result_rows(
             )
         )
     return rows
+
+
+def _state_matches(row: ResultRow, sample: StateSample) -> bool:
+    i = row.state_index
+    return (
+        0 <= i < len(sample)
+        and row.q == float(sample.q[i])
+        and row.dq == float(sample.dq[i])
+        and row.stratum == sample.stratum[i]
+        and row.region == int(sample.region[i])
+    )
+
+
+def rejoined_rows(
+    rows: Sequence[ResultRow],
+    samples: dict[str, StateSample],
+    closed: dict[str, ClosedForm],
+    store_path: Path | str,
+) -> list[ResultRow]:
+    """The stored oracle answers joined with the sampler's states and the current closed form.
+
+    Raises:
+        StoreError: a row of an unknown set, or whose state is not the sampler's, naming
+            the rows.
+    """
+    foreign = [
+        (r.parameter_set, r.state_index, r.oracle)
+        for r in rows
+        if r.parameter_set not in samples or not _state_matches(r, samples[r.parameter_set])
+    ]
+    if foreign:
+        named = ", ".join(f"({s}, state {i}, {o})" for s, i, o in foreign[:NAMED_ROWS])
+        raise StoreError(
+            f"{store_path}: {len(foreign)} row(s) hold a state the sampler does not produce "
+            f"for this configuration: {named}; rerun without --resume"
+        )
+    by_task: dict[tuple[str, str], list[Solve]] = {}
+    for r in rows:
+        solve = Solve(
+            r.oracle, r.state_index, r.lb, r.ub, r.lb_outer, r.ub_outer, r.status, r.solve_time
+        )
+        by_task.setdefault((r.task_id, r.parameter_set), []).append(solve)
+    out = []
+    for (task_id, name), solves in by_task.items():
+        result = TaskResult(task_id, name, tuple(solves), (), 0.0)
+        out.extend(result_rows(result, samples[name], closed[name], task_id))
+    out.sort(key=lambda r: (r.parameter_set, r.state_index, r.oracle))
+    return out

@@ -4,29 +4,34 @@ The data flow: parameter sets -> :mod:`verify.sampler` -> states -> closed form 
 bounds (:mod:`verify.campaign.worker`) -> SQLite rows (:mod:`verify.store`) ->
 ``certificate.json`` (:mod:`verify.certificate`). Tasks run on an
 :class:`~verify.executors.base.Executor` and their results are committed to the store in
-batches; ``resume`` skips the tasks the store marks complete and redoes the others, so an
-interrupted run resumed gives the certificate of an uninterrupted one.
+batches; ``resume`` skips the tasks the store marks complete *and* holds every row of, and
+redoes the others, so an interrupted run resumed gives the certificate of an uninterrupted one.
+The output directory is locked for the whole run (:class:`verify.output.OutputLock`), and the
+certificate is built from the stored oracle answers re-joined with the sampler's states and
+the current closed form (:func:`verify.campaign.rows.rejoined_rows`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from verify.artifacts.certificate import Certificate
 from verify.campaign.config import CampaignConfig
 from verify.campaign.progress import Progress
-from verify.campaign.rows import closed_form, result_rows
+from verify.campaign.rows import ClosedForm, closed_form, rejoined_rows, result_rows
 from verify.campaign.tasks import OracleFactory, make_tasks
 from verify.campaign.worker import run_task
 from verify.certificate.aggregate import build_certificate
+from verify.certificate.provenance import provenance
 from verify.executors.base import Executor, SerialExecutor
 from verify.oracles import ORACLES
-from verify.parameters import ConfigError
-from verify.sampler import sample_states
-from verify.store import STORE_NAME, CampaignStore, ResultRow
+from verify.output import OutputLock, make_out_dir
+from verify.parameters import ConfigError, ParameterSet
+from verify.sampler import StateSample, sample_states
+from verify.store import STORE_NAME, CampaignStore, ResultRow, StoreError
 
 #: Commit to the store at least this often [s] (and at the end).
 COMMIT_SECONDS = 2.0
@@ -50,6 +55,29 @@ def _check_oracle_names(config: CampaignConfig, factory: OracleFactory | None) -
     unknown = [o for o in config.oracles if o not in ORACLES]
     if unknown:
         raise ConfigError(f"unknown oracle(s) {unknown}; available: {list(ORACLES)}")
+
+
+def certificate_from_store(
+    store: CampaignStore,
+    parameter_sets: Sequence[ParameterSet],
+    samples: dict[str, StateSample],
+    closed: dict[str, ClosedForm],
+    timing: dict | None = None,
+) -> Certificate:
+    """The certificate of ``store``: its oracle answers (digests checked) re-joined with the
+    sampler's states and the current closed form, its tolerances, and its provenance."""
+    config = store.config()
+    if config is None:
+        raise StoreError(f"{store.path}: the store has no campaign configuration")
+    return build_certificate(
+        config,
+        parameter_sets,
+        rejoined_rows(store.rows(), samples, closed, store.path),
+        store.tolerances(),
+        {p.name: samples[p.name].counts() for p in parameter_sets},
+        timing=timing,
+        provenance=provenance(store.digest()),
+    )
 
 
 def run_campaign(
@@ -79,6 +107,10 @@ def run_campaign(
 
     Raises:
         ConfigError: bad configuration, unknown oracle, or a resumed store that differs.
+        verify.store.StoreError: the store is not a campaign store, is corrupted or was
+            edited (a subclass of ``ConfigError``).
+        verify.output.OutputError: ``out_dir`` cannot be created, or another run holds its
+            lock (a subclass of ``ConfigError``).
     """
     log = log or (lambda _message: None)
     start = time.perf_counter()
@@ -88,8 +120,15 @@ def run_campaign(
     closed = {name: closed_form(sample) for name, sample in samples.items()}
     tasks = make_tasks(config, samples, oracle_factory)
     executor = executor or SerialExecutor()
-    with CampaignStore.open(out_dir, config.as_dict(), resume=resume) as store:
-        done = store.completed_tasks()
+    expected = {t.task_id: len(t.indices) * len(config.oracles) for t in tasks}
+    with (
+        OutputLock(make_out_dir(out_dir), "certify", log),
+        CampaignStore.open(out_dir, config.as_dict(), resume=resume) as store,
+    ):
+        done, broken = store.complete_tasks(expected)
+        if broken:
+            log(f"resume: {len(broken)} task(s) marked done lack rows, redoing them: {broken[:5]}")
+        store.check_digests(done)
         pending = [t for t in tasks if t.task_id not in done]
         skipped = len(tasks) - len(pending)
         if resume:
@@ -127,12 +166,11 @@ def run_campaign(
             flush()
             bar.close()
         wall_time = time.perf_counter() - start
-        certificate = build_certificate(
-            config.as_dict(),
+        certificate = certificate_from_store(
+            store,
             config.parameter_sets,
-            store.rows(),
-            store.tolerances(),
-            {p.name: samples[p.name].counts() for p in config.parameter_sets},
+            samples,
+            closed,
             timing={
                 "wall_time_s": wall_time,
                 "executor": executor.describe(),
@@ -140,5 +178,5 @@ def run_campaign(
                 "tasks_resumed_from_store": skipped,
             },
         )
-    path = certificate.write(out_dir)
+        path = certificate.write(out_dir)
     return CampaignOutcome(certificate, path, out_dir / STORE_NAME, len(tasks), skipped, wall_time)

@@ -67,6 +67,7 @@ def build_certificate(
     tolerances: dict[tuple[str, str], tuple[float, str]],
     strata: dict[str, dict[str, int]],
     timing: dict | None = None,
+    provenance: dict | None = None,
 ) -> Certificate:
     """The certificate from the store's rows and tolerances.
 
@@ -77,6 +78,8 @@ def build_certificate(
         tolerances: ``(set, oracle) -> (value, justification)``.
         strata: ``set -> stratum -> number of states`` (the sampler's counts).
         timing: Wall time etc.; kept under ``timing``, outside what two runs must share.
+        provenance: What produced the certificate
+            (:func:`verify.certificate.integrity.provenance`).
     """
     oracles = list(config["oracles"])
     slack = float(config["boundary_slack"])
@@ -133,4 +136,5 @@ def build_certificate(
         config=config,
         definitions=DEFINITIONS,
         timing=timing or {},
+        provenance=provenance or {},
     )

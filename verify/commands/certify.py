@@ -1,9 +1,11 @@
 """``python -m verify certify``: certify Algorithm 3 against the numerical oracles.
 
 Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (see ``docs/design.md``), prints the
-summary table and exits 0 when certified, 1 when not, 2 on a configuration or executor
-error, 130 when interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and
-``--resume`` continues). ``--quick`` only lowers the number of states per set (same code path).
+summary table and exits 0 when certified, 1 when not, 2 on a usage, configuration, store,
+output-directory or executor error (one line; ``DIR`` is not created when the options or the
+configuration are invalid, and a directory in use by another run is refused), 130 when
+interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and ``--resume``
+continues). ``--quick`` only lowers the number of states per set (same code path).
 """
 
 from __future__ import annotations
@@ -13,11 +15,15 @@ import signal
 import sys
 from pathlib import Path
 
+from verify.cli import count, seed
+
 #: States per parameter set of the default run and of --quick. The default campaign (18 sets,
 #: three oracles, 3600 states) took about 3-5 minutes on the 2-core development machine
 #: (--quick: about 13 s); see the report of the campaign issue for the measurements.
 DEFAULT_SAMPLES = 200
 QUICK_SAMPLES = 12
+#: ``--out`` is created by the campaign, after the configuration is validated.
+MAKES_OUT_DIR = True
 
 
 def add_arguments(parser) -> None:
@@ -29,14 +35,14 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument(
         "--samples",
-        type=int,
+        type=count,
         default=None,
         help=f"states per parameter set (default {DEFAULT_SAMPLES}, {QUICK_SAMPLES} with --quick)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="sampler seed (default 0)")
     parser.add_argument(
         "--workers",
-        type=int,
+        type=count,
         default=None,
         help="worker processes: the local pool, or the local dask cluster of --executor dask "
         f"without --scheduler (default os.cpu_count() = {os.cpu_count()})",
@@ -60,7 +66,9 @@ def add_arguments(parser) -> None:
         default=None,
         help="comma-separated oracle names (default: ipopt,socp,dense)",
     )
-    parser.add_argument("--chunk-size", type=int, default=None, help="states per task (default 20)")
+    parser.add_argument(
+        "--chunk-size", type=count, default=None, help="states per task (default 20)"
+    )
     parser.add_argument("--quick", action="store_true", help="few states per set, for smoke tests")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -82,7 +90,7 @@ def build_config(args):
         samples=samples,
         seed=args.seed,
         oracles=oracles,
-        chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
+        chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
     )
 
 
@@ -94,15 +102,12 @@ def _terminate(signum, frame) -> None:
 def run(args) -> int:
     from verify.campaign import run_campaign
     from verify.certificate.summary import format_summary
-    from verify.executors import ExecutorError, make_executor
-    from verify.parameters import ConfigError
+    from verify.executors import make_executor
+    from verify.output import check_out_dir
 
-    try:
-        config = build_config(args)
-        executor = make_executor(args.executor, args.workers, args.scheduler)
-    except (ConfigError, ExecutorError) as error:
-        print(f"certify: error: {error}", file=sys.stderr)
-        return 2
+    config = build_config(args)
+    check_out_dir(args.out)
+    executor = make_executor(args.executor, args.workers, args.scheduler)
     print(
         f"certify: {len(config.parameter_sets)} parameter sets x {config.samples} states, "
         f"oracles {', '.join(config.oracles)}, seed {config.seed}, {executor.describe()}"
@@ -120,9 +125,6 @@ def run(args) -> int:
                 progress=not args.no_progress,
                 log=lambda message: print(f"certify: {message}", file=sys.stderr),
             )
-    except (ConfigError, ExecutorError) as error:
-        print(f"certify: error: {error}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(
             f"certify: interrupted; finished tasks are in {args.out}/campaign.sqlite, "

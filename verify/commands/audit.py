@@ -1,0 +1,185 @@
+"""``python -m verify audit --out DIR [--sample K]``: check a finished campaign independently.
+
+Three checks, each printed as one line, and exit 0 only when all agree (1 when something
+disagrees, 2 when the store or certificate cannot be read):
+
+* **closed form**: Algorithm 3 recomputed by the current code at every stored state equals
+  the closed form stored with it, and every stored state is the one the sampler produces;
+* **certificate**: the certificate rebuilt from the store (its rows' digests checked) equals
+  ``DIR/certificate.json`` (timing and the code versions in ``provenance`` aside), store
+  digest included;
+* **re-solve**: ``K`` stored states (drawn with ``--seed``) re-solved by each oracle of the
+  campaign give the stored status and, when solved, bounds within the oracle's tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from verify.cli import count, seed
+
+#: ``--out`` must already hold a campaign: audit creates nothing.
+MAKES_OUT_DIR = True
+DEFAULT_SAMPLE = 20
+#: Rows named in a disagreement line before it abbreviates.
+NAMED = 3
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument(
+        "--sample",
+        type=count,
+        default=DEFAULT_SAMPLE,
+        help=f"stored states to re-solve with each oracle (default {DEFAULT_SAMPLE})",
+    )
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the state draw (default 0)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _campaign(store):
+    """Parameter sets, samples and closed forms of the stored configuration."""
+    from verify.campaign.rows import closed_form
+    from verify.parameters import ConfigError, ParameterSet
+    from verify.sampler import sample_states
+    from verify.store import StoreError
+
+    config = store.config()
+    if config is None:
+        raise StoreError(f"{store.path}: the store has no campaign configuration")
+    try:
+        sets = [ParameterSet.from_dict(d) for d in config["parameter_sets"]]
+        samples = {p.name: sample_states(p, config["samples"], config["seed"]) for p in sets}
+    except (KeyError, TypeError, ConfigError) as error:
+        raise StoreError(f"{store.path}: unreadable campaign configuration ({error})") from None
+    closed = {name: closed_form(sample) for name, sample in samples.items()}
+    return config, sets, samples, closed
+
+
+def _same(a: float, b: float) -> bool:
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
+def check_closed_form(stored, rejoined) -> tuple[bool, str]:
+    """Stored closed form against the current code's, row by row."""
+    fields = ("cf_lb", "cf_ub", "viable", "repaired", "margin", "err_lb", "err_ub")
+    differ = [
+        s
+        for s, r in zip(stored, rejoined, strict=True)
+        if not all(_same(float(getattr(s, f)), float(getattr(r, f))) for f in fields)
+    ]
+    named = ", ".join(f"({r.parameter_set}, state {r.state_index}, {r.oracle})" for r in differ)
+    line = f"closed form: {len(stored)} rows recomputed, {len(differ)} differ"
+    return not differ, line + (f": {named[:200]}" if differ else "")
+
+
+def _comparable(certificate) -> dict:
+    data = certificate.without_timing()
+    data["provenance"] = {"store_digest": data.get("provenance", {}).get("store_digest")}
+    return data
+
+
+def check_certificate(rebuilt, written) -> tuple[bool, str]:
+    """The certificate rebuilt from the store against ``certificate.json``."""
+    a, b = _comparable(rebuilt), _comparable(written)
+    differ = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+    if differ:
+        return False, f"certificate: differs from the store in {', '.join(differ)}"
+    return True, f"certificate: matches the store (digest {a['provenance']['store_digest'][:12]})"
+
+
+def _draw(rows, k: int, rng_seed: int) -> list[tuple[str, int]]:
+    states = sorted({(r.parameter_set, r.state_index) for r in rows})
+    if len(states) <= k:
+        return states
+    chosen = np.random.default_rng(rng_seed).choice(len(states), size=k, replace=False)
+    return [states[i] for i in sorted(chosen)]
+
+
+def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> list[str]:
+    """Re-solve ``k`` stored states with every oracle; one line per oracle (prefixed by
+    ``ok``/``FAIL``)."""
+    from verify.campaign.progress import Progress
+    from verify.campaign.tasks import Task
+    from verify.campaign.worker import run_task
+    from verify.oracles import OK
+
+    by_name = {p.name: p for p in sets}
+    stored = {(r.parameter_set, r.state_index, r.oracle): r for r in rows}
+    chosen = _draw(rows, k, rng_seed)
+    oracles = list(config["oracles"])
+    stats = {o: {"n": 0, "dlb": 0.0, "dub": 0.0, "bad": []} for o in oracles}
+    bar = Progress(len(chosen), progress, desc="audit")
+    for name, i in chosen:
+        options = config["oracle_options"][name]
+        task = Task(
+            f"audit:{name}#{i}",
+            by_name[name],
+            tuple((o, tuple(sorted(options[o].items()))) for o in oracles),
+            (i,),
+            (float(samples[name].q[i]),),
+            (float(samples[name].dq[i]),),
+        )
+        for solve in run_task(task).solves:
+            s = stats[solve.oracle]
+            s["n"] += 1
+            old = stored.get((name, i, solve.oracle))
+            tol = tolerances.get((name, solve.oracle), (math.nan, ""))[0]
+            tol = tol if math.isfinite(tol) else 0.0
+            if old is None or old.status != solve.status:
+                s["bad"].append(f"({name}, state {i}): status {solve.status!r}")
+                continue
+            if solve.status == OK:
+                dlb, dub = abs(solve.lb - old.lb), abs(solve.ub - old.ub)
+                s["dlb"], s["dub"] = max(s["dlb"], dlb), max(s["dub"], dub)
+                if not (dlb <= tol and dub <= tol):
+                    s["bad"].append(f"({name}, state {i}): |dlb| {dlb:.3g}, |dub| {dub:.3g}")
+        bar.update(1, name)
+    bar.close()
+    lines = []
+    for o, s in stats.items():
+        verdict = "ok" if not s["bad"] else "FAIL"
+        lines.append(
+            f"{verdict} re-solve {o}: {s['n']} states, max |dlb| {s['dlb']:.3g}, "
+            f"max |dub| {s['dub']:.3g} (within the oracle's tolerance), "
+            f"{len(s['bad'])} disagree" + (f": {'; '.join(s['bad'][:NAMED])}" if s["bad"] else "")
+        )
+    return lines
+
+
+def run(args) -> int:
+    from verify.artifacts.certificate import Certificate
+    from verify.campaign.rows import rejoined_rows
+    from verify.campaign.runner import certificate_from_store
+    from verify.output import OutputError, OutputLock
+    from verify.store import STORE_NAME, CampaignStore
+
+    path = args.out / STORE_NAME
+    if not path.is_file():
+        raise OutputError(f"{path}: no campaign store to audit; run `python -m verify certify`")
+    with OutputLock(args.out, "audit"), CampaignStore(path) as store:
+        config, sets, samples, closed = _campaign(store)
+        rows = store.rows()
+        rejoined = rejoined_rows(rows, samples, closed, store.path)
+        written = Certificate.read(args.out)
+        checks = [
+            check_closed_form(rows, rejoined),
+            check_certificate(certificate_from_store(store, sets, samples, closed), written),
+        ]
+        lines = [f"{'ok' if good else 'FAIL'} {line}" for good, line in checks]
+        lines += resolve(
+            config,
+            sets,
+            samples,
+            rows,
+            store.tolerances(),
+            args.sample,
+            args.seed,
+            not args.no_progress,
+        )
+    for line in lines:
+        print(f"audit: {line}")
+    agree = all(line.startswith("ok") for line in lines)
+    print(f"audit: {'everything agrees' if agree else 'DISAGREEMENT'} ({args.out})")
+    return 0 if agree else 1

@@ -1,0 +1,129 @@
+"""The output directory of a command: checked before anything is written, created only when a
+run starts, and locked while a run writes into it.
+
+The lock is ``DIR/verify.lock``, held with :func:`fcntl.flock` (exclusive, non-blocking) for
+the whole run and holding the process id and command of its holder. The kernel releases a
+``flock`` when its process dies, however it dies, so a lock file left by a killed run is not
+held by anyone: the next run takes it over (and says so). Whether the lock is held is asked of
+the lock itself, never inferred from the process id, which would mean nothing on another host
+sharing the directory.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from verify.parameters import ConfigError
+
+LOCK_NAME = "verify.lock"
+
+
+class OutputError(ConfigError):
+    """``--out`` cannot be used (a file, under a file, unwritable); the message says why."""
+
+
+class LockError(OutputError):
+    """Another run holds the lock of the output directory; the message names it."""
+
+
+def check_out_dir(path: Path) -> None:
+    """Refuse an ``--out`` that is not, and cannot become, a writable directory (no writes)."""
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"--out {path}: exists and is not a directory; choose a directory")
+    ancestor = path
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputError(f"--out {path}: {ancestor} is a file, not a directory")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {path}: {ancestor} is not writable; choose another --out")
+
+
+def make_out_dir(path: Path) -> Path:
+    """Create ``path`` (and its parents) after :func:`check_out_dir`."""
+    check_out_dir(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OutputError(
+            f"--out {path}: cannot create the directory ({error.strerror}); choose another --out"
+        ) from None
+    return path
+
+
+def _holder(fd: int) -> dict:
+    os.lseek(fd, 0, os.SEEK_SET)
+    text = os.read(fd, 4096).decode("utf-8", "replace")
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+class OutputLock:
+    """``with OutputLock(directory, "certify"):`` -- the directory's lock, held for the block.
+
+    Raises:
+        LockError: another process holds it (the message names its pid and command).
+        OutputError: the lock file cannot be created.
+    """
+
+    def __init__(
+        self, directory: Path, command: str, log: Callable[[str], None] | None = None
+    ) -> None:
+        self.path = Path(directory) / LOCK_NAME
+        self.command = command
+        self.log = log or (lambda _message: None)
+        self.fd: int | None = None
+
+    def __enter__(self) -> OutputLock:
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as error:
+                raise OutputError(
+                    f"{self.path}: cannot create the lock file ({error.strerror}); "
+                    "choose another --out"
+                ) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = _holder(fd)
+                os.close(fd)
+                raise LockError(
+                    f"{self.path.parent} is in use by process {holder.get('pid', '?')} "
+                    f"({holder.get('command', 'another run')}); wait for it to finish or "
+                    "choose another --out"
+                ) from None
+            # The file may have been released and unlinked between open and flock.
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        stale = _holder(fd)
+        if stale:
+            self.log(
+                f"took over the lock left by process {stale.get('pid', '?')} "
+                f"({stale.get('command', '?')}), which no longer holds it"
+            )
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, json.dumps({"pid": os.getpid(), "command": self.command}).encode(), 0)
+        self.fd = fd
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.fd is None:
+            return
+        try:
+            self.path.unlink(missing_ok=True)
+        finally:
+            os.close(self.fd)
+            self.fd = None
