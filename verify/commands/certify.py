@@ -77,6 +77,8 @@ def build_config(args):
     """The :class:`~verify.campaign.CampaignConfig` of the command line."""
     from verify.campaign import DEFAULT_CHUNK_SIZE, DEFAULT_ORACLES, CampaignConfig
     from verify.config import default_parameter_sets, load_parameter_sets
+    from verify.oracles import ORACLES
+    from verify.parameters import ConfigError
 
     sets = load_parameter_sets(args.config) if args.config else default_parameter_sets()
     samples = args.samples
@@ -85,6 +87,9 @@ def build_config(args):
     oracles = DEFAULT_ORACLES
     if args.oracles:
         oracles = tuple(name.strip() for name in args.oracles.split(",") if name.strip())
+    unknown = [name for name in oracles if name not in ORACLES]
+    if unknown:
+        raise ConfigError(f"--oracles: unknown oracle(s) {unknown}; available: {list(ORACLES)}")
     return CampaignConfig(
         parameter_sets=tuple(sets),
         samples=samples,

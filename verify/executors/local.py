@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -19,10 +20,13 @@ SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS
 def _init_worker(parent: int) -> None:
     """Runs in each worker before any task (and so before numpy or a solver is imported).
 
-    Limits thread pools, and starts a watchdog that ends the worker when the campaign
-    process disappears: a hard-killed run (SIGKILL) leaves no orphan workers behind (they
-    would otherwise wait forever on the task queue, whose other end their siblings hold).
+    Limits thread pools, ignores Ctrl-C (the terminal sends it to the whole process group;
+    the campaign process handles it, commits and stops the pool, without a traceback from
+    every worker), and starts a watchdog that ends the worker when the campaign process
+    disappears: a hard-killed run (SIGKILL) leaves no orphan workers behind (they would
+    otherwise wait forever on the task queue, whose other end their siblings hold).
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     for name in SINGLE_THREAD_ENV:
         os.environ.setdefault(name, "1")
 
