@@ -11,7 +11,7 @@ import sys
 import time
 
 import verify.oracles
-from verify.cli import main
+from verify.commands import main
 from verify.oracles.dense_time import DenseTimeOracle
 
 #: Seconds added to every solve.

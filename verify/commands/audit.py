@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from verify.cli import count, seed
+from verify.commands.options import count, seed
 
 #: ``--out`` must already hold a campaign: audit creates nothing.
 MAKES_OUT_DIR = True

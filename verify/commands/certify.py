@@ -15,7 +15,7 @@ import signal
 import sys
 from pathlib import Path
 
-from verify.cli import count, seed
+from verify.commands.options import count, seed
 
 #: States per parameter set of the default run and of --quick. The default campaign (18 sets,
 #: three oracles, 3600 states) took about 3-5 minutes on the 2-core development machine
