@@ -117,6 +117,8 @@ def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
     deeply nested TOML, a bad field -- is a :class:`ConfigError` naming the file.
     """
     path = Path(path)
+    if "\x00" in str(path):
+        raise ConfigError(f"{str(path)!r}: a file name cannot hold a NUL character")
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory, not a configuration file")
     try:

@@ -32,6 +32,8 @@ class LockError(OutputError):
 
 def check_out_dir(path: Path) -> None:
     """Refuse an ``--out`` that is not, and cannot become, a writable directory (no writes)."""
+    if "\x00" in str(path):
+        raise OutputError(f"--out {str(path)!r}: a directory name cannot hold a NUL character")
     if path.exists() and not path.is_dir():
         raise OutputError(f"--out {path}: exists and is not a directory; choose a directory")
     ancestor = path

@@ -17,6 +17,10 @@ FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
 #: The longest stopping horizon ``N*`` a campaign accepts: the horizon oracles solve a
 #: problem of ``N*`` (or a few times ``N*``) steps per state.
 MAX_STOPPING_STEPS = 10_000
+#: The smallest ``dq_max / (ddq_max dt)`` a campaign accepts: below it one step's velocity
+#: change dwarfs the velocity limit, and the sampler's states beyond the limits (offsets of
+#: ``margin / dt``) are lost in rounding.
+MIN_STOPPING_STEPS = 1e-6
 
 
 class ConfigError(ValueError):
@@ -57,7 +61,8 @@ class ParameterSet:
 
         The campaign needs ``ddq_max dt^2`` (one step's travel), ``dq_max^2 / ddq_max`` (the
         braking distance of (8)-(9)) and ``N*`` (:attr:`stopping_steps`) to be finite,
-        positive and ``N* <= MAX_STOPPING_STEPS``, and Algorithm 3 to return finite bounds at
+        positive, ``MIN_STOPPING_STEPS <= dq_max / (ddq_max dt) <= MAX_STOPPING_STEPS``, and
+        Algorithm 3 to return finite bounds at
         the corners of the state box.
         """
         where = f"parameter set {self.name!r}"
@@ -74,6 +79,11 @@ class ParameterSet:
             raise ConfigError(
                 f"{where}: dq_max / (ddq_max dt) = {steps:g} steps to stop, more than "
                 f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
+            )
+        if steps < MIN_STOPPING_STEPS:
+            raise ConfigError(
+                f"{where}: dq_max / (ddq_max dt) = {steps:g}: one step changes the velocity by "
+                f"more than {1 / MIN_STOPPING_STEPS:g} times dq_max; lower dt"
             )
         q = np.array(
             [self.q_min, self.q_min, self.q_max, self.q_max, 0.5 * (self.q_min + self.q_max)]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sqlite3
 import subprocess
 import sys
@@ -321,7 +322,8 @@ def test_certificate_records_provenance(certified):
     data = json.loads((certified / "certificate.json").read_text())
     provenance = data["provenance"]
     assert provenance["project"] == "viability-bounds" and provenance["version"] == "0.1.0"
-    assert {"casadi", "cvxpy", "clarabel", "numpy"} <= set(provenance["solvers"])
+    assert {"casadi", "cvxpy", "clarabel", "numpy", "ipopt"} <= set(provenance["solvers"])
+    assert re.fullmatch(r"\d+\.\d+\.\d+", provenance["solvers"]["ipopt"])
     import numpy
 
     assert provenance["solvers"]["numpy"] == numpy.__version__

@@ -9,13 +9,16 @@ and the digest of the store the certificate was built from
 from __future__ import annotations
 
 import importlib.metadata
+import importlib.util
+import re
 import subprocess
 from pathlib import Path
 
 #: The distribution of this project (its version goes into the certificate).
 PROJECT = "viability-bounds"
-#: Distributions whose versions decide the numbers: the solvers and numpy.
-SOLVERS = ("casadi", "ipopt", "cyipopt", "cvxpy", "clarabel", "numpy")
+#: Distributions whose versions decide the numbers: the solvers and numpy (Ipopt is not a
+#: distribution of its own: :func:`ipopt_version` reads the library CasADi bundles).
+SOLVERS = ("casadi", "cvxpy", "clarabel", "numpy")
 
 
 def _version(distribution: str) -> str | None:
@@ -23,6 +26,21 @@ def _version(distribution: str) -> str | None:
         return importlib.metadata.version(distribution)
     except importlib.metadata.PackageNotFoundError:
         return None
+
+
+def ipopt_version() -> str | None:
+    """The version of the Ipopt library bundled with CasADi, from its file name
+    (``libipopt.so.3.14.19``, ``libipopt.3.14.19.dylib``); ``None`` if there is none."""
+    spec = importlib.util.find_spec("casadi")
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    versions = []
+    for directory in spec.submodule_search_locations:
+        for path in Path(directory).glob("libipopt*"):
+            match = re.fullmatch(r"libipopt(?:\.so)?\.(\d+\.\d+\.\d+)(?:\.dylib)?", path.name)
+            if match:
+                versions.append(tuple(int(x) for x in match.group(1).split(".")))
+    return ".".join(map(str, max(versions))) if versions else None
 
 
 def source_commit() -> str | None:
@@ -52,6 +70,7 @@ def provenance(store_digest: str) -> dict:
     commit = source_commit()
     if commit is not None:
         out["commit"] = commit
-    out["solvers"] = {name: v for name in SOLVERS if (v := _version(name)) is not None}
+    solvers = {name: _version(name) for name in SOLVERS} | {"ipopt": ipopt_version()}
+    out["solvers"] = {name: v for name, v in sorted(solvers.items()) if v is not None}
     out["store_digest"] = store_digest
     return out

@@ -17,7 +17,13 @@ import importlib
 import sys
 from pathlib import Path
 
-from verify.commands.options import EXIT_CODES, INTERRUPTED, USAGE_ERROR, ArgumentParser
+from verify.commands.options import (
+    EXIT_CODES,
+    INTERRUPTED,
+    USAGE_ERROR,
+    ArgumentParser,
+    one_line,
+)
 
 #: name -> (module under verify.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -54,7 +60,7 @@ def _command_module(module: str):
 
 
 def _one_line(error: BaseException) -> str:
-    return " ".join((str(error) or type(error).__name__).split())
+    return one_line(str(error) or type(error).__name__)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -80,7 +86,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as error:
         where = f"{error.filename}: " if error.filename else ""
         print(
-            f"{args.command}: error: {where}{error.strerror or _one_line(error)}", file=sys.stderr
+            f"{args.command}: error: {one_line(where)}{error.strerror or _one_line(error)}",
+            file=sys.stderr,
         )
     except KeyboardInterrupt:
         print(f"{args.command}: interrupted", file=sys.stderr)

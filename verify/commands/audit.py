@@ -109,7 +109,7 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
     stored = {(r.parameter_set, r.state_index, r.oracle): r for r in rows}
     chosen = _draw(rows, k, rng_seed)
     oracles = list(config["oracles"])
-    stats = {o: {"n": 0, "dlb": 0.0, "dub": 0.0, "bad": []} for o in oracles}
+    stats = {o: {"n": 0, "dlb": 0.0, "dub": 0.0, "tol": 0.0, "bad": []} for o in oracles}
     bar = Progress(len(chosen), progress, desc="audit")
     for name, i in chosen:
         options = config["oracle_options"][name]
@@ -127,6 +127,7 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
             old = stored.get((name, i, solve.oracle))
             tol = tolerances.get((name, solve.oracle), (math.nan, ""))[0]
             tol = tol if math.isfinite(tol) else 0.0
+            s["tol"] = max(s["tol"], tol)
             if old is None or old.status != solve.status:
                 s["bad"].append(f"({name}, state {i}): status {solve.status!r}")
                 continue
@@ -142,7 +143,7 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
         verdict = "ok" if not s["bad"] else "FAIL"
         lines.append(
             f"{verdict} re-solve {o}: {s['n']} states, max |dlb| {s['dlb']:.3g}, "
-            f"max |dub| {s['dub']:.3g} (within the oracle's tolerance), "
+            f"max |dub| {s['dub']:.3g} (tolerance <= {s['tol']:.3g}), "
             f"{len(s['bad'])} disagree" + (f": {'; '.join(s['bad'][:NAMED])}" if s["bad"] else "")
         )
     return lines

@@ -16,10 +16,18 @@ USAGE_ERROR = 2
 INTERRUPTED = 130
 
 
+def one_line(text: str) -> str:
+    """``text`` as one printable line: whitespace runs become one space, and every other
+    character that is not printable (line and record separators included) its escape."""
+    text = " ".join(text.split())
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """argparse with a one-line error: ``PROG: error: MESSAGE (see PROG --help)``, exit 2."""
 
     def error(self, message: str):
+        message = one_line(message)
         self.exit(USAGE_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
