@@ -78,7 +78,8 @@ def _check_table(path, index: int, table) -> ParameterSet:
     try:
         return ParameterSet(**{field: table[field] for field in FIELDS})
     except ConfigError as error:  # anything ParameterSet checks beyond the above
-        raise ConfigError(f"{where}: {error}") from None
+        detail = str(error).removeprefix(f"parameter set {name!r}: ")
+        raise ConfigError(f"{where}: {detail}") from None
 
 
 def check_unique(sets: list[ParameterSet], where: str = "parameter sets") -> list[ParameterSet]:
