@@ -247,6 +247,12 @@ class CampaignStore:
                 f"{self.path}: the database is corrupted (integrity check failed); "
                 "rerun without --resume to start over"
             )
+        tables = {r[0] for r in self.connection.execute("SELECT name FROM sqlite_master")}
+        if pragma("application_id") != APPLICATION_ID and {"meta", "results"} <= tables:
+            raise StoreError(
+                f"{self.path}: a campaign store of an older, unversioned schema; "
+                "rerun without --resume to start over"
+            )
         if pragma("application_id") != APPLICATION_ID:
             raise StoreError(
                 f"{self.path}: an SQLite database that is not a campaign store; "

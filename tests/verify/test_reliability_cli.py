@@ -217,6 +217,12 @@ def _damage(store: Path, case: str) -> None:
         store.unlink()
         with sqlite3.connect(store) as connection:
             connection.execute("CREATE TABLE results (x)")
+    elif case == "unversioned":  # the tables of a store written before schema versions
+        store.unlink()
+        with sqlite3.connect(store) as connection:
+            connection.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+            connection.execute("CREATE TABLE results (parameter_set TEXT, state_index INTEGER)")
+            connection.execute("INSERT INTO meta VALUES ('config', '{}')")
     elif case == "old_schema":
         with sqlite3.connect(store) as connection:
             connection.execute("PRAGMA user_version = 1")
@@ -232,6 +238,7 @@ def _damage(store: Path, case: str) -> None:
         ("empty", "an empty file"),
         ("directory", "not a regular file"),
         ("foreign", "an SQLite database that is not a campaign store"),
+        ("unversioned", "a campaign store of an older, unversioned schema"),
         ("old_schema", "store schema version 1, this code reads 2"),
     ],
 )

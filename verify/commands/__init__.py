@@ -76,6 +76,9 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as done:  # --help, or a usage error already printed on one line
         return done.code if isinstance(done.code, int) else USAGE_ERROR
+    except KeyboardInterrupt:
+        print("python -m verify: interrupted", file=sys.stderr)
+        return INTERRUPTED
     module = _command_module(args.module)
     try:
         if not getattr(module, "MAKES_OUT_DIR", False):
