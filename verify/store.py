@@ -30,7 +30,8 @@ import hashlib
 import json
 import math
 import sqlite3
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -237,8 +238,16 @@ class CampaignStore:
             else:
                 self._check_schema()
 
-    def _errors(self, action: str):
-        return _StoreErrors(self.path, action)
+    @contextmanager
+    def _errors(self, action: str) -> Iterator[None]:
+        """An :class:`sqlite3.Error` inside the block becomes a :class:`StoreError`."""
+        try:
+            yield
+        except sqlite3.Error as error:
+            raise StoreError(
+                f"{self.path}: cannot {action} the store ({error}); "
+                "rerun without --resume to start over"
+            ) from None
 
     def _check_schema(self) -> None:
         pragma = lambda name: self.connection.execute(f"PRAGMA {name}").fetchone()[0]  # noqa: E731
@@ -459,21 +468,3 @@ class CampaignStore:
         for key, (value, justification) in sorted(self.tolerances().items()):
             h.update(json.dumps([*key, _to_sql(value), justification]).encode())
         return h.hexdigest()
-
-
-class _StoreErrors:
-    """Context manager: an :class:`sqlite3.Error` becomes a :class:`StoreError` naming the file."""
-
-    def __init__(self, path: Path, action: str) -> None:
-        self.path, self.action = path, action
-
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, kind, error, traceback) -> bool:
-        if kind is not None and issubclass(kind, sqlite3.Error):
-            raise StoreError(
-                f"{self.path}: cannot {self.action} the store ({error}); "
-                "rerun without --resume to start over"
-            ) from None
-        return False

@@ -8,7 +8,15 @@ import sqlite3
 import pytest
 
 from verify.parameters import ConfigError
-from verify.store import STORE_NAME, CampaignStore, ResultRow, config_differences
+from verify.store import (
+    APPLICATION_ID,
+    SCHEMA_VERSION,
+    STORE_NAME,
+    CampaignStore,
+    ResultRow,
+    StoreError,
+    config_differences,
+)
 
 CONFIG = {"seed": 0, "samples": 3, "oracles": ["a"], "oracle_options": {"s": {"a": {"n": 4}}}}
 
@@ -104,3 +112,48 @@ def test_config_differences():
         'a: stored 1, requested "<absent>"',
         'b: stored "<absent>", requested 1',
     ]
+
+
+def test_schema_version_and_application_id(tmp_path):
+    CampaignStore.open(tmp_path, CONFIG, resume=False).close()
+    with sqlite3.connect(tmp_path / STORE_NAME) as connection:
+        assert connection.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
+        assert connection.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
+        meta = dict(connection.execute("SELECT key, value FROM meta"))
+    assert meta["schema_version"] == str(SCHEMA_VERSION)
+
+
+def test_complete_tasks_needs_every_row(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tasks(
+            [("s#0000", "s", [row(0), row(1)]), ("s#0001", "s", [row(2, task="s#0001")])]
+        )
+        assert store.complete_tasks({"s#0000": 2, "s#0001": 1}) == ({"s#0000", "s#0001"}, [])
+        # a configuration that expects more rows per task (another oracle) completes nothing
+        assert store.complete_tasks({"s#0000": 4, "s#0001": 2}) == (set(), ["s#0000", "s#0001"])
+        store.connection.execute("DELETE FROM results WHERE state_index = 1")
+        assert store.complete_tasks({"s#0000": 2, "s#0001": 1}) == ({"s#0001"}, ["s#0000"])
+
+
+def test_edited_rows_are_named(tmp_path):
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tasks([("s#0000", "s", [row(i) for i in range(8)])])
+        store.connection.execute("UPDATE results SET ub = 2.0 WHERE state_index >= 1")
+        store.connection.execute("UPDATE results SET solve_time = 9.0 WHERE state_index = 0")
+        with pytest.raises(StoreError) as error:
+            store.rows()
+    assert str(error.value) == (
+        f"{tmp_path / STORE_NAME}: 7 row(s) do not match their digest (edited outside the "
+        "campaign): (s, state 1, a), (s, state 2, a), (s, state 3, a), (s, state 4, a), "
+        "(s, state 5, a) and 2 more; rerun without --resume"
+    )
+
+
+def test_store_digest_ignores_solve_times_only(tmp_path):
+    digests = []
+    for k, (time, lb) in enumerate([(0.01, -1.0), (5.0, -1.0), (0.01, -0.5)]):
+        (tmp_path / str(k)).mkdir()
+        with CampaignStore.open(tmp_path / str(k), CONFIG, resume=False) as store:
+            store.write_tasks([("s#0000", "s", [row(0, lb=lb, solve_time=time), row(1)])])
+            digests.append(store.digest())
+    assert digests[0] == digests[1] != digests[2]
