@@ -15,6 +15,7 @@ disagrees, 2 when the store or certificate cannot be read):
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,7 +42,8 @@ def add_arguments(parser) -> None:
 def _campaign(store):
     """Parameter sets, samples and closed forms of the stored configuration."""
     from verify.campaign.rows import closed_form
-    from verify.parameters import ConfigError, ParameterSet
+    from verify.config import parse_parameter_sets
+    from verify.parameters import ConfigError
     from verify.sampler import sample_states
     from verify.store import StoreError
 
@@ -49,7 +51,7 @@ def _campaign(store):
     if config is None:
         raise StoreError(f"{store.path}: the store has no campaign configuration")
     try:
-        sets = [ParameterSet.from_dict(d) for d in config["parameter_sets"]]
+        sets = parse_parameter_sets({"parameter_sets": config["parameter_sets"]}, store.path)
         samples = {p.name: sample_states(p, config["samples"], config["seed"]) for p in sets}
     except (KeyError, TypeError, ConfigError) as error:
         raise StoreError(f"{store.path}: unreadable campaign configuration ({error})") from None
@@ -97,9 +99,29 @@ def _draw(rows, k: int, rng_seed: int) -> list[tuple[str, int]]:
     return [states[i] for i in sorted(chosen)]
 
 
-def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> list[str]:
-    """Re-solve ``k`` stored states with every oracle; one line per oracle (prefixed by
-    ``ok``/``FAIL``)."""
+@dataclass
+class ReSolved:
+    """One oracle's re-solves: how many, the largest differences, the disagreements."""
+
+    oracle: str
+    n: int = 0
+    max_dlb: float = 0.0
+    max_dub: float = 0.0
+    tolerance: float = 0.0
+    disagreements: list[str] = field(default_factory=list)
+
+    def line(self) -> str:
+        bad = self.disagreements
+        return (
+            f"{'FAIL' if bad else 'ok'} re-solve {self.oracle}: {self.n} states, "
+            f"max |dlb| {self.max_dlb:.3g}, max |dub| {self.max_dub:.3g} "
+            f"(tolerance <= {self.tolerance:.3g}), {len(bad)} disagree"
+            + (f": {'; '.join(bad[:NAMED])}" if bad else "")
+        )
+
+
+def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> list[ReSolved]:
+    """Re-solve ``k`` stored states (drawn with ``rng_seed``) with every oracle."""
     from verify.campaign.progress import Progress
     from verify.campaign.tasks import Task
     from verify.campaign.worker import run_task
@@ -109,7 +131,7 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
     stored = {(r.parameter_set, r.state_index, r.oracle): r for r in rows}
     chosen = _draw(rows, k, rng_seed)
     oracles = list(config["oracles"])
-    stats = {o: {"n": 0, "dlb": 0.0, "dub": 0.0, "tol": 0.0, "bad": []} for o in oracles}
+    checks = {o: ReSolved(o) for o in oracles}
     bar = Progress(len(chosen), progress, desc="audit")
     for name, i in chosen:
         options = config["oracle_options"][name]
@@ -122,31 +144,25 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
             (float(samples[name].dq[i]),),
         )
         for solve in run_task(task).solves:
-            s = stats[solve.oracle]
-            s["n"] += 1
+            check = checks[solve.oracle]
+            check.n += 1
             old = stored.get((name, i, solve.oracle))
             tol = tolerances.get((name, solve.oracle), (math.nan, ""))[0]
             tol = tol if math.isfinite(tol) else 0.0
-            s["tol"] = max(s["tol"], tol)
+            check.tolerance = max(check.tolerance, tol)
             if old is None or old.status != solve.status:
-                s["bad"].append(f"({name}, state {i}): status {solve.status!r}")
+                check.disagreements.append(f"({name}, state {i}): status {solve.status!r}")
                 continue
             if solve.status == OK:
                 dlb, dub = abs(solve.lb - old.lb), abs(solve.ub - old.ub)
-                s["dlb"], s["dub"] = max(s["dlb"], dlb), max(s["dub"], dub)
+                check.max_dlb, check.max_dub = max(check.max_dlb, dlb), max(check.max_dub, dub)
                 if not (dlb <= tol and dub <= tol):
-                    s["bad"].append(f"({name}, state {i}): |dlb| {dlb:.3g}, |dub| {dub:.3g}")
+                    check.disagreements.append(
+                        f"({name}, state {i}): |dlb| {dlb:.3g}, |dub| {dub:.3g}"
+                    )
         bar.update(1, name)
     bar.close()
-    lines = []
-    for o, s in stats.items():
-        verdict = "ok" if not s["bad"] else "FAIL"
-        lines.append(
-            f"{verdict} re-solve {o}: {s['n']} states, max |dlb| {s['dlb']:.3g}, "
-            f"max |dub| {s['dub']:.3g} (tolerance <= {s['tol']:.3g}), "
-            f"{len(s['bad'])} disagree" + (f": {'; '.join(s['bad'][:NAMED])}" if s["bad"] else "")
-        )
-    return lines
+    return list(checks.values())
 
 
 def run(args) -> int:
@@ -169,7 +185,7 @@ def run(args) -> int:
             check_certificate(certificate_from_store(store, sets, samples, closed), written),
         ]
         lines = [f"{'ok' if good else 'FAIL'} {line}" for good, line in checks]
-        lines += resolve(
+        resolved = resolve(
             config,
             sets,
             samples,
@@ -179,6 +195,7 @@ def run(args) -> int:
             args.seed,
             not args.no_progress,
         )
+        lines += [check.line() for check in resolved]
     for line in lines:
         print(f"audit: {line}")
     agree = all(line.startswith("ok") for line in lines)
