@@ -15,12 +15,15 @@ import numpy as np
 from core import JointLimits, acc_bounds, satisfies_discretization_condition
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
-#: The longest stopping horizon ``N*`` a campaign accepts: the horizon oracles solve a
-#: problem of ``N*`` (or a few times ``N*``) steps per state.
-MAX_STOPPING_STEPS = 10_000
-#: The smallest ``dq_max / (ddq_max dt)`` a campaign accepts: below it one step's velocity
-#: change dwarfs the velocity limit, and the sampler's states beyond the limits (offsets of
-#: ``margin / dt``) are lost in rounding.
+#: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
+#: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
+#: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
+#: limit) stays resolvable in double precision; outside them it silently need not.
+MAX_ABS_POSITION = 1e6
+RATE_RANGE = (1e-6, 1e6)  # dq_max and ddq_max
+DT_RANGE = (1e-6, 10.0)
+#: The smallest ``dq_max / (ddq_max dt)`` accepted: below it one step's velocity change
+#: dwarfs the velocity limit, and the sampler's states just beyond it round onto it.
 MIN_STOPPING_STEPS = 1e-6
 
 
@@ -63,29 +66,25 @@ class ParameterSet:
         self._check_scale()
 
     def _check_scale(self) -> None:
-        """Refuse limits whose derived quantities overflow or underflow in double precision.
-
-        The campaign needs ``ddq_max dt^2`` (one step's travel), ``dq_max^2 / ddq_max`` (the
-        braking distance of (8)-(9)) and ``N*`` (:attr:`stopping_steps`) to be finite,
-        positive, ``MIN_STOPPING_STEPS <= dq_max / (ddq_max dt) <= MAX_STOPPING_STEPS``, and
-        Algorithm 3 to return finite bounds at
-        the corners of the state box.
-        """
+        """Refuse limits outside the supported magnitudes (:data:`MAX_ABS_POSITION`,
+        :data:`RATE_RANGE`, :data:`DT_RANGE`, :data:`MIN_STOPPING_STEPS`), and limits on which
+        Algorithm 3 is not finite at the corners of the state box."""
         where = f"parameter set {self.name!r}"
-        step = self.ddq_max * self.dt * self.dt
-        braking = self.dq_max * self.dq_max / self.ddq_max
-        span = self.q_max - self.q_min
-        if not all(math.isfinite(x) and x > 0.0 for x in (step, braking, span)):
-            raise ConfigError(
-                f"{where}: limits out of the representable range (ddq_max dt^2 = {step:g}, "
-                f"dq_max^2 / ddq_max = {braking:g}, q_max - q_min = {span:g}); rescale the units"
-            )
+        ranges = {
+            "q_min": (-MAX_ABS_POSITION, MAX_ABS_POSITION),
+            "q_max": (-MAX_ABS_POSITION, MAX_ABS_POSITION),
+            "dq_max": RATE_RANGE,
+            "ddq_max": RATE_RANGE,
+            "dt": DT_RANGE,
+        }
+        for field, (low, high) in ranges.items():
+            value = getattr(self, field)
+            if not low <= value <= high:
+                raise ConfigError(
+                    f"{where}: field {field!r} = {value:g} is outside the supported range "
+                    f"[{low:g}, {high:g}]; rescale the units"
+                )
         steps = self.dq_max / (self.ddq_max * self.dt)
-        if not steps <= MAX_STOPPING_STEPS:
-            raise ConfigError(
-                f"{where}: dq_max / (ddq_max dt) = {steps:g} steps to stop, more than "
-                f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
-            )
         if steps < MIN_STOPPING_STEPS:
             raise ConfigError(
                 f"{where}: dq_max / (ddq_max dt) = {steps:g}: one step changes the velocity by "

@@ -132,7 +132,7 @@ def _bad_configs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
     tiny_dt = tmp_path / "tiny_dt.toml"
     tiny_dt.write_text(FIG3.replace("dt = 0.1", "dt = 1e-300"))
     long_horizon = tmp_path / "long_horizon.toml"
-    long_horizon.write_text(FIG3.replace("dt = 0.1", "dt = 1e-6"))
+    long_horizon.write_text(FIG3.replace("dt = 0.1", "dt = 1e-5"))
     negative = tmp_path / "negative.toml"
     negative.write_text(FIG3.replace("dq_max = 2.0", "dq_max = -2.0"))
     return {
@@ -141,9 +141,9 @@ def _bad_configs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
         "nested": (nested, "invalid TOML: nested too deeply"),
         "binary": (binary, "not a UTF-8 text file (byte 128)"),
         "latin1": (latin, "not a UTF-8 text file"),
-        "huge": (huge, "limits out of the representable range"),
-        "tiny_dt": (tiny_dt, "ddq_max dt^2 = 0"),
-        "long_horizon": (long_horizon, "steps to stop, more than 10000; raise dt or ddq_max"),
+        "huge": (huge, "field 'q_min' = -1e+200 is outside the supported range [-1e+06, 1e+06]"),
+        "tiny_dt": (tiny_dt, "field 'dt' = 1e-300 is outside the supported range [1e-06, 10]"),
+        "long_horizon": (long_horizon, "more than the horizon oracles' 10000; raise dt or ddq_max"),
         "negative": (negative, "parameter_sets[0] (name 'fig3'): field 'dq_max' must be positive"),
     }
 
@@ -165,7 +165,8 @@ def _bad_configs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
 def test_bad_config_exit_2_names_file_and_creates_nothing(tmp_path, capsys, case):
     path, needle = _bad_configs(tmp_path)[case]
     out = tmp_path / "new"
-    assert cli.main(argv(out, path)) == 2
+    horizon = ["--oracles", "ipopt"] if case == "long_horizon" else []  # N* limits them only
+    assert cli.main(argv(out, path, *horizon)) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert err.startswith(f"certify: error: {path}") and needle in err

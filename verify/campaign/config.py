@@ -21,6 +21,9 @@ HORIZON_OPTION = "n_steps"
 HORIZON_FACTOR_OUTSIDE_11 = 4
 #: States per task.
 DEFAULT_CHUNK_SIZE = 20
+#: The longest stopping horizon ``N*`` a campaign with horizon oracles accepts: they solve
+#: a problem of ``N*`` steps (``horizon_factor N*`` outside (11)) per state.
+MAX_STOPPING_STEPS = 10_000
 
 CONFIG_VERSION = 1
 
@@ -68,6 +71,14 @@ class CampaignConfig:
             raise ConfigError(f"chunk size must be >= 1, got {self.chunk_size}")
         if not self.oracles or len(set(self.oracles)) != len(self.oracles):
             raise ConfigError(f"oracles must be distinct and non-empty, got {self.oracles}")
+        if any(o in HORIZON_ORACLES for o in self.oracles):
+            for p in self.parameter_sets:
+                if p.stopping_steps > MAX_STOPPING_STEPS:
+                    raise ConfigError(
+                        f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop "
+                        f"(dq_max / (ddq_max dt) + 2), more than the horizon oracles' "
+                        f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
+                    )
 
     def options_for(self, params: ParameterSet, oracle: str) -> dict:
         """Options of ``oracle`` on ``params``: the horizon for horizon oracles, then extras.

@@ -90,13 +90,16 @@ def build_config(args):
     unknown = [name for name in oracles if name not in ORACLES]
     if unknown:
         raise ConfigError(f"--oracles: unknown oracle(s) {unknown}; available: {list(ORACLES)}")
-    return CampaignConfig(
-        parameter_sets=tuple(sets),
-        samples=samples,
-        seed=args.seed,
-        oracles=oracles,
-        chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
-    )
+    try:
+        return CampaignConfig(
+            parameter_sets=tuple(sets),
+            samples=samples,
+            seed=args.seed,
+            oracles=oracles,
+            chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
+        )
+    except ConfigError as error:  # a set's horizon: name the file it came from
+        raise ConfigError(f"{args.config}: {error}" if args.config else str(error)) from None
 
 
 def _terminate(signum, frame) -> None:
