@@ -181,3 +181,44 @@ def test_interrupt_exits_130_with_one_line(tmp_path, config):
         "--resume (and the same options) to continue"
     )
     assert not (out / LOCK_NAME).exists()
+
+
+def test_ctrl_c_to_the_process_group_with_a_worker_pool(tmp_path, config):
+    """A terminal's Ctrl-C reaches every worker too: they ignore it, the run exits 130 with
+    its one line and no worker prints a traceback."""
+    out = tmp_path / "out"
+    command = [
+        sys.executable,
+        "-m",
+        "verify",
+        "certify",
+        "--out",
+        str(out),
+        "--config",
+        str(config),
+        "--samples",
+        "2000",
+        "--chunk-size",
+        "5",
+        "--workers",
+        "2",
+        "--oracles",
+        "dense",
+        "--no-progress",
+    ]
+    process = subprocess.Popen(
+        command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True
+    )
+    try:
+        wait_for(process, out)
+        time.sleep(1.0)  # the pool is up and solving
+        os.killpg(process.pid, signal.SIGINT)
+        _, stderr = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    text = stderr.decode()
+    assert process.returncode == 130, text
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text
+    assert text.strip().splitlines()[-1].startswith("certify: interrupted; finished tasks are in")
