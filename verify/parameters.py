@@ -12,9 +12,19 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from core import JointLimits, satisfies_discretization_condition
+from core import JointLimits, acc_bounds, satisfies_discretization_condition
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
+#: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
+#: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
+#: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
+#: limit) stays resolvable in double precision; outside them it silently need not.
+MAX_ABS_POSITION = 1e6
+RATE_RANGE = (1e-6, 1e6)  # dq_max and ddq_max
+DT_RANGE = (1e-6, 10.0)
+#: The smallest ``dq_max / (ddq_max dt)`` accepted: below it one step's velocity change
+#: dwarfs the velocity limit, and the sampler's states just beyond it round onto it.
+MIN_STOPPING_STEPS = 1e-6
 
 
 def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) -> JointLimits:
@@ -53,6 +63,47 @@ class ParameterSet:
             self.limits  # noqa: B018 - validates the limits
         except ValueError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
+        self._check_scale()
+
+    def _check_scale(self) -> None:
+        """Refuse limits outside the supported magnitudes (:data:`MAX_ABS_POSITION`,
+        :data:`RATE_RANGE`, :data:`DT_RANGE`, :data:`MIN_STOPPING_STEPS`), and limits on which
+        Algorithm 3 is not finite at the corners of the state box."""
+        where = f"parameter set {self.name!r}"
+        ranges = {
+            "q_min": (-MAX_ABS_POSITION, MAX_ABS_POSITION),
+            "q_max": (-MAX_ABS_POSITION, MAX_ABS_POSITION),
+            "dq_max": RATE_RANGE,
+            "ddq_max": RATE_RANGE,
+            "dt": DT_RANGE,
+        }
+        for field, (low, high) in ranges.items():
+            value = getattr(self, field)
+            if not low <= value <= high:
+                raise ConfigError(
+                    f"{where}: field {field!r} = {value:g} is outside the supported range "
+                    f"[{low:g}, {high:g}]; rescale the units"
+                )
+        steps = self.dq_max / (self.ddq_max * self.dt)
+        if steps < MIN_STOPPING_STEPS:
+            raise ConfigError(
+                f"{where}: dq_max / (ddq_max dt) = {steps:g}: one step changes the velocity by "
+                f"more than {1 / MIN_STOPPING_STEPS:g} times dq_max; lower dt"
+            )
+        q = np.array(
+            [self.q_min, self.q_min, self.q_max, self.q_max, 0.5 * (self.q_min + self.q_max)]
+        )
+        dq = np.array([-self.dq_max, self.dq_max, -self.dq_max, self.dq_max, 0.0])
+        try:
+            with np.errstate(all="ignore"):
+                lb, ub = acc_bounds(q[:, None], dq[:, None], self.limits, self.dt)
+        except (ValueError, ArithmeticError) as error:
+            raise ConfigError(f"{where}: Algorithm 3 fails on these limits ({error})") from None
+        if not (np.isfinite(lb).all() and np.isfinite(ub).all()):
+            raise ConfigError(
+                f"{where}: Algorithm 3 is not finite at the corners of the state box; "
+                "rescale the units"
+            )
 
     def to_dict(self) -> dict:
         """The six fields, as a config file's ``[[parameter_sets]]`` table holds them."""
