@@ -19,6 +19,14 @@ from .acceleration_bounds import (
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
 from .exceptions import BoundsError, InvalidLimitsError, InvalidStateError
 from .limits import JointLimits
+from .robust import (
+    RobustAccBounds,
+    RobustAccBoundsCalculator,
+    robust_acc_bounds,
+    robust_acc_bounds_with_info,
+)
+from .robust_kernel import satisfies_robust_discretization_condition
+from .robust_model import EmptyRobustKernelError, ErrorBounds, InvalidErrorBoundsError
 from .viability import is_viable, satisfies_discretization_condition
 
 
@@ -35,9 +43,14 @@ __all__ = [
     "AccBoundsCalculator",
     "BoundsError",
     "Constraint",
+    "EmptyRobustKernelError",
+    "ErrorBounds",
+    "InvalidErrorBoundsError",
     "InvalidLimitsError",
     "InvalidStateError",
     "JointLimits",
+    "RobustAccBounds",
+    "RobustAccBoundsCalculator",
     "acc_bounds",
     "acc_bounds_from_torque",
     "acc_bounds_with_info",
@@ -45,5 +58,8 @@ __all__ = [
     "is_viable",
     "naive_acc_bounds",
     "resolve_empty_intervals",
+    "robust_acc_bounds",
+    "robust_acc_bounds_with_info",
     "satisfies_discretization_condition",
+    "satisfies_robust_discretization_condition",
 ]
