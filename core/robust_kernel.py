@@ -83,21 +83,20 @@ def empty_kernel_reasons(limits: JointLimits, dt, errors: ErrorBounds) -> dict[s
     up, down = -limits.ddq_min, limits.ddq_max
     span = limits.q_max - limits.q_min
     braking_cancelled = (acc_error >= up) | (acc_error >= down)
-    reasons = {
+    with np.errstate(divide="ignore", invalid="ignore"):
+        width = box_fit_width(limits, errors)
+    return {
         "the acceleration error E is at least the braking capability |ddq_min| or ddq_max": (
             braking_cancelled
+        ),
+        "the estimation box (2 eq x 2 edq) does not fit in the robust kernel": (
+            ~braking_cancelled & ~(width >= 2.0 * edq)
         ),
         "the velocity limit is below edq + E dt": limits.dq_max < edq + acc_error * dt,
         "the position range is below 2 eq + 2 edq dt + E dt^2": (
             span < 2.0 * eq + 2.0 * edq * dt + acc_error * dt * dt
         ),
     }
-    with np.errstate(divide="ignore", invalid="ignore"):
-        width = box_fit_width(limits, errors)
-    reasons["the estimation box (2 eq x 2 edq) does not fit in the robust kernel"] = (
-        ~braking_cancelled & ~(width >= 2.0 * edq)
-    )
-    return reasons
 
 
 def check_robust_kernel(limits: JointLimits, dt, errors: ErrorBounds) -> None:

@@ -6,15 +6,22 @@ cubic whose extrema are found from the roots of the velocity), and exact rationa
 arithmetic for the tightness argument. Deterministic under the ``ci`` profile.
 """
 
+import math
+import re
+from fractions import Fraction
+
 import core_reference as ref
 import numpy as np
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from core import (
     AccBoundsCalculator,
+    BoundsError,
     EmptyRobustKernelError,
     ErrorBounds,
+    InvalidErrorBoundsError,
     JointLimits,
     RobustAccBoundsCalculator,
     acc_bounds,
@@ -59,9 +66,16 @@ def error_fractions(draw):
 
 
 def errors_for(joint: ref.Joint, dt: float, fractions) -> ErrorBounds:
+    """Errors as fractions of the braking scales, capped by fractions of the limits (so that
+    the robust kernel is rarely empty: ``E dt`` and ``edq`` below ``dq_max / 4``, ``eq``
+    and ``E dt^2`` below a tenth of the range)."""
     brake = min(joint.brake_up, joint.brake_down)
+    span, dq_max = joint.q_max - joint.q_min, joint.dq_max
     f_acc, f_q, f_dq = fractions
-    return ErrorBounds(f_acc * brake, f_q * brake * dt * dt, f_dq * brake * dt)
+    acc_error = f_acc * min(brake, 0.25 * dq_max / dt, 0.1 * span / dt**2)
+    return ErrorBounds(
+        acc_error, f_q * min(brake * dt * dt, 0.1 * span), f_dq * min(brake * dt, 0.25 * dq_max)
+    )
 
 
 def state_in_box(joint: ref.Joint, a: float, b: float):
@@ -336,3 +350,185 @@ def test_robust_closed_loop_never_leaves_the_limits(seed, log_dt):
 def test_nominal_bounds_violate_the_limits_in_the_same_loops():
     worst_q, worst_v, _, _, _, _ = run_loop(0, 1e-2, False)
     assert worst_q > 1e-3 and worst_v > 1e-3, (worst_q, worst_v)
+
+
+# --------------------------------------------------------------------------------------------
+# Tightness: just beyond a robust bound, the worst case makes a violation unavoidable
+# --------------------------------------------------------------------------------------------
+
+
+def upper_violation_unavoidable(joint: ref.Joint, dt, q, dq, a, acc_error) -> bool:
+    """Exact (rational) check: from the true state ``(q, dq)``, command ``a`` for one step
+    under the constant error ``+E``, then any continuation: is ``q_max`` or ``dq_max`` violated?
+
+    Under ``e = +E`` a larger command never lowers a later position or velocity, so full
+    braking (``ddq_min`` every step, the acceleration ``ddq_min + E < 0`` throughout) is the
+    best continuation for the upper limits: if it violates them, every continuation does.
+    """
+    F = Fraction
+    q, dq, dt, q_max, dq_max = F(q), F(dq), F(dt), F(joint.q_max), F(joint.dq_max)
+    acc = F(a) + F(acc_error)
+    brake = -F(joint.ddq_min) - F(acc_error)
+    positions = [q + dt * dq + dt * dt * acc / 2]
+    if acc != 0 and 0 < -dq / acc < dt:
+        positions.append(q - dq * dq / (2 * acc))
+    p1, v1 = positions[0], dq + dt * acc
+    if max(positions) > q_max or v1 > dq_max:
+        return True
+    # Full braking from (p1, v1): the apex p1 + v1^2 / (2 brake) when still moving up.
+    return v1 > 0 and p1 + v1 * v1 / (2 * brake) > q_max
+
+
+@st.composite
+def near_limit_states(draw, joint: ref.Joint, brake: float):
+    """A state at a log-uniform distance below ``q_max``, moving at most as fast as (8) allows
+    with braking ``brake`` (sometimes exactly on that curve), or away from the limit."""
+    span = joint.q_max - joint.q_min
+    d = span * 10.0 ** draw(st.floats(-8.0, -1.0, allow_nan=False))
+    top = min(joint.dq_max, math.sqrt(2.0 * brake * d))
+    v = top if draw(st.booleans()) else -joint.dq_max + (top + joint.dq_max) * draw(unit())
+    return joint.q_max - d, v
+
+
+@given(joints(), error_fractions(), st.data(), st.booleans())
+def test_just_beyond_a_robust_bound_a_violation_is_unavoidable(joint_dt, fractions, data, lower):
+    """Upper bound: from the worst corner ``(q_hat + eq, dq_hat + edq)`` under ``e = +E``,
+    ``ub + delta`` violates whatever follows, ``ub - delta`` does not with full braking. The
+    lower bound is checked on the mirrored joint (``q -> -q``), written out by hand."""
+    joint, dt = joint_dt
+    side = joint.mirrored() if lower else joint
+    errors = errors_for(joint, dt, fractions)
+    acc_error, eq, edq = (float(x[0]) for x in errors.per_joint(1))
+    brake = -side.ddq_min - acc_error
+    assume(brake > 0.0)
+    q_corner, dq_corner = data.draw(near_limit_states(side, brake))
+    # The measured state whose worst corner toward this limit is the drawn state.
+    q_hat, dq_hat = q_corner - eq, dq_corner - edq
+    if lower:
+        q_hat, dq_hat = -q_hat, -dq_hat
+    try:
+        info = robust_acc_bounds_with_info(q_hat, dq_hat, limits_of(joint), dt, errors)
+    except EmptyRobustKernelError:
+        assume(False)
+    kinematic = -info.lower[:3, 0].max() if lower else info.upper[:3, 0].min()
+    # Informative only where a kinematic bound is active inside the acceleration limits.
+    assume(side.ddq_min < kinematic < side.ddq_max)
+    delta = 1e-7 * (side.acc_scale + abs(kinematic))
+    assume(kinematic + delta <= side.ddq_max and kinematic - delta >= side.ddq_min)
+    args = (side, dt, q_corner, dq_corner)
+    assert upper_violation_unavoidable(*args, kinematic + delta, acc_error)
+    assert not upper_violation_unavoidable(*args, kinematic - delta, acc_error)
+
+
+# --------------------------------------------------------------------------------------------
+# Validation and the kernel's emptiness
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"ddq": -1.0}, "ddq[0]"),
+        ({"q": [0.0, float("nan")]}, "q[1]"),
+        ({"dq": [0.1, 0.2, float("inf")]}, "dq[2]"),
+        ({"q": [[0.0]]}, "1-D"),
+        ({"dq": "fast"}, "numeric"),
+    ],
+)
+def test_invalid_error_bounds_name_field_and_joint(kwargs, message):
+    with pytest.raises(InvalidErrorBoundsError, match=re.escape(message)) as caught:
+        ErrorBounds(**kwargs)
+    assert isinstance(caught.value, BoundsError) and isinstance(caught.value, ValueError)
+
+
+def test_error_bounds_of_the_wrong_length_are_rejected():
+    limits = JointLimits([-1.0, -1.0], [1.0, 1.0], 2.0, 10.0)
+    with pytest.raises(InvalidErrorBoundsError, match="3 entries for 2 joints"):
+        robust_acc_bounds([0.0, 0.0], [0.0, 0.0], limits, 0.01, ErrorBounds(q=[0.0, 0.1, 0.2]))
+
+
+FIG4 = JointLimits([-2.0, -2.0], [2.0, 2.0], 2.0, 12.0, [-12.0, -6.0])
+
+
+@pytest.mark.parametrize(
+    ("errors", "reason"),
+    [
+        # Joint 1 brakes toward q_max with only 6 rad/s^2.
+        (ErrorBounds(ddq=[1.0, 6.0]), "joint 1: .*braking capability"),
+        (ErrorBounds(ddq=[12.0, 1.0]), "joint 0: .*braking capability"),
+        (ErrorBounds(q=[0.0, 2.0 + 1e-9]), "joint 1: .*does not fit"),
+        (ErrorBounds(dq=[2.0 + 1e-9, 0.0]), "joint 0: .*does not fit"),
+        (ErrorBounds(ddq=[0.0, 1.0], dq=[0.0, 1.995]), "joint 1: .*velocity limit"),
+        (ErrorBounds(ddq=[5.0, 0.0], q=[1.999, 0.0], dq=[0.1, 0.0]), "joint 0: .*position"),
+    ],
+)
+def test_empty_robust_kernels_raise_and_say_why(errors, reason):
+    with pytest.raises(EmptyRobustKernelError, match=reason) as caught:
+        RobustAccBoundsCalculator(FIG4, 0.01, errors)
+    assert isinstance(caught.value, BoundsError) and isinstance(caught.value, ValueError)
+    with pytest.raises(EmptyRobustKernelError):
+        robust_acc_bounds([0.0, 0.0], [0.0, 0.0], FIG4, 0.01, errors)
+    assert not satisfies_robust_discretization_condition(FIG4, 0.01, errors).all()
+
+
+def grid_box_fit_width(joint: ref.Joint, acc_error: float, eq: float, points: int = 200001):
+    """The largest velocity extent of a ``2 eq`` wide box inside the robust kernel, by a
+    dense search over the box's centre (a lower estimate of the exact maximum)."""
+    up, down = joint.brake_up - acc_error, joint.brake_down - acc_error
+    s = joint.q_max - joint.q_min - 2.0 * eq
+    u = np.linspace(0.0, s, points)  # distance of the upper corner to q_max
+    top = np.minimum(joint.dq_max, np.sqrt(2.0 * up * u))
+    bottom = np.minimum(joint.dq_max, np.sqrt(2.0 * down * np.maximum(s - u, 0.0)))
+    return float(np.max(top + bottom))
+
+
+@settings(max_examples=50)
+@given(joints(), unit(), unit(), exponent(-0.5, 0.5))
+def test_the_box_fits_in_the_kernel_exactly_up_to_the_largest_velocity_extent(
+    joint_dt, a, b, speed
+):
+    joint, _ = joint_dt
+    # The velocity limit near the speeds of the curves (8)-(9), so that either may bind.
+    span = joint.q_max - joint.q_min
+    dq_max = speed * math.sqrt(2.0 * joint.acc_scale * span)
+    joint = ref.Joint(joint.q_min, joint.q_max, dq_max, joint.ddq_max, joint.ddq_min)
+    acc_error = 0.5 * min(joint.brake_up, joint.brake_down) * a
+    eq = 0.25 * span * b
+    width = grid_box_fit_width(joint, acc_error, eq)
+    # A time step so small that only the box can empty the kernel.
+    dt = 1e-9
+    limits = limits_of(joint)
+
+    def fits(edq):
+        try:
+            RobustAccBoundsCalculator(limits, dt, ErrorBounds(acc_error, eq, edq))
+        except EmptyRobustKernelError as error:
+            assert "does not fit" in str(error)
+            return False
+        return True
+
+    # Where the velocity limit caps the box, the velocity bounds (23) empty the kernel first.
+    assume(0.5 * width * (1.0 + 1e-3) + acc_error * dt < joint.dq_max)
+    assert fits(0.5 * width * (1.0 - 1e-9))
+    # The grid's maximum is below the exact one by much less than this margin (the concave
+    # extent has a bounded slope near its maximiser for these braking ratios).
+    assert not fits(0.5 * width * (1.0 + 1e-3))
+
+
+@given(joints())
+def test_with_zero_errors_the_robust_condition_is_condition_11(joint_dt):
+    joint, dt = joint_dt
+    limits = limits_of(joint)
+    assert satisfies_robust_discretization_condition(limits, dt, ErrorBounds()) == (
+        satisfies_discretization_condition(limits, dt)
+    )
+
+
+@given(joints(), error_fractions(), error_fractions())
+def test_the_robust_condition_only_fails_more_as_errors_grow(joint_dt, small, extra):
+    joint, dt = joint_dt
+    limits = limits_of(joint)
+    errors = errors_for(joint, dt, small)
+    larger = errors_for(joint, dt, tuple(s + e for s, e in zip(small, extra, strict=True)))
+    if satisfies_robust_discretization_condition(limits, dt, larger)[0]:
+        assert satisfies_robust_discretization_condition(limits, dt, errors)[0]
