@@ -31,6 +31,7 @@ from core import (
     satisfies_discretization_condition,
     satisfies_robust_discretization_condition,
 )
+from core.robust_kernel import empty_kernel_reasons
 
 EPS = np.finfo(float).eps
 
@@ -237,14 +238,16 @@ ROUNDING = 64 * EPS  # positions are floats near q_min, q_max: relative rounding
 LOOPS = 96  # independent episodes, one per joint, in one array
 
 
-def loop_parameters(rng: np.random.Generator, dt: float):
+def loop_parameters(rng: np.random.Generator, dt: float, accept=None):
     """Per-joint limits and errors accepted by the robust condition.
 
     Half the loops have generous limits that are hit many times within STEPS steps; the
     other half sit close to condition (11) (``dq_max`` a few ``brake dt``, the range a few
     ``brake dt^2``), where the robust condition matters. Errors are drawn as fractions of
-    the joint's scales and halved until the robust condition accepts them.
+    the joint's scales and halved until ``accept(limits, dt, errors)`` (by default the
+    robust condition) holds for every joint.
     """
+    accept = accept or satisfies_robust_discretization_condition
     horizon = STEPS * dt
     tight = np.arange(LOOPS) % 2 == 1
     ratio = np.where(np.arange(LOOPS) % 4 < 2, 1.0, 10.0 ** rng.uniform(-0.5, 0.5, LOOPS))
@@ -266,17 +269,17 @@ def loop_parameters(rng: np.random.Generator, dt: float):
         fractions[i, kind == i + 1] = 0.0
     for _ in range(60):
         errors = ErrorBounds(*(fractions * scale))
-        bad = ~satisfies_robust_discretization_condition(limits, dt, errors)
+        bad = ~accept(limits, dt, errors)
         if not bad.any():
             return limits, errors
         fractions[:, bad] *= 0.5
-    raise AssertionError("could not draw errors satisfying the robust condition")
+    raise AssertionError("could not draw accepted errors")
 
 
-def run_loop(seed: int, dt: float, robust: bool):
+def run_loop(seed: int, dt: float, robust: bool, accept=None):
     """One closed loop per joint; returns worst relative violations, conflicts and reach."""
     rng = np.random.default_rng(seed)
-    limits, errors = loop_parameters(rng, dt)
+    limits, errors = loop_parameters(rng, dt, accept)
     acc_error, eq, edq = errors.per_joint(LOOPS)
     q_min, q_max, dq_max = limits.q_min, limits.q_max, limits.dq_max
     span = q_max - q_min
@@ -345,6 +348,18 @@ def test_robust_closed_loop_never_leaves_the_limits(seed, log_dt):
     assert conflicts == 0
     # Not vacuous: the pushing adversaries end up at their limits, up to the errors.
     assert np.all(reach <= 1e-3 + 4.0 * eq_rel), reach.max()
+
+
+def non_empty_kernel(limits, dt, errors):
+    return ~np.logical_or.reduce(list(empty_kernel_reasons(limits, dt, errors).values()))
+
+
+def test_without_the_robust_condition_conflicts_and_violations_occur():
+    """The robust condition is not vacuous: drop it (keep only a non-empty kernel) and the
+    same loops meet two-sided conflicts, and the policy's point then violates the limits."""
+    worst_q, worst_v, _, conflicts, _, _ = run_loop(0, 1e-2, True, accept=non_empty_kernel)
+    assert conflicts > 0
+    assert max(worst_q, worst_v) > 1e-3, (worst_q, worst_v)
 
 
 def test_nominal_bounds_violate_the_limits_in_the_same_loops():

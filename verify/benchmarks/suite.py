@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from tqdm import tqdm
 
-from . import controller_bench, core_bench, oracle_bench, torque_bench
+from . import controller_bench, core_bench, oracle_bench, robust_bench, torque_bench
 from .entries import Entry
 from .timing import machine
 
@@ -14,6 +14,7 @@ from .timing import machine
 ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_batch,
     core_bench.core_single_call,
+    robust_bench.robust_single_call,
     torque_bench.torque_bounds,
     oracle_bench.oracle_ipopt,
     oracle_bench.oracle_socp,
