@@ -417,8 +417,10 @@ def test_just_beyond_a_robust_bound_a_violation_is_unavoidable(joint_dt, fractio
     brake = -side.ddq_min - acc_error
     assume(brake > 0.0)
     q_corner, dq_corner = data.draw(near_limit_states(side, brake))
-    # The measured state whose worst corner toward this limit is the drawn state.
+    # The measured state whose worst corner toward this limit is (about) the drawn state.
     q_hat, dq_hat = q_corner - eq, dq_corner - edq
+    # The exact corner of that measured state (q_hat was rounded).
+    corner = (Fraction(q_hat) + Fraction(eq), Fraction(dq_hat) + Fraction(edq))
     if lower:
         q_hat, dq_hat = -q_hat, -dq_hat
     try:
@@ -428,9 +430,13 @@ def test_just_beyond_a_robust_bound_a_violation_is_unavoidable(joint_dt, fractio
     kinematic = -info.lower[:3, 0].max() if lower else info.upper[:3, 0].min()
     # Informative only where a kinematic bound is active inside the acceleration limits.
     assume(side.ddq_min < kinematic < side.ddq_max)
-    delta = 1e-7 * (side.acc_scale + abs(kinematic))
+    # The core rounds the distance to the limit, d = (q_max - q_hat) - eq, to a few ulps of
+    # the positions: relative to d, that is the accuracy of the bounds near the limit.
+    d = float(Fraction(side.q_max) - corner[0])
+    accuracy = 1e-7 + 16.0 * EPS * (abs(side.q_max) + eq) / max(d, 1e-300)
+    delta = accuracy * (side.acc_scale + abs(kinematic))
     assume(kinematic + delta <= side.ddq_max and kinematic - delta >= side.ddq_min)
-    args = (side, dt, q_corner, dq_corner)
+    args = (side, dt, *corner)
     assert upper_violation_unavoidable(*args, kinematic + delta, acc_error)
     assert not upper_violation_unavoidable(*args, kinematic - delta, acc_error)
 
