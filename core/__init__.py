@@ -25,8 +25,8 @@ from .robust import (
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
-from .robust_kernel import satisfies_robust_discretization_condition
 from .robust_model import EmptyRobustKernelError, ErrorBounds, InvalidErrorBoundsError
+from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
 
 

@@ -8,7 +8,7 @@ velocity (23), the next state's viability (24)) is monotone: it only gets harder
 velocity at every instant at once (both are integrals of ``e`` with non-negative
 weights). So the worst case of the upper side is the single corner ``(q_hat + eq,
 dq_hat + edq)`` driven by ``a + E``, the lower side is its mirror, and the next state must
-lie in the robust kernel ``K_E`` (:mod:`core.robust_kernel`), whose braking is
+lie in the robust kernel ``K_E`` (:mod:`core.robust_viability`), whose braking is
 ``|ddq_min| - E`` toward ``q_max``. In the side frame of :mod:`core.sides`:
 
     bound = min(Alg. 1 (19)-(20), eq. (23), Alg. 2 with brake - E)(d - eq, v + edq) - E,
@@ -31,8 +31,8 @@ import numpy as np
 from .acceleration_bounds import AccBounds, resolve_empty_intervals
 from .limits import JointLimits, check_state, check_time_step
 from .position_bounds import upper_acc_bound_from_position
-from .robust_kernel import check_robust_kernel
 from .robust_model import ErrorBounds
+from .robust_viability import check_robust_kernel
 from .sides import LOWER, UPPER, SideState, StepConstants
 from .velocity_bounds import upper_acc_bound_from_velocity
 from .viability_bounds import upper_acc_bound_from_viability
@@ -59,7 +59,7 @@ class RobustAccBoundsCalculator:
 
     Raises:
         EmptyRobustKernelError: where no measured state admits a robust interval
-            (:func:`core.robust_kernel.empty_kernel_reasons`).
+            (:func:`core.robust_viability.empty_kernel_reasons`).
     """
 
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:

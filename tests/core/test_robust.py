@@ -31,7 +31,7 @@ from core import (
     satisfies_discretization_condition,
     satisfies_robust_discretization_condition,
 )
-from core.robust_kernel import empty_kernel_reasons
+from core.robust_viability import empty_kernel_reasons
 
 EPS = np.finfo(float).eps
 
