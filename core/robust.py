@@ -9,16 +9,17 @@ velocity at every instant at once (both are integrals of ``e`` with non-negative
 weights). So the worst case of the upper side is the single corner ``(q_hat + eq,
 dq_hat + edq)`` driven by ``a + E``, the lower side is its mirror, and the next state must
 lie in the robust kernel ``K_E`` (:mod:`core.robust_viability`), whose braking is
-``|ddq_min| - E`` toward ``q_max``. In the side frame of :mod:`core.sides`:
+``|ddq_min| - E`` toward ``q_max``. In the side frame of :mod:`core.kernel`:
 
     bound = min(Alg. 1 (19)-(20), eq. (23), Alg. 2 with brake - E)(d - eq, v + edq) - E,
 
 then ``min(bound, acc)``: the command itself respects ``[ddq_min, ddq_max]``. With all
-errors zero this is Algorithm 3, bit for bit. Empty intervals follow the policy of
-:func:`core.resolve_empty_intervals`; where only one side is violated the policy is full
-braking away from that limit, which keeps the true state in ``K_E``.
-:class:`RobustAccBounds` tells the repairs where both sides bind (``conflict``), the only
-ones without that guarantee.
+errors zero this is Algorithm 3, bit for bit. The arithmetic is the compiled kernel of
+:mod:`core.robust_sides`, built on the one-side functions of Algorithm 3. Empty
+intervals follow the policy of :func:`core.resolve_empty_intervals`; where only one side is
+violated the policy is full braking away from that limit, which keeps the true state in
+``K_E``; :class:`RobustAccBounds` tells the repairs where both sides bind (``conflict``),
+the only ones without that guarantee.
 """
 
 from __future__ import annotations
@@ -28,14 +29,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from .acceleration_bounds import AccBounds, resolve_empty_intervals
-from .limits import JointLimits, check_state, check_time_step
-from .position_bounds import upper_acc_bound_from_position
+from .acceleration_bounds import AccBounds
+from .inputs import flat, kernel_state, output_pair, reject_output
+from .limits import JointLimits, check_finite, check_time_step
 from .robust_model import ErrorBounds
 from .robust_viability import check_robust_kernel
-from .sides import LOWER, UPPER, SideState, StepConstants
-from .velocity_bounds import upper_acc_bound_from_velocity
-from .viability_bounds import upper_acc_bound_from_viability
 
 
 @dataclass(frozen=True)
@@ -52,10 +50,13 @@ class RobustAccBounds(AccBounds):
 
 
 class RobustAccBoundsCalculator:
-    """Robust bounds for fixed limits, time step and errors, built once, called every step.
+    """Robust bounds for fixed limits, time step and errors: the controller's entry point.
 
     ``RobustAccBoundsCalculator(limits, dt, errors)(q_hat, dq_hat)`` equals
-    ``robust_acc_bounds(q_hat, dq_hat, limits, dt, errors)``.
+    ``robust_acc_bounds(q_hat, dq_hat, limits, dt, errors)``. Building it checks that the
+    robust kernel is not empty and prepares the table of the compiled kernel
+    (:mod:`core.robust_sides`); ``calculator(q_hat, dq_hat, out=(lb, ub))`` writes into
+    preallocated arrays, like :class:`core.AccBoundsCalculator`.
 
     Raises:
         EmptyRobustKernelError: where no measured state admits a robust interval
@@ -63,63 +64,51 @@ class RobustAccBoundsCalculator:
     """
 
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
+        from . import robust_sides
+
         self.limits = limits
         self.dt = check_time_step(dt)
         self.errors = errors
         check_robust_kernel(limits, self.dt, errors)
-        acc_error, eq, edq = errors.per_joint(limits.n_joints)
-        self._braking_limits = limits.with_acc_limits(
-            limits.ddq_max - acc_error, limits.ddq_min + acc_error
-        )
-        # Adding -0.0 is the exact identity (adding +0.0 would turn -0.0 into +0.0), so that
-        # zero errors reproduce Algorithm 3 bit for bit.
-        self._offsets = np.stack([eq, np.where(edq > 0.0, edq, -0.0), acc_error])
-        self._constants: dict[int, tuple] = {}
+        self._sides = robust_sides
+        self._table = robust_sides.robust_table(limits, *errors.per_joint(limits.n_joints))
+        self._n = limits.n_joints
 
-    def _constants_for(self, ndim: int):
-        constants = self._constants.get(ndim)
-        if constants is None:
-            k = StepConstants.build(self.limits, self.dt, ndim - 1)
-            braking = StepConstants.build(self._braking_limits, self.dt, ndim - 1)
-            n = self.limits.n_joints
-            column = self._offsets.reshape((3, 1) + (1,) * (ndim - 1) + (n,))
-            offsets = np.broadcast_to(column, (3, 2, *column.shape[2:])).copy()
-            constants = self._constants[ndim] = (k, braking, *offsets)
-        return constants
-
-    def _terms(self, q: np.ndarray, dq: np.ndarray):
-        """Per-side robust position, velocity and viability bounds and the acceleration limit."""
-        k, braking, eq, edq, acc_error = self._constants_for(q.ndim)
-        nominal = SideState.from_state(q, dq, k)
-        d = nominal.d - eq
-        v = nominal.v + edq
-        corner = SideState(d, v, k.dt * v, d + d, k.inv_dt * v)
-        position = upper_acc_bound_from_position(corner, k) - acc_error
-        velocity = upper_acc_bound_from_velocity(corner, k) - acc_error
-        viability = upper_acc_bound_from_viability(corner, braking) - acc_error
-        return position, velocity, viability, k.acc
-
-    def _combine(self, position, velocity, viability, acc):
-        bound = np.minimum(np.minimum(np.minimum(position, velocity), viability), acc)
-        return -bound[LOWER], bound[UPPER]
-
-    def __call__(self, q_hat, dq_hat) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, q_hat, dq_hat, *, out=None) -> tuple[np.ndarray, np.ndarray]:
         """Robust ``(lb, ub)``, each of shape ``broadcast(q_hat, dq_hat)``."""
-        q, dq = check_state(q_hat, dq_hat, self.limits)
-        lb, ub = self._combine(*self._terms(q, dq))
-        lb, ub, _ = resolve_empty_intervals(lb, ub, self.limits.ddq_min, self.limits.ddq_max)
+        q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
+        lb, ub = (np.empty(shape), np.empty(shape)) if out is None else output_pair(out, shape)
+        try:
+            failure = self._sides.fill_robust_bounds(
+                q, dq, self._table, self.dt, flat(lb), flat(ub)
+            )
+        except TypeError as error:
+            raise reject_output(error) from None
+        if failure >= 0:
+            check_finite(q.reshape(shape), dq.reshape(shape))
         return lb, ub
 
     def with_info(self, q_hat, dq_hat) -> RobustAccBounds:
         """The robust bounds with per-constraint bounds, repairs and conflicts."""
-        q, dq = check_state(q_hat, dq_hat, self.limits)
-        terms = self._terms(q, dq)
-        lb, ub = self._combine(*terms)
-        ddq_min, ddq_max = self.limits.ddq_min, self.limits.ddq_max
-        conflict = ~(lb <= ub) & (lb > ddq_min) & (ub < ddq_max)
-        lb, ub, repaired = resolve_empty_intervals(lb, ub, ddq_min, ddq_max)
-        stacked = np.stack(np.broadcast_arrays(*terms))
-        return RobustAccBounds(lb, ub, -stacked[:, LOWER], stacked[:, UPPER], repaired, conflict)
+        q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
+        lb, ub = np.empty(shape), np.empty(shape)
+        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
+        repaired, conflict = np.empty(shape, dtype=bool), np.empty(shape, dtype=bool)
+        failure = self._sides.fill_robust_terms(
+            q,
+            dq,
+            self._table,
+            self.dt,
+            flat(lb),
+            flat(ub),
+            lower.reshape(4, -1),
+            upper.reshape(4, -1),
+            flat(repaired),
+            flat(conflict),
+        )
+        if failure >= 0:
+            check_finite(q.reshape(shape), dq.reshape(shape))
+        return RobustAccBounds(lb, ub, lower, upper, repaired, conflict)
 
 
 @lru_cache(maxsize=32)

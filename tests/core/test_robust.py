@@ -11,6 +11,7 @@ import re
 from fractions import Fraction
 
 import core_reference as ref
+import numba
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -158,55 +159,62 @@ def test_batches_broadcast_like_single_states():
 SUBSTEPS = 4
 
 
-def _linear_roots_in(c2, c1, c0, h):
-    """Roots in (0, h) of ``c2 t^2 + c1 t + c0`` (vectorised), as two arrays with NaN fill."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = c1 * c1 - 4.0 * c2 * c0
-        sq = np.sqrt(np.maximum(disc, 0.0))
-        # Stable quadratic formula; a vanishing c2 leaves the linear root -c0 / c1.
-        q = -0.5 * (c1 + np.copysign(sq, c1))
-        quadratic = np.abs(c2) * h > 1e-12 * (np.abs(c1) + np.abs(c0) / h)
-        r1 = np.where(quadratic, q / c2, -c0 / c1)
-        r2 = np.where(quadratic, c0 / q, np.nan)
-        ok = disc >= 0.0
-        out = []
-        for r in (r1, r2):
-            out.append(np.where(ok & (r > 0.0) & (r < h), r, np.nan))
+@numba.njit(cache=True)
+def _step_one_joint(q, dq, a, e_start, e_end, dt):
+    """One joint through SUBSTEPS sub-intervals, each with a linear error; see true_step."""
+    h = dt / SUBSTEPS
+    p_lo = p_hi = q
+    v_lo = v_hi = dq
+    for i in range(SUBSTEPS):
+        acc0 = a + e_start[i]
+        slope = (e_end[i] - e_start[i]) / h
+        # Interior extrema: of the position where the velocity dq + acc0 t + slope t^2 / 2
+        # vanishes, of the velocity where the acceleration acc0 + slope t does.
+        times = [h]
+        if slope != 0.0:
+            times.append(-acc0 / slope)
+            disc = acc0 * acc0 - 2.0 * slope * dq
+            if disc >= 0.0:
+                root = math.sqrt(disc)
+                times.append((-acc0 + root) / slope)
+                times.append((-acc0 - root) / slope)
+        elif acc0 != 0.0:
+            times.append(-dq / acc0)
+        for t in times:
+            if 0.0 < t <= h:
+                p = q + dq * t + 0.5 * acc0 * t * t + slope * t * t * t / 6.0
+                v = dq + acc0 * t + 0.5 * slope * t * t
+                p_lo, p_hi = min(p_lo, p), max(p_hi, p)
+                v_lo, v_hi = min(v_lo, v), max(v_hi, v)
+        q, dq = (
+            q + dq * h + 0.5 * acc0 * h * h + slope * h * h * h / 6.0,
+            dq + acc0 * h + 0.5 * slope * h * h,
+        )
+    return q, dq, p_lo, p_hi, v_lo, v_hi
+
+
+@numba.njit(cache=True)
+def _true_step(q, dq, a, e_start, e_end, dt):
+    n = q.size
+    out = np.empty((6, n))
+    for j in range(n):
+        out[:, j] = _step_one_joint(q[j], dq[j], a[j], e_start[:, j], e_end[:, j], dt)
     return out
 
 
 def true_step(q, dq, a, e_start, e_end, dt):
-    """Integrate a step whose error is linear on each of SUBSTEPS sub-intervals.
+    """Integrate a step whose error is linear on each of SUBSTEPS sub-intervals, exactly.
 
     ``e_start``/``e_end`` have shape ``(SUBSTEPS, n)``: the error at both ends of each
-    sub-interval. Returns the next state and the extrema of position and velocity over the
-    step (ends, roots of the velocity, zeros of the acceleration).
+    sub-interval. The position is a cubic on each sub-interval; its extrema are at the
+    ends or where the velocity (a quadratic) vanishes, and the velocity's at the ends or
+    where the acceleration (linear) does. Returns the next state and the extrema of
+    position and velocity over the step.
     """
-    h = dt / SUBSTEPS
-    p_lo, p_hi = q.copy(), q.copy()
-    v_lo, v_hi = dq.copy(), dq.copy()
-    for i in range(SUBSTEPS):
-        acc0 = a + e_start[i]
-        slope = (e_end[i] - e_start[i]) / h
-
-        def position(t, q=q, dq=dq, acc0=acc0, slope=slope):
-            return q + dq * t + 0.5 * acc0 * t * t + slope * t * t * t / 6.0
-
-        def velocity(t, dq=dq, acc0=acc0, slope=slope):
-            return dq + acc0 * t + 0.5 * slope * t * t
-
-        for t in _linear_roots_in(0.5 * slope, acc0, dq, h):
-            p = np.where(np.isnan(t), q, position(np.nan_to_num(t)))
-            p_lo, p_hi = np.minimum(p_lo, p), np.maximum(p_hi, p)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_acc = np.where(slope != 0.0, -acc0 / slope, np.nan)
-        t_acc = np.where((t_acc > 0.0) & (t_acc < h), t_acc, 0.0)
-        v = velocity(t_acc)
-        v_lo, v_hi = np.minimum(v_lo, v), np.maximum(v_hi, v)
-        q, dq = position(h), velocity(h)
-        p_lo, p_hi = np.minimum(p_lo, q), np.maximum(p_hi, q)
-        v_lo, v_hi = np.minimum(v_lo, dq), np.maximum(v_hi, dq)
-    return q, dq, (p_lo, p_hi), (v_lo, v_hi)
+    out = _true_step(
+        *(np.ascontiguousarray(x, dtype=float) for x in (q, dq, a, e_start, e_end)), dt
+    )
+    return out[0], out[1], (out[2], out[3]), (out[4], out[5])
 
 
 def test_true_step_matches_the_closed_form_for_constant_and_linear_errors():
@@ -339,7 +347,7 @@ def run_loop(seed: int, dt: float, robust: bool, accept=None):
     return worst_q, worst_v, worst_a, conflicts, reach[adversary < 2], (eq / span)[adversary < 2]
 
 
-@settings(max_examples=3)
+@settings(max_examples=6)
 @given(st.integers(0, 2**32 - 1), st.floats(-3.5, -1.0, allow_nan=False))
 def test_robust_closed_loop_never_leaves_the_limits(seed, log_dt):
     worst_q, worst_v, worst_a, conflicts, reach, eq_rel = run_loop(seed, 10.0**log_dt, True)
