@@ -137,6 +137,19 @@ def test_intervals_shrink_as_errors_grow(joint_dt, small, extra, a, b):
         assert loose.lb[0] - tol <= tight.lb[0] <= tight.ub[0] <= loose.ub[0] + tol
 
 
+def test_the_calculator_writes_into_preallocated_arrays():
+    limits = JointLimits([-1.0, -2.0], [1.0, 2.0], [2.0, 3.0], [10.0, 20.0])
+    calculator = RobustAccBoundsCalculator(limits, 0.01, ErrorBounds(1.0, 1e-3, 1e-2))
+    q, dq = np.array([0.9, -1.9]), np.array([1.0, -2.5])
+    out = (np.empty(2), np.empty(2))
+    lb, ub = calculator(q, dq, out=out)
+    assert lb is out[0] and ub is out[1]
+    expected = calculator(q, dq)
+    assert np.array_equal(out[0], expected[0]) and np.array_equal(out[1], expected[1])
+    with pytest.raises(BoundsError):
+        calculator(q, dq, out=(np.empty(3), np.empty(3)))
+
+
 def test_batches_broadcast_like_single_states():
     limits = JointLimits([-1.0, -2.0, 0.0], [1.0, 2.0, 0.5], [2.0, 3.0, 1.0], [10.0, 20.0, 5.0])
     errors = ErrorBounds([1.0, 2.0, 0.5], 1e-3, [0.01, 0.02, 0.0])
@@ -305,11 +318,13 @@ def run_loop(seed: int, dt: float, robust: bool, accept=None):
     q_high, q_low = q.copy(), q.copy()
     for _ in range(STEPS):
         # Estimation noise: the corner toward the limit being approached, the opposite
-        # corner, or uniform in the box, switching at random.
-        mode = rng.integers(0, 3, LOOPS)
+        # corner, the corner toward the nearer limit, or uniform in the box, at random.
+        mode = rng.integers(0, 4, LOOPS)
         toward = np.where(dq > 0.0, 1.0, np.where(dq < 0.0, -1.0, rng.choice([-1.0, 1.0])))
-        u_q = np.select([mode == 0, mode == 1], [toward, -toward], rng.uniform(-1, 1, LOOPS))
-        u_v = np.select([mode == 0, mode == 1], [toward, -toward], rng.uniform(-1, 1, LOOPS))
+        nearer = np.where(q - q_min > q_max - q, 1.0, -1.0)
+        corners = [toward, -toward, nearer]
+        u_q = np.select([mode == 0, mode == 1, mode == 2], corners, rng.uniform(-1, 1, LOOPS))
+        u_v = np.select([mode == 0, mode == 1, mode == 2], corners, rng.uniform(-1, 1, LOOPS))
         q_hat, dq_hat = q + eq * u_q, dq + edq * u_v
         if robust:
             info = robust_calculator.with_info(q_hat, dq_hat)
