@@ -70,18 +70,22 @@ class RobustAccBoundsCalculator:
         self.dt = check_time_step(dt)
         self.errors = errors
         check_robust_kernel(limits, self.dt, errors)
-        self._sides = robust_sides
+        self._fill = robust_sides.fill_robust_bounds
+        self._fill_terms = robust_sides.fill_robust_terms
         self._table = robust_sides.robust_table(limits, *errors.per_joint(limits.n_joints))
         self._n = limits.n_joints
 
     def __call__(self, q_hat, dq_hat, *, out=None) -> tuple[np.ndarray, np.ndarray]:
         """Robust ``(lb, ub)``, each of shape ``broadcast(q_hat, dq_hat)``."""
         q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
-        lb, ub = (np.empty(shape), np.empty(shape)) if out is None else output_pair(out, shape)
+        if out is None:
+            lb, ub = np.empty(shape), np.empty(shape)
+        else:
+            lb, ub = output_pair(out, shape)
         try:
-            failure = self._sides.fill_robust_bounds(
-                q, dq, self._table, self.dt, flat(lb), flat(ub)
-            )
+            # One state, the controller's case, is flat already.
+            flat_lb, flat_ub = (lb, ub) if len(shape) == 1 else (flat(lb), flat(ub))
+            failure = self._fill(q, dq, self._table, self.dt, flat_lb, flat_ub)
         except TypeError as error:
             raise reject_output(error) from None
         if failure >= 0:
@@ -94,7 +98,7 @@ class RobustAccBoundsCalculator:
         lb, ub = np.empty(shape), np.empty(shape)
         lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
         repaired, conflict = np.empty(shape, dtype=bool), np.empty(shape, dtype=bool)
-        failure = self._sides.fill_robust_terms(
+        failure = self._fill_terms(
             q,
             dq,
             self._table,

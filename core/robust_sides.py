@@ -79,17 +79,18 @@ def fill_robust_bounds(q, dq, table, dt, lb, ub):
     Returns the flat index of the first non-finite state, or ``-1``.
     """
     n = table.shape[1]
-    for i in range(q.size):
-        if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
-            return i
-        j = i % n
-        up, lo, acc_up, acc_lo = robust_joint_sides(q[i], dq[i], table, j, dt)
-        lb[i], ub[i], _ = interval_from_sides(
-            tightest(lo[0], lo[1], lo[2], acc_lo),
-            tightest(up[0], up[1], up[2], acc_up),
-            table[DDQ_MIN, j],
-            table[DDQ_MAX, j],
-        )
+    for s in range(q.size // n):
+        for j in range(n):
+            i = s * n + j
+            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
+                return i
+            up, lo, acc_up, acc_lo = robust_joint_sides(q[i], dq[i], table, j, dt)
+            lb[i], ub[i], _ = interval_from_sides(
+                tightest(lo[0], lo[1], lo[2], acc_lo),
+                tightest(up[0], up[1], up[2], acc_up),
+                table[DDQ_MIN, j],
+                table[DDQ_MAX, j],
+            )
     return -1
 
 
@@ -104,19 +105,20 @@ def fill_robust_terms(q, dq, table, dt, lb, ub, lower, upper, repaired, conflict
     conflict is a repair where both sides bind (``lb > ddq_min`` and ``ub < ddq_max``).
     """
     n = table.shape[1]
-    for i in range(q.size):
-        if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
-            return i
-        j = i % n
-        ddq_min, ddq_max = table[DDQ_MIN, j], table[DDQ_MAX, j]
-        up, lo, acc_up, acc_lo = robust_joint_sides(q[i], dq[i], table, j, dt)
-        for c in range(3):
-            upper[c, i] = up[c]
-            lower[c, i] = -lo[c]
-        upper[3, i] = acc_up
-        lower[3, i] = -acc_lo
-        low = tightest(lo[0], lo[1], lo[2], acc_lo)
-        high = tightest(up[0], up[1], up[2], acc_up)
-        conflict[i] = not (-low <= high) and -low > ddq_min and high < ddq_max
-        lb[i], ub[i], repaired[i] = interval_from_sides(low, high, ddq_min, ddq_max)
+    for s in range(q.size // n):
+        for j in range(n):
+            i = s * n + j
+            if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
+                return i
+            ddq_min, ddq_max = table[DDQ_MIN, j], table[DDQ_MAX, j]
+            up, lo, acc_up, acc_lo = robust_joint_sides(q[i], dq[i], table, j, dt)
+            for c in range(3):
+                upper[c, i] = up[c]
+                lower[c, i] = -lo[c]
+            upper[3, i] = acc_up
+            lower[3, i] = -acc_lo
+            low = tightest(lo[0], lo[1], lo[2], acc_lo)
+            high = tightest(up[0], up[1], up[2], acc_up)
+            conflict[i] = not (-low <= high) and -low > ddq_min and high < ddq_max
+            lb[i], ub[i], repaired[i] = interval_from_sides(low, high, ddq_min, ddq_max)
     return -1
