@@ -72,7 +72,7 @@ class RobustAccBoundsCalculator:
         check_robust_kernel(limits, self.dt, errors)
         self._fill = robust_sides.fill_robust_bounds
         self._fill_terms = robust_sides.fill_robust_terms
-        self._table = robust_sides.robust_table(limits, *errors.per_joint(limits.n_joints))
+        self._table = robust_sides.robust_table(limits, self.dt, *errors.per_joint(limits.n_joints))
         self._n = limits.n_joints
 
     def __call__(self, q_hat, dq_hat, *, out=None) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +85,7 @@ class RobustAccBoundsCalculator:
         try:
             # One state, the controller's case, is flat already.
             flat_lb, flat_ub = (lb, ub) if len(shape) == 1 else (flat(lb), flat(ub))
-            failure = self._fill(q, dq, self._table, self.dt, flat_lb, flat_ub)
+            failure = self._fill(q, dq, self._table, flat_lb, flat_ub)
         except TypeError as error:
             raise reject_output(error) from None
         if failure >= 0:
@@ -102,7 +102,6 @@ class RobustAccBoundsCalculator:
             q,
             dq,
             self._table,
-            self.dt,
             flat(lb),
             flat(ub),
             lower.reshape(4, -1),
