@@ -69,10 +69,11 @@ class RobustAccBoundsCalculator:
         self.limits = limits
         self.dt = check_time_step(dt)
         self.errors = errors
+        # The kernel's domain first (InvalidLimitsError), then the robust kernel.
+        self._table = robust_sides.robust_table(limits, self.dt, *errors.per_joint(limits.n_joints))
         check_robust_kernel(limits, self.dt, errors)
         self._fill = robust_sides.fill_robust_bounds
         self._fill_terms = robust_sides.fill_robust_terms
-        self._table = robust_sides.robust_table(limits, self.dt, *errors.per_joint(limits.n_joints))
         self._n = limits.n_joints
 
     def __call__(self, q_hat, dq_hat, *, out=None) -> tuple[np.ndarray, np.ndarray]:

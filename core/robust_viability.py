@@ -83,7 +83,7 @@ def empty_kernel_reasons(limits: JointLimits, dt, errors: ErrorBounds) -> dict[s
     up, down = -limits.ddq_min, limits.ddq_max
     span = limits.q_max - limits.q_min
     braking_cancelled = (acc_error >= up) | (acc_error >= down)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         width = box_fit_width(limits, errors)
     return {
         "the acceleration error E is at least the braking capability |ddq_min| or ddq_max": (
@@ -155,7 +155,7 @@ def satisfies_robust_discretization_condition(
     empty = np.logical_or.reduce(list(empty_kernel_reasons(limits, dt, errors).values()))
     span = limits.q_max - limits.q_min
     up, down = -limits.ddq_min, limits.ddq_max
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         toward_max = _braking_scenario_ok(up, down, limits.dq_max, span, acc_error, eq, edq, dt)
         toward_min = _braking_scenario_ok(down, up, limits.dq_max, span, acc_error, eq, edq, dt)
     nominal = satisfies_discretization_condition(limits, dt)
