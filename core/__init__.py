@@ -32,7 +32,7 @@ from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     if name == "acc_bounds_from_torque":
         from .torque import acc_bounds_from_torque
 

@@ -28,10 +28,11 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from .acceleration_bounds import AccBounds
 from .inputs import flat, kernel_state, output_pair, reject_output
-from .limits import JointLimits, check_finite, check_time_step
+from .limits import FloatArray, JointLimits, check_finite, check_time_step
 from .robust_model import ErrorBounds
 from .robust_viability import check_robust_kernel
 
@@ -46,7 +47,7 @@ class RobustAccBounds(AccBounds):
             are not full braking away from one limit, where safety is not guaranteed.
     """
 
-    conflict: np.ndarray
+    conflict: npt.NDArray[np.bool_]
 
 
 class RobustAccBoundsCalculator:
@@ -76,7 +77,9 @@ class RobustAccBoundsCalculator:
         self._fill_terms = robust_sides.fill_robust_terms
         self._n = limits.n_joints
 
-    def __call__(self, q_hat, dq_hat, *, out=None) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(
+        self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike, *, out: object = None
+    ) -> tuple[FloatArray, FloatArray]:
         """Robust ``(lb, ub)``, each of shape ``broadcast(q_hat, dq_hat)``."""
         q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
         if out is None:
@@ -93,7 +96,7 @@ class RobustAccBoundsCalculator:
             check_finite(q.reshape(shape), dq.reshape(shape))
         return lb, ub
 
-    def with_info(self, q_hat, dq_hat) -> RobustAccBounds:
+    def with_info(self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike) -> RobustAccBounds:
         """The robust bounds with per-constraint bounds, repairs and conflicts."""
         q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
         lb, ub = np.empty(shape), np.empty(shape)
@@ -121,8 +124,8 @@ def _calculator(limits: JointLimits, dt: float, errors: ErrorBounds) -> RobustAc
 
 
 def robust_acc_bounds(
-    q_hat, dq_hat, limits: JointLimits, dt, errors: ErrorBounds
-) -> tuple[np.ndarray, np.ndarray]:
+    q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike, limits: JointLimits, dt: float, errors: ErrorBounds
+) -> tuple[FloatArray, FloatArray]:
     """Robust problem (12): the accelerations safe for every error within ``errors``.
 
     Args:
@@ -143,6 +146,8 @@ def robust_acc_bounds(
     return _calculator(limits, check_time_step(dt), errors)(q_hat, dq_hat)
 
 
-def robust_acc_bounds_with_info(q_hat, dq_hat, limits: JointLimits, dt, errors) -> RobustAccBounds:
+def robust_acc_bounds_with_info(
+    q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike, limits: JointLimits, dt: float, errors: ErrorBounds
+) -> RobustAccBounds:
     """:func:`robust_acc_bounds` with per-constraint bounds, repairs and conflicts."""
     return _calculator(limits, check_time_step(dt), errors).with_info(q_hat, dq_hat)

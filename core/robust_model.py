@@ -12,8 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .exceptions import BoundsError
+from .limits import FloatArray
 
 
 class InvalidErrorBoundsError(BoundsError):
@@ -24,7 +26,7 @@ class EmptyRobustKernelError(BoundsError):
     """No measured state admits a robust acceleration: the message names the joint and why."""
 
 
-def _as_error_vector(name: str, value) -> np.ndarray:
+def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
@@ -44,7 +46,7 @@ def _as_error_vector(name: str, value) -> np.ndarray:
     return array
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class ErrorBounds:
     """Bounds on the errors of one step, per joint (scalars apply to every joint).
 
@@ -53,25 +55,28 @@ class ErrorBounds:
         q: ``eq``, bound on the position estimation error ``|q - q_hat|`` [rad].
         dq: ``edq``, bound on the velocity estimation error ``|dq - dq_hat|`` [rad/s].
 
-    All zero (the default) gives the nominal bounds of Algorithm 3 exactly.
+    All zero (the default) gives the nominal bounds of Algorithm 3 exactly. The constructor
+    takes scalars or sequences; the attributes are read-only float64 arrays.
     """
 
-    ddq: np.ndarray = 0.0
-    q: np.ndarray = 0.0
-    dq: np.ndarray = 0.0
+    ddq: FloatArray
+    q: FloatArray
+    dq: FloatArray
 
-    def __post_init__(self) -> None:
-        for name in ("ddq", "q", "dq"):
-            object.__setattr__(self, name, _as_error_vector(name, getattr(self, name)))
+    def __init__(
+        self, ddq: npt.ArrayLike = 0.0, q: npt.ArrayLike = 0.0, dq: npt.ArrayLike = 0.0
+    ) -> None:
+        for name, value in (("ddq", ddq), ("q", q), ("dq", dq)):
+            object.__setattr__(self, name, _as_error_vector(name, value))
 
-    def per_joint(self, n_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def per_joint(self, n_joints: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(E, eq, edq)``, each of shape ``(n_joints,)``; raises if a length does not match."""
-        out = []
-        for name in ("ddq", "q", "dq"):
-            array = getattr(self, name)
+
+        def one(name: str, array: FloatArray) -> FloatArray:
             if array.size not in (1, n_joints):
                 raise InvalidErrorBoundsError(
                     f"{name} has {array.size} entries for {n_joints} joints"
                 )
-            out.append(np.broadcast_to(array, (n_joints,)))
-        return tuple(out)
+            return np.broadcast_to(array, (n_joints,))
+
+        return one("ddq", self.ddq), one("q", self.q), one("dq", self.dq)

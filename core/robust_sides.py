@@ -19,20 +19,27 @@ import numpy as np
 from .kernel.jit import MASK, STATES, TABLE, entry, kernel
 from .kernel.joints import toward_lower, toward_upper
 from .kernel.sides import interval_from_sides, side_bounds, tightest
+from .limits import FloatArray, JointLimits
 from .units import DQ_MAX, DT, FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
 
 #: Rows of the robust table after those of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11
 
 
-def _to_kernel_units(error: np.ndarray, factor: np.ndarray) -> np.ndarray:
+def _to_kernel_units(error: FloatArray, factor: FloatArray) -> FloatArray:
     """``error * factor`` (a power of two, exact), with a positive error that would underflow
     kept as the smallest positive float: an error is never rounded away."""
     scaled = error * factor
     return np.where((scaled == 0.0) & (error > 0.0), 5e-324, scaled)
 
 
-def robust_table(limits, dt: float, acc_error, q_error, dq_error) -> np.ndarray:
+def robust_table(
+    limits: JointLimits,
+    dt: float,
+    acc_error: FloatArray,
+    q_error: FloatArray,
+    dq_error: FloatArray,
+) -> FloatArray:
     """The table of :func:`core.units.kernel_table` with the three error rows, ``(12, n)``.
 
     A zero velocity error is stored as ``-0.0``: adding it is the exact identity (adding

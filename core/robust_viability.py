@@ -15,19 +15,20 @@ for the parameters :func:`empty_kernel_reasons` lists.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
-from .limits import JointLimits, check_time_step
+from .limits import FloatArray, JointLimits, check_time_step
 from .robust_model import EmptyRobustKernelError, ErrorBounds
 from .viability import satisfies_discretization_condition
 
 
-def robust_braking(limits: JointLimits, errors: ErrorBounds) -> tuple[np.ndarray, np.ndarray]:
+def robust_braking(limits: JointLimits, errors: ErrorBounds) -> tuple[FloatArray, FloatArray]:
     """``(beta_up, beta_down) = (|ddq_min| - E, ddq_max - E)``: braking left against ``E``."""
     acc_error = errors.per_joint(limits.n_joints)[0]
     return -limits.ddq_min - acc_error, limits.ddq_max - acc_error
 
 
-def box_fit_width(limits: JointLimits, errors: ErrorBounds) -> np.ndarray:
+def box_fit_width(limits: JointLimits, errors: ErrorBounds) -> FloatArray:
     """Largest velocity extent of a box of position extent ``2 eq`` inside ``K_E``.
 
     A box with corners ``(q_c -+ eq, v_c -+ edq)`` lies in ``K_E`` iff its upper corner
@@ -62,7 +63,9 @@ def box_fit_width(limits: JointLimits, errors: ErrorBounds) -> np.ndarray:
     return np.where(s >= 0.0, width.max(axis=0), -np.inf)
 
 
-def empty_kernel_reasons(limits: JointLimits, dt, errors: ErrorBounds) -> dict[str, np.ndarray]:
+def empty_kernel_reasons(
+    limits: JointLimits, dt: float, errors: ErrorBounds
+) -> dict[str, npt.NDArray[np.bool_]]:
     """Per joint, the parameter conditions under which no measured state has a robust interval.
 
     Keys are the reasons, values boolean masks over the joints:
@@ -99,7 +102,7 @@ def empty_kernel_reasons(limits: JointLimits, dt, errors: ErrorBounds) -> dict[s
     }
 
 
-def check_robust_kernel(limits: JointLimits, dt, errors: ErrorBounds) -> None:
+def check_robust_kernel(limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
     """Raise :class:`EmptyRobustKernelError` naming the first joint and reason of
     :func:`empty_kernel_reasons`."""
     acc_error, eq, edq = errors.per_joint(limits.n_joints)
@@ -115,7 +118,16 @@ def check_robust_kernel(limits: JointLimits, dt, errors: ErrorBounds) -> None:
             )
 
 
-def _braking_scenario_ok(brake, other_brake, dq_max, span, acc_error, eq, edq, dt):
+def _braking_scenario_ok(
+    brake: FloatArray,
+    other_brake: FloatArray,
+    dq_max: FloatArray,
+    span: FloatArray,
+    acc_error: FloatArray,
+    eq: FloatArray,
+    edq: FloatArray,
+    dt: float,
+) -> npt.NDArray[np.bool_]:
     """The paper's worst case behind (11), toward one limit, with the errors (see below)."""
     speed_up = brake + acc_error
     forced = 2.0 * edq + 2.0 * np.sqrt(speed_up * eq)
@@ -126,8 +138,8 @@ def _braking_scenario_ok(brake, other_brake, dq_max, span, acc_error, eq, edq, d
 
 
 def satisfies_robust_discretization_condition(
-    limits: JointLimits, dt, errors: ErrorBounds
-) -> np.ndarray:
+    limits: JointLimits, dt: float, errors: ErrorBounds
+) -> npt.NDArray[np.bool_]:
     """The robust analogue of condition (11), per joint.
 
     The paper's worst case: the joint reaches ``(q_max, 0)`` while braking, keeps braking
