@@ -21,6 +21,14 @@ from .acceleration_bounds import (
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
 from .exceptions import BoundsError, InvalidLimitsError, InvalidStateError
 from .limits import JointLimits
+from .robust import (
+    RobustAccBounds,
+    RobustAccBoundsCalculator,
+    robust_acc_bounds,
+    robust_acc_bounds_with_info,
+)
+from .robust_model import EmptyRobustKernelError, ErrorBounds, InvalidErrorBoundsError
+from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
 
 
@@ -37,9 +45,14 @@ __all__ = [
     "AccBoundsCalculator",
     "BoundsError",
     "Constraint",
+    "EmptyRobustKernelError",
+    "ErrorBounds",
+    "InvalidErrorBoundsError",
     "InvalidLimitsError",
     "InvalidStateError",
     "JointLimits",
+    "RobustAccBounds",
+    "RobustAccBoundsCalculator",
     "acc_bounds",
     "acc_bounds_from_torque",
     "acc_bounds_with_info",
@@ -47,5 +60,8 @@ __all__ = [
     "is_viable",
     "naive_acc_bounds",
     "resolve_empty_intervals",
+    "robust_acc_bounds",
+    "robust_acc_bounds_with_info",
     "satisfies_discretization_condition",
+    "satisfies_robust_discretization_condition",
 ]
