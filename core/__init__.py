@@ -1,7 +1,8 @@
 """Exact joint acceleration bounds for discrete-time control (Del Prete, RA-L 2018).
 
 This namespace is what a controller author needs: the limits, Algorithm 3 and its
-calculator, viability and condition (11), the baselines, Algorithm 4 and the errors.
+calculator, viability and condition (11), the robust bounds (docs/robust_bounds.md), the
+baselines, Algorithm 4 and the errors.
 The individual equations and algorithms the bounds are assembled from live in
 :mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
 (last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
@@ -19,7 +20,13 @@ from .acceleration_bounds import (
     resolve_empty_intervals,
 )
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
-from .exceptions import BoundsError, InvalidLimitsError, InvalidStateError
+from .exceptions import (
+    BoundsError,
+    EmptyRobustKernelError,
+    InvalidErrorBoundsError,
+    InvalidLimitsError,
+    InvalidStateError,
+)
 from .limits import JointLimits
 from .robust import (
     RobustAccBounds,
@@ -27,7 +34,7 @@ from .robust import (
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
-from .robust_model import EmptyRobustKernelError, ErrorBounds, InvalidErrorBoundsError
+from .robust_model import ErrorBounds
 from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
 

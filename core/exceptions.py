@@ -16,3 +16,11 @@ class InvalidLimitsError(BoundsError):
 
 class InvalidStateError(BoundsError):
     """A joint state or time step is non-finite, non-positive or of the wrong shape."""
+
+
+class InvalidErrorBoundsError(BoundsError):
+    """Error magnitudes are negative, non-finite or of the wrong shape; names field and joint."""
+
+
+class EmptyRobustKernelError(BoundsError):
+    """No measured state admits a robust acceleration: the message names the joint and why."""

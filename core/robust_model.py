@@ -14,16 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import BoundsError
+from .exceptions import InvalidErrorBoundsError
 from .limits import FloatArray
-
-
-class InvalidErrorBoundsError(BoundsError):
-    """Error magnitudes are negative, non-finite or of the wrong shape; names field and joint."""
-
-
-class EmptyRobustKernelError(BoundsError):
-    """No measured state admits a robust acceleration: the message names the joint and why."""
 
 
 def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:

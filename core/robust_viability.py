@@ -17,8 +17,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from .exceptions import EmptyRobustKernelError
 from .limits import FloatArray, JointLimits, check_time_step
-from .robust_model import EmptyRobustKernelError, ErrorBounds
+from .robust_model import ErrorBounds
 from .viability import satisfies_discretization_condition
 
 
