@@ -390,9 +390,20 @@ def test_per_constraint_terms_are_the_individual_functions():
     np.testing.assert_array_equal(ub, info.ub)
 
 
-def test_constraint_indices_follow_algorithm_3():
-    assert [c.value for c in Constraint] == [0, 1, 2, 3]
-    assert [c.name for c in Constraint] == ["POSITION", "VELOCITY", "VIABILITY", "ACCELERATION"]
+def test_each_constraint_index_holds_that_constraint_of_algorithm_3():
+    """``lower[c]``/``upper[c]`` are the paper's bounds of constraint ``c``, line by line."""
+    rng = np.random.default_rng(21)
+    joint = FIG3
+    states = ref.sample_viable_states(joint, rng, 200)
+    q = np.array([s[0] for s in states])
+    dq = np.array([s[1] for s in states])
+    info = acc_bounds_with_info(q[:, None], dq[:, None], limits_of(joint), DT3)
+    for i, (qi, dqi) in enumerate(zip(q, dq, strict=True)):
+        _, _, lower, upper = ref.paper_algorithm_3(qi, dqi, joint, DT3)
+        for c in Constraint:
+            scale = 1.0 + abs(upper[c])
+            assert info.upper[c, i, 0] == pytest.approx(upper[c], rel=1e-9, abs=1e-9 * scale)
+            assert info.lower[c, i, 0] == pytest.approx(lower[c], rel=1e-9, abs=1e-9 * scale)
 
 
 # --------------------------------------------------------------------------------------------
@@ -444,11 +455,24 @@ def test_state_arguments_broadcast_against_each_other():
     np.testing.assert_array_equal(lb, acc_bounds(np.zeros(3), np.zeros(3), limits, DT4)[0])
 
 
-def test_calculator_equals_acc_bounds():
+def test_calculator_is_algorithm_3_and_keeps_no_state_between_calls():
+    """The calculator against the paper's transcription, in every call form, in any order."""
     limits = limits_of(*THREE)
-    q, dq = random_states(np.random.default_rng(15), (40,), THREE)
+    q, dq = random_states(np.random.default_rng(15), (200,), THREE)
     calculator = AccBoundsCalculator(limits, DT4)
-    for expected, got in zip(acc_bounds(q, dq, limits, DT4), calculator(q, dq), strict=True):
-        np.testing.assert_array_equal(expected, got)
+    first_lb, first_ub = calculator(q, dq)
+    calculator(q[:3, :1].repeat(3, axis=1), dq[:3, :1].repeat(3, axis=1))  # another batch
+    out = (np.empty_like(q), np.empty_like(q))
+    calculator(q, dq, out=out)
     info = calculator.with_info(q, dq)
-    np.testing.assert_array_equal(info.lb, acc_bounds_with_info(q, dq, limits, DT4).lb)
+    compared = 0
+    for got_lb, got_ub in ((first_lb, first_ub), out, (info.lb, info.ub)):
+        for i in range(q.shape[0]):
+            for j, joint in enumerate(THREE[:2]):  # the transcription has symmetric limits
+                if not ref.exactly_viable(joint, q[i, j], dq[i, j]):
+                    continue  # the transcription holds inside Vc; outside, the policy does
+                lb, ub, _, _ = ref.paper_algorithm_3(q[i, j], dq[i, j], joint, DT4)
+                assert got_lb[i, j] == pytest.approx(lb, rel=1e-9, abs=1e-9)
+                assert got_ub[i, j] == pytest.approx(ub, rel=1e-9, abs=1e-9)
+                compared += 1
+    assert compared > 3 * 200  # most of the 2 x 200 joint-states lie inside Vc
