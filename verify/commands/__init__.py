@@ -2,20 +2,27 @@
 
 Each command module defines ``add_arguments(parser)`` (cheap: no heavy imports at module
 level) and ``run(args) -> int`` (the exit code). Every command takes ``--out DIR`` (default
-``reports/``), prints a short summary and exits non-zero on failure. Command modules are
+``reports/``), prints a short summary and exits with one of
+:data:`~verify.commands.options.EXIT_CODES`. A usage, configuration, store or I/O error ends
+with one line on stderr naming the file or option and what to do (never a traceback), and
+creates nothing: a command module that sets ``MAKES_OUT_DIR`` creates ``--out`` itself once
+its inputs are validated; for the others :func:`main` creates it. Command modules are
 imported only when their command runs, so that ``--help`` does not pay for CasADi, cvxpy or
 pinocchio.
 """
 
 from __future__ import annotations
 
-import argparse
 import importlib
+import sys
 from pathlib import Path
+
+from verify.commands.options import EXIT_CODES, INTERRUPTED, USAGE_ERROR, ArgumentParser
 
 #: name -> (module under verify.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "certify": ("certify", "certify Algorithm 3 against the numerical oracles"),
+    "audit": ("audit", "re-solve stored states and check the store and certificate agree"),
     "study": ("study", "run a study of the report: horizon, conservativeness or outside-11"),
     "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
     "bench": ("bench", "time the core, oracles and controllers against baselines"),
@@ -25,10 +32,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(
         prog="python -m verify",
         description="Certify, compare and benchmark exact joint acceleration bounds.",
+        epilog="exit codes: " + "; ".join(f"{k} {v}" for k, v in EXIT_CODES.items()),
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
@@ -45,8 +53,36 @@ def _command_module(module: str):
     return importlib.import_module(f"{__name__}.{module}")
 
 
+def _one_line(error: BaseException) -> str:
+    return " ".join((str(error) or type(error).__name__).split())
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Parse ``argv`` and run the command; returns its exit code."""
-    args = build_parser().parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    return int(_command_module(args.module).run(args) or 0)
+    """Parse ``argv`` and run the command; returns its exit code (never raises for a usage,
+    configuration, store or I/O error, nor for Ctrl-C)."""
+    from core import BoundsError
+    from verify.artifacts.base import ArtifactError
+    from verify.executors.base import ExecutorError
+    from verify.output import make_out_dir
+    from verify.parameters import ConfigError
+
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as done:  # --help, or a usage error already printed on one line
+        return done.code if isinstance(done.code, int) else USAGE_ERROR
+    module = _command_module(args.module)
+    try:
+        if not getattr(module, "MAKES_OUT_DIR", False):
+            make_out_dir(args.out)
+        return int(module.run(args) or 0)
+    except (ConfigError, ArtifactError, ExecutorError, BoundsError) as error:
+        print(f"{args.command}: error: {_one_line(error)}", file=sys.stderr)
+    except OSError as error:
+        where = f"{error.filename}: " if error.filename else ""
+        print(
+            f"{args.command}: error: {where}{error.strerror or _one_line(error)}", file=sys.stderr
+        )
+    except KeyboardInterrupt:
+        print(f"{args.command}: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    return USAGE_ERROR

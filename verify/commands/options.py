@@ -1,0 +1,45 @@
+"""The argument types and parser class every command shares: counts are >= 1, seeds >= 0,
+and a usage error is one line on stderr with exit 2 (:data:`USAGE_ERROR`)."""
+
+from __future__ import annotations
+
+import argparse
+
+#: The exit codes of every command.
+EXIT_CODES = {
+    0: "success (certify: certified; audit: everything agrees)",
+    1: "the check failed (certify: not certified; audit: a disagreement)",
+    2: "usage, configuration, store or I/O error (one line on stderr)",
+    130: "interrupted (Ctrl-C or SIGTERM)",
+}
+USAGE_ERROR = 2
+INTERRUPTED = 130
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with a one-line error: ``PROG: error: MESSAGE (see PROG --help)``, exit 2."""
+
+    def error(self, message: str):
+        self.exit(USAGE_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def count(text: str) -> int:
+    """An ``argparse`` type: an integer >= 1 (states, workers, chunk sizes, samples)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def seed(text: str) -> int:
+    """An ``argparse`` type: an integer >= 0 (a random seed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
