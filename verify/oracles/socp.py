@@ -83,6 +83,8 @@ class SocpHorizonOracle(Oracle):
     """
 
     name = "socp"
+    #: The retries of a failed solve (a subclass with other programs may tune its own).
+    retry_options: tuple[dict, ...] = RETRY_OPTIONS
 
     def __init__(
         self,
@@ -156,7 +158,7 @@ class SocpHorizonOracle(Oracle):
         """
         problem = self._problems[variant, sense]
         failures = []
-        retries = [{**self.clarabel_options, **options} for options in RETRY_OPTIONS]
+        retries = [{**self.clarabel_options, **options} for options in self.retry_options]
         for options in (self.clarabel_options, *retries):
             try:
                 with warnings.catch_warnings():  # "solution may be inaccurate": in the status

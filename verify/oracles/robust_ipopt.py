@@ -1,0 +1,133 @@
+"""Robust horizon oracle: the scenario and tube programs of (4) as smooth convex NLPs (Ipopt).
+
+The Ipopt twin of :mod:`verify.oracles.robust_socp`: the same programs
+(:mod:`verify.oracles.robust_horizon`), written through :class:`CasadiBuilder`, with each
+certified step and side in the concave, position-unit form of
+:mod:`verify.oracles.ipopt` (``z`` a variable ``>= 0``, ``mu = z - h^2 c2 >= 0`` and
+``y + z - (x^2 + (y - z)^2) / (y + z) >= 0``, where ``y`` is a margin held ``>= 0`` by the
+bounds of the state variables). The Ipopt settings, attempts and tolerance argument are the
+nominal :class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s; the start is one neutral point
+(commands 0, states at mid-range and at rest), since the branches have no single braking
+trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from verify.oracles.base import INFEASIBLE, OK, OracleResult
+from verify.oracles.horizon import VARIANTS, certificate, horizon_result
+from verify.oracles.ipopt import SENSES, IpoptHorizonOracle
+from verify.oracles.robust_horizon import (
+    NO_ERRORS,
+    RobustHorizon,
+    StateErrors,
+    robust_start,
+    robust_stopping_steps,
+)
+from verify.parameters import ParameterSet
+
+
+class CasadiBuilder:
+    """:class:`~verify.oracles.robust_horizon.Builder` collecting CasADi rows and bounds."""
+
+    def __init__(self, dt: float) -> None:
+        self.dt = dt
+        self.x: list = []
+        self.bounds: dict[str, list] = {"lbx": [], "ubx": [], "x0": []}
+        self.rows: list = []
+
+    def variables(self, n: int, name: str, lower: float, upper: float):
+        v = ca.SX.sym(name, n)
+        self.x.append(v)
+        # The start: mid-range where both bounds are finite, else just inside the bound.
+        start = 0.5 * (lower + upper) if math.isfinite(upper) else lower + 1e-2
+        for key, value in zip(self.bounds, (lower, upper, start), strict=True):
+            self.bounds[key].append(np.full(n, value))
+        return v
+
+    def equal(self, expr) -> None:
+        self.rows.append((expr, 0.0, 0.0))
+
+    def nonneg(self, expr) -> None:
+        self.rows.append((expr, 0.0, np.inf))
+
+    def certificate(self, c0, c1, c2) -> None:
+        z = self.variables(c0.shape[0], "z", 0.0, np.inf)
+        mu = z - self.dt * self.dt * c2
+        x, y, _ = certificate(c0, c1, c2, mu, self.dt)
+        cone = y + z - (x * x + (y - z) ** 2) / (y + z)
+        self.rows += [(mu, 0.0, np.inf), (cone, 0.0, np.inf)]
+
+
+class RobustIpoptHorizonOracle(IpoptHorizonOracle):
+    """Robust truncated (4) by Ipopt: outer (scenarios) and inner (tubes), 4 solves.
+
+    ``n_steps`` defaults to the robust ``N*`` and ``n_cycle`` to ``n_steps``, as in
+    :class:`~verify.oracles.robust_socp.RobustSocpHorizonOracle`.
+    """
+
+    name = "robust_ipopt"
+
+    def __init__(
+        self,
+        params: ParameterSet,
+        errors: StateErrors = NO_ERRORS,
+        n_steps: int | None = None,
+        n_cycle: int | None = None,
+        ipopt_options: dict | None = None,
+    ) -> None:
+        self.errors = errors
+        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        self.n_cycle = n_steps if n_cycle is None else int(n_cycle)
+        self._starts: dict[str, np.ndarray] = {}
+        super().__init__(params, n_steps, ipopt_options)
+
+    def _build(self, variant: str, options: dict):
+        horizon = RobustHorizon(
+            self.limits, self.params.dt, self.errors, self.n_steps, self.n_cycle
+        )
+        b = CasadiBuilder(self.params.dt)
+        ddq_max = float(self.limits.ddq_max[0])
+        a0 = b.variables(1, "a0", -ddq_max, ddq_max)  # variable 0: its bounds are set per solve
+        p = ca.SX.sym("p", 3)
+        getattr(horizon, variant)(b, p[0], p[1], a0[0])
+        nlp = {
+            "x": ca.vertcat(*b.x),
+            "p": p,
+            "f": -p[2] * a0[0],
+            "g": ca.vertcat(*(row[0] for row in b.rows)),
+        }
+        solver = ca.nlpsol(
+            f"robust_ipopt_{variant}",
+            "ipopt",
+            nlp,
+            {"ipopt": options, "print_time": False, "error_on_fail": False},
+        )
+        self._starts[variant] = np.concatenate(b.bounds["x0"])
+        bounds = {key: np.concatenate(b.bounds[key]) for key in ("lbx", "ubx")}
+        for key, index in (("lbg", 1), ("ubg", 2)):
+            bounds[key] = np.concatenate([np.full(row[0].shape[0], row[index]) for row in b.rows])
+        return solver, bounds
+
+    def solve(self, q: float, dq: float) -> OracleResult:
+        start = time.perf_counter()
+        begin = robust_start(q, dq, self.params, self.limits, self.errors)
+        values: dict[tuple[str, str], float] = {}
+        status, mirrored = INFEASIBLE, False
+        if begin is not None:
+            q0, dq0, mirrored, a0 = begin
+            status = OK
+        for variant in VARIANTS:  # outer first: a relaxation of the inner one
+            self._neutral = self._starts[variant]
+            for sense in SENSES:
+                if status != OK:
+                    break
+                values[variant, sense], status = self._solve_one(
+                    variant, sense, q0, dq0, a0, self._neutral
+                )
+        return horizon_result(values, status, mirrored, start)

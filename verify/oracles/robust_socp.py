@@ -1,0 +1,122 @@
+"""Robust horizon oracle: the scenario and tube programs of (4) as SOCPs (Clarabel).
+
+The programs are those of :mod:`verify.oracles.robust_horizon`, written through
+:class:`CvxpyBuilder`: recursion (1), bounds and box containment are linear, each certified
+step and side is one rotated cone (:func:`verify.oracles.horizon.certificate`). Everything
+else is the nominal :class:`~verify.oracles.socp.SocpHorizonOracle`: the DPP parameters
+(frame state and step-0 interval of ``a_0``), the Clarabel settings and retries, the
+tolerance argument (step 0 exact, every cone of a later step or branch binds at ``t >= h``
+from the start) and the mapping back from the near-limit frame.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import cvxpy as cp
+
+from verify.oracles.base import INFEASIBLE, OK, OracleResult
+from verify.oracles.horizon import certificate, horizon_result
+from verify.oracles.robust_horizon import (
+    NO_ERRORS,
+    RobustHorizon,
+    StateErrors,
+    robust_start,
+    robust_stopping_steps,
+)
+from verify.oracles.socp import SocpHorizonOracle
+from verify.parameters import ParameterSet
+
+#: Over the nominal settings: Clarabel's default static regularisation. The nominal 1e-12
+#: ended the tube programs, with their many redundant and free directions (commands of
+#: corners that never bind), in "InsufficientProgress" (the dual residual jumps from 1e-7
+#: to 1e-4 in one step); the default solved the same programs to "optimal".
+ROBUST_CLARABEL_OPTIONS = {"static_regularization_constant": 1e-8}
+
+#: Retries of a failed solve, in order. Measured on 160 solves 1e-6 .. 2 rad from a limit
+#: (Fig. 4 limits, E = 0, 0.6, 2.4 and with state noise): 3 ended "almost solved" with the
+#: settings above, and shorter interior-point steps solved all 3; the nominal retries (1e-11)
+#: failed them.
+ROBUST_RETRY_OPTIONS = (
+    {"max_step_fraction": 0.95},
+    {"static_regularization_constant": 1e-9},
+    {"static_regularization_constant": 1e-9, "max_step_fraction": 0.9},
+)
+
+
+class CvxpyBuilder:
+    """:class:`~verify.oracles.robust_horizon.Builder` collecting cvxpy constraints."""
+
+    def __init__(self, dt: float) -> None:
+        self.dt = dt
+        self.constraints: list = []
+
+    def variables(self, n: int, name: str, lower: float, upper: float):
+        v = cp.Variable(n, name=name)
+        self.constraints += [v >= lower] if math.isfinite(lower) else []
+        self.constraints += [v <= upper] if math.isfinite(upper) else []
+        return v
+
+    def equal(self, expr) -> None:
+        self.constraints.append(expr == 0)
+
+    def nonneg(self, expr) -> None:
+        self.constraints.append(expr >= 0)
+
+    def certificate(self, c0, c1, c2) -> None:
+        mu = cp.Variable(c0.shape, nonneg=True)
+        x, y, z = certificate(c0, c1, c2, mu, self.dt)
+        self.constraints.append(cp.SOC(y + z, cp.vstack([x, y - z]), axis=0))
+
+
+class RobustSocpHorizonOracle(SocpHorizonOracle):
+    """Robust truncated (4) by Clarabel: outer (scenarios) and inner (tubes), 4 solves.
+
+    ``n_steps`` defaults to the robust ``N*`` (:func:`robust_stopping_steps`) and
+    ``n_cycle``, the terminal box's cycle, to ``n_steps``.
+    """
+
+    name = "robust_socp"
+    retry_options = ROBUST_RETRY_OPTIONS
+
+    def __init__(
+        self,
+        params: ParameterSet,
+        errors: StateErrors = NO_ERRORS,
+        n_steps: int | None = None,
+        n_cycle: int | None = None,
+        clarabel_options: dict | None = None,
+    ) -> None:
+        self.errors = errors
+        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        self.n_cycle = n_steps if n_cycle is None else int(n_cycle)
+        options = {**ROBUST_CLARABEL_OPTIONS, **(clarabel_options or {})}
+        super().__init__(params, n_steps, options)
+
+    def _build(self, variant: str, sense) -> cp.Problem:
+        horizon = RobustHorizon(
+            self.limits, self.params.dt, self.errors, self.n_steps, self.n_cycle
+        )
+        builder = CvxpyBuilder(self.params.dt)
+        a0 = cp.Variable(name="a0")
+        builder.constraints += [a0 >= self.a0_lo, a0 <= self.a0_hi]
+        getattr(horizon, variant)(builder, self.q0, self.dq0, a0)
+        problem = cp.Problem(sense(a0), builder.constraints)
+        assert problem.is_dcp(dpp=True), "the robust truncated (4) must be DPP"
+        return problem
+
+    def solve(self, q: float, dq: float) -> OracleResult:
+        start = time.perf_counter()
+        begin = robust_start(q, dq, self.params, self.limits, self.errors)
+        values: dict[tuple[str, str], float] = {}
+        status, mirrored = INFEASIBLE, False
+        if begin is not None:
+            q0, dq0, mirrored, (lo, hi) = begin
+            self.q0.value, self.dq0.value, self.a0_lo.value, self.a0_hi.value = q0, dq0, lo, hi
+            status = OK
+        for variant, sense in self._problems:  # outer first: a relaxation of the inner one
+            if status != OK:
+                break
+            values[variant, sense], status = self._solve_one(variant, sense)
+        return horizon_result(values, status, mirrored, start)
