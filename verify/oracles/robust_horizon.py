@@ -174,6 +174,12 @@ class RobustHorizon:
     n_steps: int
     n_cycle: int
 
+    def __post_init__(self) -> None:
+        if self.n_steps < 2 or self.n_cycle < 1:
+            raise ValueError(
+                f"need n_steps >= 2 and n_cycle >= 1, got {self.n_steps} and {self.n_cycle}"
+            )
+
     def _step(self, q, dq, acc):
         """The state after one step of constant acceleration ``acc``, recursion (1)."""
         h = self.dt

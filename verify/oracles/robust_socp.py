@@ -89,7 +89,7 @@ class RobustSocpHorizonOracle(SocpHorizonOracle):
         clarabel_options: dict | None = None,
     ) -> None:
         self.errors = errors
-        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        n_steps = 2 * robust_stopping_steps(params, errors) if n_steps is None else n_steps
         self.n_cycle = n_steps if n_cycle is None else int(n_cycle)
         options = {**ROBUST_CLARABEL_OPTIONS, **(clarabel_options or {})}
         super().__init__(params, n_steps, options)
