@@ -31,24 +31,28 @@ reachable, so no finite set of signals is exact for the recourse problem. Hence 
   contains the robust one: ``ub_outer >= true ub`` and ``lb_outer <= true lb``.
 * **Inner (tube restriction).** The next true state lies in the box ``B_1`` spanned by the
   upper edge from the upper corner and the lower edge from the lower corner (a superset of
-  the reachable set). From each of its 4 corners the branch applies open-loop commands for
-  ``N - 1`` steps; by monotonicity every signal's trajectory lies between the branch's two
-  edges, so the upper constraints on the upper edge and the lower ones on the lower edge
-  hold for all errors (exactly). Each branch must end with both edges inside a box ``T``
-  (decision variables) from whose 4 corners ``M``-step open-loop tubes end inside ``T``
-  again. That certifies a policy for ever: a state in a box is a convex combination of its
+  the reachable set). From each of its 4 corners an open-loop tube of ``n_cycle`` steps
+  follows; by monotonicity every signal's trajectory lies between the tube's two edges, so
+  the upper constraints on the upper edge and the lower ones on the lower edge hold for all
+  errors (exactly). Each tube must end with both edges inside the next box (decision
+  variables), whose 4 corners start the next tubes, for the ``N - 1`` steps after step 0;
+  from the corners of the last box, ``n_cycle``-step tubes must end inside that box again.
+  That certifies a policy for ever: a state in a box is a convex combination of its
   corners; the same combination of the corners' commands gives, for any one signal, the
   same combination of the corners' trajectories (the dynamics are affine and the signal is
   shared), which meets every (convex) constraint and ends in the next box (convex); the
-  controller re-plans on observing the state at the box's step. So every ``a_0`` feasible
-  here is robustly feasible: ``ub_inner <= true ub``, ``lb_inner >= true lb``. Where the
-  binding side is one limit and the other is far (the upper edge of the upper branch is the
-  outer scenario's "upper corner, ``+E`` for ever"), both programs share their binding
-  constraints and the bracket closes.
+  controller re-plans on observing the state at each box. So every ``a_0`` feasible here is
+  robustly feasible: ``ub_inner <= true ub``, ``lb_inner >= true lb``. Where the binding
+  side is one limit and the other is far, the upper corners of the boxes follow the upper
+  edge from the upper corner, i.e. the outer scenario "upper corner, ``+E`` for ever", so
+  both programs share their binding constraints and the bracket closes. Re-planning every
+  ``n_cycle`` steps keeps the tubes thin (their spread grows as ``2 E t`` in velocity): one
+  open-loop tube over the whole horizon could not settle into a cycling box in time.
 
 With all errors zero, the outer program is the nominal outer one (one branch) and the inner
-one differs from the nominal inner one only in its terminal set (``T`` instead of
-``dq_N = 0``; a state at rest is a one-point ``T``), so both are exact from ``N >= N*``.
+one is the nominal problem with boxes instead of states between its tubes and a cycling box
+instead of ``dq_N = 0`` (each box can shrink to a state, and a state at rest is a one-point
+cycle), so both are exact from ``N >= N*``.
 
 Both programs are written once, against :class:`Builder` (cvxpy for Clarabel in
 :mod:`verify.oracles.robust_socp`, CasADi for Ipopt in :mod:`verify.oracles.robust_ipopt`),
@@ -165,7 +169,8 @@ class RobustHorizon:
     """The robust truncated (4) in the near-limit frame; see the module docstring.
 
     ``limits`` are the frame limits, ``n_steps`` the horizon ``N`` (step 0 and ``N - 1``
-    branch steps) and ``n_cycle`` the length ``M`` of the terminal box's cycle.
+    steps after it) and ``n_cycle`` the length of the inner program's tubes between boxes
+    and of the last box's cycle.
     """
 
     limits: JointLimits
@@ -229,29 +234,42 @@ class RobustHorizon:
             commands = b.variables(n, f"outer{i}_a", -lim.ddq_max[0], lim.ddq_max[0])
             self._trajectory(b, start, commands, n, error, (UPPER, LOWER), f"outer{i}")
 
-    def inner(self, b: Builder, q0, dq0, a0) -> None:
-        """The tube restriction: branches from the corners of ``B_1`` into a cycling box."""
-        e, eq, edq, lim = self.errors.accel, self.errors.position, self.errors.velocity, self.limits
-        high = self._step(q0 + eq, dq0 + edq, a0 + e)
-        low = self._step(q0 - eq, dq0 - edq, a0 - e)
-        box_q = b.variables(2, "box_q", lim.q_min[0], lim.q_max[0])
-        box_dq = b.variables(2, "box_dq", -lim.dq_max[0], lim.dq_max[0])
-        q_lo, q_hi, v_lo, v_hi = box_q[0], box_q[1], box_dq[0], box_dq[1]
-        b.nonneg(q_hi - q_lo)
-        b.nonneg(v_hi - v_lo)
+    def _box(self, b: Builder, name: str):
+        """A box of states ``(q_lo, q_hi, v_lo, v_hi)``, its bounds decision variables."""
+        lim = self.limits
+        q = b.variables(2, f"{name}_q", lim.q_min[0], lim.q_max[0])
+        dq = b.variables(2, f"{name}_dq", -lim.dq_max[0], lim.dq_max[0])
+        b.nonneg(q[1] - q[0])
+        b.nonneg(dq[1] - dq[0])
+        return q[0], q[1], dq[0], dq[1]
 
-        def into_box(ends) -> None:
-            (q_up, dq_up), (q_down, dq_down) = ends
+    def _tubes_into(self, b: Builder, corners, n: int, box, name: str) -> None:
+        """From each corner an ``n``-step tube whose two edges end inside ``box``."""
+        q_lo, q_hi, v_lo, v_hi = box
+        for i, corner in enumerate(corners):
+            (q_up, dq_up), (q_down, dq_down) = self._tube(b, corner, n, f"{name}_{i}")
             for expr in (q_hi - q_up, v_hi - dq_up, q_down - q_lo, dq_down - v_lo):
                 b.nonneg(expr)
 
-        corners_1 = [
+    def inner(self, b: Builder, q0, dq0, a0) -> None:
+        """The tube restriction: from the corners of ``B_1``, box to box, into a cycling box.
+
+        The ``N - 1`` steps after step 0 are cut into tubes of ``n_cycle`` steps (the last
+        one shorter); each level's tubes start at the corners of the previous box and end in
+        the next, and the last box's corners cycle back into it.
+        """
+        e, eq, edq = self.errors.accel, self.errors.position, self.errors.velocity
+        high = self._step(q0 + eq, dq0 + edq, a0 + e)
+        low = self._step(q0 - eq, dq0 - edq, a0 - e)
+        corners = [
             ((high if i else low)[0], (high if j else low)[1]) for i, j in _pairs(e or eq or edq)
         ]
-        for i, corner in enumerate(corners_1):
-            into_box(self._tube(b, corner, self.n_steps - 1, f"branch{i}"))
-        for i, corner in enumerate(itertools.product((q_lo, q_hi), (v_lo, v_hi))):
-            into_box(self._tube(b, corner, self.n_cycle, f"cycle{i}"))
+        full, rest = divmod(self.n_steps - 1, self.n_cycle)
+        for level, n in enumerate([self.n_cycle] * full + ([rest] if rest else [])):
+            box = self._box(b, f"box{level}")
+            self._tubes_into(b, corners, n, box, f"tube{level}")
+            corners = list(itertools.product(box[:2], box[2:]))
+        self._tubes_into(b, corners, self.n_cycle, box, "cycle")
 
 
 def _pairs(spread: float):

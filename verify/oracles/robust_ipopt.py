@@ -67,7 +67,7 @@ class CasadiBuilder:
 class RobustIpoptHorizonOracle(IpoptHorizonOracle):
     """Robust truncated (4) by Ipopt: outer (scenarios) and inner (tubes), 4 solves.
 
-    ``n_steps`` defaults to the robust ``N*`` and ``n_cycle`` to ``n_steps``, as in
+    ``n_steps`` defaults to the robust ``N*`` and ``n_cycle`` to ``ceil(n_steps / 4)``, as in
     :class:`~verify.oracles.robust_socp.RobustSocpHorizonOracle`.
     """
 
@@ -82,8 +82,8 @@ class RobustIpoptHorizonOracle(IpoptHorizonOracle):
         ipopt_options: dict | None = None,
     ) -> None:
         self.errors = errors
-        n_steps = 2 * robust_stopping_steps(params, errors) if n_steps is None else n_steps
-        self.n_cycle = n_steps if n_cycle is None else int(n_cycle)
+        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        self.n_cycle = math.ceil(n_steps / 4) if n_cycle is None else int(n_cycle)
         self._starts: dict[str, np.ndarray] = {}
         super().__init__(params, n_steps, ipopt_options)
 

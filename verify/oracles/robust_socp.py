@@ -74,7 +74,8 @@ class RobustSocpHorizonOracle(SocpHorizonOracle):
     """Robust truncated (4) by Clarabel: outer (scenarios) and inner (tubes), 4 solves.
 
     ``n_steps`` defaults to the robust ``N*`` (:func:`robust_stopping_steps`) and
-    ``n_cycle``, the terminal box's cycle, to ``n_steps``.
+    ``n_cycle``, the length of the inner program's tubes between boxes and of the terminal
+    box's cycle, to ``ceil(n_steps / 4)``.
     """
 
     name = "robust_socp"
@@ -89,8 +90,8 @@ class RobustSocpHorizonOracle(SocpHorizonOracle):
         clarabel_options: dict | None = None,
     ) -> None:
         self.errors = errors
-        n_steps = 2 * robust_stopping_steps(params, errors) if n_steps is None else n_steps
-        self.n_cycle = n_steps if n_cycle is None else int(n_cycle)
+        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        self.n_cycle = math.ceil(n_steps / 4) if n_cycle is None else int(n_cycle)
         options = {**ROBUST_CLARABEL_OPTIONS, **(clarabel_options or {})}
         super().__init__(params, n_steps, options)
 
