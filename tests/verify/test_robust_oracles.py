@@ -90,8 +90,9 @@ def test_inner_outer_bracket_closes_on_the_dense_value(set_name, state):
     t = tol("socp", "dense", errors=errors)
     assert socp.lb_outer <= socp.lb + t and socp.ub <= socp.ub_outer + t and socp.lb <= socp.ub
     assert dense.lb <= socp.lb + t and socp.ub <= dense.ub + t  # dense: an outer estimate
-    for field in ("lb", "ub", "lb_outer", "ub_outer"):
-        assert abs(getattr(socp, field) - getattr(dense, field[:2])) <= t, (field, socp, dense)
+    for inner, outer, value in (("lb", "lb_outer", dense.lb), ("ub", "ub_outer", dense.ub)):
+        for field in (inner, outer):
+            assert abs(getattr(socp, field) - value) <= t, (field, socp, dense)
 
 
 @pytest.mark.parametrize("set_name", ERRORS)
@@ -162,6 +163,16 @@ def test_intervals_shrink_as_e_grows(name, state):
             assert r.ub <= previous.ub + t and r.lb >= previous.lb - t
             assert r.ub - r.lb < previous.ub - previous.lb  # strictly, away from the limits
         previous = r
+
+
+def test_one_open_loop_tube_per_corner_is_strictly_inner():
+    """Without re-planning, the tubes grow too wide to settle: inner < true = outer."""
+    errors, state = ERRORS["E20"], (1.9, 1.2)
+    n = robust_stopping_steps(FIG4, errors)
+    r = RobustSocpHorizonOracle(FIG4, errors, n_cycle=n - 1).solve(*state)
+    dense = solved("dense", errors, state)
+    t = tol("socp", "dense", errors=errors)
+    assert r.ok and abs(r.ub_outer - dense.ub) <= t and r.ub < dense.ub - 1.0, (r, dense)
 
 
 def test_box_outside_f_is_infeasible():
