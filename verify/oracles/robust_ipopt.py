@@ -19,7 +19,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from verify.oracles.base import INFEASIBLE, OK, OracleResult
+from verify.oracles.base import INFEASIBLE, OK, OracleResult, Tolerance
 from verify.oracles.horizon import VARIANTS, certificate, horizon_result
 from verify.oracles.ipopt import SENSES, IpoptHorizonOracle
 from verify.oracles.robust_horizon import (
@@ -28,6 +28,7 @@ from verify.oracles.robust_horizon import (
     StateErrors,
     robust_start,
     robust_stopping_steps,
+    robust_tolerance,
 )
 from verify.parameters import ParameterSet
 
@@ -82,7 +83,8 @@ class RobustIpoptHorizonOracle(IpoptHorizonOracle):
         ipopt_options: dict | None = None,
     ) -> None:
         self.errors = errors
-        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        n_star = robust_stopping_steps(params, errors)  # raises if E >= ddq_max
+        n_steps = n_star if n_steps is None else n_steps
         self.n_cycle = math.ceil(n_steps / 4) if n_cycle is None else int(n_cycle)
         self._starts: dict[str, np.ndarray] = {}
         super().__init__(params, n_steps, ipopt_options)
@@ -113,6 +115,9 @@ class RobustIpoptHorizonOracle(IpoptHorizonOracle):
         for key, index in (("lbg", 1), ("ubg", 2)):
             bounds[key] = np.concatenate([np.full(row[0].shape[0], row[index]) for row in b.rows])
         return solver, bounds
+
+    def tolerance(self) -> Tolerance:
+        return robust_tolerance(super().tolerance())
 
     def solve(self, q: float, dq: float) -> OracleResult:
         start = time.perf_counter()

@@ -16,7 +16,7 @@ import time
 
 import cvxpy as cp
 
-from verify.oracles.base import INFEASIBLE, OK, OracleResult
+from verify.oracles.base import INFEASIBLE, OK, OracleResult, Tolerance
 from verify.oracles.horizon import certificate, horizon_result
 from verify.oracles.robust_horizon import (
     NO_ERRORS,
@@ -24,6 +24,7 @@ from verify.oracles.robust_horizon import (
     StateErrors,
     robust_start,
     robust_stopping_steps,
+    robust_tolerance,
 )
 from verify.oracles.socp import SocpHorizonOracle
 from verify.parameters import ParameterSet
@@ -90,7 +91,8 @@ class RobustSocpHorizonOracle(SocpHorizonOracle):
         clarabel_options: dict | None = None,
     ) -> None:
         self.errors = errors
-        n_steps = robust_stopping_steps(params, errors) if n_steps is None else n_steps
+        n_star = robust_stopping_steps(params, errors)  # raises if E >= ddq_max
+        n_steps = n_star if n_steps is None else n_steps
         self.n_cycle = math.ceil(n_steps / 4) if n_cycle is None else int(n_cycle)
         options = {**ROBUST_CLARABEL_OPTIONS, **(clarabel_options or {})}
         super().__init__(params, n_steps, options)
@@ -106,6 +108,9 @@ class RobustSocpHorizonOracle(SocpHorizonOracle):
         problem = cp.Problem(sense(a0), builder.constraints)
         assert problem.is_dcp(dpp=True), "the robust truncated (4) must be DPP"
         return problem
+
+    def tolerance(self) -> Tolerance:
+        return robust_tolerance(super().tolerance())
 
     def solve(self, q: float, dq: float) -> OracleResult:
         start = time.perf_counter()
