@@ -24,7 +24,8 @@ where the function above is 0/0), made the corner ``(q_min, 0)`` end in
 of up to ``ddq_max`` that Ipopt reported as solved within 1e-12 rad of a limit.
 
 The frame state and the sense are the NLP parameter ``p = (q_0, dq_0, s)``, the objective
-``-s a_0``: one ``nlpsol`` per variant (and one with the options :data:`RETRY_OPTIONS`)
+``-s a_0``: one ``nlpsol`` per variant and option set (the settings, and with
+:data:`RETRY_OPTIONS`)
 serves every state and both senses. A solve starts from the state's braking trajectory
 (:meth:`IpoptHorizonOracle.braking_start`, feasible from any state of ``V``); if that does
 not succeed, from a neutral point (at rest at mid-range), then from it with the adaptive
@@ -70,15 +71,16 @@ IPOPT_OPTIONS = {
     "max_iter": 500,
 }
 
-#: Options of the last attempt: the adaptive barrier rescues some one-point intervals on
+#: Overrides of the last attempt: the adaptive barrier rescues some one-point intervals on
 #: the boundary of ``Vc``, where the monotone one can stall at "Solved_To_Acceptable_Level".
-RETRY_OPTIONS = {"mu_strategy": "adaptive"}
+RETRY_OPTIONS = ({"mu_strategy": "adaptive"},)
 
 #: The attempts at one solve, in order, until one succeeds or proves infeasibility:
-#: ``(options, start)`` with options ``"default"`` (:data:`IPOPT_OPTIONS`) or ``"retry"``
-#: (plus :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's braking trajectory,
+#: ``(options, start)`` with options an index into
+#: :meth:`~verify.oracles.horizon_oracle.HorizonOracle.option_sets` (0: :data:`IPOPT_OPTIONS`,
+#: 1: plus :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's braking trajectory,
 #: :meth:`IpoptHorizonOracle.braking_start`) or ``"neutral"`` (at rest at mid-range).
-ATTEMPTS = (("default", "braking"), ("default", "neutral"), ("retry", "neutral"))
+ATTEMPTS = ((0, "braking"), (0, "neutral"), (1, "neutral"))
 
 #: The senses of the optimisation of ``a_0`` and the value of ``s`` in ``p = (q0, dq0, s)``.
 SENSES = {"max": 1.0, "min": -1.0}
@@ -89,17 +91,14 @@ class IpoptHorizonOracle(HorizonOracle):
 
     name = "ipopt"
     DEFAULT_OPTIONS = IPOPT_OPTIONS
+    RETRY_OPTIONS = RETRY_OPTIONS
     attempts = ATTEMPTS
 
     def build(self) -> None:
-        options = {
-            "default": self.solver_options,
-            "retry": {**self.solver_options, **RETRY_OPTIONS},
-        }
         self._solvers = {
-            (variant, name): self._build(variant, opts)
+            (variant, index): self._build(variant, options)
             for variant in VARIANTS
-            for name, opts in options.items()
+            for index, options in enumerate(self.option_sets())
         }
         n, mid = self.n_steps, 0.5 * float(self.limits.q_min[0])
         self._neutral = np.concatenate([np.zeros(n), np.full(n, mid), np.zeros(3 * n - 2)])
@@ -196,6 +195,10 @@ class IpoptHorizonOracle(HorizonOracle):
         ]
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
 
+    def neutral_start(self, variant: str) -> np.ndarray:
+        """The start of the ``"neutral"`` attempts: at rest at mid-range, commands 0."""
+        return self._neutral
+
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
         self._state = (q0, dq0, a0, self.braking_start(q0, dq0))
 
@@ -210,7 +213,7 @@ class IpoptHorizonOracle(HorizonOracle):
         try:
             sol = solver(
                 p=[q0, dq0, SENSES[sense]],
-                x0=braking if start == "braking" else self._neutral,
+                x0=braking if start == "braking" else self.neutral_start(variant),
                 lbx=lbx,
                 ubx=ubx,
                 lbg=bounds["lbg"],

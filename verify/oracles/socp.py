@@ -69,6 +69,7 @@ class SocpHorizonOracle(HorizonOracle):
 
     name = "socp"
     DEFAULT_OPTIONS = CLARABEL_OPTIONS
+    RETRY_OPTIONS = RETRY_OPTIONS
 
     def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
@@ -79,11 +80,6 @@ class SocpHorizonOracle(HorizonOracle):
             (variant, sense): self._build(variant, SENSES[sense])
             for variant, sense in itertools.product(VARIANTS, SENSES)
         }
-
-    @property
-    def attempts(self) -> tuple[dict, ...]:
-        """The settings, then each of :data:`RETRY_OPTIONS` on top of them."""
-        return (self.solver_options, *({**self.solver_options, **o} for o in RETRY_OPTIONS))
 
     def _build(self, variant: str, sense) -> cp.Problem:
         """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
