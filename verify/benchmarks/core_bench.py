@@ -9,6 +9,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from functools import partial
 
 import numpy as np
 
@@ -23,7 +24,10 @@ DT, N_JOINTS = 0.01, 7
 
 def _arm_limits(n_joints: int) -> JointLimits:
     return JointLimits(
-        np.full(n_joints, -2.0), np.full(n_joints, 2.0), np.full(n_joints, 2.0), 12.0
+        np.full(n_joints, -2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 12.0),
     )
 
 
@@ -218,7 +222,7 @@ def batch_scaling(quick: bool = False) -> dict:
             calc = AccBoundsCalculator(_arm_limits(1), DT)
         else:
             calc = calculator
-        timing = measure(lambda calc=calc, q=q, dq=dq: calc(q, dq), repeats=3, min_time=0.02)
+        timing = measure(partial(calc, q, dq), repeats=3, min_time=0.02)
         curve.append(
             {"joint_states": q.size, "median": timing.median, "rate": q.size / timing.median}
         )
@@ -232,6 +236,6 @@ def joint_scaling(quick: bool = False) -> dict:
     for n_joints in counts:
         calculator = AccBoundsCalculator(_arm_limits(n_joints), DT)
         q, dq = _states(1, n_joints, seed=2)
-        timing = measure(lambda c=calculator, q=q[0], dq=dq[0]: c(q, dq), repeats=3, min_time=0.02)
+        timing = measure(partial(calculator, q[0], dq[0]), repeats=3, min_time=0.02)
         curve.append({"n_joints": n_joints, "median": timing.median})
     return {"points": curve}
