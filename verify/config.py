@@ -79,7 +79,8 @@ def _check_table(path, index: int, table) -> ParameterSet:
     try:
         return ParameterSet(**{field: table[field] for field in FIELDS})
     except ConfigError as error:  # anything ParameterSet checks beyond the above
-        raise ConfigError(f"{where}: {error}") from None
+        detail = str(error).removeprefix(f"parameter set {name!r}: ")
+        raise ConfigError(f"{where}: {detail}") from None
 
 
 def check_unique(sets: list[ParameterSet], where: str = "parameter sets") -> list[ParameterSet]:
@@ -118,6 +119,8 @@ def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
     deeply nested TOML, a bad field -- is a :class:`ConfigError` naming the file.
     """
     path = Path(path)
+    if "\x00" in str(path):
+        raise ConfigError(f"{str(path)!r}: a file name cannot hold a NUL character")
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory, not a configuration file")
     try:

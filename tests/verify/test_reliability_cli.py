@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sqlite3
 import subprocess
 import sys
@@ -216,6 +217,12 @@ def _damage(store: Path, case: str) -> None:
         store.unlink()
         with sqlite3.connect(store) as connection:
             connection.execute("CREATE TABLE results (x)")
+    elif case == "unversioned":  # the tables of a store written before schema versions
+        store.unlink()
+        with sqlite3.connect(store) as connection:
+            connection.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+            connection.execute("CREATE TABLE results (parameter_set TEXT, state_index INTEGER)")
+            connection.execute("INSERT INTO meta VALUES ('config', '{}')")
     elif case == "old_schema":
         with sqlite3.connect(store) as connection:
             connection.execute("PRAGMA user_version = 1")
@@ -231,6 +238,7 @@ def _damage(store: Path, case: str) -> None:
         ("empty", "an empty file"),
         ("directory", "not a regular file"),
         ("foreign", "an SQLite database that is not a campaign store"),
+        ("unversioned", "a campaign store of an older, unversioned schema"),
         ("old_schema", "store schema version 1, this code reads 2"),
     ],
 )
@@ -321,7 +329,8 @@ def test_certificate_records_provenance(certified):
     data = json.loads((certified / "certificate.json").read_text())
     provenance = data["provenance"]
     assert provenance["project"] == "viability-bounds" and provenance["version"] == "0.1.0"
-    assert {"casadi", "cvxpy", "clarabel", "numpy"} <= set(provenance["solvers"])
+    assert {"casadi", "cvxpy", "clarabel", "numpy", "ipopt"} <= set(provenance["solvers"])
+    assert re.fullmatch(r"\d+\.\d+\.\d+", provenance["solvers"]["ipopt"])
     import numpy
 
     assert provenance["solvers"]["numpy"] == numpy.__version__

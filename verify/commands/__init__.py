@@ -17,7 +17,13 @@ import importlib
 import sys
 from pathlib import Path
 
-from verify.commands.options import EXIT_CODES, INTERRUPTED, USAGE_ERROR, ArgumentParser
+from verify.commands.options import (
+    EXIT_CODES,
+    INTERRUPTED,
+    USAGE_ERROR,
+    ArgumentParser,
+    one_line,
+)
 
 #: name -> (module under verify.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -54,7 +60,7 @@ def _command_module(module: str):
 
 
 def _one_line(error: BaseException) -> str:
-    return " ".join((str(error) or type(error).__name__).split())
+    return one_line(str(error) or type(error).__name__)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,6 +76,9 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as done:  # --help, or a usage error already printed on one line
         return done.code if isinstance(done.code, int) else USAGE_ERROR
+    except KeyboardInterrupt:
+        print("python -m verify: interrupted", file=sys.stderr)
+        return INTERRUPTED
     module = _command_module(args.module)
     try:
         if not getattr(module, "MAKES_OUT_DIR", False):
@@ -80,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as error:
         where = f"{error.filename}: " if error.filename else ""
         print(
-            f"{args.command}: error: {where}{error.strerror or _one_line(error)}", file=sys.stderr
+            f"{args.command}: error: {one_line(where)}{error.strerror or _one_line(error)}",
+            file=sys.stderr,
         )
     except KeyboardInterrupt:
         print(f"{args.command}: interrupted", file=sys.stderr)

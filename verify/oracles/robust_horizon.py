@@ -66,9 +66,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Protocol
-
-from typing import Any
+from typing import Any, Protocol
 
 from core import JointLimits
 from verify.oracles.base import Tolerance
