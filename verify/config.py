@@ -11,6 +11,13 @@ of the ``certify`` command (README, "Command line")::
     ddq_max = 10.0    # rad/s^2 (symmetric: ddq_min = -ddq_max, as in the paper)
     dt = 0.1          # s
 
+and optionally the error bounds of the robust bounds (default 0; any nonzero makes the set
+robust, see :mod:`verify.parameters`)::
+
+    accel_error = 0.6       # rad/s^2, |e(t)| on the applied acceleration
+    position_error = 1e-3   # rad, on the measured position
+    velocity_error = 1e-2   # rad/s, on the measured velocity
+
 Every problem raises :class:`~verify.parameters.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
@@ -21,10 +28,11 @@ from __future__ import annotations
 
 import math
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 from verify import paper
-from verify.parameters import FIELDS, ConfigError, ParameterSet
+from verify.parameters import ERROR_FIELDS, FIELDS, ConfigError, ParameterSet
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -49,10 +57,11 @@ def _check_table(path, index: int, table) -> ParameterSet:
     where = _where(path, index, table)
     if not isinstance(table, dict):
         raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - set(FIELDS))
+    unknown = sorted(set(table) - set(FIELDS) - set(ERROR_FIELDS))
     if unknown:
         raise ConfigError(
-            f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)}"
+            f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
+            f"and optionally {list(ERROR_FIELDS)}"
         )
     for field in FIELDS:
         if field not in table:
@@ -60,7 +69,8 @@ def _check_table(path, index: int, table) -> ParameterSet:
     name = table["name"]
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}: field 'name' must be a non-empty string, got {name!r}")
-    for field in FIELDS[1:]:
+    optional = [field for field in ERROR_FIELDS if field in table]
+    for field in (*FIELDS[1:], *optional):
         value = table[field]
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(
@@ -76,8 +86,11 @@ def _check_table(path, index: int, table) -> ParameterSet:
     for field in ("dq_max", "ddq_max", "dt"):
         if table[field] <= 0:
             raise ConfigError(f"{where}: field {field!r} must be positive, got {table[field]}")
+    for field in optional:
+        if table[field] < 0:
+            raise ConfigError(f"{where}: field {field!r} must be >= 0, got {table[field]}")
     try:
-        return ParameterSet(**{field: table[field] for field in FIELDS})
+        return ParameterSet(**{field: table[field] for field in (*FIELDS, *optional)})
     except ConfigError as error:  # anything ParameterSet checks beyond the above
         detail = str(error).removeprefix(f"parameter set {name!r}: ")
         raise ConfigError(f"{where}: {detail}") from None
@@ -195,9 +208,68 @@ def violating_parameter_set() -> ParameterSet:
     return params
 
 
+#: Torque-drift bound ``E`` of the Fig. 5 elbow (``right_e1``) [rad/s^2]: the largest per-step
+#: bound ``E(q, dq) = dt J(q, dq) + R`` of :mod:`controllers.torque_drift` along the Fig. 5
+#: run, rounded up: ``methods.robust_viability.drift_bound_max.right_e1`` of the
+#: ``task_space.json`` written by ``python -m verify simulate task-space`` is 7.501 (full run;
+#: 8.37 with ``--quick``, which samples fewer states, so 8.4 covers both). The box-wide
+#: offline ``E`` of that module (39.6) exceeds the elbow's braking capability: no robust
+#: kernel would exist for it.
+FIG5_ELBOW_DRIFT = 8.4
+#: Acceleration limit of the Fig. 5 elbow [rad/s^2]: its Algorithm 4 braking capability
+#: ``min(-ddq_lb, ddq_ub)`` with the Fig. 5 torque limits (``algorithm4.used`` of the same
+#: ``task_space.json``: -30.2566 .. 31.2859), rounded down. The drift above is measured for
+#: commands in that acceleration box, so the set uses it instead of the 12 rad/s^2 of the
+#: other Baxter sets.
+FIG5_ELBOW_DDQ_MAX = 30.25
+#: Acceleration errors of the Fig. 4 robust sets, in percent of ``ddq_max``.
+FIG4_ERROR_PERCENT = (5, 20)
+#: State noise of the Fig. 4 robust sets: position [rad] and velocity [rad/s].
+FIG4_STATE_NOISE = (1e-3, 1e-2)
+
+
+def robust_parameter_sets() -> list[ParameterSet]:
+    """Robust sets (issue 13): the Fig. 4 joint with acceleration errors of 5 % and 20 % of
+    ``ddq_max``, with state noise only, with both (20 % and the noise), and the Fig. 5 elbow
+    (the position and velocity limits of the built-in ``right_e1`` set at 0.01 s, with
+    :data:`FIG5_ELBOW_DDQ_MAX`) with its torque drift :data:`FIG5_ELBOW_DRIFT`."""
+    fig4, (eq, edq) = paper.FIG4, FIG4_STATE_NOISE
+    errors = {percent: fig4.ddq_max * percent / 100 for percent in FIG4_ERROR_PERCENT}
+    sets = [replace(fig4, name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
+    sets.append(replace(fig4, name="fig4_noise", position_error=eq, velocity_error=edq))
+    worst = max(FIG4_ERROR_PERCENT)
+    sets.append(
+        replace(
+            fig4,
+            name=f"fig4_E{worst}_noise",
+            accel_error=errors[worst],
+            position_error=eq,
+            velocity_error=edq,
+        )
+    )
+    elbow = next(
+        p for p in baxter_parameter_sets(time_steps=(0.01,)) if p.name.startswith("baxter_right_e1")
+    )
+    sets.append(
+        replace(
+            elbow,
+            name="fig5_elbow_drift",
+            ddq_max=FIG5_ELBOW_DDQ_MAX,
+            accel_error=FIG5_ELBOW_DRIFT,
+        )
+    )
+    return sets
+
+
 def default_parameter_sets() -> list[ParameterSet]:
-    """The built-in campaign: 3 paper sets, 14 Baxter sets and 1 set violating (11)."""
-    sets = [*paper_parameter_sets(), *baxter_parameter_sets(), violating_parameter_set()]
+    """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11) and the
+    5 robust sets of :func:`robust_parameter_sets`."""
+    sets = [
+        *paper_parameter_sets(),
+        *baxter_parameter_sets(),
+        violating_parameter_set(),
+        *robust_parameter_sets(),
+    ]
     return check_unique(sets, "built-in parameter sets")
 
 
@@ -209,5 +281,8 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
         lines.append(f'name = "{params.name}"')
         for field in FIELDS[1:]:
             lines.append(f"{field} = {getattr(params, field)!r}")
+        for field in ERROR_FIELDS:
+            if getattr(params, field):
+                lines.append(f"{field} = {getattr(params, field)!r}")
         lines.append("")
     return "\n".join(lines)

@@ -2,7 +2,13 @@
 
 A parameter set is the six fields of a config file's ``[[parameter_sets]]`` table:
 ``q_min, q_max, dq_max, ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in
-the paper).
+the paper), and optionally the three error bounds of the robust bounds (:data:`ERROR_FIELDS`,
+default 0): ``accel_error`` (``E``, rad/s^2, on the applied acceleration at every instant of
+a step), ``position_error`` and ``velocity_error`` (on the measured state). A set with any
+nonzero error is *robust*: its closed form is :func:`core.robust_acc_bounds`, its condition
+(11) the robust one (:func:`core.satisfies_robust_discretization_condition`) and its oracles
+the robust ones (:func:`verify.oracles.build_oracle`). A robust set whose robust kernel is
+empty is refused (:class:`ConfigError`).
 """
 
 from __future__ import annotations
@@ -12,9 +18,19 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from core import JointLimits, acc_bounds, satisfies_discretization_condition
+from core import (
+    BoundsError,
+    ErrorBounds,
+    JointLimits,
+    RobustAccBoundsCalculator,
+    acc_bounds,
+    satisfies_discretization_condition,
+    satisfies_robust_discretization_condition,
+)
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
+#: The optional error bounds of a robust set (default 0.0, finite, >= 0).
+ERROR_FIELDS = ("accel_error", "position_error", "velocity_error")
 #: The longest stopping horizon ``N*`` a campaign accepts: the horizon oracles solve a
 #: problem of ``N*`` (or a few times ``N*``) steps per state.
 MAX_STOPPING_STEPS = 10_000
@@ -35,7 +51,7 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class ParameterSet:
-    """Limits of one joint and the control time step."""
+    """Limits of one joint, the control time step and the error bounds (robust sets)."""
 
     name: str
     q_min: float
@@ -43,16 +59,21 @@ class ParameterSet:
     dq_max: float
     ddq_max: float
     dt: float
+    accel_error: float = 0.0
+    position_error: float = 0.0
+    velocity_error: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ConfigError(f"parameter set name must be a non-empty string, got {self.name!r}")
-        for field in FIELDS[1:]:
+        for field in (*FIELDS[1:], *ERROR_FIELDS):
             value = getattr(self, field)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"parameter set {self.name!r}: {field} must be a number")
             if not math.isfinite(value):
                 raise ConfigError(f"parameter set {self.name!r}: {field} must be finite")
+            if field in ERROR_FIELDS and value < 0:
+                raise ConfigError(f"parameter set {self.name!r}: {field} must be >= 0")
             object.__setattr__(self, field, float(value))
         if self.dt <= 0.0:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
@@ -61,6 +82,15 @@ class ParameterSet:
         except ValueError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
         self._check_scale()
+        if self.robust:
+            self._check_robust_kernel()
+
+    def _check_robust_kernel(self) -> None:
+        """Refuse errors for which no measured state has a robust interval (core says why)."""
+        try:
+            RobustAccBoundsCalculator(self.limits, self.dt, self.errors)
+        except BoundsError as error:
+            raise ConfigError(f"parameter set {self.name!r}: {error}") from None
 
     def _check_scale(self) -> None:
         """Refuse limits whose derived quantities overflow or underflow in double precision.
@@ -106,9 +136,36 @@ class ParameterSet:
                 "rescale the units"
             )
 
+    @classmethod
+    def from_dict(cls, data: dict, where: str = "parameter set") -> ParameterSet:
+        """The inverse of :meth:`to_dict` (a stored configuration's entry): the six fields and
+        any of :data:`ERROR_FIELDS`; missing or unknown keys raise :class:`ConfigError`."""
+        if not isinstance(data, dict):
+            raise ConfigError(f"{where}: expected a table, got {type(data).__name__}")
+        missing = [f for f in FIELDS if f not in data]
+        unknown = sorted(set(data) - set(FIELDS) - set(ERROR_FIELDS))
+        if missing or unknown:
+            raise ConfigError(f"{where}: missing keys {missing}, unknown keys {unknown}")
+        return cls(**data)
+
     def to_dict(self) -> dict:
-        """The six fields, as a config file's ``[[parameter_sets]]`` table holds them."""
+        """The nine fields, as a config file's ``[[parameter_sets]]`` table holds them."""
         return asdict(self)
+
+    @property
+    def errors(self) -> ErrorBounds:
+        """The error bounds as :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq``)."""
+        return ErrorBounds(ddq=self.accel_error, q=self.position_error, dq=self.velocity_error)
+
+    @property
+    def robust(self) -> bool:
+        """Whether any error bound is nonzero (the robust bounds apply)."""
+        return any(getattr(self, field) != 0.0 for field in ERROR_FIELDS)
+
+    @property
+    def braking(self) -> float:
+        """``ddq_max - E``: the braking a full-braking command guarantees against the error."""
+        return self.ddq_max - self.accel_error
 
     @property
     def limits(self) -> JointLimits:
@@ -117,13 +174,23 @@ class ParameterSet:
 
     @property
     def condition_11(self) -> bool:
-        """Whether condition (11) holds, so that Algorithm 3 is claimed exact for (4)."""
+        """Whether condition (11) holds, so that the closed form is claimed exact for (4).
+
+        For a robust set, the robust analogue of (11)
+        (:func:`core.satisfies_robust_discretization_condition`).
+        """
+        if self.robust:
+            return bool(
+                satisfies_robust_discretization_condition(self.limits, self.dt, self.errors)[0]
+            )
         return bool(satisfies_discretization_condition(self.limits, self.dt)[0])
 
     @property
     def stopping_steps(self) -> int:
-        """``N* = ceil(dq_max / (ddq_max dt)) + 2``: under (11) a viable state stops within it.
+        """``N* = ceil(dq_max / (b dt)) + 2`` with the braking ``b = ddq_max - E``.
 
-        The truncated (4) with ``dq_N = 0`` is exact once ``N >= N*`` (``docs/design.md``).
+        Under (11) a viable state stops within it, and the truncated (4) with ``dq_N = 0``
+        is exact once ``N >= N*`` (``docs/design.md``); a robust set brakes with ``b``
+        only (``docs/robust_oracles.md``). For ``E = 0`` it is the nominal ``N*``.
         """
-        return math.ceil(self.dq_max / (self.ddq_max * self.dt) - 1e-12) + 2
+        return math.ceil(self.dq_max / (self.braking * self.dt) - 1e-12) + 2

@@ -27,6 +27,13 @@ regions may vanish") passes its share on to the others; counts are reported per 
 
 The per-set seed is derived from ``(seed, set name)`` with SHA-256, so adding or removing a
 set does not change the states of the others.
+
+For a robust set the states are measured ones and every stratum is mapped to the robust
+kernel of :mod:`verify.kernel`: the active terms are those of :func:`core.robust_acc_bounds`,
+``vc_boundary`` is the boundary (8)-(9) with the braking ``ddq_max - E`` shifted by the
+errors, ``velocity_limit`` is ``|dq| = dq_max - edq``, the exact corners are
+``(q_max - eq, -edq)`` and ``(q_min + eq, edq)`` (whose boxes touch ``(q_max, 0)`` and
+``(q_min, 0)``), and ``outside`` lies beyond these.
 """
 
 from __future__ import annotations
@@ -36,9 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import core
-import core.paper
 from core import Constraint
+from verify import kernel
 from verify.parameters import ParameterSet
 
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
@@ -152,37 +158,33 @@ class _Candidates:
 
     def __init__(self, params: ParameterSet, rng: np.random.Generator) -> None:
         self.p = params
-        self.limits = params.limits
+        self.q_lo, self.q_hi, self.cap = kernel.measured_box(params)
         self.rng = rng
         self.h = params.ddq_max * params.dt**2  # position scale of one step
         self.v = params.ddq_max * params.dt  # velocity scale of one step
 
     def uniform_box(self, n: int):
-        p, rng = self.p, self.rng
-        return rng.uniform(p.q_min, p.q_max, n), rng.uniform(-p.dq_max, p.dq_max, n)
+        rng = self.rng
+        return rng.uniform(self.q_lo, self.q_hi, n), rng.uniform(-self.cap, self.cap, n)
 
     def near_limit(self, n: int):
         """States within a few steps of a position limit, the only place (13) can be active."""
-        p, rng = self.p, self.rng
-        distance = rng.uniform(0.0, min(4.0 * self.h, p.q_max - p.q_min), n)
+        rng = self.rng
+        distance = rng.uniform(0.0, min(4.0 * self.h, self.q_hi - self.q_lo), n)
         # velocity toward the limit, within the velocity box
-        toward = rng.uniform(-min(self.v, p.dq_max), min(3.0 * self.v, p.dq_max), n)
+        toward = rng.uniform(-min(self.v, self.cap), min(3.0 * self.v, self.cap), n)
         upper = rng.random(n) < 0.5
-        q = np.where(upper, p.q_max - distance, p.q_min + distance)
+        q = np.where(upper, self.q_hi - distance, self.q_lo + distance)
         dq = np.where(upper, toward, -toward)
         return q, dq
 
     def near_boundary(self, n: int):
         """States on or just inside the boundary of ``Vc``, eqs. (8)-(9)."""
         p, rng = self.p, self.rng
-        q = rng.uniform(p.q_min, p.q_max, n)
+        q = rng.uniform(self.q_lo, self.q_hi, n)
         upper = rng.random(n) < 0.5
-        edge = np.where(
-            upper,
-            core.paper.max_viable_velocity(q, self.limits),
-            core.paper.min_viable_velocity(q, self.limits),
-        )
-        edge = np.clip(edge, -p.dq_max, p.dq_max)
+        edge = np.where(upper, kernel.upper_edge(q, p), kernel.lower_edge(q, p))
+        edge = np.clip(edge, -self.cap, self.cap)
         # gap: 0 for a quarter of the states, else log-uniform in [1e-9, 1e-1] dq_max
         gap = p.dq_max * 10.0 ** rng.uniform(-9.0, -1.0, n)
         gap = np.where(rng.random(n) < 0.25, 0.0, gap)
@@ -205,9 +207,8 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
     a pool); ``vc_boundary`` only those of the boundary generator and ``corner`` only those
     of the near-limit generator, so that they get states really close to the boundary.
     """
-    limits = params.limits
-    viable = core.is_viable(q[:, None], dq[:, None], limits)[:, 0]
-    info = core.acc_bounds_with_info(q[:, None], dq[:, None], limits, params.dt)
+    viable = kernel.is_viable(q, dq, params)
+    info = kernel.closed_form_info(q, dq, params)
     upper = info.active_upper[:, 0]
     lower = info.active_lower[:, 0]
     predicates = {}
@@ -216,18 +217,19 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
             predicates[f"{side}_{constraint.name.lower()}"] = viable & (active == constraint)
     # On or inside the Vc boundary by at most 10 % of dq_max, where that boundary is the
     # viability curve (8)/(9) and not the velocity limit.
-    vm = core.paper.max_viable_velocity(q, limits)
-    vn = core.paper.min_viable_velocity(q, limits)
+    vm = kernel.upper_edge(q, params)
+    vn = kernel.lower_edge(q, params)
+    q_lo, q_hi, cap = kernel.measured_box(params)
     gap_up = vm - dq
     gap_down = dq - vn
     tol = 0.1 * params.dq_max
     predicates["vc_boundary"] = (
         viable
         & (source == 2)
-        & (((gap_up <= tol) & (vm <= params.dq_max)) | ((gap_down <= tol) & (vn >= -params.dq_max)))
+        & (((gap_up <= tol) & (vm <= cap)) | ((gap_down <= tol) & (vn >= -cap)))
     )
     h = params.ddq_max * params.dt**2
-    distance = np.minimum(params.q_max - q, q - params.q_min)
+    distance = np.minimum(q_hi - q, q - q_lo)
     predicates["corner"] = (
         viable & (source == 1) & (distance <= 2.0 * h) & (np.abs(dq) <= params.ddq_max * params.dt)
     )
@@ -235,10 +237,11 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
 
 
 def _velocity_limit_states(params: ParameterSet, rng: np.random.Generator, n: int):
-    """``|dq| = dq_max`` exactly, at positions where that velocity is viable."""
-    q = rng.uniform(params.q_min, params.q_max, BATCH)
-    dq = np.where(rng.random(BATCH) < 0.5, 1.0, -1.0) * params.dq_max
-    keep = core.is_viable(q[:, None], dq[:, None], params.limits)[:, 0]
+    """``|dq| = dq_max`` (``dq_max - edq``) exactly, at positions where it is viable."""
+    q_lo, q_hi, cap = kernel.measured_box(params)
+    q = rng.uniform(q_lo, q_hi, BATCH)
+    dq = np.where(rng.random(BATCH) < 0.5, 1.0, -1.0) * cap
+    keep = kernel.is_viable(q, dq, params)
     return q[keep][:n], dq[keep][:n]
 
 
@@ -250,32 +253,36 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
     boundary is the velocity limit, beyond it by ``m / dt``), beyond the velocity limit by
     ``m / dt``, and beyond a position limit by ``m`` at rest. ``m`` is 1 % to 10 % of
     ``min(ddq_max dt^2, q_max - q_min)``, and at least 1e-4 rad. Every state is outside
-    ``Vc`` (checked), hence outside ``V``.
+    ``Vc`` (checked), hence outside ``V``. For a robust set, the same beyond the robust
+    kernel in measured coordinates (:mod:`verify.kernel`): braking ``ddq_max - E``, the
+    velocity limit ``dq_max - edq``, the positions ``q_min + eq`` and ``q_max - eq``.
     """
     p = params
-    scale = min(p.ddq_max * p.dt**2, p.q_max - p.q_min)
+    q_lo, q_hi, cap = kernel.measured_box(p)
+    edq = p.velocity_error
+    scale = min(p.ddq_max * p.dt**2, q_hi - q_lo)
     qs, dqs = [], []
     for i in range(n):
         margin = max(scale * rng.uniform(0.01, 0.1), 1e-4)
         sign = 1.0 if rng.random() < 0.5 else -1.0
         kind = i % 3
         if kind == 0:
-            q = rng.uniform(p.q_min, p.q_max)
-            room = (p.q_max - q) if sign > 0 else (q - p.q_min)
-            dq = sign * float(np.sqrt(2.0 * p.ddq_max * (room + margin)))
-            if abs(dq) > p.dq_max:
-                dq = sign * (p.dq_max + margin / p.dt)
+            q = rng.uniform(q_lo, q_hi)
+            room = (q_hi - q) if sign > 0 else (q - q_lo)
+            dq = sign * (float(np.sqrt(2.0 * p.braking * (room + margin))) - edq)
+            if abs(dq) > cap:
+                dq = sign * (cap + margin / p.dt)
         elif kind == 1:
-            q = rng.uniform(p.q_min, p.q_max)
-            dq = sign * (p.dq_max + margin / p.dt)
+            q = rng.uniform(q_lo, q_hi)
+            dq = sign * (cap + margin / p.dt)
         else:
-            q = p.q_max + margin if sign > 0 else p.q_min - margin
+            q = q_hi + margin if sign > 0 else q_lo - margin
             dq = 0.0
         qs.append(q)
         dqs.append(dq)
     q_out = np.array(qs, dtype=float)
     dq_out = np.array(dqs, dtype=float)
-    if q_out.size and core.is_viable(q_out[:, None], dq_out[:, None], p.limits).any():
+    if q_out.size and kernel.is_viable(q_out, dq_out, p).any():
         raise AssertionError(f"{p.name}: an 'outside' state is viable")  # pragma: no cover
     return q_out, dq_out
 
@@ -352,9 +359,12 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
         params, np.random.default_rng(pool_seed), {s: 2 * first[s] for s in rejection}
     )
     corner_q, corner_dq = pools["corner"]
+    # Exact corners first: the measured states whose box touches (q_max, 0) and (q_min, 0).
+    q_lo, q_hi, _ = kernel.measured_box(params)
+    edq = params.velocity_error
     pools["corner"] = (
-        np.concatenate([[params.q_max, params.q_min], corner_q]),  # exact corners first
-        np.concatenate([[0.0, 0.0], corner_dq]),
+        np.concatenate([[q_hi, q_lo], corner_q]),
+        np.concatenate([[-edq, edq], corner_dq]),
     )
     pools["velocity_limit"] = _velocity_limit_states(
         params, np.random.default_rng(velocity_seed), n
@@ -366,10 +376,5 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     labels = [s for s in STRATA for _ in taken[s]]
     q = np.array([state[0] for s in STRATA for state in taken[s]], dtype=float)
     dq = np.array([state[1] for s in STRATA for state in taken[s]], dtype=float)
-    if q.size:
-        region = core.paper.upper_bound_region(q[:, None], dq[:, None], params.limits, params.dt)[
-            :, 0
-        ]
-    else:
-        region = np.empty(0, dtype=int)
+    region = kernel.upper_bound_region(q, dq, params)
     return StateSample(params, q, dq, tuple(labels), np.asarray(region, dtype=int))

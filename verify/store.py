@@ -104,9 +104,10 @@ class ResultRow:
     ``lb, ub`` are the oracle's inner (or only) bounds, ``lb_outer, ub_outer`` its outer ones
     (``nan`` when it has none); ``err_lb = |cf_lb - lb|`` and ``err_ub = |cf_ub - ub|`` are
     ``nan`` unless the oracle solved (status ``ok``). ``nan`` is stored as SQL ``NULL``.
-    ``viable`` is :func:`core.is_viable`, ``repaired`` whether Algorithm 3's empty-interval
+    ``viable`` is :func:`verify.kernel.is_viable` (``Vc``, or the robust kernel of a robust
+    set), ``repaired`` whether the closed form's empty-interval
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
-    (:func:`verify.campaign.rows.viability_margin`).
+    (:func:`verify.kernel.viability_margin`).
     """
 
     parameter_set: str

@@ -95,7 +95,7 @@ def test_missing_file():
 def test_defaults():
     sets = default_parameter_sets()
     names = [p.name for p in sets]
-    assert len(names) == len(set(names)) == 3 + 14 + 1
+    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5
     by_name = {p.name: p for p in sets}
     assert by_name["fig3"] == ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
     assert by_name["fig1"] == ParameterSet("fig1", -1.0, 1.0, 5.0, 15.0, 0.01)
@@ -108,6 +108,24 @@ def test_defaults():
     assert (s1.q_min, s1.q_max, s1.dq_max) == (-2.147, 1.047, 1.5)
     violating = [p.name for p in sets if not p.condition_11]
     assert violating == ["violates_11"]
+    robust = {p.name: p for p in sets if p.robust}
+    assert sorted(robust) == sorted(
+        ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
+    )
+    fig4 = by_name["fig4"]
+    assert robust["fig4_E5"].accel_error == 0.05 * fig4.ddq_max
+    assert robust["fig4_E20"].accel_error == 0.20 * fig4.ddq_max
+    for name in ("fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise"):
+        p = robust[name]
+        assert (p.q_min, p.q_max, p.dq_max, p.ddq_max, p.dt) == (-2.0, 2.0, 2.0, 12.0, 0.01)
+    assert (robust["fig4_noise"].accel_error, robust["fig4_noise"].position_error) == (0.0, 1e-3)
+    elbow, e1 = robust["fig5_elbow_drift"], by_name["baxter_right_e1_dt0.01"]
+    assert (elbow.q_min, elbow.q_max, elbow.dq_max, elbow.dt) == (
+        e1.q_min,
+        e1.q_max,
+        e1.dq_max,
+        e1.dt,
+    )
 
 
 def test_toml_round_trip(tmp_path):

@@ -17,9 +17,10 @@ from tests.verify.conftest import DoubleOracle
 from verify import paper
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig
-from verify.campaign.rows import closed_form, viability_margin
+from verify.campaign.rows import closed_form
 from verify.certificate.aggregate import build_certificate
 from verify.config import parameter_sets_to_toml, parse_parameter_sets
+from verify.kernel import viability_margin
 from verify.oracles.horizon import first_step_bounds, frame_limits, from_frame, to_frame
 from verify.parameters import ParameterSet
 from verify.sampler import sample_states

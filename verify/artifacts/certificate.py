@@ -84,7 +84,8 @@ class Outside11:
 
 @dataclass(frozen=True)
 class ParameterSetVerdict:
-    """One parameter set: its limits, condition (11) and the measured verdict ``exact``."""
+    """One parameter set: its limits, its error bounds (all 0 for a nominal set), condition
+    (11) (the robust condition for a robust set) and the measured verdict ``exact``."""
 
     name: str
     q_min: float
@@ -92,6 +93,9 @@ class ParameterSetVerdict:
     dq_max: float
     ddq_max: float
     dt: float
+    accel_error: float
+    position_error: float
+    velocity_error: float
     condition_11: bool
     exact: bool
     stopping_steps: int
@@ -134,6 +138,8 @@ class Certificate(Artifact):
     """The certificate of a campaign (see :mod:`verify.certificate`)."""
 
     SPEC = registry.CERTIFICATE
+    #: 2: parameter sets carry their error bounds (robust sets).
+    SCHEMA_VERSION = 2
 
     certified: bool
     scope: Scope

@@ -38,7 +38,7 @@ class CampaignConfig:
         chunk_size: States per task.
         horizon_factor: Horizon of the horizon oracles outside (11), in multiples of ``N*``.
         boundary_slack: States whose viability margin
-            (:func:`verify.campaign.rows.viability_margin`, in units of ``dq_max``) is below
+            (:func:`verify.kernel.viability_margin`, in units of ``dq_max``) is below
             this, and whose interval is (nearly) one point, are *borderline*: an oracle may
             call them feasible or infeasible without failing, see
             :func:`verify.certificate.rules.is_borderline`.

@@ -1,4 +1,4 @@
-"""The store rows of a campaign: each oracle's result joined with the state and Algorithm 3.
+"""The store rows of a campaign: each oracle's result joined with the state and the closed form.
 
 The closed form is evaluated once per parameter set in the campaign process
 (:func:`closed_form`), vectorised over its states; a worker returns only the oracle's
@@ -21,21 +21,20 @@ from pathlib import Path
 
 import numpy as np
 
-import core
-import core.paper
+from verify import kernel
 from verify.campaign.worker import Solve, TaskResult
 from verify.oracles import OK
-from verify.parameters import ParameterSet
 from verify.sampler import StateSample
 from verify.store import NAMED_ROWS, ResultRow, StoreError
 
 
 @dataclass(frozen=True)
 class ClosedForm:
-    """Algorithm 3 on the states of one set, with what the certificate needs to know.
+    """The closed form on the states of one set, with what the certificate needs to know.
 
-    ``repaired``: where Algorithm 3 found the interval empty and its policy returned one
-    point (:attr:`core.AccBounds.repaired`).
+    Algorithm 3, or :func:`core.robust_acc_bounds` for a robust set; ``viable`` is the
+    kernel of :mod:`verify.kernel`; ``repaired``: where the closed form found the interval
+    empty and its policy returned one point (:attr:`core.AccBounds.repaired`).
     """
 
     lb: np.ndarray
@@ -45,40 +44,20 @@ class ClosedForm:
     margin: np.ndarray
 
 
-def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
-    """Signed distance to the boundary of ``Vc`` in velocity units, divided by ``dq_max``.
-
-    The smallest of ``dq_VM(q) - dq``, ``dq - dq_Vm(q)`` (eqs. (8)-(9)), ``dq_max - |dq|``
-    and the position margins ``(q_max - q) / dt``, ``(q - q_min) / dt``; positive inside
-    ``Vc``, negative outside.
-    """
-    q = np.asarray(q, dtype=float)
-    dq = np.asarray(dq, dtype=float)
-    limits = params.limits
-    terms = np.stack(
-        [
-            core.paper.max_viable_velocity(q, limits) - dq,
-            dq - core.paper.min_viable_velocity(q, limits),
-            params.dq_max - np.abs(dq),
-            (params.q_max - q) / params.dt,
-            (q - params.q_min) / params.dt,
-        ]
-    )
-    return terms.min(axis=0) / params.dq_max
-
-
 def closed_form(sample: StateSample) -> ClosedForm:
-    """Algorithm 3, the kernel ``Vc`` and the viability margin at every state of ``sample``."""
+    """The closed form, the kernel and the viability margin at every state of ``sample``.
+
+    Algorithm 3 and ``Vc`` for a nominal set, the robust bounds and the robust kernel in
+    measured coordinates for a robust one (:mod:`verify.kernel`).
+    """
     p = sample.params
-    q, dq = sample.q[:, None], sample.dq[:, None]
-    info = core.acc_bounds_with_info(q, dq, p.limits, p.dt)
-    viable = core.is_viable(q, dq, p.limits)[:, 0]
+    info = kernel.closed_form_info(sample.q, sample.dq, p)
     return ClosedForm(
         info.lb[:, 0],
         info.ub[:, 0],
-        viable,
+        kernel.is_viable(sample.q, sample.dq, p),
         info.repaired[:, 0],
-        viability_margin(sample.q, sample.dq, p),
+        kernel.viability_margin(sample.q, sample.dq, p),
     )
 
 

@@ -3,7 +3,11 @@
 Definitions (also written into the certificate under ``definitions``):
 
 * A row is one (parameter set, state, oracle). The closed form is Algorithm 3
-  (:func:`core.acc_bounds`), ``viable`` is :func:`core.is_viable` (``Vc``, eq. (10)).
+  (:func:`core.acc_bounds`), ``viable`` is :func:`core.is_viable` (``Vc``, eq. (10)). For a
+  robust set (nonzero error bounds) the closed form is :func:`core.robust_acc_bounds`, the
+  oracles are the robust ones, ``viable`` means the state's estimation box lies in the
+  robust kernel and "(11)" below is the robust condition
+  (:func:`core.satisfies_robust_discretization_condition`); see :mod:`verify.kernel`.
 * **Compared** rows: the state is viable and the oracle solved it (status ``ok``). Only they
   enter ``max_abs_err_lb = max |lb_closed_form - lb_oracle|`` and ``max_abs_err_ub``
   (for horizon oracles, against the *inner* value: exact under (11) with ``N >= N*``).
@@ -45,6 +49,10 @@ from verify.parameters import ParameterSet
 from verify.store import ResultRow
 
 DEFINITIONS = {
+    "robust_sets": "sets with a nonzero accel_error, position_error or velocity_error: closed "
+    "form core.robust_acc_bounds, the robust variant of each oracle, viable = the estimation "
+    "box lies in the robust kernel (Vc with braking ddq_max - E), and condition_11 is "
+    "core.satisfies_robust_discretization_condition",
     "compared": "viable state (core.is_viable) that the oracle solved (status ok); only these "
     "enter max_abs_err_lb/ub = max |closed form - oracle| (inner value for horizon oracles)",
     "agreed_infeasible": "state outside Vc that the oracle calls infeasible (expected)",

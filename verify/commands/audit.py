@@ -3,8 +3,10 @@
 Three checks, each printed as one line, and exit 0 only when all agree (1 when something
 disagrees, 2 when the store or certificate cannot be read):
 
-* **closed form**: Algorithm 3 recomputed by the current code at every stored state equals
-  the closed form stored with it, and every stored state is the one the sampler produces;
+* **closed form**: the closed form (Algorithm 3, or :func:`core.robust_acc_bounds` and the
+  robust kernel for a robust set: :func:`verify.campaign.rows.closed_form`) recomputed by
+  the current code at every stored state equals the closed form stored with it, and every
+  stored state is the one the sampler produces;
 * **certificate**: the certificate rebuilt from the store (its rows' digests checked) equals
   ``DIR/certificate.json`` (timing and the code versions in ``provenance`` aside), store
   digest included;

@@ -2,6 +2,13 @@
 
 :data:`ORACLES` maps each oracle's name to ``"module:Class"``; :func:`build_oracle` imports
 the module on first use, so that ``import verify.oracles`` does not load CasADi or cvxpy.
+
+An oracle name is a method (``ipopt``, ``socp``, ``dense``), not a model: for a robust
+parameter set (:attr:`verify.parameters.ParameterSet.robust`) the same name builds the
+robust variant of :data:`ROBUST_ORACLES` (the robust programs of
+:mod:`verify.oracles.robust_horizon` and :mod:`verify.oracles.robust_dense`, which read the
+set's errors), so ``--oracles ipopt,socp,dense`` checks every set, nominal or robust, with
+the three methods, and the certificate reports each method once over all sets.
 """
 
 from __future__ import annotations
@@ -17,24 +24,32 @@ ORACLES = {
     "socp": "verify.oracles.socp:SocpHorizonOracle",
     "dense": "verify.oracles.dense_time:DenseTimeOracle",
 }
+#: Oracle name -> the robust variant used on robust parameter sets.
+ROBUST_ORACLES = {
+    "ipopt": "verify.oracles.robust_ipopt:RobustIpoptHorizonOracle",
+    "socp": "verify.oracles.robust_socp:RobustSocpHorizonOracle",
+    "dense": "verify.oracles.robust_dense:RobustDenseTimeOracle",
+}
 #: The oracles that solve the truncated problem (4) (subclasses of
 #: :class:`verify.oracles.horizon_base.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
 HORIZON_ORACLES = ("ipopt", "socp")
 
 
-def oracle_class(name: str) -> type[Oracle]:
-    """The class registered as ``name``; unknown names raise ``KeyError`` listing the known."""
+def oracle_class(name: str, robust: bool = False) -> type[Oracle]:
+    """The class registered as ``name`` (its robust variant if ``robust``); unknown names
+    raise ``KeyError`` listing the known."""
     try:
-        module, cls = ORACLES[name].split(":")
+        module, cls = (ROBUST_ORACLES if robust else ORACLES)[name].split(":")
     except KeyError:
         raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}") from None
     return getattr(importlib.import_module(module), cls)
 
 
 def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:
-    """The oracle ``name`` for one parameter set; ``options`` go to its constructor."""
-    return oracle_class(name)(params, **options)
+    """The oracle ``name`` for one parameter set (the robust variant for a robust set);
+    ``options`` go to its constructor."""
+    return oracle_class(name, params.robust)(params, **options)
 
 
 __all__ = [
@@ -42,6 +57,7 @@ __all__ = [
     "INFEASIBLE",
     "OK",
     "ORACLES",
+    "ROBUST_ORACLES",
     "Oracle",
     "OracleResult",
     "Tolerance",
