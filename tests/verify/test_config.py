@@ -113,8 +113,8 @@ def test_defaults():
         ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
     )
     fig4 = by_name["fig4"]
-    assert robust["fig4_E5"].accel_error == 0.05 * fig4.ddq_max
-    assert robust["fig4_E20"].accel_error == 0.20 * fig4.ddq_max
+    assert robust["fig4_E5"].accel_error == pytest.approx(0.05 * fig4.ddq_max, rel=1e-15)
+    assert robust["fig4_E20"].accel_error == pytest.approx(0.20 * fig4.ddq_max, rel=1e-15)
     for name in ("fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise"):
         p = robust[name]
         assert (p.q_min, p.q_max, p.dq_max, p.ddq_max, p.dt) == (-2.0, 2.0, 2.0, 12.0, 0.01)

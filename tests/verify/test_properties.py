@@ -22,7 +22,7 @@ from verify.certificate.aggregate import build_certificate
 from verify.config import parameter_sets_to_toml, parse_parameter_sets
 from verify.kernel import viability_margin
 from verify.oracles.horizon import first_step_bounds, frame_limits, from_frame, to_frame
-from verify.parameters import ParameterSet
+from verify.parameters import MAX_STOPPING_STEPS, ParameterSet
 from verify.sampler import sample_states
 from verify.store import CampaignStore, ResultRow
 
@@ -32,16 +32,19 @@ finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
 @st.composite
 def parameter_sets(draw) -> ParameterSet:
-    """Valid one-joint sets: any finite limits with q_min < q_max and positive rates."""
+    """Valid one-joint sets: any finite limits with q_min < q_max and positive rates, with
+    at most MAX_STOPPING_STEPS steps to stop."""
     q_min = draw(st.floats(-10.0, 9.0))
     span = draw(st.floats(1e-3, 10.0))
+    dq_max, ddq_max = draw(st.floats(1e-2, 20.0)), draw(st.floats(1e-1, 100.0))
+    shortest = max(1e-4, 1.01 * dq_max / (ddq_max * MAX_STOPPING_STEPS))
     return ParameterSet(
         draw(st.from_regex(r"[a-z][a-z0-9_]{0,11}", fullmatch=True)),
         q_min,
         q_min + span,
-        draw(st.floats(1e-2, 20.0)),
-        draw(st.floats(1e-1, 100.0)),
-        draw(st.floats(1e-4, 0.5)),
+        dq_max,
+        ddq_max,
+        draw(st.floats(shortest, 0.5)),
     )
 
 

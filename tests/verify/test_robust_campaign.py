@@ -18,6 +18,7 @@ import pytest
 
 import core
 from verify import cli, kernel
+from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
 from verify.config import (
     FIG5_ELBOW_DDQ_MAX,
@@ -121,6 +122,13 @@ def test_oracle_names_select_the_robust_variant():
     assert type(build_oracle("socp", FIG4, n_steps=5)) is SocpHorizonOracle
     assert type(build_oracle("dense", BOTH)) is RobustDenseTimeOracle
     assert BOTH.stopping_steps == math.ceil(2.0 / (9.6 * 0.01)) + 2
+
+
+def test_robust_sets_get_twice_the_robust_horizon():
+    config = CampaignConfig((FIG4, BOTH), samples=1)
+    assert config.options_for(FIG4, "socp") == {"n_steps": FIG4.stopping_steps}
+    assert config.options_for(BOTH, "ipopt") == {"n_steps": 2 * BOTH.stopping_steps}
+    assert config.options_for(BOTH, "dense") == {}
 
 
 def in_robust_kernel(q: float, dq: float, p: ParameterSet) -> bool:

@@ -211,3 +211,17 @@ def test_invalid_errors_are_rejected():
         with pytest.raises(ValueError, match="E = 12"):
             cls(FIG4, StateErrors(accel=12.0))
     assert robust_stopping_steps(FIG4, ERRORS["E20"]) == math.ceil(2.0 / (9.6 * 0.01)) + 2
+
+
+def test_inner_program_has_no_cycling_box_beyond_sqrt5_minus_2():
+    """The inner program's last box must hold its four corners under both edges; with
+    commands in [-D, D] that needs E <= (sqrt(5) - 2) D even with bang-bang commands (see
+    docs/robust_oracles.md). Beyond it the inner value is missing even at rest mid-range,
+    where the outer program and the dense oracle admit every command."""
+    limit = math.sqrt(5.0) - 2.0
+    for ratio, feasible in ((0.9 * limit, True), (1.02 * limit, False)):
+        errors = StateErrors(accel=ratio * FIG4.ddq_max)
+        r = RobustSocpHorizonOracle(FIG4, errors).solve(0.0, 0.0)
+        assert r.ok == feasible, (ratio, r)
+        assert abs(r.ub_outer - FIG4.ddq_max) <= tol("socp", errors=errors), r
+        assert robust("dense", errors).solve(0.0, 0.0).ok

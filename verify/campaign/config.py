@@ -19,6 +19,12 @@ HORIZON_OPTION = "n_steps"
 #: Horizon outside condition (11), in multiples of ``N*``: ``N*`` is only guaranteed to be
 #: long enough to stop under (11), so sets violating it get a longer inner horizon.
 HORIZON_FACTOR_OUTSIDE_11 = 4
+#: Horizon of a robust set under its (11), in multiples of its ``N*`` (robust braking):
+#: the inner (tube) program needs room to brake and settle into its cycling box. At ``N*``
+#: it left a gap of 0.22 rad/s^2 below the outer value (which the closed form and the dense
+#: oracle matched to 2e-10) at (-1.779, -1.998) of the Fig. 4 joint with E = 20 % of
+#: ddq_max; at ``2 N*`` the bracket closed there to 1e-11 (docs/robust_oracles.md).
+ROBUST_HORIZON_FACTOR = 2
 #: States per task.
 DEFAULT_CHUNK_SIZE = 20
 
@@ -73,14 +79,17 @@ class CampaignConfig:
         """Options of ``oracle`` on ``params``: the horizon for horizon oracles, then extras.
 
         Under (11) the horizon is ``N* = params.stopping_steps`` (the inner value is exact
-        from there on, see ``docs/design.md``); outside (11) ``horizon_factor * N*``.
+        from there on, see ``docs/design.md``), ``ROBUST_HORIZON_FACTOR * N*`` for a robust
+        set; outside (11) ``horizon_factor * N*``.
         """
         options = {}
         if oracle in HORIZON_ORACLES:
             n_star = params.stopping_steps
-            options[HORIZON_OPTION] = (
-                n_star if params.condition_11 else self.horizon_factor * n_star
-            )
+            if not params.condition_11:
+                factor = self.horizon_factor
+            else:
+                factor = ROBUST_HORIZON_FACTOR if params.robust else 1
+            options[HORIZON_OPTION] = factor * n_star
         options.update(self.oracle_options.get(oracle, {}))
         return options
 
