@@ -142,7 +142,11 @@ class ParameterSet:
     @property
     def errors(self) -> ErrorBounds:
         """The error bounds as :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq``)."""
-        return ErrorBounds(ddq=self.accel_error, q=self.position_error, dq=self.velocity_error)
+        return ErrorBounds(
+            ddq=np.array([self.accel_error]),
+            q=np.array([self.position_error]),
+            dq=np.array([self.velocity_error]),
+        )
 
     @property
     def robust(self) -> bool:

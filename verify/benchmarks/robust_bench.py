@@ -18,9 +18,14 @@ def robust_single_call(quick: bool = False) -> Entry:
     """
     dt, n_joints = 0.01, 7
     limits = JointLimits(
-        np.full(n_joints, -2.0), np.full(n_joints, 2.0), np.full(n_joints, 2.0), 12.0
+        np.full(n_joints, -2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 2.0),
+        np.full(n_joints, 12.0),
     )
-    errors = ErrorBounds(ddq=1.0, q=1e-3, dq=1e-2)
+    errors = ErrorBounds(
+        ddq=np.full(n_joints, 1.0), q=np.full(n_joints, 1e-3), dq=np.full(n_joints, 1e-2)
+    )
     rng = np.random.default_rng(1)
     q, dq = rng.uniform(-1.0, 1.0, n_joints), rng.uniform(-1.0, 1.0, n_joints)
     robust = RobustAccBoundsCalculator(limits, dt, errors)

@@ -40,6 +40,7 @@ value: "Solved_To_Acceptable_Level" is retried and, if it persists, reported as 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -75,14 +76,14 @@ IPOPT_OPTIONS: dict[str, int | float | str] = {
 
 #: Overrides of the last attempt: the adaptive barrier rescues some one-point intervals on
 #: the boundary of ``Vc``, where the monotone one can stall at "Solved_To_Acceptable_Level".
-RETRY_OPTIONS = ({"mu_strategy": "adaptive"},)
+RETRY_OPTIONS: tuple[dict[str, Any], ...] = ({"mu_strategy": "adaptive"},)
 
 #: The attempts at one solve, in order, until one succeeds or proves infeasibility:
 #: ``(options, start)`` with options an index into
 #: :meth:`~verify.oracles.horizon_oracle.HorizonOracle.option_sets` (0: :data:`IPOPT_OPTIONS`,
 #: 1: plus :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's braking trajectory,
 #: :meth:`IpoptHorizonOracle.braking_start`) or ``"neutral"`` (at rest at mid-range).
-ATTEMPTS = ((0, "braking"), (0, "neutral"), (1, "neutral"))
+ATTEMPTS: tuple[tuple[int, str], ...] = ((0, "braking"), (0, "neutral"), (1, "neutral"))
 
 #: The senses of the optimisation of ``a_0`` and the value of ``s`` in ``p = (q0, dq0, s)``.
 SENSES = {"max": 1.0, "min": -1.0}
@@ -204,7 +205,7 @@ class IpoptHorizonOracle(HorizonOracle):
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
         self._state = (q0, dq0, a0, self.braking_start(q0, dq0))
 
-    def attempt(self, variant: str, sense: str, attempt: tuple[str, str]) -> tuple[float, str]:
+    def attempt(self, variant: str, sense: str, attempt: tuple[int, str]) -> tuple[float, str]:
         """One of the :data:`ATTEMPTS` from the state set by :meth:`prepare`."""
         assert self._state is not None, "prepare() sets the state first"
         q0, dq0, a0, braking = self._state

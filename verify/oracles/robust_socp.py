@@ -80,5 +80,5 @@ class RobustSocpHorizonOracle(RobustHorizonMixin, SocpHorizonOracle):
         builder.constraints += [a0 >= self.a0_lo, a0 <= self.a0_hi]
         getattr(self.program(), variant)(builder, self.q0, self.dq0, a0)
         problem = cp.Problem(sense(a0), builder.constraints)
-        assert problem.is_dcp(dpp=True), "the robust truncated (4) must be DPP"
+        assert problem.is_dcp(dpp=True), "the robust truncated (4) must be DPP"  # type: ignore[call-arg]
         return problem

@@ -33,6 +33,7 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
+from typing import Any
 
 import cvxpy as cp
 
@@ -55,7 +56,7 @@ CLARABEL_OPTIONS = {
 #: A failed solve (neither optimal nor infeasible) is repeated with these settings, in
 #: order: a little more regularisation, then also shorter interior-point steps, rescue the
 #: rare solves that end "almost solved".
-RETRY_OPTIONS = (
+RETRY_OPTIONS: tuple[dict[str, Any], ...] = (
     {"static_regularization_constant": 1e-11},
     {"static_regularization_constant": 1e-11, "max_step_fraction": 0.95},
 )
