@@ -7,6 +7,14 @@ minimised for the *outer* variant (no terminal constraint) and the *inner* one
 attempt at one of these solves runs (:meth:`HorizonOracle.attempt`) and which attempts are
 tried in order (:attr:`HorizonOracle.attempts`); the frame, the exact step-0 interval, the
 order of the solves, the retries and the result are shared here.
+
+Solver settings are two class attributes a subclass sets: :attr:`HorizonOracle.DEFAULT_OPTIONS`
+(the back end's settings) and :attr:`HorizonOracle.RETRY_OPTIONS` (overrides of them tried,
+in order, after an attempt neither optimal nor infeasible); :meth:`HorizonOracle.option_sets`
+merges them. A program with other numerics (the robust programs of
+:mod:`verify.oracles.robust_horizon`) tunes both in its subclass, not the retry loop.
+The state a program starts from is :meth:`HorizonOracle.start`: the nominal one is the
+state itself in the near-limit frame with the exact step-0 interval of ``a_0``.
 """
 
 from __future__ import annotations
@@ -44,6 +52,9 @@ class HorizonOracle(Oracle):
 
     #: The back end's solver settings.
     DEFAULT_OPTIONS: ClassVar[dict[str, Any]]
+    #: Overrides of the settings, tried in order after an attempt that is neither optimal
+    #: nor infeasible (each on top of the settings, not of the previous retry).
+    RETRY_OPTIONS: ClassVar[tuple[dict[str, Any], ...]] = ()
 
     def __init__(
         self,
@@ -58,10 +69,17 @@ class HorizonOracle(Oracle):
         self.limits = frame_limits(params)
         self.build()
 
+    def option_sets(self) -> tuple[dict[str, Any], ...]:
+        """The settings, then each of :attr:`RETRY_OPTIONS` on top of them."""
+        return (self.solver_options, *({**self.solver_options, **o} for o in self.RETRY_OPTIONS))
+
     @property
-    @abstractmethod
     def attempts(self) -> Sequence[Any]:
-        """The attempts at one solve, tried in order until one is optimal or infeasible."""
+        """The attempts at one solve, tried in order until one is optimal or infeasible.
+
+        By default one per entry of :meth:`option_sets`.
+        """
+        return self.option_sets()
 
     @abstractmethod
     def build(self) -> None:
@@ -87,15 +105,26 @@ class HorizonOracle(Oracle):
             failures.append(status)
         return value, f"{self.name} {variant} {sense}: {'; retried: '.join(failures)}"
 
+    def start(self, q: float, dq: float) -> tuple[float, float, bool, tuple[float, float]] | None:
+        """``(q0, dq0, mirrored, a0)``: the frame state and step-0 interval of ``a_0``.
+
+        ``None`` when the state is outside ``F`` or the interval is empty (infeasible
+        without a solve).
+        """
+        if not in_feasible_set(q, dq, self.params.limits):
+            return None
+        q0, dq0, mirrored = to_frame(q, dq, self.params)
+        a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
+        return (q0, dq0, mirrored, a0) if a0[0] <= a0[1] else None
+
     def solve(self, q: float, dq: float) -> OracleResult:
         start = time.perf_counter()
         status, mirrored = INFEASIBLE, False
-        if in_feasible_set(q, dq, self.params.limits):
-            q0, dq0, mirrored = to_frame(q, dq, self.params)
-            a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
-            if a0[0] <= a0[1]:
-                status = OK
-                self.prepare(q0, dq0, a0)
+        begin = self.start(q, dq)
+        if begin is not None:
+            q0, dq0, mirrored, a0 = begin
+            status = OK
+            self.prepare(q0, dq0, a0)
         values: dict[tuple[str, str], float] = {}
         # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
         for variant, sense in itertools.product(VARIANTS, SENSES):

@@ -33,6 +33,7 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
+from typing import Any
 
 import cvxpy as cp
 
@@ -55,7 +56,7 @@ CLARABEL_OPTIONS = {
 #: A failed solve (neither optimal nor infeasible) is repeated with these settings, in
 #: order: a little more regularisation, then also shorter interior-point steps, rescue the
 #: rare solves that end "almost solved".
-RETRY_OPTIONS = (
+RETRY_OPTIONS: tuple[dict[str, Any], ...] = (
     {"static_regularization_constant": 1e-11},
     {"static_regularization_constant": 1e-11, "max_step_fraction": 0.95},
 )
@@ -69,8 +70,7 @@ class SocpHorizonOracle(HorizonOracle):
 
     name = "socp"
     DEFAULT_OPTIONS = CLARABEL_OPTIONS
-    #: The retries of a failed solve (a subclass with other programs may tune its own).
-    retry_options: tuple[dict, ...] = RETRY_OPTIONS
+    RETRY_OPTIONS = RETRY_OPTIONS
 
     def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
@@ -81,11 +81,6 @@ class SocpHorizonOracle(HorizonOracle):
             (variant, sense): self._build(variant, SENSES[sense])
             for variant, sense in itertools.product(VARIANTS, SENSES)
         }
-
-    @property
-    def attempts(self) -> tuple[dict, ...]:
-        """The settings, then each of :attr:`retry_options` on top of them."""
-        return (self.solver_options, *({**self.solver_options, **o} for o in self.retry_options))
 
     def _build(self, variant: str, sense) -> cp.Problem:
         """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
