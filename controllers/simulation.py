@@ -20,6 +20,13 @@ rounds it once, as if the simulator had sampled it: a violation is reported iff 
 or a correctly rounded apex lies beyond the limit. (The exact parabola itself ends within
 half an ulp of the next sample, not on it, so measuring below float resolution would
 report differences that no sample shows.)
+
+Acceleration errors (the robust bounds' error model): :func:`simulate` optionally adds to
+each commanded acceleration a random error that is piecewise constant within the step
+(:class:`AccelerationErrors`: ``pieces`` equal sub-intervals, each error uniform in
+``[-E, E]``). Every piece is then again an exact parabola, eq. (1) with ``dt / pieces``, and
+the metrics are evaluated piece by piece. Without errors the step is a single piece and the
+simulation is bitwise the error-free one.
 """
 
 from __future__ import annotations
@@ -61,6 +68,36 @@ Controller = Callable[[np.ndarray, np.ndarray], ControlStep]
 
 
 @dataclass(frozen=True)
+class AccelerationErrors:
+    """Random acceleration errors ``|e(t)| <= E``, piecewise constant within each step.
+
+    Attributes:
+        bound: ``E`` per joint (or a scalar) [rad/s^2], >= 0.
+        pieces: Equal sub-intervals of a step, each with its own error.
+        seed: Seed of the error sequence (``numpy.random.PCG64``).
+    """
+
+    bound: np.ndarray | float
+    pieces: int = 4
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        bound = np.array(self.bound, dtype=float)
+        if not (np.all(np.isfinite(bound)) and np.all(bound >= 0.0)):
+            raise ValueError(f"error bound must be finite and >= 0, got {bound}")
+        if self.pieces < 1:
+            raise ValueError(f"pieces must be at least 1, got {self.pieces}")
+        bound.setflags(write=False)
+        object.__setattr__(self, "bound", bound)
+
+    def sequence(self, n_steps: int, n_joints: int) -> np.ndarray:
+        """The errors of a run, shape ``(n_steps, pieces, n_joints)``, uniform in ``[-E, E]``."""
+        rng = np.random.Generator(np.random.PCG64(self.seed))
+        bound = np.broadcast_to(self.bound, (n_joints,))
+        return bound * rng.uniform(-1.0, 1.0, (n_steps, self.pieces, n_joints))
+
+
+@dataclass(frozen=True)
 class Trajectory:
     """A simulated run: ``N`` steps, states at ``N + 1`` instants, per joint.
 
@@ -76,6 +113,10 @@ class Trajectory:
         fallback: Steps where the QP failed and the safe action was used, ``(N,)``.
         solver_status: Solver status of each step.
         step_time: Wall time of each control step [s], ``(N,)``.
+        q_sub: Positions at the ``N pieces + 1`` piece boundaries (``q`` without errors).
+        dq_sub: Velocities at the piece boundaries.
+        ddq_sub: Acceleration applied over each piece (command plus error),
+            ``(N pieces, n)``.
     """
 
     dt: float
@@ -89,10 +130,19 @@ class Trajectory:
     fallback: np.ndarray
     solver_status: tuple[str, ...]
     step_time: np.ndarray
+    q_sub: np.ndarray
+    dq_sub: np.ndarray
+    ddq_sub: np.ndarray
+
+    @property
+    def h(self) -> float:
+        """Duration of one piece: ``dt`` divided by the pieces per step."""
+        return self.dt * self.ddq.shape[0] / self.ddq_sub.shape[0]
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The numeric fields by name, for ``np.savez``."""
         names = ("t", "q", "dq", "ddq", "lb", "ub", "incompatible", "fallback", "step_time")
+        names += ("q_sub", "dq_sub", "ddq_sub")
         return {name: getattr(self, name) for name in names}
 
 
@@ -101,16 +151,31 @@ def integrate(q, dq, ddq, dt) -> tuple[np.ndarray, np.ndarray]:
     return q + dt * dq + (0.5 * dt * dt) * ddq, dq + dt * ddq
 
 
-def simulate(controller: Controller, q0, dq0, dt: float, n_steps: int) -> Trajectory:
-    """Run ``controller`` for ``n_steps`` steps of ``dt`` from ``(q0, dq0)``, eq. (1)."""
+def simulate(
+    controller: Controller,
+    q0,
+    dq0,
+    dt: float,
+    n_steps: int,
+    errors: AccelerationErrors | None = None,
+) -> Trajectory:
+    """Run ``controller`` for ``n_steps`` steps of ``dt`` from ``(q0, dq0)``, eq. (1).
+
+    With ``errors``, each step's acceleration is the command plus the errors' piecewise
+    constant profile (module docstring).
+    """
     dt = check_time_step(dt)
     if n_steps < 1:
         raise ValueError(f"n_steps must be at least 1, got {n_steps}")
     q = np.array(q0, dtype=float)
     dq = np.array(dq0, dtype=float)
     n = q.size
-    qs, dqs = np.empty((n_steps + 1, n)), np.empty((n_steps + 1, n))
+    pieces = 1 if errors is None else errors.pieces
+    error = np.zeros((n_steps, 1, n)) if errors is None else errors.sequence(n_steps, n)
+    h = dt / pieces
+    qs, dqs = np.empty((n_steps * pieces + 1, n)), np.empty((n_steps * pieces + 1, n))
     ddqs, lbs, ubs = (np.empty((n_steps, n)) for _ in range(3))
+    applied = np.empty((n_steps * pieces, n))
     incompatible = np.zeros((n_steps, n), dtype=bool)
     fallback = np.zeros(n_steps, dtype=bool)
     step_time = np.empty(n_steps)
@@ -121,11 +186,27 @@ def simulate(controller: Controller, q0, dq0, dt: float, n_steps: int) -> Trajec
         ddqs[k], lbs[k], ubs[k], incompatible[k] = step.ddq, step.lb, step.ub, step.incompatible
         fallback[k], step_time[k] = step.fallback, step.seconds
         statuses.append(step.solver_status)
-        q, dq = integrate(q, dq, step.ddq, dt)
-        qs[k + 1], dqs[k + 1] = q, dq
+        for p in range(pieces):
+            i = k * pieces + p
+            applied[i] = step.ddq if errors is None else step.ddq + error[k, p]
+            q, dq = integrate(q, dq, applied[i], h)
+            qs[i + 1], dqs[i + 1] = q, dq
     t = dt * np.arange(n_steps + 1)
     return Trajectory(
-        dt, t, qs, dqs, ddqs, lbs, ubs, incompatible, fallback, tuple(statuses), step_time
+        dt,
+        t,
+        qs[::pieces],
+        dqs[::pieces],
+        ddqs,
+        lbs,
+        ubs,
+        incompatible,
+        fallback,
+        tuple(statuses),
+        step_time,
+        qs,
+        dqs,
+        applied,
     )
 
 
@@ -224,23 +305,31 @@ def trajectory_metrics(trajectory: Trajectory, limits: JointLimits, impact_joint
     range ``(ddq_max - ddq_min) / 2``, the discontinuities of Fig. 4c),
     ``solver_failures``, ``solver_statuses``, ``step_time_median_ms``, ``step_time_p90_ms``
     and ``impact_velocity`` of joint ``impact_joint`` at its upper limit.
+
+    Positions and velocities are measured piece by piece on the applied motion (with
+    acceleration errors, see :func:`simulate`); the acceleration violation and the jumps are
+    those of the commands (an error is not the controller's to respect). A step counts as
+    violating if any of its pieces does.
     """
-    q, dq, ddq, dt = trajectory.q[:-1], trajectory.dq[:-1], trajectory.ddq, trajectory.dt
-    position = position_violation(q, dq, ddq, dt, limits)
-    velocity = velocity_violation(dq, ddq, dt, limits)
-    acceleration = acceleration_violation(ddq, limits)
+    q, dq, ddq, h = trajectory.q_sub[:-1], trajectory.dq_sub[:-1], trajectory.ddq_sub, trajectory.h
+    command = trajectory.ddq
+    pieces = ddq.shape[0] // command.shape[0]
+    position = position_violation(q, dq, ddq, h, limits)
+    velocity = velocity_violation(dq, ddq, h, limits)
+    acceleration = acceleration_violation(command, limits)
     half_range = 0.5 * (limits.ddq_max - limits.ddq_min)
-    violated = ((position > 0.0) | (velocity > 0.0) | (acceleration > 0.0)).any(axis=1)
+    motion = ((position > 0.0) | (velocity > 0.0)).reshape(command.shape[0], pieces, -1)
+    violated = (motion.any(axis=1) | (acceleration > 0.0)).any(axis=1)
     statuses, counts = np.unique(np.array(trajectory.solver_status, dtype=str), return_counts=True)
     j = impact_joint
-    impact = impact_velocity(q[:, j], dq[:, j], ddq[:, j], dt, float(limits.q_max[j]))
+    impact = impact_velocity(q[:, j], dq[:, j], ddq[:, j], h, float(limits.q_max[j]))
     return {
         "max_position_violation": float(position.max(initial=0.0)),
         "max_velocity_violation": float(velocity.max(initial=0.0)),
         "max_acceleration_violation": float(acceleration.max(initial=0.0)),
         "steps_with_violation": int(np.count_nonzero(violated)),
         "incompatible_bounds": int(np.count_nonzero(trajectory.incompatible)),
-        "acceleration_jumps": int(np.count_nonzero(np.abs(np.diff(ddq, axis=0)) > half_range)),
+        "acceleration_jumps": int(np.count_nonzero(np.abs(np.diff(command, axis=0)) > half_range)),
         "solver_failures": int(np.count_nonzero(trajectory.fallback)),
         "solver_statuses": dict(zip(statuses.tolist(), counts.tolist(), strict=True)),
         "step_time_median_ms": 1e3 * float(np.median(trajectory.step_time)),

@@ -1,17 +1,19 @@
-"""On-disk cache of Algorithm 4 (:func:`core.torque.torque_acc_bounds`) results.
+"""On-disk cache of sampled estimates on a robot model: Algorithm 4 and the held-torque drift.
 
-Algorithm 4 with the paper's ``N = 1e6`` takes seconds; scenarios and the report reuse the
-result. An entry is keyed by a SHA-256 of everything the result depends on:
+Algorithm 4 (:func:`core.torque.torque_acc_bounds`) with the paper's ``N = 1e6`` takes
+seconds, and so does the drift estimate of :mod:`controllers.torque_drift`; scenarios and the
+report reuse the results. An entry is keyed by a SHA-256 of everything the result depends on:
 
 * the model: joint types, placements, body inertias, position/velocity/effort limits and
   gravity, hashed bit for bit (:func:`model_fingerprint`);
-* the settings: ``n_samples``, ``seed``, ``tau_max`` and ``coupled_acc_max`` (the variant);
-* :data:`CACHE_FORMAT`, bumped whenever the sampler or the stored fields change.
+* the settings of the estimate (for Algorithm 4: ``n_samples``, ``seed``, ``tau_max`` and
+  ``coupled_acc_max``, the variant);
+* :data:`CACHE_FORMAT`, bumped whenever a sampler or the stored fields change.
 
 The directory is ``cache_dir`` if given, else ``$VIABILITY_BOUNDS_CACHE``, else
 ``$XDG_CACHE_HOME/viability-bounds`` (``~/.cache/viability-bounds`` without it). Entries are
-``.npz`` files written atomically (temporary file, then rename), so concurrent runs never
-read a partial entry.
+``<kind>-<key>.npz`` files of named arrays (:func:`cached_arrays`), written atomically
+(temporary file, then rename), so concurrent runs never read a partial entry.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +62,17 @@ def model_fingerprint(model: pin.Model) -> str:
     return digest.hexdigest()
 
 
+def settings_key(model: pin.Model, *settings: str) -> str:
+    """Hex key of an estimate on ``model`` with the given settings (module docstring)."""
+    text = "|".join([f"format={CACHE_FORMAT}", model_fingerprint(model), *settings])
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def array_text(value) -> str:
+    """A float array (or scalar) as exact text for a key: the hex of its bytes."""
+    return np.ascontiguousarray(value, dtype=float).tobytes().hex()
+
+
 def cache_key(model: pin.Model, n_samples: int, seed: int, tau_max, coupled_acc_max) -> str:
     """Hex key of one Algorithm 4 run (module docstring)."""
     tau_max = np.broadcast_to(
@@ -67,46 +81,57 @@ def cache_key(model: pin.Model, n_samples: int, seed: int, tau_max, coupled_acc_
     coupled = (
         "paper"
         if coupled_acc_max is None
-        else np.broadcast_to(np.array(coupled_acc_max, dtype=float), (model.nv,)).tobytes().hex()
+        else array_text(np.broadcast_to(np.array(coupled_acc_max, dtype=float), (model.nv,)))
     )
-    text = "|".join(
-        [
-            f"format={CACHE_FORMAT}",
-            model_fingerprint(model),
-            f"n={int(n_samples)}",
-            f"seed={int(seed)}",
-            f"tau_max={np.ascontiguousarray(tau_max).tobytes().hex()}",
-            f"coupled={coupled}",
-        ]
+    return settings_key(
+        model,
+        f"n={int(n_samples)}",
+        f"seed={int(seed)}",
+        f"tau_max={array_text(tau_max)}",
+        f"coupled={coupled}",
     )
-    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def cached_arrays(
+    kind: str, key: str, compute: Callable[[], dict[str, np.ndarray]], cache_dir=None
+) -> tuple[dict[str, np.ndarray], bool]:
+    """The named arrays of entry ``<kind>-<key>``, computed by ``compute()`` on a miss.
+
+    Returns the arrays and whether they came from the cache.
+    """
+    path = Path(cache_dir or default_cache_dir()) / f"{kind}-{key}.npz"
+    if path.exists():
+        with np.load(path) as entry:
+            return {name: entry[name] for name in entry.files}, True
+    fields = compute()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as file:
+        np.savez(file, **fields)
+    os.replace(file.name, path)
+    return fields, False
 
 
 _ARRAYS = ("lb", "ub", "lb_sample", "ub_sample", "tau_max")
 _SCALARS = ("n_samples", "seed", "seconds", "workers")
 
 
-def _save(path: Path, result: torque.TorqueAccBounds) -> None:
-    fields = {name: getattr(result, name) for name in (*_ARRAYS, *_SCALARS)}
+def _fields(result: torque.TorqueAccBounds) -> dict[str, np.ndarray]:
+    fields = {name: np.asarray(getattr(result, name)) for name in (*_ARRAYS, *_SCALARS)}
     coupled = result.coupled_acc_max
     fields["coupled_acc_max"] = np.empty(0) if coupled is None else coupled
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as file:
-        np.savez(file, **fields)
-    os.replace(file.name, path)
+    return fields
 
 
-def _load(path: Path) -> torque.TorqueAccBounds:
-    with np.load(path) as entry:
-        coupled = entry["coupled_acc_max"]
-        return torque.TorqueAccBounds(
-            **{name: entry[name] for name in _ARRAYS},
-            coupled_acc_max=coupled if coupled.size else None,
-            n_samples=int(entry["n_samples"]),
-            seed=int(entry["seed"]),
-            seconds=float(entry["seconds"]),
-            workers=int(entry["workers"]),
-        )
+def _result(fields: dict[str, np.ndarray]) -> torque.TorqueAccBounds:
+    coupled = fields["coupled_acc_max"]
+    return torque.TorqueAccBounds(
+        **{name: fields[name] for name in _ARRAYS},
+        coupled_acc_max=coupled if coupled.size else None,
+        n_samples=int(fields["n_samples"]),
+        seed=int(fields["seed"]),
+        seconds=float(fields["seconds"]),
+        workers=int(fields["workers"]),
+    )
 
 
 def cached_torque_acc_bounds(
@@ -125,16 +150,18 @@ def cached_torque_acc_bounds(
     came from the cache. ``workers`` does not affect the result, hence not the key.
     """
     key = cache_key(model, n_samples, seed, tau_max, coupled_acc_max)
-    path = Path(cache_dir or default_cache_dir()) / f"algorithm4-{key}.npz"
-    if path.exists():
-        return _load(path), True
-    result = torque.torque_acc_bounds(
-        model,
-        n_samples,
-        tau_max=tau_max,
-        seed=seed,
-        coupled_acc_max=coupled_acc_max,
-        workers=workers,
-    )
-    _save(path, result)
-    return result, False
+
+    def compute() -> dict[str, np.ndarray]:
+        return _fields(
+            torque.torque_acc_bounds(
+                model,
+                n_samples,
+                tau_max=tau_max,
+                seed=seed,
+                coupled_acc_max=coupled_acc_max,
+                workers=workers,
+            )
+        )
+
+    fields, hit = cached_arrays("algorithm4", key, compute, cache_dir)
+    return _result(fields), hit

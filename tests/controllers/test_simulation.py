@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from controllers.simulation import (
+    AccelerationErrors,
     ControlStep,
     acceleration_violation,
     impact_velocity,
@@ -139,3 +140,66 @@ def test_simulate_refuses_bad_arguments():
         simulate(ConstantAcceleration([0.0]), [0.0], [0.0], 0.1, 0)
     with pytest.raises(ValueError, match="dt"):
         simulate(ConstantAcceleration([0.0]), [0.0], [0.0], -0.1, 5)
+
+
+def test_errors_are_seeded_bounded_and_piecewise():
+    errors = AccelerationErrors([0.5, 2.0], pieces=3, seed=4)
+    sequence = errors.sequence(50, 2)
+    assert sequence.shape == (50, 3, 2)
+    assert np.all(np.abs(sequence) <= [0.5, 2.0]) and np.abs(sequence).max() > 1.9
+    np.testing.assert_array_equal(sequence, AccelerationErrors([0.5, 2.0], 3, 4).sequence(50, 2))
+    assert not np.array_equal(sequence, AccelerationErrors([0.5, 2.0], 3, 5).sequence(50, 2))
+    with pytest.raises(ValueError, match="bound"):
+        AccelerationErrors(-1.0)
+    with pytest.raises(ValueError, match="pieces"):
+        AccelerationErrors(1.0, pieces=0)
+
+
+def test_simulation_with_errors_integrates_the_piecewise_constant_acceleration():
+    """Against the closed form of a piecewise-constant acceleration over the whole run."""
+    errors = AccelerationErrors([0.3, 1.0], pieces=4, seed=1)
+    dt, n_steps, command = 0.1, 10, np.array([1.0, -0.5])
+    trajectory = simulate(
+        ConstantAcceleration(command), [0.2, 0.0], [0.1, -0.3], dt, n_steps, errors
+    )
+    applied = command + errors.sequence(n_steps, 2).reshape(-1, 2)
+    np.testing.assert_array_equal(trajectory.ddq_sub, applied)
+    h, total = dt / 4, dt * n_steps
+    starts = h * np.arange(applied.shape[0])[:, None]
+    velocity = np.array([0.1, -0.3]) + h * applied.sum(axis=0)
+    position = (
+        np.array([0.2, 0.0])
+        + total * np.array([0.1, -0.3])
+        + (applied * h * (total - starts - h / 2)).sum(0)
+    )
+    np.testing.assert_allclose(trajectory.dq[-1], velocity, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(trajectory.q[-1], position, rtol=0, atol=1e-12)
+    assert trajectory.q_sub.shape == (41, 2) and trajectory.h == pytest.approx(h)
+    np.testing.assert_array_equal(trajectory.q, trajectory.q_sub[::4])
+
+
+def test_without_errors_the_motion_is_one_parabola_per_step():
+    trajectory = simulate(ConstantAcceleration([1.0]), [0.0], [0.0], 0.1, 5)
+    q, dq = np.zeros(1), np.zeros(1)
+    for k in range(5):
+        q, dq = integrate(q, dq, np.array([1.0]), 0.1)
+        assert trajectory.q[k + 1] == q and trajectory.dq[k + 1] == dq
+    np.testing.assert_array_equal(trajectory.q_sub, trajectory.q)
+    np.testing.assert_array_equal(trajectory.ddq_sub, trajectory.ddq)
+
+
+def test_violations_with_errors_are_those_of_the_continuous_piecewise_motion():
+    """From rest on the limit with zero command: against dense sampling of every piece."""
+    limits = limits_1d(q_max=1.0, dq_max=0.05)
+    errors = AccelerationErrors(1.0, pieces=3, seed=0)  # first piece +0.27, then negative
+    trajectory = simulate(ConstantAcceleration([0.0]), [1.0], [0.0], 0.1, 4, errors)
+    metrics = trajectory_metrics(trajectory, limits)
+    t = np.linspace(0.0, trajectory.h, 2001)[:, None]
+    q, dq, ddq = trajectory.q_sub[:-1, 0], trajectory.dq_sub[:-1, 0], trajectory.ddq_sub[:, 0]
+    dense = q + t * dq + 0.5 * t * t * ddq
+    speed = np.abs(dq + t * ddq)
+    tolerance = np.abs(ddq).max() * (trajectory.h / 2000) ** 2 / 8
+    assert dense.max() - 1.0 <= metrics["max_position_violation"] <= dense.max() - 1.0 + tolerance
+    assert metrics["max_position_violation"] > trajectory.q.max() - 1.0  # inside a step
+    assert metrics["max_velocity_violation"] == pytest.approx(speed.max() - 0.05, abs=1e-15)
+    assert metrics["max_acceleration_violation"] == 0.0  # the command is 0

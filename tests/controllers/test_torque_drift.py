@@ -1,0 +1,138 @@
+"""The held-torque drift bound against independent references (pinocchio's ABA derivatives,
+finite differences of the flow, brute force over the box, an adaptive ODE solver)."""
+
+import itertools
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.integrate import solve_ivp
+
+from controllers import torque_drift
+from controllers.dynamics_simulation import TorqueSimulator
+from controllers.robot import baxter_arm
+from core.torque import sample_states
+
+DT = 0.01
+#: Magnitudes of Algorithm 4's bounds on the Baxter arm (Fig. 5 torque limits), rad/s^2.
+DDQ_UB = np.array([8.5, 13.7, 19.0, 31.3, 94.6, 97.4, 339.8])
+DDQ_LB = -np.array([7.7, 9.1, 17.9, 30.3, 97.5, 105.4, 336.7])
+
+
+@pytest.fixture(scope="module")
+def model():
+    return baxter_arm("right")
+
+
+@pytest.fixture(scope="module")
+def states(model):
+    q, dq = sample_states(model, 0, 20, seed=11)
+    return q, dq, torque_drift.sample_commands(0, 20, 11, DDQ_LB, DDQ_UB)
+
+
+def test_jerk_terms_match_aba_derivatives(model, states):
+    data = model.createData()
+    for q, dq, ddq in zip(*states, strict=True):
+        c, D = torque_drift.jerk_terms(model, data, q, dq)
+        tau = pin.rnea(model, data, q, dq, ddq)
+        ddq_dq, ddq_dv, _ = pin.computeABADerivatives(model, data, q, dq, tau)
+        reference = ddq_dq @ dq + ddq_dv @ ddq
+        np.testing.assert_allclose(c + D @ ddq, reference, rtol=1e-9, atol=1e-7)
+
+
+def test_jerk_is_the_time_derivative_of_the_held_torque_acceleration(model, states):
+    """Central difference of ddq = aba(q, dq, tau) along (dq, ddq), tau fixed."""
+    data = model.createData()
+    eps = 1e-6
+    for q, dq, ddq in zip(*states, strict=True):
+        c, D = torque_drift.jerk_terms(model, data, q, dq)
+        tau = pin.rnea(model, data, q, dq, ddq).copy()
+        ahead = pin.aba(model, data, q + eps * dq, dq + eps * ddq, tau).copy()
+        behind = pin.aba(model, data, q - eps * dq, dq - eps * ddq, tau).copy()
+        scale = 1.0 + np.abs(c + D @ ddq)
+        np.testing.assert_array_less(
+            np.abs((ahead - behind) / (2 * eps) - c - D @ ddq), 1e-3 * scale
+        )
+
+
+def test_first_order_drift_vanishes_at_rest(model, states):
+    data = model.createData()
+    c, D = torque_drift.jerk_terms(model, data, states[0][0], np.zeros(model.nv))
+    assert np.abs(c).max() < 1e-12 and np.abs(D).max() < 1e-12
+
+
+def test_box_jerk_is_the_maximum_over_the_box_vertices(model, states):
+    data = model.createData()
+    vertices = np.array(list(itertools.product(*zip(DDQ_LB, DDQ_UB, strict=True))))
+    for q, dq in zip(states[0][:5], states[1][:5], strict=True):
+        c, D = torque_drift.jerk_terms(model, data, q, dq)
+        brute = np.abs(c + vertices @ D.T).max(axis=0)
+        np.testing.assert_allclose(torque_drift.box_jerk(c, D, DDQ_LB, DDQ_UB), brute, rtol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def estimate(model):
+    return torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 1500, seed=0)
+
+
+def held_torque_drift(model, q, dq, ddq) -> np.ndarray:
+    """max_t |ddq(t) - ddq(0)| with the torque held, by an adaptive solver (not RK4)."""
+    data = model.createData()
+    n = model.nv
+    tau = pin.rnea(model, data, q, dq, ddq).copy()
+
+    def flow(_, x):
+        return np.concatenate([x[n:], pin.aba(model, data, x[:n], x[n:], tau)])
+
+    times = np.linspace(0.0, DT, 101)
+    solution = solve_ivp(flow, (0.0, DT), np.concatenate([q, dq]), t_eval=times, rtol=1e-10)
+    drift = [pin.aba(model, data, x[:n], x[n:], tau) - ddq for x in solution.y.T]
+    return np.abs(np.array(drift)).max(axis=0)
+
+
+def test_per_step_bound_covers_the_integrated_drift_on_fresh_samples(model, estimate):
+    bound = torque_drift.HeldTorqueDrift(model, estimate)
+    q, dq = sample_states(model, 0, 60, seed=12345)
+    commands = torque_drift.sample_commands(0, 60, 12345, DDQ_LB, DDQ_UB)
+    ratios = []
+    for state, velocity, command in zip(q, dq, commands, strict=True):
+        ratios.append(held_torque_drift(model, state, velocity, command) / bound(state, velocity))
+    assert np.max(ratios) <= 1.0
+
+
+def test_rk4_step_drift_agrees_with_the_adaptive_solver(model, states):
+    simulator = TorqueSimulator(model, DT, torque_drift.N_SUBSTEPS)
+    for q, dq, ddq in zip(*(x[:3] for x in states), strict=True):
+        step = torque_drift.integrated_drift(simulator, q, dq, ddq)
+        reference = held_torque_drift(model, q, dq, ddq)
+        # the sub-step instants are a subset of the reference's: only below it, and close
+        assert np.all(step.drift <= reference + 1e-6)
+        np.testing.assert_allclose(step.drift, reference, rtol=0.05, atol=1e-3)
+
+
+def test_estimate_does_not_depend_on_the_chunk_size(model, estimate, monkeypatch):
+    monkeypatch.setattr(torque_drift, "CHUNK_SIZE", 7)
+    small = torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 40, seed=0)
+    monkeypatch.setattr(torque_drift, "CHUNK_SIZE", 1024)
+    large = torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 40, seed=0)
+    np.testing.assert_array_equal(small.max_remainder, large.max_remainder)
+    np.testing.assert_array_equal(small.max_box_jerk, large.max_box_jerk)
+
+
+def test_cache_round_trip(model, tmp_path):
+    first, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, DT, 30, 3, tmp_path)
+    again, hit_again = torque_drift.cached_drift_estimate(
+        model, DDQ_LB, DDQ_UB, DT, 30, 3, tmp_path
+    )
+    assert (hit, hit_again) == (False, True)
+    np.testing.assert_array_equal(again.max_remainder, first.max_remainder)
+    assert len(list(tmp_path.glob("drift-*.npz"))) == 1
+    _, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, 2 * DT, 30, 3, tmp_path)
+    assert not hit and len(list(tmp_path.glob("drift-*.npz"))) == 2
+
+
+def test_empty_box_and_no_samples_are_refused(model):
+    with pytest.raises(ValueError, match="empty"):
+        torque_drift.estimate_drift(model, DDQ_UB, DDQ_LB, DT, 10)
+    with pytest.raises(ValueError, match="positive"):
+        torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 0)
