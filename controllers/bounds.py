@@ -8,6 +8,11 @@ branches on the method. Providers are built from a method name by :func:`bounds_
   problem (12);
 * ``"braking"``: eq. (2) plus a braking-distance velocity limit
   (:func:`core.braking_distance_acc_bounds`), the heuristic of IK libraries;
+* ``"robust_viability"``: the robust bounds (:func:`core.robust_acc_bounds`) for an error
+  model: acceleration errors ``|e(t)| <= E`` within the step and state errors, fixed
+  (:class:`core.ErrorBounds`) or evaluated at every state (a callable
+  ``(q, dq) -> ErrorBounds``, e.g. the held-torque drift of
+  :class:`controllers.torque_drift.HeldTorqueDrift`). With zero errors it is ``"viability"``;
 
 and ``"<method>_x<k>"`` computes the same bounds with ``k`` times the control time step,
 the larger-``dt`` variant of the paper's references [1], [2] (Fig. 4b, 4d).
@@ -28,17 +33,29 @@ limit and ``a*`` is full braking away from that limit, i.e. the position-related
 within the acceleration box. The rule needs only ``(lb, ub)`` and the acceleration limits,
 so it applies unchanged to any provider; for Algorithm 3 it is what :func:`core.acc_bounds`
 already does, and every method counts the states where the rule fired the same way.
+
+Joints without a robust kernel
+------------------------------
+The robust kernel of a joint is empty when its error is too large for the limits (e.g.
+``E`` at least the braking capability ``|ddq_min|`` or ``ddq_max``): the core refuses such
+errors (``ValueError``). The robust provider then gives that joint its nominal bounds
+(Algorithm 3, the errors of that joint set to zero) and flags it in
+:attr:`AccelerationBounds.nominal`: no guarantee holds for it under the error model, but the
+controller still gets the exact bounds of the error-free problem, the best it can do without
+a kernel, and the flag shows where the guarantee was lost. Which joints lack a kernel is
+decided with the core itself, joint by joint, only when the call for all joints is refused.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 
 import numpy as np
 
+import core
 from core import (
     AccBoundsCalculator,
     JointLimits,
@@ -51,7 +68,7 @@ from core.limits import check_time_step
 RawBounds = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
-def _viability(limits: JointLimits, dt: float) -> RawBounds:
+def _viability(limits: JointLimits, dt: float, errors=None) -> RawBounds:
     """Algorithm 3 before its empty-interval policy: tightest of the four constraints."""
     calculator = AccBoundsCalculator(limits, dt)
 
@@ -62,18 +79,115 @@ def _viability(limits: JointLimits, dt: float) -> RawBounds:
     return raw
 
 
-def _from_function(function) -> Callable[[JointLimits, float], RawBounds]:
-    return lambda limits, dt: partial(function, limits=limits, dt=dt)
+def _from_function(function) -> Callable[..., RawBounds]:
+    return lambda limits, dt, errors=None: partial(function, limits=limits, dt=dt)
 
 
-#: method -> factory ``(limits, dt) -> raw bounds (q, dq) -> (lb, ub)``; ``lb > ub`` allowed.
-METHODS: dict[str, Callable[[JointLimits, float], RawBounds]] = {
+def _joint(limits: JointLimits, j: int) -> JointLimits:
+    return JointLimits(
+        limits.q_min[j], limits.q_max[j], limits.dq_max[j], limits.ddq_max[j], limits.ddq_min[j]
+    )
+
+
+def _error_fields(errors, n: int) -> dict[str, np.ndarray]:
+    return {
+        name: np.broadcast_to(np.asarray(getattr(errors, name), dtype=float), (n,))
+        for name in ("ddq", "q", "dq")
+    }
+
+
+def _accepted(limits: JointLimits, dt: float, fields: dict, q, dq) -> bool:
+    """Whether the core accepts these errors (one joint): it has a robust kernel."""
+    try:
+        core.robust_acc_bounds(q, dq, limits, dt, core.ErrorBounds(**fields))
+    except ValueError:
+        return False
+    return True
+
+
+#: Bisection steps for the largest acceleration error a joint's robust kernel admits.
+BISECTION_STEPS = 30
+
+
+def admissible_errors(limits: JointLimits, dt: float, errors, q, dq):
+    """``errors`` with each joint's acceleration error lowered to what the core accepts.
+
+    Returns the errors actually usable and, per joint, whether they were lowered. A joint
+    the core refuses keeps the largest fraction of its acceleration error it accepts (by
+    bisection, relative resolution ``2^-BISECTION_STEPS``), and no error at all if it
+    refuses even a zero acceleration error (then it gets the nominal bounds).
+    """
+    n = limits.n_joints
+    fields = _error_fields(errors, n)
+    q, dq = np.broadcast_arrays(np.asarray(q, float), np.asarray(dq, float))
+    usable = {name: value.copy() for name, value in fields.items()}
+    lowered = np.zeros(n, dtype=bool)
+    for j in range(n):
+        joint = _joint(limits, j)
+        state = (q[..., j : j + 1], dq[..., j : j + 1])
+        own = {name: value[j] for name, value in fields.items()}
+        if _accepted(joint, dt, own, *state):
+            continue
+        lowered[j] = True
+        if not _accepted(joint, dt, {**own, "ddq": 0.0}, *state):
+            for value in usable.values():
+                value[j] = 0.0
+            continue
+        low, high = 0.0, 1.0
+        for _ in range(BISECTION_STEPS):
+            middle = 0.5 * (low + high)
+            ok = _accepted(joint, dt, {**own, "ddq": middle * own["ddq"]}, *state)
+            low, high = (middle, high) if ok else (low, middle)
+        usable["ddq"][j] = low * own["ddq"]
+    return core.ErrorBounds(**usable), lowered
+
+
+@dataclass(frozen=True)
+class RobustViability:
+    """Raw bounds of ``"robust_viability"`` (module docstring) for one limit set and ``dt``.
+
+    Attributes:
+        limits: Joint limits.
+        dt: Time step of the bounds.
+        errors: The error model: :class:`core.ErrorBounds`, or a callable
+            ``(q, dq) -> ErrorBounds`` evaluated at every state; zero errors by default.
+    """
+
+    limits: JointLimits
+    dt: float
+    errors: object = None
+
+    def evaluate(self, q, dq) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(lb, ub, E, lowered)``: the robust bounds before the empty-interval policy (the
+        tightest of their constraints), the acceleration error bound they protect against
+        per joint, and where it had to be lowered for want of a robust kernel."""
+        errors = self.errors if self.errors is not None else core.ErrorBounds()
+        if callable(errors):
+            errors = errors(q, dq)
+        lowered = np.zeros(self.limits.n_joints, dtype=bool)
+        try:
+            info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
+        except ValueError:
+            errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq)
+            info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
+        acc_error = _error_fields(errors, self.limits.n_joints)["ddq"].copy()
+        return info.lower.max(axis=0), info.upper.min(axis=0), acc_error, lowered
+
+    def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        lb, ub, _, _ = self.evaluate(q, dq)
+        return lb, ub
+
+
+#: method -> factory ``(limits, dt, errors) -> raw bounds (q, dq) -> (lb, ub)``; ``lb > ub``
+#: allowed. Only the robust method uses ``errors``.
+METHODS: dict[str, Callable[..., RawBounds]] = {
     "naive": _from_function(naive_acc_bounds),
     "viability": _viability,
     "braking": _from_function(braking_distance_acc_bounds),
+    "robust_viability": RobustViability,
 }
 
-_NAME = re.compile(r"(?P<method>[a-z]+)(?:_x(?P<multiple>[0-9]+))?")
+_NAME = re.compile(r"(?P<method>[a-z]+(?:_[a-z]+)*?)(?:_x(?P<multiple>[0-9]+))?")
 
 
 def parse_method(name: str) -> tuple[str, int]:
@@ -103,11 +217,17 @@ class AccelerationBounds:
         ub: Upper bounds.
         incompatible: Where the provider's interval was empty (``lb > ub``) and
             :func:`resolve_incompatible` replaced it by one point.
+        acc_error: Per joint, the acceleration error bound ``E`` the bounds protect against
+            (robust provider; ``None`` for the others).
+        nominal: Per joint, where the robust provider found no robust kernel and gave the
+            nominal bounds (``None`` for the other providers).
     """
 
     lb: np.ndarray
     ub: np.ndarray
     incompatible: np.ndarray
+    acc_error: np.ndarray | None = None
+    nominal: np.ndarray | None = None
 
 
 def resolve_incompatible(lb, ub, limits: JointLimits) -> AccelerationBounds:
@@ -121,7 +241,7 @@ class BoundsProvider:
 
     Attributes:
         name: The method name it was built from, e.g. ``"naive_x20"``.
-        method: ``"naive"``, ``"viability"`` or ``"braking"``.
+        method: ``"naive"``, ``"viability"``, ``"braking"`` or ``"robust_viability"``.
         multiple: ``k`` in ``_x<k>`` (1 without suffix).
         limits: Joint limits (any number of joints).
         dt: Time step the bounds are computed with: ``multiple`` times the control step.
@@ -139,7 +259,13 @@ class BoundsProvider:
         return self._raw(q, dq)
 
     def with_info(self, q, dq) -> AccelerationBounds:
-        """Compatible bounds and where the incompatibility rule fired."""
+        """Compatible bounds and where the incompatibility rule fired (and, for the robust
+        provider, the error bounds used and the joints without a robust kernel)."""
+        if isinstance(self._raw, RobustViability):
+            lb, ub, acc_error, nominal = self._raw.evaluate(q, dq)
+            return replace(
+                resolve_incompatible(lb, ub, self.limits), acc_error=acc_error, nominal=nominal
+            )
         return resolve_incompatible(*self._raw(q, dq), self.limits)
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
@@ -148,14 +274,20 @@ class BoundsProvider:
         return bounds.lb, bounds.ub
 
 
-def bounds_provider(name: str, limits: JointLimits, dt) -> BoundsProvider:
+def bounds_provider(name: str, limits: JointLimits, dt, errors=None) -> BoundsProvider:
     """Provider for ``name`` (``"naive"``, ``"viability_x5"``, ...) at control time step ``dt``.
 
+    ``errors`` is the error model of the robust method (see :class:`RobustViability`); the
+    bounds of ``"robust_viability_x<k>"`` use ``k dt`` while the errors keep their meaning.
+
     Raises:
-        ValueError: unknown method name or ``dt`` not finite and positive.
+        ValueError: unknown method name, ``dt`` not finite and positive, or ``errors`` given
+            to a method that does not use them.
     """
     method, multiple = parse_method(name)
     bound_dt = multiple * check_time_step(dt)
+    if errors is not None and METHODS[method] is not RobustViability:
+        raise ValueError(f"method {name!r} takes no error model")
     return BoundsProvider(
-        name, method, multiple, limits, bound_dt, METHODS[method](limits, bound_dt)
+        name, method, multiple, limits, bound_dt, METHODS[method](limits, bound_dt, errors)
     )

@@ -189,6 +189,10 @@ class TaskSpaceStep:
         status: cvxpy status, or the error when the QP failed.
         fallback: Whether the QP failed and the fallback torque was applied.
         seconds: Wall time from the bounds to the torque.
+        acc_error: Per joint, the acceleration error the bounds protect against (robust
+            providers; ``None`` otherwise).
+        nominal: Per joint, where a robust provider had no robust kernel and gave the
+            nominal bounds (``None`` for the other providers).
     """
 
     tau: np.ndarray
@@ -200,6 +204,8 @@ class TaskSpaceStep:
     status: str
     fallback: bool
     seconds: float
+    acc_error: np.ndarray | None = None
+    nominal: np.ndarray | None = None
 
 
 class TaskSpaceController:
@@ -293,4 +299,6 @@ class TaskSpaceController:
             status=status,
             fallback=fallback,
             seconds=time.perf_counter() - start,
+            acc_error=bounds.acc_error,
+            nominal=bounds.nominal,
         )

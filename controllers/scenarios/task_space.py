@@ -49,19 +49,23 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+import core
 from core import JointLimits
 from core.torque import TorqueAccBounds
 
-from ..bounds import bounds_provider, parse_method
+from ..bounds import admissible_errors, bounds_provider, parse_method
 from ..dynamics_simulation import TorqueSimulator, TorqueTrajectory, rollout
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from ..task_space import TaskSpaceController, TaskSpaceGains, TaskSpaceStep
 from ..torque_bounds_cache import cached_torque_acc_bounds
+from ..torque_drift import INFLATION, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
 from .outputs import format_number, write_outputs
 
-METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking")
+#: Robust bounds against the drift of the held torque (:mod:`controllers.torque_drift`).
+ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
+METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking", *ROBUST_METHODS)
 DT = 0.01
 GAINS = TaskSpaceGains(kp=10.0, kd=2.0 * math.sqrt(10.0), w=1e-3)
 FRAME = "right_gripper"
@@ -71,6 +75,9 @@ Q_DESIRED = (0.16, -0.48, 0.58, -0.13, 0.89, 0.58, 0.67)
 TORQUE_LIMIT_OVERRIDES = {"right_s1": 100.0}
 N_SAMPLES = 1_000_000
 QUICK_N_SAMPLES = 50_000
+#: Sampled states (one command each) of the drift estimate.
+N_DRIFT_SAMPLES = 20_000
+QUICK_N_DRIFT_SAMPLES = 2_000
 SEED = 0
 DURATION = 4.0
 QUICK_DURATION = 1.5
@@ -100,10 +107,12 @@ def lower_impact_velocity(q, dq, ddq, dt, q_limit: float) -> float | None:
 
 @dataclass(frozen=True)
 class TaskSpaceRun:
-    """One simulated method: the trajectory and the controller's per-step records."""
+    """One simulated method: the trajectory, the controller's per-step records and the time
+    step its bounds were computed with."""
 
     trajectory: TorqueTrajectory
     steps: tuple[TaskSpaceStep, ...]
+    bounds_dt: float
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Numeric fields by name, for ``np.savez``."""
@@ -139,6 +148,9 @@ class TaskSpaceScenario:
         duration: Simulated time [s].
         methods: Bounds methods to compare.
         algorithm4_from_cache: Whether ``algorithm4`` was read from the cache.
+        drift: The held-torque drift estimate of the robust methods (over Algorithm 4's
+            box and ``dt``).
+        drift_from_cache: Whether ``drift`` was read from the cache.
     """
 
     model: pin.Model
@@ -151,6 +163,8 @@ class TaskSpaceScenario:
     duration: float = DURATION
     methods: tuple[str, ...] = METHODS
     algorithm4_from_cache: bool = False
+    drift: DriftEstimate | None = None
+    drift_from_cache: bool = False
 
     @property
     def n_steps(self) -> int:
@@ -174,9 +188,15 @@ class TaskSpaceScenario:
         pin.framesForwardKinematics(self.model, data, q)
         return pin.log6(data.oMf[self.model.getFrameId(FRAME)].actInv(self.target())).vector
 
+    def error_model(self):
+        """``(q, dq) -> core.ErrorBounds``: the per-step drift bound of a held torque."""
+        drift = HeldTorqueDrift(self.model, self.drift)
+        return lambda q, dq: core.ErrorBounds(ddq=drift(q, dq))
+
     def controller(self, method: str) -> TaskSpaceController:
-        """The controller (33)-(34) with ``method``'s bounds."""
-        bounds = bounds_provider(method, self.limits, self.dt)
+        """The controller (33)-(34) with ``method``'s bounds (robust: against the drift)."""
+        errors = self.error_model() if method in ROBUST_METHODS else None
+        bounds = bounds_provider(method, self.limits, self.dt, errors)
         return TaskSpaceController(
             self.model, FRAME, self.target(), self.q_desired, self.tau_max, bounds, GAINS
         )
@@ -192,7 +212,7 @@ class TaskSpaceScenario:
 
         simulator = TorqueSimulator(self.model, self.dt, N_SUBSTEPS, hold)
         trajectory = rollout(simulator, policy, self.q0, np.zeros(self.model.nv), self.n_steps)
-        return TaskSpaceRun(trajectory, tuple(steps))
+        return TaskSpaceRun(trajectory, tuple(steps), controller.bounds.dt)
 
     def metrics(self, run: TaskSpaceRun) -> dict:
         """Continuous-time violations, the elbow's impact and the end-effector error."""
@@ -226,7 +246,64 @@ class TaskSpaceScenario:
             "solver_failures": sum(s.fallback for s in run.steps),
             "step_time_median_ms": 1e3 * float(np.median(step_time)),
             "step_time_p90_ms": 1e3 * float(np.percentile(step_time, 90)),
+            "elbow_gap": float(low.min() - limits.q_min[e]),
+            **self.robust_metrics(run),
         }
+
+    def robust_metrics(self, run: TaskSpaceRun) -> dict:
+        """For a robust method: per joint, the largest drift bound ``E(q, dq)`` of the run, the
+        largest one the bounds used and the steps where it had to be lowered (no robust
+        kernel). Empty for the other methods.
+
+        The robust bounds hold a joint at rest about ``E dt_b^2 / 2`` short of its limit
+        (``dt_b`` the bounds' time step), their position margin against an error ``-E``:
+        ``elbow_margin`` is that margin at the last step, to compare with ``elbow_gap``.
+        """
+        if run.steps[0].acc_error is None:
+            return {}
+        names, e = arm_joint_names("right"), self.elbow
+        drift = HeldTorqueDrift(self.model, self.drift)
+        trajectory = run.trajectory
+        requested = np.array(
+            [drift(q, dq) for q, dq in zip(trajectory.q, trajectory.dq, strict=True)]
+        )
+        used = np.array([step.acc_error for step in run.steps])
+        lowered = np.array([step.nominal for step in run.steps])
+        return {
+            "drift_bound_max": dict(zip(names, requested.max(axis=0).tolist(), strict=True)),
+            "acc_error_max": dict(zip(names, used.max(axis=0).tolist(), strict=True)),
+            "lowered_error_steps": dict(zip(names, lowered.sum(axis=0).tolist(), strict=True)),
+            "elbow_margin": float(used[-1, e]) * run.bounds_dt**2 / 2.0,
+        }
+
+
+def drift_summary(scenario: TaskSpaceScenario) -> dict:
+    """The drift estimate per joint by name and, per joint, whether its robust kernel exists
+    for the box-wide (offline) ``E`` (decided by the core, at rest mid-range)."""
+    names = arm_joint_names("right")
+    estimate, limits = scenario.drift, scenario.limits
+
+    def by_name(values) -> dict:
+        return dict(zip(names, np.asarray(values).tolist(), strict=True))
+
+    offline = estimate.offline_bound
+    middle = 0.5 * (limits.q_min + limits.q_max)
+    _, missing = admissible_errors(
+        limits, scenario.dt, core.ErrorBounds(ddq=offline), middle, np.zeros_like(middle)
+    )
+    return {
+        "model": "per step: E(q, dq) = dt max_box |c + D ddq| + R (controllers.torque_drift)",
+        "inflation": INFLATION,
+        "remainder_bound": by_name(estimate.remainder_bound),
+        "first_order_box_wide": by_name(estimate.first_order),
+        "offline_bound": by_name(offline),
+        "braking_capability": by_name(np.minimum(-limits.ddq_min, limits.ddq_max)),
+        "offline_kernel_exists": by_name(~missing),
+        "samples": estimate.n_samples,
+        "seed": estimate.seed,
+        "seconds": estimate.seconds,
+        "from_cache": scenario.drift_from_cache,
+    }
 
 
 def algorithm4(
@@ -245,8 +322,19 @@ def fig5_scenario(quick: bool = False, cache_dir=None) -> TaskSpaceScenario:
     result, cached = algorithm4(model, tau_max, QUICK_N_SAMPLES if quick else N_SAMPLES, cache_dir)
     if result.empty.any():
         raise ValueError(f"Algorithm 4 interval empty at joints {result.empty_joints}")
+    drift, drift_cached = cached_drift_estimate(
+        model,
+        result.lb,
+        result.ub,
+        DT,
+        QUICK_N_DRIFT_SAMPLES if quick else N_DRIFT_SAMPLES,
+        SEED,
+        cache_dir,
+    )
     return TaskSpaceScenario(
         model=model,
+        drift=drift,
+        drift_from_cache=drift_cached,
         limits=arm_limits(model, result.ub, result.lb),
         tau_max=tau_max,
         algorithm4=result,
@@ -383,6 +471,7 @@ def run(out_dir, quick: bool = False, cache_dir=None) -> dict:
             "urdf_effort_limits": algorithm4_summary(urdf, urdf_cached),
         },
         "paper_claims": paper_claims(methods),
+        "drift": drift_summary(scenario),
         "acceleration_hold": {
             "note": "the same controllers with the acceleration aba(q_k, dq_k, tau_k) held over "
             "each step (Section IV's approximation) instead of the torque",

@@ -12,11 +12,13 @@ from controllers.bounds import (
     resolve_incompatible,
 )
 from core import (
+    ErrorBounds,
     JointLimits,
     acc_bounds,
     acc_bounds_with_info,
     braking_distance_acc_bounds,
     naive_acc_bounds,
+    robust_acc_bounds,
 )
 
 LIMITS = JointLimits([-2.0, -1.0, -0.5], [2.0, 1.5, 0.5], [2.0, 1.0, 3.0], [12.0, 8.0, 20.0])
@@ -134,3 +136,104 @@ def test_providers_broadcast_over_batches_of_any_joint_count():
     for method in METHODS:
         lb, ub = bounds_provider(method, limits, 0.05)(q, q)
         assert lb.shape == ub.shape == (4, 3, 2)
+
+
+@pytest.mark.parametrize("multiple", [1, 2])
+def test_robust_provider_without_errors_is_the_viability_provider(multiple):
+    q, dq = random_states(2000, seed=10 + multiple)
+    robust = bounds_provider(f"robust_viability_x{multiple}", LIMITS, DT)
+    nominal = bounds_provider(f"viability_x{multiple}", LIMITS, DT)
+    for got, expected in zip(robust.raw(q, dq), nominal.raw(q, dq), strict=True):
+        np.testing.assert_array_equal(got, expected)
+    bounds, reference = robust.with_info(q, dq), nominal.with_info(q, dq)
+    for name in ("lb", "ub", "incompatible"):
+        np.testing.assert_array_equal(getattr(bounds, name), getattr(reference, name))
+    assert not bounds.nominal.any() and not bounds.acc_error.any()
+    assert reference.acc_error is None and reference.nominal is None
+
+
+def test_robust_provider_gives_the_core_robust_bounds():
+    q, dq = random_states(500, seed=3)
+    errors = ErrorBounds(ddq=[0.5, 1.0, 2.0], q=1e-3, dq=0.01)
+    provider = bounds_provider("robust_viability_x2", LIMITS, DT, errors)
+    lb, ub = provider(q, dq)
+    core_lb, core_ub = robust_acc_bounds(q, dq, LIMITS, 2 * DT, errors)
+    np.testing.assert_array_equal(lb, core_lb)
+    np.testing.assert_array_equal(ub, core_ub)
+    np.testing.assert_array_equal(provider.with_info(q[0], dq[0]).acc_error, [0.5, 1.0, 2.0])
+
+
+def test_state_dependent_errors_are_evaluated_at_the_state():
+    q, dq = random_states(1, seed=4)
+    q, dq = q[0], dq[0]
+    seen = []
+
+    def model(q_hat, dq_hat):
+        seen.append((q_hat, dq_hat))
+        return ErrorBounds(ddq=0.1 + np.abs(dq_hat))
+
+    lb, ub = bounds_provider("robust_viability", LIMITS, DT, model)(q, dq)
+    core_lb, core_ub = robust_acc_bounds(q, dq, LIMITS, DT, ErrorBounds(ddq=0.1 + np.abs(dq)))
+    np.testing.assert_array_equal(lb, core_lb)
+    np.testing.assert_array_equal(ub, core_ub)
+    assert len(seen) == 1 and seen[0][0] is q
+
+
+def joint_limits(j):
+    return JointLimits(
+        LIMITS.q_min[j], LIMITS.q_max[j], LIMITS.dq_max[j], LIMITS.ddq_max[j], LIMITS.ddq_min[j]
+    )
+
+
+def accepted(j, **errors):
+    try:
+        robust_acc_bounds(0.0, 0.0, joint_limits(j), DT, ErrorBounds(**errors))
+    except ValueError:
+        return False
+    return True
+
+
+def test_a_joint_without_robust_kernel_keeps_the_largest_error_the_core_accepts():
+    # joint 1: E = 9 is beyond its braking capability 8; joints 0 and 2 keep their errors.
+    errors = ErrorBounds(ddq=[1.0, 9.0, 2.0])
+    with pytest.raises(ValueError):
+        robust_acc_bounds(0.0, 0.0, LIMITS, DT, errors)
+    q, dq = random_states(300, seed=5)
+    provider = bounds_provider("robust_viability", LIMITS, DT, errors)
+    info = provider.with_info(q[0], dq[0])
+    np.testing.assert_array_equal(info.nominal, [False, True, False])
+    lowered = info.acc_error[1]
+    assert accepted(1, ddq=lowered) and not accepted(1, ddq=lowered * (1 + 2e-9))
+    assert lowered >= 8.0 * (1 - 1e-8)
+    np.testing.assert_array_equal(info.acc_error[[0, 2]], [1.0, 2.0])
+    lb, ub = provider(q, dq)
+    used = ErrorBounds(ddq=[1.0, lowered, 2.0])
+    core_lb, core_ub = robust_acc_bounds(q, dq, LIMITS, DT, used)
+    np.testing.assert_array_equal(lb, core_lb)
+    np.testing.assert_array_equal(ub, core_ub)
+
+
+def test_a_joint_refusing_even_zero_acceleration_error_gets_its_nominal_bounds():
+    # joint 2 spans 1 rad: a position error of 0.6 rad leaves no robust kernel at all.
+    errors = ErrorBounds(ddq=0.5, q=[0.0, 0.0, 0.6])
+    assert not accepted(2, ddq=0.0, q=0.6)
+    q, dq = random_states(300, seed=6)
+    provider = bounds_provider("robust_viability", LIMITS, DT, errors)
+    lb, ub = provider(q, dq)
+    nominal_lb, nominal_ub = acc_bounds(q, dq, LIMITS, DT)
+    np.testing.assert_array_equal(lb[:, 2], nominal_lb[:, 2])
+    np.testing.assert_array_equal(ub[:, 2], nominal_ub[:, 2])
+    robust_lb, robust_ub = robust_acc_bounds(q, dq, LIMITS, DT, ErrorBounds(ddq=[0.5, 0.5, 0.0]))
+    np.testing.assert_array_equal(lb, robust_lb)
+    np.testing.assert_array_equal(ub, robust_ub)
+    info = provider.with_info(q[0], dq[0])
+    np.testing.assert_array_equal(info.nominal, [False, False, True])
+    np.testing.assert_array_equal(info.acc_error, [0.5, 0.5, 0.0])
+
+
+def test_errors_are_refused_by_the_methods_without_them():
+    with pytest.raises(ValueError, match="error model"):
+        bounds_provider("viability", LIMITS, DT, ErrorBounds(ddq=1.0))
+    assert parse_method("robust_viability_x2") == ("robust_viability", 2)
+    with pytest.raises(ValueError):
+        parse_method("robust_x2")

@@ -105,3 +105,33 @@ def test_fig4_configuration(fig4):
     assert (fig4.limits.q_max[0], fig4.limits.dq_max[0], fig4.limits.ddq_max[0]) == (2, 2, 12)
     assert fig4.q_ref[0] == pytest.approx(2.1) and (fig4.q_ref[1:] == fig4.q0[1:]).all()
     assert fig4.n_steps == 150 and fig4_scenario().n_steps == 400
+
+
+def test_errors_run_nominal_violates_and_robust_does_not(quick_run):
+    """Fig. 4 with random errors |e(t)| <= 5 % of ddq_max, piecewise constant in each step."""
+    out, summary = quick_run
+    errors = summary["acceleration_errors"]
+    assert errors["bound"] == pytest.approx([0.05 * 12.0] * 7)
+    assert errors["pieces"] > 1
+    methods = errors["methods"]
+    assert methods["viability"]["max_position_violation"] > 0.0
+    for name in ("robust_viability", "robust_viability_x2"):
+        assert all(methods[name][key] == 0.0 for key in VIOLATIONS), name
+    arrays = np.load(out / "joint_space_trajectories.npz")
+    applied, command = (
+        arrays["robust_viability@errors/ddq_sub"],
+        arrays["robust_viability@errors/ddq"],
+    )
+    pieces = errors["pieces"]
+    error = applied.reshape(command.shape[0], pieces, -1) - command[:, None, :]
+    assert np.abs(error).max() <= 0.6 + 1e-12 and np.abs(error).max() > 0.5
+    assert np.any(error[:, 0] != error[:, 1])  # time-varying within a step
+    text = joint_space.format_summary(summary)
+    assert "robust_viability_x2" in text and "acceleration errors" in text
+
+
+def test_robust_bounds_without_errors_are_the_nominal_run():
+    scenario = fig4_scenario(quick=True)
+    robust, nominal = scenario.simulate("robust_viability"), scenario.simulate("viability")
+    np.testing.assert_array_equal(robust.q, nominal.q)
+    np.testing.assert_array_equal(robust.ddq, nominal.ddq)
