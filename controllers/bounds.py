@@ -36,14 +36,17 @@ already does, and every method counts the states where the rule fired the same w
 
 Joints without a robust kernel
 ------------------------------
-The robust kernel of a joint is empty when its error is too large for the limits (e.g.
+The robust kernel of a joint is empty when its error is too large for its limits (e.g.
 ``E`` at least the braking capability ``|ddq_min|`` or ``ddq_max``): the core refuses such
-errors (``ValueError``). The robust provider then gives that joint its nominal bounds
-(Algorithm 3, the errors of that joint set to zero) and flags it in
-:attr:`AccelerationBounds.nominal`: no guarantee holds for it under the error model, but the
-controller still gets the exact bounds of the error-free problem, the best it can do without
-a kernel, and the flag shows where the guarantee was lost. Which joints lack a kernel is
-decided with the core itself, joint by joint, only when the call for all joints is refused.
+errors (``ValueError``). For such a joint the robust provider lowers the acceleration error
+to the largest the core accepts (:func:`admissible_errors`; if even zero is refused, e.g.
+for a position error wider than the range, all its errors become zero and it gets the
+nominal bounds of Algorithm 3) and flags it in :attr:`AccelerationBounds.lowered`. The
+guarantee then holds only for errors up to the lowered value, not up to ``E``; but the
+joint is still protected against as much error as any robust bound can be, rather than
+against none, and the flag shows where the guarantee was reduced. Which joints lack a
+kernel is decided by the core itself, joint by joint, only when the call for all joints is
+refused; the other joints keep their errors.
 """
 
 from __future__ import annotations
@@ -219,15 +222,15 @@ class AccelerationBounds:
             :func:`resolve_incompatible` replaced it by one point.
         acc_error: Per joint, the acceleration error bound ``E`` the bounds protect against
             (robust provider; ``None`` for the others).
-        nominal: Per joint, where the robust provider found no robust kernel and gave the
-            nominal bounds (``None`` for the other providers).
+        lowered: Per joint, where the robust provider found no robust kernel for ``E`` and
+            lowered the error (``None`` for the other providers).
     """
 
     lb: np.ndarray
     ub: np.ndarray
     incompatible: np.ndarray
     acc_error: np.ndarray | None = None
-    nominal: np.ndarray | None = None
+    lowered: np.ndarray | None = None
 
 
 def resolve_incompatible(lb, ub, limits: JointLimits) -> AccelerationBounds:
@@ -262,9 +265,9 @@ class BoundsProvider:
         """Compatible bounds and where the incompatibility rule fired (and, for the robust
         provider, the error bounds used and the joints without a robust kernel)."""
         if isinstance(self._raw, RobustViability):
-            lb, ub, acc_error, nominal = self._raw.evaluate(q, dq)
+            lb, ub, acc_error, lowered = self._raw.evaluate(q, dq)
             return replace(
-                resolve_incompatible(lb, ub, self.limits), acc_error=acc_error, nominal=nominal
+                resolve_incompatible(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
             )
         return resolve_incompatible(*self._raw(q, dq), self.limits)
 

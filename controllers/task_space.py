@@ -191,8 +191,8 @@ class TaskSpaceStep:
         seconds: Wall time from the bounds to the torque.
         acc_error: Per joint, the acceleration error the bounds protect against (robust
             providers; ``None`` otherwise).
-        nominal: Per joint, where a robust provider had no robust kernel and gave the
-            nominal bounds (``None`` for the other providers).
+        lowered: Per joint, where a robust provider had no robust kernel for the error and
+            lowered it (``None`` for the other providers).
     """
 
     tau: np.ndarray
@@ -205,7 +205,7 @@ class TaskSpaceStep:
     fallback: bool
     seconds: float
     acc_error: np.ndarray | None = None
-    nominal: np.ndarray | None = None
+    lowered: np.ndarray | None = None
 
 
 class TaskSpaceController:
@@ -300,5 +300,5 @@ class TaskSpaceController:
             fallback=fallback,
             seconds=time.perf_counter() - start,
             acc_error=bounds.acc_error,
-            nominal=bounds.nominal,
+            lowered=bounds.lowered,
         )

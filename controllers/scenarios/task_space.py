@@ -34,7 +34,22 @@ leaves open, made here:
   paper's three methods also run with the acceleration held instead
   (``acceleration_hold`` in the JSON), which makes Section IV's approximation "constant
   torque gives constant acceleration" exact: the difference between both runs is the
-  effect of that approximation, not of the bounds.
+  effect of that approximation, not of the bounds;
+* robust methods (``robust_viability``, ``robust_viability_x2``): the robust bounds
+  (:func:`core.robust_acc_bounds`) against the drift of the held torque, with the per-step
+  bound ``E(q, dq) = dt J(q, dq) + R`` of :mod:`controllers.torque_drift` over Algorithm 4's
+  acceleration box (``R`` from :data:`N_DRIFT_SAMPLES` held-torque steps). Not the
+  offline box-wide ``E``: over the whole state box the drift exceeds the braking capability
+  of every joint but the last two wrist joints (the elbow's box-wide ``E`` is about 40
+  rad/s^2 against 30), so no robust kernel would protect the elbow, while along the run its
+  per-step ``E`` stays below 8. Where a joint's per-step ``E`` leaves it without a robust
+  kernel (``right_e0`` while it moves fast), the provider lowers ``E`` to the largest the
+  core accepts and counts those steps (``lowered_error_steps``). ``E`` is the drift over
+  one control step; ``_x2`` computes the bounds with ``2 dt`` as the paper's trick, which
+  is more conservative but not covered by the derivation (which assumes the step is the
+  bounds' ``dt``). The robust bounds hold the elbow at rest about ``E dt_b^2 / 2`` short of
+  its limit (their margin against an error ``-E``): ``elbow_gap`` is its closest approach,
+  and the impact velocity is ``None`` because it never touches the limit.
 
 Algorithm 4 results come from :mod:`controllers.torque_bounds_cache`. ``quick`` uses 50 000
 samples and a 1.5 s horizon (the elbow reaches its limit at about 0.7 s); the code path is
@@ -252,8 +267,12 @@ class TaskSpaceScenario:
 
     def robust_metrics(self, run: TaskSpaceRun) -> dict:
         """For a robust method: per joint, the largest drift bound ``E(q, dq)`` of the run, the
-        largest one the bounds used and the steps where it had to be lowered (no robust
-        kernel). Empty for the other methods.
+        largest one the bounds used, the steps where it had to be lowered (no robust
+        kernel), and the drift that actually occurred: ``max |ddq(t) - ddq_k|`` over each
+        step's sub-step instants, ``ddq(t) = aba(q(t), dq(t), tau_k)`` against the command,
+        largest over the run (``measured_drift_max``) and relative to the ``E`` the bounds
+        used (``measured_drift_ratio_max``; at most 1 where the error model held). Empty
+        for the other methods.
 
         The robust bounds hold a joint at rest about ``E dt_b^2 / 2`` short of its limit
         (``dt_b`` the bounds' time step), their position margin against an error ``-E``:
@@ -268,13 +287,35 @@ class TaskSpaceScenario:
             [drift(q, dq) for q, dq in zip(trajectory.q, trajectory.dq, strict=True)]
         )
         used = np.array([step.acc_error for step in run.steps])
-        lowered = np.array([step.nominal for step in run.steps])
+        lowered = np.array([step.lowered for step in run.steps])
+        measured = self.measured_drift(run)
+        ratio = np.divide(measured, used, out=np.full_like(used, np.inf), where=used > 0.0)
+        ratio[(measured == 0.0) & (used == 0.0)] = 0.0
         return {
             "drift_bound_max": dict(zip(names, requested.max(axis=0).tolist(), strict=True)),
             "acc_error_max": dict(zip(names, used.max(axis=0).tolist(), strict=True)),
             "lowered_error_steps": dict(zip(names, lowered.sum(axis=0).tolist(), strict=True)),
             "elbow_margin": float(used[-1, e]) * run.bounds_dt**2 / 2.0,
+            "measured_drift_max": dict(zip(names, measured.max(axis=0).tolist(), strict=True)),
+            "measured_drift_ratio_max": dict(zip(names, ratio.max(axis=0).tolist(), strict=True)),
         }
+
+    def measured_drift(self, run: TaskSpaceRun) -> np.ndarray:
+        """Per step and joint, ``max |aba(q(t), dq(t), tau_k) - ddq_k|`` over the step's
+        sub-step instants (both ends included)."""
+        model, data, trajectory = self.model, self.model.createData(), run.trajectory
+        m = N_SUBSTEPS
+        drift = np.empty((len(run.steps), model.nv))
+        for k, step in enumerate(run.steps):
+            tau = trajectory.tau[k]
+            states = zip(
+                trajectory.q_sub[k * m : (k + 1) * m + 1],
+                trajectory.dq_sub[k * m : (k + 1) * m + 1],
+                strict=True,
+            )
+            accelerations = np.array([pin.aba(model, data, q, dq, tau).copy() for q, dq in states])
+            drift[k] = np.abs(accelerations - step.ddq).max(axis=0)
+        return drift
 
 
 def drift_summary(scenario: TaskSpaceScenario) -> dict:
@@ -522,4 +563,41 @@ def format_summary(summary: dict) -> str:
     for name, claim in summary["paper_claims"].items():
         again = held["paper_claims"][name]["reproduced"]
         lines.append(f"claim {name}: reproduced={claim['reproduced']} (acceleration held: {again})")
-    return "\n".join(lines)
+    return "\n".join([*lines, *_drift_rows(summary)])
+
+
+def _drift_rows(summary: dict) -> list[str]:
+    """Per joint: the drift bounds, the braking capability, the robust kernel's existence,
+    and for each robust method the per-step bound, its lowered steps and the elbow gap."""
+    drift = summary["drift"]
+    names = list(drift["braking_capability"])
+    lines = [
+        f"held-torque drift E [rad/s^2], N={drift['samples']}, {drift['seconds']:.1f} s"
+        f"{' (cached)' if drift['from_cache'] else ''}, inflation {drift['inflation']:g}",
+        f"{'':<34}" + "".join(f"{name:>10}" for name in names),
+    ]
+    table = {
+        "first order, box-wide": drift["first_order_box_wide"],
+        "remainder bound R": drift["remainder_bound"],
+        "offline E": drift["offline_bound"],
+        "braking capability": drift["braking_capability"],
+    }
+    for method, m in summary["methods"].items():
+        if "drift_bound_max" in m:
+            table[f"{method} max E(q,dq)"] = m["drift_bound_max"]
+    for label, row in table.items():
+        lines.append(f"{label:<34}" + "".join(f"{row[name]:>10.3g}" for name in names))
+    kernel = drift["offline_kernel_exists"]
+    lines.append(f"{'offline kernel exists':<34}" + "".join(f"{kernel[n]!s:>10}" for n in names))
+    for method, m in summary["methods"].items():
+        if "lowered_error_steps" in m:
+            steps = m["lowered_error_steps"]
+            lines.append(
+                f"{method + ' lowered steps':<34}" + "".join(f"{steps[n]:>10}" for n in names)
+            )
+            impact = format_number(m["elbow_impact_velocity"], ".3g")
+            lines.append(
+                f"{method}: elbow gap {m['elbow_gap']:.3g} rad (margin E dt_b^2/2 at the end "
+                f"{m['elbow_margin']:.3g}), impact {impact}"
+            )
+    return lines

@@ -148,8 +148,8 @@ def test_robust_provider_without_errors_is_the_viability_provider(multiple):
     bounds, reference = robust.with_info(q, dq), nominal.with_info(q, dq)
     for name in ("lb", "ub", "incompatible"):
         np.testing.assert_array_equal(getattr(bounds, name), getattr(reference, name))
-    assert not bounds.nominal.any() and not bounds.acc_error.any()
-    assert reference.acc_error is None and reference.nominal is None
+    assert not bounds.lowered.any() and not bounds.acc_error.any()
+    assert reference.acc_error is None and reference.lowered is None
 
 
 def test_robust_provider_gives_the_core_robust_bounds():
@@ -201,7 +201,7 @@ def test_a_joint_without_robust_kernel_keeps_the_largest_error_the_core_accepts(
     q, dq = random_states(300, seed=5)
     provider = bounds_provider("robust_viability", LIMITS, DT, errors)
     info = provider.with_info(q[0], dq[0])
-    np.testing.assert_array_equal(info.nominal, [False, True, False])
+    np.testing.assert_array_equal(info.lowered, [False, True, False])
     lowered = info.acc_error[1]
     assert accepted(1, ddq=lowered) and not accepted(1, ddq=lowered * (1 + 2e-9))
     assert lowered >= 8.0 * (1 - 1e-8)
@@ -227,7 +227,7 @@ def test_a_joint_refusing_even_zero_acceleration_error_gets_its_nominal_bounds()
     np.testing.assert_array_equal(lb, robust_lb)
     np.testing.assert_array_equal(ub, robust_ub)
     info = provider.with_info(q[0], dq[0])
-    np.testing.assert_array_equal(info.nominal, [False, False, True])
+    np.testing.assert_array_equal(info.lowered, [False, False, True])
     np.testing.assert_array_equal(info.acc_error, [0.5, 0.5, 0.0])
 
 

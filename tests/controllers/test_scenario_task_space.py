@@ -102,6 +102,8 @@ def test_robust_bounds_against_the_drift_keep_every_limit(outcome, method):
     # less than 2 % of its 0.85 rad travel from Q0
     assert 0.0 <= robust["elbow_gap"] < 0.02 * 0.85
     assert (robust["elbow_impact_velocity"] or 0.0) <= 0.01
+    # the error model held: the drift measured on the simulated steps stayed within E
+    assert all(ratio <= 1.0 for ratio in robust["measured_drift_ratio_max"].values())
     # the elbow has a robust kernel at every step: its drift bound never had to be lowered
     assert robust["lowered_error_steps"][task_space.ELBOW] == 0
     assert robust["drift_bound_max"][task_space.ELBOW] == robust["acc_error_max"][task_space.ELBOW]
