@@ -111,16 +111,24 @@ def _accepted(limits: JointLimits, dt: float, fields: dict, q, dq) -> bool:
 #: Bisection steps for the largest acceleration error a joint's robust kernel admits.
 BISECTION_STEPS = 30
 
+#: Per joint and state errors ``(j, eq, edq)``: a bracket ``(low, high)`` of the largest
+#: admitted acceleration error (``low`` admitted, ``high`` refused).
+Brackets = dict[tuple[int, float, float], tuple[float, float]]
 
-def admissible_errors(limits: JointLimits, dt: float, errors, q, dq):
+
+def admissible_errors(limits: JointLimits, dt: float, errors, q, dq, brackets=None):
     """``errors`` with each joint's acceleration error lowered to what the core accepts.
 
     Returns the errors actually usable and, per joint, whether they were lowered. A joint
-    the core refuses keeps the largest fraction of its acceleration error it accepts (by
-    bisection, relative resolution ``2^-BISECTION_STEPS``), and no error at all if it
-    refuses even a zero acceleration error (then it gets the nominal bounds).
+    the core refuses keeps the largest acceleration error it accepts, found by bisection
+    (``BISECTION_STEPS`` halvings of ``[0, E]``), and no error at all if it refuses even a
+    zero acceleration error (then it gets the nominal bounds). Whether the core accepts
+    does not depend on the state (its kernel conditions are on the parameters only) and
+    grows with the error, so ``brackets`` (updated in place) lets later calls with the same
+    joint and state errors skip the bisection when their error is at least the refused end.
     """
     n = limits.n_joints
+    brackets = {} if brackets is None else brackets
     fields = _error_fields(errors, n)
     q, dq = np.broadcast_arrays(np.asarray(q, float), np.asarray(dq, float))
     usable = {name: value.copy() for name, value in fields.items()}
@@ -128,7 +136,11 @@ def admissible_errors(limits: JointLimits, dt: float, errors, q, dq):
     for j in range(n):
         joint = _joint(limits, j)
         state = (q[..., j : j + 1], dq[..., j : j + 1])
-        own = {name: value[j] for name, value in fields.items()}
+        own = {name: float(value[j]) for name, value in fields.items()}
+        key = (j, own["q"], own["dq"])
+        if key in brackets and own["ddq"] >= brackets[key][1]:
+            lowered[j], usable["ddq"][j] = True, brackets[key][0]
+            continue
         if _accepted(joint, dt, own, *state):
             continue
         lowered[j] = True
@@ -136,12 +148,13 @@ def admissible_errors(limits: JointLimits, dt: float, errors, q, dq):
             for value in usable.values():
                 value[j] = 0.0
             continue
-        low, high = 0.0, 1.0
+        low, high = 0.0, own["ddq"]
         for _ in range(BISECTION_STEPS):
             middle = 0.5 * (low + high)
-            ok = _accepted(joint, dt, {**own, "ddq": middle * own["ddq"]}, *state)
+            ok = _accepted(joint, dt, {**own, "ddq": middle}, *state)
             low, high = (middle, high) if ok else (low, middle)
-        usable["ddq"][j] = low * own["ddq"]
+        brackets[key] = (low, high)
+        usable["ddq"][j] = low
     return core.ErrorBounds(**usable), lowered
 
 
@@ -158,7 +171,8 @@ class RobustViability:
 
     limits: JointLimits
     dt: float
-    errors: object = None
+    errors: core.ErrorBounds | Callable[[np.ndarray, np.ndarray], core.ErrorBounds] | None = None
+    _brackets: Brackets = field(default_factory=dict, repr=False, compare=False)
 
     def evaluate(self, q, dq) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(lb, ub, E, lowered)``: the robust bounds before the empty-interval policy (the
@@ -171,7 +185,7 @@ class RobustViability:
         try:
             info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
         except ValueError:
-            errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq)
+            errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq, self._brackets)
             info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
         acc_error = _error_fields(errors, self.limits.n_joints)["ddq"].copy()
         return info.lower.max(axis=0), info.upper.min(axis=0), acc_error, lowered

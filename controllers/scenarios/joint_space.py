@@ -40,7 +40,13 @@ from core import JointLimits, satisfies_discretization_condition
 from ..bounds import bounds_provider, parse_method
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
-from ..simulation import AccelerationErrors, Trajectory, simulate, trajectory_metrics
+from ..simulation import (
+    AccelerationErrors,
+    Trajectory,
+    position_extrema,
+    simulate,
+    trajectory_metrics,
+)
 from .outputs import format_number, write_outputs
 
 METHODS = (
@@ -294,11 +300,21 @@ def _run_methods(scenario: JointSpaceScenario, names, errors, arrays: dict, pref
     return methods
 
 
+SUB_FIELDS = ("q_sub", "dq_sub", "ddq_sub")
+
+
 def run_with_errors(scenario: JointSpaceScenario, arrays: dict) -> dict:
     """:data:`ERROR_METHODS` with the acceleration errors of :func:`fig4_errors`; the
-    trajectories go to ``arrays`` as ``f"{method}@errors/{field}"``."""
+    trajectories go to ``arrays`` as ``f"{method}@errors/{field}"``. Each method also
+    reports ``first_joint_gap``, the first joint's closest approach to its upper limit
+    (negative: beyond it)."""
     errors = fig4_errors(scenario.limits)
     methods = _run_methods(scenario, ERROR_METHODS, errors, arrays, "@errors")
+    for method, metrics in methods.items():
+        if "error" not in metrics:
+            q, dq, ddq = (arrays[f"{method}@errors/{name}"][:, 0] for name in SUB_FIELDS)
+            _, high = position_extrema(q[:-1], dq[:-1], ddq, scenario.dt / errors.pieces)
+            metrics["first_joint_gap"] = float(scenario.limits.q_max[0] - high.max())
     return {
         "bound": np.broadcast_to(errors.bound, (scenario.limits.n_joints,)).tolist(),
         "pieces": errors.pieces,
@@ -366,4 +382,9 @@ def format_summary(summary: dict) -> str:
         f"(first joint), {errors['pieces']} random pieces per step, seed {errors['seed']}"
     )
     lines += _rows(errors["methods"])
+    gaps = {name: m["first_joint_gap"] for name, m in errors["methods"].items() if "error" not in m}
+    lines.append(
+        "first joint's closest approach to q_max [rad]: "
+        + ", ".join(f"{name} {gap:.3g}" for name, gap in gaps.items())
+    )
     return "\n".join(lines)

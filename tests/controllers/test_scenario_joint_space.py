@@ -115,8 +115,11 @@ def test_errors_run_nominal_violates_and_robust_does_not(quick_run):
     assert errors["pieces"] > 1
     methods = errors["methods"]
     assert methods["viability"]["max_position_violation"] > 0.0
+    assert methods["viability"]["first_joint_gap"] < 0.0
     for name in ("robust_viability", "robust_viability_x2"):
         assert all(methods[name][key] == 0.0 for key in VIOLATIONS), name
+        # it still gets to its limit: within 0.05 % of its 2 rad travel
+        assert 0.0 <= methods[name]["first_joint_gap"] < 1e-3
     arrays = np.load(out / "joint_space_trajectories.npz")
     applied, command = (
         arrays["robust_viability@errors/ddq_sub"],
