@@ -210,7 +210,7 @@ class TaskSpaceScenario:
 
     def controller(self, method: str) -> TaskSpaceController:
         """The controller (33)-(34) with ``method``'s bounds (robust: against the drift)."""
-        errors = self.error_model() if method in ROBUST_METHODS else None
+        errors = self.error_model() if method.startswith("robust") else None
         bounds = bounds_provider(method, self.limits, self.dt, errors)
         return TaskSpaceController(
             self.model, FRAME, self.target(), self.q_desired, self.tau_max, bounds, GAINS

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from controllers.bounds import (
+    BISECTION_STEPS,
     METHODS,
     bounds_provider,
     parse_method,
@@ -237,3 +238,22 @@ def test_errors_are_refused_by_the_methods_without_them():
     assert parse_method("robust_viability_x2") == ("robust_viability", 2)
     with pytest.raises(ValueError):
         parse_method("robust_x2")
+
+
+def test_later_steps_reuse_the_admitted_error_without_bisection(monkeypatch):
+    calls = []
+    original = robust_acc_bounds
+
+    def counting(*args):
+        calls.append(args)
+        return original(*args)
+
+    monkeypatch.setattr("core.robust_acc_bounds", counting)
+    provider = bounds_provider("robust_viability", LIMITS, DT, lambda q, dq: ErrorBounds(ddq=9.0))
+    q, dq = random_states(2, seed=7)
+    first = provider.with_info(q[0], dq[0])
+    bisection = len(calls)
+    second = provider.with_info(q[1], dq[1])
+    assert bisection > BISECTION_STEPS and len(calls) - bisection < bisection / 3
+    np.testing.assert_array_equal(first.acc_error, second.acc_error)
+    np.testing.assert_array_equal(second.lowered, [False, True, False])
