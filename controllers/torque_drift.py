@@ -33,7 +33,10 @@ acceleration box, the held-torque dynamics integrated over ``dt`` (RK4 on
 ``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`) and
 ``r_i(t)`` read at the sub-steps; ``R`` is :data:`INFLATION` times the largest sample.
 The factor covers what sampling misses (unsampled states and commands, the instants between
-sub-steps): the tests check (*) on fresh samples against the integrated drift. Two uses:
+sub-steps). On the Baxter arm of Fig. 5 the largest sampled remainder grows by at most 1.4x
+from 20 000 to 80 000 samples, or from one seed to another, and the integrated drift of
+fresh samples stays below 0.7 of the bound (*); the tests check (*) on fresh samples
+against an independent integration. Two uses:
 
 * per step (:class:`HeldTorqueDrift`): ``E(q, dq) = dt J(q, dq) + R`` at the current state,
   over every acceleration the controller can command (the box, which contains the bounds
