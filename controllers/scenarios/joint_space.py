@@ -16,12 +16,8 @@ paper leaves open, made here:
   is inside every limit of the Baxter arm); the other joints' reference is that initial
   position, so (32) asks them to hold still.
 
-With acceleration errors (``acceleration_errors`` in the JSON): the same scenario with a
-random error added to every commanded acceleration, ``|e(t)| <= E = 5 %`` of ``ddq_max``,
-piecewise constant over 4 equal pieces of each step (uniform, seeded;
-:class:`~controllers.simulation.AccelerationErrors`), simulated exactly piece by piece. The
-nominal Algorithm 3 stops exactly on the limit, so errors push it beyond; the robust bounds
-(``robust_viability``, with ``E`` as their error bound) must not.
+The same scenario with acceleration errors: :mod:`controllers.scenarios.joint_space_errors`
+(``acceleration_errors`` in the JSON).
 
 ``quick`` shortens the horizon to 1.5 s, which still contains the first joint's arrival at
 its limit (about 1.1 s) and the naive methods' overshoot; the code path is the same.
@@ -34,19 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import core
 from core import JointLimits, satisfies_discretization_condition
 
 from ..bounds import bounds_provider, parse_method
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
-from ..simulation import (
-    AccelerationErrors,
-    Trajectory,
-    position_extrema,
-    simulate,
-    trajectory_metrics,
-)
+from ..simulation import Trajectory, simulate, trajectory_metrics
+from .joint_space_errors import format_errors, run_with_errors
 from .outputs import format_number, write_outputs
 
 METHODS = (
@@ -69,11 +59,6 @@ DDQ_MAX = 12.0
 #: The paper's first-joint limits (Fig. 4 caption); q_min is this module's choice.
 FIRST_JOINT_LIMITS = {"q_min": -2.0, "q_max": 2.0, "dq_max": 2.0}
 REFERENCE_OFFSET = 0.1
-#: The acceleration-error run: E as a fraction of ddq_max, pieces per step, seed, methods.
-ERROR_FRACTION = 0.05
-ERROR_PIECES = 4
-ERROR_SEED = 0
-ERROR_METHODS = ("viability", "viability_x2", "robust_viability", "robust_viability_x2")
 _VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
 
 
@@ -155,20 +140,14 @@ class JointSpaceScenario:
         """Number of control steps in ``duration``."""
         return round(self.duration / self.dt)
 
-    def controller(self, method: str, acc_error=None) -> JointSpaceController:
-        """The controller (31)-(32) with ``method``'s bounds; a robust method protects against
-        acceleration errors up to ``acc_error`` (per joint, zero by default)."""
-        errors = None
-        if method.startswith("robust"):
-            errors = core.ErrorBounds(ddq=0.0 if acc_error is None else acc_error)
-        provider = bounds_provider(method, self.limits, self.dt, errors)
+    def controller(self, method: str) -> JointSpaceController:
+        """The controller (31)-(32) with ``method``'s bounds."""
+        provider = bounds_provider(method, self.limits, self.dt)
         return JointSpaceController(provider, self.q_ref, self.kp, self.kd)
 
-    def simulate(self, method: str, errors: AccelerationErrors | None = None) -> Trajectory:
-        """Run the scenario with ``method``'s bounds, optionally with acceleration errors
-        (a robust method then uses their bound)."""
-        controller = self.controller(method, None if errors is None else errors.bound)
-        return simulate(controller, self.q0, self.dq0, self.dt, self.n_steps, errors)
+    def simulate(self, method: str) -> Trajectory:
+        """Run the scenario with ``method``'s bounds."""
+        return simulate(self.controller(method), self.q0, self.dq0, self.dt, self.n_steps)
 
     def parameters(self) -> dict:
         """JSON-ready description of the configuration."""
@@ -274,55 +253,6 @@ def paper_claims(methods: dict) -> dict:
     }
 
 
-def fig4_errors(limits: JointLimits) -> AccelerationErrors:
-    """The error model of the acceleration-error run (module docstring)."""
-    return AccelerationErrors(ERROR_FRACTION * limits.ddq_max, ERROR_PIECES, ERROR_SEED)
-
-
-def _run_methods(scenario: JointSpaceScenario, names, errors, arrays: dict, prefix: str) -> dict:
-    """Metrics per method (or its error); trajectories into ``arrays`` as
-    ``f"{method}{prefix}/{field}"``."""
-    methods: dict[str, dict] = {}
-    for method in names:
-        try:
-            trajectory = scenario.simulate(method, errors)
-        except Exception as error:  # recorded in the summary, not hidden: ok becomes false
-            methods[method] = {"error": f"{type(error).__name__}: {error}"}
-            continue
-        _, multiple = parse_method(method)
-        methods[method] = {
-            **trajectory_metrics(trajectory, scenario.limits),
-            "bounds_dt": multiple * scenario.dt,
-        }
-        arrays.update(
-            {f"{method}{prefix}/{name}": value for name, value in trajectory.arrays().items()}
-        )
-    return methods
-
-
-SUB_FIELDS = ("q_sub", "dq_sub", "ddq_sub")
-
-
-def run_with_errors(scenario: JointSpaceScenario, arrays: dict) -> dict:
-    """:data:`ERROR_METHODS` with the acceleration errors of :func:`fig4_errors`; the
-    trajectories go to ``arrays`` as ``f"{method}@errors/{field}"``. Each method also
-    reports ``first_joint_gap``, the first joint's closest approach to its upper limit
-    (negative: beyond it)."""
-    errors = fig4_errors(scenario.limits)
-    methods = _run_methods(scenario, ERROR_METHODS, errors, arrays, "@errors")
-    for method, metrics in methods.items():
-        if "error" not in metrics:
-            q, dq, ddq = (arrays[f"{method}@errors/{name}"][:, 0] for name in SUB_FIELDS)
-            _, high = position_extrema(q[:-1], dq[:-1], ddq, scenario.dt / errors.pieces)
-            metrics["first_joint_gap"] = float(scenario.limits.q_max[0] - high.max())
-    return {
-        "bound": np.broadcast_to(errors.bound, (scenario.limits.n_joints,)).tolist(),
-        "pieces": errors.pieces,
-        "seed": errors.seed,
-        "methods": methods,
-    }
-
-
 def run(out_dir, quick: bool = False) -> dict:
     """Run every method; write ``joint_space.json`` and ``joint_space_trajectories.npz``.
 
@@ -331,8 +261,20 @@ def run(out_dir, quick: bool = False) -> dict:
     :meth:`controllers.simulation.Trajectory.arrays`.
     """
     scenario = fig4_scenario(quick)
+    methods: dict[str, dict] = {}
     arrays: dict[str, np.ndarray] = {}
-    methods = _run_methods(scenario, scenario.methods, None, arrays, "")
+    for method in scenario.methods:
+        try:
+            trajectory = scenario.simulate(method)
+        except Exception as error:  # recorded in the summary, not hidden: ok becomes false
+            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            continue
+        _, multiple = parse_method(method)
+        methods[method] = {
+            **trajectory_metrics(trajectory, scenario.limits),
+            "bounds_dt": multiple * scenario.dt,
+        }
+        arrays.update({f"{method}/{name}": value for name, value in trajectory.arrays().items()})
     with_errors = run_with_errors(scenario, arrays)
     summary = {
         "ok": all(
@@ -349,42 +291,24 @@ def run(out_dir, quick: bool = False) -> dict:
     return summary
 
 
-def _rows(methods: dict) -> list[str]:
-    rows = []
-    for name, m in methods.items():
-        if "error" in m:
-            rows.append(f"{name:<20}ERROR {m['error']}")
-            continue
-        rows.append(
-            f"{name:<20}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
-            f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
-        )
-    return rows
-
-
 def format_summary(summary: dict) -> str:
-    """A compact table: one row per method, then the paper's claims, then the methods with
-    acceleration errors."""
+    """A compact table: one row per method, then the paper's claims."""
     header = (
-        f"{'method':<20}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
+        f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
         f"{'rule fired':>12}{'solver fail':>13}{'median ms':>11}"
     )
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
-    lines += _rows(summary["methods"])
+    for name, m in summary["methods"].items():
+        if "error" in m:
+            lines.append(f"{name:<14}ERROR {m['error']}")
+            continue
+        lines.append(
+            f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
+            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>12d}"
+            f"{m['solver_failures']:>13d}{m['step_time_median_ms']:>11.3f}"
+        )
     for name, claim in summary["paper_claims"].items():
         extra = claim.get("reproduced_within_one_ulp")
         note = "" if extra is None else f" (within one ulp: {extra})"
         lines.append(f"claim {name}: reproduced={claim['reproduced']}{note}")
-    errors = summary["acceleration_errors"]
-    lines.append(
-        f"with acceleration errors |e| <= {format_number(errors['bound'][0], '.3g')} rad/s^2 "
-        f"(first joint), {errors['pieces']} random pieces per step, seed {errors['seed']}"
-    )
-    lines += _rows(errors["methods"])
-    gaps = {name: m["first_joint_gap"] for name, m in errors["methods"].items() if "error" not in m}
-    lines.append(
-        "first joint's closest approach to q_max [rad]: "
-        + ", ".join(f"{name} {gap:.3g}" for name, gap in gaps.items())
-    )
-    return "\n".join(lines)
+    return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

@@ -35,21 +35,9 @@ leaves open, made here:
   (``acceleration_hold`` in the JSON), which makes Section IV's approximation "constant
   torque gives constant acceleration" exact: the difference between both runs is the
   effect of that approximation, not of the bounds;
-* robust methods (``robust_viability``, ``robust_viability_x2``): the robust bounds
-  (:func:`core.robust_acc_bounds`) against the drift of the held torque, with the per-step
-  bound ``E(q, dq) = dt J(q, dq) + R`` of :mod:`controllers.torque_drift` over Algorithm 4's
-  acceleration box (``R`` from :data:`N_DRIFT_SAMPLES` held-torque steps). Not the
-  offline box-wide ``E``: over the whole state box the drift exceeds the braking capability
-  of every joint but the last two wrist joints (the elbow's box-wide ``E`` is about 40
-  rad/s^2 against 30), so no robust kernel would protect the elbow, while along the run its
-  per-step ``E`` stays below 8. Where a joint's per-step ``E`` leaves it without a robust
-  kernel (``right_e0`` while it moves fast), the provider lowers ``E`` to the largest the
-  core accepts and counts those steps (``lowered_error_steps``). ``E`` is the drift over
-  one control step; ``_x2`` computes the bounds with ``2 dt`` as the paper's trick, which
-  is more conservative but not covered by the derivation (which assumes the step is the
-  bounds' ``dt``). The robust bounds hold the elbow at rest about ``E dt_b^2 / 2`` short of
-  its limit (their margin against an error ``-E``): ``elbow_gap`` is its closest approach,
-  and the impact velocity is ``None`` because it never touches the limit.
+* robust methods (``robust_viability``, ``robust_viability_x2``): the robust bounds against
+  the drift of the held torque, with the per-step drift bound; the choices and their
+  measurements are in :mod:`controllers.scenarios.task_space_robust`.
 
 Algorithm 4 results come from :mod:`controllers.torque_bounds_cache`. ``quick`` uses 50 000
 samples and a 1.5 s horizon (the elbow reaches its limit at about 0.7 s); the code path is
@@ -64,22 +52,27 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-import core
 from core import JointLimits
 from core.torque import TorqueAccBounds
 
-from ..bounds import admissible_errors, bounds_provider, parse_method
+from ..bounds import bounds_provider, parse_method
 from ..dynamics_simulation import TorqueSimulator, TorqueTrajectory, rollout
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from ..task_space import TaskSpaceController, TaskSpaceGains, TaskSpaceStep
 from ..torque_bounds_cache import cached_torque_acc_bounds
-from ..torque_drift import INFLATION, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
+from ..torque_drift import DriftEstimate
 from .outputs import format_number, write_outputs
+from .task_space_robust import (
+    ROBUST_METHODS,
+    drift_errors,
+    drift_estimate,
+    drift_summary,
+    format_drift,
+    robust_metrics,
+)
 
-#: Robust bounds against the drift of the held torque (:mod:`controllers.torque_drift`).
-ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
 METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking", *ROBUST_METHODS)
 DT = 0.01
 GAINS = TaskSpaceGains(kp=10.0, kd=2.0 * math.sqrt(10.0), w=1e-3)
@@ -90,9 +83,6 @@ Q_DESIRED = (0.16, -0.48, 0.58, -0.13, 0.89, 0.58, 0.67)
 TORQUE_LIMIT_OVERRIDES = {"right_s1": 100.0}
 N_SAMPLES = 1_000_000
 QUICK_N_SAMPLES = 50_000
-#: Sampled states (one command each) of the drift estimate.
-N_DRIFT_SAMPLES = 20_000
-QUICK_N_DRIFT_SAMPLES = 2_000
 SEED = 0
 DURATION = 4.0
 QUICK_DURATION = 1.5
@@ -203,14 +193,9 @@ class TaskSpaceScenario:
         pin.framesForwardKinematics(self.model, data, q)
         return pin.log6(data.oMf[self.model.getFrameId(FRAME)].actInv(self.target())).vector
 
-    def error_model(self):
-        """``(q, dq) -> core.ErrorBounds``: the per-step drift bound of a held torque."""
-        drift = HeldTorqueDrift(self.model, self.drift)
-        return lambda q, dq: core.ErrorBounds(ddq=drift(q, dq))
-
     def controller(self, method: str) -> TaskSpaceController:
         """The controller (33)-(34) with ``method``'s bounds (robust: against the drift)."""
-        errors = self.error_model() if method.startswith("robust") else None
+        errors = drift_errors(self.model, self.drift) if method.startswith("robust") else None
         bounds = bounds_provider(method, self.limits, self.dt, errors)
         return TaskSpaceController(
             self.model, FRAME, self.target(), self.q_desired, self.tau_max, bounds, GAINS
@@ -262,89 +247,8 @@ class TaskSpaceScenario:
             "step_time_median_ms": 1e3 * float(np.median(step_time)),
             "step_time_p90_ms": 1e3 * float(np.percentile(step_time, 90)),
             "elbow_gap": float(low.min() - limits.q_min[e]),
-            **self.robust_metrics(run),
+            **robust_metrics(self, run),
         }
-
-    def robust_metrics(self, run: TaskSpaceRun) -> dict:
-        """For a robust method: per joint, the largest drift bound ``E(q, dq)`` of the run, the
-        largest one the bounds used, the steps where it had to be lowered (no robust
-        kernel), and the drift that actually occurred: ``max |ddq(t) - ddq_k|`` over each
-        step's sub-step instants, ``ddq(t) = aba(q(t), dq(t), tau_k)`` against the command,
-        largest over the run (``measured_drift_max``) and relative to the ``E`` the bounds
-        used (``measured_drift_ratio_max``; at most 1 where the error model held). Empty
-        for the other methods.
-
-        The robust bounds hold a joint at rest about ``E dt_b^2 / 2`` short of its limit
-        (``dt_b`` the bounds' time step), their position margin against an error ``-E``:
-        ``elbow_margin`` is that margin at the last step, to compare with ``elbow_gap``.
-        """
-        if run.steps[0].acc_error is None:
-            return {}
-        names, e = arm_joint_names("right"), self.elbow
-        drift = HeldTorqueDrift(self.model, self.drift)
-        trajectory = run.trajectory
-        requested = np.array(
-            [drift(q, dq) for q, dq in zip(trajectory.q, trajectory.dq, strict=True)]
-        )
-        used = np.array([step.acc_error for step in run.steps])
-        lowered = np.array([step.lowered for step in run.steps])
-        measured = self.measured_drift(run)
-        ratio = np.divide(measured, used, out=np.full_like(used, np.inf), where=used > 0.0)
-        ratio[(measured == 0.0) & (used == 0.0)] = 0.0
-        return {
-            "drift_bound_max": dict(zip(names, requested.max(axis=0).tolist(), strict=True)),
-            "acc_error_max": dict(zip(names, used.max(axis=0).tolist(), strict=True)),
-            "lowered_error_steps": dict(zip(names, lowered.sum(axis=0).tolist(), strict=True)),
-            "elbow_margin": float(used[-1, e]) * run.bounds_dt**2 / 2.0,
-            "measured_drift_max": dict(zip(names, measured.max(axis=0).tolist(), strict=True)),
-            "measured_drift_ratio_max": dict(zip(names, ratio.max(axis=0).tolist(), strict=True)),
-        }
-
-    def measured_drift(self, run: TaskSpaceRun) -> np.ndarray:
-        """Per step and joint, ``max |aba(q(t), dq(t), tau_k) - ddq_k|`` over the step's
-        sub-step instants (both ends included)."""
-        model, data, trajectory = self.model, self.model.createData(), run.trajectory
-        m = N_SUBSTEPS
-        drift = np.empty((len(run.steps), model.nv))
-        for k, step in enumerate(run.steps):
-            tau = trajectory.tau[k]
-            states = zip(
-                trajectory.q_sub[k * m : (k + 1) * m + 1],
-                trajectory.dq_sub[k * m : (k + 1) * m + 1],
-                strict=True,
-            )
-            accelerations = np.array([pin.aba(model, data, q, dq, tau).copy() for q, dq in states])
-            drift[k] = np.abs(accelerations - step.ddq).max(axis=0)
-        return drift
-
-
-def drift_summary(scenario: TaskSpaceScenario) -> dict:
-    """The drift estimate per joint by name and, per joint, whether its robust kernel exists
-    for the box-wide (offline) ``E`` (decided by the core, at rest mid-range)."""
-    names = arm_joint_names("right")
-    estimate, limits = scenario.drift, scenario.limits
-
-    def by_name(values) -> dict:
-        return dict(zip(names, np.asarray(values).tolist(), strict=True))
-
-    offline = estimate.offline_bound
-    middle = 0.5 * (limits.q_min + limits.q_max)
-    _, missing = admissible_errors(
-        limits, scenario.dt, core.ErrorBounds(ddq=offline), middle, np.zeros_like(middle)
-    )
-    return {
-        "model": "per step: E(q, dq) = dt max_box |c + D ddq| + R (controllers.torque_drift)",
-        "inflation": INFLATION,
-        "remainder_bound": by_name(estimate.remainder_bound),
-        "first_order_box_wide": by_name(estimate.first_order),
-        "offline_bound": by_name(offline),
-        "braking_capability": by_name(np.minimum(-limits.ddq_min, limits.ddq_max)),
-        "offline_kernel_exists": by_name(~missing),
-        "samples": estimate.n_samples,
-        "seed": estimate.seed,
-        "seconds": estimate.seconds,
-        "from_cache": scenario.drift_from_cache,
-    }
 
 
 def algorithm4(
@@ -363,15 +267,7 @@ def fig5_scenario(quick: bool = False, cache_dir=None) -> TaskSpaceScenario:
     result, cached = algorithm4(model, tau_max, QUICK_N_SAMPLES if quick else N_SAMPLES, cache_dir)
     if result.empty.any():
         raise ValueError(f"Algorithm 4 interval empty at joints {result.empty_joints}")
-    drift, drift_cached = cached_drift_estimate(
-        model,
-        result.lb,
-        result.ub,
-        DT,
-        QUICK_N_DRIFT_SAMPLES if quick else N_DRIFT_SAMPLES,
-        SEED,
-        cache_dir,
-    )
+    drift, drift_cached = drift_estimate(model, result.lb, result.ub, DT, quick, SEED, cache_dir)
     return TaskSpaceScenario(
         model=model,
         drift=drift,
@@ -563,41 +459,4 @@ def format_summary(summary: dict) -> str:
     for name, claim in summary["paper_claims"].items():
         again = held["paper_claims"][name]["reproduced"]
         lines.append(f"claim {name}: reproduced={claim['reproduced']} (acceleration held: {again})")
-    return "\n".join([*lines, *_drift_rows(summary)])
-
-
-def _drift_rows(summary: dict) -> list[str]:
-    """Per joint: the drift bounds, the braking capability, the robust kernel's existence,
-    and for each robust method the per-step bound, its lowered steps and the elbow gap."""
-    drift = summary["drift"]
-    names = list(drift["braking_capability"])
-    lines = [
-        f"held-torque drift E [rad/s^2], N={drift['samples']}, {drift['seconds']:.1f} s"
-        f"{' (cached)' if drift['from_cache'] else ''}, inflation {drift['inflation']:g}",
-        f"{'':<34}" + "".join(f"{name:>10}" for name in names),
-    ]
-    table = {
-        "first order, box-wide": drift["first_order_box_wide"],
-        "remainder bound R": drift["remainder_bound"],
-        "offline E": drift["offline_bound"],
-        "braking capability": drift["braking_capability"],
-    }
-    for method, m in summary["methods"].items():
-        if "drift_bound_max" in m:
-            table[f"{method} max E(q,dq)"] = m["drift_bound_max"]
-    for label, row in table.items():
-        lines.append(f"{label:<34}" + "".join(f"{row[name]:>10.3g}" for name in names))
-    kernel = drift["offline_kernel_exists"]
-    lines.append(f"{'offline kernel exists':<34}" + "".join(f"{kernel[n]!s:>10}" for n in names))
-    for method, m in summary["methods"].items():
-        if "lowered_error_steps" in m:
-            steps = m["lowered_error_steps"]
-            lines.append(
-                f"{method + ' lowered steps':<34}" + "".join(f"{steps[n]:>10}" for n in names)
-            )
-            impact = format_number(m["elbow_impact_velocity"], ".3g")
-            lines.append(
-                f"{method}: elbow gap {m['elbow_gap']:.3g} rad (margin E dt_b^2/2 at the end "
-                f"{m['elbow_margin']:.3g}), impact {impact}"
-            )
-    return lines
+    return "\n".join([*lines, *format_drift(summary)])

@@ -89,34 +89,3 @@ def test_paper_claims_and_summary(outcome):
     for method in task_space.METHODS:
         assert method in text
     assert "right_s1" in text and "claim viability_x2_at_rest" in text
-
-
-@pytest.mark.parametrize("method", task_space.ROBUST_METHODS)
-def test_robust_bounds_against_the_drift_keep_every_limit(outcome, method):
-    """The torque held over each step; the robust bounds use the per-step drift bound."""
-    methods = outcome[1]["methods"]
-    robust = methods[method]
-    assert robust["max_position_violation"] <= 1e-9
-    assert robust["max_velocity_violation"] <= 1e-9
-    # the elbow approaches its limit, never reaches beyond it, and stops short of it by
-    # less than 2 % of its 0.85 rad travel from Q0
-    assert 0.0 <= robust["elbow_gap"] < 0.02 * 0.85
-    assert (robust["elbow_impact_velocity"] or 0.0) <= 0.01
-    # the error model held: the drift measured on the simulated steps stayed within E
-    assert all(ratio <= 1.0 for ratio in robust["measured_drift_ratio_max"].values())
-    # the elbow has a robust kernel at every step: its drift bound never had to be lowered
-    assert robust["lowered_error_steps"][task_space.ELBOW] == 0
-    assert robust["drift_bound_max"][task_space.ELBOW] == robust["acc_error_max"][task_space.ELBOW]
-    others = [methods[name]["final_ee_error"] for name in ("viability_x2", "viability")]
-    assert robust["final_ee_error"] <= 1.1 * max(others)
-    assert robust["solver_failures"] == 0
-
-
-def test_drift_summary_per_joint(outcome):
-    drift = outcome[1]["drift"]
-    names = set(drift["braking_capability"])
-    assert len(names) == 7 and drift["samples"] == task_space.QUICK_N_DRIFT_SAMPLES
-    for name in names:
-        assert drift["offline_bound"][name] > drift["remainder_bound"][name] > 0.0
-        exists = drift["offline_bound"][name] < drift["braking_capability"][name]
-        assert drift["offline_kernel_exists"][name] == exists

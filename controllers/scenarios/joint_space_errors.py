@@ -1,0 +1,104 @@
+"""Fig. 4 with acceleration errors: the robust bounds against random errors within each step.
+
+The joint-space scenario of :mod:`controllers.scenarios.joint_space`, with a random error
+added to every commanded acceleration: ``|e(t)| <= E = 5 %`` of ``ddq_max``, piecewise
+constant over 4 equal pieces of each step (uniform, seeded;
+:class:`~controllers.simulation.AccelerationErrors`), simulated exactly piece by piece and
+measured in continuous time. The nominal Algorithm 3 brings the first joint exactly onto its
+limit, so the errors push it beyond; the robust bounds (``robust_viability``, protecting
+against the same ``E``) must not. Each method also reports ``first_joint_gap``, the first
+joint's closest approach to its upper limit (negative: beyond it).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import core
+from core import JointLimits
+
+from ..bounds import bounds_provider, parse_method
+from ..joint_space import JointSpaceController
+from ..simulation import (
+    AccelerationErrors,
+    Trajectory,
+    position_extrema,
+    simulate,
+    trajectory_metrics,
+)
+from .outputs import format_number
+
+if TYPE_CHECKING:
+    from .joint_space import JointSpaceScenario
+
+#: ``E`` as a fraction of ``ddq_max``, pieces per step, seed, and the methods compared.
+ERROR_FRACTION = 0.05
+ERROR_PIECES = 4
+ERROR_SEED = 0
+ERROR_METHODS = ("viability", "viability_x2", "robust_viability", "robust_viability_x2")
+
+
+def fig4_errors(limits: JointLimits) -> AccelerationErrors:
+    """The error model of this run (module docstring)."""
+    return AccelerationErrors(ERROR_FRACTION * limits.ddq_max, ERROR_PIECES, ERROR_SEED)
+
+
+def simulate_with_errors(
+    scenario: JointSpaceScenario, method: str, errors: AccelerationErrors
+) -> Trajectory:
+    """Run ``scenario`` with ``method``'s bounds under ``errors``; a robust method (name
+    starting with ``robust``) protects against their bound."""
+    robust = method.startswith("robust")
+    bounds = bounds_provider(
+        method, scenario.limits, scenario.dt, core.ErrorBounds(ddq=errors.bound) if robust else None
+    )
+    controller = JointSpaceController(bounds, scenario.q_ref, scenario.kp, scenario.kd)
+    return simulate(controller, scenario.q0, scenario.dq0, scenario.dt, scenario.n_steps, errors)
+
+
+def run_with_errors(scenario: JointSpaceScenario, arrays: dict) -> dict:
+    """:data:`ERROR_METHODS` under :func:`fig4_errors`: metrics per method (or its error),
+    trajectories into ``arrays`` as ``f"{method}@errors/{field}"``."""
+    errors = fig4_errors(scenario.limits)
+    methods: dict[str, dict] = {}
+    for method in ERROR_METHODS:
+        try:
+            trajectory = simulate_with_errors(scenario, method, errors)
+        except Exception as error:  # recorded in the summary, not hidden: ok becomes false
+            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            continue
+        first = (trajectory.q_sub[:-1, 0], trajectory.dq_sub[:-1, 0], trajectory.ddq_sub[:, 0])
+        _, high = position_extrema(*first, trajectory.h)
+        methods[method] = {
+            **trajectory_metrics(trajectory, scenario.limits),
+            "bounds_dt": parse_method(method)[1] * scenario.dt,
+            "first_joint_gap": float(scenario.limits.q_max[0] - high.max()),
+        }
+        arrays.update({f"{method}@errors/{k}": v for k, v in trajectory.arrays().items()})
+    return {
+        "bound": np.broadcast_to(errors.bound, (scenario.limits.n_joints,)).tolist(),
+        "pieces": errors.pieces,
+        "seed": errors.seed,
+        "methods": methods,
+    }
+
+
+def format_errors(section: dict) -> list[str]:
+    """Rows of the run: violations, the first joint's gap and impact velocity per method."""
+    lines = [
+        f"with acceleration errors |e| <= {format_number(section['bound'][0], '.3g')} rad/s^2 "
+        f"(first joint), {section['pieces']} random pieces per step, seed {section['seed']}",
+        f"{'method':<20}{'max pos viol':>14}{'max vel viol':>14}{'gap to q_max':>14}"
+        f"{'impact vel':>12}",
+    ]
+    for name, m in section["methods"].items():
+        if "error" in m:
+            lines.append(f"{name:<20}ERROR {m['error']}")
+            continue
+        lines.append(
+            f"{name:<20}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
+            f"{m['first_joint_gap']:>14.3g}{format_number(m['impact_velocity'], '.3g'):>12}"
+        )
+    return lines
