@@ -3,9 +3,11 @@
 This namespace is what a controller author needs: the limits, Algorithm 3 and its
 calculator, viability and condition (11), the baselines, Algorithm 4 and the errors.
 The individual equations and algorithms the bounds are assembled from live in
-:mod:`core.paper`. Everything is vectorised over leading batch axes and the joint axis (last).
-The torque module (Algorithm 4) is the only one that needs pinocchio; it is imported
-lazily so that ``import core`` stays light.
+:mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
+(last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
+and compiled (or loaded from its disk cache) on first use; the torque module (Algorithm 4)
+is the only one that needs pinocchio. Both are imported lazily so that ``import core``
+stays light.
 """
 
 from .acceleration_bounds import (
@@ -19,6 +21,14 @@ from .acceleration_bounds import (
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
 from .exceptions import BoundsError, InvalidLimitsError, InvalidStateError
 from .limits import JointLimits
+from .robust import (
+    RobustAccBounds,
+    RobustAccBoundsCalculator,
+    robust_acc_bounds,
+    robust_acc_bounds_with_info,
+)
+from .robust_model import EmptyRobustKernelError, ErrorBounds, InvalidErrorBoundsError
+from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
 
 
@@ -35,9 +45,14 @@ __all__ = [
     "AccBoundsCalculator",
     "BoundsError",
     "Constraint",
+    "EmptyRobustKernelError",
+    "ErrorBounds",
+    "InvalidErrorBoundsError",
     "InvalidLimitsError",
     "InvalidStateError",
     "JointLimits",
+    "RobustAccBounds",
+    "RobustAccBoundsCalculator",
     "acc_bounds",
     "acc_bounds_from_torque",
     "acc_bounds_with_info",
@@ -45,5 +60,8 @@ __all__ = [
     "is_viable",
     "naive_acc_bounds",
     "resolve_empty_intervals",
+    "robust_acc_bounds",
+    "robust_acc_bounds_with_info",
     "satisfies_discretization_condition",
+    "satisfies_robust_discretization_condition",
 ]

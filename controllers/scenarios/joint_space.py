@@ -16,6 +16,9 @@ paper leaves open, made here:
   is inside every limit of the Baxter arm); the other joints' reference is that initial
   position, so (32) asks them to hold still.
 
+The same scenario with acceleration errors: :mod:`controllers.scenarios.joint_space_errors`
+(``acceleration_errors`` in the JSON).
+
 ``quick`` shortens the horizon to 1.5 s, which still contains the first joint's arrival at
 its limit (about 1.1 s) and the naive methods' overshoot; the code path is the same.
 """
@@ -33,6 +36,7 @@ from ..bounds import bounds_provider, parse_method
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import Trajectory, simulate, trajectory_metrics
+from .joint_space_errors import format_errors, run_with_errors
 from .outputs import ScenarioOutput, format_number
 
 METHODS = (
@@ -208,12 +212,16 @@ def run(quick: bool = False) -> ScenarioOutput:
             "bounds_dt": multiple * scenario.dt,
         }
         arrays.update({f"{method}/{name}": value for name, value in trajectory.arrays().items()})
+    with_errors = run_with_errors(scenario, arrays)
     summary = {
-        "ok": all("error" not in entry for entry in methods.values()),
+        "ok": all(
+            "error" not in entry for entry in (*methods.values(), *with_errors["methods"].values())
+        ),
         "scenario": "joint-space acceleration control, Fig. 4",
         "quick": quick,
         "methods": methods,
         "parameters": {**scenario.parameters(), "joint_names": arm_joint_names("right")},
+        "acceleration_errors": with_errors,
     }
     return ScenarioOutput(summary, arrays)
 
@@ -234,4 +242,4 @@ def format_summary(summary: dict) -> str:
             f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>13d}"
             f"{m['solver_failures']:>12d}{m['step_time_median_ms']:>11.3f}"
         )
-    return "\n".join(lines)
+    return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

@@ -3,6 +3,7 @@ hand-made measurements the way the paper's statement reads."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,7 +11,12 @@ import pytest
 
 from controllers.scenarios import joint_space, task_space
 from verify import paper
-from verify.artifacts.scenarios import AccelerationHold, JointSpaceResults, TaskSpaceResults
+from verify.artifacts.scenarios import (
+    AccelerationErrorRun,
+    AccelerationHold,
+    JointSpaceResults,
+    TaskSpaceResults,
+)
 
 
 def test_reference_parameters_are_the_ones_the_scenarios_use():
@@ -156,3 +162,57 @@ def test_every_claim_names_where_the_paper_makes_it():
     for claim in paper.CLAIMS:
         assert claim.where and claim.statement and claim.paper
     assert math.isclose(paper.ALGORITHM4_SECONDS, 300.0)
+
+
+def robust_verdicts(evidence) -> list[str]:
+    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("VI")]
+
+
+def fig4_with_errors(**methods) -> paper.Evidence:
+    run = AccelerationErrorRun(bound=[0.6] * 7, pieces=4, seed=0, methods=methods)
+    results = joint_space_results(**paper_like_fig4())
+    return paper.Evidence(joint_space=dataclasses.replace(results, acceleration_errors=run))
+
+
+def test_fig4_with_errors_needs_the_nominal_to_violate_and_the_robust_not():
+    judged = robust_verdicts(
+        fig4_with_errors(viability=metrics(1e-4), robust_viability=metrics(0.0))
+    )
+    assert judged[0] == "reproduced"
+    judged = robust_verdicts(
+        fig4_with_errors(viability=metrics(1e-4), robust_viability=metrics(velocity=1e-12))
+    )
+    assert judged[0] == "not reproduced"
+    judged = robust_verdicts(fig4_with_errors(viability=metrics(), robust_viability=metrics()))
+    assert judged[0] == "not reproduced"
+    assert robust_verdicts(joint_space_results_evidence())[0] == "not measured"
+
+
+def joint_space_results_evidence() -> paper.Evidence:
+    return paper.Evidence(joint_space=joint_space_results(**paper_like_fig4()))
+
+
+def robust_fig5(position=0.0, impact=None, ee=0.1):
+    return {
+        "max_position_violation": position,
+        "max_velocity_violation": 0.0,
+        "elbow_impact_velocity": impact,
+        "final_ee_error": ee,
+    }
+
+
+@pytest.mark.parametrize(
+    ("robust", "verdict"),
+    [
+        (robust_fig5(), "reproduced"),
+        (robust_fig5(position=1e-10, impact=0.005), "reproduced"),
+        (robust_fig5(position=1e-6), "not reproduced"),  # beyond the solver's tolerance
+        (robust_fig5(impact=0.05), "not reproduced"),  # an impact
+        (robust_fig5(ee=0.2), "not reproduced"),  # the end effector ends farther away
+    ],
+)
+def test_fig5_robust_rule(robust, verdict):
+    nominal = {**robust_fig5(position=1e-3, impact=0.1), "final_ee_error": 0.1}
+    torque = {"viability_x2": nominal, "viability": nominal, "robust_viability": robust}
+    evidence = paper.Evidence(task_space=task_space_results(torque, {}))
+    assert robust_verdicts(evidence)[1] == verdict
