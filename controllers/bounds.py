@@ -13,6 +13,9 @@ branches on the method. Providers are built from a method name by :func:`bounds_
   (:class:`core.ErrorBounds`) or evaluated at every state (a callable
   ``(q, dq) -> ErrorBounds``, e.g. the held-torque drift of
   :class:`controllers.torque_drift.HeldTorqueDrift`). With zero errors it is ``"viability"``;
+* ``"tightened_viability"``: Algorithm 3 with each bound moved inward by the acceleration
+  error, ``[lb + E, ub - E]``, the usual shortcut instead of robust bounds
+  (:class:`TightenedViability`; same error models);
 
 and ``"<method>_x<k>"`` computes the same bounds with ``k`` times the control time step,
 the larger-``dt`` variant of the paper's references [1], [2] (Fig. 4b, 4d).
@@ -199,6 +202,36 @@ class RobustViability:
         return lb, ub
 
 
+@dataclass(frozen=True)
+class TightenedViability:
+    """Raw bounds of ``"tightened_viability"``: Algorithm 3's ``[lb + E, ub - E]``.
+
+    The applied acceleration ``a + e`` then stays inside Algorithm 3's interval, so the next
+    state is in ``Vc``; but the bounds of later steps assume full braking ``|ddq_min|``,
+    while against ``e = +E`` only ``|ddq_min| - E`` is available: near the boundary of
+    ``Vc`` the tightened interval is empty and the joint cannot be held (the robust kernel
+    is ``Vc`` with the reduced braking, see :func:`core.robust_acc_bounds`). State errors of
+    the error model are ignored.
+
+    Attributes:
+        limits: Joint limits.
+        dt: Time step of the bounds.
+        errors: The error model, as for :class:`RobustViability`.
+    """
+
+    limits: JointLimits
+    dt: float
+    errors: core.ErrorBounds | Callable[[np.ndarray, np.ndarray], core.ErrorBounds] | None = None
+
+    def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        errors = self.errors if self.errors is not None else core.ErrorBounds()
+        if callable(errors):
+            errors = errors(q, dq)
+        lb, ub = _viability(self.limits, self.dt)(q, dq)
+        acc_error = _error_fields(errors, self.limits.n_joints)["ddq"]
+        return lb + acc_error, ub - acc_error
+
+
 #: method -> factory ``(limits, dt, errors) -> raw bounds (q, dq) -> (lb, ub)``; ``lb > ub``
 #: allowed. Only the methods of :data:`ERROR_MODEL_METHODS` use ``errors``.
 METHODS: dict[str, Callable[..., RawBounds]] = {
@@ -206,9 +239,10 @@ METHODS: dict[str, Callable[..., RawBounds]] = {
     "viability": _viability,
     "braking": _from_function(braking_distance_acc_bounds),
     "robust_viability": RobustViability,
+    "tightened_viability": TightenedViability,
 }
 #: The methods that take an error model.
-ERROR_MODEL_METHODS = ("robust_viability",)
+ERROR_MODEL_METHODS = ("robust_viability", "tightened_viability")
 
 _NAME = re.compile(r"(?P<method>[a-z]+(?:_[a-z]+)*?)(?:_x(?P<multiple>[0-9]+))?")
 

@@ -257,3 +257,18 @@ def test_later_steps_reuse_the_admitted_error_without_bisection(monkeypatch):
     assert bisection > BISECTION_STEPS and len(calls) - bisection < bisection / 3
     np.testing.assert_array_equal(first.acc_error, second.acc_error)
     np.testing.assert_array_equal(second.lowered, [False, True, False])
+
+
+def test_tightened_viability_is_algorithm_3_moved_inward_by_the_error():
+    limits = JointLimits(np.array([-2.0, -1.0]), np.array([2.0, 1.0]), 2.0, 12.0)
+    errors = ErrorBounds(ddq=np.array([0.6, 1.2]))
+    rng = np.random.default_rng(3)
+    q, dq = rng.uniform(-0.9, 0.9, 2), rng.uniform(-1.0, 1.0, 2)
+    tightened = bounds_provider("tightened_viability", limits, 0.01, errors)
+    lb, ub = tightened.raw(q, dq)
+    nominal_lb, nominal_ub = bounds_provider("viability", limits, 0.01).raw(q, dq)
+    np.testing.assert_array_equal(lb, nominal_lb + errors.ddq)
+    np.testing.assert_array_equal(ub, nominal_ub - errors.ddq)
+    assert bounds_provider("tightened_viability_x2", limits, 0.01, errors).dt == 0.02
+    with pytest.raises(ValueError, match="takes no error model"):
+        bounds_provider("viability", limits, 0.01, errors)

@@ -24,7 +24,7 @@ from verify.artifacts.certificate import Certificate
 from verify.commands import main
 from verify.parameters import ParameterSet
 from verify.report.build import build_report
-from verify.studies import conservativeness, horizon
+from verify.studies import conservativeness, horizon, robustness_cost, survival
 
 ROOT = Path(__file__).resolve().parents[2]
 VIOLATES = ParameterSet("violates_11", -0.05, 0.05, 0.5, 10.0, 0.1)
@@ -79,10 +79,17 @@ def run_stages(out: Path, monkeypatch) -> None:
     run_campaign(config, out, progress=False, oracle_factory=socp_factory)
     monkeypatch.setattr(horizon, "STUDY_SETS", horizon.STUDY_SETS[:1])
     monkeypatch.setattr(horizon, "QUICK_HORIZONS", 3)
+    monkeypatch.setattr(robustness_cost, "FRACTIONS", (0.0, 0.05))
+    monkeypatch.setattr(survival, "METHODS", ("viability", "robust_viability"))
+    monkeypatch.setattr(survival, "QUICK_GRID", (0.0, 0.05))
+    monkeypatch.setattr(survival, "QUICK_SEEDS", (0,))
+    monkeypatch.setattr(survival, "QUICK_BISECTION_STEPS", 0)
     for argv in (
         ["study", "horizon", "--quick"],
         ["study", "conservativeness", "--quick"],
         ["study", "outside-11"],
+        ["study", "robustness-cost", "--quick"],
+        ["study", "survival", "--quick"],
         ["simulate", "joint-space", "--quick"],
         ["simulate", "task-space", "--quick"],
         ["bench", "--quick"],
@@ -140,6 +147,7 @@ def test_every_referenced_image_exists(built):
     md_images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
     assert sorted(md_images) == sorted(parser.images)
     expected = {"fig1", "fig3", "fig4a", "fig4b", "fig4c", "fig4d", "fig5", "conservativeness"}
+    expected |= {"robust_kernel", "fig4_errors", "fig5_robust", "robustness_cost"}
     assert expected <= {Path(src).stem for src in parser.images}
     assert {p.name for p in result.figures} == {Path(src).name for src in parser.images}
 
@@ -215,6 +223,8 @@ def test_missing_artifacts_are_named_with_their_command(tmp_path):
         ("certificate.json", "certify"),
         ("horizon_study.json", "study horizon"),
         ("conservativeness.json", "study conservativeness"),
+        ("robustness_cost.json", "study robustness-cost"),
+        ("robust_survival.json", "study survival"),
         ("claims.json", "claims"),
     ):
         assert f"needs `{needed}`" in markdown
@@ -295,3 +305,23 @@ def test_the_browser_check_sees_a_missing_image(built, tmp_path):
     assert check.images["figures/fig1.png"] is False
     assert not check.ok
     assert sum(check.images.values()) == len(check.images) - 1
+
+
+def test_robustness_section_shows_the_studies_and_no_robust_sets(built):
+    out, _, _ = built
+    section = section_of(out, "Robustness: bounds under acceleration and state errors")
+    assert "no robust sets in this certificate" in section
+    assert "docs/robust_bounds.md" in section and "docs/robust_oracles.md" in section
+    parser = html_of(out)
+    cost = json.loads((out / "robustness_cost.json").read_text())
+    rows = table_after(parser, ["E / ddq_max", "E [rad/s^2]"])
+    assert [r[0] for r in rows] == [f"{100 * e['fraction']:.0f} %" for e in cost["errors"]]
+    survived = json.loads((out / "robust_survival.json").read_text())
+    rows = table_after(parser, ["method", "survives E up to (of ddq_max)"])
+    assert [r[0] for r in rows] == list(survived["methods"])
+    task_space = json.loads((out / "task_space.json").read_text())
+    rows = table_after(parser, ["per joint [rad/s^2]"])
+    assert rows[4][1:] == [
+        "yes" if exists else "no"
+        for exists in task_space["drift"]["offline_kernel_exists"].values()
+    ]

@@ -31,6 +31,8 @@ BENCHMARKS = ArtifactSpec("benchmarks.json", ("bench",))
 HORIZON_STUDY = ArtifactSpec("horizon_study.json", ("study", "horizon"))
 CONSERVATIVENESS = ArtifactSpec("conservativeness.json", ("study", "conservativeness"))
 OUTSIDE_11 = ArtifactSpec("outside_11.json", ("study", "outside-11"))
+ROBUSTNESS_COST = ArtifactSpec("robustness_cost.json", ("study", "robustness-cost"))
+ROBUST_SURVIVAL = ArtifactSpec("robust_survival.json", ("study", "survival"))
 CLAIMS = ArtifactSpec("claims.json", ("claims",))
 REPORT_HTML = ArtifactSpec("index.html", ("report",))
 REPORT_MARKDOWN = ArtifactSpec("report.md", ("report",))
@@ -46,6 +48,8 @@ ALL: tuple[ArtifactSpec, ...] = (
     HORIZON_STUDY,
     CONSERVATIVENESS,
     OUTSIDE_11,
+    ROBUSTNESS_COST,
+    ROBUST_SURVIVAL,
     JOINT_SPACE,
     JOINT_SPACE_TRAJECTORIES,
     TASK_SPACE,

@@ -16,6 +16,8 @@ STAGES: tuple[tuple[tuple[str, ...], bool], ...] = (
     (("study", "horizon"), True),
     (("study", "conservativeness"), True),
     (("study", "outside-11"), False),
+    (("study", "robustness-cost"), True),
+    (("study", "survival"), True),
     (("simulate", "joint-space"), True),
     (("simulate", "task-space"), True),
     (("bench",), True),

@@ -1,11 +1,15 @@
-"""``python -m verify study {horizon,conservativeness,outside-11}``: the report's studies.
+"""``python -m verify study {horizon,conservativeness,outside-11,robustness-cost,survival}``.
 
 * ``horizon``: the truncated (4) against its horizon N (SOCP oracle) -> ``horizon_study.json``;
 * ``conservativeness``: the heuristics against the exact interval, on states uniform in
   ``Vc`` and on the campaign's stratified states when ``campaign.sqlite`` is there ->
   ``conservativeness.json``;
 * ``outside-11``: the counterexamples of the sets violating (11), from ``certificate.json``
-  and ``campaign.sqlite`` (run ``certify`` first) -> ``outside_11.json``.
+  and ``campaign.sqlite`` (run ``certify`` first) -> ``outside_11.json``;
+* ``robustness-cost``: the share of Algorithm 3's interval the robust bounds and the
+  tighten-by-E heuristic give up, per acceleration error E -> ``robustness_cost.json``;
+* ``survival``: per bounds method, the largest acceleration error it survives in the Fig. 4
+  loop -> ``robust_survival.json``.
 
 Exits 2 when an input artifact is missing (the message names the command that makes it).
 """
@@ -14,7 +18,7 @@ from __future__ import annotations
 
 import sys
 
-STUDIES = ("horizon", "conservativeness", "outside-11")
+STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival")
 
 
 def add_arguments(parser) -> None:
@@ -39,6 +43,20 @@ def run(args) -> int:
             compared = run_conservativeness_study(args.quick, args.out / registry.STORE.file)
             artifact = compared
             summary = f"{compared.samples} states per set, sources: {', '.join(compared.sources)}"
+        elif args.study == "robustness-cost":
+            from verify.studies.robustness_cost import format_cost, run_robustness_cost_study
+
+            cost = run_robustness_cost_study(args.quick)
+            artifact = cost
+            print(format_cost(cost))
+            summary = f"{len(cost.errors)} errors on {cost.n_states} states"
+        elif args.study == "survival":
+            from verify.studies.survival import format_survival, run_survival_study
+
+            survival = run_survival_study(args.quick)
+            artifact = survival
+            print(format_survival(survival))
+            summary = f"{len(survival.methods)} methods in {survival.seconds:.0f} s"
         else:
             from verify.artifacts.certificate import Certificate
             from verify.studies.outside_11 import run_outside_11_study

@@ -20,6 +20,7 @@ from verify.artifacts.conservativeness import ConservativenessStudy
 from verify.artifacts.horizon_study import HorizonStudy
 from verify.artifacts.outside_11 import Outside11Study
 from verify.artifacts.registry import ArtifactSpec
+from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
 
 #: The artifacts of the report: attribute of :class:`ReportInputs` -> class.
@@ -28,6 +29,8 @@ ARTIFACTS: dict[str, type[Artifact]] = {
     "horizon_study": HorizonStudy,
     "conservativeness": ConservativenessStudy,
     "outside_11": Outside11Study,
+    "robustness_cost": RobustnessCost,
+    "survival": SurvivalStudy,
     "joint_space": JointSpaceResults,
     "task_space": TaskSpaceResults,
     "benchmarks": BenchResults,
@@ -44,6 +47,8 @@ class ReportInputs:
     horizon_study: HorizonStudy | None = None
     conservativeness: ConservativenessStudy | None = None
     outside_11: Outside11Study | None = None
+    robustness_cost: RobustnessCost | None = None
+    survival: SurvivalStudy | None = None
     joint_space: JointSpaceResults | None = None
     task_space: TaskSpaceResults | None = None
     benchmarks: BenchResults | None = None

@@ -111,3 +111,50 @@ def figure_3(
         fontsize=9,
     )
     save(fig, path)
+
+
+def robust_kernel_limits(limits: JointLimits, acc_error: float) -> JointLimits:
+    """Limits whose ``Vc`` (eq. (10)) is the robust kernel ``K_E``: the braking toward
+    ``q_max`` is ``|ddq_min| - E`` and toward ``q_min`` it is ``ddq_max - E``
+    (``docs/robust_bounds.md``, section 2)."""
+    return limits.with_acc_limits(
+        limits.ddq_max - acc_error, np.asarray(limits.ddq_min) + acc_error
+    )
+
+
+def figure_robust_kernel(
+    path: Path, fractions, limits: JointLimits = paper.FIG4.limits, zoom: float = 0.4
+) -> None:
+    """``Vc`` and ``K_E`` for each ``E = fraction ddq_max``: the whole state box (left) and
+    the last ``zoom`` rad before ``q_max`` (right), where the two differ."""
+    fig, axes = new_figure(width=11.0, height=4.2, ncols=2)
+    q_min, q_max, dq_max = limits.q_min[0], limits.q_max[0], limits.dq_max[0]
+    ranges = (np.linspace(q_min, q_max, 1601), np.linspace(q_max - zoom, q_max, 801))
+    colors = ("#d62728", "#9467bd", "#8c564b")
+    for ax, q in zip(axes, ranges, strict=True):
+        ax.plot(
+            [q[0], q[-1], q[-1], q[0], q[0]],
+            [-dq_max, -dq_max, dq_max, dq_max, -dq_max],
+            label="limits (3)",
+            **LIMIT_STYLE,
+        )
+        ax.plot(q, max_viable_velocity(q, limits), color="#1f77b4", lw=2, label="Vc, eq. (10)")
+        ax.plot(q, min_viable_velocity(q, limits), color="#1f77b4", lw=2)
+        for fraction, color in zip(fractions, colors, strict=False):
+            robust = robust_kernel_limits(limits, fraction * limits.ddq_max[0])
+            label = f"K_E, E = {fraction:.0%} of ddq_max"
+            ax.plot(q, max_viable_velocity(q, robust), color=color, lw=1.3, ls="--", label=label)
+            ax.plot(q, min_viable_velocity(q, robust), color=color, lw=1.3, ls="--")
+        ax.set_xlabel("q [rad]")
+        ax.set_ylabel("dq [rad/s]")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-1.1 * dq_max, 1.1 * dq_max)
+    axes[1].set_ylim(0.0, 1.1 * dq_max)
+    axes[0].set_title(
+        f"Fig. 4 joint: q in [{q_min:g}, {q_max:g}] rad, dq_max {dq_max:g} rad/s, "
+        f"ddq_max {limits.ddq_max[0]:g} rad/s$^2$",
+        fontsize=9,
+    )
+    axes[1].set_title(f"the last {zoom:g} rad before q_max (upper boundary)", fontsize=9)
+    axes[1].legend(loc="lower left", fontsize=8)
+    save(fig, path)

@@ -15,6 +15,9 @@ METHOD_COLORS = {
     "viability_x5": "#2ca02c",
     "viability_x20": "#9467bd",
     "braking": "#7f7f7f",
+    "tightened_viability": "#e7ba52",
+    "robust_viability": "#a50f15",
+    "robust_viability_x2": "#54278f",
 }
 
 LIMIT_STYLE = {"color": "black", "linestyle": "--", "linewidth": 1.0}

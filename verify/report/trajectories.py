@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify.artifacts.scenarios import ScenarioResults, TaskSpaceResults
+from verify.artifacts.scenarios import JointSpaceResults, ScenarioResults, TaskSpaceResults
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
 
@@ -137,9 +137,14 @@ def _limit_lines(axes, limits: dict, joint: int, q_ref) -> None:
 
 
 def figure_5(
-    trajectories: dict, summary: TaskSpaceResults, path: Path, variant: str = ""
+    trajectories: dict,
+    summary: TaskSpaceResults,
+    path: Path,
+    variant: str = "",
+    shown: tuple[str, ...] = FIG5_METHODS,
 ) -> list[str] | None:
-    """Fig. 5: the elbow's q and dq for naive (2x, 20x dt) and Algorithm 3 (2x dt).
+    """Fig. 5: the elbow's q and dq for ``shown`` (the paper's: naive (2x, 20x dt) and
+    Algorithm 3 (2x dt)).
 
     Left column: the whole run; right column: around the first contact with the lower limit.
     ``variant="@acceleration"`` draws the runs with the acceleration held over each step
@@ -165,8 +170,8 @@ def figure_5(
         for key, value in trajectories.items()
         if "/" in key and (key[: key.index("/")].endswith(variant) if variant else "@" not in key)
     }
-    present = [m for m in FIG5_METHODS if f"{m}/t_sub" in trajectories or f"{m}/t" in trajectories]
-    absent = [m for m in FIG5_METHODS if m not in present]
+    present = [m for m in shown if f"{m}/t_sub" in trajectories or f"{m}/t" in trajectories]
+    absent = [m for m in shown if m not in present]
     if not present:
         return None
     fig, axes = new_figure(width=11.0, height=6.0, nrows=2, ncols=2, sharex="col")
@@ -219,3 +224,53 @@ def figure_5(
     axes[1, 0].legend(loc="lower right", fontsize=8)
     save(fig, path)
     return absent
+
+
+def figure_4_errors(
+    trajectories: dict, summary: JointSpaceResults, path: Path, joint: int = 0
+) -> list[str] | None:
+    """Fig. 4 with acceleration errors: the first joint's position in continuous time (each
+    piece's parabola) over the whole run, and its distance to ``q_max`` near the limit, for
+    every method of ``summary.acceleration_errors``. Returns the methods without a
+    trajectory, or ``None`` if none has one."""
+    run = summary.acceleration_errors
+    if run is None:
+        return None
+    keys = {m: f"{m}@errors" for m in run.methods}
+    present = [m for m, key in keys.items() if f"{key}/q_sub" in trajectories]
+    if not present:
+        return None
+    q_max = summary.parameters.get("limits", {}).get("q_max", [None])[joint]
+    fig, axes = new_figure(width=11.0, height=4.2, ncols=2)
+    for method in present:
+        key = keys[method]
+        q_sub = trajectories[f"{key}/q_sub"][:, joint]
+        dq_sub = trajectories[f"{key}/dq_sub"][:, joint]
+        ddq_sub = trajectories[f"{key}/ddq_sub"][:, joint]
+        t = trajectories[f"{key}/t"]
+        t_sub = np.linspace(t[0], t[-1], len(q_sub))
+        tc, qc = continuous_position(t_sub, q_sub, dq_sub, ddq_sub)
+        gap = run.methods[method].get("first_joint_gap")
+        label = f"{method}: closest approach {gap:.2g} rad" if gap is not None else method
+        style = {"color": method_color(method), "lw": 1.3}
+        axes[0].plot(tc, qc, label=label, **style)
+        if q_max is not None:
+            axes[1].plot(tc, 1e3 * (qc - q_max), **style)
+    if q_max is not None:
+        axes[0].axhline(q_max, label=f"q_max {q_max:g} rad", **LIMIT_STYLE)
+        axes[1].axhline(0.0, **LIMIT_STYLE)
+        axes[1].set_ylim(-3.0, 1.0)
+        axes[1].set_ylabel("q - q_max [mrad]")
+    axes[0].set_ylabel("q [rad]")
+    for ax in axes:
+        ax.set_xlabel("time [s]")
+        ax.grid(alpha=0.3)
+    bound = run.bound[joint] if joint < len(run.bound) else float("nan")
+    axes[0].set_title(
+        f"Fig. 4 with errors |e(t)| <= {bound:g} rad/s$^2$ ({run.pieces} pieces per step)",
+        fontsize=9,
+    )
+    axes[1].set_title("near the limit (above 0: violated)", fontsize=9)
+    axes[0].legend(loc="lower right", fontsize=8)
+    save(fig, path)
+    return [m for m in run.methods if m not in present]

@@ -23,6 +23,7 @@ from . import (
     outside_11,
     overview,
     performance,
+    robustness,
 )
 from .context import Context
 
@@ -37,6 +38,7 @@ SECTIONS: tuple[Callable[[Context], Section], ...] = (
     horizon.section,
     outside_11.section,
     baselines.section,
+    robustness.section,
     claims.section,
     algorithm4.section,
     performance.section,
