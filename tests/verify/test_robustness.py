@@ -98,7 +98,7 @@ def test_robust_survives_five_percent_where_viability_does_not(survived):
 
 def test_format_survival_names_every_method(survived, cost):
     text = survival.format_survival(survived)
-    assert "robust_viability" in text and ">= 5.0%" in text
+    assert "robust_viability" in text and ">= 5%" in text
     assert len(robustness_cost.format_cost(cost).splitlines()) == 2 + len(cost.errors)
 
 
@@ -153,6 +153,6 @@ def test_section_renders_the_studies(tmp_path, cost, survived):
     shown = tables(section)
     assert len(shown["E / ddq_max"].rows) == len(cost.errors)
     rows = {r[0]: r for r in shown["method"].rows}
-    assert rows["viability"][2] == "5.0 %"  # fails at
-    assert rows["robust_viability"][1].startswith(">= 5.0 %")
+    assert rows["viability"][2] == "5 %"  # fails at
+    assert rows["robust_viability"][1].startswith(">= 5 %")
     assert (tmp_path / "robustness_cost.png").is_file()

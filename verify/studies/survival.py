@@ -127,7 +127,7 @@ def format_survival(study: SurvivalStudy) -> str:
     """The printed table: per method, the largest ``E`` survived and the first that fails."""
 
     def pct(value: float | None, none: str) -> str:
-        return none if value is None else f"{value:.1%}"
+        return none if value is None else f"{100 * value:.3g}%"
 
     lines = [
         f"largest E survived in the Fig. 4 loop ({study.duration:g} s, seeds {study.seeds}, "

@@ -294,20 +294,28 @@ def _cost(ctx: Context, section: Section) -> None:
             "median and is unsafe where it admits an acceleration the robust bounds exclude: "
             "it ignores that braking is reduced by E.",
         ),
-        Figure(ctx.ref(name), "Share of Algorithm 3's interval given up, against E."),
+        Figure(
+            ctx.ref(name),
+            "Share of Algorithm 3's interval given up against E (median over all states, 90th "
+            "percentile over the states of K_E), the states outside K_E and the states where "
+            "tightening by E is unsafe.",
+        ),
     )
 
 
 def _cost_figure(path: Path, cost: RobustnessCost) -> None:
-    """Median and 90th percentile given up, and the heuristic's unsafe share, against E."""
+    """Median given up (all states) and its 90th percentile in ``K_E``, the heuristic's
+    unsafe share and the states outside ``K_E``, against E."""
     fig, ax = new_figure(width=7.0, height=3.8)
     x = [100.0 * e.fraction for e in cost.errors]
     robust, tight = method_color("robust_viability"), method_color("tightened_viability")
-    ax.plot(x, [100 * e.robust.median for e in cost.errors], "o-", color=robust, label="robust")
-    ax.plot(x, [100 * e.robust.p90 for e in cost.errors], "o:", color=robust, label="robust p90")
-    ax.plot(
-        x, [100 * e.tightened.median for e in cost.errors], "s-", color=tight, label="tighten by E"
-    )
+    for share, marker, color, label in (
+        (lambda e: e.robust.median, "o-", robust, "robust: median given up"),
+        (lambda e: e.robust.p90_in_robust_kernel, "o:", robust, "robust: p90 in K_E"),
+        (lambda e: e.tightened.median, "s-", tight, "tighten by E: median given up"),
+        (lambda e: e.tightened.p90_in_robust_kernel, "s:", tight, "tighten by E: p90 in K_E"),
+    ):
+        ax.plot(x, [100 * share(e) for e in cost.errors], marker, color=color, label=label)
     ax.plot(
         x,
         [100 * e.tightened_unsafe for e in cost.errors],
@@ -329,6 +337,12 @@ def _cost_figure(path: Path, cost: RobustnessCost) -> None:
     save(fig, path)
 
 
+def _share(value: float | None) -> str:
+    """A fraction of ``ddq_max`` as a percentage with three significant digits (bisection
+    resolves fractions of a percent)."""
+    return ABSENT if value is None else f"{100.0 * value:.3g} %"
+
+
 def _survival(ctx: Context, section: Section) -> None:
     survival: SurvivalStudy | None = ctx.inputs.survival
     if survival is None:
@@ -340,10 +354,10 @@ def _survival(ctx: Context, section: Section) -> None:
         if m.survived is None:
             survived = "none (fails at E = 0)"
         else:
-            survived = percent(m.survived)
+            survived = _share(m.survived)
             if m.failed is None and m.survived == last:
                 survived = f">= {survived} (the largest tested)"
-        rows.append([method, survived, percent(m.failed), str(len(m.trials))])
+        rows.append([method, survived, _share(m.failed), str(len(m.trials))])
     section.add(
         Table(
             ["method", "survives E up to (of ddq_max)", "fails at", "runs"],
