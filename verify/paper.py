@@ -383,7 +383,8 @@ def _fig5_robust(e: Evidence) -> Judgement:
         return "no robust method in the run", None
     parts: list[str] = []
     verdicts: list[bool | None] = []
-    reference = [ts.metric(n, "final_ee_error") for n in ("viability_x2", "viability")]
+    nominal = [ts.metric(n, "final_ee_error") for n in ("viability_x2", "viability")]
+    reference = None if None in nominal else max(nominal)
     for name in robust:
         m = ts.methods[name]
         if "error" in m:
@@ -391,17 +392,28 @@ def _fig5_robust(e: Evidence) -> Judgement:
             verdicts.append(None)
             continue
         violation = max(m["max_position_violation"], m["max_velocity_violation"])
-        impact = m.get("elbow_impact_velocity") or 0.0
+        measured_impact = m.get("elbow_impact_velocity")
+        impact = measured_impact or 0.0
         ee = m["final_ee_error"]
+        contact = (
+            "the elbow never reaches its limit"
+            if measured_impact is None
+            else f"elbow impact {num(measured_impact)} rad/s"
+        )
         parts.append(
-            f"{name}: max violation {num(violation)}, elbow impact {num(impact)} rad/s, "
-            f"final pose error {num(ee)}"
+            f"{name}: max violation {num(violation)}, {contact}, final pose error {num(ee)}"
         )
-        close = None not in reference and ee <= ROBUST_EE_ERROR_RATIO * max(reference)
+        if reference is None:  # nothing to compare the end effector with
+            verdicts.append(None)
+            continue
         verdicts.append(
-            violation <= ROBUST_VIOLATION_TOLERANCE and impact <= ROBUST_IMPACT_SPEED and close
+            violation <= ROBUST_VIOLATION_TOLERANCE
+            and impact <= ROBUST_IMPACT_SPEED
+            and ee <= ROBUST_EE_ERROR_RATIO * reference
         )
-    text = "; ".join(parts) + f" (nominal viability: final pose error {num(max(reference))})"
+    text = "; ".join(parts) + (
+        f" (the larger final pose error of viability_x2 and viability: {num(reference)})"
+    )
     return text + _quick(ts), None if None in verdicts else all(verdicts)
 
 

@@ -216,3 +216,12 @@ def test_fig5_robust_rule(robust, verdict):
     torque = {"viability_x2": nominal, "viability": nominal, "robust_viability": robust}
     evidence = paper.Evidence(task_space=task_space_results(torque, {}))
     assert robust_verdicts(evidence)[1] == verdict
+
+
+def test_fig5_robust_rule_without_the_nominal_runs_is_not_measured():
+    evidence = paper.Evidence(
+        task_space=task_space_results({"robust_viability": robust_fig5()}, {})
+    )
+    assert robust_verdicts(evidence)[1] == "not measured"
+    judged = [v for v in paper.judge_claims(evidence) if v.where.startswith("VI")][1]
+    assert "never reaches its limit" in judged.ours
