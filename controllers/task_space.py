@@ -189,6 +189,10 @@ class TaskSpaceStep:
         status: cvxpy status, or the error when the QP failed.
         fallback: Whether the QP failed and the fallback torque was applied.
         seconds: Wall time from the bounds to the torque.
+        acc_error: Per joint, the acceleration error the bounds protect against (robust
+            providers; ``None`` otherwise).
+        lowered: Per joint, where a robust provider had no robust kernel for the error and
+            lowered it (``None`` for the other providers).
     """
 
     tau: np.ndarray
@@ -200,6 +204,8 @@ class TaskSpaceStep:
     status: str
     fallback: bool
     seconds: float
+    acc_error: np.ndarray | None = None
+    lowered: np.ndarray | None = None
 
 
 class TaskSpaceController:
@@ -293,4 +299,6 @@ class TaskSpaceController:
             status=status,
             fallback=fallback,
             seconds=time.perf_counter() - start,
+            acc_error=bounds.acc_error,
+            lowered=bounds.lowered,
         )

@@ -52,6 +52,14 @@ NUMBER_TOLERANCE = 0.25
 #: "Suitable for high-frequency control": the budget of a 1 kHz loop [s].
 CONTROL_PERIOD = 1e-3
 
+#: Robust bounds (the paper's future work, Section VI): the largest violation counted as none
+#: with the torque held (the QP solver's tolerance scale, in the units of the limit), the
+#: elbow speed counted as no impact [rad/s], and how much farther from its target than the
+#: nominal Algorithm 3 the end effector may end (relative).
+ROBUST_VIOLATION_TOLERANCE = 1e-9
+ROBUST_IMPACT_SPEED = 0.01
+ROBUST_EE_ERROR_RATIO = 1.1
+
 NAIVE_LARGER = tuple(f"naive_x{m}" for m in FIG4_DT_MULTIPLES)
 VIABILITY_ALL = ("viability", *(f"viability_x{m}" for m in FIG4_DT_MULTIPLES))
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
@@ -340,6 +348,75 @@ def _pose_reached(e: Evidence) -> Judgement:
     )
 
 
+# -- robust bounds (Section VI, future work) -------------------------------------------------
+
+
+def _fig4_with_errors(e: Evidence) -> Judgement:
+    js = e.joint_space
+    run = js.acceleration_errors if js is not None else None
+    if run is None:
+        return None
+    methods = run.methods
+    nominal = [n for n in methods if not n.startswith("robust")]
+    robust = [n for n in methods if n.startswith("robust")]
+
+    def worst(name: str) -> float:
+        return max(methods[name].get(k) or 0.0 for k in VIOLATIONS[:2])
+
+    ran = [n for n in methods if "error" not in methods[n]]
+    text = (
+        f"|e| <= {num(run.bound[0])} rad/s^2 ({run.pieces} random pieces per step): "
+        + ", ".join(f"{n} max violation {num(worst(n))}" for n in ran)
+        + _quick(js)
+    )
+    if not nominal or not robust or len(ran) < len(methods):
+        return text, None
+    return text, worst("viability") > 0.0 and all(worst(n) == 0.0 for n in robust)
+
+
+def _fig5_robust(e: Evidence) -> Judgement:
+    ts = e.task_space
+    if ts is None:
+        return None
+    robust = ts.robust_methods()
+    if not robust:
+        return "no robust method in the run", None
+    parts: list[str] = []
+    verdicts: list[bool | None] = []
+    nominal = [ts.metric(n, "final_ee_error") for n in ("viability_x2", "viability")]
+    reference = None if None in nominal else max(nominal)
+    for name in robust:
+        m = ts.methods[name]
+        if "error" in m:
+            parts.append(f"{name}: {m['error']}")
+            verdicts.append(None)
+            continue
+        violation = max(m["max_position_violation"], m["max_velocity_violation"])
+        measured_impact = m.get("elbow_impact_velocity")
+        impact = measured_impact or 0.0
+        ee = m["final_ee_error"]
+        contact = (
+            "the elbow never reaches its limit"
+            if measured_impact is None
+            else f"elbow impact {num(measured_impact)} rad/s"
+        )
+        parts.append(
+            f"{name}: max violation {num(violation)}, {contact}, final pose error {num(ee)}"
+        )
+        if reference is None:  # nothing to compare the end effector with
+            verdicts.append(None)
+            continue
+        verdicts.append(
+            violation <= ROBUST_VIOLATION_TOLERANCE
+            and impact <= ROBUST_IMPACT_SPEED
+            and ee <= ROBUST_EE_ERROR_RATIO * reference
+        )
+    text = "; ".join(parts) + (
+        f" (the larger final pose error of viability_x2 and viability: {num(reference)})"
+    )
+    return text + _quick(ts), None if None in verdicts else all(verdicts)
+
+
 # -- Algorithm 4 and efficiency --------------------------------------------------------------
 
 
@@ -512,6 +589,23 @@ CLAIMS: tuple[Claim, ...] = (
         "reached",
         TS,
         _pose_reached,
+    ),
+    Claim(
+        "VI (future work)",
+        "robust bounds, Fig. 4 with acceleration errors |e| <= 5 % of ddq_max: the nominal "
+        "Algorithm 3 violates the limit, the robust bounds do not",
+        "-",
+        JS,
+        _fig4_with_errors,
+    ),
+    Claim(
+        "VI (future work)",
+        "robust bounds, Fig. 5 with the torque held: no position or velocity violation "
+        f"(<= {ROBUST_VIOLATION_TOLERANCE:g}), elbow impact <= {ROBUST_IMPACT_SPEED:g} rad/s, "
+        "the end effector as close to its target as with the nominal bounds",
+        "-",
+        TS,
+        _fig5_robust,
     ),
     Claim(
         "V-B",

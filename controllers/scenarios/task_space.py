@@ -35,7 +35,10 @@ leaves open, made here:
   paper's three methods also run with the acceleration held instead
   (``acceleration_hold`` in the JSON), which makes Section IV's approximation "constant
   torque gives constant acceleration" exact: the difference between both runs is the
-  effect of that approximation, not of the bounds.
+  effect of that approximation, not of the bounds;
+* robust methods (``robust_viability``, ``robust_viability_x2``): the robust bounds against
+  the drift of the held torque, with the per-step drift bound; the choices and their
+  measurements are in :mod:`controllers.scenarios.task_space_robust`.
 
 Algorithm 4 runs through :mod:`controllers.scenarios.algorithm4`. ``quick`` uses 50 000
 samples and a 1.5 s horizon (the elbow reaches its limit at about 0.7 s); the code path is
@@ -59,17 +62,27 @@ from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from ..task_space import TaskSpaceController, TaskSpaceGains, TaskSpaceStep
+from ..torque_drift import DriftEstimate
 from .algorithm4 import (
     N_SAMPLES,
     QUICK_N_SAMPLES,
+    SEED,
     TORQUE_LIMIT_OVERRIDES,
     algorithm4,
     algorithm4_summary,
     torque_limits,
 )
 from .outputs import ScenarioOutput, format_number
+from .task_space_robust import (
+    ROBUST_METHODS,
+    drift_errors,
+    drift_estimate,
+    drift_summary,
+    format_drift,
+    robust_metrics,
+)
 
-METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking")
+METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking", *ROBUST_METHODS)
 DT = 0.01
 GAINS = TaskSpaceGains(kp=10.0, kd=2.0 * math.sqrt(10.0), w=1e-3)
 FRAME = "right_gripper"
@@ -91,10 +104,12 @@ def lower_impact_velocity(q, dq, ddq, dt, q_limit: float) -> float | None:
 
 @dataclass(frozen=True)
 class TaskSpaceRun:
-    """One simulated method: the trajectory and the controller's per-step records."""
+    """One simulated method: the trajectory, the controller's per-step records and the time
+    step its bounds were computed with."""
 
     trajectory: TorqueTrajectory
     steps: tuple[TaskSpaceStep, ...]
+    bounds_dt: float
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Numeric fields by name, for ``np.savez``."""
@@ -130,6 +145,9 @@ class TaskSpaceScenario:
         duration: Simulated time [s].
         methods: Bounds methods to compare.
         algorithm4_from_cache: Whether ``algorithm4`` was read from the cache.
+        drift: The held-torque drift estimate of the robust methods (over Algorithm 4's
+            box and ``dt``).
+        drift_from_cache: Whether ``drift`` was read from the cache.
     """
 
     model: pin.Model
@@ -142,6 +160,15 @@ class TaskSpaceScenario:
     duration: float = DURATION
     methods: tuple[str, ...] = METHODS
     algorithm4_from_cache: bool = False
+    drift: DriftEstimate | None = None
+    drift_from_cache: bool = False
+
+    @property
+    def held_torque_drift(self) -> DriftEstimate:
+        """``drift``, which the robust methods need."""
+        if self.drift is None:
+            raise ValueError("the robust methods need the scenario's drift estimate")
+        return self.drift
 
     @property
     def n_steps(self) -> int:
@@ -166,8 +193,13 @@ class TaskSpaceScenario:
         return pin.log6(data.oMf[self.model.getFrameId(FRAME)].actInv(self.target())).vector
 
     def controller(self, method: str) -> TaskSpaceController:
-        """The controller (33)-(34) with ``method``'s bounds."""
-        bounds = bounds_provider(method, self.limits, self.dt)
+        """The controller (33)-(34) with ``method``'s bounds (robust: against the drift)."""
+        errors = (
+            drift_errors(self.model, self.held_torque_drift)
+            if method.startswith("robust")
+            else None
+        )
+        bounds = bounds_provider(method, self.limits, self.dt, errors)
         return TaskSpaceController(
             self.model, FRAME, self.target(), self.q_desired, self.tau_max, bounds, GAINS
         )
@@ -183,7 +215,7 @@ class TaskSpaceScenario:
 
         simulator = TorqueSimulator(self.model, self.dt, N_SUBSTEPS, hold)
         trajectory = rollout(simulator, policy, self.q0, np.zeros(self.model.nv), self.n_steps)
-        return TaskSpaceRun(trajectory, tuple(steps))
+        return TaskSpaceRun(trajectory, tuple(steps), controller.bounds.dt)
 
     def metrics(self, run: TaskSpaceRun) -> dict:
         """Continuous-time violations, the elbow's impact and the end-effector error."""
@@ -217,6 +249,8 @@ class TaskSpaceScenario:
             "solver_failures": sum(s.fallback for s in run.steps),
             "step_time_median_ms": 1e3 * float(np.median(step_time)),
             "step_time_p90_ms": 1e3 * float(np.percentile(step_time, 90)),
+            "elbow_gap": float(low.min() - limits.q_min[e]),
+            **robust_metrics(self, run),
         }
 
 
@@ -227,8 +261,11 @@ def fig5_scenario(quick: bool = False, cache_dir=None) -> TaskSpaceScenario:
     result, cached = algorithm4(model, tau_max, QUICK_N_SAMPLES if quick else N_SAMPLES, cache_dir)
     if result.empty.any():
         raise ValueError(f"Algorithm 4 interval empty at joints {result.empty_joints}")
+    drift, drift_cached = drift_estimate(model, result.lb, result.ub, DT, quick, SEED, cache_dir)
     return TaskSpaceScenario(
         model=model,
+        drift=drift,
+        drift_from_cache=drift_cached,
         limits=arm_limits(model, result.ub, result.lb),
         tau_max=tau_max,
         algorithm4=result,
@@ -301,6 +338,7 @@ def run(quick: bool = False, cache_dir=None) -> ScenarioOutput:
             "used": algorithm4_summary(scenario.algorithm4, scenario.algorithm4_from_cache),
             "urdf_effort_limits": algorithm4_summary(urdf, urdf_cached),
         },
+        "drift": drift_summary(scenario),
         "acceleration_hold": {
             "note": "the same controllers with the acceleration aba(q_k, dq_k, tau_k) held over "
             "each step (Section IV's approximation) instead of the torque",
@@ -345,4 +383,4 @@ def format_summary(summary: dict) -> str:
             f"Algorithm 4 ({label}): N={entry['samples']}, {entry['seconds']:.2f} s"
             f"{' (cached)' if entry['from_cache'] else ''}, empty: {entry['empty_joints'] or '-'}"
         )
-    return "\n".join(lines)
+    return "\n".join([*lines, *format_drift(summary)])

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from verify.artifacts import registry
-from verify.artifacts.base import Artifact
+from verify.artifacts.base import OMIT_NONE, Artifact, dataclass_from_plain
 
 
 @dataclass(frozen=True)
@@ -29,13 +29,32 @@ class ScenarioResults(Artifact):
         """``methods[method][key]``, ``None`` where the method did not run or failed."""
         return self.methods.get(method, {}).get(key)
 
+    def robust_methods(self) -> list[str]:
+        """The robust providers among the methods (names starting with ``robust``)."""
+        return [name for name in self.methods if name.startswith("robust")]
+
+
+@dataclass(frozen=True)
+class AccelerationErrorRun:
+    """Fig. 4 with random acceleration errors ``|e(t)| <= bound`` (per joint), piecewise
+    constant over ``pieces`` pieces of each step, seeded; ``methods`` as in
+    :class:`ScenarioResults`, plus ``first_joint_gap`` (negative: beyond ``q_max``)."""
+
+    bound: list[float]
+    pieces: int
+    seed: int
+    methods: dict[str, dict[str, Any]]
+
 
 @dataclass(frozen=True)
 class JointSpaceResults(ScenarioResults):
-    """Fig. 4: the joint-space acceleration controller (31)-(32)."""
+    """Fig. 4: the joint-space acceleration controller (31)-(32), and the same loop with
+    acceleration errors (nominal against robust bounds)."""
 
     SPEC = registry.JOINT_SPACE
     TRAJECTORIES = registry.JOINT_SPACE_TRAJECTORIES
+
+    acceleration_errors: AccelerationErrorRun | None = field(default=None, metadata=OMIT_NONE)
 
 
 @dataclass(frozen=True)
@@ -64,11 +83,61 @@ class AccelerationHold:
 
 
 @dataclass(frozen=True)
+class HeldTorqueDriftEstimate:
+    """The bound on the acceleration drift of a torque held over one step, per joint by name
+    [rad/s^2]: first order over Algorithm 4's box, the sampled remainder (inflated by
+    ``inflation``), their box-wide sum ``offline_bound``, the braking capability
+    ``min(|ddq_min|, ddq_max)`` and whether a robust kernel exists for ``offline_bound``."""
+
+    model: str
+    inflation: float
+    remainder_bound: dict[str, float]
+    first_order_box_wide: dict[str, float]
+    offline_bound: dict[str, float]
+    braking_capability: dict[str, float]
+    offline_kernel_exists: dict[str, bool]
+    samples: int
+    seed: int
+    seconds: float
+    from_cache: bool
+
+
+@dataclass(frozen=True)
+class RobustDrift:
+    """What a robust method of Fig. 5 measured, per joint by name: the largest per-step drift
+    bound ``E(q, dq)``, the largest error its bounds used, the steps where it was lowered
+    (no robust kernel for ``E``), the drift measured on the simulated steps and its largest
+    ratio to the ``E`` used; and the elbow's closest approach and final margin [rad]."""
+
+    drift_bound_max: dict[str, float]
+    acc_error_max: dict[str, float]
+    lowered_error_steps: dict[str, int]
+    measured_drift_max: dict[str, float]
+    measured_drift_ratio_max: dict[str, float]
+    elbow_gap: float
+    elbow_margin: float
+
+    @property
+    def lowered_joints(self) -> list[str]:
+        """Joints whose error was lowered on at least one step."""
+        return [name for name, steps in self.lowered_error_steps.items() if steps > 0]
+
+
+@dataclass(frozen=True)
 class TaskSpaceResults(ScenarioResults):
-    """Fig. 5: the task-space inverse-dynamics controller (33)-(34), torque held per step."""
+    """Fig. 5: the task-space inverse-dynamics controller (33)-(34), torque held per step;
+    the robust methods against the held torque's drift (:meth:`robust_drift`)."""
 
     SPEC = registry.TASK_SPACE
     TRAJECTORIES = registry.TASK_SPACE_TRAJECTORIES
 
     algorithm4: dict[str, Algorithm4Run] = field(default_factory=dict)
     acceleration_hold: AccelerationHold | None = None
+    drift: HeldTorqueDriftEstimate | None = field(default=None, metadata=OMIT_NONE)
+
+    def robust_drift(self, method: str) -> RobustDrift | None:
+        """The drift measurements of a robust ``method`` (``None``: absent or failed)."""
+        entry = self.methods.get(method, {})
+        if "drift_bound_max" not in entry:
+            return None
+        return dataclass_from_plain(RobustDrift, entry, f"{self.SPEC.file}.methods.{method}")
