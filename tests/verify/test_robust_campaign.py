@@ -274,12 +274,9 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
 def test_elbow_drift_covers_the_drift_module_estimate(tmp_path):
     """The Fig. 5 elbow's E is at least the per-step drift bound along the Fig. 5 run, and
     its ddq_max at most the elbow's Algorithm 4 braking capability, both by the scenario."""
-    pytest.importorskip(
-        "controllers.torque_drift", reason="controllers.torque_drift comes with branch drift"
-    )
     from controllers.scenarios import task_space
 
-    summary = task_space.run(tmp_path, quick=True)
+    summary = task_space.run(quick=True, cache_dir=tmp_path).summary
     drift = summary["methods"]["robust_viability"]["drift_bound_max"]["right_e1"]
     assert drift <= FIG5_ELBOW_DRIFT
     box = summary["algorithm4"]["used"]
