@@ -12,7 +12,7 @@ joint's closest approach to its upper limit (negative: beyond it).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -30,8 +30,35 @@ from ..simulation import (
 )
 from .outputs import format_number
 
-if TYPE_CHECKING:
-    from .joint_space import JointSpaceScenario
+
+class Fig4Setup(Protocol):
+    """What this run needs of a :class:`~controllers.scenarios.joint_space.JointSpaceScenario`
+    (named structurally, so that the scenario module can call this one without a cycle)."""
+
+    @property
+    def limits(self) -> JointLimits: ...
+
+    @property
+    def q0(self) -> np.ndarray: ...
+
+    @property
+    def q_ref(self) -> np.ndarray: ...
+
+    @property
+    def dq0(self) -> np.ndarray | None: ...
+
+    @property
+    def dt(self) -> float: ...
+
+    @property
+    def kp(self) -> float: ...
+
+    @property
+    def kd(self) -> float: ...
+
+    @property
+    def n_steps(self) -> int: ...
+
 
 #: ``E`` as a fraction of ``ddq_max``, pieces per step, seed, and the methods compared.
 ERROR_FRACTION = 0.05
@@ -46,7 +73,7 @@ def fig4_errors(limits: JointLimits) -> AccelerationErrors:
 
 
 def simulate_with_errors(
-    scenario: JointSpaceScenario, method: str, errors: AccelerationErrors
+    scenario: Fig4Setup, method: str, errors: AccelerationErrors
 ) -> Trajectory:
     """Run ``scenario`` with ``method``'s bounds under ``errors``; a robust method (name
     starting with ``robust``) protects against their bound."""
@@ -61,7 +88,7 @@ def simulate_with_errors(
     return simulate(controller, scenario.q0, scenario.dq0, scenario.dt, scenario.n_steps, errors)
 
 
-def run_with_errors(scenario: JointSpaceScenario, arrays: dict) -> dict:
+def run_with_errors(scenario: Fig4Setup, arrays: dict) -> dict:
     """:data:`ERROR_METHODS` under :func:`fig4_errors`: metrics per method (or its error),
     trajectories into ``arrays`` as ``f"{method}@errors/{field}"``."""
     errors = fig4_errors(scenario.limits)

@@ -57,7 +57,7 @@ from core import JointLimits
 from core.torque import TorqueAccBounds
 
 from ..bounds import bounds_provider, parse_method
-from ..dynamics_simulation import TorqueSimulator, TorqueTrajectory, rollout
+from ..dynamics_simulation import TorqueSimulator, rollout
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
@@ -72,7 +72,7 @@ from .algorithm4 import (
     algorithm4_summary,
     torque_limits,
 )
-from .outputs import ScenarioOutput, format_number
+from .outputs import ScenarioOutput, TaskSpaceRun, format_number
 from .task_space_robust import (
     ROBUST_METHODS,
     drift_errors,
@@ -100,34 +100,6 @@ def lower_impact_velocity(q, dq, ddq, dt, q_limit: float) -> float | None:
     """:func:`controllers.simulation.impact_velocity` at a lower limit, by mirroring q -> -q."""
     q, dq, ddq = (np.asarray(x, dtype=float) for x in (q, dq, ddq))
     return upper_impact_velocity(-q, -dq, -ddq, dt, -q_limit)
-
-
-@dataclass(frozen=True)
-class TaskSpaceRun:
-    """One simulated method: the trajectory, the controller's per-step records and the time
-    step its bounds were computed with."""
-
-    trajectory: TorqueTrajectory
-    steps: tuple[TaskSpaceStep, ...]
-    bounds_dt: float
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Numeric fields by name, for ``np.savez``."""
-        steps = self.steps
-        return {
-            "t": self.trajectory.t,
-            "q": self.trajectory.q,
-            "dq": self.trajectory.dq,
-            "ddq": np.array([step.ddq for step in steps]),
-            "tau": self.trajectory.tau,
-            "ee_error": np.array([step.ee_error for step in steps]),
-            "lb": np.array([step.lb for step in steps]),
-            "ub": np.array([step.ub for step in steps]),
-            "step_time": np.array([step.seconds for step in steps]),
-            "t_sub": self.trajectory.t_sub,
-            "q_sub": self.trajectory.q_sub,
-            "dq_sub": self.trajectory.dq_sub,
-        }
 
 
 @dataclass(frozen=True)

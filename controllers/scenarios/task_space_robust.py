@@ -34,7 +34,7 @@ measurements this module reports:
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -44,10 +44,32 @@ import core
 from ..bounds import admissible_errors
 from ..robot import arm_joint_names
 from ..torque_drift import INFLATION, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
-from .outputs import format_number
+from .outputs import TaskSpaceRun, format_number
 
-if TYPE_CHECKING:
-    from .task_space import TaskSpaceRun, TaskSpaceScenario
+
+class RobustSetup(Protocol):
+    """What these measurements need of a
+    :class:`~controllers.scenarios.task_space.TaskSpaceScenario` (named structurally, so that
+    the scenario module can call this one without a cycle)."""
+
+    @property
+    def model(self) -> pin.Model: ...
+
+    @property
+    def limits(self) -> core.JointLimits: ...
+
+    @property
+    def dt(self) -> float: ...
+
+    @property
+    def elbow(self) -> int: ...
+
+    @property
+    def held_torque_drift(self) -> DriftEstimate: ...
+
+    @property
+    def drift_from_cache(self) -> bool: ...
+
 
 #: The robust methods of the scenario (names starting with ``robust``).
 ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
@@ -74,7 +96,7 @@ def _by_name(values) -> dict:
     return dict(zip(arm_joint_names("right"), np.asarray(values).tolist(), strict=True))
 
 
-def measured_drift(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> np.ndarray:
+def measured_drift(scenario: RobustSetup, run: TaskSpaceRun) -> np.ndarray:
     """Per step and joint, ``max |aba(q(t), dq(t), tau_k) - ddq_k|`` over the step's
     sub-step instants (both ends included): the drift that actually occurred."""
     model, trajectory = scenario.model, run.trajectory
@@ -93,7 +115,7 @@ def measured_drift(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> np.ndarray
     return drift
 
 
-def robust_metrics(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> dict:
+def robust_metrics(scenario: RobustSetup, run: TaskSpaceRun) -> dict:
     """For a robust method, per joint: the largest ``E(q, dq)`` of the run
     (``drift_bound_max``), the largest the bounds used (``acc_error_max``), the steps where it
     was lowered, the measured drift and its ratio to the ``E`` used; and the elbow's margin
@@ -117,7 +139,7 @@ def robust_metrics(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> dict:
     }
 
 
-def drift_summary(scenario: TaskSpaceScenario) -> dict:
+def drift_summary(scenario: RobustSetup) -> dict:
     """The drift estimate per joint by name, the braking capabilities and, per joint,
     whether a robust kernel exists for the box-wide (offline) ``E`` (decided by the core)."""
     estimate, limits = scenario.held_torque_drift, scenario.limits
