@@ -272,8 +272,8 @@ class AccelerationBounds:
     Attributes:
         lb: Lower bounds, shape ``(*batch, n)``, finite, ``lb <= ub``.
         ub: Upper bounds.
-        incompatible: Where the provider's interval was empty (``lb > ub``) and
-            :func:`resolve_incompatible` replaced it by one point.
+        repaired: Where the provider's interval was empty (``lb > ub``) and
+            :func:`resolve_empty_bounds` replaced it by one point.
         acc_error: Per joint, the acceleration error bound ``E`` the bounds protect against
             (robust provider; ``None`` for the others).
         lowered: Per joint, where the robust provider found no robust kernel for ``E`` and
@@ -282,12 +282,12 @@ class AccelerationBounds:
 
     lb: np.ndarray
     ub: np.ndarray
-    incompatible: np.ndarray
+    repaired: np.ndarray
     acc_error: np.ndarray | None = None
     lowered: np.ndarray | None = None
 
 
-def resolve_incompatible(lb, ub, limits: JointLimits) -> AccelerationBounds:
+def resolve_empty_bounds(lb, ub, limits: JointLimits) -> AccelerationBounds:
     """Compatible bounds: :func:`core.resolve_empty_intervals` with the joints' limits."""
     return AccelerationBounds(*resolve_empty_intervals(lb, ub, limits.ddq_min, limits.ddq_max))
 
@@ -312,7 +312,7 @@ class BoundsProvider:
     _raw: RawBounds = field(repr=False, compare=False)
 
     def raw(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
-        """The method's own bounds, possibly incompatible (``lb > ub``)."""
+        """The method's own bounds, possibly an empty interval (``lb > ub``)."""
         return self._raw(q, dq)
 
     def with_info(self, q, dq) -> AccelerationBounds:
@@ -321,9 +321,9 @@ class BoundsProvider:
         if isinstance(self._raw, RobustViability):
             lb, ub, acc_error, lowered = self._raw.evaluate(q, dq)
             return replace(
-                resolve_incompatible(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
+                resolve_empty_bounds(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
             )
-        return resolve_incompatible(*self._raw(q, dq), self.limits)
+        return resolve_empty_bounds(*self._raw(q, dq), self.limits)
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         """Compatible bounds ``(lb, ub)``, each of the state's shape."""

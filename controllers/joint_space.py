@@ -44,14 +44,14 @@ class QPSolution:
     Attributes:
         ddq: The acceleration, inside ``[lb, ub]``.
         status: cvxpy status (``"optimal"``, ...) or ``"solver_error"``.
-        fallback: The solver failed and ``ddq`` is the safe action ``clip(ddq_d, lb, ub)``.
+        solver_failed: The solver failed and ``ddq`` is the safe action ``clip(ddq_d, lb, ub)``.
         residual: Largest distance of the solver's answer from the box, removed by
-            projecting it onto the box (0 when ``fallback``).
+            projecting it onto the box (0 when ``solver_failed``).
     """
 
     ddq: np.ndarray
     status: str
-    fallback: bool
+    solver_failed: bool
     residual: float
 
 
@@ -119,8 +119,8 @@ class JointSpaceController:
             solution.ddq,
             bounds.lb,
             bounds.ub,
-            bounds.incompatible,
+            bounds.repaired,
             solution.status,
-            solution.fallback,
+            solution.solver_failed,
             seconds,
         )

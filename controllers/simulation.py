@@ -49,18 +49,18 @@ class ControlStep:
         ddq: Commanded acceleration, applied constant over the step, shape ``(n,)``.
         lb: Acceleration lower bounds given to the QP (after the incompatibility rule).
         ub: Acceleration upper bounds.
-        incompatible: Per joint, whether the provider's bounds were incompatible.
+        repaired: Per joint, whether the provider's interval was empty and the policy replaced it.
         solver_status: The QP solver's status string.
-        fallback: Whether the solver failed and the controller applied its safe action.
+        solver_failed: Whether the solver failed and the controller applied its safe action.
         seconds: Wall time of the step (bounds + QP).
     """
 
     ddq: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
-    incompatible: np.ndarray
+    repaired: np.ndarray
     solver_status: str
-    fallback: bool
+    solver_failed: bool
     seconds: float
 
 
@@ -109,8 +109,8 @@ class Trajectory:
         ddq: Accelerations applied over each step, ``(N, n)``.
         lb: Acceleration lower bounds of each step, ``(N, n)``.
         ub: Acceleration upper bounds of each step, ``(N, n)``.
-        incompatible: Where the incompatibility rule fired, ``(N, n)``.
-        fallback: Steps where the QP failed and the safe action was used, ``(N,)``.
+        repaired: Where the empty-interval policy fired, ``(N, n)``.
+        solver_failed: Steps where the QP failed and the safe action was used, ``(N,)``.
         solver_status: Solver status of each step.
         step_time: Wall time of each control step [s], ``(N,)``.
         q_sub: Positions at the ``N pieces + 1`` piece boundaries (``q`` without errors).
@@ -126,8 +126,8 @@ class Trajectory:
     ddq: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
-    incompatible: np.ndarray
-    fallback: np.ndarray
+    repaired: np.ndarray
+    solver_failed: np.ndarray
     solver_status: tuple[str, ...]
     step_time: np.ndarray
     q_sub: np.ndarray
@@ -142,7 +142,7 @@ class Trajectory:
     def arrays(self) -> dict[str, np.ndarray]:
         """The numeric fields by name, for ``np.savez``."""
         names = (
-            *("t", "q", "dq", "ddq", "lb", "ub", "incompatible", "fallback", "step_time"),
+            *("t", "q", "dq", "ddq", "lb", "ub", "repaired", "solver_failed", "step_time"),
             *("q_sub", "dq_sub", "ddq_sub"),
         )
         return {name: getattr(self, name) for name in names}
@@ -178,15 +178,15 @@ def simulate(
     qs, dqs = np.empty((n_steps * pieces + 1, n)), np.empty((n_steps * pieces + 1, n))
     ddqs, lbs, ubs = (np.empty((n_steps, n)) for _ in range(3))
     applied = np.empty((n_steps * pieces, n))
-    incompatible = np.zeros((n_steps, n), dtype=bool)
-    fallback = np.zeros(n_steps, dtype=bool)
+    repaired = np.zeros((n_steps, n), dtype=bool)
+    solver_failed = np.zeros(n_steps, dtype=bool)
     step_time = np.empty(n_steps)
     statuses = []
     qs[0], dqs[0] = q, dq
     for k in range(n_steps):
         step = controller(q, dq)
-        ddqs[k], lbs[k], ubs[k], incompatible[k] = step.ddq, step.lb, step.ub, step.incompatible
-        fallback[k], step_time[k] = step.fallback, step.seconds
+        ddqs[k], lbs[k], ubs[k], repaired[k] = step.ddq, step.lb, step.ub, step.repaired
+        solver_failed[k], step_time[k] = step.solver_failed, step.seconds
         statuses.append(step.solver_status)
         for p in range(pieces):
             i = k * pieces + p
@@ -202,8 +202,8 @@ def simulate(
         ddqs,
         lbs,
         ubs,
-        incompatible,
-        fallback,
+        repaired,
+        solver_failed,
         tuple(statuses),
         step_time,
         qs,
@@ -302,7 +302,7 @@ def trajectory_metrics(trajectory: Trajectory, limits: JointLimits, impact_joint
 
     Returns a JSON-ready dict: ``max_position_violation``, ``max_velocity_violation``,
     ``max_acceleration_violation`` (continuous time, units of the limit, 0.0 if none),
-    ``steps_with_violation``, ``incompatible_bounds`` (joint-steps where the rule fired),
+    ``steps_with_violation``, ``repaired_bounds`` (joint-steps where the rule fired),
     ``acceleration_jumps`` (joint-steps where the acceleration changes by more than half its
     range ``(ddq_max - ddq_min) / 2``, the discontinuities of Fig. 4c),
     ``solver_failures``, ``solver_statuses``, ``step_time_median_ms``, ``step_time_p90_ms``
@@ -330,9 +330,9 @@ def trajectory_metrics(trajectory: Trajectory, limits: JointLimits, impact_joint
         "max_velocity_violation": float(velocity.max(initial=0.0)),
         "max_acceleration_violation": float(acceleration.max(initial=0.0)),
         "steps_with_violation": int(np.count_nonzero(violated)),
-        "incompatible_bounds": int(np.count_nonzero(trajectory.incompatible)),
+        "repaired_bounds": int(np.count_nonzero(trajectory.repaired)),
         "acceleration_jumps": int(np.count_nonzero(np.abs(np.diff(command, axis=0)) > half_range)),
-        "solver_failures": int(np.count_nonzero(trajectory.fallback)),
+        "solver_failures": int(np.count_nonzero(trajectory.solver_failed)),
         "solver_statuses": dict(zip(statuses.tolist(), counts.tolist(), strict=True)),
         "step_time_median_ms": 1e3 * float(np.median(trajectory.step_time)),
         "step_time_p90_ms": 1e3 * float(np.percentile(trajectory.step_time, 90)),

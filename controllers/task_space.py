@@ -181,13 +181,13 @@ class TaskSpaceStep:
 
     Attributes:
         tau: Torque to apply, within ``[-tau_max, tau_max]``.
-        ddq: The QP's acceleration (the fallback's when ``fallback``).
+        ddq: The QP's acceleration (the safe action's when ``solver_failed``).
         lb: Acceleration lower bounds given to the QP (after the incompatibility rule).
         ub: Acceleration upper bounds.
-        incompatible: Per joint, where the provider's interval was empty.
+        repaired: Per joint, where the provider's interval was empty.
         ee_error: ``log(H^-1 H_d)`` at the step's state.
         status: cvxpy status, or the error when the QP failed.
-        fallback: Whether the QP failed and the fallback torque was applied.
+        solver_failed: Whether the QP failed and the safe torque was applied.
         seconds: Wall time from the bounds to the torque.
         acc_error: Per joint, the acceleration error the bounds protect against (robust
             providers; ``None`` otherwise).
@@ -199,10 +199,10 @@ class TaskSpaceStep:
     ddq: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
-    incompatible: np.ndarray
+    repaired: np.ndarray
     ee_error: np.ndarray
     status: str
-    fallback: bool
+    solver_failed: bool
     seconds: float
     acc_error: np.ndarray | None = None
     lowered: np.ndarray | None = None
@@ -212,9 +212,9 @@ class TaskSpaceController:
     """(33)-(34) on a ``pinocchio.Model`` within the acceleration bounds of a provider.
 
     The applied torque is the QP's, clipped to ``[-tau_max, tau_max]`` (it is inside up to
-    the solver tolerance, and actuators saturate anyway). If the QP fails, the fallback is
+    the solver tolerance, and actuators saturate anyway). If the QP fails, the safe action is
     the postural acceleration projected on the bounds, ``a = clip(ddq_p, lb, ub)``, with
-    ``tau = clip(M a + h, -tau_max, tau_max)``; such steps are flagged ``fallback``.
+    ``tau = clip(M a + h, -tau_max, tau_max)``; such steps are flagged ``solver_failed``.
 
     Args:
         model: The robot.
@@ -285,19 +285,19 @@ class TaskSpaceController:
         problem = self.problem(q, dq, bounds.lb, bounds.ub)
         try:
             solution = self.qp.solve(problem)
-            tau, ddq, status, fallback = solution.tau, solution.ddq, solution.status, False
+            tau, ddq, status, solver_failed = solution.tau, solution.ddq, solution.status, False
         except (TaskSpaceQPError, cp.SolverError) as error:
             ddq = np.clip(problem.ddq_p, bounds.lb, bounds.ub)
-            tau, status, fallback = problem.mass @ ddq + problem.bias, str(error), True
+            tau, status, solver_failed = problem.mass @ ddq + problem.bias, str(error), True
         return TaskSpaceStep(
             tau=np.clip(tau, -self.tau_max, self.tau_max),
             ddq=ddq,
             lb=bounds.lb,
             ub=bounds.ub,
-            incompatible=bounds.incompatible,
+            repaired=bounds.repaired,
             ee_error=problem.ee_error,
             status=status,
-            fallback=fallback,
+            solver_failed=solver_failed,
             seconds=time.perf_counter() - start,
             acc_error=bounds.acc_error,
             lowered=bounds.lowered,

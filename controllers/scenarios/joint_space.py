@@ -230,7 +230,7 @@ def format_summary(summary: dict) -> str:
     """A compact table: one row per method."""
     header = (
         f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
-        f"{'incompatible':>13}{'solver fail':>12}{'median ms':>11}"
+        f"{'repaired':>13}{'solver fail':>12}{'median ms':>11}"
     )
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
     for name, m in summary["methods"].items():
@@ -239,7 +239,7 @@ def format_summary(summary: dict) -> str:
             continue
         lines.append(
             f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['incompatible_bounds']:>13d}"
+            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['repaired_bounds']:>13d}"
             f"{m['solver_failures']:>12d}{m['step_time_median_ms']:>11.3f}"
         )
     return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

@@ -10,7 +10,7 @@ from controllers.bounds import (
     METHODS,
     bounds_provider,
     parse_method,
-    resolve_incompatible,
+    resolve_empty_bounds,
 )
 from core import (
     ErrorBounds,
@@ -87,7 +87,7 @@ def test_baselines_pass_compatible_bounds_through_unchanged(name, function, mult
     np.testing.assert_array_equal(raw_lb, lb)
     np.testing.assert_array_equal(raw_ub, ub)
     bounds = provider.with_info(q, dq)
-    np.testing.assert_array_equal(bounds.incompatible, lb > ub)
+    np.testing.assert_array_equal(bounds.repaired, lb > ub)
     ok = lb <= ub
     np.testing.assert_array_equal(bounds.lb[ok], lb[ok])
     np.testing.assert_array_equal(bounds.ub[ok], ub[ok])
@@ -103,9 +103,9 @@ def test_viability_provider_is_algorithm_3_and_its_rule_is_the_core_policy(multi
     np.testing.assert_array_equal(lb, core_lb)
     np.testing.assert_array_equal(ub, core_ub)
     info = acc_bounds_with_info(q, dq, LIMITS, multiple * DT)
-    incompatible = provider.with_info(q, dq).incompatible
-    np.testing.assert_array_equal(incompatible, info.repaired)
-    assert incompatible.any(), "states outside V must reach the rule"
+    repaired = provider.with_info(q, dq).repaired
+    np.testing.assert_array_equal(repaired, info.repaired)
+    assert repaired.any(), "states outside V must reach the rule"
 
 
 def test_rule_fires_on_naive_bounds_that_cannot_stop_before_the_limit():
@@ -116,7 +116,7 @@ def test_rule_fires_on_naive_bounds_that_cannot_stop_before_the_limit():
     raw_lb, raw_ub = provider.raw(q, dq)
     assert raw_ub[0] == pytest.approx(-200.0) and raw_lb[0] == -12.0
     bounds = provider.with_info(q, dq)
-    np.testing.assert_array_equal(bounds.incompatible, [True, False, False])
+    np.testing.assert_array_equal(bounds.repaired, [True, False, False])
     assert bounds.lb[0] == bounds.ub[0] == -12.0  # full braking, acceleration limit held
     np.testing.assert_array_equal(bounds.lb[1:], raw_lb[1:])
 
@@ -125,10 +125,10 @@ def test_rule_is_the_midpoint_of_the_clipped_bounds():
     limits = JointLimits(-1.0, 1.0, 1.0, [10.0, 10.0, 10.0, 10.0])
     lb = np.array([3.0, 30.0, np.inf, -1.0])
     ub = np.array([-5.0, -30.0, -np.inf, 2.0])
-    bounds = resolve_incompatible(lb, ub, limits)
+    bounds = resolve_empty_bounds(lb, ub, limits)
     np.testing.assert_array_equal(bounds.lb, [-1.0, 0.0, 0.0, -1.0])
     np.testing.assert_array_equal(bounds.ub, [-1.0, 0.0, 0.0, 2.0])
-    np.testing.assert_array_equal(bounds.incompatible, [True, True, True, False])
+    np.testing.assert_array_equal(bounds.repaired, [True, True, True, False])
 
 
 def test_providers_broadcast_over_batches_of_any_joint_count():
@@ -147,7 +147,7 @@ def test_robust_provider_without_errors_is_the_viability_provider(multiple):
     for got, expected in zip(robust.raw(q, dq), nominal.raw(q, dq), strict=True):
         np.testing.assert_array_equal(got, expected)
     bounds, reference = robust.with_info(q, dq), nominal.with_info(q, dq)
-    for name in ("lb", "ub", "incompatible"):
+    for name in ("lb", "ub", "repaired"):
         np.testing.assert_array_equal(getattr(bounds, name), getattr(reference, name))
     assert not bounds.lowered.any() and not bounds.acc_error.any()
     assert reference.acc_error is None and reference.lowered is None

@@ -25,7 +25,7 @@ def test_qp_is_the_projection_onto_random_boxes(qp):
         ub = lb + rng.uniform(0.0, 10.0, 7) * (rng.random(7) > 0.2)  # some lb == ub
         desired = rng.normal(0.0, 30.0, 7)
         solution = qp.solve(desired, lb, ub)
-        assert solution.status == cp.OPTIMAL and not solution.fallback
+        assert solution.status == cp.OPTIMAL and not solution.solver_failed
         np.testing.assert_allclose(solution.ddq, np.clip(desired, lb, ub), atol=1e-6)
         assert (solution.ddq >= lb).all() and (solution.ddq <= ub).all()
         assert solution.residual < 1e-8
@@ -38,7 +38,7 @@ def test_solver_failure_falls_back_to_the_clipped_desired_acceleration(qp, monke
     monkeypatch.setattr(qp.problem, "solve", fail)
     desired, lb, ub = np.full(7, 30.0), np.full(7, -1.0), np.full(7, 2.0)
     solution = qp.solve(desired, lb, ub)
-    assert solution.fallback and solution.status == "solver_error"
+    assert solution.solver_failed and solution.status == "solver_error"
     np.testing.assert_array_equal(solution.ddq, ub)
 
 
@@ -55,7 +55,7 @@ def test_controller_step_tracks_within_the_bounds():
     step = controller(np.array([0.0, 0.5]), np.array([1.0, 0.0]))
     np.testing.assert_allclose(step.ddq, [12.0, -5.0], atol=1e-7)
     assert (step.lb <= step.ddq).all() and (step.ddq <= step.ub).all()
-    assert not step.incompatible.any() and not step.fallback and step.seconds > 0.0
+    assert not step.repaired.any() and not step.solver_failed and step.seconds > 0.0
 
 
 def test_controller_refuses_a_reference_of_the_wrong_size():

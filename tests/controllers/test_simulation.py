@@ -128,7 +128,7 @@ def test_simulate_records_the_trajectory_and_metrics_count_events():
     assert metrics["max_velocity_violation"] == pytest.approx(0.5)
     assert metrics["steps_with_violation"] == 5
     assert metrics["max_position_violation"] == 0.0
-    assert metrics["incompatible_bounds"] == 10 and metrics["solver_failures"] == 1
+    assert metrics["repaired_bounds"] == 10 and metrics["solver_failures"] == 1
     assert metrics["solver_statuses"] == {"optimal": 10}
     assert metrics["step_time_median_ms"] == pytest.approx(1.0)
     assert metrics["impact_velocity"] is None

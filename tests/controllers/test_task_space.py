@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controllers.bounds import bounds_provider, resolve_incompatible
+from controllers.bounds import bounds_provider, resolve_empty_bounds
 from controllers.robot import arm_limits, baxter_arm
 from controllers.task_space import (
     TaskSpaceController,
@@ -45,7 +45,7 @@ def test_solution_satisfies_constraints_and_dynamics(model, controller):
     tol = 1e-6
     for q, dq in states(model, 20):
         step = controller(q, dq)
-        assert not step.fallback, step.status
+        assert not step.solver_failed, step.status
         problem = controller.problem(q, dq, step.lb, step.ub)
         assert np.all(step.ddq >= step.lb - tol) and np.all(step.ddq <= step.ub + tol)
         assert np.all(np.abs(step.tau) <= TAU_MAX)
@@ -103,8 +103,8 @@ def test_drift_is_the_derivative_of_the_local_frame_velocity(model, controller):
     )
 
 
-def test_infeasible_bounds_use_the_fallback(model):
-    """Accelerations no torque can produce: the QP fails, the fallback saturates."""
+def test_infeasible_bounds_use_the_safe_action(model):
+    """Accelerations no torque can produce: the QP fails, the safe action saturates."""
     data = model.createData()
     pin.framesForwardKinematics(model, data, Q_TARGET)
     target = data.oMf[model.getFrameId(FRAME)]
@@ -112,11 +112,11 @@ def test_infeasible_bounds_use_the_fallback(model):
 
     class Forced:
         def with_info(self, q, dq):
-            return resolve_incompatible(np.full(7, 5e3), np.full(7, 1e4), limits)
+            return resolve_empty_bounds(np.full(7, 5e3), np.full(7, 1e4), limits)
 
     controller = TaskSpaceController(model, FRAME, target, Q_TARGET, TAU_MAX, Forced())
     step = controller(Q_TARGET, np.zeros(7))
-    assert step.fallback
+    assert step.solver_failed
     np.testing.assert_array_equal(np.abs(step.tau), TAU_MAX)
     with pytest.raises(TaskSpaceQPError):
         controller.qp.solve(controller.problem(Q_TARGET, np.zeros(7), step.lb, step.ub))

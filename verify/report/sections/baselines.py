@@ -48,13 +48,13 @@ def tables(study: ConservativenessStudy) -> list[Table]:
                     "excess mean [rad/s^2]",
                     "excess max [rad/s^2]",
                     "unsafe states",
-                    "incompatible",
+                    "empty (lb > ub)",
                 ],
                 rows,
                 f"Conservativeness on {source}: share of the exact interval [lb, ub] "
                 "(Algorithm 3, controller dt) that each method admits, length of its interval "
                 "outside the exact one, share of states where it admits an unsafe "
-                "acceleration, share where its bounds are incompatible (lb > ub).",
+                "acceleration, share where its interval is empty (lb > ub).",
             )
         )
     return blocks
@@ -124,11 +124,11 @@ def section(ctx: Context) -> Section:
                     num(a.get("max_position_violation")),
                     num(a.get("max_velocity_violation")),
                     num(a.get("impact_velocity")),
-                    num(a.get("incompatible_bounds")),
+                    num(a.get("repaired_bounds")),
                     num(b.get("max_position_violation")),
                     num(b.get("max_velocity_violation")),
                     num(b.get("elbow_impact_velocity")),
-                    num(b.get("incompatible_bounds")),
+                    num(b.get("repaired_bounds")),
                 ]
             )
         section.add(
@@ -138,11 +138,11 @@ def section(ctx: Context) -> Section:
                     "Fig. 4 position violation [rad]",
                     "Fig. 4 velocity violation [rad/s]",
                     "Fig. 4 impact velocity [rad/s]",
-                    "Fig. 4 incompatible bounds",
+                    "Fig. 4 repaired bounds",
                     "Fig. 5 position violation [rad]",
                     "Fig. 5 velocity violation [rad/s]",
                     "Fig. 5 elbow impact velocity [rad/s]",
-                    "Fig. 5 incompatible bounds",
+                    "Fig. 5 repaired bounds",
                 ],
                 rows,
                 "Per method, both scenarios (– : the method was not run in that scenario).",

@@ -16,7 +16,7 @@ JOINT_SPACE_COLUMNS = (
     ("max position violation [rad]", "max_position_violation"),
     ("max velocity violation [rad/s]", "max_velocity_violation"),
     ("impact velocity [rad/s]", "impact_velocity"),
-    ("incompatible bounds", "incompatible_bounds"),
+    ("repaired bounds", "repaired_bounds"),
     ("acceleration jumps", "acceleration_jumps"),
     ("solver failures", "solver_failures"),
     ("step time median [ms]", "step_time_median_ms"),

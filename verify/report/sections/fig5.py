@@ -18,7 +18,7 @@ TASK_SPACE_COLUMNS = (
     ("max position violation [rad]", "max_position_violation"),
     ("max velocity violation [rad/s]", "max_velocity_violation"),
     ("final ee error", "final_ee_error"),
-    ("incompatible bounds", "incompatible_bounds"),
+    ("repaired bounds", "repaired_bounds"),
     ("solver failures", "solver_failures"),
     ("step time median [ms]", "step_time_median_ms"),
 )
