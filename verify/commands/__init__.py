@@ -29,7 +29,10 @@ from verify.commands.options import (
 COMMANDS: dict[str, tuple[str, str]] = {
     "certify": ("certify", "certify Algorithm 3 against the numerical oracles"),
     "audit": ("audit", "re-solve stored states and check the store and certificate agree"),
-    "study": ("study", "run a study of the report: horizon, conservativeness or outside-11"),
+    "study": (
+        "study",
+        "run a study of the report: horizon, conservativeness, outside-11, robustness-cost or survival",
+    ),
     "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
     "bench": ("bench", "time the core, oracles and controllers against baselines"),
     "claims": ("claims", "judge the paper's claims on the artifacts"),
