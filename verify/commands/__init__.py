@@ -31,7 +31,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "audit": ("audit", "re-solve stored states and check the store and certificate agree"),
     "study": (
         "study",
-        "run a study of the report: horizon, conservativeness, outside-11, robustness-cost or survival",
+        "run a study of the report: horizon, conservativeness, outside-11, "
+        "robustness-cost or survival",
     ),
     "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
     "bench": ("bench", "time the core, oracles and controllers against baselines"),
