@@ -10,9 +10,18 @@ import math
 import numpy as np
 import pytest
 
+from core import ErrorBounds, robust_acc_bounds
+from verify.config import robust_parameter_sets
 from verify.oracles import OK, build_oracle
+from verify.oracles.horizon import frame_limits
 from verify.oracles.robust_dense import RobustDenseTimeOracle, error_profiles
-from verify.oracles.robust_horizon import NO_ERRORS, StateErrors, robust_stopping_steps
+from verify.oracles.robust_horizon import (
+    NO_ERRORS,
+    StateErrors,
+    cycling_box_scope,
+    deadbeat_scope,
+    robust_stopping_steps,
+)
 from verify.oracles.robust_ipopt import RobustIpoptHorizonOracle
 from verify.oracles.robust_socp import RobustSocpHorizonOracle
 from verify.parameters import ParameterSet
@@ -213,15 +222,67 @@ def test_invalid_errors_are_rejected():
     assert robust_stopping_steps(FIG4, ERRORS["E20"]) == math.ceil(2.0 / (9.6 * 0.01)) + 2
 
 
-def test_inner_program_has_no_cycling_box_beyond_sqrt5_minus_2():
-    """The inner program's last box must hold its four corners under both edges; with
-    commands in [-D, D] that needs E <= (sqrt(5) - 2) D even with bang-bang commands (see
-    docs/robust_oracles.md). Beyond it the inner value is missing even at rest mid-range,
-    where the outer program and the dense oracle admit every command."""
+def test_feedback_program_takes_over_beyond_sqrt5_minus_2():
+    """No box cycles into itself beyond E = (sqrt(5) - 2) D (see docs/robust_oracles.md);
+    there the inner program is the disturbance feedback into the deadbeat set, which still
+    admits every command at rest mid-range, as the outer program and the dense oracle do."""
     limit = math.sqrt(5.0) - 2.0
-    for ratio, feasible in ((0.9 * limit, True), (1.02 * limit, False)):
+    for ratio in (0.9 * limit, 1.02 * limit, 0.33):
         errors = StateErrors(accel=ratio * FIG4.ddq_max)
+        assert cycling_box_scope(frame_limits(FIG4), errors) == (ratio < limit)
         r = RobustSocpHorizonOracle(FIG4, errors).solve(0.0, 0.0)
-        assert r.ok == feasible, (ratio, r)
-        assert abs(r.ub_outer - FIG4.ddq_max) <= tol("socp", errors=errors), r
+        t = tol("socp", errors=errors)
+        assert r.ok and abs(r.ub - FIG4.ddq_max) <= t and abs(r.ub_outer - FIG4.ddq_max) <= t, r
         assert robust("dense", errors).solve(0.0, 0.0).ok
+
+
+def test_outside_the_deadbeat_scope_the_inner_value_is_reported_missing():
+    """Beyond E = D / 3 no terminal set is certified: "outside scope", not "infeasible";
+    the outer values stay."""
+    limits = frame_limits(FIG4)
+    assert deadbeat_scope(limits, FIG4.dt, StateErrors(accel=FIG4.ddq_max / 3)) is None
+    errors = StateErrors(accel=1.01 * FIG4.ddq_max / 3)
+    assert "outside scope" in deadbeat_scope(limits, FIG4.dt, errors)
+    for cls in (RobustSocpHorizonOracle, RobustIpoptHorizonOracle):
+        r = cls(FIG4, errors).solve(0.0, 0.0)
+        assert "outside scope" in r.status and math.isnan(r.ub), r
+        assert abs(r.ub_outer - FIG4.ddq_max) <= tol("socp", errors=errors), r
+
+
+ELBOW = next(p for p in robust_parameter_sets() if p.name == "fig5_elbow_drift")
+#: Elbow states: at rest mid-range, at the velocity limit, braking toward each limit.
+ELBOW_STATES = [(1.284, 0.0), (ELBOW.q_max - 0.2, ELBOW.dq_max), (ELBOW.q_min + 0.01, -0.3)]
+
+
+@functools.cache
+def elbow_oracle(name: str):
+    errors = StateErrors.of(ELBOW)
+    n = 2 * robust_stopping_steps(ELBOW, errors)  # the campaign's robust horizon
+    return ROBUST[name](ELBOW, errors, n_steps=n)
+
+
+@pytest.mark.parametrize("state", ELBOW_STATES)
+def test_elbow_drift_gets_an_inner_value_matching_core(state):
+    """The Fig. 5 elbow (E / D = 0.278, no cycling box): the feedback program solves, lies
+    inside the outer program and the dense value, and closes on core's closed form."""
+    assert ELBOW.accel_error / ELBOW.ddq_max > math.sqrt(5.0) - 2.0
+    socp, dense = elbow_oracle("socp").solve(*state), RobustDenseTimeOracle(ELBOW).solve(*state)
+    assert socp.ok and dense.ok, (socp, dense)
+    t = elbow_oracle("socp").tolerance().value + RobustDenseTimeOracle(ELBOW).tolerance().value
+    assert socp.lb_outer <= socp.lb + t and socp.ub <= socp.ub_outer + t
+    assert dense.lb <= socp.lb + t and socp.ub <= dense.ub + t
+    errors = ErrorBounds(ddq=ELBOW.accel_error)
+    lb, ub = robust_acc_bounds(
+        np.array([state[0]]), np.array([state[1]]), ELBOW.limits, 0.01, errors
+    )
+    t = elbow_oracle("socp").tolerance().value
+    assert abs(socp.lb - lb[0]) <= t and abs(socp.ub - ub[0]) <= t, (socp, lb, ub)
+
+
+def test_elbow_drift_ipopt_twin_matches_the_socp():
+    state = ELBOW_STATES[2]
+    a, b = elbow_oracle("ipopt").solve(*state), elbow_oracle("socp").solve(*state)
+    t = elbow_oracle("ipopt").tolerance().value + elbow_oracle("socp").tolerance().value
+    assert a.ok and b.ok, (a, b)
+    for field in ("lb", "ub", "lb_outer", "ub_outer"):
+        assert abs(getattr(a, field) - getattr(b, field)) <= t, (field, a, b)

@@ -49,6 +49,13 @@ reachable, so no finite set of signals is exact for the recourse problem. Hence 
   ``n_cycle`` steps keeps the tubes thin (their spread grows as ``2 E t`` in velocity): one
   open-loop tube over the whole horizon could not settle into a cycling box in time.
 
+* **Inner beyond a cycling box (disturbance feedback).** A box cycles into itself only if
+  ``E <= (sqrt 5 - 2) ddq_max``. Beyond it :meth:`RobustHorizon.feedback` is the inner
+  program: commands affine in the observed disturbances of the earlier steps, every
+  constraint robust over their boxes, ending in the deadbeat set ``X_f`` of
+  :func:`deadbeat_scope`, robustly invariant iff ``E <= ddq_max / 3``; beyond that the oracles
+  report the inner solves "outside scope".
+
 With all errors zero, the outer program is the nominal outer one (one branch) and the inner
 one is the nominal problem with boxes instead of states between its tubes and a cycling box
 instead of ``dq_N = 0`` (each box can shrink to a state, and a state at rest is a one-point
@@ -169,6 +176,9 @@ class Builder(Protocol):
     def certificate(self, c0, c1, c2) -> None:
         """``c0 + c1 t + c2 t^2 >= 0`` for all ``t in [0, dt]`` (the cone of each step)."""
 
+    def stack(self, exprs: list):
+        """A vector of the scalar expressions ``exprs``."""
+
 
 @dataclass(frozen=True)
 class RobustHorizon:
@@ -258,6 +268,17 @@ class RobustHorizon:
                 b.nonneg(expr)
 
     def inner(self, b: Builder, q0, dq0, a0) -> None:
+        """The inner program: :meth:`tubes` where a cycling box exists, else :meth:`feedback`.
+
+        A cycling box needs ``E <= (sqrt 5 - 2) ddq_max`` (:func:`cycling_box_scope`); the
+        feedback program needs :func:`deadbeat_scope`, which the caller checks.
+        """
+        if cycling_box_scope(self.limits, self.errors):
+            self.tubes(b, q0, dq0, a0)
+        else:
+            self.feedback(b, q0, dq0, a0)
+
+    def tubes(self, b: Builder, q0, dq0, a0) -> None:
         """The tube restriction: from the corners of ``B_1``, box to box, into a cycling box.
 
         The ``N - 1`` steps after step 0 are cut into tubes of ``n_cycle`` steps (the last
@@ -276,6 +297,147 @@ class RobustHorizon:
             self._tubes_into(b, corners, n, box, f"tube{level}")
             corners = list(itertools.product(box[:2], box[2:]))
         self._tubes_into(b, corners, self.n_cycle, box, "cycle")
+
+    def feedback(self, b: Builder, q0, dq0, a0) -> None:
+        """Affine disturbance feedback over the horizon into the deadbeat set ``X_f``.
+
+        The disturbance of step 0 is ``z_0 = A d + w_0`` (``d`` the state error, ``w_0`` the
+        error offsets of the step); that of step ``j >= 1`` is ``w_j``. Each is observed when
+        its step ends (``z_j = x_{j+1} - A x_j - B u_j``). Step ``k >= 1`` commands
+        ``u_k = v_k + sum_{j<k} M_kj z_j`` with gains ``M_kj = (g_0 / h^2, g_1 / h)``,
+        ``|g| <= GAIN_BOUND``; the state is ``x_k = xbar_k + sum_{j<k} P_kj z_j``, affine in
+        the gains. Every constraint holds for every disturbance of its box: a term
+        ``c . z_j`` is bounded by the sum over the generators of ``z_j``'s set (the columns of
+        ``A`` scaled by ``(eq, edq)`` and the axes scaled by ``(E h^2 / 2, E h)``) of
+        ``|c . generator|``, each by a variable ``tau >= +-(c . generator)``. In step ``k`` the
+        margin ``q_max - q(t)`` is at least the quadratic with ``c0 = q_max - qbar_k - T_q``,
+        ``c1 = -(vbar_k + T_v)``, ``c2 = -(v_k + E + T_u) / 2`` (``T`` the bounds of the
+        disturbance terms of the position, velocity and command; ``D(t) <= E t^2 / 2``), so
+        the step's certificate on it is sufficient; the lower side mirrors. At step ``N`` the
+        terms of ``z_0 .. z_{N-2}`` must lie on ``m = (h^2 / 2, -h)`` and, with the nominal
+        state, give ``x_N in (q_c, 0) + [-sigma, sigma] m + W``: the set ``X_f`` of
+        :func:`deadbeat_scope`, which the deadbeat feedback keeps for ever.
+        """
+        lim, h, err = self.limits, self.dt, self.errors
+        e, d_max = err.accel, float(lim.ddq_max[0])
+        q_min, q_max, v_max = float(lim.q_min[0]), float(lim.q_max[0]), float(lim.dq_max[0])
+        offsets = ((1.0, 0.0, 0.5 * e * h * h), (0.0, 1.0, e * h))
+        first = ((1.0, 0.0, err.position), (h, 1.0, err.velocity), *offsets)
+        generators = [[g for g in first if g[2] > 0.0]]
+        n = self.n_steps
+        xbar = self._step(q0, dq0, a0)
+        identity = ((1.0, 0.0), (0.0, 1.0))
+        states = [[identity]]  # states[k - 1][j]: ((P_qq, P_qv), (P_vq, P_vv))
+
+        def bound(coefficients, name: str):
+            """A bound of ``sum_j coefficients[j] . z_j`` over the disturbance sets."""
+            total = 0.0
+            for j, (cq, cv) in enumerate(coefficients):
+                for i, (gq, gv, radius) in enumerate(generators[j]):
+                    term = radius * (gq * cq + gv * cv)
+                    if isinstance(term, float):  # no decision variable in it
+                        total = total + abs(term)
+                        continue
+                    tau = b.variables(1, f"{name}_{j}_{i}", 0.0, math.inf)[0]
+                    b.nonneg(tau - term)
+                    b.nonneg(tau + term)
+                    total = total + tau
+            return total
+
+        c0 = {UPPER: [], LOWER: []}
+        c1 = {UPPER: [], LOWER: []}
+        c2 = {UPPER: [], LOWER: []}
+        for k in range(1, n):
+            p_k = states[k - 1]
+            g = b.variables(2 * k, f"gain{k}", -GAIN_BOUND, GAIN_BOUND)
+            m_k = [(g[2 * j] / (h * h), g[2 * j + 1] / h) for j in range(k)]
+            v_k = b.variables(1, f"v{k}", -d_max, d_max)[0]
+            t_q = bound([row[0] for row in p_k], f"tq{k}")
+            t_v = bound([row[1] for row in p_k], f"tv{k}")
+            t_u = bound(m_k, f"tu{k}")
+            b.nonneg(d_max - v_k - t_u)
+            b.nonneg(d_max + v_k - t_u)
+            for sign, side, limit in ((1.0, UPPER, q_max), (-1.0, LOWER, q_min)):
+                b.nonneg(v_max - sign * xbar[1] - t_v)
+                c0[side].append(sign * (limit - xbar[0]) - t_q)
+                c1[side].append(-sign * xbar[1] - t_v)
+                c2[side].append(-0.5 * (sign * v_k + e + t_u))
+            xbar = self._step(xbar[0], xbar[1], v_k)
+            # x_{k+1} = A x_k + B u_k + z_k: the terms of z_j (j < k), then z_k itself.
+            states.append(
+                [
+                    (
+                        (
+                            pq[0] + h * pv[0] + 0.5 * h * h * mq,
+                            pq[1] + h * pv[1] + 0.5 * h * h * mv,
+                        ),
+                        (pv[0] + h * mq, pv[1] + h * mv),
+                    )
+                    for (pq, pv), (mq, mv) in zip(p_k, m_k, strict=True)
+                ]
+                + [identity]
+            )
+            generators.append(list(offsets))
+        for side in (UPPER, LOWER):
+            b.nonneg(b.stack(c0[side]))  # the certificate's y >= 0, as the state bounds elsewhere
+            b.certificate(b.stack(c0[side]), b.stack(c1[side]), b.stack(c2[side]))
+        self._enter_deadbeat_set(b, xbar, states[-1][:-1], generators, bound)
+
+    def _enter_deadbeat_set(self, b: Builder, xbar, terms, generators, bound) -> None:
+        """``x_N - z_{N-1} in (q_c, 0) + [-sigma, sigma] m`` for every ``z_0 .. z_{N-2}``."""
+        lim, h = self.limits, self.dt
+        sigma = float(lim.ddq_max[0]) - 2.0 * self.errors.accel
+        rho = deadbeat_reach(lim, h, self.errors)
+        q_c = b.variables(1, "q_c", lim.q_min[0] + rho, lim.q_max[0] - rho)[0]
+        for pq, pv in terms:  # each column on m (not each generator: no redundant rows)
+            for i in (0, 1):
+                b.equal(pq[i] + 0.5 * h * pv[i])
+        b.equal(xbar[0] - q_c + 0.5 * h * xbar[1])
+        t_v = bound([pv for _, pv in terms], "terminal")
+        b.nonneg(sigma * h - xbar[1] - t_v)
+        b.nonneg(sigma * h + xbar[1] - t_v)
+
+
+#: Bound of the normalised feedback gains ``(g_0, g_1)`` of :meth:`RobustHorizon.feedback`
+#: (the deadbeat gains are ``(-1, -1.5)``); a bound keeps the program an inner one.
+GAIN_BOUND = 10.0
+
+
+def cycling_box_scope(limits: JointLimits, errors: StateErrors) -> bool:
+    """``r^2 + 4 r - 1 <= 0`` for ``r = E / ddq_max``: a box can cycle into itself."""
+    r = errors.accel / float(limits.ddq_max[0])
+    return r * r + 4.0 * r - 1.0 <= 0.0
+
+
+def deadbeat_reach(limits: JointLimits, dt: float, errors: StateErrors) -> float:
+    """``(2 ddq_max - E) dt^2``: how far the position strays from ``q_c`` inside ``X_f``.
+
+    Inside a step from ``(q_c, 0) + w + s m`` with ``|s| <= sigma = ddq_max - 2 E``,
+    ``|q(t) - q_c| <= (3 E + 2 sigma) dt^2``.
+    """
+    return (2.0 * float(limits.ddq_max[0]) - errors.accel) * dt * dt
+
+
+def deadbeat_scope(limits: JointLimits, dt: float, errors: StateErrors) -> str | None:
+    """Why the deadbeat terminal set ``X_f`` is not certified, or ``None`` if it is.
+
+    ``X_f = (q_c, 0) + W + [-sigma, sigma] m``, ``W`` the box ``[-E h^2/2, E h^2/2] x
+    [-E h, E h]``, ``m = (h^2 / 2, -h)``, ``sigma = ddq_max - 2 E``. The feedback
+    ``u = K (x - (q_c, 0))``, ``K = (-1 / h^2, -3 / (2 h))``, is deadbeat (``(A + B K)^2 = 0``,
+    ``(A + B K) x = (K (A + B K) x) m``); on ``X_f`` it commands ``|u| <= 2 E + sigma =
+    ddq_max`` and maps ``X_f`` into ``W + [-E, E] m``, inside ``X_f`` iff ``sigma >= E``,
+    i.e. ``E <= ddq_max / 3``. Inside a step ``|dq(t)| <= 2 ddq_max h`` and
+    ``|q(t) - q_c| <=`` :func:`deadbeat_reach`: the velocity limit and the position range
+    must hold them.
+    """
+    d, e = float(limits.ddq_max[0]), errors.accel
+    if 3.0 * e > d:
+        return f"outside scope: E = {e:g} > ddq_max / 3 = {d / 3.0:g} (no deadbeat terminal set)"
+    if 2.0 * d * dt > float(limits.dq_max[0]):
+        return f"outside scope: 2 ddq_max dt = {2.0 * d * dt:g} > dq_max (deadbeat terminal set)"
+    if 2.0 * deadbeat_reach(limits, dt, errors) > float(limits.q_max[0] - limits.q_min[0]):
+        return "outside scope: the position range is shorter than the deadbeat terminal set"
+    return None
 
 
 def _pairs(spread: float):
@@ -350,3 +512,12 @@ class RobustHorizonMixin:
 
     def tolerance(self) -> Tolerance:
         return robust_tolerance(super().tolerance())  # type: ignore[misc]
+
+    def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
+        """The back end's solve, but "outside scope" for an inner one with no certified
+        terminal set (neither a cycling box nor :func:`deadbeat_scope`)."""
+        if variant == "inner" and not cycling_box_scope(self.limits, self.errors):
+            reason = deadbeat_scope(self.limits, self.params.dt, self.errors)
+            if reason is not None:
+                return math.nan, f"{self.name} inner {sense}: {reason}"  # type: ignore[attr-defined]
+        return super()._solve_one(variant, sense)  # type: ignore[misc]

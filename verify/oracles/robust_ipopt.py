@@ -51,6 +51,9 @@ class CasadiBuilder:
     def nonneg(self, expr) -> None:
         self.rows.append((expr, 0.0, np.inf))
 
+    def stack(self, exprs: list):
+        return ca.vertcat(*exprs)
+
     def certificate(self, c0, c1, c2) -> None:
         z = self.variables(c0.shape[0], "z", 0.0, np.inf)
         mu = z - self.dt * self.dt * c2

@@ -58,6 +58,9 @@ class CvxpyBuilder:
     def nonneg(self, expr) -> None:
         self.constraints.append(expr >= 0)
 
+    def stack(self, exprs: list):
+        return cp.hstack(exprs)
+
     def certificate(self, c0, c1, c2) -> None:
         mu = cp.Variable(c0.shape, nonneg=True)
         x, y, z = certificate(c0, c1, c2, mu, self.dt)
