@@ -230,7 +230,8 @@ def test_feedback_program_takes_over_beyond_sqrt5_minus_2():
     for ratio in (0.9 * limit, 1.02 * limit, 0.33):
         errors = StateErrors(accel=ratio * FIG4.ddq_max)
         assert cycling_box_scope(frame_limits(FIG4), errors) == (ratio < limit)
-        r = RobustSocpHorizonOracle(FIG4, errors).solve(0.0, 0.0)
+        n = None if ratio < limit else 10  # room to settle for the feedback program
+        r = RobustSocpHorizonOracle(FIG4, errors, n_steps=n).solve(0.0, 0.0)
         t = tol("socp", errors=errors)
         assert r.ok and abs(r.ub - FIG4.ddq_max) <= t and abs(r.ub_outer - FIG4.ddq_max) <= t, r
         assert robust("dense", errors).solve(0.0, 0.0).ok
@@ -244,7 +245,7 @@ def test_outside_the_deadbeat_scope_the_inner_value_is_reported_missing():
     errors = StateErrors(accel=1.01 * FIG4.ddq_max / 3)
     assert "outside scope" in deadbeat_scope(limits, FIG4.dt, errors)
     for cls in (RobustSocpHorizonOracle, RobustIpoptHorizonOracle):
-        r = cls(FIG4, errors).solve(0.0, 0.0)
+        r = cls(FIG4, errors, n_steps=4).solve(0.0, 0.0)
         assert "outside scope" in r.status and math.isnan(r.ub), r
         assert abs(r.ub_outer - FIG4.ddq_max) <= tol("socp", errors=errors), r
 
