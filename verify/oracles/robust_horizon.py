@@ -344,9 +344,9 @@ class RobustHorizon:
                     total = total + tau
             return total
 
-        c0 = {UPPER: [], LOWER: []}
-        c1 = {UPPER: [], LOWER: []}
-        c2 = {UPPER: [], LOWER: []}
+        c0: dict[str, list] = {UPPER: [], LOWER: []}
+        c1: dict[str, list] = {UPPER: [], LOWER: []}
+        c2: dict[str, list] = {UPPER: [], LOWER: []}
         for k in range(1, n):
             p_k = states[k - 1]
             g = b.variables(2 * k, f"gain{k}", -GAIN_BOUND, GAIN_BOUND)
