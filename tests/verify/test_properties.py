@@ -17,7 +17,8 @@ from tests.verify.conftest import DoubleOracle
 from verify import paper
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig
-from verify.campaign.rows import closed_form
+from verify.campaign.rows import closed_form, result_rows
+from verify.campaign.worker import Solve, TaskResult
 from verify.certificate.aggregate import build_certificate
 from verify.config import parameter_sets_to_toml, parse_parameter_sets
 from verify.kernel import viability_margin
@@ -57,38 +58,15 @@ def _states(name: str) -> st.SearchStrategy[tuple[float, float]]:
 
 
 def _rows(sample, oracle: str = "double") -> list[ResultRow]:
-    cf = closed_form(sample)
+    """Store rows of the double oracle on every state, joined as the campaign joins them."""
     double = DoubleOracle(sample.params)
-    rows = []
+    solves = []
     for i in range(len(sample)):
         r = double.solve(float(sample.q[i]), float(sample.dq[i]))
-        ok = r.status == "ok"
-        rows.append(
-            ResultRow(
-                parameter_set=sample.params.name,
-                state_index=i,
-                oracle=oracle,
-                task_id=f"{sample.params.name}#0000",
-                q=float(sample.q[i]),
-                dq=float(sample.dq[i]),
-                stratum=sample.stratum[i],
-                region=int(sample.region[i]),
-                viable=bool(cf.viable[i]),
-                repaired=bool(cf.repaired[i]),
-                margin=float(cf.margin[i]),
-                cf_lb=float(cf.lb[i]),
-                cf_ub=float(cf.ub[i]),
-                lb=r.lb,
-                ub=r.ub,
-                lb_outer=r.lb_outer,
-                ub_outer=r.ub_outer,
-                err_lb=abs(float(cf.lb[i]) - r.lb) if ok else math.nan,
-                err_ub=abs(float(cf.ub[i]) - r.ub) if ok else math.nan,
-                status=r.status,
-                solve_time=r.solve_time,
-            )
-        )
-    return rows
+        solves.append(Solve(oracle, i, r.lb, r.ub, r.lb_outer, r.ub_outer, r.status, r.solve_time))
+    name = sample.params.name
+    result = TaskResult(f"{name}#0000", name, tuple(solves), (), 0.0)
+    return result_rows(result, sample, closed_form(sample), result.task_id)
 
 
 def _same(a: ResultRow, b: ResultRow) -> bool:
