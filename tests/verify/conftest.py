@@ -15,6 +15,17 @@ import core
 from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.status import INFEASIBLE
 
+#: The paper's Fig. 3 joint as a configuration file, for the command-line tests.
+FIG3_TOML = """
+[[parameter_sets]]
+name = "fig3"
+q_min = -0.5
+q_max = 0.5
+dq_max = 2.0
+ddq_max = 10.0
+dt = 0.1
+"""
+
 #: Oracle name -> the double's mode.
 MODES = {
     "double": "exact",

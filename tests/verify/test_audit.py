@@ -14,19 +14,10 @@ from pathlib import Path
 
 import pytest
 
+from tests.verify.conftest import FIG3_TOML as FIG3
 from verify import cli
 from verify.output import OutputLock
 from verify.store import STORE_NAME, row_digest
-
-FIG3 = """
-[[parameter_sets]]
-name = "fig3"
-q_min = -0.5
-q_max = 0.5
-dq_max = 2.0
-ddq_max = 10.0
-dt = 0.1
-"""
 
 
 @pytest.fixture

@@ -14,20 +14,11 @@ from pathlib import Path
 
 import pytest
 
+from tests.verify.conftest import FIG3_TOML as FIG3
 from verify.output import LOCK_NAME, LockError, OutputLock, check_out_dir
 from verify.store import STORE_NAME
 
 ROOT = Path(__file__).resolve().parents[2]
-
-FIG3 = """
-[[parameter_sets]]
-name = "fig3"
-q_min = -0.5
-q_max = 0.5
-dq_max = 2.0
-ddq_max = 10.0
-dt = 0.1
-"""
 
 
 def test_second_holder_is_refused_naming_the_first(tmp_path):
