@@ -23,22 +23,17 @@ import numpy as np
 import core
 from controllers.bounds import ERROR_MODEL_METHODS, bounds_provider, parse_method
 from controllers.joint_space import JointSpaceController
+from controllers.scenarios.joint_space import METHODS as FIG4_METHODS
 from controllers.scenarios.joint_space import JointSpaceScenario, fig4_scenario
 from controllers.simulation import AccelerationErrors, simulate, trajectory_metrics
 from verify import paper
 from verify.artifacts.robustness import MethodSurvival, SurvivalStudy, SurvivalTrial
 
-#: The methods compared: the paper's baselines, Algorithm 3 with the larger-dt trick, the
+#: The methods compared: the Fig. 4 scenario's (the paper's baselines, Algorithm 3 with the
+#: larger-dt trick; not the braking heuristic), the
 #: tighten-by-E heuristic and the robust bounds.
 METHODS = (
-    "naive",
-    "naive_x2",
-    "naive_x5",
-    "naive_x20",
-    "viability",
-    "viability_x2",
-    "viability_x5",
-    "viability_x20",
+    *(m for m in FIG4_METHODS if m != "braking"),
     "tightened_viability",
     "robust_viability",
     "robust_viability_x2",
