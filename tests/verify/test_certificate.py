@@ -97,6 +97,51 @@ def test_failures_and_tolerance():
     assert not evaluate_pair(GOOD, "socp", [row(0)], 1, (math.nan, "x"), 1e-6).passed
 
 
+def twin_certificate(ipopt_rows, socp_rows, socp_steps=4):
+    """A certificate of the set GOOD with both horizon oracles (3 states each)."""
+    config = {
+        "oracles": ["ipopt", "socp"],
+        "boundary_slack": 1e-6,
+        "oracle_options": {"good": {"ipopt": {"n_steps": 4}, "socp": {"n_steps": socp_steps}}},
+    }
+    rows = [
+        row(r.state_index, status=r.status, oracle=(r.lb, r.ub), oracle_name="ipopt")
+        for r in ipopt_rows
+    ] + list(socp_rows)
+    tolerances = {("good", o): TOL for o in ("ipopt", "socp")}
+    strata = {"good": {"vc_boundary": 3}}
+    return build_certificate(config, [GOOD], rows, tolerances, strata)
+
+
+def test_a_solver_failure_is_covered_only_by_an_agreeing_twin_on_the_same_horizon():
+    failed = [row(0), row(1, status="Maximum_Iterations_Exceeded"), row(2)]
+    cert = twin_certificate(failed, [row(0), row(1), row(2)])
+    ipopt, socp = cert.details
+    assert ipopt.passed and ipopt.failures == 0
+    assert (ipopt.solver_failures, ipopt.covered_by_twin) == (1, 1)
+    assert [s.state_index for s in ipopt.covered_states] == [1]
+    assert socp.passed and socp.covered_by_twin == 0 and cert.certified
+    assert cert.oracles["ipopt"].covered_by_twin == 1
+    assert "good/ipopt state 1: Maximum_Iterations_Exceeded" in format_summary(cert)
+    # The twin disagrees there (out of tolerance): the failure stands, and so does the twin's.
+    wrong = twin_certificate(failed, [row(0), row(1, oracle=(-1.0, 0.5)), row(2)])
+    assert [e.passed for e in wrong.details] == [False, False]
+    assert wrong.details[0].failures == 1 and wrong.details[0].covered_by_twin == 0
+    # Both fail at the same state: neither covers the other.
+    both = twin_certificate(failed, [row(0), row(1, status="optimal_inaccurate"), row(2)])
+    assert [e.failures for e in both.details] == [1, 1] and not both.certified
+    # A twin with another horizon solves another program: no cover.
+    other = twin_certificate(failed, [row(0), row(1), row(2)], socp_steps=8)
+    assert other.details[0].failures == 1 and not other.certified
+    # An agreed infeasible answer of the twin covers too.
+    outside = [row(0, viable=False, margin=-0.2, status="error: x")]
+    cover = twin_certificate(
+        [*outside, row(1), row(2)],
+        [row(0, viable=False, margin=-0.2, status="infeasible"), row(1), row(2)],
+    )
+    assert cover.details[0].passed and cover.details[0].covered_by_twin == 1
+
+
 CONFIG = {
     "oracles": ["socp", "dense"],
     "boundary_slack": 1e-6,

@@ -23,6 +23,7 @@ from verify import paper
 from verify.artifacts.certificate import Certificate
 from verify.commands import main
 from verify.parameters import ParameterSet
+from verify.report.browser import MAX_HEIGHT, tile_paths
 from verify.report.build import build_report
 from verify.studies import conservativeness, horizon, robustness_cost, survival
 
@@ -289,9 +290,25 @@ def test_the_report_in_a_real_browser(built, tmp_path):
     check = check_in_browser(result.html, tmp_path / "report.png")
     assert set(check.images) == set(html_of(out).images)
     assert check.ok, check.describe()
-    png = (tmp_path / "report.png").read_bytes()
-    assert png[:8] == b"\x89PNG\r\n\x1a\n"
-    assert int.from_bytes(png[16:20], "big") == 1280  # IHDR width
+    assert check.screenshots[0] == tmp_path / "report.png"
+    heights = []
+    for tile in check.screenshots:
+        png = tile.read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        assert int.from_bytes(png[16:20], "big") == 1280  # IHDR width
+        heights.append(int.from_bytes(png[20:24], "big"))
+    # Every tile but the last is full; the last holds the rest of the page.
+    assert all(h == MAX_HEIGHT for h in heights[:-1]) and 0 < heights[-1] <= MAX_HEIGHT
+
+
+def test_screenshot_tiles_are_named_after_the_first():
+    first = Path("out") / "report.png"
+    assert tile_paths(first, 1) == tile_paths(first, MAX_HEIGHT) == [first]
+    assert tile_paths(first, 2 * MAX_HEIGHT + 1) == [
+        first,
+        Path("out") / "report-2.png",
+        Path("out") / "report-3.png",
+    ]
 
 
 def test_the_browser_check_sees_a_missing_image(built, tmp_path):

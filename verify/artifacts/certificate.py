@@ -45,6 +45,7 @@ class PairVerdict:
     tolerance_justification: str
     failures: int
     solver_failures: int
+    covered_by_twin: int
     false_infeasible: int
     false_feasible: int
     borderline_infeasible: int
@@ -57,6 +58,8 @@ class PairVerdict:
     worst_lb: StateRecord | None
     worst_ub: StateRecord | None
     first_failure: StateRecord | None
+    #: The solver failures the twin horizon oracle's agreeing answers cover.
+    covered_states: list[StateRecord]
     timing: dict[str, float | None]
     max_gap_ub: float | None = field(default=None, metadata=OMIT_NONE)
     max_gap_lb: float | None = field(default=None, metadata=OMIT_NONE)
@@ -118,6 +121,7 @@ class OracleSummary:
     max_abs_err_ub: float | None
     tolerance: float | None
     failures: int
+    covered_by_twin: int
     out_of_tolerance: int
     agreed_infeasible: int
     passed: bool
@@ -138,8 +142,9 @@ class Certificate(Artifact):
     """The certificate of a campaign (see :mod:`verify.certificate`)."""
 
     SPEC = registry.CERTIFICATE
-    #: 2: parameter sets carry their error bounds (robust sets).
-    SCHEMA_VERSION = 2
+    #: 2: parameter sets carry their error bounds (robust sets). 3: solver failures covered by
+    #: the twin horizon oracle (``covered_by_twin``, ``covered_states``).
+    SCHEMA_VERSION = 3
 
     certified: bool
     scope: Scope

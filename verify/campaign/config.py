@@ -8,14 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from verify.oracles import HORIZON_ORACLES
+from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES
 from verify.parameters import ConfigError, ParameterSet
 from verify.sampler import SAMPLER_VERSION
 
 #: The oracles of a default campaign (names of ``verify.oracles.ORACLES``).
 DEFAULT_ORACLES = ("ipopt", "socp", "dense")
-#: Name of the horizon-length option of the horizon oracles.
-HORIZON_OPTION = "n_steps"
 #: Horizon outside condition (11), in multiples of ``N*``: ``N*`` is only guaranteed to be
 #: long enough to stop under (11), so sets violating it get a longer inner horizon.
 HORIZON_FACTOR_OUTSIDE_11 = 4

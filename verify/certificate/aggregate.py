@@ -17,7 +17,14 @@ from verify.artifacts.certificate import (
     ParameterSetVerdict,
     Scope,
 )
-from verify.certificate.rules import DEFINITIONS, evaluate_pair, finite_max, outside_11
+from verify.certificate.rules import (
+    DEFINITIONS,
+    agreeing_states,
+    evaluate_pair,
+    finite_max,
+    outside_11,
+)
+from verify.oracles import HORIZON_OPTION, HORIZON_TWINS
 from verify.parameters import ParameterSet
 from verify.store import ResultRow
 
@@ -52,12 +59,27 @@ def _oracle_summary(pairs: list[PairVerdict]) -> OracleSummary:
         max_abs_err_ub=finite_max(e.max_abs_err_ub for e in pairs),
         tolerance=finite_max(e.tolerance for e in pairs),
         failures=sum(e.failures for e in pairs),
+        covered_by_twin=sum(e.covered_by_twin for e in pairs),
         out_of_tolerance=sum(e.out_of_tolerance for e in pairs),
         agreed_infeasible=sum(e.agreed_infeasible for e in pairs),
         passed=bool(pairs) and all(e.passed for e in pairs),
         tolerance_justifications=sorted({e.tolerance_justification for e in pairs}),
         timing={"solve_time_total_s": sum(e.timing["solve_time_total_s"] or 0.0 for e in pairs)},
     )
+
+
+def _horizon(options: dict, oracle: str) -> int | None:
+    return options.get(oracle, {}).get(HORIZON_OPTION)
+
+
+def _twin_agrees(
+    oracle: str, oracles: list[str], options: dict, agrees: dict[str, frozenset[int]]
+) -> frozenset[int]:
+    """The states the oracle's twin answered in agreement, if the twin ran the same horizon."""
+    twin = HORIZON_TWINS.get(oracle)
+    if twin not in oracles or _horizon(options, oracle) != _horizon(options, twin):
+        return frozenset()
+    return agrees[twin]
 
 
 def build_certificate(
@@ -90,6 +112,16 @@ def build_certificate(
     entries = []
     for params in parameter_sets:
         n_expected = sum(strata[params.name].values())
+        options = config["oracle_options"][params.name]
+        agrees = {
+            oracle: agreeing_states(
+                params,
+                by_pair.get((params.name, oracle), []),
+                tolerances.get((params.name, oracle)),
+                slack,
+            )
+            for oracle in oracles
+        }
         pairs = [
             evaluate_pair(
                 params,
@@ -98,6 +130,7 @@ def build_certificate(
                 n_expected,
                 tolerances.get((params.name, oracle)),
                 slack,
+                _twin_agrees(oracle, oracles, options, agrees),
             )
             for oracle in oracles
         ]

@@ -25,14 +25,21 @@ Definitions (also written into the certificate under ``definitions``):
   including exceptions and oracles that could not be built), *false infeasible* (viable,
   closed-form interval not empty, not borderline, oracle infeasible) and *false feasible*
   (not viable, not borderline, oracle ok). Under (11) ``V = Vc``, so each is a disagreement
-  or a missing answer; none is dropped.
+  or a missing answer; none is dropped, except:
+* **Covered by the twin**: a solver failure of a horizon oracle at a state where its twin
+  (:data:`verify.oracles.HORIZON_TWINS`: the other solver of the same program, with the same
+  horizon) gave an agreeing answer (compared within its tolerance, agreed infeasible, agreed
+  empty or borderline). The program then has an answer at that state and it agrees; one
+  solver failing to reach it is counted (``solver_failures``, ``covered_by_twin``, the
+  states in ``covered_states``) but is no failure. If both fail, both count the failure.
 * A (set, oracle) pair **passes** when its tolerance is finite, every state has a row,
   ``failures == 0`` and every compared row is within the tolerance.
 * ``certified``: at least one parameter set satisfies (11), and on every such set every
   oracle passes. Sets violating (11) never affect ``certified``; their ``exact`` is measured.
 * ``exact`` (per set): under (11), every oracle passes. Outside (11), the closed form agrees
   with the inner horizon oracle(s) on every state: no compared row out of tolerance, no
-  viable non-borderline state they find infeasible, no solver failure. Also reported there:
+  viable non-borderline state they find infeasible, no solver failure the twin does not
+  cover. Also reported there:
   ``ub_excess`` (largest ``ub_closed_form - ub_inner``, how much more the closed form admits),
   ``lb_excess`` (largest ``lb_inner - lb_closed_form``) and ``no_horizon_can_save``, the
   states that ``Vc`` calls viable but the inner horizon oracle finds infeasible.
@@ -41,7 +48,7 @@ Definitions (also written into the certificate under ``definitions``):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Sequence
 
 from verify.artifacts.certificate import Outside11, PairVerdict, StateRecord
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
@@ -61,14 +68,19 @@ DEFINITIONS = {
     "borderline": "|viability margin| <= boundary_slack (margin: distance to the boundary of "
     "Vc in units of dq_max) and closed-form width ub - lb <= 4 boundary_slack "
     "max(1, dq_max / (ddq_max dt)) ddq_max; either feasibility answer is accepted there",
-    "failures": "solver failures + false infeasible (viable, closed-form interval not empty, "
-    "not borderline, oracle infeasible) + false feasible (not viable, not borderline, oracle ok)",
+    "failures": "solver failures not covered by the twin + false infeasible (viable, "
+    "closed-form interval not empty, not borderline, oracle infeasible) + false feasible (not "
+    "viable, not borderline, oracle ok)",
+    "covered_by_twin": "solver failures of a horizon oracle at states where its twin (the other "
+    "solver of the same truncated (4), same horizon: ipopt <-> socp) gave an agreeing answer "
+    "(compared within tolerance, agreed infeasible, agreed empty or borderline); counted in "
+    "solver_failures, listed in covered_states, not failures",
     "passed": "finite tolerance, a row for every state, no failures, every compared row "
     "within tolerance",
     "certified": "some set satisfies (11) and every oracle passes on every such set",
     "exact": "under (11): every oracle passes; outside (11): the closed form agrees with "
     "the inner horizon oracle(s) on every state within tolerance (no out-of-tolerance, no "
-    "false infeasible, no solver failure)",
+    "false infeasible, no solver failure the twin does not cover)",
     "no_horizon_can_save": "states viable by Vc that the inner horizon oracle finds infeasible",
     "closed_form_empty_too": "of those, states where Algorithm 3 found the interval empty "
     "too (its policy point was returned): the closed form does not claim them",
@@ -111,6 +123,55 @@ def is_borderline(params: ParameterSet, row: ResultRow, boundary_slack: float) -
     return abs(row.margin) <= boundary_slack and row.cf_ub - row.cf_lb <= width
 
 
+#: The kinds of row (see the module docstring); :func:`classify` gives each row one.
+COMPARED = "compared"
+OUT_OF_TOLERANCE = "out_of_tolerance"
+AGREED_INFEASIBLE = "agreed_infeasible"
+AGREED_EMPTY = "agreed_empty"
+BORDERLINE_INFEASIBLE = "borderline_infeasible"
+BORDERLINE_FEASIBLE = "borderline_feasible"
+FALSE_INFEASIBLE = "false_infeasible"
+FALSE_FEASIBLE = "false_feasible"
+SOLVER_FAILURE = "solver_failure"
+#: The kinds that are an answer agreeing with the closed form.
+AGREEING = frozenset(
+    {COMPARED, AGREED_INFEASIBLE, AGREED_EMPTY, BORDERLINE_INFEASIBLE, BORDERLINE_FEASIBLE}
+)
+
+
+def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: float) -> str:
+    """The kind of one row: how its oracle's answer relates to the closed form."""
+    if row.status == OK:
+        if row.viable:
+            within = math.isfinite(tol) and max(row.err_lb, row.err_ub) <= tol
+            return COMPARED if within else OUT_OF_TOLERANCE
+        return BORDERLINE_FEASIBLE if is_borderline(params, row, boundary_slack) else FALSE_FEASIBLE
+    if row.status == INFEASIBLE:
+        if not row.viable:
+            return AGREED_INFEASIBLE
+        # Viable by Vc, but Algorithm 3 found its interval empty (and returned the policy
+        # point): the closed form agrees that nothing is admissible (outside (11), or an ulp).
+        if row.repaired:
+            return AGREED_EMPTY
+        if is_borderline(params, row, boundary_slack):
+            return BORDERLINE_INFEASIBLE
+        return FALSE_INFEASIBLE
+    return SOLVER_FAILURE
+
+
+def agreeing_states(
+    params: ParameterSet,
+    rows: Sequence[ResultRow],
+    tolerance: tuple[float, str] | None,
+    boundary_slack: float,
+) -> frozenset[int]:
+    """The states whose row is an answer that agrees with the closed form (:data:`AGREEING`)."""
+    tol = tolerance[0] if tolerance is not None else math.nan
+    return frozenset(
+        r.state_index for r in rows if classify(params, r, tol, boundary_slack) in AGREEING
+    )
+
+
 def evaluate_pair(
     params: ParameterSet,
     oracle: str,
@@ -118,25 +179,26 @@ def evaluate_pair(
     n_expected: int,
     tolerance: tuple[float, str] | None,
     boundary_slack: float,
+    twin_agrees: Collection[int] = frozenset(),
 ) -> PairVerdict:
-    """The verdict of one oracle on one parameter set (see the module docstring)."""
+    """The verdict of one oracle on one parameter set (see the module docstring).
+
+    ``twin_agrees``: the states where the oracle's twin (:data:`verify.oracles.HORIZON_TWINS`,
+    the same program by another solver) gave an agreeing answer; a solver failure at such a
+    state is *covered* and not a failure.
+    """
     tol, justification = tolerance if tolerance is not None else (math.nan, "no tolerance")
-    compared = [r for r in rows if r.viable and r.status == OK]
-    borderline = [is_borderline(params, r, boundary_slack) for r in rows]
-    solver_failures = [r for r in rows if r.status not in (OK, INFEASIBLE)]
-    infeasible = [(r, b) for r, b in zip(rows, borderline, strict=True) if r.status == INFEASIBLE]
-    # Viable by Vc, but Algorithm 3 found its interval empty (and returned the policy point):
-    # the closed form agrees that nothing is admissible (outside (11) only, or an ulp).
-    agreed_empty = sum(1 for r, _ in infeasible if r.viable and r.repaired)
-    viable_infeasible = [(r, b) for r, b in infeasible if r.viable and not r.repaired]
-    outside_ok = [
-        (r, b) for r, b in zip(rows, borderline, strict=True) if not r.viable and r.status == OK
-    ]
-    false_infeasible = [r for r, b in viable_infeasible if not b]
-    false_feasible = [r for r, b in outside_ok if not b]
-    within = math.isfinite(tol)
-    out_of_tolerance = [r for r in compared if not (within and max(r.err_lb, r.err_ub) <= tol)]
-    failed = solver_failures + false_infeasible + false_feasible
+    kinds = [classify(params, r, tol, boundary_slack) for r in rows]
+
+    def of(*wanted: str) -> list[ResultRow]:
+        return [r for r, k in zip(rows, kinds, strict=True) if k in wanted]
+
+    compared = of(COMPARED, OUT_OF_TOLERANCE)
+    solver_failures = of(SOLVER_FAILURE)
+    covered = [r for r in solver_failures if r.state_index in twin_agrees]
+    uncovered = [r for r in solver_failures if r.state_index not in twin_agrees]
+    failed = uncovered + of(FALSE_INFEASIBLE, FALSE_FEASIBLE)
+    out_of_tolerance = of(OUT_OF_TOLERANCE)
     worst_lb = max(compared, key=lambda r: r.err_lb, default=None)
     worst_ub = max(compared, key=lambda r: r.err_ub, default=None)
     statuses: dict[str, int] = {}
@@ -145,7 +207,7 @@ def evaluate_pair(
         statuses[kind] = statuses.get(kind, 0) + 1
     horizon: dict = {}
     if oracle in HORIZON_ORACLES:
-        saved_none = [r for r, _ in infeasible if r.viable]
+        saved_none = [r for r in rows if r.status == INFEASIBLE and r.viable]
         horizon = {
             "max_gap_ub": finite_max(r.ub_outer - r.ub for r in compared),
             "max_gap_lb": finite_max(r.lb - r.lb_outer for r in compared),
@@ -170,22 +232,27 @@ def evaluate_pair(
         n_compared=len(compared),
         max_abs_err_lb=worst_lb.err_lb if worst_lb else None,
         max_abs_err_ub=worst_ub.err_ub if worst_ub else None,
-        tolerance=tol if within else None,
+        tolerance=tol if math.isfinite(tol) else None,
         tolerance_justification=justification,
         failures=len(failed),
         solver_failures=len(solver_failures),
-        false_infeasible=len(false_infeasible),
-        false_feasible=len(false_feasible),
-        borderline_infeasible=sum(1 for _, b in viable_infeasible if b),
-        borderline_feasible=sum(1 for _, b in outside_ok if b),
-        agreed_infeasible=sum(1 for r, _ in infeasible if not r.viable),
-        agreed_empty=agreed_empty,
+        covered_by_twin=len(covered),
+        false_infeasible=len(of(FALSE_INFEASIBLE)),
+        false_feasible=len(of(FALSE_FEASIBLE)),
+        borderline_infeasible=len(of(BORDERLINE_INFEASIBLE)),
+        borderline_feasible=len(of(BORDERLINE_FEASIBLE)),
+        agreed_infeasible=len(of(AGREED_INFEASIBLE)),
+        agreed_empty=len(of(AGREED_EMPTY)),
         out_of_tolerance=len(out_of_tolerance),
         status_counts=dict(sorted(statuses.items())),
-        passed=within and len(rows) == n_expected and not failed and not out_of_tolerance,
+        passed=math.isfinite(tol)
+        and len(rows) == n_expected
+        and not failed
+        and not out_of_tolerance,
         worst_lb=_state(worst_lb) if worst_lb else None,
         worst_ub=_state(worst_ub) if worst_ub else None,
         first_failure=_state(failed[0]) if failed else None,
+        covered_states=[_state(r) for r in covered],
         timing={
             "solve_time_total_s": sum(r.solve_time for r in rows),
             "solve_time_max_s": finite_max(r.solve_time for r in rows),
@@ -201,7 +268,7 @@ def outside_11(pairs: Sequence[PairVerdict]) -> tuple[bool, Outside11]:
         return False, Outside11([], reason="no horizon oracle in the campaign")
     exact = all(
         e.n_states == e.n_expected
-        and e.solver_failures == 0
+        and e.solver_failures == e.covered_by_twin
         and e.false_infeasible == 0
         and e.false_feasible == 0
         and e.out_of_tolerance == 0

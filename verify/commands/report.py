@@ -47,5 +47,5 @@ def run(args) -> int:
     except BrowserError as error:
         print(f"browser check failed: {error}")
         return 1
-    print(f"browser: {check.describe()}; wrote {check.screenshot}")
+    print(f"browser: {check.describe()}; wrote {', '.join(map(str, check.screenshots))}")
     return 1 if failed or not check.ok else 0

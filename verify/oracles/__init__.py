@@ -34,6 +34,13 @@ ROBUST_ORACLES = {
 #: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
 HORIZON_ORACLES = ("ipopt", "socp")
+#: Name of the horizon-length argument of the horizon oracles.
+HORIZON_OPTION = "n_steps"
+#: Each horizon oracle's twin: the other back end of the same program (the same truncated
+#: (4), written once in :mod:`verify.oracles.horizon` and :mod:`verify.oracles.robust_horizon`),
+#: solved by another solver. Where one fails to answer at a state, the twin's answer at the
+#: same state is an answer of the same program (:mod:`verify.certificate.rules`).
+HORIZON_TWINS = {"ipopt": "socp", "socp": "ipopt"}
 
 
 def oracle_class(name: str, robust: bool = False) -> type[Oracle]:
@@ -53,7 +60,9 @@ def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:
 
 
 __all__ = [
+    "HORIZON_OPTION",
     "HORIZON_ORACLES",
+    "HORIZON_TWINS",
     "INFEASIBLE",
     "OK",
     "ORACLES",

@@ -179,6 +179,11 @@ class Builder(Protocol):
     def stack(self, exprs: list):
         """A vector of the scalar expressions ``exprs``."""
 
+    def lift(self, expr, lower: float):
+        """``expr`` as the modelling layer solves it best, with ``expr >= lower``: new
+        variables equal to it where a sum over many variables inside a nonlinear constraint
+        would couple them all (CasADi), else ``expr`` itself (cvxpy)."""
+
 
 @dataclass(frozen=True)
 class RobustHorizon:
@@ -378,9 +383,12 @@ class RobustHorizon:
                 + [identity]
             )
             generators.append(list(offsets))
-        for side in (UPPER, LOWER):
-            b.nonneg(b.stack(c0[side]))  # the certificate's y >= 0, as the state bounds elsewhere
-            b.certificate(b.stack(c0[side]), b.stack(c1[side]), b.stack(c2[side]))
+        for side in (UPPER, LOWER):  # c0 >= 0: the certificate's y, a margin
+            b.certificate(
+                b.lift(b.stack(c0[side]), 0.0),
+                b.lift(b.stack(c1[side]), -math.inf),
+                b.lift(b.stack(c2[side]), -math.inf),
+            )
         self._enter_deadbeat_set(b, xbar, states[-1][:-1], generators, bound)
 
     def _enter_deadbeat_set(self, b: Builder, xbar, terms, generators, bound) -> None:

@@ -4,11 +4,17 @@ The Ipopt twin of :mod:`verify.oracles.robust_socp`: the same programs
 (:mod:`verify.oracles.robust_horizon`), written through :class:`CasadiBuilder`, with each
 certified step and side in the concave, position-unit form of
 :mod:`verify.oracles.ipopt` (``z`` a variable ``>= 0``, ``mu = z - h^2 c2 >= 0`` and
-``y + z - (x^2 + (y - z)^2) / (y + z) >= 0``, where ``y`` is a margin held ``>= 0`` by the
-bounds of the state variables). The Ipopt settings, retries and tolerance argument are the
-nominal :class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s; the start is one neutral point
-per variant (commands 0, states at mid-range and at rest), since the branches have no
-single braking trajectory (:data:`ROBUST_ATTEMPTS`).
+``y + z - (x^2 + (y - z)^2) / (y + z) >= 0``, where ``y = c0`` is a margin held ``>= 0`` by
+variable bounds). The feedback program's coefficients are sums over many variables, which
+it lifts into variables of their own (:meth:`CasadiBuilder.lift`): on them directly each
+cone's Hessian was dense in all of them, and a state of the Fig. 5 elbow (``N = 18``) took
+2-53 s (up to 500 iterations at 70 ms, the sparse factorisation dominating), lifted
+0.4-1.1 s. The tube programs' coefficients are a few variables each; lifted, they failed
+more often (5 of 800 Fig. 4 states against 1), so they are not.
+The Ipopt settings, retries and tolerance argument are the nominal
+:class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s; the start is one neutral point per
+variant (commands 0, states at mid-range and at rest), since the branches have no single
+braking trajectory (:data:`ROBUST_ATTEMPTS`).
 """
 
 from __future__ import annotations
@@ -39,8 +45,14 @@ class CasadiBuilder:
     def variables(self, n: int, name: str, lower: float, upper: float):
         v = ca.SX.sym(name, n)
         self.x.append(v)
-        # The start: mid-range where both bounds are finite, else just inside the bound.
-        start = 0.5 * (lower + upper) if math.isfinite(upper) else lower + 1e-2
+        # The start: mid-range where both bounds are finite, else just inside the finite
+        # bound, else 0.
+        if math.isfinite(lower) and math.isfinite(upper):
+            start = 0.5 * (lower + upper)
+        elif math.isfinite(lower) or math.isfinite(upper):
+            start = lower + 1e-2 if math.isfinite(lower) else upper - 1e-2
+        else:
+            start = 0.0
         for key, value in zip(self.bounds, (lower, upper, start), strict=True):
             self.bounds[key].append(np.full(n, value))
         return v
@@ -53,6 +65,12 @@ class CasadiBuilder:
 
     def stack(self, exprs: list):
         return ca.vertcat(*exprs)
+
+    def lift(self, expr, lower: float):
+        """Variables equal to ``expr`` (linear rows), bounded below by ``lower``."""
+        lifted = self.variables(expr.shape[0], "lifted", lower, np.inf)
+        self.equal(lifted - expr)
+        return lifted
 
     def certificate(self, c0, c1, c2) -> None:
         z = self.variables(c0.shape[0], "z", 0.0, np.inf)

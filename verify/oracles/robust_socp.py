@@ -15,6 +15,7 @@ mapping back from the near-limit frame. Only the Clarabel settings differ
 from __future__ import annotations
 
 import math
+import warnings
 
 import cvxpy as cp
 
@@ -22,11 +23,18 @@ from verify.oracles.horizon import certificate
 from verify.oracles.robust_horizon import RobustHorizonMixin
 from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
 
-#: Over the nominal settings: Clarabel's default static regularisation. The nominal 1e-12
-#: ended the tube programs, with their many redundant and free directions (commands of
-#: corners that never bind), in "InsufficientProgress" (the dual residual jumps from 1e-7
-#: to 1e-4 in one step); the default solved the same programs to "optimal".
-ROBUST_CLARABEL_OPTIONS = {**CLARABEL_OPTIONS, "static_regularization_constant": 1e-8}
+#: Over the nominal settings: Clarabel's default static regularisation, and twice the
+#: iterations. The nominal 1e-12 ended the tube programs, with their many redundant and free
+#: directions (commands of corners that never bind), in "InsufficientProgress" (the dual
+#: residual jumps from 1e-7 to 1e-4 in one step); the default solved the same programs to
+#: "optimal". The nominal 100 iterations stopped 2 of the 1000 Fig. 4 robust states of the
+#: default campaign (20 % of ddq_max, 0.002 rad from a limit) "almost solved" at every
+#: retry; they need 101 and 106 and then agree with the closed form to 1e-6 rad/s^2.
+ROBUST_CLARABEL_OPTIONS = {
+    **CLARABEL_OPTIONS,
+    "static_regularization_constant": 1e-8,
+    "max_iter": 200,
+}
 
 #: Retries of a failed solve, in order. Measured on 160 solves 1e-6 .. 2 rad from a limit
 #: (Fig. 4 limits, E = 0, 0.6, 2.4 and with state noise): 3 ended "almost solved" with the
@@ -61,6 +69,12 @@ class CvxpyBuilder:
     def stack(self, exprs: list):
         return cp.hstack(exprs)
 
+    def lift(self, expr, lower: float):
+        """``expr`` itself (cvxpy's canonicalisation adds what Clarabel needs), ``>= lower``."""
+        if math.isfinite(lower):
+            self.nonneg(expr - lower)
+        return expr
+
     def certificate(self, c0, c1, c2) -> None:
         mu = cp.Variable(c0.shape, nonneg=True)
         x, y, z = certificate(c0, c1, c2, mu, self.dt)
@@ -82,6 +96,11 @@ class RobustSocpHorizonOracle(RobustHorizonMixin, SocpHorizonOracle):
         a0 = cp.Variable(name="a0")
         builder.constraints += [a0 >= self.a0_lo, a0 <= self.a0_hi]
         getattr(self.program(), variant)(builder, self.q0, self.dq0, a0)
-        problem = cp.Problem(sense(a0), builder.constraints)
+        with warnings.catch_warnings():
+            # The feedback program's scalar sums make cvxpy warn "too many subexpressions":
+            # its canonicalisation then takes ~25 s, once per process and problem. A cost,
+            # measured in docs/robust_oracles.md, not a fault of the program.
+            warnings.filterwarnings("ignore", "Constraint #", UserWarning)
+            problem = cp.Problem(sense(a0), builder.constraints)
         assert problem.is_dcp(dpp=True), "the robust truncated (4) must be DPP"  # type: ignore[call-arg]
         return problem

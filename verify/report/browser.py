@@ -1,12 +1,13 @@
-"""Open the report in headless Chromium: every image loads, the console stays clean, and a
-screenshot is written.
+"""Open the report in headless Chromium: every image loads, the console stays clean, and
+screenshots are written.
 
 The browser is driven through the Chrome DevTools protocol over a pipe
 (``--remote-debugging-pipe``: JSON messages separated by NUL bytes on file descriptors 3 and
 4), with the standard library only. The page is loaded from disk (``file://``), as a reader
 opens it; then the images' ``naturalWidth`` is read in the page, console errors, uncaught
 exceptions and failed loads are collected from the ``Runtime`` and ``Log`` domains, and the
-whole page is captured as a PNG.
+whole page is captured as PNGs of at most :data:`MAX_HEIGHT` px each (Chromium's capture
+stops near 16384 px): ``report.png`` from the top, then ``report-2.png``, ... for the rest.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ FLAGS = (
     "--disable-sync",
     "--remote-debugging-pipe",
 )
-#: Width of the page [CSS px]; the screenshot is at most :data:`MAX_HEIGHT` high.
+#: Width of the page [CSS px], and the height of each screenshot tile at most.
 WIDTH = 1280
 MAX_HEIGHT = 16000
 
@@ -52,7 +53,8 @@ class BrowserCheck:
 
     images: dict[str, bool] = field(default_factory=dict)
     errors: list[str] = field(default_factory=list)
-    screenshot: Path | None = None
+    #: The tiles of the page, from the top (:func:`tile_paths`).
+    screenshots: list[Path] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -67,6 +69,15 @@ class BrowserCheck:
             f"{len(self.errors)} console errors" + (f": {self.errors}" if self.errors else "")
         )
         return "; ".join(parts)
+
+
+def tile_paths(screenshot: Path, height: int) -> list[Path]:
+    """The files of a page ``height`` px high: ``screenshot``, then ``<stem>-2<suffix>``, ..."""
+    count = max(1, -(-height // MAX_HEIGHT))
+    return [screenshot] + [
+        screenshot.with_name(f"{screenshot.stem}-{i}{screenshot.suffix}")
+        for i in range(2, count + 1)
+    ]
 
 
 def find_chromium() -> str | None:
@@ -213,19 +224,22 @@ def _inspect(pipe: _Pipe, html: Path, screenshot: Path) -> BrowserCheck:
         "Runtime.evaluate", {"expression": IMAGES_SCRIPT, "returnByValue": True}, session=session
     )["result"]["value"]
     size = pipe.call("Page.getLayoutMetrics", session=session)["cssContentSize"]
-    height = min(int(size["height"]) + 1, MAX_HEIGHT)
-    shot = pipe.call(
-        "Page.captureScreenshot",
-        {
-            "format": "png",
-            "captureBeyondViewport": True,
-            "clip": {"x": 0, "y": 0, "width": WIDTH, "height": height, "scale": 1},
-        },
-        session=session,
-    )
-    screenshot.write_bytes(base64.b64decode(shot["data"]))
+    height = int(size["height"]) + 1
+    tiles = tile_paths(screenshot, height)
+    for stale in screenshot.parent.glob(f"{screenshot.stem}-*{screenshot.suffix}"):
+        if stale not in tiles:  # tiles of an earlier, longer page
+            stale.unlink()
+    for index, path in enumerate(tiles):
+        top = index * MAX_HEIGHT
+        clip = {"x": 0, "y": top, "width": WIDTH, "height": min(MAX_HEIGHT, height - top)}
+        shot = pipe.call(
+            "Page.captureScreenshot",
+            {"format": "png", "captureBeyondViewport": True, "clip": {**clip, "scale": 1}},
+            session=session,
+        )
+        path.write_bytes(base64.b64decode(shot["data"]))
     return BrowserCheck(
         images={src: bool(loaded) for src, loaded in json.loads(images)},
         errors=_errors(pipe.events),
-        screenshot=screenshot,
+        screenshots=tiles,
     )

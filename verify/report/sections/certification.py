@@ -46,6 +46,7 @@ def oracle_table(cert: Certificate) -> Table:
                 num(o.max_abs_err_ub),
                 num(o.tolerance),
                 num(o.failures),
+                num(o.covered_by_twin),
                 num(o.out_of_tolerance),
                 "pass" if o.passed else "FAIL",
             ]
@@ -60,6 +61,7 @@ def oracle_table(cert: Certificate) -> Table:
             "max err ub [rad/s^2]",
             "tolerance (max)",
             "failures",
+            "covered by twin",
             "out of tol.",
             "verdict",
         ],
@@ -83,6 +85,7 @@ def detail_table(cert: Certificate) -> Table:
                 num(e.max_abs_err_ub),
                 num(e.tolerance),
                 num(e.failures),
+                num(e.covered_by_twin),
                 num(e.out_of_tolerance),
                 num(e.agreed_infeasible),
                 _verdict(e),
@@ -99,13 +102,16 @@ def detail_table(cert: Certificate) -> Table:
             "max err ub",
             "tolerance",
             "failures",
+            "covered by twin",
             "out of tol.",
             "agreed infeasible",
             "verdict",
         ],
         rows,
         "Per parameter set and oracle: states checked, largest |closed form - oracle| "
-        "(rad/s^2; inner value for horizon oracles), tolerance and verdict.",
+        "(rad/s^2; inner value for horizon oracles), tolerance and verdict. Covered by twin: "
+        "solver failures at states where the other solver of the same horizon program "
+        "(Ipopt or Clarabel) gave an agreeing answer; not failures.",
     )
 
 
