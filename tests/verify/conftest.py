@@ -3,17 +3,21 @@
 :class:`DoubleOracle` is the closed form itself (``infeasible`` outside ``Vc``): it tests the
 campaign's machinery, not the mathematics, and its ``mode`` injects the failures a real
 oracle can have. The factories are module-level so that process pools and Dask workers can
-unpickle them by reference (``tests.verify.conftest``).
+unpickle them by reference (``tests.verify.conftest``). :func:`forge` edits a stored row as a
+careful forger would.
 """
 
 from __future__ import annotations
 
 import math
+import sqlite3
 import time
+from pathlib import Path
 
 import core
 from verify.oracles.base import Oracle, OracleResult, Tolerance
 from verify.status import INFEASIBLE
+from verify.store import row_digest
 
 #: The paper's Fig. 3 joint as a configuration file, for the command-line tests.
 FIG3_TOML = """
@@ -91,3 +95,18 @@ def socp_factory(name, params, **options):
     from verify.oracles.socp import SocpHorizonOracle
 
     return SocpHorizonOracle(params, **options)
+
+
+def forge(store: Path, column: str, value: float, state_index: int) -> None:
+    """Edit a row *and* recompute its digest, as a careful forger would."""
+    with sqlite3.connect(store) as connection:
+        connection.execute(
+            f"UPDATE results SET {column} = ? WHERE state_index = ?", (value, state_index)
+        )
+        names = [c[1] for c in connection.execute("PRAGMA table_info(results)")][:-1]
+        row = connection.execute(
+            f"SELECT {', '.join(names)} FROM results WHERE state_index = ?", (state_index,)
+        ).fetchone()
+        connection.execute(
+            "UPDATE results SET digest = ? WHERE state_index = ?", (row_digest(row), state_index)
+        )

@@ -15,9 +15,10 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import FIG3_TOML as FIG3
+from tests.verify.conftest import forge
 from verify import cli
 from verify.output import OutputLock
-from verify.store import STORE_NAME, row_digest
+from verify.store import STORE_NAME
 
 
 @pytest.fixture
@@ -32,20 +33,6 @@ def campaign(tmp_path) -> Path:
 
 def audit(out: Path, *extra: str) -> int:
     return cli.main(["audit", "--out", str(out), "--no-progress", *extra])
-
-
-def forge(store: Path, column: str, value: float, state_index: int) -> None:
-    with sqlite3.connect(store) as connection:
-        connection.execute(
-            f"UPDATE results SET {column} = ? WHERE state_index = ?", (value, state_index)
-        )
-        names = [c[1] for c in connection.execute("PRAGMA table_info(results)")][:-1]
-        row = connection.execute(
-            f"SELECT {', '.join(names)} FROM results WHERE state_index = ?", (state_index,)
-        ).fetchone()
-        connection.execute(
-            "UPDATE results SET digest = ? WHERE state_index = ?", (row_digest(row), state_index)
-        )
 
 
 def test_untouched_campaign_agrees(campaign, capsys):

@@ -12,20 +12,14 @@ import pytest
 import verify.campaign
 import verify.commands
 import verify.oracles
-from tests.verify.conftest import double_factory
+from tests.verify.conftest import FIG3_TOML, double_factory
 from verify import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TINY = """
-[[parameter_sets]]
-name = "fig3"
-q_min = -0.5
-q_max = 0.5
-dq_max = 2.0
-ddq_max = 10.0
-dt = 0.1
-
+TINY = (
+    FIG3_TOML
+    + """
 [[parameter_sets]]
 name = "violates_11"
 q_min = -0.05
@@ -34,6 +28,7 @@ dq_max = 0.5
 ddq_max = 10.0
 dt = 0.1
 """
+)
 
 
 @pytest.fixture
@@ -108,7 +103,7 @@ def test_bad_config_and_resume_mismatch(cli_with_doubles, tmp_path, tiny, capsys
 
 def test_real_cli_tiny_campaign(tmp_path, tiny):
     one = tmp_path / "one.toml"
-    one.write_text(TINY.split('[[parameter_sets]]\nname = "violates_11"')[0])
+    one.write_text(FIG3_TOML)
     result = subprocess.run(
         [
             sys.executable,

@@ -19,8 +19,9 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import FIG3_TOML as FIG3
+from tests.verify.conftest import forge
 from verify import cli
-from verify.store import STORE_NAME, row_digest
+from verify.store import STORE_NAME
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -278,24 +279,9 @@ def test_edited_row_is_refused_naming_it(certified, config, capsys):
     )
 
 
-def _forge(store: Path, column: str, value: float, state_index: int) -> None:
-    """Edit a row *and* recompute its digest, as a careful forger would."""
-    with sqlite3.connect(store) as connection:
-        connection.execute(
-            f"UPDATE results SET {column} = ? WHERE state_index = ?", (value, state_index)
-        )
-        names = [c[1] for c in connection.execute("PRAGMA table_info(results)")][:-1]
-        row = connection.execute(
-            f"SELECT {', '.join(names)} FROM results WHERE state_index = ?", (state_index,)
-        ).fetchone()
-        connection.execute(
-            "UPDATE results SET digest = ? WHERE state_index = ?", (row_digest(row), state_index)
-        )
-
-
 def test_forged_closed_form_never_reaches_the_certificate(certified, config):
     before = cert_without_timing(certified)
-    _forge(certified / STORE_NAME, "cf_lb", 999.0, 3)
+    forge(certified / STORE_NAME, "cf_lb", 999.0, 3)
     assert cli.main(argv(certified, config, "--resume")) == 0
     after = cert_without_timing(certified)
     assert "999" not in json.dumps(after)

@@ -16,21 +16,12 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
+from tests.verify.conftest import FIG3_TOML
 from verify import cli
 from verify.campaign.rows import closed_form
 from verify.config import load_parameter_sets
 from verify.parameters import FIELDS, ConfigError
 from verify.sampler import sample_states
-
-FIG3 = """
-[[parameter_sets]]
-name = "fig3"
-q_min = -0.5
-q_max = 0.5
-dq_max = 2.0
-ddq_max = 10.0
-dt = 0.1
-"""
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
@@ -173,7 +164,7 @@ tokens = st.one_of(
 def test_any_command_line_is_refused_in_one_line(command, middle):
     with tempfile.TemporaryDirectory() as directory:
         config = Path(directory) / "fig3.toml"
-        config.write_text(FIG3)
+        config.write_text(FIG3_TOML)
         out_dir = Path(directory) / "out"
         # The fixed options last (argparse keeps the last value), so that no campaign runs:
         # certify stops at the unknown oracle, audit at the missing store.

@@ -11,26 +11,37 @@ cone's Hessian was dense in all of them, and a state of the Fig. 5 elbow (``N = 
 2-53 s (up to 500 iterations at 70 ms, the sparse factorisation dominating), lifted
 0.4-1.1 s. The tube programs' coefficients are a few variables each; lifted, they failed
 more often (5 of 800 Fig. 4 states against 1), so they are not.
-The Ipopt settings, retries and tolerance argument are the nominal
-:class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s; the start is one neutral point per
-variant (commands 0, states at mid-range and at rest), since the branches have no single
-braking trajectory (:data:`ROBUST_ATTEMPTS`).
+The Ipopt settings and tolerance argument are the nominal
+:class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s, its retries with one more
+(:data:`ROBUST_RETRY_OPTIONS`); the start is one neutral point per variant (commands 0,
+states at mid-range and at rest), since the branches have no single braking trajectory
+(:data:`ROBUST_ATTEMPTS`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from verify.oracles.horizon import certificate
-from verify.oracles.ipopt import IpoptHorizonOracle
+from verify.oracles.ipopt import RETRY_OPTIONS, IpoptHorizonOracle
 from verify.oracles.robust_horizon import RobustHorizonMixin
 
-#: The nominal attempts without the braking start: the settings, then the retry options,
-#: both from the neutral point.
-ROBUST_ATTEMPTS = ((0, "neutral"), (1, "neutral"))
+#: Retries over the settings, in order: the nominal adaptive barrier, then a start pushed
+#: only 1e-6 inside the variable bounds (Ipopt's default push is 1e-2). Measured on the
+#: default campaign's 1000 Fig. 4 robust states: one, 0.16 rad from a limit at 1.9 rad/s
+#: with a step-0 interval of width 1.8e-6, stalled at "Solved_To_Acceptable_Level" with both
+#: barriers; the small push solved it in 69 iterations, 3e-10 from the closed form.
+ROBUST_RETRY_OPTIONS: tuple[dict[str, Any], ...] = (
+    *RETRY_OPTIONS,
+    {"bound_push": 1e-6, "bound_frac": 1e-6},
+)
+#: The nominal attempts without the braking start: the settings, then each retry, all from
+#: the neutral point.
+ROBUST_ATTEMPTS = tuple((i, "neutral") for i in range(1 + len(ROBUST_RETRY_OPTIONS)))
 
 
 class CasadiBuilder:
@@ -87,6 +98,7 @@ class RobustIpoptHorizonOracle(RobustHorizonMixin, IpoptHorizonOracle):
     """
 
     name = "robust_ipopt"
+    RETRY_OPTIONS = ROBUST_RETRY_OPTIONS
     attempts = ROBUST_ATTEMPTS
 
     def build(self) -> None:
