@@ -30,14 +30,16 @@ from verify.oracles.horizon import certificate
 from verify.oracles.ipopt import RETRY_OPTIONS, IpoptHorizonOracle
 from verify.oracles.robust_horizon import RobustHorizonMixin
 
-#: Retries over the settings, in order: the nominal adaptive barrier, then a start pushed
-#: only 1e-6 inside the variable bounds (Ipopt's default push is 1e-2). Measured on the
-#: default campaign's 1000 Fig. 4 robust states: one, 0.16 rad from a limit at 1.9 rad/s
-#: with a step-0 interval of width 1.8e-6, stalled at "Solved_To_Acceptable_Level" with both
-#: barriers; the small push solved it in 69 iterations, 3e-10 from the closed form.
+#: Retries over the settings, in order: the nominal adaptive barrier, then the adaptive
+#: barrier from a start pushed only 1e-6 inside the variable bounds (Ipopt's default push is
+#: 1e-2). The one Fig. 4 robust state of the default campaign that stalled at
+#: "Solved_To_Acceptable_Level" (0.16 rad from a limit at 1.9 rad/s, a step-0 interval of
+#: width 1.8e-6) sits where Ipopt's outcome changes with the 12th digit of the velocity. At
+#: it and at 9 velocities 1e-12 .. 1e-4 rad/s away, the settings alone left 7 of the 10
+#: states without an answer, with the adaptive retry 3, with this one too none.
 ROBUST_RETRY_OPTIONS: tuple[dict[str, Any], ...] = (
     *RETRY_OPTIONS,
-    {"bound_push": 1e-6, "bound_frac": 1e-6},
+    {"bound_push": 1e-6, "bound_frac": 1e-6, "mu_strategy": "adaptive"},
 )
 #: The nominal attempts without the braking start: the settings, then each retry, all from
 #: the neutral point.
