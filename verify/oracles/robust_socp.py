@@ -27,7 +27,7 @@ from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
 #: iterations. The nominal 1e-12 ended the tube programs, with their many redundant and free
 #: directions (commands of corners that never bind), in "InsufficientProgress" (the dual
 #: residual jumps from 1e-7 to 1e-4 in one step); the default solved the same programs to
-#: "optimal". The nominal 100 iterations stopped 2 of the 1000 Fig. 4 robust states of the
+#: "optimal". The nominal 100 iterations stopped 2 of the 800 Fig. 4 robust states of the
 #: default campaign (20 % of ddq_max, 0.002 rad from a limit) "almost solved" at every
 #: retry; they need 101 and 106 and then agree with the closed form to 1e-6 rad/s^2.
 ROBUST_CLARABEL_OPTIONS = {
