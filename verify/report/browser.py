@@ -231,10 +231,11 @@ def _inspect(pipe: _Pipe, html: Path, screenshot: Path) -> BrowserCheck:
             stale.unlink()
     for index, path in enumerate(tiles):
         top = index * MAX_HEIGHT
-        clip = {"x": 0, "y": top, "width": WIDTH, "height": min(MAX_HEIGHT, height - top)}
+        tile = min(MAX_HEIGHT, height - top)
+        clip = {"x": 0, "y": top, "width": WIDTH, "height": tile, "scale": 1}
         shot = pipe.call(
             "Page.captureScreenshot",
-            {"format": "png", "captureBeyondViewport": True, "clip": {**clip, "scale": 1}},
+            {"format": "png", "captureBeyondViewport": True, "clip": clip},
             session=session,
         )
         path.write_bytes(base64.b64decode(shot["data"]))

@@ -46,17 +46,16 @@ def section(ctx: Context) -> Section:
         absent = trajectories.figure_5(traj, ts, ctx.fig_dir / name)
         if absent is None:
             section.add("Fig. 5: none of naive_x2, naive_x20, viability_x2 has a trajectory.")
-        else:
-            section.add(
-                Figure(
-                    ctx.ref(name),
-                    "Fig. 5: elbow position and velocity, naive bounds (2) with 2x and 20x dt "
-                    "against Algorithm 3 with 2x dt, with the elbow's lower limit (dashed); "
-                    "dots mark the first contact, whose speed is the impact velocity.",
-                )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "Fig. 5",
+                "Fig. 5: elbow position and velocity, naive bounds (2) with 2x and 20x dt "
+                "against Algorithm 3 with 2x dt, with the elbow's lower limit (dashed); "
+                "dots mark the first contact, whose speed is the impact velocity.",
             )
-            if absent:
-                section.add(f"Fig. 5: no trajectory for {', '.join(absent)}.")
+        )
         if ts.acceleration_hold is not None and ts.acceleration_hold.methods:
             name = "fig5_acceleration_hold.png"
             if trajectories.figure_5(traj, ts, ctx.fig_dir / name, "@acceleration") is not None:

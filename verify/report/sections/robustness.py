@@ -145,17 +145,16 @@ def _fig4(ctx: Context, section: Section) -> None:
         absent = trajectories.figure_4_errors(traj, js, ctx.fig_dir / name)
         if absent is None:
             section.add("Fig. 4 with errors: no trajectory of the errors run.")
-        else:
-            section.add(
-                Figure(
-                    ctx.ref(name),
-                    "Fig. 4 with random acceleration errors: the first joint under the nominal "
-                    "Algorithm 3 (which brings it exactly onto q_max, so the errors push it "
-                    "beyond) and under the robust bounds against the same E.",
-                )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "Fig. 4 with errors",
+                "Fig. 4 with random acceleration errors: the first joint under the nominal "
+                "Algorithm 3 (which brings it exactly onto q_max, so the errors push it "
+                "beyond) and under the robust bounds against the same E.",
             )
-            if absent:
-                section.add(f"Fig. 4 with errors: no trajectory for {', '.join(absent)}.")
+        )
     section.add(
         method_table(
             run.methods,
@@ -181,17 +180,16 @@ def _fig5(ctx: Context, section: Section) -> None:
     if traj is not None:
         name = "fig5_robust.png"
         absent = trajectories.figure_5(traj, ts, ctx.fig_dir / name, shown=FIG5_COMPARED)
-        if absent is not None:
-            section.add(
-                Figure(
-                    ctx.ref(name),
-                    "Fig. 5 with the torque held over each step: the elbow under Algorithm 3 "
-                    "(2x dt) and under the robust bounds against the per-step drift bound of "
-                    "the held torque.",
-                )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "Fig. 5 robust",
+                "Fig. 5 with the torque held over each step: the elbow under Algorithm 3 "
+                "(2x dt) and under the robust bounds against the per-step drift bound of "
+                "the held torque.",
             )
-            if absent:
-                section.add(f"Fig. 5 robust: no trajectory for {', '.join(absent)}.")
+        )
     shown = {n: ts.methods[n] for n in FIG5_COMPARED if n in ts.methods}
     section.add(
         method_table(
