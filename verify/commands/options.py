@@ -31,23 +31,22 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(USAGE_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def count(text: str) -> int:
-    """An ``argparse`` type: an integer >= 1 (states, workers, chunk sizes, samples)."""
+def _integer(text: str, minimum: int, expected: str) -> int:
+    """``text`` as an integer ``>= minimum``, else the ``argparse`` type error."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
     return value
+
+
+def count(text: str) -> int:
+    """An ``argparse`` type: an integer >= 1 (states, workers, chunk sizes, samples)."""
+    return _integer(text, 1, "a positive integer")
 
 
 def seed(text: str) -> int:
     """An ``argparse`` type: an integer >= 0 (a random seed)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+    return _integer(text, 0, "an integer >= 0")
