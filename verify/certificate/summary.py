@@ -40,12 +40,11 @@ def format_summary(certificate: Certificate) -> str:
     regions = " ".join(f"{k}={v}" for k, v in certificate.regions.items() if v)
     lines.append(f"states per stratum: {regions}")
     for name, o in certificate.oracles.items():
+        twin = f" (+{o.covered_by_twin} covered by the twin)" if name in HORIZON_TWINS else ""
         lines.append(
             f"{name}: {o.n_states} states on {o.n_sets} sets satisfying (11), "
             f"max err lb {_fmt(o.max_abs_err_lb)} ub {_fmt(o.max_abs_err_ub)}, "
-            f"tolerance <= {_fmt(o.tolerance)}, failures {o.failures}"
-            + (f" (+{o.covered_by_twin} covered by the twin)" if name in HORIZON_TWINS else "")
-            + ": "
+            f"tolerance <= {_fmt(o.tolerance)}, failures {o.failures}{twin}: "
             f"{'pass' if o.passed else 'FAIL'}"
         )
     covered = [e for e in certificate.details if e.covered_by_twin]

@@ -58,12 +58,12 @@ class CasadiBuilder:
     def variables(self, n: int, name: str, lower: float, upper: float):
         v = ca.SX.sym(name, n)
         self.x.append(v)
-        # The start: mid-range where both bounds are finite, else just inside the finite
-        # bound, else 0.
-        if math.isfinite(lower) and math.isfinite(upper):
+        # The start: mid-range where both bounds are finite, just inside a lower bound alone
+        # (no variable has an upper one alone), 0 for a free (lifted) variable.
+        if math.isfinite(upper):
             start = 0.5 * (lower + upper)
-        elif math.isfinite(lower) or math.isfinite(upper):
-            start = lower + 1e-2 if math.isfinite(lower) else upper - 1e-2
+        elif math.isfinite(lower):
+            start = lower + 1e-2
         else:
             start = 0.0
         for key, value in zip(self.bounds, (lower, upper, start), strict=True):
