@@ -20,6 +20,9 @@ Two kinds of reference live here:
 
 * A scalar transcription of Algorithms 1-3 exactly as printed in the paper.
 
+``random_states`` draws the states the tests compare them on, in and around ``F``, and
+``adversary_commands`` the desired accelerations of the closed-loop tests.
+
 Asymmetric acceleration limits ``ddq_min != -ddq_max`` generalise eqs. (8)-(9) in the obvious
 way: a joint moving toward ``q_max`` brakes with ``|ddq_min|``, one moving toward ``q_min``
 with ``ddq_max``. With ``ddq_min = -ddq_max`` every formula is the paper's.
@@ -523,3 +526,30 @@ PARAMETER_SETS = {
 }
 """Name -> (joint, dt): Figs. 1, 3, 4 of the paper, a tiny step, large limits, asymmetric
 acceleration limits both ways, and one set outside condition (11)."""
+
+
+def random_states(rng, shape, joints):
+    """States in and around F: 5% beyond each position limit, 20% beyond the velocity limit."""
+    lo = np.array([j.q_min for j in joints])
+    hi = np.array([j.q_max for j in joints])
+    v = np.array([j.dq_max for j in joints])
+    span = hi - lo
+    q = lo - 0.05 * span + 1.1 * span * rng.uniform(size=(*shape, len(joints)))
+    dq = 1.2 * v * rng.uniform(-1.0, 1.0, size=(*shape, len(joints)))
+    return q, dq
+
+
+def adversary_commands(rng, kind, sign, dq, huge):
+    """The desired accelerations of the closed-loop adversaries, and their new signs.
+
+    ``kind`` per joint: 0 pushes to ``q_max``, 1 to ``q_min``, 2 follows the velocity
+    (accelerates in the direction of motion), 3 is bang-bang with ``sign``, which flips with
+    probability 5 % per step.
+    """
+    sign = np.where(rng.uniform(size=sign.shape) < 0.05, -sign, sign)
+    desired = np.select(
+        [kind == 0, kind == 1, kind == 2],
+        [huge, -huge, np.where(dq >= 0.0, huge, -huge)],
+        sign * huge,
+    )
+    return desired, sign

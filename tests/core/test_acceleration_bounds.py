@@ -413,19 +413,9 @@ def test_each_constraint_index_holds_that_constraint_of_algorithm_3():
 THREE = [FIG3, FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
 
 
-def random_states(rng, shape, joints):
-    lo = np.array([j.q_min for j in joints])
-    hi = np.array([j.q_max for j in joints])
-    v = np.array([j.dq_max for j in joints])
-    span = hi - lo
-    q = lo - 0.05 * span + 1.1 * span * rng.uniform(size=(*shape, len(joints)))
-    dq = 1.2 * v * rng.uniform(-1.0, 1.0, size=(*shape, len(joints)))
-    return q, dq
-
-
 def test_batch_axes_equal_per_state_results():
     limits = limits_of(*THREE)
-    q, dq = random_states(np.random.default_rng(11), (5, 3), THREE)
+    q, dq = ref.random_states(np.random.default_rng(11), (5, 3), THREE)
     lb, ub = acc_bounds(q, dq, limits, DT4)
     assert lb.shape == ub.shape == (5, 3, 3)
     info = acc_bounds_with_info(q, dq, limits, DT4)
@@ -443,7 +433,7 @@ def test_batch_axes_equal_per_state_results():
 
 def test_state_arguments_broadcast_against_each_other():
     limits = limits_of(*THREE)
-    q, _ = random_states(np.random.default_rng(12), (5, 3), THREE)
+    q, _ = ref.random_states(np.random.default_rng(12), (5, 3), THREE)
     dq = np.array([0.1, -0.2, 0.3])
     lb, ub = acc_bounds(q, dq, limits, DT4)
     full_lb, full_ub = acc_bounds(q, np.broadcast_to(dq, q.shape), limits, DT4)
@@ -458,7 +448,7 @@ def test_state_arguments_broadcast_against_each_other():
 def test_calculator_is_algorithm_3_and_keeps_no_state_between_calls():
     """The calculator against the paper's transcription, in every call form, in any order."""
     limits = limits_of(*THREE)
-    q, dq = random_states(np.random.default_rng(15), (200,), THREE)
+    q, dq = ref.random_states(np.random.default_rng(15), (200,), THREE)
     calculator = AccBoundsCalculator(limits, DT4)
     first_lb, first_ub = calculator(q, dq)
     calculator(q[:3, :1].repeat(3, axis=1), dq[:3, :1].repeat(3, axis=1))  # another batch

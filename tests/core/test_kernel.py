@@ -26,20 +26,9 @@ def limits_of(joints) -> JointLimits:
     )
 
 
-def random_states(rng, shape, joints):
-    """States in and around F: 5% beyond each position limit, 20% beyond the velocity limit."""
-    lo = np.array([j.q_min for j in joints])
-    hi = np.array([j.q_max for j in joints])
-    v = np.array([j.dq_max for j in joints])
-    span = hi - lo
-    q = lo - 0.05 * span + 1.1 * span * rng.uniform(size=(*shape, len(joints)))
-    dq = 1.2 * v * rng.uniform(-1.0, 1.0, size=(*shape, len(joints)))
-    return q, dq
-
-
 def large_batch(seed=0):
     n_states = batch.PARALLEL_MIN_SIZE // len(JOINTS) + 1001
-    q, dq = random_states(np.random.default_rng(seed), (n_states,), JOINTS)
+    q, dq = ref.random_states(np.random.default_rng(seed), (n_states,), JOINTS)
     assert q.size >= batch.PARALLEL_MIN_SIZE  # the parallel path is taken
     return q, dq
 
@@ -103,7 +92,7 @@ def test_non_finite_state_in_a_large_batch_is_reported():
 def test_out_form_writes_into_the_given_arrays():
     limits = limits_of(JOINTS)
     calculator = AccBoundsCalculator(limits, DT)
-    q, dq = random_states(np.random.default_rng(2), (20,), JOINTS)
+    q, dq = ref.random_states(np.random.default_rng(2), (20,), JOINTS)
     lb, ub = np.empty(3), np.empty(3)
     for i in range(20):
         result = calculator(q[i], dq[i], out=(lb, ub))
@@ -137,7 +126,7 @@ def test_each_entry_point_has_one_compiled_signature():
     # shapes) are normalised before the kernel: nothing compiles a second specialisation.
     limits = limits_of(JOINTS)
     calculator = AccBoundsCalculator(limits, DT)
-    q, dq = random_states(np.random.default_rng(3), (4, 6), JOINTS)
+    q, dq = ref.random_states(np.random.default_rng(3), (4, 6), JOINTS)
     frozen = q[0, 0].copy()
     frozen.setflags(write=False)
     for state in [
@@ -158,7 +147,7 @@ def test_each_entry_point_has_one_compiled_signature():
 def test_joint_bounds_are_the_two_mirrored_sides():
     # The kernel's joint loop is the two sides of core.kernel.sides, mirrored by hand here.
     joint = ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)
-    q, dq = random_states(np.random.default_rng(4), (200,), [joint])
+    q, dq = ref.random_states(np.random.default_rng(4), (200,), [joint])
     info = acc_bounds_with_info(q, dq, limits_of([joint]), DT)
     for i in range(200):
         x, v = float(q[i, 0]), float(dq[i, 0])

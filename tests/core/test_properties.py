@@ -329,12 +329,7 @@ def test_closed_loop_never_leaves_the_limits(seed, log_dt):
     for _ in range(STEPS):
         lb, ub = calculator(q, dq)
         assert np.all(lb <= ub)
-        sign = np.where(rng.uniform(size=JOINTS) < 0.05, -sign, sign)
-        desired = np.select(
-            [kind == 0, kind == 1, kind == 2],
-            [huge, -huge, np.where(dq >= 0.0, huge, -huge)],
-            sign * huge,
-        )
+        desired, sign = ref.adversary_commands(rng, kind, sign, dq, huge)
         a = np.clip(desired, lb, ub)
         p_lo, p_hi = ref.step_position_extrema(q, dq, a, dt)
         q, dq = ref.integrate(q, dq, a, dt)

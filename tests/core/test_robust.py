@@ -333,12 +333,7 @@ def run_loop(seed: int, dt: float, robust: bool, accept=None):
         else:
             lb, ub = nominal_calculator(q_hat, dq_hat)
         assert np.all(lb <= ub)
-        sign = np.where(rng.uniform(size=LOOPS) < 0.05, -sign, sign)
-        desired = np.select(
-            [adversary == 0, adversary == 1, adversary == 2],
-            [huge, -huge, np.where(dq >= 0.0, huge, -huge)],
-            sign * huge,
-        )
+        desired, sign = ref.adversary_commands(rng, adversary, sign, dq, huge)
         a = np.clip(desired, lb, ub)
         # Acceleration error: constant at +-E toward the limit being approached, random
         # piecewise constant, random ramps, or a sign switch in the middle of the step.

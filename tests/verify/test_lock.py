@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import FIG3_TOML as FIG3
+from verify.artifacts.certificate import Certificate
 from verify.output import LOCK_NAME, LockError, OutputLock, check_out_dir
 from verify.store import STORE_NAME
 
@@ -95,14 +96,6 @@ def wait_for(process: subprocess.Popen, out: Path, tasks: int = 0) -> None:
     raise AssertionError("the campaign finished or stalled before the expected point")
 
 
-def without_timing(out: Path) -> dict:
-    data = json.loads((out / "certificate.json").read_text())
-    data.pop("timing")
-    for entry in (*data["details"], *data["oracles"].values()):
-        entry.pop("timing")
-    return data
-
-
 @pytest.fixture
 def config(tmp_path) -> Path:
     path = tmp_path / "fig3.toml"
@@ -148,7 +141,10 @@ def test_kill_9_then_resume_gives_the_identical_certificate(tmp_path, config):
     assert f"took over the lock left by process {process.pid} (certify)" in resumed.stderr
     full = run(slow_certify(tmp_path / "full", config))
     assert full.returncode == 0
-    assert without_timing(out) == without_timing(tmp_path / "full")
+    assert (
+        Certificate.read(out).without_timing()
+        == Certificate.read(tmp_path / "full").without_timing()
+    )
 
 
 def test_interrupt_exits_130_with_one_line(tmp_path, config):

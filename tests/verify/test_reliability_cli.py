@@ -21,6 +21,7 @@ import pytest
 from tests.verify.conftest import FIG3_TOML as FIG3
 from tests.verify.conftest import forge
 from verify import cli
+from verify.artifacts.certificate import Certificate
 from verify.store import STORE_NAME
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,14 +44,6 @@ def error_line(capsys) -> str:
     err = capsys.readouterr().err
     assert "Traceback" not in err
     return err.strip().splitlines()[-1]
-
-
-def cert_without_timing(out: Path) -> dict:
-    data = json.loads((out / "certificate.json").read_text())
-    data.pop("timing")
-    for entry in (*data["details"], *data["oracles"].values()):
-        entry.pop("timing")
-    return data
 
 
 @pytest.fixture
@@ -260,13 +253,13 @@ def _sql(store: Path, *statements: str) -> None:
     ],
 )
 def test_resume_redoes_tasks_whose_rows_are_missing(certified, config, capsys, statement, redone):
-    before = cert_without_timing(certified)
+    before = Certificate.read(certified).without_timing()
     _sql(certified / STORE_NAME, statement)
     assert cli.main(argv(certified, config, "--resume")) == 0
     captured = capsys.readouterr()
     assert f"{redone} task(s) marked done lack rows, redoing them" in captured.err
     assert f"(3 tasks, {3 - redone} resumed" in captured.out
-    assert cert_without_timing(certified) == before
+    assert Certificate.read(certified).without_timing() == before
 
 
 def test_edited_row_is_refused_naming_it(certified, config, capsys):
@@ -280,10 +273,10 @@ def test_edited_row_is_refused_naming_it(certified, config, capsys):
 
 
 def test_forged_closed_form_never_reaches_the_certificate(certified, config):
-    before = cert_without_timing(certified)
+    before = Certificate.read(certified).without_timing()
     forge(certified / STORE_NAME, "cf_lb", 999.0, 3)
     assert cli.main(argv(certified, config, "--resume")) == 0
-    after = cert_without_timing(certified)
+    after = Certificate.read(certified).without_timing()
     assert "999" not in json.dumps(after)
     # only the store digest moved: every number is recomputed from the current code
     before["provenance"].pop("store_digest"), after["provenance"].pop("store_digest")
