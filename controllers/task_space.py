@@ -21,6 +21,9 @@ The QP is a ``cvxpy`` problem in disciplined parametrised programming (DPP) form
 once and solved by Clarabel: ``M, h, J``, the constant term ``vdot_d - Jdot dq``, ``ddq_p``
 and the bounds are :class:`cvxpy.Parameter` s; the task residual is an auxiliary variable
 ``e = J ddq - (vdot_d - Jdot dq)`` so that the quadratic objective has constant weights.
+By default it is solved on the fast path of :class:`controllers.qp.DirectQP` (Clarabel on
+the data cvxpy compiles, updated in place), or by ``Problem.solve`` (``path="cvxpy"``, the
+reference). The model terms of a step come from one ``pinocchio.computeAllTerms`` pass.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 from .bounds import BoundsProvider
+from .qp import DirectQP, check_qp_path, default_qp_path
 
 #: cvxpy statuses accepted as a solution.
 SOLVED = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
@@ -114,9 +118,12 @@ class TaskSpaceQP:
         n: Number of joints.
         tau_max: Torque limits, scalar or ``(n,)``.
         w: Postural weight of (33).
+        path: ``"direct"`` (:class:`~controllers.qp.DirectQP`) or ``"cvxpy"``
+            (``Problem.solve``); :func:`~controllers.qp.default_qp_path` when ``None``.
     """
 
-    def __init__(self, n: int, tau_max, w: float) -> None:
+    def __init__(self, n: int, tau_max, w: float, path: str | None = None) -> None:
+        self.path = check_qp_path(path or default_qp_path())
         tau_max = np.broadcast_to(np.asarray(tau_max, dtype=float), (n,))
         self.tau = cp.Variable(n, name="tau")
         self.ddq = cp.Variable(n, name="ddq")
@@ -139,31 +146,62 @@ class TaskSpaceQP:
         self.problem = cp.Problem(cp.Minimize(objective), constraints)
         if not self.problem.is_dpp():
             raise RuntimeError("problem (33) must be DPP so that cvxpy compiles it once")
+        self._parameters = (
+            self.mass,
+            self.bias,
+            self.jacobian,
+            self.task,
+            self.ddq_p,
+            self.ddq_lb,
+            self.ddq_ub,
+        )
         # The first solve compiles the problem: do it now, not inside the first control step.
         zeros = np.zeros(n)
-        self.solve(
-            TaskSpaceProblem(
-                np.eye(n),
-                zeros,
-                np.zeros((6, n)),
-                np.zeros(6),
-                np.zeros(6),
-                zeros,
-                -np.ones(n),
-                np.ones(n),
-                np.zeros(6),
-            )
+        warm_up = TaskSpaceProblem(
+            np.eye(n),
+            zeros,
+            np.zeros((6, n)),
+            np.zeros(6),
+            np.zeros(6),
+            zeros,
+            -np.ones(n),
+            np.ones(n),
+            np.zeros(6),
+        )
+        self._direct = None
+        if self.path == "direct":
+            self._assign(warm_up)
+            self._direct = DirectQP(self.problem, self._parameters, (self.tau, self.ddq))
+        else:
+            self.solve(warm_up)
+
+    @staticmethod
+    def _values(problem: TaskSpaceProblem) -> tuple[np.ndarray, ...]:
+        """The parameter values of ``problem``, in the order of ``_parameters``."""
+        return (
+            problem.mass,
+            problem.bias,
+            problem.jacobian,
+            problem.vdot_d - problem.drift,
+            problem.ddq_p,
+            problem.ddq_lb,
+            problem.ddq_ub,
         )
 
+    def _assign(self, problem: TaskSpaceProblem) -> None:
+        for parameter, value in zip(self._parameters, self._values(problem), strict=True):
+            parameter.value = value
+
     def solve(self, problem: TaskSpaceProblem) -> TaskSpaceSolution:
-        """Solve one instance; raises :class:`TaskSpaceQPError` if Clarabel finds none."""
-        self.mass.value = problem.mass
-        self.bias.value = problem.bias
-        self.jacobian.value = problem.jacobian
-        self.task.value = problem.vdot_d - problem.drift
-        self.ddq_p.value = problem.ddq_p
-        self.ddq_lb.value = problem.ddq_lb
-        self.ddq_ub.value = problem.ddq_ub
+        """Solve one instance; raises :class:`TaskSpaceQPError` if Clarabel finds none
+        (``cvxpy.SolverError`` on the cvxpy path when Clarabel fails outright)."""
+        if self._direct is not None:
+            direct = self._direct.solve(self._values(problem))
+            if direct.status not in SOLVED or direct.values is None:
+                raise TaskSpaceQPError(f"QP (33) {direct.status}")
+            tau, ddq = direct.values
+            return TaskSpaceSolution(tau, ddq, direct.status, direct.objective)
+        self._assign(problem)
         self.problem.solve(solver=cp.CLARABEL)
         if self.problem.status not in SOLVED:
             raise TaskSpaceQPError(f"QP (33) {self.problem.status}")
@@ -225,6 +263,7 @@ class TaskSpaceController:
         bounds: Acceleration bounds ``(q, dq) -> AccelerationBounds`` (``with_info`` of a
             :class:`~controllers.bounds.BoundsProvider`).
         gains: Gains and weight; the paper's by default.
+        qp_path: How (33) is solved (:class:`TaskSpaceQP`).
     """
 
     def __init__(
@@ -236,6 +275,7 @@ class TaskSpaceController:
         tau_max,
         bounds: BoundsProvider,
         gains: TaskSpaceGains | None = None,
+        qp_path: str | None = None,
     ) -> None:
         if not model.existFrame(frame):
             raise ValueError(f"model has no frame {frame!r}")
@@ -247,7 +287,7 @@ class TaskSpaceController:
         self.tau_max = np.broadcast_to(np.asarray(tau_max, dtype=float), (model.nv,)).copy()
         self.bounds = bounds
         self.gains = gains or TaskSpaceGains()
-        self.qp = TaskSpaceQP(model.nv, self.tau_max, self.gains.w)
+        self.qp = TaskSpaceQP(model.nv, self.tau_max, self.gains.w, qp_path)
 
     def pose_error(self, q) -> np.ndarray:
         """``log(H(q)^-1 H_d)`` in the end-effector frame (linear part first)."""
@@ -255,17 +295,21 @@ class TaskSpaceController:
         return pin.log6(self.data.oMf[self.frame_id].actInv(self.target)).vector.copy()
 
     def problem(self, q, dq, ddq_lb, ddq_ub) -> TaskSpaceProblem:
-        """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds."""
+        """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds.
+
+        One ``computeAllTerms`` pass gives the placements, the spatial accelerations at
+        ``ddq = 0`` (hence ``Jdot dq``), the joint Jacobians, ``M`` (upper triangle) and ``h``.
+        """
         model, data, frame = self.model, self.data, self.frame_id
         kp, kd = self.gains.kp, self.gains.damping
-        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        pin.computeAllTerms(model, data, q, dq)
         pin.updateFramePlacement(model, data, frame)
         drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector.copy()
         ee_error = pin.log6(data.oMf[frame].actInv(self.target)).vector.copy()
-        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL).copy()
-        mass = np.triu(pin.crba(model, data, q))
+        jacobian = pin.getFrameJacobian(model, data, frame, pin.LOCAL).copy()
+        mass = np.triu(data.M)
         mass = mass + np.triu(mass, 1).T
-        bias = pin.nonLinearEffects(model, data, q, dq).copy()
+        bias = data.nle.copy()
         return TaskSpaceProblem(
             mass=mass,
             bias=bias,

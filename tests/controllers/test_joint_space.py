@@ -31,7 +31,9 @@ def test_qp_is_the_projection_onto_random_boxes(qp):
         assert solution.residual < 1e-8
 
 
-def test_solver_failure_falls_back_to_the_clipped_desired_acceleration(qp, monkeypatch):
+def test_solver_failure_falls_back_to_the_clipped_desired_acceleration(monkeypatch):
+    qp = JointSpaceQP(7, "cvxpy")
+
     def fail(*args, **kwargs):
         raise cp.SolverError("forced")
 
