@@ -228,14 +228,15 @@ class DirectQP:
         settings = dict(settings or {})
         self.parameters = tuple(parameters)
         self._size = sum(p.size for p in parameters)
-        initial = np.concatenate([np.ravel(p.value) for p in parameters])
+        initial = np.concatenate([np.ravel(np.asarray(p.value, dtype=float)) for p in parameters])
         try:
             self.map = AffineDataMap.probe(problem, parameters, settings)
+            # The map must reproduce cvxpy's data away from the probed points too.
+            _assign(parameters, np.random.default_rng(0).normal(size=self._size))
+            self._check_affine(problem, settings)
         finally:
             _assign(parameters, initial)
-        first, data = compile_instance(problem, settings)
-        if not np.allclose(self.map(initial), first.vector, rtol=1e-12, atol=1e-12):
-            raise RuntimeError("cvxpy's data are not affine in the parameters")
+        first, data = self._check_affine(problem, settings)
         columns = data["param_prob"].var_id_to_col
         self._columns = tuple(slice(columns[v.id], columns[v.id] + v.size) for v in variables)
         self._solver = clarabel.DefaultSolver(
@@ -253,6 +254,14 @@ class DirectQP:
         # equilibration; do it once, and later only update the blocks that vary.
         self._update(first.vector, ("P", "q", "A", "b"))
         self._varying = self.map.varying()
+
+    def _check_affine(self, problem: cp.Problem, settings: dict) -> tuple[ClarabelData, dict]:
+        """cvxpy's data at the parameters' values, checked against the map's."""
+        instance, data = compile_instance(problem, settings)
+        theta = np.concatenate([np.ravel(np.asarray(p.value)) for p in self.parameters])
+        if not np.allclose(self.map(theta), instance.vector, rtol=1e-12, atol=1e-12):
+            raise RuntimeError("cvxpy's data are not affine in the parameters")
+        return instance, data
 
     def _update(self, vector: np.ndarray, names: Sequence[str]) -> None:
         self._solver.update(**{name: vector[self.map.blocks[name]] for name in names})

@@ -23,7 +23,7 @@ and the bounds are :class:`cvxpy.Parameter` s; the task residual is an auxiliary
 ``e = J ddq - (vdot_d - Jdot dq)`` so that the quadratic objective has constant weights.
 By default it is solved on the fast path of :class:`controllers.qp.DirectQP` (Clarabel on
 the data cvxpy compiles, updated in place), or by ``Problem.solve`` (``path="cvxpy"``, the
-reference). The model terms of a step come from one ``pinocchio.computeAllTerms`` pass.
+reference).
 """
 
 from __future__ import annotations
@@ -297,19 +297,22 @@ class TaskSpaceController:
     def problem(self, q, dq, ddq_lb, ddq_ub) -> TaskSpaceProblem:
         """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds.
 
-        One ``computeAllTerms`` pass gives the placements, the spatial accelerations at
-        ``ddq = 0`` (hence ``Jdot dq``), the joint Jacobians, ``M`` (upper triangle) and ``h``.
+        Pinocchio's separate algorithms (kinematics at ``ddq = 0``, the frame Jacobian, CRBA,
+        RNEA), not one ``computeAllTerms`` pass: that pass would save under a microsecond
+        per step but round ``M, J, h`` differently (by ~1e-15), which the QP at Clarabel's
+        default tolerances turns into ~1e-5 rad/s^2 changes of the Fig. 5 accelerations
+        (``docs/realtime.md``).
         """
         model, data, frame = self.model, self.data, self.frame_id
         kp, kd = self.gains.kp, self.gains.damping
-        pin.computeAllTerms(model, data, q, dq)
+        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
         pin.updateFramePlacement(model, data, frame)
         drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector.copy()
         ee_error = pin.log6(data.oMf[frame].actInv(self.target)).vector.copy()
-        jacobian = pin.getFrameJacobian(model, data, frame, pin.LOCAL).copy()
-        mass = np.triu(data.M)
+        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL).copy()
+        mass = np.triu(pin.crba(model, data, q))
         mass = mass + np.triu(mass, 1).T
-        bias = data.nle.copy()
+        bias = pin.nonLinearEffects(model, data, q, dq).copy()
         return TaskSpaceProblem(
             mass=mass,
             bias=bias,

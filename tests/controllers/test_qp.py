@@ -12,7 +12,7 @@ import pytest
 
 from controllers.bounds import bounds_provider
 from controllers.joint_space import JointSpaceController, JointSpaceQP, desired_acceleration
-from controllers.qp import DirectQP, DirectSolution, default_qp_path, qp_path
+from controllers.qp import QP_PATHS, DirectQP, DirectSolution, default_qp_path, qp_path
 from controllers.robot import baxter_arm
 from controllers.task_space import (
     TaskSpaceController,
@@ -120,23 +120,6 @@ def test_task_space_direct_solution_meets_the_constraints_of_33(model, controlle
         assert (np.abs(solution.tau) <= TAU_MAX + TOL).all()
 
 
-def test_task_space_model_terms_are_pinocchios_separate_algorithms(model, controller):
-    """The one computeAllTerms pass gives what FK, the frame Jacobian, CRBA and RNEA give."""
-    data = model.createData()
-    frame = model.getFrameId(FRAME)
-    q, dq = Q_TARGET + 0.15, np.linspace(-1.0, 1.0, model.nv)
-    problem = controller.problem(q, dq, -ACC, ACC)
-    pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
-    drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector
-    jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL)
-    mass = pin.crba(model, data, q)
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    np.testing.assert_allclose(problem.drift, drift, atol=1e-12)
-    np.testing.assert_allclose(problem.jacobian, jacobian, atol=1e-12)
-    np.testing.assert_allclose(problem.mass, mass, atol=1e-12)
-    np.testing.assert_allclose(problem.bias, pin.rnea(model, data, q, dq, 0 * dq), atol=1e-12)
-
-
 def test_a_fast_path_failure_keeps_the_safe_action(monkeypatch):
     limits = JointLimits([-2.0, -1.0], [2.0, 1.0], [2.0, 1.0], [12.0, 5.0])
     controller = JointSpaceController(bounds_provider("naive", limits, 0.01), [2.1, 0.0], 10.0, 1.0)
@@ -175,3 +158,9 @@ def test_direct_qp_refuses_problems_it_cannot_map():
     r.value = 0.5
     with pytest.raises(ValueError, match="parameter values"):
         DirectQP(problem, (p, r), (x,)).solve((np.ones(3), 1.0))
+
+
+def test_the_command_line_offers_the_controllers_paths():
+    from verify.commands.options import QP_PATHS as CLI_QP_PATHS
+
+    assert CLI_QP_PATHS == QP_PATHS

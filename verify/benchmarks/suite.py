@@ -20,6 +20,7 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     oracle_bench.oracle_ipopt,
     oracle_bench.oracle_socp,
     controller_bench.controller_step,
+    controller_bench.task_space_step,
 ]
 
 #: Scaling curves (plotted by the report).

@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+from verify.commands.options import add_qp_argument
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes, for smoke tests")
+    add_qp_argument(parser)
 
 
 def run(args) -> int:
+    from controllers.qp import qp_path
     from verify.artifacts.bench import BenchResults
     from verify.benchmarks.suite import format_table, run_benchmarks
 
-    results = run_benchmarks(quick=args.quick)
+    with qp_path(args.qp):
+        results = run_benchmarks(quick=args.quick)
     path = BenchResults.from_json({"schema_version": BenchResults.SCHEMA_VERSION, **results}).write(
         args.out
     )

@@ -50,3 +50,19 @@ def count(text: str) -> int:
 def seed(text: str) -> int:
     """An ``argparse`` type: an integer >= 0 (a random seed)."""
     return _integer(text, 0, "an integer >= 0")
+
+
+#: ``--qp``: how the controllers solve their QPs (``controllers.qp.QP_PATHS``, repeated here so
+#: that ``--help`` imports no solver): Clarabel on the data cvxpy compiled once, or cvxpy itself.
+QP_PATHS = ("direct", "cvxpy")
+
+
+def add_qp_argument(parser) -> None:
+    """``--qp {direct,cvxpy}`` (default ``direct``)."""
+    parser.add_argument(
+        "--qp",
+        choices=QP_PATHS,
+        default=QP_PATHS[0],
+        help="QP solve path: direct (Clarabel on cvxpy's compiled data, default) or cvxpy "
+        "(Problem.solve, the reference)",
+    )

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import importlib
 
+from verify.commands.options import add_qp_argument
+
 #: scenario -> (module of controllers.scenarios, artifact class in verify.artifacts.scenarios)
 SCENARIOS = {
     "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults"),
@@ -19,16 +21,19 @@ SCENARIOS = {
 def add_arguments(parser) -> None:
     parser.add_argument("scenario", choices=sorted(SCENARIOS), help="which scenario to run")
     parser.add_argument("--quick", action="store_true", help="shorter run for smoke tests")
+    add_qp_argument(parser)
 
 
 def run(args) -> int:
     import numpy as np
 
+    from controllers.qp import qp_path
     from verify.artifacts import scenarios
 
     module, artifact = SCENARIOS[args.scenario]
     scenario = importlib.import_module(module)
-    output = scenario.run(quick=args.quick)
+    with qp_path(args.qp):
+        output = scenario.run(quick=args.quick)
     cls = getattr(scenarios, artifact)
     results = cls.from_json({"schema_version": cls.SCHEMA_VERSION, **output.summary})
     path = results.write(args.out)
