@@ -9,15 +9,18 @@ where ``P, q, d, A, b`` are affine in the parameter values ``theta`` and the spa
 and ``A`` does not depend on them (cvxpy builds them as a fixed tensor times ``theta``).
 :class:`DirectQP` reads that affine map from cvxpy once, column by column: the data at
 ``theta = 0`` and at each unit vector, obtained from ``Problem.get_problem_data`` (the same
-call with which ``Problem.solve`` compiles), checked against cvxpy's own data at the
-construction's parameter values. Each solve then costs one matrix-vector product, an
-in-place data update of one Clarabel solver, and Clarabel's iterations.
+call with which ``Problem.solve`` compiles), checked against cvxpy's own data at a random
+``theta`` and at the construction's parameter values, and kept for later problems of the
+same structure. Each solve then costs one matrix-vector product, an in-place data update of
+one Clarabel solver, and Clarabel's iterations.
 
-The solver is built once, like cvxpy's cached solver: on the data at the parameter values
-set at construction, which cvxpy's first solve would see, and then updated in place every
-solve with all of ``P, q, A, b``, as cvxpy's ``solve`` does (Clarabel keeps the scaling it
-computed on the first data). Settings, statuses and the solution-present rule are cvxpy's:
-the same problem solved both ways gives the same status and, in practice, the same bits.
+The solver is built once, like cvxpy's cached solver: on cvxpy's data at the parameter
+values set at construction, which cvxpy's first solve would see. cvxpy then updates all of
+``P, q, A, b`` in place at every solve, and Clarabel rescales updated data with the
+equilibration of the first; :class:`DirectQP` updates everything once, then only the blocks
+that vary, which leaves the solver with the same data. Settings, statuses and the
+solution-present rule are cvxpy's: the same problem solved both ways gives the same status
+and the same bits.
 """
 
 from __future__ import annotations
@@ -137,31 +140,53 @@ class AffineDataMap:
     blocks: dict[str, slice]
 
     @classmethod
-    def probe(
+    def of(
         cls, problem: cp.Problem, parameters: Sequence[cp.Parameter], settings: dict
     ) -> AffineDataMap:
-        """Read the map from cvxpy: the data at ``theta = 0`` and at each unit vector.
+        """The map of ``problem``: probed (:meth:`probe`), or the one probed before for a
+        problem with the same data at ``theta = 0`` and the same parameter shapes (the
+        caller checks it at a random ``theta``, which two different affine maps agree on
+        with probability 0).
 
         Leaves the parameters' values changed (the caller restores them).
         """
+        _assign(parameters, np.zeros(sum(p.size for p in parameters)))
+        zero, _ = compile_instance(problem, settings)
+        key = (
+            tuple(p.shape for p in parameters),
+            *(a.tobytes() for a in (zero.vector, zero.P.indices, zero.P.indptr)),
+            *(a.tobytes() for a in (zero.A.indices, zero.A.indptr)),
+        )
+        if key not in _PROBED:
+            _PROBED[key] = cls.probe(problem, parameters, settings, zero)
+        return _PROBED[key]
+
+    @classmethod
+    def probe(
+        cls,
+        problem: cp.Problem,
+        parameters: Sequence[cp.Parameter],
+        settings: dict,
+        zero: ClarabelData,
+    ) -> AffineDataMap:
+        """Read the map from cvxpy: the data at each unit vector, less ``zero`` (the data at
+        ``theta = 0``). Leaves the parameters' values changed."""
         n = sum(p.size for p in parameters)
-        _assign(parameters, np.zeros(n))
-        pattern, _ = compile_instance(problem, settings)
-        base = pattern.vector
+        base = zero.vector
         columns = np.empty((base.size, n))
         for i in range(n):
             _assign(parameters, np.eye(1, n, i)[0])
             probe, _ = compile_instance(problem, settings)
-            if not probe.same_pattern(pattern):
+            if not probe.same_pattern(zero):
                 raise RuntimeError("cvxpy's sparsity pattern depends on the parameter values")
             columns[:, i] = probe.vector - base
         dependent = np.flatnonzero(np.any(columns != 0.0, axis=1))
-        ends = np.cumsum([pattern.P.nnz, pattern.q.size, pattern.A.nnz, pattern.b.size, 1])
+        ends = np.cumsum([zero.P.nnz, zero.q.size, zero.A.nnz, zero.b.size, 1])
         names = ("P", "q", "A", "b", "d")
         blocks = {
             k: slice(int(a), int(b)) for k, a, b in zip(names, [0, *ends], ends, strict=False)
         }
-        return cls(base, dependent, columns[dependent], pattern, blocks)
+        return cls(base, dependent, columns[dependent], zero, blocks)
 
     def varying(self) -> tuple[str, ...]:
         """The blocks among ``P, q, A, b`` that depend on ``theta``."""
@@ -179,6 +204,10 @@ class AffineDataMap:
         vector = self.base.copy()
         vector[self.dependent] += self.matrix @ theta
         return vector
+
+
+#: The maps probed so far, by the data at ``theta = 0`` and the parameter shapes.
+_PROBED: dict[tuple, AffineDataMap] = {}
 
 
 @dataclass(frozen=True)
@@ -230,7 +259,7 @@ class DirectQP:
         self._size = sum(p.size for p in parameters)
         initial = np.concatenate([np.ravel(np.asarray(p.value, dtype=float)) for p in parameters])
         try:
-            self.map = AffineDataMap.probe(problem, parameters, settings)
+            self.map = AffineDataMap.of(problem, parameters, settings)
             # The map must reproduce cvxpy's data away from the probed points too.
             _assign(parameters, np.random.default_rng(0).normal(size=self._size))
             self._check_affine(problem, settings)

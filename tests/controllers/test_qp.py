@@ -52,6 +52,19 @@ def test_joint_space_paths_agree_on_random_instances():
     assert statuses == {cp.OPTIMAL, cp.INFEASIBLE}
 
 
+def test_a_probed_map_serves_problems_of_the_same_structure():
+    """A second (31) of the same size reuses the map (checked against its own cvxpy data at
+    construction) and still solves as cvxpy does; another size gets its own map."""
+    first, second, other = (JointSpaceQP(n, "direct") for n in (4, 4, 5))
+    assert second._direct.map is first._direct.map
+    assert other._direct.map is not first._direct.map
+    reference = JointSpaceQP(4, "cvxpy")
+    for desired, lb, ub in random_boxes(np.random.default_rng(4), 200, n=4):
+        fast, slow = second.solve(desired, lb, ub), reference.solve(desired, lb, ub)
+        assert fast.status == slow.status
+        np.testing.assert_allclose(fast.ddq, slow.ddq, rtol=0.0, atol=TOL)
+
+
 @pytest.fixture(scope="module")
 def model():
     return baxter_arm("right")
