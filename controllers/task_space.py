@@ -284,6 +284,9 @@ class TaskSpaceController:
         self.frame_id = model.getFrameId(frame)
         self.target = pin.SE3(target)
         self.q_r = np.array(q_r, dtype=float)
+        rows, cols = np.indices((model.nv, model.nv))
+        #: Index of the upper-triangle entry ``(min(i, j), max(i, j))`` for each ``(i, j)``.
+        self._upper = (np.minimum(rows, cols), np.maximum(rows, cols))
         self.tau_max = np.broadcast_to(np.asarray(tau_max, dtype=float), (model.nv,)).copy()
         self.bounds = bounds
         self.gains = gains or TaskSpaceGains()
@@ -310,8 +313,7 @@ class TaskSpaceController:
         drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector.copy()
         ee_error = pin.log6(data.oMf[frame].actInv(self.target)).vector.copy()
         jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL).copy()
-        mass = np.triu(pin.crba(model, data, q))
-        mass = mass + np.triu(mass, 1).T
+        mass = pin.crba(model, data, q)[self._upper]  # CRBA fills the upper triangle
         bias = pin.nonLinearEffects(model, data, q, dq).copy()
         return TaskSpaceProblem(
             mass=mass,
