@@ -107,7 +107,7 @@ def compile_instance(problem: cp.Problem, settings: dict) -> tuple[ClarabelData,
         np.asarray(data["c"]),
         sp.csc_array(data["A"]),
         np.asarray(data["b"]),
-        float(inverse[-1]["offset"]),
+        float(inverse[-1][cvxpy_settings.OFFSET]),
     )
     return instance, data
 
@@ -128,7 +128,6 @@ class AffineDataMap:
         base: The data at ``theta = 0``.
         dependent: Indices of the entries that depend on ``theta``.
         matrix: Their coefficients, ``(len(dependent), len(theta))``.
-        pattern: The data at ``theta = 0`` (sparsity patterns, sizes).
         blocks: Where ``P`` (its nonzeros), ``q``, ``A`` (its nonzeros), ``b`` and ``d``
             are in the vector, by name.
     """
@@ -136,7 +135,6 @@ class AffineDataMap:
     base: np.ndarray
     dependent: np.ndarray
     matrix: np.ndarray
-    pattern: ClarabelData
     blocks: dict[str, slice]
 
     @classmethod
@@ -186,7 +184,7 @@ class AffineDataMap:
         blocks = {
             k: slice(int(a), int(b)) for k, a, b in zip(names, [0, *ends], ends, strict=False)
         }
-        return cls(base, dependent, columns[dependent], zero, blocks)
+        return cls(base, dependent, columns[dependent], blocks)
 
     def varying(self) -> tuple[str, ...]:
         """The blocks among ``P, q, A, b`` that depend on ``theta``."""
@@ -289,7 +287,7 @@ class DirectQP:
         instance, data = compile_instance(problem, settings)
         theta = np.concatenate([np.ravel(np.asarray(p.value)) for p in self.parameters])
         if not np.allclose(self.map(theta), instance.vector, rtol=1e-12, atol=1e-12):
-            raise RuntimeError("cvxpy's data are not affine in the parameters")
+            raise RuntimeError("the parameter-to-data map does not reproduce cvxpy's data")
         return instance, data
 
     def _update(self, vector: np.ndarray, names: Sequence[str]) -> None:

@@ -5,11 +5,14 @@ status of every instance and on the solution where there is one, over thousands 
 instances, feasible and not.
 """
 
+import dataclasses
+
 import cvxpy as cp
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from controllers import qp as qp_module
 from controllers.bounds import bounds_provider
 from controllers.joint_space import JointSpaceController, JointSpaceQP, desired_acceleration
 from controllers.qp import QP_PATHS, DirectQP, DirectSolution, default_qp_path, qp_path
@@ -177,3 +180,13 @@ def test_the_command_line_offers_the_controllers_paths():
     from verify.commands.options import QP_PATHS as CLI_QP_PATHS
 
     assert CLI_QP_PATHS == QP_PATHS
+
+
+def test_a_map_that_does_not_reproduce_cvxpys_data_is_refused(monkeypatch):
+    """The check of a (cached) map on the new problem's own data: a wrong map raises."""
+    probed = JointSpaceQP(3, "direct")._direct.map
+    key = next(k for k, v in qp_module._PROBED.items() if v is probed)
+    wrong = dataclasses.replace(probed, matrix=2.0 * probed.matrix)
+    monkeypatch.setitem(qp_module._PROBED, key, wrong)
+    with pytest.raises(RuntimeError, match="does not reproduce"):
+        JointSpaceQP(3, "direct")
