@@ -110,7 +110,7 @@ def test_task_space_paths_agree_on_random_instances(model, controller):
     failures = 0
     for problem in random_task_problems(model, controller, np.random.default_rng(33), 2000):
         fast, slow = outcome(direct, problem), outcome(reference, problem)
-        if isinstance(slow, str):
+        if isinstance(slow, str) or isinstance(fast, str):
             assert fast == slow
             failures += 1
             continue
