@@ -141,7 +141,7 @@ def cached_torque_acc_bounds(
     tau_max=None,
     seed: int = 0,
     coupled_acc_max=None,
-    workers: int | None = None,
+    workers: int = 1,
     cache_dir: Path | str | None = None,
 ) -> tuple[torque.TorqueAccBounds, bool]:
     """:func:`core.torque.torque_acc_bounds`, read from the cache when present.

@@ -10,7 +10,8 @@ samples ``N`` states uniformly in the position box and the velocity box, takes `
 (the other joints do not accelerate) and keeps, per joint, the tightest bound over the
 samples: ``ub = min``, ``lb = max``. The result is a worst case over the samples, not over
 the whole box, and it is empty (``lb > ub``) for a joint whose bias torque exceeds its limit
-somewhere in the box, as gravity does at Baxter's shoulder ``right_s1`` (DESIGN §7).
+somewhere in the box, as gravity does at Baxter's shoulder ``right_s1``
+(``docs/design.md``, "Algorithm 4 on Baxter").
 
 The conservative variant (``coupled_acc_max=a``) assumes only ``|ddq_k| <= a_k`` for
 ``k != j`` and takes the worst coupling, ``|c_j| <= sum_{k != j} |M_jk| a_k``. For every
@@ -169,7 +170,9 @@ def _worker_chunk(args: tuple) -> tuple:
     return _chunk_bounds(*_worker, *args)
 
 
-def _default_workers(n_samples: int) -> int:
+def parallel_workers(n_samples: int) -> int:
+    """The processes worth forking for ``n_samples``: every usable core once ``n_samples >=
+    PARALLEL_MIN_SAMPLES``, else 1 (for a caller of :func:`torque_acc_bounds` that wants them)."""
     if n_samples < PARALLEL_MIN_SAMPLES:
         return 1
     if hasattr(os, "sched_getaffinity"):
@@ -184,7 +187,7 @@ def torque_acc_bounds(
     tau_max: npt.ArrayLike | None = None,
     seed: int = 0,
     coupled_acc_max: npt.ArrayLike | None = None,
-    workers: int | None = None,
+    workers: int = 1,
 ) -> TorqueAccBounds:
     """Algorithm 4 on a ``pinocchio.Model``, with the samples that set each bound.
 
@@ -195,8 +198,9 @@ def torque_acc_bounds(
         seed: Seed of the sampler (see the module docstring).
         coupled_acc_max: ``a`` of the conservative variant (scalar or ``(nv,)``), or ``None``
             for the paper's variant (other joints at zero acceleration).
-        workers: Processes evaluating the chunks; by default every available core once
-            ``n_samples >= PARALLEL_MIN_SAMPLES``, else 1. The result does not depend on it.
+        workers: Processes evaluating the chunks (forked, where the platform can fork); 1, the
+            default, evaluates them in this process (:func:`parallel_workers` suggests a
+            number). The result does not depend on it.
 
     Returns:
         :class:`TorqueAccBounds`; joints with ``lb > ub`` are flagged in ``empty``.
@@ -205,6 +209,8 @@ def torque_acc_bounds(
     n_samples = int(n_samples)
     if n_samples <= 0:
         raise BoundsError(f"n_samples must be positive, got {n_samples}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise BoundsError(f"workers must be a positive integer, got {workers!r}")
     _state_box(model)
     tau_max = np.broadcast_to(
         np.array(model.effortLimit if tau_max is None else tau_max, dtype=float), (model.nv,)
@@ -222,7 +228,7 @@ def torque_acc_bounds(
         (start, min(CHUNK_SIZE, n_samples - start), seed, tau_max, coupled_acc_max)
         for start in range(0, n_samples, CHUNK_SIZE)
     ]
-    workers = min(_default_workers(n_samples) if workers is None else int(workers), len(chunks))
+    workers = min(workers, len(chunks))
     if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
         # fork: the children need not re-import the caller's __main__ (``python -m verify``).
         context = multiprocessing.get_context("fork")

@@ -229,7 +229,7 @@ FIG4_STATE_NOISE = (1e-3, 1e-2)
 
 
 def robust_parameter_sets() -> list[ParameterSet]:
-    """Robust sets (issue 13): the Fig. 4 joint with acceleration errors of 5 % and 20 % of
+    """Robust sets: the Fig. 4 joint with acceleration errors of 5 % and 20 % of
     ``ddq_max``, with state noise only, with both (20 % and the noise), and the Fig. 5 elbow
     (the position and velocity limits of the built-in ``right_e1`` set at 0.01 s, with
     :data:`FIG5_ELBOW_DDQ_MAX`) with its torque drift :data:`FIG5_ELBOW_DRIFT`."""

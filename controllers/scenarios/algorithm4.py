@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from core.torque import TorqueAccBounds
+from core.torque import TorqueAccBounds, parallel_workers
 
 from ..robot import arm_joint_names
 from ..torque_bounds_cache import cached_torque_acc_bounds
@@ -37,9 +37,15 @@ def torque_limits(model: pin.Model) -> np.ndarray:
 def algorithm4(
     model: pin.Model, tau_max, n_samples: int, cache_dir=None
 ) -> tuple[TorqueAccBounds, bool]:
-    """Algorithm 4 (paper's variant, seed :data:`SEED`) through the on-disk cache."""
+    """Algorithm 4 (paper's variant, seed :data:`SEED`) through the on-disk cache, on
+    :func:`core.torque.parallel_workers` processes."""
     return cached_torque_acc_bounds(
-        model, n_samples, tau_max=tau_max, seed=SEED, cache_dir=cache_dir
+        model,
+        n_samples,
+        tau_max=tau_max,
+        seed=SEED,
+        workers=parallel_workers(n_samples),
+        cache_dir=cache_dir,
     )
 
 

@@ -182,7 +182,8 @@ def test_viable_states_have_non_empty_intervals_under_condition_11(problem):
 @given(joints(condition_11=True), st.data())
 def test_on_the_boundary_of_vc_the_interval_is_the_exact_point(joint_dt, data):
     # Exactly on the curves (8)-(9) the interval of (12) is (nearly) one point, which rounding
-    # can make empty; then the policy must return that point (DESIGN section 5).
+    # can make empty; then the policy must return that point (``docs/design.md``, "Numerics
+    # at the boundary").
     joint, dt = joint_dt
     q, dq = data.draw(boundary_states(joint))
     lb, ub, repaired = solve(joint, dt, q, dq)

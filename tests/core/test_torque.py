@@ -1,5 +1,7 @@
 """Algorithm 4 (core.torque) against an independent per-sample loop, and its guarantees."""
 
+import os
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -95,6 +97,24 @@ def test_independent_of_worker_count(model, monkeypatch):
     assert serial.workers == 1 and parallel.workers == 2
     for name in ("lb", "ub", "lb_sample", "ub_sample"):
         np.testing.assert_array_equal(getattr(parallel, name), getattr(serial, name))
+
+
+def test_runs_in_this_process_unless_asked_for_workers(model, monkeypatch):
+    def no_pool(*args, **kwargs):
+        raise AssertionError("forked worker processes without being asked")
+
+    monkeypatch.setattr(torque, "PARALLEL_MIN_SAMPLES", 100)
+    monkeypatch.setattr(torque, "CHUNK_SIZE", 100)
+    monkeypatch.setattr(torque, "ProcessPoolExecutor", no_pool)
+    assert torque_acc_bounds(model, 1000, seed=2).workers == 1
+    assert torque.parallel_workers(99) == 1
+    assert torque.parallel_workers(1000) == len(os.sched_getaffinity(0))
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True])
+def test_a_worker_count_below_one_or_not_an_integer_is_refused(model, workers):
+    with pytest.raises(core.BoundsError, match="workers"):
+        torque_acc_bounds(model, 10, workers=workers)
 
 
 def test_bounds_hold_at_every_sample(model):

@@ -123,7 +123,7 @@ def test_controllers_never_import_verify():
         "verify.commands",
         "verify.campaign",
         "verify.oracles",
-        "verify.studies.horizon",
+        "verify.studies",
     ],
 )
 def test_the_report_imports_no_solver_cli_or_campaign(forbidden):
@@ -134,6 +134,12 @@ def test_the_report_imports_no_solver_cli_or_campaign(forbidden):
             module,
             sorted(m for m in reached if m.startswith(forbidden)),
         )
+
+
+def test_no_report_module_imports_core():
+    """The report draws the artifacts; every number of it is computed by a stage."""
+    for module in (m for m in MODULES if m.startswith("verify.report")):
+        assert not {m for m in GRAPH[module] if m.split(".")[0] == "core"}, module
 
 
 #: The curated core API that verify and controllers may use (and the one exception).

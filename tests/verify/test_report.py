@@ -86,6 +86,7 @@ def run_stages(out: Path, monkeypatch) -> None:
     monkeypatch.setattr(survival, "QUICK_SEEDS", (0,))
     monkeypatch.setattr(survival, "QUICK_BISECTION_STEPS", 0)
     for argv in (
+        ["study", "regions"],
         ["study", "horizon", "--quick"],
         ["study", "conservativeness", "--quick"],
         ["study", "outside-11"],
@@ -222,6 +223,7 @@ def test_missing_artifacts_are_named_with_their_command(tmp_path):
         ("task_space.json", "simulate task-space"),
         ("benchmarks.json", "bench"),
         ("certificate.json", "certify"),
+        ("regions.json", "study regions"),
         ("horizon_study.json", "study horizon"),
         ("conservativeness.json", "study conservativeness"),
         ("robustness_cost.json", "study robustness-cost"),

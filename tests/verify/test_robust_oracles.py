@@ -1,7 +1,7 @@
 """The robust oracles: zero-error reduction, bracket, monotonicity, hand-derived values.
 
-Fig. 4 joint (q in [-2, 2], dq_max 2, ddq_max 12, dt 0.01) with the error sets of issue 13:
-acceleration error 5 % and 20 % of ddq_max, state noise only, and both together.
+Fig. 4 joint (q in [-2, 2], dq_max 2, ddq_max 12, dt 0.01) with the errors of the built-in
+robust sets: acceleration error 5 % and 20 % of ddq_max, state noise only, and both together.
 """
 
 import functools

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from verify.artifacts import registry
 from verify.artifacts.base import Artifact
+from verify.artifacts.regions import Branches
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,9 @@ class Outside11Set:
     dq: list[float]
     unsavable: list[Counterexample]
     excess: list[Counterexample]
+    #: The boundary (8)-(9) of ``Vc`` at the positions ``boundary_q``, for the figure.
+    boundary_q: list[float]
+    boundary: Branches
 
 
 @dataclass(frozen=True)
@@ -48,5 +52,6 @@ class Outside11Study(Artifact):
     """Every set of the campaign that violates (11), read from the campaign's store."""
 
     SPEC = registry.OUTSIDE_11
+    SCHEMA_VERSION = 2
 
     sets: list[Outside11Set]

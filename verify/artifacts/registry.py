@@ -29,6 +29,7 @@ TASK_SPACE = ArtifactSpec("task_space.json", ("simulate", "task-space"))
 TASK_SPACE_TRAJECTORIES = ArtifactSpec("task_space_trajectories.npz", ("simulate", "task-space"))
 BENCHMARKS = ArtifactSpec("benchmarks.json", ("bench",))
 HORIZON_STUDY = ArtifactSpec("horizon_study.json", ("study", "horizon"))
+REGIONS = ArtifactSpec("regions.json", ("study", "regions"))
 CONSERVATIVENESS = ArtifactSpec("conservativeness.json", ("study", "conservativeness"))
 OUTSIDE_11 = ArtifactSpec("outside_11.json", ("study", "outside-11"))
 ROBUSTNESS_COST = ArtifactSpec("robustness_cost.json", ("study", "robustness-cost"))
@@ -45,6 +46,7 @@ FIGURE_DIR = "figures"
 ALL: tuple[ArtifactSpec, ...] = (
     CERTIFICATE,
     STORE,
+    REGIONS,
     HORIZON_STUDY,
     CONSERVATIVENESS,
     OUTSIDE_11,

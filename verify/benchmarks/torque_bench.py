@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from controllers.robot import baxter_arm
-from core.torque import torque_acc_bounds
+from core.torque import parallel_workers, torque_acc_bounds
 
 from .entries import Entry
 from .timing import measure
@@ -39,7 +39,10 @@ def torque_bounds(quick: bool = False) -> Entry:
     model = baxter_arm()
     n_samples = 20_000 if quick else 1_000_000
     loop_samples = 2_000 if quick else 20_000
-    timing = measure(lambda: torque_acc_bounds(model, n_samples), repeats=3, min_time=0.0)
+    workers = parallel_workers(n_samples)
+    timing = measure(
+        lambda: torque_acc_bounds(model, n_samples, workers=workers), repeats=3, min_time=0.0
+    )
     loop = measure(lambda: plain_loop(model, loop_samples), repeats=3, min_time=0.0)
     per_million = timing.median / n_samples * 1e6
     return Entry(

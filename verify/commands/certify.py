@@ -17,9 +17,8 @@ from pathlib import Path
 
 from verify.commands.options import count, seed
 
-#: States per parameter set of the default run and of --quick. The default campaign (18 sets,
-#: three oracles, 3600 states) took about 3-5 minutes on the 2-core development machine
-#: (--quick: about 13 s); see the report of the campaign issue for the measurements.
+#: States per parameter set of the default run and of --quick (``docs/results.md`` has the
+#: measured run times).
 DEFAULT_SAMPLES = 200
 QUICK_SAMPLES = 12
 #: ``--out`` is created by the campaign, after the configuration is validated.

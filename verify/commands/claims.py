@@ -1,8 +1,8 @@
 """``python -m verify claims``: judge the paper's claims on the artifacts in ``--out``.
 
 Reads whatever of ``certificate.json``, ``joint_space.json`` (and its trajectories),
-``task_space.json`` and ``benchmarks.json`` is there (a claim whose artifact is absent is
-``not measured``), computes the Fig. 3 region map and writes ``claims.json``.
+``task_space.json``, ``benchmarks.json`` and ``regions.json`` (the Fig. 3 region map) is there
+(a claim whose artifact is absent is ``not measured``) and writes ``claims.json``.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ def run(args) -> int:
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
     from verify.artifacts.claims import ClaimsJudgement
+    from verify.artifacts.regions import RegionsStudy
     from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
-    from verify.studies.regions import region_map, region_shares
 
     evidence = paper.Evidence()
     for name, cls in (
@@ -40,7 +40,10 @@ def run(args) -> int:
     if trajectories.is_file():
         with np.load(trajectories) as data:
             evidence.joint_space_trajectories = {key: data[key] for key in data.files}
-    evidence.fig3_shares = region_shares(region_map(paper.FIG3.limits, paper.FIG3.dt)[2])
+    try:
+        evidence.fig3_shares = RegionsStudy.read(args.out).regions.shares()
+    except ArtifactError as error:
+        print(f"claims: {error}", file=sys.stderr)
     judgement = ClaimsJudgement(paper.judge_claims(evidence), evidence.fig3_shares)
     path = judgement.write(args.out)
     tally = ", ".join(f"{v} {k}" for k, v in judgement.tally().items())

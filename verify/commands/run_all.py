@@ -13,6 +13,7 @@ import time
 #: The stages, in data-flow order: (argv after ``python -m verify``, takes --quick).
 STAGES: tuple[tuple[tuple[str, ...], bool], ...] = (
     (("certify",), True),
+    (("study", "regions"), False),
     (("study", "horizon"), True),
     (("study", "conservativeness"), True),
     (("study", "outside-11"), False),

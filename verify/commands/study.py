@@ -1,4 +1,4 @@
-"""``python -m verify study {horizon,conservativeness,outside-11,robustness-cost,survival}``.
+"""``python -m verify study NAME``: the studies, each writing one artifact.
 
 * ``horizon``: the truncated (4) against its horizon N (SOCP oracle) -> ``horizon_study.json``;
 * ``conservativeness``: the heuristics against the exact interval, on states uniform in
@@ -9,7 +9,9 @@
 * ``robustness-cost``: the share of Algorithm 3's interval the robust bounds and the
   tighten-by-E heuristic give up, per acceleration error E -> ``robustness_cost.json``;
 * ``survival``: per bounds method, the largest acceleration error it survives in the Fig. 4
-  loop -> ``robust_survival.json``.
+  loop -> ``robust_survival.json``;
+* ``regions``: the curves of Fig. 1, the region grid of Fig. 3 and the robust kernel beside
+  ``Vc``, for the report to draw -> ``regions.json``.
 
 Exits 2 when an input artifact is missing (the message names the command that makes it).
 """
@@ -18,7 +20,7 @@ from __future__ import annotations
 
 import sys
 
-STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival")
+STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival", "regions")
 
 
 def add_arguments(parser) -> None:
@@ -57,6 +59,12 @@ def run(args) -> int:
             artifact = survival
             print(format_survival(survival))
             summary = f"{len(survival.methods)} methods in {survival.seconds:.0f} s"
+        elif args.study == "regions":
+            from verify.studies.regions import run_regions_study
+
+            regions = run_regions_study()
+            artifact = regions
+            summary = f"{len(regions.regions.q)} x {len(regions.regions.dq)} grid"
         else:
             from verify.artifacts.certificate import Certificate
             from verify.studies.outside_11 import run_outside_11_study

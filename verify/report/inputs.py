@@ -19,6 +19,7 @@ from verify.artifacts.claims import ClaimsJudgement
 from verify.artifacts.conservativeness import ConservativenessStudy
 from verify.artifacts.horizon_study import HorizonStudy
 from verify.artifacts.outside_11 import Outside11Study
+from verify.artifacts.regions import RegionsStudy
 from verify.artifacts.registry import ArtifactSpec
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
@@ -26,6 +27,7 @@ from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
 #: The artifacts of the report: attribute of :class:`ReportInputs` -> class.
 ARTIFACTS: dict[str, type[Artifact]] = {
     "certificate": Certificate,
+    "regions": RegionsStudy,
     "horizon_study": HorizonStudy,
     "conservativeness": ConservativenessStudy,
     "outside_11": Outside11Study,
@@ -44,6 +46,7 @@ class ReportInputs:
 
     out: Path
     certificate: Certificate | None = None
+    regions: RegionsStudy | None = None
     horizon_study: HorizonStudy | None = None
     conservativeness: ConservativenessStudy | None = None
     outside_11: Outside11Study | None = None

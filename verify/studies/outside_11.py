@@ -18,10 +18,17 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.outside_11 import Counterexample, Outside11Set, Outside11Study
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
+from verify.parameters import one_joint_limits
 from verify.store import CampaignStore, ResultRow
+from verify.studies.regions import viability_branches
+
+#: Points of each set's ``Vc`` boundary.
+BOUNDARY_POINTS = 400
 
 
 def _value(x: float) -> float | None:
@@ -71,6 +78,8 @@ def run_outside_11_study(certificate: Certificate, store: Path) -> Outside11Stud
             rows = campaign.rows(p.name)
             states = {r.state_index: (r.q, r.dq) for r in rows}
             unsavable, excess = counterexamples(rows)
+            boundary_q = np.linspace(p.q_min, p.q_max, BOUNDARY_POINTS)
+            limits = one_joint_limits(p.q_min, p.q_max, p.dq_max, p.ddq_max)
             sets.append(
                 Outside11Set(
                     name=p.name,
@@ -83,6 +92,8 @@ def run_outside_11_study(certificate: Certificate, store: Path) -> Outside11Stud
                     dq=[states[i][1] for i in sorted(states)],
                     unsavable=unsavable,
                     excess=excess,
+                    boundary_q=boundary_q.tolist(),
+                    boundary=viability_branches(boundary_q, limits),
                 )
             )
     return Outside11Study(sets)

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
-from verify import paper
+from verify.artifacts import registry
 
 from .. import phase_plane
 from ..document import Figure, Section
+from ..inputs import missing
 from .context import Context
 
 
 def section(ctx: Context) -> Section:
+    section = Section("Fig. 1: the state space")
+    regions = ctx.inputs.regions
+    if regions is None:
+        return section.add(missing("Fig. 1", registry.REGIONS, ctx.inputs))
     name = "fig1.png"
-    phase_plane.figure_1(ctx.fig_dir / name)
-    p = paper.FIG1
-    return Section("Fig. 1: the state space").add(
+    phase_plane.figure_1(regions.state_space, ctx.fig_dir / name)
+    p = regions.state_space.joint
+    return section.add(
         f"q_max = -q_min = {p.q_max:g} rad, dq_max = {p.dq_max:g} rad/s, "
         f"ddq_max = {p.ddq_max:g} rad/s^2, computed by `core`. The paper's curves of "
         "[5] and [6] are not implemented; the heuristics compared in this project are drawn "

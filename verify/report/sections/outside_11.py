@@ -7,12 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from core.paper import max_viable_velocity, min_viable_velocity
 from verify.artifacts import registry
 from verify.artifacts.certificate import ParameterSetVerdict
 from verify.artifacts.outside_11 import Counterexample, Outside11Set
 from verify.formatting import ABSENT, num, yes_no
-from verify.parameters import one_joint_limits
 from verify.status import INFEASIBLE
 
 from ..document import Figure, Section, Table
@@ -122,11 +120,10 @@ def counterexample_blocks(s: Outside11Set) -> list:
 
 def figure(s: Outside11Set, path: Path) -> None:
     """The sampled states of ``s`` in the (q, dq) plane, with ``Vc`` and the counterexamples."""
-    limits = one_joint_limits(s.q_min, s.q_max, s.dq_max, s.ddq_max)
     fig, ax = new_figure(width=7.0, height=4.5)
-    q = np.linspace(s.q_min, s.q_max, 400)
-    top = np.minimum(max_viable_velocity(q, limits), s.dq_max)
-    bottom = np.maximum(min_viable_velocity(q, limits), -s.dq_max)
+    q = np.asarray(s.boundary_q)
+    top = np.minimum(s.boundary.upper, s.dq_max)
+    bottom = np.maximum(s.boundary.lower, -s.dq_max)
     ax.plot(q, top, label="boundary of Vc", **LIMIT_STYLE)
     ax.plot(q, bottom, **LIMIT_STYLE)
     ax.plot([q[0], q[0]], [bottom[0], top[0]], **LIMIT_STYLE)

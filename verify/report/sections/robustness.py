@@ -1,11 +1,10 @@
 """Robustness: the robust bounds against acceleration and state errors, and what they cost.
 
-Renders the robust kernel beside ``Vc`` (computed from ``core.paper``'s viability curves
-with the reduced braking, as the other phase-plane figures are), the certificate's robust
-parameter sets, Fig. 4 with acceleration errors, Fig. 5's robust methods with the torque
-held, the cost study and the survival study. The derivations are in
-``docs/robust_bounds.md`` (bounds, kernel, conditions) and ``docs/robust_oracles.md``
-(the numerical ground truth the robust sets are certified against).
+Renders the robust kernel beside ``Vc`` (from ``regions.json``, as the other phase-plane
+figures are), the certificate's robust parameter sets, Fig. 4 with acceleration errors,
+Fig. 5's robust methods with the torque held, the cost study and the survival study. The
+derivations are in ``docs/robust_bounds.md`` (bounds, kernel, conditions) and
+``docs/robust_oracles.md`` (the numerical ground truth the robust sets are certified against).
 """
 
 from __future__ import annotations
@@ -24,8 +23,6 @@ from ..style import method_color, new_figure, save
 from .context import Context
 from .methods import method_table
 
-#: ``E`` of the phase-plane figure, as fractions of ``ddq_max``.
-KERNEL_FRACTIONS = (0.05, 0.20)
 #: The error keys of a certificate's parameter set (zero: a nominal set).
 ERROR_KEYS = ("accel_error", "position_error", "velocity_error")
 ERRORS_COLUMNS = (
@@ -69,9 +66,14 @@ def section(ctx: Context) -> Section:
 
 
 def _kernel(ctx: Context, section: Section) -> None:
+    regions = ctx.inputs.regions
+    if regions is None:
+        section.add(missing("the robust kernel figure", registry.REGIONS, ctx.inputs))
+        return
     name = "robust_kernel.png"
-    phase_plane.figure_robust_kernel(ctx.fig_dir / name, KERNEL_FRACTIONS)
-    shares = " and ".join(f"{f:.0%}" for f in KERNEL_FRACTIONS)
+    kernels = regions.robust_kernels
+    phase_plane.figure_robust_kernel(kernels, ctx.fig_dir / name)
+    shares = " and ".join(f"{c.fraction:.0%}" for c in kernels.panels[0].robust)
     section.add(
         Figure(
             ctx.ref(name),
