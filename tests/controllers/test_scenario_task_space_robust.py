@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from controllers.dynamics_simulation import TorqueSimulator
 from controllers.scenarios import task_space, task_space_robust
 from controllers.scenarios.task_space import ELBOW
 
@@ -45,22 +44,20 @@ def test_nominal_bounds_overshoot_in_the_same_run(methods):
 
 
 def test_measured_drift_is_the_held_torque_acceleration_change(scenario):
-    """Against the simulator's own forward dynamics at the sub-step instants."""
+    """Against the simulated velocities, without the dynamics: the mean acceleration of a
+    sub-step, ``(dq(t + h) - dq(t)) / h``, lies within the range of the acceleration over the
+    sub-step, so its distance to the commanded ``ddq_k`` is at most the drift (up to the
+    sampling of the drift at the sub-step instants) and, as the drift grows over a step, at
+    least the drift less two sub-steps' worth."""
     run = scenario.simulate("robust_viability")
     drift = task_space_robust.measured_drift(scenario, run)
-    trajectory, k = run.trajectory, 40
     m = task_space.N_SUBSTEPS
-    simulator = TorqueSimulator(scenario.model, scenario.dt, m)
-    change = [
-        simulator.acceleration(q, dq, trajectory.tau[k]) - run.steps[k].ddq
-        for q, dq in zip(
-            trajectory.q_sub[k * m : (k + 1) * m + 1],
-            trajectory.dq_sub[k * m : (k + 1) * m + 1],
-            strict=True,
-        )
-    ]
-    np.testing.assert_allclose(drift[k], np.abs(change).max(axis=0), rtol=0, atol=0)
-    assert drift.shape == (len(run.steps), 7) and drift[k].max() > 0.0
+    mean = np.diff(run.trajectory.dq_sub, axis=0) / (scenario.dt / m)
+    commanded = np.repeat([step.ddq for step in run.steps], m, axis=0)
+    seen = np.abs(mean - commanded).reshape(len(run.steps), m, -1).max(axis=1)
+    assert drift.shape == seen.shape == (len(run.steps), 7)
+    assert np.all(seen <= drift + 1e-3 * drift.max())
+    assert np.all(seen >= (1.0 - 2.0 / m) * drift - 1e-9)
 
 
 def test_drift_summary_per_joint(scenario, methods):

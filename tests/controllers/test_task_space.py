@@ -66,17 +66,37 @@ def test_unconstrained_optimum_is_the_least_squares_solution(model, controller):
     np.testing.assert_allclose(solution.ddq, expected, rtol=1e-5, atol=1e-6)
 
 
-def test_references_34(model, controller):
-    q, dq = Q_TARGET + 0.1, np.linspace(-0.3, 0.3, 7)
+def test_postural_reference_34_is_critically_damped(model, controller):
+    """``ddq = ddq_p`` from rest 0.1 rad off the posture: every joint converges without
+    overshoot, as fast as critical damping with ``kp = 10`` (``(1 + w t) e^(-w t)``,
+    ``w = sqrt(10)``: 8e-4 after 3 s; an over- or under-damped gain fails one of the two)."""
+    h, steps = 1e-3, 3000
+    q, dq = Q_TARGET + 0.1, np.zeros(model.nv)
+    closest = np.inf
+    for _ in range(steps):
+        dq = dq + h * controller.problem(q, dq, -ACC, ACC).ddq_p
+        q = q + h * dq
+        closest = min(closest, float(np.min(q - Q_TARGET)))
+    assert closest > 0.0
+    omega = np.sqrt(TaskSpaceGains().kp)
+    decay = (1.0 + omega * h * steps) * np.exp(-omega * h * steps)
+    np.testing.assert_allclose(q - Q_TARGET, 0.1 * decay, rtol=0.05)
+
+
+def test_task_reference_34_drives_the_pose_error_like_a_pd(model, controller):
+    """Near the target, ``ee_error`` is ``J (q_d - q)`` to first order (LOCAL frame, linear
+    part first), and ``vdot_d = kp e + kd de/dt`` with ``de/dt`` by finite differences."""
+    pattern = np.linspace(-1.0, 1.0, model.nv)
+    tiny = controller.problem(Q_TARGET + 1e-6 * pattern, np.zeros(model.nv), -ACC, ACC)
+    np.testing.assert_allclose(tiny.ee_error, -1e-6 * tiny.jacobian @ pattern, atol=1e-10)
+    q, dq = Q_TARGET + 1e-3 * pattern, 1e-2 * pattern[::-1]
     problem = controller.problem(q, dq, -ACC, ACC)
+    eps = 1e-6
+    rate = (controller.pose_error(q + eps * dq) - controller.pose_error(q - eps * dq)) / (2 * eps)
     gains = TaskSpaceGains()
-    assert gains.damping == pytest.approx(2.0 * np.sqrt(10.0))
-    np.testing.assert_allclose(problem.ddq_p, 10.0 * (Q_TARGET - q) - gains.damping * dq)
-    np.testing.assert_allclose(
-        problem.vdot_d, 10.0 * problem.ee_error - gains.damping * problem.jacobian @ dq
-    )
+    expected = gains.kp * problem.ee_error + gains.damping * rate
+    np.testing.assert_allclose(problem.vdot_d, expected, atol=1e-3 * np.abs(expected).max())
     np.testing.assert_allclose(controller.pose_error(Q_TARGET), 0.0, atol=1e-12)
-    np.testing.assert_allclose(problem.mass, problem.mass.T)
 
 
 def test_drift_is_the_derivative_of_the_local_frame_velocity(model, controller):

@@ -192,6 +192,29 @@ def test_invalid_time_step(function, dt):
         function(np.zeros(3), np.zeros(3), LIMITS, dt)
 
 
-def test_valid_inputs_pass_through():
-    lb, ub = core.acc_bounds(np.zeros(3), np.zeros(3), LIMITS, 0.01)
-    assert np.all(lb <= ub) and np.isfinite(lb).all() and np.isfinite(ub).all()
+#: A state (values exact in float32) at which position, velocity and acceleration bounds bind.
+Q_EXACT = np.array([0.96875, -0.5, 0.0])
+DQ_EXACT = np.array([1.5, -1.875, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("q", "dq", "dt"),
+    [
+        (Q_EXACT.tolist(), DQ_EXACT.tolist(), 0.0625),
+        (tuple(Q_EXACT), tuple(DQ_EXACT), np.float64(0.0625)),
+        (Q_EXACT.astype(np.float32), DQ_EXACT.astype(np.float32), np.float32(0.0625)),
+        (np.repeat(Q_EXACT, 2)[::2], np.repeat(DQ_EXACT, 2)[::2], 0.0625),  # strided views
+        ([1, 0, -1], [0, -2, 1], 0.0625),
+    ],
+    ids=["lists", "tuples", "float32", "strided", "integers"],
+)
+def test_valid_inputs_of_any_numeric_type_give_the_float64_result(q, dq, dt):
+    expected = core.acc_bounds_with_info(
+        np.asarray(q, dtype=np.float64), np.asarray(dq, dtype=np.float64), LIMITS, 0.0625
+    )
+    got = core.acc_bounds_with_info(q, dq, LIMITS, dt)
+    for field in ("lb", "ub", "lower", "upper", "repaired"):
+        np.testing.assert_array_equal(getattr(got, field), getattr(expected, field))
+    assert got.lb.dtype == np.float64
+    # the state is not degenerate: the acceleration limit is not what binds everywhere
+    assert np.any(expected.ub < LIMITS.ddq_max) and np.any(expected.lb > LIMITS.ddq_min)

@@ -264,15 +264,19 @@ def test_mirror_symmetry(joint_dt, data):
 
 
 @given(joints(symmetric=True), st.data())
-def test_explicit_symmetric_acceleration_limits_give_the_symmetric_result(joint_dt, data):
+def test_a_joint_symmetric_about_zero_is_its_own_mirror_image(joint_dt, data):
+    """With ``q_min = -q_max`` and ``ddq_min = -ddq_max`` the same limits hold for the joint
+    seen through ``q -> -q``: the interval at ``(-q, -dq)`` is the negated interval at
+    ``(q, dq)``, bit for bit, each constraint's bound included."""
     joint, dt = joint_dt
-    q, dq = data.draw(st.one_of(viable_states(joint), any_states(joint)))
-    default = JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max)
-    explicit = JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, -joint.ddq_max)
-    a = acc_bounds_with_info(np.array([q]), np.array([dq]), default, dt)
-    b = acc_bounds_with_info(np.array([q]), np.array([dq]), explicit, dt)
-    for field in ("lb", "ub", "lower", "upper", "repaired"):
-        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    half = 0.5 * (joint.q_max - joint.q_min)
+    centred = ref.Joint(-half, half, joint.dq_max, joint.ddq_max)
+    q, dq = data.draw(st.one_of(viable_states(centred), any_states(centred)))
+    info = acc_bounds_with_info(np.array([q, -q]), np.array([dq, -dq]), limits_of(centred), dt)
+    assert info.lb[1] == -info.ub[0] and info.ub[1] == -info.lb[0]
+    assert info.repaired[1] == info.repaired[0]
+    np.testing.assert_array_equal(info.upper[:, 1], -info.lower[:, 0])
+    np.testing.assert_array_equal(info.lower[:, 1], -info.upper[:, 0])
 
 
 # --------------------------------------------------------------------------------------------

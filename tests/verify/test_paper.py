@@ -4,13 +4,13 @@ hand-made measurements the way the paper's statement reads."""
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
 
 from controllers.scenarios import joint_space, task_space
 from verify import paper
+from verify.artifacts.bench import BenchResults
 from verify.artifacts.scenarios import (
     AccelerationErrorRun,
     AccelerationHold,
@@ -161,7 +161,19 @@ def test_without_artifacts_nothing_is_measured():
 def test_every_claim_names_where_the_paper_makes_it():
     for claim in paper.CLAIMS:
         assert claim.where and claim.statement and claim.paper
-    assert math.isclose(paper.ALGORITHM4_SECONDS, 300.0)
+
+
+@pytest.mark.parametrize(
+    ("seconds_per_million", "verdict"),
+    [(100.0, "faster (3x)"), (290.0, "faster (1x)"), (310.0, "slower"), (3000.0, "slower")],
+)
+def test_algorithm4_is_judged_against_the_papers_five_minutes_per_million(
+    seconds_per_million, verdict
+):
+    entry = {"seconds_per_item": seconds_per_million / 1e6}
+    bench = BenchResults(machine={}, quick=False, entries={"torque_bounds": entry}, curves={})
+    _, result = paper._algorithm4_time(paper.Evidence(benchmarks=bench))
+    assert result == verdict
 
 
 def robust_verdicts(evidence) -> list[str]:

@@ -9,6 +9,7 @@ import math
 import tomllib
 
 import numpy as np
+import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
@@ -116,12 +117,13 @@ def test_sampler_through_the_store_round_trip(tmp_path_factory, name, n, seed):
     biased=st.integers(0, 29),
 )
 def test_certificate_json_round_trip(name, n, seed, biased):
-    """The certificate read back from its JSON is the certificate written, and its verdicts
-    add up: failures are the sum of their kinds, a pair passes only without failures."""
+    """The certificate read back from its JSON is the certificate written; an exact oracle
+    passes, and one answer 1e-3 off (tolerance 1e-9) fails the pair and the certificate."""
     params = SETS[name]
     sample = sample_states(params, n, seed)
     rows = _rows(sample)
-    if biased < len(rows) and rows[biased].status == "ok":  # one state out of tolerance
+    is_biased = biased < len(rows) and rows[biased].status == "ok"
+    if is_biased:  # one state out of tolerance
         r = rows[biased]
         rows[biased] = ResultRow(**{**r.__dict__, "ub": r.ub + 1e-3, "err_ub": 1e-3})
     config = CampaignConfig(parameter_sets=(params,), samples=n, seed=seed, oracles=("double",))
@@ -134,10 +136,13 @@ def test_certificate_json_round_trip(name, n, seed, biased):
     )
     assert Certificate.from_json(cert.to_json()).to_json() == cert.to_json()
     (pair,) = cert.details
-    assert pair.failures == pair.solver_failures + pair.false_infeasible + pair.false_feasible
-    assert pair.passed == (pair.failures == 0 and pair.out_of_tolerance == 0)
-    assert cert.certified == pair.passed
-    assert pair.n_compared + pair.agreed_infeasible + pair.agreed_empty <= pair.n_states == n
+    assert pair.n_states == n and pair.failures == 0
+    if is_biased:
+        assert pair.out_of_tolerance == 1 and pair.max_abs_err_ub == pytest.approx(1e-3)
+        assert not pair.passed and not cert.certified
+        assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].q
+    else:
+        assert pair.out_of_tolerance == 0 and pair.passed and cert.certified
 
 
 @given(state=_states("fig3"), name=st.just("fig3"))

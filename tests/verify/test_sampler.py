@@ -33,12 +33,17 @@ def test_deterministic_and_seed_dependent():
     assert not np.array_equal(a.q, c.q)
 
 
-def test_per_set_seed_depends_on_name_only():
-    renamed = ParameterSet(
-        "other", *(getattr(FIG3, f) for f in ("q_min", "q_max", "dq_max", "ddq_max", "dt"))
-    )
-    assert set_seed(0, "fig3").entropy == set_seed(0, "fig3").entropy
+def test_per_set_seed_depends_on_seed_and_name_only():
+    fields = [getattr(FIG3, f) for f in ("q_min", "q_max", "dq_max", "ddq_max", "dt")]
+    renamed, twin = ParameterSet("other", *fields), ParameterSet("fig3", *fields)
+    np.testing.assert_array_equal(sample_states(twin, 30).q, sample_states(FIG3, 30).q)
     assert not np.array_equal(sample_states(FIG3, 30).q, sample_states(renamed, 30).q)
+    streams = {
+        tuple(np.random.default_rng(set_seed(seed, name)).random(4))
+        for seed in (0, 1, 2**40)
+        for name in ("fig3", "fig4", "fig3 ")
+    }
+    assert len(streams) == 9  # every (seed, name) its own stream
 
 
 def test_allocate():

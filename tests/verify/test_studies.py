@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from core import acc_bounds
+from tests.core import reference as ref
 from verify import paper
 from verify.artifacts.horizon_study import HorizonSolve, HorizonStudy
 from verify.report.sections.horizon import _ranges, first_converged
@@ -68,13 +68,36 @@ def test_interval_overlap():
     np.testing.assert_array_equal(o["empty"], [False, False, False, True])
 
 
-def test_conservativeness_of_the_exact_method_and_naive():
-    limits, dt = paper.FIG3.limits, paper.FIG3.dt
-    q, dq = conservativeness.sample_viable(limits, 2000)
-    assert conservativeness.compare(limits, dt, q, dq)["naive"]["unsafe"] > 0.0
-    lb, ub = acc_bounds(q[:, None], dq[:, None], limits, dt)
-    o = conservativeness.interval_overlap(lb[:, 0], ub[:, 0], lb[:, 0], ub[:, 0], 1e-9)
-    assert o["admitted"].min() == 1.0 and o["outside"].max() == 0.0
+def _overlap(exact: tuple[float, float], lb: float, ub: float, tol: float) -> tuple[float, float]:
+    """``(admitted share, length outside)`` of ``[lb, ub]`` against ``exact``, by hand."""
+    if not lb <= ub:
+        return 0.0, 0.0
+    inside = max(0.0, min(ub, exact[1]) - max(lb, exact[0]))
+    width = exact[1] - exact[0]
+    if width > tol:
+        return inside / width, (ub - lb) - inside
+    point_inside = lb <= exact[0] + tol and ub >= exact[1] - tol
+    return float(point_inside), (ub - lb) - inside
+
+
+def test_conservativeness_statistics_against_the_brute_force_interval():
+    """Each method's ``admitted`` and ``unsafe`` shares, recomputed against the brute-force
+    solution of problem (12) instead of Algorithm 3; the naive bounds are unsafe somewhere."""
+    params = paper.FIG3
+    q, dq = conservativeness.sample_viable(params.limits, 40)
+    exact = [ref.solve_problem_12(ref.FIG3, params.dt, float(a), float(b)) for a, b in zip(q, dq)]
+    got = conservativeness.compare(params.limits, params.dt, q, dq)
+    tol = 1e-9 * params.ddq_max
+    for name, function, multiple in conservativeness.METHODS:
+        lb, ub = function(q[:, None], dq[:, None], params.limits, multiple * params.dt)
+        by_state = [
+            _overlap(e, float(lo), float(hi), tol)
+            for e, lo, hi in zip(exact, lb[:, 0], ub[:, 0], strict=True)
+        ]
+        admitted, outside = (np.array(column) for column in zip(*by_state, strict=True))
+        assert got[name]["admitted"] == pytest.approx(admitted.mean(), abs=1e-9), name
+        assert got[name]["unsafe"] == np.mean(outside > tol), name
+    assert got["naive"]["unsafe"] > 0.0
 
 
 def _row(i, oracle, status, cf, inner=(math.nan, math.nan), outer=(math.nan, math.nan)):
