@@ -85,7 +85,10 @@ def test_conservativeness_statistics_against_the_brute_force_interval():
     solution of problem (12) instead of Algorithm 3; the naive bounds are unsafe somewhere."""
     params = paper.FIG3
     q, dq = conservativeness.sample_viable(params.limits, 40)
-    exact = [ref.solve_problem_12(ref.FIG3, params.dt, float(a), float(b)) for a, b in zip(q, dq)]
+    exact = [
+        ref.solve_problem_12(ref.FIG3, params.dt, float(a), float(b))
+        for a, b in zip(q, dq, strict=True)
+    ]
     got = conservativeness.compare(params.limits, params.dt, q, dq)
     tol = 1e-9 * params.ddq_max
     for name, function, multiple in conservativeness.METHODS:
