@@ -5,6 +5,7 @@ import pytest
 
 from controllers.scenarios import joint_space
 from controllers.scenarios.joint_space import METHODS, JointSpaceScenario, fig4_scenario
+from tests.controllers.summary_table import assert_printed, rows_of
 
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
 
@@ -62,9 +63,18 @@ def test_viability_with_the_control_dt_violates_by_at_most_one_ulp(quick_run):
     assert metrics["solver_failures"] == 0
 
 
-def test_summary_table(quick_run):
-    table = joint_space.format_summary(quick_run[1])
-    assert all(name in table for name in METHODS)
+def test_summary_table_rows_hold_each_methods_numbers(quick_run):
+    summary = quick_run[1]
+    lines = joint_space.format_summary(summary).splitlines()
+    assert lines[1].split()[:3] == ["method", "max", "pos"]
+    rows = rows_of(lines[2:], summary["methods"])
+    for name, m in summary["methods"].items():
+        position, velocity, impact, repaired, failures, median = rows[name]
+        assert_printed(position, m["max_position_violation"])
+        assert_printed(velocity, m["max_velocity_violation"])
+        assert_printed(impact, m["impact_velocity"])
+        assert int(repaired) == m["repaired_bounds"] and int(failures) == m["solver_failures"]
+        assert_printed(median, m["step_time_median_ms"], abs_=5e-4)
 
 
 @pytest.fixture(scope="module")

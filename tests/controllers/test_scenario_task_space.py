@@ -11,6 +11,7 @@ arrives at rest without any violation, as in the paper.
 import pytest
 
 from controllers.scenarios import algorithm4, task_space
+from tests.controllers.summary_table import assert_printed, rows_of
 from verify.paper import AT_REST_SPEED
 
 
@@ -86,8 +87,19 @@ def test_viability_with_acceleration_hold_arrives_at_rest(outcome):
     assert (viability["elbow_impact_velocity"] or 0.0) <= AT_REST_SPEED
 
 
-def test_summary_table(outcome):
-    text = task_space.format_summary(outcome[1])
-    for method in task_space.METHODS:
-        assert method in text
-    assert "right_s1" in text
+def test_summary_table_rows_hold_each_methods_numbers(outcome):
+    summary = outcome[1]
+    lines = task_space.format_summary(summary).splitlines()
+    held = lines.index("acceleration held per step (Section IV's approximation)")
+    for part, block in ((summary, lines[2:held]), (summary["acceleration_hold"], lines[held:])):
+        rows = rows_of(block, part["methods"])
+        for name, m in part["methods"].items():
+            impact, position, velocity, ee_error, failures, median = rows[name]
+            assert_printed(impact, m["elbow_impact_velocity"], abs_=5e-4)
+            assert_printed(position, m["max_position_violation"])
+            assert_printed(velocity, m["max_velocity_violation"])
+            assert_printed(ee_error, m["final_ee_error"])
+            assert int(failures) == m["solver_failures"]
+            assert_printed(median, m["step_time_median_ms"], abs_=5e-4)
+    urdf = next(line for line in lines if line.startswith("Algorithm 4 (urdf_effort_limits)"))
+    assert "right_s1" in urdf.split("empty:")[1]
