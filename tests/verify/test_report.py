@@ -16,6 +16,7 @@ import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.verify.conftest import socp_factory
@@ -208,10 +209,40 @@ def test_claims_table_is_the_claims_artifact(built):
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
 
 
-def test_outside_11_section_shows_a_counterexample(built):
-    section = section_of(built[0], "The study outside (11)")
-    assert "violates_11" in section
-    assert "Worst counterexample" in section or "admits more" in section
+def test_outside_11_section_shows_the_counterexamples_of_the_study(built):
+    out = built[0]
+    section = section_of(out, "The study outside (11)")
+    study = json.loads((out / "outside_11.json").read_text())
+    (violating,) = study["sets"]
+    shown = violating["unsavable"][:5] + [
+        c for c in violating["excess"][:5] if (c["excess"] or 0.0) > 0.0
+    ]
+    assert shown, "the small campaign finds no counterexample: nothing is checked"
+    rows = table_after(html_of(out), ["oracle", "q [rad]", "dq [rad/s]"])
+    assert [(r[0], float(r[1]), float(r[2])) for r in rows] == [
+        (c["oracle"], pytest.approx(c["q"], rel=1e-5), pytest.approx(c["dq"], rel=1e-5))
+        for c in shown
+    ]
+    if violating["unsavable"]:
+        worst = violating["unsavable"][0]
+        stated = re.search(r"state \(q, dq\) = \(([-\d.e+]+) rad, ([-\d.e+]+) rad/s\)", section)
+        assert stated is not None
+        assert float(stated[1]) == pytest.approx(worst["q"], rel=1e-5)
+        assert float(stated[2]) == pytest.approx(worst["dq"], rel=1e-5)
+
+
+def test_fig3_shares_are_the_region_grids_counts(built):
+    out = built[0]
+    grid = json.loads((out / "regions.json").read_text())["regions"]
+    codes = np.array(grid["region"])
+    counts = np.bincount(codes.ravel(), minlength=len(grid["kinds"]))
+    rows = table_after(html_of(out), ["region", "share of the grid"])
+    assert [r[0] for r in rows] == [
+        k["label"] for k in sorted(grid["kinds"], key=lambda k: k["code"])
+    ]
+    shares = [float(r[1].removesuffix(" %")) for r in rows]
+    np.testing.assert_allclose(shares, 100.0 * counts / codes.size, atol=0.05)
+    assert sum(s > 0 for s in shares[2:]) == 4  # the four active-bound regions of the paper
 
 
 def test_missing_artifacts_are_named_with_their_command(tmp_path):

@@ -7,13 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from core import braking_distance_acc_bounds, naive_acc_bounds
+from core.paper import upper_bound_region
 from tests.core import reference as ref
 from verify import paper
 from verify.artifacts.horizon_study import HorizonSolve, HorizonStudy
 from verify.report.sections.horizon import _ranges, first_converged
 from verify.status import INFEASIBLE, OK
 from verify.store import ResultRow
-from verify.studies import conservativeness, horizon
+from verify.studies import conservativeness, horizon, regions
 from verify.studies.outside_11 import counterexamples
 
 
@@ -141,3 +143,54 @@ def test_counterexamples_are_sorted_worst_first_and_ignore_the_dense_oracle():
     assert [c.q for c in unsavable] == [0.01, 0.0]
     assert [c.outer_infeasible for c in unsavable] == [False, True]
     assert [c.excess for c in excess] == pytest.approx([0.5, 0.2])
+
+
+@pytest.fixture(scope="module")
+def regions_study():
+    return regions.run_regions_study()
+
+
+def test_fig1_curves_are_where_each_method_stops_admitting_an_acceleration(regions_study):
+    """Just below a heuristic's curve its interval is non-empty, just above it is empty
+    (where the velocity limit does not cap it); the viability curves are eqs. (8)-(9)."""
+    data = regions_study.state_space
+    params = paper.FIG1
+    joint = ref.Joint(params.q_min, params.q_max, params.dq_max, params.ddq_max)
+    q = np.array(data.q)
+    np.testing.assert_allclose(data.viability.upper, ref.max_viable_velocity(q, joint))
+    np.testing.assert_allclose(data.viability.lower, ref.min_viable_velocity(q, joint))
+    functions = {"braking": braking_distance_acc_bounds, "naive": naive_acc_bounds}
+    inner = slice(10, -10)  # away from the position limits
+    for h in data.heuristics:
+        function = functions[h.method.split("_")[0]]
+        for v, sign in ((np.array(h.velocity.upper), 1.0), (np.array(h.velocity.lower), -1.0)):
+            capped = np.abs(v) >= params.dq_max
+            below = function(q[:, None], (v - sign * 1e-6)[:, None], params.limits, h.step)
+            above = function(q[:, None], (v + sign * 1e-6)[:, None], params.limits, h.step)
+            assert np.all((below[0] <= below[1])[inner, 0]), h.method
+            assert np.all((above[0] > above[1])[inner, 0] | capped[inner]), h.method
+            assert not capped[inner].all(), h.method
+
+
+def test_fig3_grid_is_indexed_velocity_first(regions_study):
+    grid = regions_study.regions
+    q, dq, region = np.array(grid.q), np.array(grid.dq), np.array(grid.region)
+    assert region.shape == (dq.size, q.size) == (401, 401)
+    rng = np.random.default_rng(0)
+    i, j = rng.integers(0, 401, 50), rng.integers(0, 401, 50)
+    expected = upper_bound_region(q[j][:, None], dq[i][:, None], paper.FIG3.limits, paper.FIG3.dt)
+    np.testing.assert_array_equal(region[i, j], expected[:, 0])
+    assert [k.code for k in grid.kinds] == list(range(6))
+
+
+def test_robust_kernel_curves_brake_with_ddq_max_less_e(regions_study):
+    data = regions_study.robust_kernels
+    params = paper.FIG4
+    for panel in data.panels:
+        q = np.array(panel.q)
+        for curve in panel.robust:
+            brake = params.ddq_max - curve.fraction * params.ddq_max
+            joint = ref.Joint(params.q_min, params.q_max, params.dq_max, brake)
+            np.testing.assert_allclose(curve.velocity.upper, ref.max_viable_velocity(q, joint))
+            np.testing.assert_allclose(curve.velocity.lower, ref.min_viable_velocity(q, joint))
+    assert data.panels[1].q[0] == pytest.approx(params.q_max - data.zoom)
