@@ -17,6 +17,7 @@ from verify.report.inputs import ReportInputs
 from verify.report.sections import robustness
 from verify.report.sections.context import Context
 from verify.studies import robustness_cost, survival
+from verify.studies.regions import run_regions_study
 
 
 @pytest.fixture(scope="module")
@@ -126,11 +127,16 @@ def tables(section) -> dict[str, Table]:
     return {b.header[0]: b for b in section.blocks if isinstance(b, Table)}
 
 
-def test_section_renders_the_robust_sets_when_present(tmp_path):
+@pytest.fixture(scope="module")
+def regions_study():
+    return run_regions_study()
+
+
+def test_section_renders_the_robust_sets_when_present(tmp_path, regions_study):
     certificate = SimpleNamespace(
         parameter_sets=[certificate_set("fig4", 0.0), certificate_set("fig4_e5", 0.6)]
     )
-    section = render(tmp_path, certificate=certificate)
+    section = render(tmp_path, certificate=certificate, regions=regions_study)
     rows = tables(section)["set"].rows
     assert [r[0] for r in rows] == ["fig4_e5"]
     assert rows[0][1] == "0.6"
@@ -142,7 +148,12 @@ def test_section_without_robust_sets_or_studies(tmp_path):
     section = render(tmp_path, certificate=certificate)
     text = "\n".join(b for b in section.blocks if isinstance(b, str))
     assert "no robust sets in this certificate" in text
-    for needed in ("robustness_cost.json", "robust_survival.json", "joint_space.json"):
+    for needed in (
+        "regions.json",
+        "robustness_cost.json",
+        "robust_survival.json",
+        "joint_space.json",
+    ):
         assert f"needs `{needed}`" in text
     assert not tables(section)
 
