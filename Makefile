@@ -1,11 +1,12 @@
-# The two commands: `make verify` (the main job) and `make test` (the whole suite).
+# The two commands: `make verify` (the main job) and `make test` (the whole suite); `make check`
+# is the contributor's loop: lint and the tests not marked slow (tests/conftest.py).
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MPLBACKEND := Agg
 
-.PHONY: verify test bench lint clean browser
+.PHONY: verify test check bench style lint clean browser
 
 # Re-install only when the pinned dependencies change: a second run installs nothing.
 $(STAMP): pyproject.toml
@@ -21,14 +22,19 @@ browser:
 verify: $(STAMP) browser
 	$(BIN)/python -m verify all --out reports
 
-lint: $(STAMP)
+style: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+
+lint: style
 	$(BIN)/mypy core
 	$(BIN)/mypy verify controllers
 
 test: lint browser
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest
+
+check: style
+	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest -q -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python -m verify bench --out reports

@@ -567,12 +567,15 @@ def test_with_zero_errors_the_robust_condition_is_condition_11(joint_dt):
 def test_the_robust_condition_only_fails_more_as_errors_grow(joint_dt, direction):
     """Along a ray of errors ``s (E, eq, edq)``, ``s`` from 0 up to where ``E`` is twice the
     braking capability: the condition holds up to some ``s`` and fails beyond it, it is (11)
-    at ``s = 0``, and it fails at the end of a ray with ``E > 0`` (the kernel is empty)."""
+    at ``s = 0``, and it fails at the end of a ray whose ``E`` gets there (the kernel is
+    empty)."""
     joint, dt = joint_dt
     limits = limits_of(joint)
     unit_error = errors_for(joint, dt, direction).per_joint(1)[0][0]
     brake = min(joint.brake_up, joint.brake_down)
-    top = max(8.0, 2.0 * brake / unit_error) if unit_error > 0.0 else 8.0
+    # E reaches twice the braking capability within the ray (not for a vanishing E)
+    reaches = unit_error > 2.0 * brake * 2.0**-30
+    top = max(8.0, 2.0 * brake / unit_error) if reaches else 8.0
     scales = [0.0, *(2.0**k for k in range(-6, 4)), top]
     held = [
         bool(
@@ -584,5 +587,5 @@ def test_the_robust_condition_only_fails_more_as_errors_grow(joint_dt, direction
     ]
     assert held == sorted(held, reverse=True), held
     assert held[0] == bool(satisfies_discretization_condition(limits, dt)[0])
-    if unit_error > 0.0:
+    if reaches:
         assert not held[-1]

@@ -29,6 +29,12 @@ def log_uniform(lo: float, hi: float):
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False).map(lambda e: 10.0**e)
 
 
+def normal(x: float) -> bool:
+    """Zero, or far from underflow under any rescaling drawn here (a subnormal position or
+    velocity loses bits when scaled: the plain formulas underflow, outside the claim)."""
+    return x == 0.0 or abs(x) > 1e-200
+
+
 @st.composite
 def problems(draw):
     """One joint (asymmetric acceleration limits allowed), ``dt``, and a state in and
@@ -38,8 +44,8 @@ def problems(draw):
     dq_max, ddq_max = draw(log_uniform(-2.0, 2.0)), draw(log_uniform(-1.0, 4.0))
     ddq_min = -ddq_max * draw(st.sampled_from([1.0, 0.3, 3.0]))
     dt = draw(log_uniform(-5.0, -1.0))
-    q = q_min + span * draw(st.floats(-0.2, 1.2, allow_nan=False))
-    dq = dq_max * draw(st.floats(-1.5, 1.5, allow_nan=False))
+    q = q_min + span * draw(st.floats(-0.2, 1.2, allow_nan=False).filter(normal))
+    dq = dq_max * draw(st.floats(-1.5, 1.5, allow_nan=False).filter(normal))
     return np.array([q_min, q_min + span, dq_max, ddq_max, ddq_min]), dt, q, dq
 
 

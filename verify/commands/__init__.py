@@ -31,7 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "audit": ("audit", "re-solve stored states and check the store and certificate agree"),
     "study": (
         "study",
-        "run a study of the report: horizon, conservativeness, outside-11, "
+        "run a study of the report: regions, horizon, conservativeness, outside-11, "
         "robustness-cost or survival",
     ),
     "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
