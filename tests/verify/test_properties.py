@@ -10,7 +10,7 @@ import tomllib
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings
+from hypothesis import event, example, given, settings
 from hypothesis import strategies as st
 
 import core
@@ -124,6 +124,7 @@ def test_certificate_json_round_trip(name, n, seed, biased):
     rows = _rows(sample)
     is_biased = biased < len(rows) and rows[biased].status == "ok"
     if is_biased:  # one state out of tolerance
+        event("one answer biased")
         r = rows[biased]
         rows[biased] = ResultRow(**{**r.__dict__, "ub": r.ub + 1e-3, "err_ub": 1e-3})
     config = CampaignConfig(parameter_sets=(params,), samples=n, seed=seed, oracles=("double",))
