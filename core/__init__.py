@@ -25,6 +25,7 @@ from .exceptions import (
     EmptyRobustKernelError,
     InvalidErrorBoundsError,
     InvalidLimitsError,
+    InvalidOutputError,
     InvalidStateError,
 )
 from .limits import JointLimits
@@ -56,6 +57,7 @@ __all__ = [
     "ErrorBounds",
     "InvalidErrorBoundsError",
     "InvalidLimitsError",
+    "InvalidOutputError",
     "InvalidStateError",
     "JointLimits",
     "RobustAccBounds",

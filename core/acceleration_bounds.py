@@ -4,7 +4,8 @@ The bounds are the tightest of four constraints, in the paper's order:
 ``POSITION`` (Algorithm 1), ``VELOCITY`` (eq. (23)), ``VIABILITY`` (Algorithm 2) and
 ``ACCELERATION`` (``ddq_min <= a <= ddq_max``). Under condition (11), (12) equals the
 infinite-horizon problem (4). The arithmetic is the compiled kernel of :mod:`core.kernel`;
-this module normalises the inputs, allocates the outputs and raises the errors.
+its calculator is the skeleton of :mod:`core.calculator`, which normalises the
+inputs, checks or allocates the outputs and raises the errors.
 
 Empty intervals
 ---------------
@@ -35,8 +36,10 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
-from .inputs import drivers, flat, kernel_state, output_pair, reject_output
-from .limits import FloatArray, JointLimits, check_finite, check_time_step
+from .calculator import BoundsCalculator
+from .inputs import drivers, flat
+from .kernel.layout import ALGORITHM_3
+from .limits import FloatArray, JointLimits, check_time_step
 from .units import kernel_table
 
 
@@ -100,80 +103,31 @@ def resolve_empty_intervals(
     inputs = [np.array(x, dtype=np.float64, order="C").reshape(-1) for x in arrays]
     out_lb, out_ub = np.empty(shape), np.empty(shape)
     empty = np.empty(shape, dtype=bool)
-    drivers().resolve(*inputs, flat(out_lb), flat(out_ub), flat(empty))
+    drivers().fill_resolved(*inputs, flat(out_lb), flat(out_ub), flat(empty))
     return out_lb, out_ub, empty
 
 
-class AccBoundsCalculator:
+class AccBoundsCalculator(BoundsCalculator):
     """Algorithm 3 for fixed limits and time step: the controller's entry point.
 
     ``AccBoundsCalculator(limits, dt)(q, dq)`` equals ``acc_bounds(q, dq, limits, dt)``.
     Building it prepares the limit table of the compiled kernel (and compiles the kernel,
-    or loads it from the disk cache, on the first use in a process); each call then costs
-    about a microsecond for a 7-joint state. ``calculator(q, dq, out=(lb, ub))`` writes into
-    preallocated arrays and allocates nothing. Batches of at least
-    ``PARALLEL_MIN_SIZE`` joint-states (:mod:`core.kernel.batch`) are split over threads;
-    results do not depend on the number of threads.
+    or loads it from the disk cache, on the first use in a process); a call for one 7-joint
+    state then costs about a microsecond. ``calculator(q, dq, out=(lb, ub))`` writes into
+    preallocated arrays and allocates nothing. Batches of at least ``PARALLEL_MIN_SIZE``
+    joint-states (:mod:`core.kernel.batch`) are split over threads; results do not depend
+    on the number of threads. The call and its ``out=`` rules are those of every
+    calculator (:mod:`core.calculator`).
     """
 
     def __init__(self, limits: JointLimits, dt: float) -> None:
-        self.limits = limits
-        self.dt = check_time_step(dt)
-        self._batch = drivers()
-        self._table = kernel_table(limits, self.dt)
-        self._n = limits.n_joints
-
-    def __call__(
-        self,
-        q: npt.ArrayLike,
-        dq: npt.ArrayLike,
-        *,
-        out: tuple[FloatArray, FloatArray] | None = None,
-    ) -> tuple[FloatArray, FloatArray]:
-        """Algorithm 3: ``(lb, ub)``, each of shape ``broadcast(q, dq)``.
-
-        With ``out=(lb, ub)`` (writable C-contiguous float64 arrays of that shape) the bounds
-        are written there and ``out`` is returned.
-        """
-        q, dq, shape = kernel_state(q, dq, self._n)
-        if out is None:
-            lb, ub = np.empty(shape), np.empty(shape)
-        else:
-            lb, ub = output_pair(out, shape)
-        try:
-            if len(shape) == 1:  # one state: the serial loop, without reshaping
-                failure = self._batch.fill_bounds(ALGORITHM_3, q, dq, self._table, lb, ub)
-            else:
-                failure = self._batch.bounds(ALGORITHM_3, q, dq, self._table, flat(lb), flat(ub))
-        except TypeError as error:
-            raise reject_output(error) from None
-        if failure >= 0:
-            check_finite(q.reshape(shape), dq.reshape(shape))
-        return lb, ub
+        dt = check_time_step(dt)
+        super().__init__(limits, dt, kernel_table(limits, dt), ALGORITHM_3)
 
     def with_info(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> AccBounds:
         """Algorithm 3 with per-constraint bounds and the repair mask, see :class:`AccBounds`."""
-        q, dq, shape = kernel_state(q, dq, self._n)
-        lb, ub = np.empty(shape), np.empty(shape)
-        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
-        repaired = np.empty(shape, dtype=bool)
-        failure = self._batch.bounds_with_terms(
-            q,
-            dq,
-            self._table,
-            flat(lb),
-            flat(ub),
-            lower.reshape(4, -1),
-            upper.reshape(4, -1),
-            flat(repaired),
-        )
-        if failure >= 0:
-            check_finite(q.reshape(shape), dq.reshape(shape))
-        return AccBounds(lb, ub, lower, upper, repaired)
-
-
-#: Method of the kernel's ``bounds`` (see :mod:`core.kernel.joints`).
-ALGORITHM_3 = 0
+        terms = self.terms(q, dq)
+        return AccBounds(terms.lb, terms.ub, terms.lower, terms.upper, terms.repaired)
 
 
 @lru_cache(maxsize=32)

@@ -7,23 +7,19 @@ failure the paper points out for eq. (2), and a controller must decide what to d
 
 from __future__ import annotations
 
-import numpy as np
 import numpy.typing as npt
 
-from .inputs import drivers, flat, kernel_state
-from .limits import FloatArray, JointLimits, check_finite, check_time_step
+from .calculator import BoundsCalculator
+from .kernel.layout import BRAKING_DISTANCE, NAIVE
+from .limits import FloatArray, JointLimits, check_time_step
 from .units import kernel_table
 
 
 def _heuristic(
     method: int, q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
 ) -> tuple[FloatArray, FloatArray]:
-    table = kernel_table(limits, check_time_step(dt))
-    q_flat, dq_flat, shape = kernel_state(q, dq, limits.n_joints)
-    lb, ub = np.empty(shape), np.empty(shape)
-    if drivers().bounds(method, q_flat, dq_flat, table, flat(lb), flat(ub)) >= 0:
-        check_finite(q_flat.reshape(shape), dq_flat.reshape(shape))
-    return lb, ub
+    dt = check_time_step(dt)
+    return BoundsCalculator(limits, dt, kernel_table(limits, dt), method)(q, dq)
 
 
 def naive_acc_bounds(
@@ -35,7 +31,7 @@ def naive_acc_bounds(
     for ``lb``. Passing a multiple of the control step as ``dt`` gives the larger-``dt``
     heuristic of the paper's references [1], [2].
     """
-    return _heuristic(drivers().NAIVE, q, dq, limits, dt)
+    return _heuristic(NAIVE, q, dq, limits, dt)
 
 
 def braking_distance_acc_bounds(
@@ -47,4 +43,4 @@ def braking_distance_acc_bounds(
     before the limit, ``dq(dt) <= sqrt(2 |ddq_min| (q_max - q))`` (eq. (8) at the current
     position, not the next one), and the mirror toward ``q_min``.
     """
-    return _heuristic(drivers().BRAKING_DISTANCE, q, dq, limits, dt)
+    return _heuristic(BRAKING_DISTANCE, q, dq, limits, dt)

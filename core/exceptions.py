@@ -24,3 +24,9 @@ class InvalidErrorBoundsError(BoundsError):
 
 class EmptyRobustKernelError(BoundsError):
     """No measured state admits a robust acceleration: the message names the joint and why."""
+
+
+class InvalidOutputError(BoundsError):
+    """``out=`` arrays the bounds cannot be written into as given: not a pair of writable
+    C-contiguous float64 arrays of the result's shape, or sharing memory with each other or
+    with the state."""

@@ -1,19 +1,21 @@
 """The compiled kernel's side of the Python API: normalised inputs, checked outputs.
 
 The kernel (:mod:`core.kernel`) is compiled for one argument type per parameter: flat,
-contiguous, writable float64 arrays. Everything here brings the caller's arrays to that
-form (copying only when needed), so no call compiles a new specialisation.
+contiguous, writable float64 arrays. Everything here brings the caller's state arrays to
+that form (copying only when needed), so no call compiles a new specialisation, and checks
+the caller's ``out=`` arrays, which are written as given or refused, never copied.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import BoundsError
-from .limits import FloatArray, broadcast_state_shape
+from .exceptions import InvalidOutputError
+from .limits import FloatArray, broadcast_state_shape, check_finite
 
 
 def drivers() -> ModuleType:
@@ -35,39 +37,67 @@ def _kernel_array(array: FloatArray, shape: tuple[int, ...]) -> FloatArray:
     return array if array.ndim == 1 else array.reshape(-1)
 
 
-def kernel_state(
-    q: npt.ArrayLike, dq: npt.ArrayLike, n_joints: int
-) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
-    """``(q, dq)`` as the compiled kernel takes them, and their broadcast shape.
+def kernel_states(
+    states: Sequence[npt.ArrayLike], names: Sequence[str], n_joints: int
+) -> tuple[list[FloatArray], tuple[int, ...]]:
+    """The state arrays (``q``, ``dq``, ...) as the compiled kernel takes them, and their
+    broadcast shape.
 
-    Both become flat, contiguous, writable float64 arrays of the broadcast shape's size
-    (copied only when they are not already), so the kernel sees one argument type whatever
-    the caller passes. The kernel checks finiteness (see :func:`core.limits.check_finite`).
-    The first test is the controller's case, one state of ``n`` joints, which passes as is.
+    Each becomes a flat, contiguous, writable float64 array of the broadcast shape's size
+    (copied only when it is not one already). The kernel checks finiteness; see
+    :func:`raise_non_finite`. Shapes that do not broadcast with the joint axis raise
+    :class:`~core.exceptions.InvalidStateError` naming the arrays (``names``).
     """
-    q_array = np.asarray(q, dtype=np.float64)
-    dq_array = np.asarray(dq, dtype=np.float64)
-    shape = q_array.shape
-    if shape == dq_array.shape == (n_joints,) and q_array.flags.carray and dq_array.flags.carray:
-        return q_array, dq_array, shape
-    shape = broadcast_state_shape(q_array, dq_array, n_joints)
-    return _kernel_array(q_array, shape), _kernel_array(dq_array, shape), shape
+    arrays = [np.asarray(x, dtype=np.float64) for x in states]
+    q, dq, *more = arrays
+    shape = broadcast_state_shape(q, dq, n_joints, **dict(zip(names[2:], more, strict=True)))
+    return [_kernel_array(array, shape) for array in arrays], shape
 
 
-def output_pair(out: object, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
-    """Caller-provided ``(lb, ub)``: a pair of arrays of ``shape``.
+def raise_non_finite(
+    arrays: Sequence[FloatArray], names: Sequence[str], shape: tuple[int, ...]
+) -> None:
+    """Raise the :class:`~core.exceptions.InvalidStateError` of
+    :func:`core.limits.check_finite` for the kernel's flat arrays, once it reported a
+    non-finite state."""
+    q, dq, *more = (array.reshape(shape) for array in arrays)
+    check_finite(q, dq, **dict(zip(names[2:], more, strict=True)))
 
-    Their type (writable, C-contiguous float64) is checked by the kernel's entry point,
-    whose ``TypeError`` :func:`reject_output` turns into a :class:`BoundsError`.
+
+def output_pair(
+    out: object, shape: tuple[int, ...], states: dict[str, object]
+) -> tuple[FloatArray, FloatArray]:
+    """The caller's ``out=(lb, ub)``, checked: the arrays the bounds are written into.
+
+    Raises :class:`~core.exceptions.InvalidOutputError` unless ``out`` is a pair of
+    writable C-contiguous float64 arrays of ``shape`` that share memory neither with each
+    other nor with any of the caller's state arrays (``states``, by name). Such arrays are
+    written as they are; nothing is copied (a copy would leave the caller's arrays
+    unwritten).
     """
-    if isinstance(out, tuple | list) and len(out) == 2:
-        lb, ub = out
-        arrays = isinstance(lb, np.ndarray) and isinstance(ub, np.ndarray)
-        if arrays and lb.shape == ub.shape == shape:
-            return lb, ub
-    raise BoundsError(f"out must be a pair (lb, ub) of arrays of shape {shape}")
-
-
-def reject_output(error: TypeError) -> BoundsError:
-    """The error for ``out`` arrays that are not writable C-contiguous float64 arrays."""
-    return BoundsError(f"out arrays must be writable C-contiguous float64 arrays ({error})")
+    if not (isinstance(out, tuple | list) and len(out) == 2):
+        raise InvalidOutputError(f"out must be a pair (lb, ub) of arrays, got {type(out).__name__}")
+    for name, array in zip(("lb", "ub"), out, strict=True):
+        if not isinstance(array, np.ndarray):
+            raise InvalidOutputError(
+                f"out {name} must be a numpy array, got {type(array).__name__}"
+            )
+        if array.dtype != np.float64 or array.shape != shape:
+            raise InvalidOutputError(
+                f"out {name} must be a float64 array of shape {shape}, "
+                f"got {array.dtype} of shape {array.shape}"
+            )
+        if not array.flags.c_contiguous:
+            raise InvalidOutputError(
+                f"out {name} must be C-contiguous (not Fortran-ordered, transposed or strided)"
+            )
+        if not array.flags.writeable:
+            raise InvalidOutputError(f"out {name} is read-only")
+    lb, ub = out
+    if np.shares_memory(lb, ub):
+        raise InvalidOutputError("out lb and ub share memory")
+    for state_name, state in states.items():
+        for name, array in (("lb", lb), ("ub", ub)):
+            if isinstance(state, np.ndarray) and np.shares_memory(array, state):
+                raise InvalidOutputError(f"out {name} shares memory with the state {state_name}")
+    return lb, ub

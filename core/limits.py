@@ -8,7 +8,8 @@ exactly to the paper when they are symmetric.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -34,8 +35,35 @@ def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     return array
 
 
+class ValueEquality:
+    """Equality and hash by value for the frozen dataclasses of read-only arrays.
+
+    Two instances are equal when every dataclass field is (arrays: same dtype, shape and
+    bytes, so ``-0.0`` and ``0.0`` differ, as they may in the kernel's results), so the
+    caches keyed by limits or errors hit for equal values, not only for the same object.
+    """
+
+    @cached_property
+    def _value_key(self) -> tuple[object, ...]:
+        def key(value: object) -> object:
+            if isinstance(value, np.ndarray):
+                return value.dtype.str, value.shape, value.tobytes()
+            return value
+
+        names = [f.name for f in fields(self)]  # type: ignore[arg-type]
+        return tuple((name, key(getattr(self, name))) for name in names)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._value_key == other._value_key
+
+    def __hash__(self) -> int:
+        return hash(self._value_key)
+
+
 @dataclass(frozen=True, eq=False, init=False)
-class JointLimits:
+class JointLimits(ValueEquality):
     """Position, velocity and acceleration limits of ``n`` joints.
 
     Attributes:
@@ -153,23 +181,26 @@ def check_state(
     return np.broadcast_to(q_array, shape), np.broadcast_to(dq_array, shape)
 
 
-def broadcast_state_shape(q: np.ndarray, dq: np.ndarray, n_joints: int) -> tuple[int, ...]:
-    """The common shape of ``q``, ``dq`` and the joint axis, or :class:`InvalidStateError`."""
+def broadcast_state_shape(
+    q: np.ndarray, dq: np.ndarray, n_joints: int, **more: np.ndarray
+) -> tuple[int, ...]:
+    """The common shape of ``q``, ``dq`` (and the named ``more`` state arrays) and the joint
+    axis, or :class:`InvalidStateError`."""
+    arrays = {"q": q, "dq": dq, **more}
     try:
-        return np.broadcast_shapes(q.shape, dq.shape, (n_joints,))
+        return np.broadcast_shapes(*(array.shape for array in arrays.values()), (n_joints,))
     except ValueError:
-        raise InvalidStateError(
-            f"q {q.shape} and dq {dq.shape} do not broadcast with {n_joints} joints"
-        ) from None
+        shapes = " and ".join(f"{name} {array.shape}" for name, array in arrays.items())
+        raise InvalidStateError(f"{shapes} do not broadcast with {n_joints} joints") from None
 
 
-def check_finite(q: np.ndarray, dq: np.ndarray) -> None:
+def check_finite(q: np.ndarray, dq: np.ndarray, **more: np.ndarray) -> None:
     """Raise :class:`InvalidStateError` naming the field, joint and index of a non-finite value.
 
     Called by :func:`check_state`, and with the kernel's flat arrays reshaped when the
     kernel reports a non-finite state.
     """
-    for name, array in (("q", q), ("dq", dq)):
+    for name, array in {"q": q, "dq": dq, **more}.items():
         finite = np.isfinite(array)
         if not finite.all():
             index = np.argwhere(~finite)[0]

@@ -15,7 +15,7 @@ lie in the robust kernel ``K_E`` (:mod:`core.robust_viability`), whose braking i
 
 then ``min(bound, acc)``: the command itself respects ``[ddq_min, ddq_max]``. With all
 errors zero this is Algorithm 3, bit for bit. The arithmetic is the compiled kernel of
-:mod:`core.robust_sides`, built on the one-side functions of Algorithm 3. Empty
+the joint loop of Algorithm 3 with the one-side bounds of :mod:`core.kernel.robust`. Empty
 intervals follow the policy of :func:`core.resolve_empty_intervals`; where only one side is
 violated the policy is full braking away from that limit, which keeps the true state in
 ``K_E``; :class:`RobustAccBounds` tells the repairs where both sides bind (``conflict``),
@@ -31,10 +31,12 @@ import numpy as np
 import numpy.typing as npt
 
 from .acceleration_bounds import AccBounds
-from .inputs import flat, kernel_state, output_pair, reject_output
-from .limits import FloatArray, JointLimits, check_finite, check_time_step
+from .calculator import BoundsCalculator
+from .kernel.layout import ACC_ERROR, DQ_ERROR, ROBUST
+from .limits import FloatArray, JointLimits, check_time_step
 from .robust_model import ErrorBounds
 from .robust_viability import check_robust_kernel
+from .units import FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
 
 
 @dataclass(frozen=True)
@@ -50,14 +52,43 @@ class RobustAccBounds(AccBounds):
     conflict: npt.NDArray[np.bool_]
 
 
-class RobustAccBoundsCalculator:
+def _to_kernel_units(error: FloatArray, factor: FloatArray) -> FloatArray:
+    """``error * factor`` (a power of two, exact), with a positive error that would underflow
+    kept as the smallest positive float: an error is never rounded away."""
+    scaled = error * factor
+    return np.where((scaled == 0.0) & (error > 0.0), 5e-324, scaled)
+
+
+def robust_table(limits: JointLimits, dt: float, errors: ErrorBounds) -> FloatArray:
+    """The table of :func:`core.units.kernel_table` with the three error rows, ``(12, n)``.
+
+    The rows ``ACC_ERROR``, ``Q_ERROR``, ``DQ_ERROR`` of :mod:`core.kernel.layout` hold ``E``,
+    ``eq`` and ``edq`` in the kernel's units. A zero velocity error is stored as ``-0.0``:
+    adding it is the exact identity (adding ``+0.0`` would turn a velocity of ``-0.0`` into
+    ``+0.0``), so zero errors reproduce Algorithm 3 bit for bit.
+    """
+    table = kernel_table(limits, dt)
+    acc_error, q_error, dq_error = errors.per_joint(limits.n_joints)
+    with np.errstate(under="ignore"):
+        rows = [
+            _to_kernel_units(acc_error, 1.0 / table[FROM_ACCELERATION]),
+            _to_kernel_units(q_error, table[TO_POSITION]),
+            _to_kernel_units(dq_error, table[TO_VELOCITY]),
+        ]
+    dq_row = DQ_ERROR - ACC_ERROR
+    rows[dq_row] = np.where(rows[dq_row] > 0.0, rows[dq_row], -0.0)
+    return np.ascontiguousarray(np.concatenate([table, np.stack(rows)]), dtype=np.float64)
+
+
+class RobustAccBoundsCalculator(BoundsCalculator):
     """Robust bounds for fixed limits, time step and errors: the controller's entry point.
 
     ``RobustAccBoundsCalculator(limits, dt, errors)(q_hat, dq_hat)`` equals
     ``robust_acc_bounds(q_hat, dq_hat, limits, dt, errors)``. Building it checks that the
     robust kernel is not empty and prepares the table of the compiled kernel
-    (:mod:`core.robust_sides`); ``calculator(q_hat, dq_hat, out=(lb, ub))`` writes into
-    preallocated arrays, like :class:`core.AccBoundsCalculator`.
+    (:func:`robust_table`); the call, ``out=(lb, ub)`` and the threads for large batches
+    are those of every calculator (:mod:`core.calculator`), as for
+    :class:`core.AccBoundsCalculator`.
 
     Raises:
         EmptyRobustKernelError: where no measured state admits a robust interval
@@ -65,57 +96,17 @@ class RobustAccBoundsCalculator:
     """
 
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
-        from . import robust_sides
-
-        self.limits = limits
-        self.dt = check_time_step(dt)
-        self.errors = errors
+        dt = check_time_step(dt)
         # The kernel's domain first (InvalidLimitsError), then the robust kernel.
-        self._table = robust_sides.robust_table(limits, self.dt, *errors.per_joint(limits.n_joints))
-        check_robust_kernel(limits, self.dt, errors)
-        self._fill = robust_sides.fill_robust_bounds
-        self._fill_terms = robust_sides.fill_robust_terms
-        self._n = limits.n_joints
-
-    def __call__(
-        self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike, *, out: object = None
-    ) -> tuple[FloatArray, FloatArray]:
-        """Robust ``(lb, ub)``, each of shape ``broadcast(q_hat, dq_hat)``."""
-        q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
-        if out is None:
-            lb, ub = np.empty(shape), np.empty(shape)
-        else:
-            lb, ub = output_pair(out, shape)
-        try:
-            # One state, the controller's case, is flat already.
-            flat_lb, flat_ub = (lb, ub) if len(shape) == 1 else (flat(lb), flat(ub))
-            failure = self._fill(q, dq, self._table, flat_lb, flat_ub)
-        except TypeError as error:
-            raise reject_output(error) from None
-        if failure >= 0:
-            check_finite(q.reshape(shape), dq.reshape(shape))
-        return lb, ub
+        table = robust_table(limits, dt, errors)
+        check_robust_kernel(limits, dt, errors)
+        super().__init__(limits, dt, table, ROBUST)
+        self.errors = errors
 
     def with_info(self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike) -> RobustAccBounds:
         """The robust bounds with per-constraint bounds, repairs and conflicts."""
-        q, dq, shape = kernel_state(q_hat, dq_hat, self._n)
-        lb, ub = np.empty(shape), np.empty(shape)
-        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
-        repaired, conflict = np.empty(shape, dtype=bool), np.empty(shape, dtype=bool)
-        failure = self._fill_terms(
-            q,
-            dq,
-            self._table,
-            flat(lb),
-            flat(ub),
-            lower.reshape(4, -1),
-            upper.reshape(4, -1),
-            flat(repaired),
-            flat(conflict),
-        )
-        if failure >= 0:
-            check_finite(q.reshape(shape), dq.reshape(shape))
-        return RobustAccBounds(lb, ub, lower, upper, repaired, conflict)
+        t = self.terms(q_hat, dq_hat)
+        return RobustAccBounds(t.lb, t.ub, t.lower, t.upper, t.repaired, t.conflict)
 
 
 @lru_cache(maxsize=32)

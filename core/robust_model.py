@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .exceptions import InvalidErrorBoundsError
-from .limits import FloatArray
+from .limits import FloatArray, ValueEquality
 
 
 def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
@@ -39,7 +39,7 @@ def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
 
 
 @dataclass(frozen=True, eq=False, init=False)
-class ErrorBounds:
+class ErrorBounds(ValueEquality):
     """Bounds on the errors of one step, per joint (scalars apply to every joint).
 
     Attributes:

@@ -1,11 +1,13 @@
-"""Loops over states and joints, the entry points of the kernel for small inputs.
+"""The entry points of the kernel: one state, a batch (split over threads when large), and
+the empty-interval policy elementwise.
 
 States arrive flattened: ``q`` and ``dq`` are contiguous float64 arrays of ``m * n`` values,
 state ``s`` and joint ``j`` at index ``s n + j``, and the limits and ``dt`` are the table
-of :func:`core.units.kernel_table`. Each element is computed on its own, so splitting a
-batch into chunks (:mod:`core.kernel.parallel`, above ``PARALLEL_MIN_SIZE`` joint-states)
-cannot change a result. Every loop first checks that the state is finite and returns the
-flat index of the first one that is not (``-1`` when all are); the callers raise.
+of :func:`core.units.kernel_table` (with the error rows for ``ROBUST``). ``method`` is one
+of :mod:`core.kernel.layout`. Each element is computed on its own, so splitting a batch
+into chunks (:mod:`core.kernel.parallel`, from ``PARALLEL_MIN_SIZE`` joint-states) cannot
+change a result. Every entry returns the flat index of the first non-finite state, or a
+code of :mod:`core.kernel.layout` (``DONE`` when every bound was written); the callers raise.
 """
 
 from __future__ import annotations
@@ -13,10 +15,11 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .jit import MASK, STATES, TABLE, entry
-from .joints import ALGORITHM_3, BRAKING_DISTANCE, NAIVE
+from .jit import BOUNDS, MASK, STATES, TERMS, entry
+from .layout import DONE
+from .outputs import check_one_state
 from .ranges import bounds_range, terms_range
-from .sides import resolve_empty_interval
+from .sides import resolve_empty_intervals
 
 FloatArray = npt.NDArray[np.float64]
 Mask = npt.NDArray[np.bool_]
@@ -24,35 +27,36 @@ Mask = npt.NDArray[np.bool_]
 #: Inputs of at least this many joint-states are split over threads.
 PARALLEL_MIN_SIZE = 1 << 16
 
-__all__ = [
-    "ALGORITHM_3",
-    "BRAKING_DISTANCE",
-    "NAIVE",
-    "PARALLEL_MIN_SIZE",
-    "bounds",
-    "bounds_with_terms",
-    "resolve",
-]
+
+@entry(BOUNDS)
+def fill_state(method, q, dq, table, lb, ub):
+    """One state, the controller's call: :func:`bounds_range` after the checks of
+    :func:`core.kernel.outputs.check_one_state` (any failing one is returned, nothing written)."""
+    code = check_one_state((q, dq), lb, ub, table.shape[1])
+    if code != DONE:
+        return code
+    return bounds_range(method, q, dq, table, lb, ub, 0, 1)
 
 
-@entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+@entry(BOUNDS)
 def fill_bounds(method, q, dq, table, lb, ub):
     """:func:`bounds_range` over every state."""
     return bounds_range(method, q, dq, table, lb, ub, 0, q.size // table.shape[1])
 
 
-@entry(f"int64({STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})")
-def fill_terms(q, dq, table, lb, ub, lower, upper, repaired):
+@entry(TERMS)
+def fill_terms(method, q, dq, table, lb, ub, lower, upper, repaired, conflict):
     """:func:`terms_range` over every state."""
     m = q.size // table.shape[1]
-    return terms_range(q, dq, table, lb, ub, lower, upper, repaired, 0, m)
+    return terms_range(method, q, dq, table, lb, ub, lower, upper, repaired, conflict, 0, m)
 
 
 @entry(f"void({STATES}, {STATES}, {STATES}, {STATES}, {STATES}, {STATES}, {MASK})")
 def fill_resolved(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty):
-    """The empty-interval policy elementwise over flat arrays of one length."""
+    """The empty-interval policy (:func:`core.resolve_empty_intervals`) elementwise over flat
+    arrays of one length."""
     for i in range(lb.size):
-        out_lb[i], out_ub[i], empty[i] = resolve_empty_interval(
+        out_lb[i], out_ub[i], empty[i] = resolve_empty_intervals(
             lb[i], ub[i], ddq_min[i], ddq_max[i]
         )
 
@@ -60,7 +64,7 @@ def fill_resolved(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty):
 def bounds(
     method: int, q: FloatArray, dq: FloatArray, table: FloatArray, lb: FloatArray, ub: FloatArray
 ) -> int:
-    """Fill ``lb`` and ``ub`` by ``method``; the index of a non-finite state, or ``-1``."""
+    """Fill ``lb`` and ``ub`` by ``method``; the index of a non-finite state, or ``DONE``."""
     if q.size < PARALLEL_MIN_SIZE:
         return int(fill_bounds(method, q, dq, table, lb, ub))
     from .parallel import fill_bounds_parallel
@@ -69,6 +73,7 @@ def bounds(
 
 
 def bounds_with_terms(
+    method: int,
     q: FloatArray,
     dq: FloatArray,
     table: FloatArray,
@@ -77,23 +82,12 @@ def bounds_with_terms(
     lower: FloatArray,
     upper: FloatArray,
     repaired: Mask,
+    conflict: Mask,
 ) -> int:
-    """Algorithm 3 with the per-constraint bounds ``(4, m n)`` and the repair mask."""
+    """``method`` with the per-constraint bounds ``(4, m n)``, the repairs and the conflicts."""
+    outputs = (lb, ub, lower, upper, repaired, conflict)
     if q.size < PARALLEL_MIN_SIZE:
-        return int(fill_terms(q, dq, table, lb, ub, lower, upper, repaired))
+        return int(fill_terms(method, q, dq, table, *outputs))
     from .parallel import fill_terms_parallel
 
-    return int(fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired))
-
-
-def resolve(
-    lb: FloatArray,
-    ub: FloatArray,
-    ddq_min: FloatArray,
-    ddq_max: FloatArray,
-    out_lb: FloatArray,
-    out_ub: FloatArray,
-    empty: Mask,
-) -> None:
-    """The empty-interval policy over flat arrays of one length."""
-    fill_resolved(lb, ub, ddq_min, ddq_max, out_lb, out_ub, empty)
+    return int(fill_terms_parallel(method, q, dq, table, *outputs))

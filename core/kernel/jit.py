@@ -70,6 +70,10 @@ kernel = numba.njit(cache=True, error_model="numpy", inline="always")
 STATES = "float64[::1]"  # flat joint-states (q, dq, lb, ub)
 TABLE = "float64[:, ::1]"  # the limit table, or per-constraint bounds (4, size)
 MASK = "boolean[::1]"
+#: Signature of the bounds entries: ``(method, q, dq, table, lb, ub) -> code``.
+BOUNDS = f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"
+#: Signature of the terms entries: the bounds' with ``lower, upper, repaired, conflict``.
+TERMS = BOUNDS[:-1] + f", {TABLE}, {TABLE}, {MASK}, {MASK})"
 
 
 def entry(signature: str) -> Callable[[Callable[..., Any]], Any]:

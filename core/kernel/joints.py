@@ -24,10 +24,9 @@ from ..units import (
 )
 from .baselines import braking_distance_bound, naive_bound
 from .jit import kernel
-from .sides import interval_from_sides, side_bound, side_bounds, tightest
-
-#: The bounds :func:`joint_bounds` computes.
-ALGORITHM_3, NAIVE, BRAKING_DISTANCE = range(3)
+from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST
+from .robust import robust_side_bounds
+from .sides import interval_from_sides, side_bounds, tightest
 
 
 @kernel
@@ -73,54 +72,75 @@ def toward_lower(q, dq, table, j):
 
 
 @kernel
-def joint_bounds(method, q, dq, table, j):
-    """``(lb, ub)`` of joint ``j`` by ``method``, in the caller's units.
+def joint_sides(method, q, dq, table, j):
+    """Both sides of joint ``j`` by ``method`` (``ALGORITHM_3`` or ``ROBUST``), in kernel units.
 
-    ``ALGORITHM_3``: Algorithm 3 with the empty-interval policy. ``NAIVE`` (eq. (2)) and
-    ``BRAKING_DISTANCE``: the heuristics, unrepaired.
+    Returns ``(up, lo, acc_up, acc_lo)``: each side's ``(position, velocity, viability)``
+    bounds (:func:`core.kernel.sides.side_bounds`, or their robust form
+    :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table) and its
+    acceleration limit.
     """
     dt, dq_max = table[DT, j], table[DQ_MAX, j]
     d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
     d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
-    if method == NAIVE:
-        upper = naive_bound(d_up, v_up, acc_up, dt, dq_max)
-        lower = naive_bound(d_lo, v_lo, acc_lo, dt, dq_max)
-        lb, ub = -lower, upper
-    elif method == BRAKING_DISTANCE:
-        upper = braking_distance_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
-        lower = braking_distance_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
-        lb, ub = -lower, upper
+    if method == ROBUST:
+        acc_error, q_error, dq_error = table[ACC_ERROR, j], table[Q_ERROR, j], table[DQ_ERROR, j]
+        up = robust_side_bounds(d_up, v_up, brake_up, dt, dq_max, acc_error, q_error, dq_error)
+        lo = robust_side_bounds(d_lo, v_lo, brake_lo, dt, dq_max, acc_error, q_error, dq_error)
     else:
-        upper = side_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
-        lower = side_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
-        lb, ub, _ = interval_from_sides(lower, upper, -acc_lo, acc_up)
-    unit = table[FROM_ACCELERATION, j]
-    return lb * unit, ub * unit
+        up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
+        lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
+    return up, lo, acc_up, acc_lo
 
 
 @kernel
-def joint_terms(q, dq, table, j, lower, upper, i):
-    """Algorithm 3 for joint ``j`` with its per-constraint bounds, in the caller's units.
+def joint_bounds(method, q, dq, table, j):
+    """``(lb, ub)`` of joint ``j`` by ``method``, in the caller's units.
 
-    Writes the position, velocity, viability and acceleration bounds (the order of
-    :class:`core.Constraint`) into ``lower[:, i]`` and ``upper[:, i]`` and returns
-    ``(lb, ub, repaired)``.
+    ``ALGORITHM_3`` and ``ROBUST``: the tightest of each side's constraints and its
+    acceleration limit, with the empty-interval policy. ``NAIVE`` (eq. (2)) and
+    ``BRAKING_DISTANCE``: the heuristics, unrepaired.
     """
-    dt, dq_max = table[DT, j], table[DQ_MAX, j]
-    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
-    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
-    up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
-    lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
-    lb, ub, repaired = interval_from_sides(
+    unit = table[FROM_ACCELERATION, j]
+    if method in (NAIVE, BRAKING_DISTANCE):
+        dt, dq_max = table[DT, j], table[DQ_MAX, j]
+        d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
+        d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
+        if method == NAIVE:
+            upper = naive_bound(d_up, v_up, acc_up, dt, dq_max)
+            lower = naive_bound(d_lo, v_lo, acc_lo, dt, dq_max)
+        else:
+            upper = braking_distance_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
+            lower = braking_distance_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
+        return -lower * unit, upper * unit
+    up, lo, acc_up, acc_lo = joint_sides(method, q, dq, table, j)
+    lb, ub, _ = interval_from_sides(
         tightest(lo[0], lo[1], lo[2], acc_lo),
         tightest(up[0], up[1], up[2], acc_up),
         -acc_lo,
         acc_up,
     )
+    return lb * unit, ub * unit
+
+
+@kernel
+def joint_terms(method, q, dq, table, j, lower, upper, i):
+    """:func:`joint_bounds` (``ALGORITHM_3`` or ``ROBUST``) with its per-constraint bounds.
+
+    Writes the position, velocity, viability and acceleration bounds (the order of
+    :class:`core.Constraint`) into ``lower[:, i]`` and ``upper[:, i]`` and returns
+    ``(lb, ub, repaired, conflict)``; a conflict is a repair where both sides bind (the
+    lower bound above ``ddq_min`` and the upper one below ``ddq_max``).
+    """
+    up, lo, acc_up, acc_lo = joint_sides(method, q, dq, table, j)
+    low = -tightest(lo[0], lo[1], lo[2], acc_lo)
+    high = tightest(up[0], up[1], up[2], acc_up)
+    conflict = not (low <= high) and low > -acc_lo and high < acc_up
+    lb, ub, repaired = interval_from_sides(-low, high, -acc_lo, acc_up)
     unit = table[FROM_ACCELERATION, j]
     for c in range(3):
         upper[c, i] = up[c] * unit
         lower[c, i] = -lo[c] * unit
     upper[3, i] = acc_up * unit
     lower[3, i] = -acc_lo * unit
-    return lb * unit, ub * unit, repaired
+    return lb * unit, ub * unit, repaired, conflict

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .jit import MASK, STATES, TABLE, kernel, parallel_entry
+from .jit import BOUNDS, TERMS, kernel, parallel_entry
+from .layout import DONE
 from .ranges import bounds_range, terms_range
 
 #: Joint-states per task.
@@ -20,14 +21,14 @@ CHUNK_SIZE = 1 << 13
 
 @kernel
 def first_failure(failures):
-    """The first index reported by the chunks, or ``-1``."""
+    """The first index reported by the chunks, or ``DONE``."""
     for failure in failures:
         if failure >= 0:
             return failure
-    return -1
+    return DONE
 
 
-@parallel_entry(f"int64(int64, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+@parallel_entry(BOUNDS)
 def fill_bounds_parallel(method, q, dq, table, lb, ub):
     """:func:`core.kernel.ranges.bounds_range` over every state, one chunk per task."""
     n = table.shape[1]
@@ -41,8 +42,8 @@ def fill_bounds_parallel(method, q, dq, table, lb, ub):
     return first_failure(failures)
 
 
-@parallel_entry(f"int64({STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})")
-def fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired):
+@parallel_entry(TERMS)
+def fill_terms_parallel(method, q, dq, table, lb, ub, lower, upper, repaired, conflict):
     """:func:`core.kernel.ranges.terms_range` over every state, one chunk per task."""
     n = table.shape[1]
     m = q.size // n
@@ -51,5 +52,7 @@ def fill_terms_parallel(q, dq, table, lb, ub, lower, upper, repaired):
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
         stop = min(m, (c + 1) * chunk)
-        failures[c] = terms_range(q, dq, table, lb, ub, lower, upper, repaired, c * chunk, stop)
+        failures[c] = terms_range(
+            method, q, dq, table, lb, ub, lower, upper, repaired, conflict, c * chunk, stop
+        )
     return first_failure(failures)

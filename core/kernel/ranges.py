@@ -1,10 +1,12 @@
 """The loops over a range of states that every entry point of the kernel runs.
 
 States arrive flattened: ``q`` and ``dq`` are contiguous float64 arrays of ``m * n`` values,
-state ``s`` and joint ``j`` at index ``s n + j``. Each loop first checks that the state is
-finite and returns the flat index of the first one that is not (``-1`` when all are). The
-serial entry points (:mod:`core.kernel.batch`) run one range over every state; the threaded
-ones (:mod:`core.kernel.parallel`) one range per chunk.
+state ``s`` and joint ``j`` at index ``s n + j``. ``method`` is one of
+:mod:`core.kernel.layout` (Algorithm 3, the robust bounds, the heuristics), so every bound
+of the package runs this one joint loop. Each loop first checks that the state is finite
+and returns the flat index of the first one that is not (``DONE``, ``-1``, when all are).
+The serial entry points (:mod:`core.kernel.batch`) run one range over every state; the
+threaded ones (:mod:`core.kernel.parallel`) one range per chunk.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import math
 
 from .jit import kernel
 from .joints import joint_bounds, joint_terms
+from .layout import DONE
 
 
 @kernel
@@ -25,17 +28,20 @@ def bounds_range(method, q, dq, table, lb, ub, start, stop):
             if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
                 return i
             lb[i], ub[i] = joint_bounds(method, q[i], dq[i], table, j)
-    return -1
+    return DONE
 
 
 @kernel
-def terms_range(q, dq, table, lb, ub, lower, upper, repaired, start, stop):
-    """Algorithm 3 of states ``start`` to ``stop``, with per-constraint bounds and repairs."""
+def terms_range(method, q, dq, table, lb, ub, lower, upper, repaired, conflict, start, stop):
+    """``method`` of states ``start`` to ``stop`` with per-constraint bounds, repairs and
+    conflicts (see ``joint_terms``)."""
     n = table.shape[1]
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
             if not (math.isfinite(q[i]) and math.isfinite(dq[i])):
                 return i
-            lb[i], ub[i], repaired[i] = joint_terms(q[i], dq[i], table, j, lower, upper, i)
-    return -1
+            lb[i], ub[i], repaired[i], conflict[i] = joint_terms(
+                method, q[i], dq[i], table, j, lower, upper, i
+            )
+    return DONE

@@ -96,13 +96,6 @@ def tightest(position, velocity, viability, acc):
 
 
 @kernel
-def side_bound(d, v, brake, acc, dt, dq_max):
-    """Algorithm 3, one side: the tightest of :func:`side_bounds` and the acceleration limit."""
-    position, velocity, viability = side_bounds(d, v, brake, dt, dq_max)
-    return tightest(position, velocity, viability, acc)
-
-
-@kernel
 def midpoint(a, b):
     """``(a + b) / 2``, without overflow when ``a + b`` exceeds the float range."""
     total = a + b
@@ -112,8 +105,9 @@ def midpoint(a, b):
 
 
 @kernel
-def resolve_empty_interval(lb, ub, ddq_min, ddq_max):
-    """The empty-interval policy: ``(lb, ub, empty)``, an empty interval becoming one point.
+def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
+    """The empty-interval policy for one interval: ``(lb, ub, empty)``, an empty one becoming
+    one point (:func:`core.resolve_empty_intervals` elementwise).
 
     Where ``lb <= ub`` fails, both ends become ``(clip(lb) + clip(ub)) / 2``, ``clip`` the
     projection onto ``[ddq_min, ddq_max]`` (see :mod:`core.acceleration_bounds`).
@@ -130,4 +124,4 @@ def interval_from_sides(lower, upper, ddq_min, ddq_max):
 
     ``lower`` is the bound of the mirrored (lower) side, ``upper`` that of the upper side.
     """
-    return resolve_empty_interval(-lower, upper, ddq_min, ddq_max)
+    return resolve_empty_intervals(-lower, upper, ddq_min, ddq_max)

@@ -155,8 +155,8 @@ def test_joint_bounds_are_the_two_mirrored_sides():
         lower = sides.side_bounds(x - joint.q_min, -v, joint.ddq_max, DT, joint.dq_max)
         assert list(info.upper[:3, i, 0]) == list(upper)
         assert list(info.lower[:3, i, 0]) == [-b for b in lower]
-        tight_up = sides.side_bound(joint.q_max - x, v, 5.0, 20.0, DT, joint.dq_max)
-        tight_lo = sides.side_bound(x - joint.q_min, -v, 20.0, 5.0, DT, joint.dq_max)
+        tight_up = sides.tightest(*upper, joint.ddq_max)
+        tight_lo = sides.tightest(*lower, -joint.ddq_min)
         lb, ub, repaired = sides.interval_from_sides(tight_lo, tight_up, -5.0, 20.0)
         assert (lb, ub, repaired) == (info.lb[i, 0], info.ub[i, 0], info.repaired[i, 0])
 

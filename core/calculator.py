@@ -1,0 +1,188 @@
+"""One skeleton for every calculator of the package: limits and time step fixed, a table of
+the compiled kernel, state arrays in, ``(lb, ub)`` out.
+
+A calculator (:class:`core.AccBoundsCalculator` for Algorithm 3,
+:class:`core.RobustAccBoundsCalculator` for the robust bounds) is built once, for fixed
+limits, time step and model parameters, and called at every control step with the state:
+the arrays named by its ``STATE`` (``q, dq``; a calculator with more state, such as the
+previous acceleration, names more). :class:`BoundsCalculator` holds what they share:
+
+* the kernel's table and method (:mod:`core.kernel.layout`) and its entry points
+  (:class:`KernelEntries`), so a calculator is its table plus a docstring;
+* the call. One state of ``n`` joints given as float64 C-contiguous arrays (the
+  controller's case) takes the *short path*: the arrays go straight to the compiled
+  single-state entry, which checks their sizes and that the outputs share no memory. Any
+  other input takes the *general path*: conversion and broadcasting
+  (:func:`core.inputs.kernel_states`), the full check of ``out=``
+  (:func:`core.inputs.output_pair`), batches from ``PARALLEL_MIN_SIZE`` joint-states split
+  over threads (:mod:`core.kernel.parallel`). Both paths compute the same bits, and every
+  input the short path does not take (a list, a read-only or non-finite state, wrong
+  ``out=`` arrays) falls through to the general path, which raises the documented errors;
+* ``out=(lb, ub)``: the bounds are written into the caller's arrays, which must be writable
+  C-contiguous float64 arrays of the result's shape, sharing memory neither with each other
+  nor with the state; anything else raises :class:`~core.exceptions.InvalidOutputError`
+  (never a silent copy). It is the cheapest form of the call: it allocates nothing;
+* the per-constraint bounds (:meth:`BoundsCalculator.terms`) that each calculator's
+  ``with_info`` wraps in its result type.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import numpy.typing as npt
+
+from .inputs import drivers, flat, kernel_states, output_pair, raise_non_finite
+from .kernel.layout import DONE
+from .limits import FloatArray, JointLimits
+
+Mask = npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class KernelEntries:
+    """The compiled entry points a calculator calls; ``method`` first, then the state arrays
+    and the table, then the outputs; each returns the flat index of the first non-finite
+    state or a code of :mod:`core.kernel.layout`.
+
+    Attributes:
+        one_state: ``(method, *state, table, lb, ub)`` for one state of ``n`` joints; checks
+            the sizes and the memory of its arrays first (:mod:`core.kernel.outputs`).
+        bounds: The same for flat batches of any size (threads from ``PARALLEL_MIN_SIZE``).
+        terms: ``(method, *state, table, lb, ub, lower, upper, repaired, conflict)``, the
+            per-constraint bounds ``(4, size)``, the repairs and the conflicts.
+    """
+
+    one_state: Callable[..., int]
+    bounds: Callable[..., int]
+    terms: Callable[..., int]
+
+
+def joint_loop_entries() -> KernelEntries:
+    """The entries of :mod:`core.kernel.batch`: the joint loop of Algorithm 3 and its kin."""
+    batch = drivers()
+    return KernelEntries(batch.fill_state, batch.bounds, batch.bounds_with_terms)
+
+
+@dataclass(frozen=True)
+class KernelTerms:
+    """The outputs of :attr:`KernelEntries.terms`, shaped like the state.
+
+    Attributes:
+        lb, ub: The bounds, as the call returns them.
+        lower, upper: Per-constraint bounds, shape ``(4, *batch, n)``.
+        repaired: Where the empty-interval policy replaced the interval by one point.
+        conflict: Where it did so with both sides binding.
+    """
+
+    lb: FloatArray
+    ub: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    repaired: Mask
+    conflict: Mask
+
+
+class BoundsCalculator:
+    """The shared part of the calculators (module docstring).
+
+    Args:
+        limits: The joint limits.
+        dt: The time step, checked (:func:`core.limits.check_time_step`).
+        table: The kernel's table for them (a column per joint).
+        method: The kernel's method (:mod:`core.kernel.layout`).
+        entries: Its entry points; the joint loop's by default.
+    """
+
+    #: Names of the state arrays, in the order of the call.
+    STATE: ClassVar[tuple[str, ...]] = ("q", "dq")
+
+    def __init__(
+        self,
+        limits: JointLimits,
+        dt: float,
+        table: FloatArray,
+        method: int,
+        entries: KernelEntries | None = None,
+    ) -> None:
+        entries = joint_loop_entries() if entries is None else entries
+        self.limits = limits
+        self.dt = dt
+        self._table = table
+        self._method = method
+        self._n = limits.n_joints
+        self._one_state = entries.one_state
+        self._bounds = entries.bounds
+        self._terms = entries.terms
+
+    def __call__(
+        self, *state: npt.ArrayLike, out: tuple[FloatArray, FloatArray] | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """The bounds ``(lb, ub)``, each of the broadcast shape of the state arrays.
+
+        With ``out=(lb, ub)`` they are written there and ``out`` is returned.
+        """
+        if out is None:
+            lb, ub = np.empty(self._n), np.empty(self._n)
+        elif type(out) is tuple and len(out) == 2:
+            lb, ub = out
+        else:
+            return self._general(state, out)
+        try:
+            if self._one_state(self._method, *state, self._table, lb, ub) == DONE:
+                return lb, ub
+        except TypeError:  # not float64 C-contiguous writable arrays: the general path says why
+            pass
+        return self._general(state, out)
+
+    def _general(
+        self, state: tuple[npt.ArrayLike, ...], out: object
+    ) -> tuple[FloatArray, FloatArray]:
+        """The call for any input: converted, broadcast, ``out`` checked, threads for batches."""
+        self._check_state_count(state)
+        arrays, shape = kernel_states(state, self.STATE, self._n)
+        if out is None:
+            lb, ub = np.empty(shape), np.empty(shape)
+        else:
+            lb, ub = output_pair(out, shape, dict(zip(self.STATE, state, strict=True)))
+        failure = self._bounds(self._method, *arrays, self._table, flat(lb), flat(ub))
+        if failure >= 0:
+            raise_non_finite(arrays, self.STATE, shape)
+        return lb, ub
+
+    def terms(self, *state: npt.ArrayLike) -> KernelTerms:
+        """The bounds with the per-constraint bounds, repairs and conflicts."""
+        self._check_state_count(state)
+        arrays, shape = kernel_states(state, self.STATE, self._n)
+        result = KernelTerms(
+            np.empty(shape),
+            np.empty(shape),
+            np.empty((4, *shape)),
+            np.empty((4, *shape)),
+            np.empty(shape, dtype=bool),
+            np.empty(shape, dtype=bool),
+        )
+        failure = self._terms(
+            self._method,
+            *arrays,
+            self._table,
+            flat(result.lb),
+            flat(result.ub),
+            result.lower.reshape(4, -1),
+            result.upper.reshape(4, -1),
+            flat(result.repaired),
+            flat(result.conflict),
+        )
+        if failure >= 0:
+            raise_non_finite(arrays, self.STATE, shape)
+        return result
+
+    def _check_state_count(self, state: tuple[object, ...]) -> None:
+        if len(state) != len(self.STATE):
+            names = ", ".join(self.STATE)
+            raise TypeError(
+                f"{type(self).__name__} takes the state ({names}), got {len(state)} arrays"
+            )

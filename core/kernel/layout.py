@@ -1,0 +1,25 @@
+"""What the Python side and the compiled side of the kernel agree on, without numba.
+
+* The methods of the joint loop (:func:`core.kernel.joints.joint_bounds`): Algorithm 3, the
+  robust bounds (:mod:`core.robust`) and the two heuristics of :mod:`core.baselines`.
+* The rows the robust bounds add to the table of :func:`core.units.kernel_table`.
+* The codes the entry points return: the flat index of the first non-finite state (``>= 0``),
+  or one of the negative codes below.
+
+Importing this module imports neither numba nor the compiled code.
+"""
+
+from __future__ import annotations
+
+#: Methods of the joint loop.
+ALGORITHM_3, NAIVE, BRAKING_DISTANCE, ROBUST = range(4)
+
+#: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
+ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11
+
+#: Every state was finite and every bound written.
+DONE = -1
+#: An output array shares memory with another output or with an input; nothing was written.
+OVERLAP = -2
+#: A single-state entry got arrays that are not one state of the table's joints.
+NOT_ONE_STATE = -3
