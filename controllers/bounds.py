@@ -67,7 +67,6 @@ from core import (
     JointLimits,
     braking_distance_acc_bounds,
     naive_acc_bounds,
-    resolve_empty_intervals,
 )
 from core.limits import check_time_step
 
@@ -180,6 +179,20 @@ class RobustViability:
     dt: float
     errors: core.ErrorBounds | Callable[[np.ndarray, np.ndarray], core.ErrorBounds] | None = None
     _brackets: Brackets = field(default_factory=dict, repr=False, compare=False)
+    _calculator: core.RobustAccBoundsCalculator | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+
+    def _robust_info(self, q, dq, errors: core.ErrorBounds) -> core.RobustAccBounds:
+        """The robust bounds for ``errors`` by the calculator kept from the previous step:
+        built once, then only its error-dependent part is redone when the errors change
+        (:meth:`core.RobustAccBoundsCalculator.with_errors`)."""
+        if self._calculator is None:
+            calculator = core.RobustAccBoundsCalculator(self.limits, self.dt, errors)
+        else:
+            calculator = self._calculator.with_errors(errors)
+        object.__setattr__(self, "_calculator", calculator)
+        return calculator.with_info(q, dq)
 
     def evaluate(self, q, dq) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(lb, ub, E, lowered)``: the robust bounds before the empty-interval policy (the
@@ -190,10 +203,10 @@ class RobustViability:
             errors = errors(q, dq)
         lowered = np.zeros(self.limits.n_joints, dtype=bool)
         try:
-            info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
+            info = self._robust_info(q, dq, errors)
         except ValueError:
             errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq, self._brackets)
-            info = core.robust_acc_bounds_with_info(q, dq, self.limits, self.dt, errors)
+            info = self._robust_info(q, dq, errors)
         acc_error = _error_fields(errors, self.limits.n_joints)["ddq"].copy()
         return info.lower.max(axis=0), info.upper.min(axis=0), acc_error, lowered
 
@@ -223,11 +236,16 @@ class TightenedViability:
     dt: float
     errors: core.ErrorBounds | Callable[[np.ndarray, np.ndarray], core.ErrorBounds] | None = None
 
+    _nominal: RawBounds = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_nominal", _viability(self.limits, self.dt))
+
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         errors = self.errors if self.errors is not None else core.ErrorBounds()
         if callable(errors):
             errors = errors(q, dq)
-        lb, ub = _viability(self.limits, self.dt)(q, dq)
+        lb, ub = self._nominal(q, dq)
         acc_error = _error_fields(errors, self.limits.n_joints)["ddq"]
         return lb + acc_error, ub - acc_error
 
@@ -273,7 +291,7 @@ class AccelerationBounds:
         lb: Lower bounds, shape ``(*batch, n)``, finite, ``lb <= ub``.
         ub: Upper bounds.
         repaired: Where the provider's interval was empty (``lb > ub``) and
-            :func:`resolve_empty_bounds` replaced it by one point.
+            :func:`resolve_empty_intervals` replaced it by one point.
         acc_error: Per joint, the acceleration error bound ``E`` the bounds protect against
             (robust provider; ``None`` for the others).
         lowered: Per joint, where the robust provider found no robust kernel for ``E`` and
@@ -287,9 +305,9 @@ class AccelerationBounds:
     lowered: np.ndarray | None = None
 
 
-def resolve_empty_bounds(lb, ub, limits: JointLimits) -> AccelerationBounds:
+def resolve_empty_intervals(lb, ub, limits: JointLimits) -> AccelerationBounds:
     """Compatible bounds: :func:`core.resolve_empty_intervals` with the joints' limits."""
-    return AccelerationBounds(*resolve_empty_intervals(lb, ub, limits.ddq_min, limits.ddq_max))
+    return AccelerationBounds(*core.resolve_empty_intervals(lb, ub, limits.ddq_min, limits.ddq_max))
 
 
 @dataclass(frozen=True)
@@ -321,9 +339,9 @@ class BoundsProvider:
         if isinstance(self._raw, RobustViability):
             lb, ub, acc_error, lowered = self._raw.evaluate(q, dq)
             return replace(
-                resolve_empty_bounds(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
+                resolve_empty_intervals(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
             )
-        return resolve_empty_bounds(*self._raw(q, dq), self.limits)
+        return resolve_empty_intervals(*self._raw(q, dq), self.limits)
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         """Compatible bounds ``(lb, ub)``, each of the state's shape."""

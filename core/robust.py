@@ -24,6 +24,7 @@ the only ones without that guarantee.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -59,16 +60,15 @@ def _to_kernel_units(error: FloatArray, factor: FloatArray) -> FloatArray:
     return np.where((scaled == 0.0) & (error > 0.0), 5e-324, scaled)
 
 
-def robust_table(limits: JointLimits, dt: float, errors: ErrorBounds) -> FloatArray:
-    """The table of :func:`core.units.kernel_table` with the three error rows, ``(12, n)``.
+def robust_table(table: FloatArray, errors: ErrorBounds) -> FloatArray:
+    """``table`` (of :func:`core.units.kernel_table`, ``(9, n)``) with the three error rows.
 
     The rows ``ACC_ERROR``, ``Q_ERROR``, ``DQ_ERROR`` of :mod:`core.kernel.layout` hold ``E``,
     ``eq`` and ``edq`` in the kernel's units. A zero velocity error is stored as ``-0.0``:
     adding it is the exact identity (adding ``+0.0`` would turn a velocity of ``-0.0`` into
     ``+0.0``), so zero errors reproduce Algorithm 3 bit for bit.
     """
-    table = kernel_table(limits, dt)
-    acc_error, q_error, dq_error = errors.per_joint(limits.n_joints)
+    acc_error, q_error, dq_error = errors.per_joint(table.shape[1])
     with np.errstate(under="ignore"):
         rows = [
             _to_kernel_units(acc_error, 1.0 / table[FROM_ACCELERATION]),
@@ -98,10 +98,26 @@ class RobustAccBoundsCalculator(BoundsCalculator):
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
         dt = check_time_step(dt)
         # The kernel's domain first (InvalidLimitsError), then the robust kernel.
-        table = robust_table(limits, dt, errors)
+        nominal = kernel_table(limits, dt)
+        super().__init__(limits, dt, robust_table(nominal, errors), ROBUST)
         check_robust_kernel(limits, dt, errors)
-        super().__init__(limits, dt, table, ROBUST)
         self.errors = errors
+
+    def with_errors(self, errors: ErrorBounds) -> RobustAccBoundsCalculator:
+        """This calculator for other errors, the same limits and time step.
+
+        For an error model evaluated at every step (a controller's ``E(q, dq)``): only what
+        depends on the errors is computed (the error rows of the table and the check of the
+        robust kernel, which raises as the constructor does); ``self`` is returned for
+        errors equal to its own.
+        """
+        if errors == self.errors:
+            return self
+        table = robust_table(self._table[:ACC_ERROR], errors)
+        check_robust_kernel(self.limits, self.dt, errors)
+        other = copy.copy(self)
+        other._table, other.errors = table, errors
+        return other
 
     def with_info(self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike) -> RobustAccBounds:
         """The robust bounds with per-constraint bounds, repairs and conflicts."""

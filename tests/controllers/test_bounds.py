@@ -10,7 +10,7 @@ from controllers.bounds import (
     METHODS,
     bounds_provider,
     parse_method,
-    resolve_empty_bounds,
+    resolve_empty_intervals,
 )
 from core import (
     ErrorBounds,
@@ -125,7 +125,7 @@ def test_rule_is_the_midpoint_of_the_clipped_bounds():
     limits = JointLimits(-1.0, 1.0, 1.0, [10.0, 10.0, 10.0, 10.0])
     lb = np.array([3.0, 30.0, np.inf, -1.0])
     ub = np.array([-5.0, -30.0, -np.inf, 2.0])
-    bounds = resolve_empty_bounds(lb, ub, limits)
+    bounds = resolve_empty_intervals(lb, ub, limits)
     np.testing.assert_array_equal(bounds.lb, [-1.0, 0.0, 0.0, -1.0])
     np.testing.assert_array_equal(bounds.ub, [-1.0, 0.0, 0.0, 2.0])
     np.testing.assert_array_equal(bounds.repaired, [True, True, True, False])

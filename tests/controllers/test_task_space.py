@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controllers.bounds import bounds_provider, resolve_empty_bounds
+from controllers.bounds import bounds_provider, resolve_empty_intervals
 from controllers.robot import arm_limits, baxter_arm
 from controllers.task_space import (
     TaskSpaceController,
@@ -112,7 +112,7 @@ def test_infeasible_bounds_use_the_safe_action(model):
 
     class Forced:
         def with_info(self, q, dq):
-            return resolve_empty_bounds(np.full(7, 5e3), np.full(7, 1e4), limits)
+            return resolve_empty_intervals(np.full(7, 5e3), np.full(7, 1e4), limits)
 
     controller = TaskSpaceController(model, FRAME, target, Q_TARGET, TAU_MAX, Forced())
     step = controller(Q_TARGET, np.zeros(7))
