@@ -7,6 +7,8 @@ failure the paper points out for eq. (2), and a controller must decide what to d
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy.typing as npt
 
 from .calculator import BoundsCalculator
@@ -15,11 +17,15 @@ from .limits import FloatArray, JointLimits, check_time_step
 from .units import kernel_table
 
 
+@lru_cache(maxsize=32)
+def _calculator(method: int, limits: JointLimits, dt: float) -> BoundsCalculator:
+    return BoundsCalculator(limits, dt, kernel_table(limits, dt), method)
+
+
 def _heuristic(
     method: int, q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
 ) -> tuple[FloatArray, FloatArray]:
-    dt = check_time_step(dt)
-    return BoundsCalculator(limits, dt, kernel_table(limits, dt), method)(q, dq)
+    return _calculator(method, limits, check_time_step(dt))(q, dq)
 
 
 def naive_acc_bounds(

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -67,9 +67,9 @@ def joint_loop_entries() -> KernelEntries:
     return KernelEntries(batch.fill_state, batch.bounds, batch.bounds_with_terms)
 
 
-@dataclass(frozen=True)
-class KernelTerms:
-    """The outputs of :attr:`KernelEntries.terms`, shaped like the state.
+class KernelTerms(NamedTuple):
+    """The outputs of :attr:`KernelEntries.terms`, shaped like the state (a named tuple,
+    cheaper to build than a dataclass on the controller's path).
 
     Attributes:
         lb, ub: The bounds, as the call returns them.

@@ -49,6 +49,9 @@ def kernel_states(
     :class:`~core.exceptions.InvalidStateError` naming the arrays (``names``).
     """
     arrays = [np.asarray(x, dtype=np.float64) for x in states]
+    one_state = (n_joints,)
+    if all(array.shape == one_state and array.flags.carray for array in arrays):
+        return arrays, one_state
     q, dq, *more = arrays
     shape = broadcast_state_shape(q, dq, n_joints, **dict(zip(names[2:], more, strict=True)))
     return [_kernel_array(array, shape) for array in arrays], shape

@@ -32,7 +32,7 @@ PARALLEL_MIN_SIZE = 1 << 16
 def fill_state(method, q, dq, table, lb, ub):
     """One state, the controller's call: :func:`bounds_range` after the checks of
     :func:`core.kernel.outputs.check_one_state` (any failing one is returned, nothing written)."""
-    code = check_one_state((q, dq), lb, ub, table.shape[1])
+    code = check_one_state(q, dq, lb, ub, table.shape[1])
     if code != DONE:
         return code
     return bounds_range(method, q, dq, table, lb, ub, 0, 1)

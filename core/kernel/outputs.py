@@ -14,26 +14,29 @@ from .layout import DONE, NOT_ONE_STATE, OVERLAP
 
 @kernel
 def overlap(a, b):
-    """Whether two contiguous arrays share memory."""
-    if a.size == 0 or b.size == 0:
-        return False
+    """Whether two non-empty contiguous arrays share memory."""
     a_start, b_start = a.ctypes.data, b.ctypes.data
     return a_start < b_start + b.nbytes and b_start < a_start + a.nbytes
 
 
 @kernel
-def check_one_state(inputs, lb, ub, n):
-    """``DONE`` if every array of the tuple ``inputs`` and ``lb``, ``ub`` hold ``n`` values
-    (one state of ``n`` joints) and the outputs share memory with nothing, otherwise the
-    code of :mod:`core.kernel.layout` (``NOT_ONE_STATE``, ``OVERLAP``)."""
-    if lb.size != n or ub.size != n:
+def outputs_touch(lb, ub, x):
+    """Whether ``lb`` or ``ub`` shares memory with the input ``x``."""
+    return overlap(lb, x) or overlap(ub, x)
+
+
+@kernel
+def check_one_state(q, dq, lb, ub, n):
+    """``DONE`` if ``q``, ``dq``, ``lb`` and ``ub`` hold ``n`` values (one state of ``n``
+    joints) and the outputs share memory with nothing, otherwise the code of
+    :mod:`core.kernel.layout` (``NOT_ONE_STATE``, ``OVERLAP``).
+
+    Written out for the two arrays of the state rather than looped over a tuple, which
+    numba compiles to a slower loop; an entry with more state arrays adds their checks
+    (the sizes and :func:`outputs_touch`).
+    """
+    if q.size != n or dq.size != n or lb.size != n or ub.size != n:
         return NOT_ONE_STATE
-    for x in inputs:
-        if x.size != n:
-            return NOT_ONE_STATE
-    if overlap(lb, ub):
+    if overlap(lb, ub) or outputs_touch(lb, ub, q) or outputs_touch(lb, ub, dq):
         return OVERLAP
-    for x in inputs:
-        if overlap(lb, x) or overlap(ub, x):
-            return OVERLAP
     return DONE
