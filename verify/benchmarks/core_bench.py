@@ -125,7 +125,12 @@ def core_batch(quick: bool = False) -> Entry:
 
 
 def core_single_call(quick: bool = False) -> Entry:
-    """One 7-joint state, the controller's case, against the scalar transcription."""
+    """One 7-joint state, the controller's case, against the scalar transcription.
+
+    Timed both ways: allocating the bounds (the entry's figure) and into preallocated
+    arrays (``out_arrays``, with its ratio to the transcription and its speed-up over
+    allocating, at least 1 when ``out=`` is the cheaper form).
+    """
     limits = _arm_limits(N_JOINTS)
     # A state well inside the viability kernel, as a controller sees it at almost every step.
     rng = np.random.default_rng(1)
@@ -150,7 +155,11 @@ def core_single_call(quick: bool = False) -> Entry:
         scalar_timing,
         1,
         extra={
-            "out_arrays": {"median": out_timing.median},
+            "out_arrays": {
+                "median": out_timing.median,
+                "ratio": scalar_timing.median / out_timing.median,
+                "speedup_over_allocating": timing.median / out_timing.median,
+            },
             "with_info": {"median": info_timing.median},
             "naive_eq2": {"median": naive.median},
         },

@@ -31,14 +31,17 @@ def check_against_nominal(limits: JointLimits, q: np.ndarray, dq: np.ndarray) ->
 
 
 def robust_single_call(quick: bool = False) -> Entry:
-    """One 7-joint state, the controller's case (the state of ``core_single_call``)."""
+    """One 7-joint state, the controller's case (the state of ``core_single_call``), allocating
+    and into preallocated arrays (``out_arrays``)."""
     limits = _arm_limits(N_JOINTS)
     rng = np.random.default_rng(1)
     q, dq = rng.uniform(-1.0, 1.0, N_JOINTS), rng.uniform(-1.0, 1.0, N_JOINTS)
     check_against_nominal(limits, q, dq)
     robust = RobustAccBoundsCalculator(limits, DT, ERRORS)
     nominal = AccBoundsCalculator(limits, DT)
+    out = (np.empty(N_JOINTS), np.empty(N_JOINTS))
     timing = measure(lambda: robust(q, dq))
+    out_timing = measure(lambda: robust(q, dq, out=out))
     nominal_timing = measure(lambda: nominal(q, dq))
     return Entry(
         "robust_single_call",
@@ -49,5 +52,11 @@ def robust_single_call(quick: bool = False) -> Entry:
         "Algorithm 3 for the same state (AccBoundsCalculator.__call__)",
         nominal_timing,
         1,
-        extra={"cost_vs_nominal": timing.median / nominal_timing.median},
+        extra={
+            "cost_vs_nominal": timing.median / nominal_timing.median,
+            "out_arrays": {
+                "median": out_timing.median,
+                "speedup_over_allocating": timing.median / out_timing.median,
+            },
+        },
     )
