@@ -157,28 +157,17 @@ class BoundsCalculator:
         """The bounds with the per-constraint bounds, repairs and conflicts."""
         self._check_state_count(state)
         arrays, shape = kernel_states(state, self.STATE, self._n)
-        result = KernelTerms(
-            np.empty(shape),
-            np.empty(shape),
-            np.empty((4, *shape)),
-            np.empty((4, *shape)),
-            np.empty(shape, dtype=bool),
-            np.empty(shape, dtype=bool),
-        )
-        failure = self._terms(
-            self._method,
-            *arrays,
-            self._table,
-            flat(result.lb),
-            flat(result.ub),
-            result.lower.reshape(4, -1),
-            result.upper.reshape(4, -1),
-            flat(result.repaired),
-            flat(result.conflict),
-        )
+        lb, ub = np.empty(shape), np.empty(shape)
+        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
+        repaired, conflict = np.empty(shape, dtype=bool), np.empty(shape, dtype=bool)
+        outputs: tuple[npt.NDArray[np.generic], ...] = (lb, ub, lower, upper, repaired, conflict)
+        if len(shape) > 1:  # flat views for the kernel; one state is flat already
+            outputs = (flat(lb), flat(ub), lower.reshape(4, -1), upper.reshape(4, -1))
+            outputs += (flat(repaired), flat(conflict))
+        failure = self._terms(self._method, *arrays, self._table, *outputs)
         if failure >= 0:
             raise_non_finite(arrays, self.STATE, shape)
-        return result
+        return KernelTerms(lb, ub, lower, upper, repaired, conflict)
 
     def _check_state_count(self, state: tuple[object, ...]) -> None:
         if len(state) != len(self.STATE):

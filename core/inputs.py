@@ -50,7 +50,10 @@ def kernel_states(
     """
     arrays = [np.asarray(x, dtype=np.float64) for x in states]
     one_state = (n_joints,)
-    if all(array.shape == one_state and array.flags.carray for array in arrays):
+    for array in arrays:
+        if array.shape != one_state or not array.flags.carray:
+            break
+    else:  # the controller's case: one state, already in the kernel's form
         return arrays, one_state
     q, dq, *more = arrays
     shape = broadcast_state_shape(q, dq, n_joints, **dict(zip(names[2:], more, strict=True)))

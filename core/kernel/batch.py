@@ -85,9 +85,8 @@ def bounds_with_terms(
     conflict: Mask,
 ) -> int:
     """``method`` with the per-constraint bounds ``(4, m n)``, the repairs and the conflicts."""
-    outputs = (lb, ub, lower, upper, repaired, conflict)
     if q.size < PARALLEL_MIN_SIZE:
-        return int(fill_terms(method, q, dq, table, *outputs))
+        return int(fill_terms(method, q, dq, table, lb, ub, lower, upper, repaired, conflict))
     from .parallel import fill_terms_parallel
 
-    return int(fill_terms_parallel(method, q, dq, table, *outputs))
+    return int(fill_terms_parallel(method, q, dq, table, lb, ub, lower, upper, repaired, conflict))
