@@ -16,7 +16,9 @@ from core import (
     JointLimits,
     RobustAccBoundsCalculator,
 )
-from core.kernel import batch
+from core.calculator import BoundsCalculator, KernelEntries
+from core.kernel import batch, layout, outputs
+from core.kernel.jit import STATES, TABLE
 
 JOINTS = [ref.FIG3, ref.FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
 DT = 0.01
@@ -290,3 +292,65 @@ def test_caches_hit_for_equal_limits_and_errors():
     core.acc_bounds_with_info(q, dq, limits_copy(), DT)
     assert [cached.cache_info().hits for cached in caches] == [hits[0] + 2, hits[1] + 1]
     assert units.kernel_table(limits_copy(), DT) is units.kernel_table(limits_copy(), DT)
+
+
+# A third calculator with one more state array, as a jerk-limited one would have: the
+# skeleton with entries of its own (here the window [p - 1, p + 1] around a previous
+# acceleration p, clipped to the acceleration limits).
+@numba.njit(error_model="numpy")
+def _window_range(q, dq, p, table, lb, ub, stop):
+    for i in range(stop):
+        if not (np.isfinite(q[i]) and np.isfinite(dq[i]) and np.isfinite(p[i])):
+            return i
+        j = i % table.shape[1]
+        lb[i] = max(p[i] - 1.0, table[0, j])
+        ub[i] = min(p[i] + 1.0, table[1, j])
+    return layout.DONE
+
+
+@numba.njit(f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+def _window_state(method, q, dq, p, table, lb, ub):
+    n = table.shape[1]
+    if p.size != n:
+        return layout.NOT_ONE_STATE
+    code = outputs.check_one_state(q, dq, lb, ub, n)
+    if code != layout.DONE:
+        return code
+    if outputs.outputs_touch(lb, ub, p):
+        return layout.OVERLAP
+    return _window_range(q, dq, p, table, lb, ub, n)
+
+
+def _window_batch(method, q, dq, p, table, lb, ub):
+    return _window_range(q, dq, p, table, lb, ub, q.size)
+
+
+class WindowCalculator(BoundsCalculator):
+    STATE = ("q", "dq", "ddq_prev")
+
+    def __init__(self, limits):
+        table = np.ascontiguousarray(np.stack([limits.ddq_min, limits.ddq_max]))
+        entries = KernelEntries(_window_state, _window_batch, terms=None)
+        super().__init__(limits, DT, table, 0, entries)
+
+
+def test_a_calculator_with_three_state_arrays_gets_the_skeletons_call():
+    calculator = WindowCalculator(LIMITS)
+    q, dq = states((5,))
+    p = np.linspace(-12.0, 25.0, 15).reshape(5, 3)
+    expected = (np.maximum(p - 1.0, LIMITS.ddq_min), np.minimum(p + 1.0, LIMITS.ddq_max))
+    for got, want in zip(calculator(q, dq, p), expected, strict=True):
+        np.testing.assert_array_equal(got, want)
+    one = (np.empty(3), np.empty(3))
+    assert calculator(q[2], dq[2], p[2], out=one) == one
+    np.testing.assert_array_equal(one[1], expected[1][2])
+    broadcast = calculator(q, dq, 0.5)[0]  # a scalar previous acceleration broadcasts
+    np.testing.assert_array_equal(broadcast, np.full((5, 3), -0.5))
+    with pytest.raises(InvalidStateError, match="ddq_prev is not finite at joint 2"):
+        calculator(q[0], dq[0], [0.0, 0.0, np.nan])
+    with pytest.raises(InvalidStateError, match=r"ddq_prev \(2,\) do not broadcast"):
+        calculator(q[0], dq[0], np.zeros(2))
+    with pytest.raises(InvalidOutputError, match="ub shares memory with the state ddq_prev"):
+        calculator(q[0], dq[0], p[0], out=(np.empty(3), p[0]))
+    with pytest.raises(InvalidOutputError, match="C-contiguous"):
+        calculator(q, dq, p, out=(np.empty((3, 5)).T, np.empty((5, 3))))

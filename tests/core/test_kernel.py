@@ -140,7 +140,7 @@ def test_each_entry_point_has_one_compiled_signature():
     ]:
         calculator(*state)
         calculator.with_info(*state)
-    for entry in [batch.fill_bounds, batch.fill_terms, batch.fill_resolved]:
+    for entry in [batch.fill_state, batch.fill_bounds, batch.fill_terms, batch.fill_resolved]:
         assert len(entry.signatures) == 1, entry
 
 
