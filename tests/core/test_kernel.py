@@ -140,7 +140,7 @@ def test_each_entry_point_has_one_compiled_signature():
     ]:
         calculator(*state)
         calculator.with_info(*state)
-    for entry in [batch.fill_bounds, batch.fill_terms, batch.fill_resolved]:
+    for entry in [batch.fill_state, batch.fill_bounds, batch.fill_terms, batch.fill_resolved]:
         assert len(entry.signatures) == 1, entry
 
 
@@ -155,8 +155,8 @@ def test_joint_bounds_are_the_two_mirrored_sides():
         lower = sides.side_bounds(x - joint.q_min, -v, joint.ddq_max, DT, joint.dq_max)
         assert list(info.upper[:3, i, 0]) == list(upper)
         assert list(info.lower[:3, i, 0]) == [-b for b in lower]
-        tight_up = sides.side_bound(joint.q_max - x, v, 5.0, 20.0, DT, joint.dq_max)
-        tight_lo = sides.side_bound(x - joint.q_min, -v, 20.0, 5.0, DT, joint.dq_max)
+        tight_up = sides.tightest(*upper, joint.ddq_max)
+        tight_lo = sides.tightest(*lower, -joint.ddq_min)
         lb, ub, repaired = sides.interval_from_sides(tight_lo, tight_up, -5.0, 20.0)
         assert (lb, ub, repaired) == (info.lb[i, 0], info.ub[i, 0], info.repaired[i, 0])
 
