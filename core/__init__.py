@@ -34,6 +34,7 @@ from .robust import (
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
+from .robust_invariant_set import in_robust_invariant_set
 from .robust_model import ErrorBounds
 from .robust_viability import satisfies_robust_discretization_condition
 from .viability import is_viable, satisfies_discretization_condition
@@ -64,6 +65,7 @@ __all__ = [
     "acc_bounds_from_torque",
     "acc_bounds_with_info",
     "braking_distance_acc_bounds",
+    "in_robust_invariant_set",
     "is_viable",
     "naive_acc_bounds",
     "resolve_empty_intervals",

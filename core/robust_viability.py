@@ -8,8 +8,8 @@ moving toward ``q_min`` on ``beta_down = ddq_max - E``. The robust kernel is the
     K_E = {(q, dq) in F : -sqrt(2 beta_down (q - q_min)) <= dq <= sqrt(2 beta_up (q_max - q))}.
 
 The robust bounds of :mod:`core.robust` keep the true state in ``K_E`` for every state in
-the estimation box ``[q_hat -+ eq] x [dq_hat -+ edq]``. They are empty everywhere, or void,
-for the parameters :func:`empty_kernel_reasons` lists.
+the estimation box ``[q_hat -+ eq] x [dq_hat -+ edq]``. They are empty at every state
+exactly for the parameters :func:`empty_kernel_reasons` lists.
 """
 
 from __future__ import annotations
@@ -29,25 +29,41 @@ def robust_braking(limits: JointLimits, errors: ErrorBounds) -> tuple[FloatArray
     return -limits.ddq_min - acc_error, limits.ddq_max - acc_error
 
 
-def box_fit_width(limits: JointLimits, errors: ErrorBounds) -> FloatArray:
-    """Largest velocity extent of a box of position extent ``2 eq`` inside ``K_E``.
+def next_state_extents(
+    limits: JointLimits, dt: float, errors: ErrorBounds
+) -> tuple[FloatArray, FloatArray]:
+    """``(P, W) = (2 eq + 2 edq dt + E dt^2, 2 edq + 2 E dt)``: how far apart the two worst
+    trajectories of one step end, in position and in velocity, whatever the command.
 
-    A box with corners ``(q_c -+ eq, v_c -+ edq)`` lies in ``K_E`` iff its upper corner
-    satisfies (8) and its lower corner (9) (``K_E`` is an intersection of a down-set and an
-    up-set of the plane). With ``u = q_max - q_c - eq`` and ``S = q_max - q_min - 2 eq``,
-    the velocity extent available is the concave function
+    The upper side's worst trajectory starts at the corner ``(q_hat + eq, dq_hat + edq)``
+    with the acceleration ``a + E``, the lower side's at ``(q_hat - eq, dq_hat - edq)`` with
+    ``a - E`` (the same command ``a``); their difference does not depend on the state or on
+    ``a``.
+    """
+    acc_error, eq, edq = errors.per_joint(limits.n_joints)
+    return 2.0 * eq + 2.0 * edq * dt + acc_error * dt * dt, 2.0 * edq + 2.0 * acc_error * dt
+
+
+def widest_box(
+    limits: JointLimits, errors: ErrorBounds, extent: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The box of position extent ``extent`` with the largest velocity extent inside ``K_E``
+    (and ``|dq| <= dq_max``): ``(u, f(u))``, ``u`` its distance to ``q_max``.
+
+    A box ``[Q-, Q+] x [V-, V+]`` lies in ``K_E`` iff its upper corner satisfies (8) and its
+    lower corner (9) (``K_E`` is an intersection of a down-set and an up-set of the plane).
+    With ``u = q_max - Q+`` and ``S = q_max - q_min - extent``, the velocity extent available
+    is the concave function
 
         f(u) = min(dq_max, sqrt(2 beta_up u)) + min(dq_max, sqrt(2 beta_down (S - u))),
 
     whose maximum over ``[0, S]`` is at the stationary point ``u* = S beta_up / (beta_up +
     beta_down)`` of the uncapped sum, at a kink where one term reaches ``dq_max``, or at an
-    end. Returns that maximum, or ``-inf`` where ``S < 0``. The box fits iff it is
-    ``>= 2 edq``. Assumes ``beta_up, beta_down > 0``.
+    end. ``f = -inf`` where ``S < 0``. Assumes ``beta_up, beta_down > 0``.
     """
-    _, eq, _ = errors.per_joint(limits.n_joints)
     up, down = robust_braking(limits, errors)
     cap = limits.dq_max
-    s = limits.q_max - limits.q_min - 2.0 * eq
+    s = limits.q_max - limits.q_min - extent
     candidates = np.stack(
         [
             np.zeros_like(s),
@@ -61,7 +77,9 @@ def box_fit_width(limits: JointLimits, errors: ErrorBounds) -> FloatArray:
     width = np.minimum(cap, np.sqrt(2.0 * up * u)) + np.minimum(
         cap, np.sqrt(2.0 * down * np.maximum(s - u, 0.0))
     )
-    return np.where(s >= 0.0, width.max(axis=0), -np.inf)
+    best = np.argmax(width, axis=0)
+    picked = np.take_along_axis(u, best[None], axis=0)[0]
+    return picked, np.where(s >= 0.0, width.max(axis=0), -np.inf)
 
 
 def empty_kernel_reasons(
@@ -69,38 +87,71 @@ def empty_kernel_reasons(
 ) -> dict[str, npt.NDArray[np.bool_]]:
     """Per joint, the parameter conditions under which no measured state has a robust interval.
 
-    Keys are the reasons, values boolean masks over the joints:
+    Keys are the reasons, values boolean masks over the joints; a joint is in some mask iff
+    the robust interval is empty at every measured state (exact, docs/robust_bounds.md,
+    Section 6):
 
     * ``E >= |ddq_min|`` or ``E >= ddq_max``: the worst error cancels full braking toward a
       limit, ``K_E`` has no moving state and a joint at rest cannot be held (``a + E <= 0``
       and ``a - E >= 0`` have no common solution for ``E > 0``).
-    * the estimation box does not fit in ``K_E`` (:func:`box_fit_width` ``< 2 edq``): every
-      measured state is consistent with a true state outside ``K_E``.
-    * ``dq_max < edq + E dt``: the velocity bounds (23) at the two worst corners,
-      ``(dq_max - dq_hat - edq) / dt - E`` and ``(-dq_max - dq_hat + edq) / dt + E``, cross
-      for every state.
-    * ``q_max - q_min < 2 eq + 2 edq dt + E dt^2``: likewise the position bounds (20) at
-      ``t = dt`` (the two worst trajectories are this far apart at the end of the step).
+    * otherwise, no box of the next states fits: the two worst trajectories end the step
+      ``P`` apart in position and ``W`` in velocity (:func:`next_state_extents`); the upper
+      one must end in ``K_E`` below ``q_max`` and ``dq_max`` (Algorithms 1-2, eq. (23)), the
+      lower one likewise at the other limits, so a robust interval needs a ``P x W`` box in
+      ``K_E`` (:func:`widest_box`), and a fitting box gives one (:func:`robust_witness`).
+      Two special cases are named for the message: ``dq_max < W / 2`` (the velocity bounds
+      (23) of the two corners cross) and ``q_max - q_min < P`` (their position bounds (20)).
     """
     dt = check_time_step(dt)
-    acc_error, eq, edq = errors.per_joint(limits.n_joints)
+    acc_error = errors.per_joint(limits.n_joints)[0]
     up, down = -limits.ddq_min, limits.ddq_max
-    span = limits.q_max - limits.q_min
+    position, velocity = next_state_extents(limits, dt, errors)
     braking_cancelled = (acc_error >= up) | (acc_error >= down)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        width = box_fit_width(limits, errors)
+        _, width = widest_box(limits, errors, position)
+    velocity_short = ~braking_cancelled & (2.0 * limits.dq_max < velocity)
+    position_short = ~braking_cancelled & (limits.q_max - limits.q_min < position)
     return {
         "the acceleration error E is at least the braking capability |ddq_min| or ddq_max": (
             braking_cancelled
         ),
-        "the estimation box (2 eq x 2 edq) does not fit in the robust kernel": (
-            ~braking_cancelled & ~(width >= 2.0 * edq)
-        ),
-        "the velocity limit is below edq + E dt": limits.dq_max < edq + acc_error * dt,
-        "the position range is below 2 eq + 2 edq dt + E dt^2": (
-            span < 2.0 * eq + 2.0 * edq * dt + acc_error * dt * dt
-        ),
+        "the velocity limit is below edq + E dt": velocity_short,
+        "the position range is below 2 eq + 2 edq dt + E dt^2": position_short,
+        "the box of the next states (2 eq + 2 edq dt + E dt^2 by 2 edq + 2 E dt) does not "
+        "fit in the robust kernel": ~braking_cancelled
+        & ~velocity_short
+        & ~position_short
+        & ~(width >= velocity),
     }
+
+
+def robust_witness(
+    limits: JointLimits, dt: float, errors: ErrorBounds
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A measured state and a command of its robust interval, per joint: ``(q_hat, dq_hat, a)``.
+
+    The constructive half of :func:`empty_kernel_reasons`: the widest ``P x W`` box
+    (:func:`widest_box`), with the upper corner's velocity ``V+ = min(f_up, W) >= 0`` and
+    the lower one's ``V- = V+ - W <= 0``, is the box of next states of the command ``a`` in
+    ``[-E, E]`` (so the upper trajectory's acceleration ``a + E >= 0`` and the lower one's
+    ``a - E <= 0``: each is extreme at the ends of the step, and ``a`` is chosen so that both
+    start inside the limits). Only for joints whose reasons are all false.
+    """
+    dt = check_time_step(dt)
+    acc_error, eq, edq = errors.per_joint(limits.n_joints)
+    position, velocity = next_state_extents(limits, dt, errors)
+    up, _ = robust_braking(limits, errors)
+    u, _ = widest_box(limits, errors, position)
+    s = limits.q_max - limits.q_min - position
+    v_up = np.minimum(np.minimum(limits.dq_max, np.sqrt(2.0 * up * u)), velocity)
+    v_down = v_up - velocity
+    h = 0.5 * dt * dt
+    highest = np.minimum(acc_error, (u + v_up * dt) / h - acc_error)
+    lowest = np.maximum(-acc_error, acc_error - (s - u - v_down * dt) / h)
+    a = 0.5 * (highest + lowest)
+    q_up = limits.q_max - u - v_up * dt + (a + acc_error) * h
+    dq_up = v_up - (a + acc_error) * dt
+    return q_up - eq, dq_up - edq, a
 
 
 def check_robust_kernel(limits: JointLimits, dt: float, errors: ErrorBounds) -> None:

@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from controllers.bounds import (
     BISECTION_STEPS,
@@ -205,7 +206,10 @@ def test_a_joint_without_robust_kernel_keeps_the_largest_error_the_core_accepts(
     np.testing.assert_array_equal(info.lowered, [False, True, False])
     lowered = info.acc_error[1]
     assert accepted(1, ddq=lowered) and not accepted(1, ddq=lowered * (1 + 2e-9))
-    assert lowered >= 8.0 * (1 - 1e-8)
+    # Just below the braking capability: the next states' box, 2 E dt wide in velocity,
+    # must fit in the robust kernel, 2 sqrt((8 - E) (2.5 - E dt^2)) wide at the middle.
+    largest = brentq(lambda e: (8.0 - e) * (2.5 - e * DT**2) - (e * DT) ** 2, 7.0, 8.0)
+    assert lowered == pytest.approx(largest, rel=1e-8)
     np.testing.assert_array_equal(info.acc_error[[0, 2]], [1.0, 2.0])
     lb, ub = provider(q, dq)
     used = ErrorBounds(ddq=[1.0, lowered, 2.0])

@@ -495,8 +495,10 @@ FIG4 = JointLimits([-2.0, -2.0], [2.0, 2.0], 2.0, 12.0, [-12.0, -6.0])
         # Joint 1 brakes toward q_max with only 6 rad/s^2.
         (ErrorBounds(ddq=[1.0, 6.0]), "joint 1: .*braking capability"),
         (ErrorBounds(ddq=[12.0, 1.0]), "joint 0: .*braking capability"),
-        (ErrorBounds(q=[0.0, 2.0 + 1e-9]), "joint 1: .*does not fit"),
-        (ErrorBounds(dq=[2.0 + 1e-9, 0.0]), "joint 0: .*does not fit"),
+        (ErrorBounds(q=[0.0, 2.0 + 1e-9]), "joint 1: .*position range"),
+        (ErrorBounds(dq=[2.0 + 1e-9, 0.0]), "joint 0: .*velocity limit"),
+        # Both fit alone, not the box of next states (velocity extent 2 edq + 2 E dt).
+        (ErrorBounds(ddq=[11.5, 0.0], dq=[1.3, 0.0]), "joint 0: .*does not fit"),
         (ErrorBounds(ddq=[0.0, 1.0], dq=[0.0, 1.995]), "joint 1: .*velocity limit"),
         (ErrorBounds(ddq=[5.0, 0.0], q=[1.999, 0.0], dq=[0.1, 0.0]), "joint 0: .*position"),
     ],
@@ -510,11 +512,11 @@ def test_empty_robust_kernels_raise_and_say_why(errors, reason):
     assert not satisfies_robust_discretization_condition(FIG4, 0.01, errors).all()
 
 
-def grid_box_fit_width(joint: ref.Joint, acc_error: float, eq: float, points: int = 200001):
-    """The largest velocity extent of a ``2 eq`` wide box inside the robust kernel, by a
+def grid_box_fit_width(joint: ref.Joint, acc_error: float, extent: float, points: int = 200001):
+    """The largest velocity extent of an ``extent`` wide box inside the robust kernel, by a
     dense search over the box's centre (a lower estimate of the exact maximum)."""
     up, down = joint.brake_up - acc_error, joint.brake_down - acc_error
-    s = joint.q_max - joint.q_min - 2.0 * eq
+    s = joint.q_max - joint.q_min - extent
     u = np.linspace(0.0, s, points)  # distance of the upper corner to q_max
     top = np.minimum(joint.dq_max, np.sqrt(2.0 * up * u))
     bottom = np.minimum(joint.dq_max, np.sqrt(2.0 * down * np.maximum(s - u, 0.0)))
@@ -523,20 +525,24 @@ def grid_box_fit_width(joint: ref.Joint, acc_error: float, eq: float, points: in
 
 @settings(max_examples=50)
 @given(joints(), unit(), unit(), exponent(-0.5, 0.5))
-def test_the_box_fits_in_the_kernel_exactly_up_to_the_largest_velocity_extent(
-    joint_dt, a, b, speed
-):
-    joint, _ = joint_dt
+def test_the_kernel_is_refused_exactly_when_no_box_of_next_states_fits(joint_dt, a, b, speed):
+    """The two worst trajectories end a step ``P = 2 eq + 2 edq dt + E dt^2`` apart in
+    position and ``W = 2 edq + 2 E dt`` in velocity; the robust kernel is refused iff no
+    ``P x W`` box fits in it (the grid's widest box, just below and just above)."""
+    joint, dt = joint_dt
     # The velocity limit near the speeds of the curves (8)-(9), so that either may bind.
     span = joint.q_max - joint.q_min
     dq_max = speed * math.sqrt(2.0 * joint.acc_scale * span)
     joint = ref.Joint(joint.q_min, joint.q_max, dq_max, joint.ddq_max, joint.ddq_min)
     acc_error = 0.5 * min(joint.brake_up, joint.brake_down) * a
     eq = 0.25 * span * b
-    width = grid_box_fit_width(joint, acc_error, eq)
-    # A time step so small that only the box can empty the kernel.
-    dt = 1e-9
     limits = limits_of(joint)
+
+    def extent(edq):
+        return 2.0 * eq + 2.0 * edq * dt + acc_error * dt * dt
+
+    def velocity_error(width):  # the edq with W = width
+        return 0.5 * width - acc_error * dt
 
     def fits(edq):
         try:
@@ -546,12 +552,19 @@ def test_the_box_fits_in_the_kernel_exactly_up_to_the_largest_velocity_extent(
             return False
         return True
 
-    # Where the velocity limit caps the box, the velocity bounds (23) empty the kernel first.
-    assume(0.5 * width * (1.0 + 1e-3) + acc_error * dt < joint.dq_max)
-    assert fits(0.5 * width * (1.0 - 1e-9))
+    widest = grid_box_fit_width(joint, acc_error, extent(0.0))
+    above = velocity_error(widest * (1.0 + 1e-3))
+    # Not one of the named special cases (the velocity or position limit alone too short).
+    assume(above > 0.0 and 2.0 * above + 2.0 * acc_error * dt < 2.0 * dq_max)
+    assume(extent(above) < span)
+    # The widest box shrinks as P grows, so this edq (whose P is below extent(above))
+    # leaves a W below the exact widest box.
+    below = velocity_error(grid_box_fit_width(joint, acc_error, extent(above)) * (1.0 - 1e-7))
+    assume(below >= 0.0)
+    assert fits(below)
     # The grid's maximum is below the exact one by much less than this margin (the concave
     # extent has a bounded slope near its maximiser for these braking ratios).
-    assert not fits(0.5 * width * (1.0 + 1e-3))
+    assert not fits(above)
 
 
 @given(joints())

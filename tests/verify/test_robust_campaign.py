@@ -81,7 +81,7 @@ def test_error_keys_are_read(tmp_path):
         ("velocity_error = true\n", ["'velocity_error'", "must be a number"]),
         ("accel_err = 0.1\n", ["unknown key(s) ['accel_err']", "accel_error"]),
         ("accel_error = 12.0\n", ["'r'", "robust kernel is empty", "braking"]),
-        ("position_error = 2.1\n", ["'r'", "robust kernel is empty", "does not fit"]),
+        ("position_error = 2.1\n", ["'r'", "robust kernel is empty", "position range"]),
     ],
 )
 def test_invalid_error_keys_name_the_file_set_and_field(tmp_path, extra, words):
