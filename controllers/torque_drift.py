@@ -22,34 +22,35 @@ linear in ``dq``: at rest the first-order drift vanishes. Over the acceleration 
     J_i(q, dq) = max over the box of |c_i + sum_k D_ik a_k|
                = max(c_i + sum_k max(D_ik lb_k, D_ik ub_k), -c_i - sum_k min(D_ik lb_k, D_ik ub_k)).
 
-Whole step (conservative). ``e_i(t) = t j_i(0) + r_i(t)``, where the remainder ``r`` is of
-second order (``|r_i(t)| <= t^2/2 max |d^2/dt^2 ddq_i|``). Hence
+Whole step. ``e_i(t) = t j_i(0) + r_i(t)``, where the remainder ``r`` is of second order
+(``|r_i(t)| <= t^2/2 max |d^2/dt^2 ddq_i|``). Hence
 
     |e_i(t)| <= dt J_i(q_0, dq_0) + R_i,      R_i >= max over the step of |r_i(t)|,     (*)
 
-for every command in the box. ``R`` is estimated like Algorithm 4: states uniform in the
-position and velocity box (:func:`core.torque.sample_states`), commands uniform in the
-acceleration box, the held-torque dynamics integrated over ``dt`` (RK4 on
-``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`) and
-``r_i(t)`` read at the sub-steps; ``R`` is :data:`INFLATION` times the largest sample.
-The factor covers what sampling misses (unsampled states and commands, the instants between
-sub-steps). On the Baxter arm of Fig. 5 the largest sampled remainder grows by at most 1.4x
-from 20 000 to 80 000 samples, or from one seed to another, and the integrated drift of
-fresh samples stays below 0.7 of the bound (*); the tests check (*) on fresh samples
-against an independent integration. Two uses:
+for every command in the box. ``R`` is **estimated and searched, not proved**: the largest
+remainder an adversarial search finds (:mod:`controllers.drift_search`: corner-biased random
+points of the position, velocity and command boxes, then Nelder-Mead on each joint's
+remainder from its best points), each point's held-torque step integrated over ``dt`` (RK4
+on ``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`) and
+``r_i(t)`` read at the sub-steps, times the margin :data:`MARGIN`. The margin covers what the
+search misses (its maximum is a lower estimate) and the instants between sub-steps. Uniform
+sampling, as in Algorithm 4, is not enough here: the remainder is largest at extreme
+velocities and commands, and on the Baxter arm of Fig. 5 the search finds remainders 1.7 to
+4.5 times the largest of 20 000 uniform samples. ``python -m verify study drift`` checks the
+bound with an independent search (another seed, the objective ``drift / E`` itself, the
+worst points re-integrated by an adaptive solver) and reports the worst ratio per joint.
+A proof would need bounds on the second derivatives of ``aba`` over the step's reachable
+box, which this module does not attempt. Two uses:
 
 * per step (:class:`HeldTorqueDrift`): ``E(q, dq) = dt J(q, dq) + R`` at the current state,
   over every acceleration the controller can command (the box, which contains the bounds
   it gives the QP). Exact in its first-order part; small where the arm moves slowly;
-* offline, per joint (:class:`DriftEstimate`): ``E = dt max_samples J + R``, a single
-  worst case over the whole box, the first-order maximum also inflated by
-  :data:`INFLATION`. On Baxter it exceeds the braking capability of several joints
+* offline, per joint (:class:`DriftEstimate`): ``E = dt max J + R``, a single worst case
+  over the whole box, the first-order maximum (over the random points of the search) also
+  times :data:`MARGIN`. On Baxter it exceeds the braking capability of several joints
   (their robust kernel is empty); it is reported, the scenario uses the per-step bound.
 
-Sampling is reproducible by index, as in Algorithm 4: state ``i`` is sample ``i`` of
-:func:`core.torque.sample_states` with ``seed``; its command consumes the ``n`` uniform
-doubles number ``n i`` to ``n (i + 1) - 1`` of ``PCG64(seed + 1)``. Samples are processed in
-chunks of :data:`CHUNK_SIZE`; the result does not depend on it.
+The search is reproducible: its points depend only on the seed and their index.
 """
 
 from __future__ import annotations
@@ -60,17 +61,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from core.torque import sample_states
-
+from .drift_search import SearchBudget, corner_biased_points, search
 from .dynamics_simulation import TorqueSimulator
 from .torque_bounds_cache import array_text, cached_arrays, settings_key
 
-#: Factor applied to sampled maxima (module docstring).
-INFLATION = 2.0
+#: Factor applied to the searched maxima (module docstring).
+MARGIN = 1.5
 #: RK4 sub-steps of the integrated check (those of the Fig. 5 simulator).
 N_SUBSTEPS = 10
-#: Samples per chunk.
-CHUNK_SIZE = 1024
 
 
 def _symmetric(upper: np.ndarray) -> np.ndarray:
@@ -96,13 +94,16 @@ def box_jerk(c, D, ddq_lb, ddq_ub) -> np.ndarray:
     )
 
 
-def sample_commands(start: int, count: int, seed: int, ddq_lb, ddq_ub) -> np.ndarray:
-    """Commands ``start`` to ``start + count - 1``, uniform in the box (module docstring)."""
-    ddq_lb, ddq_ub = np.asarray(ddq_lb, dtype=float), np.asarray(ddq_ub, dtype=float)
-    bit_generator = np.random.PCG64(seed + 1)
-    bit_generator.advance(ddq_lb.size * start)
-    u = np.random.Generator(bit_generator).random((count, ddq_lb.size))
-    return ddq_lb + (ddq_ub - ddq_lb) * u
+def drift_box(model: pin.Model, ddq_lb, ddq_ub) -> tuple[np.ndarray, np.ndarray]:
+    """The box of ``x = (q, dq, ddq)``: the model's position and velocity limits and the
+    acceleration box of the commands, ``(lower, upper)`` of length ``3 nv``."""
+    ddq_lb, ddq_ub = (np.broadcast_to(np.asarray(x, float), (model.nv,)) for x in (ddq_lb, ddq_ub))
+    if not np.all(ddq_lb < ddq_ub):
+        raise ValueError(f"the acceleration box is empty: {ddq_lb} > {ddq_ub}")
+    velocity = np.asarray(model.velocityLimit, dtype=float)
+    lower = np.concatenate([model.lowerPositionLimit, -velocity, ddq_lb])
+    upper = np.concatenate([model.upperPositionLimit, velocity, ddq_ub])
+    return lower, upper
 
 
 @dataclass(frozen=True)
@@ -139,32 +140,20 @@ def integrated_drift(simulator: TorqueSimulator, q, dq, ddq) -> StepDrift:
     )
 
 
-def _chunk(simulator, start, count, seed, ddq_lb, ddq_ub):
-    """Per joint over one chunk: the largest box jerk ``J`` and the largest remainder."""
-    model, data = simulator.model, simulator.data
-    q, dq = sample_states(model, start, count, seed)
-    commands = sample_commands(start, count, seed, ddq_lb, ddq_ub)
-    jerk = np.zeros(model.nv)
-    remainder = np.zeros(model.nv)
-    for i in range(count):
-        jerk = np.maximum(jerk, box_jerk(*jerk_terms(model, data, q[i], dq[i]), ddq_lb, ddq_ub))
-        step = integrated_drift(simulator, q[i], dq[i], commands[i])
-        remainder = np.maximum(remainder, step.remainder)
-    return jerk, remainder
-
-
 @dataclass(frozen=True, eq=False)
 class DriftEstimate:
-    """Sampled drift bounds of a held torque over a state and acceleration box.
+    """Searched drift bounds of a held torque over a state and acceleration box.
 
     Attributes:
         dt: Duration of the hold (the control step) [s].
         ddq_lb: Lower end of the acceleration box the commands lie in.
         ddq_ub: Upper end.
-        max_box_jerk: Per joint, the largest sampled ``J`` [rad/s^3].
-        max_remainder: Per joint, the largest sampled second-order remainder [rad/s^2].
-        n_samples: Sampled states (each with one command).
-        seed: Seed of the samplers.
+        max_box_jerk: Per joint, the largest ``J`` over the search's random points [rad/s^3].
+        max_remainder: Per joint, the largest second-order remainder found [rad/s^2].
+        worst: ``(nv, 3 nv)``, per joint the ``(q, dq, ddq)`` of ``max_remainder``.
+        budget: The search's budget.
+        evaluations: Held-torque steps integrated by the search.
+        seed: Seed of the search.
         seconds: Wall time of the estimate.
     """
 
@@ -173,81 +162,94 @@ class DriftEstimate:
     ddq_ub: np.ndarray
     max_box_jerk: np.ndarray
     max_remainder: np.ndarray
-    n_samples: int
+    worst: np.ndarray
+    budget: SearchBudget
+    evaluations: int
     seed: int
     seconds: float
 
     @property
     def remainder_bound(self) -> np.ndarray:
-        """``R = INFLATION * max_remainder``, the second-order term of (*)."""
-        return INFLATION * self.max_remainder
+        """``R = MARGIN * max_remainder``, the second-order term of (*)."""
+        return MARGIN * self.max_remainder
 
     @property
     def first_order(self) -> np.ndarray:
-        """``dt max J``: the uninflated first-order box-wide worst case [rad/s^2]."""
+        """``dt max J``: the first-order box-wide worst case found [rad/s^2]."""
         return self.dt * self.max_box_jerk
 
     @property
     def offline_bound(self) -> np.ndarray:
-        """Box-wide per-joint ``E = INFLATION dt max J + R`` [rad/s^2]."""
-        return INFLATION * self.first_order + self.remainder_bound
+        """Box-wide per-joint ``E = MARGIN dt max J + R`` [rad/s^2]."""
+        return MARGIN * self.first_order + self.remainder_bound
 
 
 def estimate_drift(
-    model: pin.Model, ddq_lb, ddq_ub, dt: float, n_samples: int, seed: int = 0
+    model: pin.Model, ddq_lb, ddq_ub, dt: float, budget: SearchBudget, seed: int = 0
 ) -> DriftEstimate:
-    """Sample the first-order box jerk and the integrated remainder (module docstring)."""
+    """Search the largest remainder and box jerk over the boxes (module docstring)."""
     began = time.perf_counter()
-    if n_samples <= 0:
-        raise ValueError(f"n_samples must be positive, got {n_samples}")
-    ddq_lb, ddq_ub = (np.broadcast_to(np.asarray(x, float), (model.nv,)) for x in (ddq_lb, ddq_ub))
-    if not np.all(ddq_lb < ddq_ub):
-        raise ValueError(f"the acceleration box is empty: {ddq_lb} > {ddq_ub}")
+    lower, upper = drift_box(model, ddq_lb, ddq_ub)
     simulator = TorqueSimulator(model, dt, N_SUBSTEPS)
-    results = [
-        _chunk(simulator, start, min(CHUNK_SIZE, n_samples - start), seed, ddq_lb, ddq_ub)
-        for start in range(0, n_samples, CHUNK_SIZE)
-    ]
-    jerk, remainder = (np.max(column, axis=0) for column in zip(*results, strict=True))
+    n = model.nv
+
+    def remainder(x: np.ndarray) -> np.ndarray:
+        return integrated_drift(simulator, x[:n], x[n : 2 * n], x[2 * n :]).remainder
+
+    found = search(remainder, lower, upper, budget, seed)
+    data, box = model.createData(), (lower[2 * n :], upper[2 * n :])
+    jerk = np.zeros(n)
+    for x in corner_biased_points(lower, upper, budget.points, seed):
+        jerk = np.maximum(jerk, box_jerk(*jerk_terms(model, data, x[:n], x[n : 2 * n]), *box))
     return DriftEstimate(
         float(dt),
-        ddq_lb.copy(),
-        ddq_ub.copy(),
+        box[0].copy(),
+        box[1].copy(),
         jerk,
-        remainder,
-        int(n_samples),
+        found.values,
+        found.arguments,
+        budget,
+        found.evaluations,
         int(seed),
         time.perf_counter() - began,
     )
 
 
-_ARRAYS = ("ddq_lb", "ddq_ub", "max_box_jerk", "max_remainder")
+_ARRAYS = ("ddq_lb", "ddq_ub", "max_box_jerk", "max_remainder", "worst")
 
 
 def cached_drift_estimate(
-    model: pin.Model, ddq_lb, ddq_ub, dt: float, n_samples: int, seed: int = 0, cache_dir=None
+    model: pin.Model,
+    ddq_lb,
+    ddq_ub,
+    dt: float,
+    budget: SearchBudget,
+    seed: int = 0,
+    cache_dir=None,
 ) -> tuple[DriftEstimate, bool]:
     """:func:`estimate_drift` through the on-disk cache of :mod:`torque_bounds_cache`."""
     key = settings_key(
         model,
-        "drift",
+        "drift-search",
         f"box={array_text(ddq_lb)},{array_text(ddq_ub)}",
         f"dt={array_text(dt)}",
-        f"n={int(n_samples)}",
+        f"budget={budget.points},{budget.starts},{budget.evaluations}",
         f"seed={int(seed)}",
         f"substeps={N_SUBSTEPS}",
     )
 
     def compute() -> dict[str, np.ndarray]:
-        estimate = estimate_drift(model, ddq_lb, ddq_ub, dt, n_samples, seed)
+        estimate = estimate_drift(model, ddq_lb, ddq_ub, dt, budget, seed)
         fields = {name: getattr(estimate, name) for name in _ARRAYS}
-        return {**fields, "seconds": np.asarray(estimate.seconds)}
+        scalars = {"evaluations": estimate.evaluations, "seconds": estimate.seconds}
+        return {**fields, **{name: np.asarray(value) for name, value in scalars.items()}}
 
     fields, hit = cached_arrays("drift", key, compute, cache_dir)
     estimate = DriftEstimate(
         float(dt),
         **{name: fields[name] for name in _ARRAYS},
-        n_samples=int(n_samples),
+        budget=budget,
+        evaluations=int(fields["evaluations"]),
         seed=int(seed),
         seconds=float(fields["seconds"]),
     )
@@ -259,7 +261,7 @@ class HeldTorqueDrift:
 
     Args:
         model: The robot.
-        estimate: The sampled estimate providing ``dt``, the acceleration box and ``R``.
+        estimate: The searched estimate providing ``dt``, the acceleration box and ``R``.
     """
 
     def __init__(self, model: pin.Model, estimate: DriftEstimate) -> None:

@@ -9,8 +9,8 @@ against that drift, with the acceleration error bound
     E(q, dq) = dt J(q, dq) + R,
 
 computed at every step from the measured state over every command in Algorithm 4's
-acceleration box (which contains the bounds the QP gets), ``R`` the sampled second-order
-remainder (:data:`N_DRIFT_SAMPLES` held-torque steps, inflated). Choices, from the
+acceleration box (which contains the bounds the QP gets), ``R`` the searched second-order
+remainder (:data:`DRIFT_BUDGET`, times the margin; estimated, not proved). Choices, from the
 measurements this module reports:
 
 * per step, not offline: the single box-wide worst case (``offline_bound``) exceeds the
@@ -42,8 +42,9 @@ import pinocchio as pin
 import core
 
 from ..bounds import admissible_errors
+from ..drift_search import SearchBudget
 from ..robot import arm_joint_names
-from ..torque_drift import INFLATION, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
+from ..torque_drift import MARGIN, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
 from .outputs import TaskSpaceRun, format_number
 
 
@@ -73,17 +74,17 @@ class RobustSetup(Protocol):
 
 #: The robust methods of the scenario (names starting with ``robust``).
 ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
-#: Sampled states (one command each) of the drift estimate, full and quick.
-N_DRIFT_SAMPLES = 20_000
-QUICK_N_DRIFT_SAMPLES = 2_000
+#: The search of the drift estimate (:mod:`controllers.drift_search`), full and quick.
+DRIFT_BUDGET = SearchBudget(points=20_000, starts=4, evaluations=3_000)
+QUICK_DRIFT_BUDGET = SearchBudget(points=2_000, starts=1, evaluations=600)
 
 
 def drift_estimate(
     model: pin.Model, ddq_lb, ddq_ub, dt: float, quick: bool, seed: int, cache_dir=None
 ) -> tuple[DriftEstimate, bool]:
     """The drift estimate over the acceleration box, through the on-disk cache."""
-    n_samples = QUICK_N_DRIFT_SAMPLES if quick else N_DRIFT_SAMPLES
-    return cached_drift_estimate(model, ddq_lb, ddq_ub, dt, n_samples, seed, cache_dir)
+    budget = QUICK_DRIFT_BUDGET if quick else DRIFT_BUDGET
+    return cached_drift_estimate(model, ddq_lb, ddq_ub, dt, budget, seed, cache_dir)
 
 
 def drift_errors(model: pin.Model, estimate: DriftEstimate):
@@ -150,13 +151,18 @@ def drift_summary(scenario: RobustSetup) -> dict:
     )
     return {
         "model": "per step: E(q, dq) = dt max_box |c + D ddq| + R (controllers.torque_drift)",
-        "inflation": INFLATION,
+        "margin": MARGIN,
         "remainder_bound": _by_name(estimate.remainder_bound),
         "first_order_box_wide": _by_name(estimate.first_order),
         "offline_bound": _by_name(offline),
         "braking_capability": _by_name(np.minimum(-np.asarray(limits.ddq_min), limits.ddq_max)),
         "offline_kernel_exists": _by_name(~missing),
-        "samples": estimate.n_samples,
+        "search": {
+            "points": estimate.budget.points,
+            "starts": estimate.budget.starts,
+            "evaluations_per_start": estimate.budget.evaluations,
+            "evaluations": estimate.evaluations,
+        },
         "seed": estimate.seed,
         "seconds": estimate.seconds,
         "from_cache": scenario.drift_from_cache,
@@ -169,8 +175,9 @@ def format_drift(summary: dict) -> list[str]:
     drift = summary["drift"]
     names = list(drift["braking_capability"])
     lines = [
-        f"held-torque drift E [rad/s^2], N={drift['samples']}, {drift['seconds']:.1f} s"
-        f"{' (cached)' if drift['from_cache'] else ''}, inflation {drift['inflation']:g}",
+        f"held-torque drift E [rad/s^2], searched ({drift['search']['evaluations']} steps), "
+        f"{drift['seconds']:.1f} s{' (cached)' if drift['from_cache'] else ''}, "
+        f"margin {drift['margin']:g}",
         f"{'':<34}" + "".join(f"{name:>10}" for name in names),
     ]
     table = {

@@ -66,7 +66,9 @@ def test_measured_drift_is_the_held_torque_acceleration_change(scenario):
 def test_drift_summary_per_joint(scenario, methods):
     drift = task_space_robust.drift_summary(scenario)
     names = set(drift["braking_capability"])
-    assert len(names) == 7 and drift["samples"] == task_space_robust.QUICK_N_DRIFT_SAMPLES
+    assert (
+        len(names) == 7 and drift["search"]["points"] == task_space_robust.QUICK_DRIFT_BUDGET.points
+    )
     for name in names:
         assert drift["offline_bound"][name] > drift["remainder_bound"][name] > 0.0
         exists = drift["offline_bound"][name] < drift["braking_capability"][name]

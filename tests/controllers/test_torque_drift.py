@@ -9,9 +9,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from controllers import torque_drift
+from controllers.drift_search import SearchBudget, corner_biased_points
 from controllers.dynamics_simulation import TorqueSimulator
 from controllers.robot import baxter_arm
-from core.torque import sample_states
 
 DT = 0.01
 #: Magnitudes of Algorithm 4's bounds on the Baxter arm (Fig. 5 torque limits), rad/s^2.
@@ -24,10 +24,15 @@ def model():
     return baxter_arm("right")
 
 
+def box_points(model, count, seed):
+    """``(q, dq, ddq)`` of ``count`` corner-biased points of the Fig. 5 boxes."""
+    x = corner_biased_points(*torque_drift.drift_box(model, DDQ_LB, DDQ_UB), count, seed)
+    return x[:, : model.nv], x[:, model.nv : 2 * model.nv], x[:, 2 * model.nv :]
+
+
 @pytest.fixture(scope="module")
 def states(model):
-    q, dq = sample_states(model, 0, 20, seed=11)
-    return q, dq, torque_drift.sample_commands(0, 20, 11, DDQ_LB, DDQ_UB)
+    return box_points(model, 20, seed=11)
 
 
 def test_jerk_terms_match_aba_derivatives(model, states):
@@ -70,9 +75,12 @@ def test_box_jerk_is_the_maximum_over_the_box_vertices(model, states):
         np.testing.assert_allclose(torque_drift.box_jerk(c, D, DDQ_LB, DDQ_UB), brute, rtol=1e-12)
 
 
+SMALL = SearchBudget(points=300, starts=1, evaluations=150)
+
+
 @pytest.fixture(scope="module")
 def estimate(model):
-    return torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 1500, seed=0)
+    return torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, SMALL, seed=0)
 
 
 def held_torque_drift(model, q, dq, ddq) -> np.ndarray:
@@ -90,10 +98,9 @@ def held_torque_drift(model, q, dq, ddq) -> np.ndarray:
     return np.abs(np.array(drift)).max(axis=0)
 
 
-def test_per_step_bound_covers_the_integrated_drift_on_fresh_samples(model, estimate):
+def test_per_step_bound_covers_the_integrated_drift_on_fresh_points(model, estimate):
     bound = torque_drift.HeldTorqueDrift(model, estimate)
-    q, dq = sample_states(model, 0, 60, seed=12345)
-    commands = torque_drift.sample_commands(0, 60, 12345, DDQ_LB, DDQ_UB)
+    q, dq, commands = box_points(model, 60, seed=12345)
     ratios = []
     for state, velocity, command in zip(q, dq, commands, strict=True):
         ratios.append(held_torque_drift(model, state, velocity, command) / bound(state, velocity))
@@ -110,29 +117,43 @@ def test_rk4_step_drift_agrees_with_the_adaptive_solver(model, states):
         np.testing.assert_allclose(step.drift, reference, rtol=0.05, atol=1e-3)
 
 
-def test_estimate_does_not_depend_on_the_chunk_size(model, estimate, monkeypatch):
-    monkeypatch.setattr(torque_drift, "CHUNK_SIZE", 7)
-    small = torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 40, seed=0)
-    monkeypatch.setattr(torque_drift, "CHUNK_SIZE", 1024)
-    large = torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 40, seed=0)
-    np.testing.assert_array_equal(small.max_remainder, large.max_remainder)
-    np.testing.assert_array_equal(small.max_box_jerk, large.max_box_jerk)
+def test_the_estimate_keeps_the_largest_remainder_found_and_where(model, estimate):
+    """The remainder recorded per joint is the one its worst point gives on re-integration,
+    and every point of the search's first phase lies below it."""
+    simulator = TorqueSimulator(model, DT, torque_drift.N_SUBSTEPS)
+    n = model.nv
+    for j, x in enumerate(estimate.worst):
+        again = torque_drift.integrated_drift(simulator, x[:n], x[n : 2 * n], x[2 * n :])
+        assert again.remainder[j] == pytest.approx(estimate.max_remainder[j], rel=1e-12)
+    q, dq, ddq = box_points(model, SMALL.points, seed=0)
+    for i in range(0, SMALL.points, 25):
+        step = torque_drift.integrated_drift(simulator, q[i], dq[i], ddq[i])
+        assert np.all(step.remainder <= estimate.max_remainder)
+    assert estimate.evaluations >= SMALL.points
+    np.testing.assert_array_equal(
+        estimate.remainder_bound, torque_drift.MARGIN * estimate.max_remainder
+    )
 
 
 def test_cache_round_trip(model, tmp_path):
-    first, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, DT, 30, 3, tmp_path)
+    tiny = SearchBudget(points=30, starts=1, evaluations=20)
+    first, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, DT, tiny, 3, tmp_path)
     again, hit_again = torque_drift.cached_drift_estimate(
-        model, DDQ_LB, DDQ_UB, DT, 30, 3, tmp_path
+        model, DDQ_LB, DDQ_UB, DT, tiny, 3, tmp_path
     )
     assert (hit, hit_again) == (False, True)
     np.testing.assert_array_equal(again.max_remainder, first.max_remainder)
+    np.testing.assert_array_equal(again.worst, first.worst)
+    assert again.evaluations == first.evaluations
     assert len(list(tmp_path.glob("drift-*.npz"))) == 1
-    _, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, 2 * DT, 30, 3, tmp_path)
+    _, hit = torque_drift.cached_drift_estimate(model, DDQ_LB, DDQ_UB, 2 * DT, tiny, 3, tmp_path)
     assert not hit and len(list(tmp_path.glob("drift-*.npz"))) == 2
 
 
-def test_empty_box_and_no_samples_are_refused(model):
+def test_empty_box_and_no_points_are_refused(model):
     with pytest.raises(ValueError, match="empty"):
-        torque_drift.estimate_drift(model, DDQ_UB, DDQ_LB, DT, 10)
-    with pytest.raises(ValueError, match="positive"):
-        torque_drift.estimate_drift(model, DDQ_LB, DDQ_UB, DT, 0)
+        torque_drift.estimate_drift(model, DDQ_UB, DDQ_LB, DT, SMALL)
+    with pytest.raises(ValueError, match="points >= 1"):
+        SearchBudget(points=0, starts=0, evaluations=1)
+    with pytest.raises(ValueError, match="starts from only"):
+        SearchBudget(points=2, starts=3, evaluations=1)

@@ -33,6 +33,7 @@ CONSERVATIVENESS = ArtifactSpec("conservativeness.json", ("study", "conservative
 OUTSIDE_11 = ArtifactSpec("outside_11.json", ("study", "outside-11"))
 ROBUSTNESS_COST = ArtifactSpec("robustness_cost.json", ("study", "robustness-cost"))
 ROBUST_SURVIVAL = ArtifactSpec("robust_survival.json", ("study", "survival"))
+DRIFT_STUDY = ArtifactSpec("drift_study.json", ("study", "drift"))
 CLAIMS = ArtifactSpec("claims.json", ("claims",))
 REPORT_HTML = ArtifactSpec("index.html", ("report",))
 REPORT_MARKDOWN = ArtifactSpec("report.md", ("report",))

@@ -85,18 +85,19 @@ class AccelerationHold:
 @dataclass(frozen=True)
 class HeldTorqueDriftEstimate:
     """The bound on the acceleration drift of a torque held over one step, per joint by name
-    [rad/s^2]: first order over Algorithm 4's box, the sampled remainder (inflated by
-    ``inflation``), their box-wide sum ``offline_bound``, the braking capability
-    ``min(|ddq_min|, ddq_max)`` and whether a robust kernel exists for ``offline_bound``."""
+    [rad/s^2]: first order over Algorithm 4's box, the searched remainder (times
+    ``margin``), their box-wide sum ``offline_bound``, the braking capability
+    ``min(|ddq_min|, ddq_max)`` and whether a robust kernel exists for ``offline_bound``;
+    ``search``: the budget of the search and the held-torque steps it integrated."""
 
     model: str
-    inflation: float
+    margin: float
     remainder_bound: dict[str, float]
     first_order_box_wide: dict[str, float]
     offline_bound: dict[str, float]
     braking_capability: dict[str, float]
     offline_kernel_exists: dict[str, bool]
-    samples: int
+    search: dict[str, int]
     seed: int
     seconds: float
     from_cache: bool
@@ -130,6 +131,8 @@ class TaskSpaceResults(ScenarioResults):
 
     SPEC = registry.TASK_SPACE
     TRAJECTORIES = registry.TASK_SPACE_TRAJECTORIES
+    #: 2: the drift estimate is searched (``margin``, ``search``), no longer sampled.
+    SCHEMA_VERSION = 2
 
     algorithm4: dict[str, Algorithm4Run] = field(default_factory=dict)
     acceleration_hold: AccelerationHold | None = None

@@ -1,4 +1,4 @@
-"""``python -m verify study {horizon,conservativeness,outside-11,robustness-cost,survival}``.
+"""``python -m verify study {horizon,conservativeness,outside-11,robustness-cost,survival,drift}``.
 
 * ``horizon``: the truncated (4) against its horizon N (SOCP oracle) -> ``horizon_study.json``;
 * ``conservativeness``: the heuristics against the exact interval, on states uniform in
@@ -9,7 +9,9 @@
 * ``robustness-cost``: the share of Algorithm 3's interval the robust bounds and the
   tighten-by-E heuristic give up, per acceleration error E -> ``robustness_cost.json``;
 * ``survival``: per bounds method, the largest acceleration error it survives in the Fig. 4
-  loop -> ``robust_survival.json``.
+  loop -> ``robust_survival.json``;
+* ``drift``: the Fig. 5 held-torque drift bound against an adversarial search of
+  ``drift / E``, the worst ratio per joint -> ``drift_study.json``.
 
 Exits 2 when an input artifact is missing (the message names the command that makes it).
 """
@@ -18,7 +20,7 @@ from __future__ import annotations
 
 import sys
 
-STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival")
+STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival", "drift")
 
 
 def add_arguments(parser) -> None:
@@ -57,6 +59,13 @@ def run(args) -> int:
             artifact = survival
             print(format_survival(survival))
             summary = f"{len(survival.methods)} methods in {survival.seconds:.0f} s"
+        elif args.study == "drift":
+            from verify.studies.drift import format_drift_study, run_drift_study
+
+            drift = run_drift_study(args.quick)
+            artifact = drift
+            print(format_drift_study(drift))
+            summary = f"worst drift / E {drift.worst_ratio:.3f} in {drift.seconds:.0f} s"
         else:
             from verify.artifacts.certificate import Certificate
             from verify.studies.outside_11 import run_outside_11_study

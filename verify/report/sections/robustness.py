@@ -210,7 +210,7 @@ def _drift_table(ts: TaskSpaceResults, robust: list[str]) -> str | Table:
     rows: list[list[str]] = [
         ["first order, box-wide", *(num(drift.first_order_box_wide[j]) for j in joints)],
         [
-            f"remainder bound R (x{drift.inflation:g})",
+            f"remainder bound R (x{drift.margin:g}, searched)",
             *(num(drift.remainder_bound[j]) for j in joints),
         ],
         ["offline E (box-wide)", *(num(drift.offline_bound[j]) for j in joints)],
@@ -238,7 +238,9 @@ def _drift_table(ts: TaskSpaceResults, robust: list[str]) -> str | Table:
     return Table(
         ["per joint [rad/s^2]", *joints],
         rows,
-        f"Held-torque drift bound E per joint ({drift.samples} samples, seed {drift.seed}): "
+        f"Held-torque drift bound E per joint (remainder searched over "
+        f"{drift.search['evaluations']} held-torque steps, seed {drift.seed}; estimated, not "
+        "proved): "
         "the box-wide bound against the braking capability, and along each robust run the "
         "per-step bound, the error the bounds used (lowered where a joint has no robust "
         f"kernel), the measured drift over it. Joints lowered: {note}.",
