@@ -35,8 +35,8 @@ on ``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`)
 ``r_i(t)`` read at the sub-steps, times the margin :data:`MARGIN`. The margin covers what the
 search misses (its maximum is a lower estimate) and the instants between sub-steps. Uniform
 sampling, as in Algorithm 4, is not enough here: the remainder is largest at extreme
-velocities and commands, and on the Baxter arm of Fig. 5 the search finds remainders 1.7 to
-4.5 times the largest of 20 000 uniform samples. ``python -m verify study drift`` checks the
+velocities and commands, and on the Baxter arm of Fig. 5 the search finds remainders 2.0 to
+5.0 times the largest of 20 000 uniform samples. ``python -m verify study drift`` checks the
 bound with an independent search (another seed, the objective ``drift / E`` itself, the
 worst points re-integrated by an adaptive solver) and reports the worst ratio per joint.
 A proof would need bounds on the second derivatives of ``aba`` over the step's reachable

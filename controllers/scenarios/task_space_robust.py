@@ -75,7 +75,7 @@ class RobustSetup(Protocol):
 #: The robust methods of the scenario (names starting with ``robust``).
 ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
 #: The search of the drift estimate (:mod:`controllers.drift_search`), full and quick.
-DRIFT_BUDGET = SearchBudget(points=20_000, starts=4, evaluations=3_000)
+DRIFT_BUDGET = SearchBudget(points=20_000, starts=8, evaluations=2_000)
 QUICK_DRIFT_BUDGET = SearchBudget(points=2_000, starts=1, evaluations=600)
 
 

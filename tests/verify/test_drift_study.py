@@ -32,6 +32,12 @@ def test_the_searched_ratio_is_below_one_on_every_joint(study):
         assert joint.drift == pytest.approx(joint.ratio * joint.bound, rel=1e-9)
 
 
+def test_the_remainder_bound_covers_the_remainder_that_broke_the_sampled_bound(study):
+    """A hostile search found, on right_s1, a remainder of 1.088 rad/s^2 where twice the
+    largest of 20 000 uniform samples gave R = 0.807 (and the bound failed by 9 %)."""
+    assert study.joints["right_s1"].remainder_bound > 1.088 * 1.2
+
+
 def test_the_dense_drift_of_a_state_at_rest_is_second_order():
     """At rest the first-order drift vanishes: the dense drift over dt is O(dt^2)."""
     from controllers.robot import baxter_arm
