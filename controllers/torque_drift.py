@@ -28,9 +28,10 @@ Whole step. ``e_i(t) = t j_i(0) + r_i(t)``, where the remainder ``r`` is of seco
     |e_i(t)| <= dt J_i(q_0, dq_0) + R_i,      R_i >= max over the step of |r_i(t)|,     (*)
 
 for every command in the box. ``R`` is **estimated and searched, not proved**: the largest
-remainder an adversarial search finds (:mod:`controllers.drift_search`: corner-biased random
-points of the position, velocity and command boxes, then Nelder-Mead on each joint's
-remainder from its best points), each point's held-torque step integrated over ``dt`` (RK4
+remainder an adversarial search finds, per speed band (below)
+(:mod:`controllers.drift_search`: corner-biased random points of the position, velocity
+and command boxes, then Nelder-Mead on each joint's remainder from its best points), each
+point's held-torque step integrated over ``dt`` (RK4
 on ``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`) and
 ``r_i(t)`` read at the sub-steps, times the margin :data:`MARGIN`. The margin covers what the
 search misses (its maximum is a lower estimate) and the instants between sub-steps. Uniform
@@ -40,7 +41,14 @@ velocities and commands, and on the Baxter arm of Fig. 5 the search finds remain
 bound with an independent search (another seed, the objective ``drift / E`` itself, the
 worst points re-integrated by an adaptive solver) and reports the worst ratio per joint.
 A proof would need bounds on the second derivatives of ``aba`` over the step's reachable
-box, which this module does not attempt. Two uses:
+box, which this module does not attempt.
+
+Speed bands. Below a third of the velocity limits the remainder is dominated by the
+commands, not the speed, and is about 40 % of its box-wide maximum on Baxter. ``R`` is
+therefore searched once per band of :data:`SPEED_BANDS`: band ``s`` restricts the *initial*
+velocities to ``|dq_i| <= s dq_max_i`` (the positions and commands keep their whole boxes),
+and a step from ``(q, dq)`` uses the ``R`` of the smallest band containing ``dq``. The last
+band is the whole box. Two uses:
 
 * per step (:class:`HeldTorqueDrift`): ``E(q, dq) = dt J(q, dq) + R`` at the current state,
   over every acceleration the controller can command (the box, which contains the bounds
@@ -67,6 +75,8 @@ from .torque_bounds_cache import array_text, cached_arrays, settings_key
 
 #: Factor applied to the searched maxima (module docstring).
 MARGIN = 1.5
+#: Initial-speed bands of ``R``, fractions of the velocity limits; the last is the whole box.
+SPEED_BANDS = (0.3, 1.0)
 #: RK4 sub-steps of the integrated check (those of the Fig. 5 simulator).
 N_SUBSTEPS = 10
 
@@ -94,13 +104,15 @@ def box_jerk(c, D, ddq_lb, ddq_ub) -> np.ndarray:
     )
 
 
-def drift_box(model: pin.Model, ddq_lb, ddq_ub) -> tuple[np.ndarray, np.ndarray]:
-    """The box of ``x = (q, dq, ddq)``: the model's position and velocity limits and the
-    acceleration box of the commands, ``(lower, upper)`` of length ``3 nv``."""
+def drift_box(
+    model: pin.Model, ddq_lb, ddq_ub, speed: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The box of ``x = (q, dq, ddq)``: the model's position limits, ``speed`` times its
+    velocity limits and the acceleration box of the commands, ``(lower, upper)``, ``3 nv``."""
     ddq_lb, ddq_ub = (np.broadcast_to(np.asarray(x, float), (model.nv,)) for x in (ddq_lb, ddq_ub))
     if not np.all(ddq_lb < ddq_ub):
         raise ValueError(f"the acceleration box is empty: {ddq_lb} > {ddq_ub}")
-    velocity = np.asarray(model.velocityLimit, dtype=float)
+    velocity = speed * np.asarray(model.velocityLimit, dtype=float)
     lower = np.concatenate([model.lowerPositionLimit, -velocity, ddq_lb])
     upper = np.concatenate([model.upperPositionLimit, velocity, ddq_ub])
     return lower, upper
@@ -148,11 +160,13 @@ class DriftEstimate:
         dt: Duration of the hold (the control step) [s].
         ddq_lb: Lower end of the acceleration box the commands lie in.
         ddq_ub: Upper end.
+        dq_max: The velocity limits the speed bands are fractions of.
         max_box_jerk: Per joint, the largest ``J`` over the search's random points [rad/s^3].
-        max_remainder: Per joint, the largest second-order remainder found [rad/s^2].
-        worst: ``(nv, 3 nv)``, per joint the ``(q, dq, ddq)`` of ``max_remainder``.
-        budget: The search's budget.
-        evaluations: Held-torque steps integrated by the search.
+        max_remainder: ``(bands, nv)``, per speed band of :data:`SPEED_BANDS` and joint, the
+            largest second-order remainder found [rad/s^2].
+        worst: ``(bands, nv, 3 nv)``, the ``(q, dq, ddq)`` of each ``max_remainder``.
+        budget: The search's budget (per band).
+        evaluations: Held-torque steps integrated by the searches.
         seed: Seed of the search.
         seconds: Wall time of the estimate.
     """
@@ -160,6 +174,7 @@ class DriftEstimate:
     dt: float
     ddq_lb: np.ndarray
     ddq_ub: np.ndarray
+    dq_max: np.ndarray
     max_box_jerk: np.ndarray
     max_remainder: np.ndarray
     worst: np.ndarray
@@ -169,9 +184,20 @@ class DriftEstimate:
     seconds: float
 
     @property
-    def remainder_bound(self) -> np.ndarray:
-        """``R = MARGIN * max_remainder``, the second-order term of (*)."""
+    def remainder_bounds(self) -> np.ndarray:
+        """``(bands, nv)``: ``R = MARGIN * max_remainder`` per speed band."""
         return MARGIN * self.max_remainder
+
+    @property
+    def remainder_bound(self) -> np.ndarray:
+        """``R`` over the whole box (the last band), the second-order term of (*)."""
+        return self.remainder_bounds[-1]
+
+    def remainder_at(self, dq) -> np.ndarray:
+        """``R`` for a step from velocities ``dq``: the smallest band that contains them."""
+        speed = float(np.max(np.abs(np.asarray(dq, dtype=float)) / self.dq_max))
+        band = next((k for k, s in enumerate(SPEED_BANDS) if speed <= s), len(SPEED_BANDS) - 1)
+        return self.remainder_bounds[band]
 
     @property
     def first_order(self) -> np.ndarray:
@@ -187,7 +213,7 @@ class DriftEstimate:
 def estimate_drift(
     model: pin.Model, ddq_lb, ddq_ub, dt: float, budget: SearchBudget, seed: int = 0
 ) -> DriftEstimate:
-    """Search the largest remainder and box jerk over the boxes (module docstring)."""
+    """Search the largest remainder per speed band and the box jerk (module docstring)."""
     began = time.perf_counter()
     lower, upper = drift_box(model, ddq_lb, ddq_ub)
     simulator = TorqueSimulator(model, dt, N_SUBSTEPS)
@@ -196,7 +222,17 @@ def estimate_drift(
     def remainder(x: np.ndarray) -> np.ndarray:
         return integrated_drift(simulator, x[:n], x[n : 2 * n], x[2 * n :]).remainder
 
-    found = search(remainder, lower, upper, budget, seed)
+    found = [
+        search(remainder, *drift_box(model, ddq_lb, ddq_ub, speed), budget, seed)
+        for speed in SPEED_BANDS
+    ]
+    values, arguments = np.array([f.values for f in found]), np.array([f.arguments for f in found])
+    for k in range(1, len(SPEED_BANDS)):  # a band contains the smaller ones
+        smaller = values[k - 1] > values[k]
+        values[k, smaller], arguments[k, smaller] = (
+            values[k - 1, smaller],
+            arguments[k - 1, smaller],
+        )
     data, box = model.createData(), (lower[2 * n :], upper[2 * n :])
     jerk = np.zeros(n)
     for x in corner_biased_points(lower, upper, budget.points, seed):
@@ -205,17 +241,18 @@ def estimate_drift(
         float(dt),
         box[0].copy(),
         box[1].copy(),
+        upper[n : 2 * n].copy(),
         jerk,
-        found.values,
-        found.arguments,
+        values,
+        arguments,
         budget,
-        found.evaluations,
+        sum(f.evaluations for f in found),
         int(seed),
         time.perf_counter() - began,
     )
 
 
-_ARRAYS = ("ddq_lb", "ddq_ub", "max_box_jerk", "max_remainder", "worst")
+_ARRAYS = ("ddq_lb", "ddq_ub", "dq_max", "max_box_jerk", "max_remainder", "worst")
 
 
 def cached_drift_estimate(
@@ -236,6 +273,7 @@ def cached_drift_estimate(
         f"budget={budget.points},{budget.starts},{budget.evaluations}",
         f"seed={int(seed)}",
         f"substeps={N_SUBSTEPS}",
+        f"speed_bands={array_text(SPEED_BANDS)}",
     )
 
     def compute() -> dict[str, np.ndarray]:
@@ -257,7 +295,8 @@ def cached_drift_estimate(
 
 
 class HeldTorqueDrift:
-    """Per-step drift bound ``E(q, dq) = dt J(q, dq) + R`` of (*) (module docstring).
+    """Per-step drift bound ``E(q, dq) = dt J(q, dq) + R`` of (*), ``R`` of the speed band of
+    ``dq`` (module docstring).
 
     Args:
         model: The robot.
@@ -274,4 +313,4 @@ class HeldTorqueDrift:
         estimate = self.estimate
         c, D = jerk_terms(self.model, self.data, q, dq)
         jerk = box_jerk(c, D, estimate.ddq_lb, estimate.ddq_ub)
-        return estimate.dt * jerk + estimate.remainder_bound
+        return estimate.dt * jerk + estimate.remainder_at(dq)

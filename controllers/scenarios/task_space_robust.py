@@ -44,7 +44,13 @@ import core
 from ..bounds import admissible_errors
 from ..drift_search import SearchBudget
 from ..robot import arm_joint_names
-from ..torque_drift import MARGIN, DriftEstimate, HeldTorqueDrift, cached_drift_estimate
+from ..torque_drift import (
+    MARGIN,
+    SPEED_BANDS,
+    DriftEstimate,
+    HeldTorqueDrift,
+    cached_drift_estimate,
+)
 from .outputs import TaskSpaceRun, format_number
 
 
@@ -153,6 +159,8 @@ def drift_summary(scenario: RobustSetup) -> dict:
         "model": "per step: E(q, dq) = dt max_box |c + D ddq| + R (controllers.torque_drift)",
         "margin": MARGIN,
         "remainder_bound": _by_name(estimate.remainder_bound),
+        "speed_bands": list(SPEED_BANDS),
+        "remainder_bound_by_speed": _by_name(estimate.remainder_bounds.T.tolist()),
         "first_order_box_wide": _by_name(estimate.first_order),
         "offline_bound": _by_name(offline),
         "braking_capability": _by_name(np.minimum(-np.asarray(limits.ddq_min), limits.ddq_max)),
@@ -174,6 +182,7 @@ def format_drift(summary: dict) -> list[str]:
     and for each robust method the per-step bound, its lowered steps and the elbow gap."""
     drift = summary["drift"]
     names = list(drift["braking_capability"])
+    by_speed = drift["remainder_bound_by_speed"]
     lines = [
         f"held-torque drift E [rad/s^2], searched ({drift['search']['evaluations']} steps), "
         f"{drift['seconds']:.1f} s{' (cached)' if drift['from_cache'] else ''}, "
@@ -182,6 +191,10 @@ def format_drift(summary: dict) -> list[str]:
     ]
     table = {
         "first order, box-wide": drift["first_order_box_wide"],
+        **{
+            f"R, |dq| <= {band:g} dq_max": {n: r[k] for n, r in by_speed.items()}
+            for k, band in enumerate(drift["speed_bands"][:-1])
+        },
         "remainder bound R": drift["remainder_bound"],
         "offline E": drift["offline_bound"],
         "braking capability": drift["braking_capability"],

@@ -118,21 +118,44 @@ def test_rk4_step_drift_agrees_with_the_adaptive_solver(model, states):
 
 
 def test_the_estimate_keeps_the_largest_remainder_found_and_where(model, estimate):
-    """The remainder recorded per joint is the one its worst point gives on re-integration,
-    and every point of the search's first phase lies below it."""
+    """Per speed band, the remainder recorded per joint is the one its worst point gives on
+    re-integration, from a point of that band; every point of the search's first phase
+    lies below the whole box's; a band's R is at least the smaller bands'."""
     simulator = TorqueSimulator(model, DT, torque_drift.N_SUBSTEPS)
     n = model.nv
-    for j, x in enumerate(estimate.worst):
-        again = torque_drift.integrated_drift(simulator, x[:n], x[n : 2 * n], x[2 * n :])
-        assert again.remainder[j] == pytest.approx(estimate.max_remainder[j], rel=1e-12)
+    for band, (values, points) in enumerate(
+        zip(estimate.max_remainder, estimate.worst, strict=True)
+    ):
+        speed = torque_drift.SPEED_BANDS[band]
+        for j, x in enumerate(points):
+            again = torque_drift.integrated_drift(simulator, x[:n], x[n : 2 * n], x[2 * n :])
+            assert again.remainder[j] == pytest.approx(values[j], rel=1e-12)
+            assert np.all(np.abs(x[n : 2 * n]) <= speed * model.velocityLimit * (1 + 1e-12))
+    assert np.all(np.diff(estimate.max_remainder, axis=0) >= 0.0)
     q, dq, ddq = box_points(model, SMALL.points, seed=0)
     for i in range(0, SMALL.points, 25):
         step = torque_drift.integrated_drift(simulator, q[i], dq[i], ddq[i])
-        assert np.all(step.remainder <= estimate.max_remainder)
-    assert estimate.evaluations >= SMALL.points
+        assert np.all(step.remainder <= estimate.max_remainder[-1])
+    assert estimate.evaluations >= len(torque_drift.SPEED_BANDS) * SMALL.points
     np.testing.assert_array_equal(
-        estimate.remainder_bound, torque_drift.MARGIN * estimate.max_remainder
+        estimate.remainder_bounds, torque_drift.MARGIN * estimate.max_remainder
     )
+
+
+def test_a_step_uses_the_remainder_of_the_smallest_band_of_its_speed(model, estimate):
+    slow, fast = estimate.remainder_bounds[0], estimate.remainder_bounds[-1]
+    limit = np.asarray(model.velocityLimit)
+    below = np.zeros(model.nv)
+    below[3] = torque_drift.SPEED_BANDS[0] * limit[3]
+    np.testing.assert_array_equal(estimate.remainder_at(below), slow)
+    above = below.copy()
+    above[3] *= 1.0 + 1e-9
+    np.testing.assert_array_equal(estimate.remainder_at(above), fast)
+    np.testing.assert_array_equal(estimate.remainder_at(-2.0 * limit), fast)
+    assert np.all(slow <= fast) and np.any(slow < fast)
+    bound = torque_drift.HeldTorqueDrift(model, estimate)
+    q = np.zeros(model.nv)
+    np.testing.assert_allclose(bound(q, np.zeros(model.nv)), slow, atol=1e-12)
 
 
 def test_cache_round_trip(model, tmp_path):

@@ -19,7 +19,7 @@ class JointDrift:
     ``dense_ratio``: the same with the drift of an adaptive solver (DOP853) read at
     :data:`verify.studies.drift.DENSE_INSTANTS` instants of the step; ``drift``, ``bound``:
     that drift and ``E`` [rad/s^2]; ``remainder``: the second-order remainder there against
-    the bound's ``R`` (``remainder_bound``); ``q``, ``dq``, ``ddq``: the point.
+    the bound's ``R`` for that speed (``remainder_bound``); ``q``, ``dq``, ``ddq``: the point.
     """
 
     ratio: float

@@ -88,11 +88,15 @@ class HeldTorqueDriftEstimate:
     [rad/s^2]: first order over Algorithm 4's box, the searched remainder (times
     ``margin``), their box-wide sum ``offline_bound``, the braking capability
     ``min(|ddq_min|, ddq_max)`` and whether a robust kernel exists for ``offline_bound``;
-    ``search``: the budget of the search and the held-torque steps it integrated."""
+    ``search``: the budget of the search and the held-torque steps it integrated;
+    ``remainder_bound_by_speed``: ``R`` per band of initial speeds ``speed_bands``
+    (fractions of the velocity limits, the last the whole box)."""
 
     model: str
     margin: float
     remainder_bound: dict[str, float]
+    speed_bands: list[float]
+    remainder_bound_by_speed: dict[str, list[float]]
     first_order_box_wide: dict[str, float]
     offline_bound: dict[str, float]
     braking_capability: dict[str, float]

@@ -91,7 +91,7 @@ def run_drift_study(quick: bool, cache_dir=None, budget: SearchBudget | None = N
             drift=float(step.drift[j]),
             bound=float(e[j]),
             remainder=float(step.remainder[j]),
-            remainder_bound=float(estimate.remainder_bound[j]),
+            remainder_bound=float(estimate.remainder_at(dq)[j]),
             q=q.tolist(),
             dq=dq.tolist(),
             ddq=ddq.tolist(),

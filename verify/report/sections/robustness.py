@@ -213,6 +213,13 @@ def _drift_table(ts: TaskSpaceResults, robust: list[str]) -> str | Table:
             f"remainder bound R (x{drift.margin:g}, searched)",
             *(num(drift.remainder_bound[j]) for j in joints),
         ],
+        *(
+            [
+                f"R for initial speeds up to {band:g} dq_max",
+                *(num(drift.remainder_bound_by_speed[j][k]) for j in joints),
+            ]
+            for k, band in enumerate(drift.speed_bands[:-1])
+        ),
         ["offline E (box-wide)", *(num(drift.offline_bound[j]) for j in joints)],
         ["braking capability", *(num(drift.braking_capability[j]) for j in joints)],
         ["kernel exists for offline E", *(yes_no(drift.offline_kernel_exists[j]) for j in joints)],
