@@ -13,15 +13,17 @@ from verify.artifacts.base import Artifact
 
 @dataclass(frozen=True)
 class JointDrift:
-    """The worst point the search found for one joint.
+    """The worst point the searches found for one joint.
 
-    ``ratio``: ``drift / E(q, dq)`` there, the drift at the RK4 sub-step instants;
+    ``speed_band``: the band of initial speeds (fraction of the velocity limits) whose
+    search found it; ``ratio``: ``drift / E(q, dq)`` there, the drift at the RK4 sub-step instants;
     ``dense_ratio``: the same with the drift of an adaptive solver (DOP853) read at
     :data:`verify.studies.drift.DENSE_INSTANTS` instants of the step; ``drift``, ``bound``:
     that drift and ``E`` [rad/s^2]; ``remainder``: the second-order remainder there against
     the bound's ``R`` for that speed (``remainder_bound``); ``q``, ``dq``, ``ddq``: the point.
     """
 
+    speed_band: float
     ratio: float
     dense_ratio: float
     drift: float

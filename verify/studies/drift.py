@@ -6,11 +6,14 @@ tries to break it the way a hostile tester would, independently of the estimate:
 seed (:data:`SEED`), and the objective ``drift_i / E_i(q, dq)`` itself rather than the
 remainder, maximised per joint over the Fig. 5 position, velocity and acceleration boxes by
 the corner-biased random search plus Nelder-Mead of :mod:`controllers.drift_search`
-(:data:`BUDGET`). The drift of each evaluation is read at the RK4 sub-step instants
-(:func:`controllers.torque_drift.integrated_drift`); each joint's worst point is then
-re-integrated by an adaptive solver (``scipy`` DOP853, ``rtol`` 1e-12) and read at
-:data:`DENSE_INSTANTS` instants of the step, which also covers the instants between
-sub-steps. A ratio below 1 on every joint means the search did not break the bound.
+(:data:`BUDGET`), once per speed band of the bound (initial velocities within each band's
+fraction of the limits, :data:`controllers.torque_drift.SPEED_BANDS`), so that the smaller
+remainder bound of slow steps is attacked on its own. The drift of each evaluation is read
+at the RK4 sub-step instants (:func:`controllers.torque_drift.integrated_drift`); each
+joint's worst point is then re-integrated by an adaptive solver (``scipy`` DOP853, ``rtol``
+1e-12) and read at :data:`DENSE_INSTANTS` instants of the step, which also covers the
+instants between sub-steps. A ratio below 1 on every joint means the search did not break
+the bound.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from controllers.scenarios.task_space import fig5_scenario
 from controllers.torque_drift import (
     MARGIN,
     N_SUBSTEPS,
+    SPEED_BANDS,
     HeldTorqueDrift,
     drift_box,
     integrated_drift,
@@ -70,7 +74,6 @@ def run_drift_study(quick: bool, cache_dir=None, budget: SearchBudget | None = N
     model, estimate = scenario.model, scenario.held_torque_drift
     bound = HeldTorqueDrift(model, estimate)
     simulator = TorqueSimulator(model, estimate.dt, N_SUBSTEPS)
-    lower, upper = drift_box(model, estimate.ddq_lb, estimate.ddq_ub)
     n = model.nv
 
     def ratio(x: np.ndarray) -> np.ndarray:
@@ -78,15 +81,20 @@ def run_drift_study(quick: bool, cache_dir=None, budget: SearchBudget | None = N
         return integrated_drift(simulator, q, dq, ddq).drift / bound(q, dq)
 
     budget = budget or (QUICK_BUDGET if quick else BUDGET)
-    found = search(ratio, lower, upper, budget, SEED)
+    found = [
+        search(ratio, *drift_box(model, estimate.ddq_lb, estimate.ddq_ub, speed), budget, SEED)
+        for speed in SPEED_BANDS
+    ]
     joints = {}
     for j, name in enumerate(arm_joint_names("right")):
-        x = found.arguments[j]
+        band = int(np.argmax([f.values[j] for f in found]))
+        x = found[band].arguments[j]
         q, dq, ddq = x[:n], x[n : 2 * n], x[2 * n :]
         step, e = integrated_drift(simulator, q, dq, ddq), bound(q, dq)
         dense = dense_drift(model, q, dq, ddq, estimate.dt)
         joints[name] = JointDrift(
-            ratio=float(found.values[j]),
+            speed_band=SPEED_BANDS[band],
+            ratio=float(found[band].values[j]),
             dense_ratio=float(dense[j] / e[j]),
             drift=float(step.drift[j]),
             bound=float(e[j]),
@@ -112,11 +120,12 @@ def format_drift_study(study: DriftStudy) -> str:
     lines = [
         f"held-torque drift bound against a search of drift / E (margin {study.margin:g}, "
         f"seed {study.seed})",
-        f"{'joint':<12}{'ratio':>8}{'DOP853':>8}{'drift':>9}{'E':>9}{'remainder':>11}{'R':>9}",
+        f"{'joint':<12}{'band':>6}{'ratio':>8}{'DOP853':>8}{'drift':>9}{'E':>9}"
+        f"{'remainder':>11}{'R':>9}",
     ]
     for name, j in study.joints.items():
         lines.append(
-            f"{name:<12}{j.ratio:>8.3f}{j.dense_ratio:>8.3f}{j.drift:>9.3f}{j.bound:>9.3f}"
+            f"{name:<12}{j.speed_band:>6g}{j.ratio:>8.3f}{j.dense_ratio:>8.3f}{j.drift:>9.3f}{j.bound:>9.3f}"
             f"{j.remainder:>11.3f}{j.remainder_bound:>9.3f}"
         )
     return "\n".join(lines)
