@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from controllers.drift_search import SearchBudget
+from controllers.scenarios.task_space import fig5_scenario
 from verify.artifacts.drift_study import DriftStudy
 from verify.commands import main
 from verify.studies import drift
@@ -14,8 +15,13 @@ SMALL = SearchBudget(points=300, starts=1, evaluations=120)
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    return drift.run_drift_study(True, tmp_path_factory.mktemp("cache"), SMALL)
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
+
+
+@pytest.fixture(scope="module")
+def study(cache):
+    return drift.run_drift_study(True, cache, SMALL)
 
 
 def test_the_searched_ratio_is_below_one_on_every_joint(study):
@@ -32,10 +38,13 @@ def test_the_searched_ratio_is_below_one_on_every_joint(study):
         assert joint.drift == pytest.approx(joint.ratio * joint.bound, rel=1e-9)
 
 
-def test_the_remainder_bound_covers_the_remainder_that_broke_the_sampled_bound(study):
+def test_the_remainder_bound_covers_the_remainder_that_broke_the_sampled_bound(study, cache):
     """A hostile search found, on right_s1, a remainder of 1.088 rad/s^2 where twice the
-    largest of 20 000 uniform samples gave R = 0.807 (and the bound failed by 9 %)."""
-    assert study.joints["right_s1"].remainder_bound > 1.088 * 1.2
+    largest of 20 000 uniform samples gave R = 0.807 (and the bound failed by 9 %). Even the
+    quick estimate's R of every speed band is above it (the state's speed is not known)."""
+    estimate = fig5_scenario(quick=True, cache_dir=cache).held_torque_drift
+    assert np.all(estimate.remainder_bounds[:, 1] > 1.088)
+    assert estimate.remainder_bound[1] > 1.5 * 1.088
 
 
 def test_the_dense_drift_of_a_state_at_rest_is_second_order():
