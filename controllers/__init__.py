@@ -17,29 +17,38 @@ The public API, for building a controller of one's own:
 The Fig. 4 and Fig. 5 scenarios are in :mod:`controllers.scenarios`.
 """
 
-from controllers.bounds import BoundsProvider, bounds_provider, parse_method
-from controllers.dynamics_simulation import TorqueSimulator, TorqueTrajectory, rollout
-from controllers.joint_space import JointSpaceController
-from controllers.robot import arm_joint_names, arm_limits, baxter_arm
-from controllers.simulation import Trajectory, simulate, trajectory_metrics
-from controllers.task_space import TaskSpaceController, TaskSpaceGains
-from controllers.torque_bounds_cache import cached_torque_acc_bounds
+from __future__ import annotations
 
-__all__ = [
-    "BoundsProvider",
-    "JointSpaceController",
-    "TaskSpaceController",
-    "TaskSpaceGains",
-    "TorqueSimulator",
-    "TorqueTrajectory",
-    "Trajectory",
-    "arm_joint_names",
-    "arm_limits",
-    "baxter_arm",
-    "bounds_provider",
-    "cached_torque_acc_bounds",
-    "parse_method",
-    "rollout",
-    "simulate",
-    "trajectory_metrics",
-]
+import importlib
+from typing import Any
+
+#: Each public name and its module, imported on first use: a light module of the package
+#: (such as :mod:`controllers.scenarios.metrics`, which the report reads) then loads neither
+#: pinocchio nor the QP solvers.
+_MODULE_OF = {
+    "BoundsProvider": "controllers.bounds",
+    "bounds_provider": "controllers.bounds",
+    "parse_method": "controllers.bounds",
+    "TorqueSimulator": "controllers.dynamics_simulation",
+    "TorqueTrajectory": "controllers.dynamics_simulation",
+    "rollout": "controllers.dynamics_simulation",
+    "JointSpaceController": "controllers.joint_space",
+    "arm_joint_names": "controllers.robot",
+    "arm_limits": "controllers.robot",
+    "baxter_arm": "controllers.robot",
+    "Trajectory": "controllers.simulation",
+    "simulate": "controllers.simulation",
+    "trajectory_metrics": "controllers.simulation",
+    "TaskSpaceController": "controllers.task_space",
+    "TaskSpaceGains": "controllers.task_space",
+    "cached_torque_acc_bounds": "controllers.torque_bounds_cache",
+}
+
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name: str) -> Any:
+    """The public ``name``, imported from its module (PEP 562)."""
+    if name not in _MODULE_OF:
+        raise AttributeError(f"module 'controllers' has no attribute {name!r}")
+    return getattr(importlib.import_module(_MODULE_OF[name]), name)

@@ -13,11 +13,12 @@ Verdicts: ``reproduced``, ``not reproduced``, ``partly ...``, a qualified string
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from controllers.scenarios.metrics import MethodError, TaskSpaceMetrics, all_ran, completed_run
 from verify.artifacts import registry
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.certificate import Certificate
@@ -105,10 +106,6 @@ class Claim:
         return ClaimVerdict(self.where, self.statement, self.paper, ours, verdict(result))
 
 
-def _all_ran(results: dict[str, dict], names) -> bool:
-    return all(name in results and "error" not in results[name] for name in names)
-
-
 # -- exactness (Sections I, III) -------------------------------------------------------------
 
 
@@ -186,7 +183,7 @@ def _naive_violates(e: Evidence) -> Judgement:
     return (
         f"max position violation {num(violation)} rad, impact "
         f"{num(js.metric('naive', 'impact_velocity'))} rad/s",
-        None if not _all_ran(js.methods, ("naive",)) else violation > 0.0,
+        None if not all_ran(js.methods, ("naive",)) else violation > 0.0,
     )
 
 
@@ -199,7 +196,7 @@ def _larger_dt_still_violates(e: Evidence) -> Judgement:
         f"{num(js.metric(n, 'max_position_violation'))} rad"
         for n in NAIVE_LARGER
     )
-    if not _all_ran(js.methods, ("naive", *NAIVE_LARGER)):
+    if not all_ran(js.methods, ("naive", *NAIVE_LARGER)):
         return text, None
     naive = js.metric("naive", "impact_velocity") or 0.0
     return text, all(
@@ -213,7 +210,7 @@ def _viability_never_violates(e: Evidence) -> Judgement:
     js = e.joint_space
     if js is None:
         return None
-    ran = [n for n in VIABILITY_ALL if _all_ran(js.methods, (n,))]
+    ran = [n for n in VIABILITY_ALL if all_ran(js.methods, (n,))]
     shown = [
         max(js.metric(n, k) or 0.0 for k in ("max_position_violation", "max_velocity_violation"))
         for n in ran
@@ -275,7 +272,7 @@ def _larger_dt_smooths(e: Evidence) -> Judgement:
         f"{n} {num(v)}" for n, v in jumps.items()
     )
     text += " (quick run: shorter horizon)" if js.quick else ""
-    if not _all_ran(js.methods, VIABILITY_ALL):
+    if not all_ran(js.methods, VIABILITY_ALL):
         return text, None
     return text, all(jumps[n] < jumps["viability"] for n in VIABILITY_ALL[1:])
 
@@ -283,22 +280,18 @@ def _larger_dt_smooths(e: Evidence) -> Judgement:
 # -- Fig. 5: task space (Section V-B) --------------------------------------------------------
 
 
-def fig5_rules(methods: dict[str, dict]) -> dict[str, bool | None]:
+def fig5_rules(methods: Mapping[str, TaskSpaceMetrics | MethodError]) -> dict[str, bool | None]:
     """The three statements of Fig. 5 on one set of results (``None``: a method is missing)."""
-    if not _all_ran(methods, FIG5_IMPACT_VELOCITY):
+    fast_run, slow_run, rest_run = (completed_run(methods, n) for n in FIG5_IMPACT_VELOCITY)
+    if fast_run is None or slow_run is None or rest_run is None:
         return dict.fromkeys(("naive_x2_impacts", "naive_x20_lower_impact", "viability_x2_at_rest"))
-
-    def get(name, key):
-        return methods[name].get(key)
-
-    fast = get("naive_x2", "elbow_impact_velocity")
-    slow = get("naive_x20", "elbow_impact_velocity")
-    rest = get("viability_x2", "elbow_impact_velocity")
+    fast, slow = fast_run.elbow_impact_velocity, slow_run.elbow_impact_velocity
+    rest = rest_run.elbow_impact_velocity
     return {
-        "naive_x2_impacts": bool(fast and get("naive_x2", "max_position_violation") > 0.0),
+        "naive_x2_impacts": bool(fast and fast_run.max_position_violation > 0.0),
         "naive_x20_lower_impact": bool(fast and slow and 0.0 < slow < fast),
         "viability_x2_at_rest": (rest or 0.0) <= AT_REST_SPEED
-        and get("viability_x2", "max_position_violation") == 0.0,
+        and rest_run.max_position_violation == 0.0,
     }
 
 
@@ -314,7 +307,8 @@ def _fig5(rule: str, method: str, number: bool) -> Callable[[Evidence], Judgemen
         ours = f"{num(torque_value)} rad/s (torque held over the step)"
         values = [torque_value]
         if method in held:
-            values.append(held[method].get("elbow_impact_velocity"))
+            held_run = completed_run(held, method)
+            values.append(None if held_run is None else held_run.elbow_impact_velocity)
             ours += f"; {num(values[-1])} rad/s (acceleration held, Section IV)"
         if method == "viability_x2":
             violation = ts.metric(method, "max_position_violation")
@@ -360,10 +354,11 @@ def _fig4_with_errors(e: Evidence) -> Judgement:
     nominal = [n for n in methods if not n.startswith("robust")]
     robust = [n for n in methods if n.startswith("robust")]
 
-    def worst(name: str) -> float:
-        return max(methods[name].get(k) or 0.0 for k in VIOLATIONS[:2])
+    ran = {n: m for n in methods if (m := completed_run(methods, n)) is not None}
 
-    ran = [n for n in methods if "error" not in methods[n]]
+    def worst(name: str) -> float:
+        return max(ran[name].value(k) or 0.0 for k in VIOLATIONS[:2])
+
     text = (
         f"|e| <= {num(run.bound[0])} rad/s^2 ({run.pieces} random pieces per step): "
         + ", ".join(f"{n} max violation {num(worst(n))}" for n in ran)
@@ -387,14 +382,14 @@ def _fig5_robust(e: Evidence) -> Judgement:
     reference = None if None in nominal else max(nominal)
     for name in robust:
         m = ts.methods[name]
-        if "error" in m:
-            parts.append(f"{name}: {m['error']}")
+        if isinstance(m, MethodError):
+            parts.append(f"{name}: {m.error}")
             verdicts.append(None)
             continue
-        violation = max(m["max_position_violation"], m["max_velocity_violation"])
-        measured_impact = m.get("elbow_impact_velocity")
+        violation = max(m.max_position_violation, m.max_velocity_violation)
+        measured_impact = m.elbow_impact_velocity
         impact = measured_impact or 0.0
-        ee = m["final_ee_error"]
+        ee = m.final_ee_error
         contact = (
             "the elbow never reaches its limit"
             if measured_impact is None

@@ -37,6 +37,13 @@ from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..simulation import Trajectory, simulate, trajectory_metrics
 from .joint_space_errors import format_errors, run_with_errors
+from .metrics import (
+    JointSpaceMetrics,
+    MethodError,
+    methods_from_dict,
+    methods_to_dict,
+    none_failed,
+)
 from .outputs import ScenarioOutput, format_number
 
 METHODS = (
@@ -198,30 +205,27 @@ def run(quick: bool = False) -> ScenarioOutput:
     :meth:`controllers.simulation.Trajectory.arrays`.
     """
     scenario = fig4_scenario(quick)
-    methods: dict[str, dict] = {}
+    methods: dict[str, JointSpaceMetrics | MethodError] = {}
     arrays: dict[str, np.ndarray] = {}
     for method in scenario.methods:
         try:
             trajectory = scenario.simulate(method)
         except Exception as error:  # recorded in the summary, not hidden: ok becomes false
-            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            methods[method] = MethodError.from_exception(error)
             continue
         _, multiple = parse_method(method)
-        methods[method] = {
-            **trajectory_metrics(trajectory, scenario.limits),
-            "bounds_dt": multiple * scenario.dt,
-        }
+        methods[method] = JointSpaceMetrics(
+            **trajectory_metrics(trajectory, scenario.limits), bounds_dt=multiple * scenario.dt
+        )
         arrays.update({f"{method}/{name}": value for name, value in trajectory.arrays().items()})
     with_errors = run_with_errors(scenario, arrays)
     summary = {
-        "ok": all(
-            "error" not in entry for entry in (*methods.values(), *with_errors["methods"].values())
-        ),
+        "ok": none_failed(methods, with_errors.methods),
         "scenario": "joint-space acceleration control, Fig. 4",
         "quick": quick,
-        "methods": methods,
+        "methods": methods_to_dict(methods),
         "parameters": {**scenario.parameters(), "joint_names": arm_joint_names("right")},
-        "acceleration_errors": with_errors,
+        "acceleration_errors": with_errors.to_dict(),
     }
     return ScenarioOutput(summary, arrays)
 
@@ -233,13 +237,13 @@ def format_summary(summary: dict) -> str:
         f"{'repaired':>13}{'solver fail':>12}{'median ms':>11}"
     )
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
-    for name, m in summary["methods"].items():
-        if "error" in m:
-            lines.append(f"{name:<14}ERROR {m['error']}")
+    for name, m in methods_from_dict(summary["methods"], JointSpaceMetrics).items():
+        if isinstance(m, MethodError):
+            lines.append(f"{name:<14}ERROR {m.error}")
             continue
         lines.append(
-            f"{name:<14}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{format_number(m['impact_velocity'], '.3g'):>12}{m['repaired_bounds']:>13d}"
-            f"{m['solver_failures']:>12d}{m['step_time_median_ms']:>11.3f}"
+            f"{name:<14}{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
+            f"{format_number(m.impact_velocity, '.3g'):>12}{m.repaired_bounds:>13d}"
+            f"{m.solver_failures:>12d}{m.step_time_median_ms:>11.3f}"
         )
     return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

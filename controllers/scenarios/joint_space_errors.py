@@ -28,6 +28,7 @@ from ..simulation import (
     simulate,
     trajectory_metrics,
 )
+from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError
 from .outputs import format_number
 
 
@@ -88,47 +89,49 @@ def simulate_with_errors(
     return simulate(controller, scenario.q0, scenario.dq0, scenario.dt, scenario.n_steps, errors)
 
 
-def run_with_errors(scenario: Fig4Setup, arrays: dict) -> dict:
+def run_with_errors(scenario: Fig4Setup, arrays: dict) -> AccelerationErrorRun:
     """:data:`ERROR_METHODS` under :func:`fig4_errors`: metrics per method (or its error),
     trajectories into ``arrays`` as ``f"{method}@errors/{field}"``."""
     errors = fig4_errors(scenario.limits)
-    methods: dict[str, dict] = {}
+    methods: dict[str, AccelerationErrorMetrics | MethodError] = {}
     for method in ERROR_METHODS:
         try:
             trajectory = simulate_with_errors(scenario, method, errors)
         except Exception as error:  # recorded in the summary, not hidden: ok becomes false
-            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            methods[method] = MethodError.from_exception(error)
             continue
         first = (trajectory.q_sub[:-1, 0], trajectory.dq_sub[:-1, 0], trajectory.ddq_sub[:, 0])
         _, high = position_extrema(*first, trajectory.h)
-        methods[method] = {
+        methods[method] = AccelerationErrorMetrics(
             **trajectory_metrics(trajectory, scenario.limits),
-            "bounds_dt": parse_method(method)[1] * scenario.dt,
-            "first_joint_gap": float(scenario.limits.q_max[0] - high.max()),
-        }
+            bounds_dt=parse_method(method)[1] * scenario.dt,
+            first_joint_gap=float(scenario.limits.q_max[0] - high.max()),
+        )
         arrays.update({f"{method}@errors/{k}": v for k, v in trajectory.arrays().items()})
-    return {
-        "bound": np.broadcast_to(errors.bound, (scenario.limits.n_joints,)).tolist(),
-        "pieces": errors.pieces,
-        "seed": errors.seed,
-        "methods": methods,
-    }
+    return AccelerationErrorRun(
+        bound=np.broadcast_to(errors.bound, (scenario.limits.n_joints,)).tolist(),
+        pieces=errors.pieces,
+        seed=errors.seed,
+        methods=methods,
+    )
 
 
 def format_errors(section: dict) -> list[str]:
-    """Rows of the run: violations, the first joint's gap and impact velocity per method."""
+    """Rows of the run (its JSON form): violations, the first joint's gap and impact velocity
+    per method."""
+    run = AccelerationErrorRun(**section)
     lines = [
-        f"with acceleration errors |e| <= {format_number(section['bound'][0], '.3g')} rad/s^2 "
-        f"(first joint), {section['pieces']} random pieces per step, seed {section['seed']}",
+        f"with acceleration errors |e| <= {format_number(run.bound[0], '.3g')} rad/s^2 "
+        f"(first joint), {run.pieces} random pieces per step, seed {run.seed}",
         f"{'method':<20}{'max pos viol':>14}{'max vel viol':>14}{'gap to q_max':>14}"
         f"{'impact vel':>12}",
     ]
-    for name, m in section["methods"].items():
-        if "error" in m:
-            lines.append(f"{name:<20}ERROR {m['error']}")
+    for name, m in run.methods.items():
+        if isinstance(m, MethodError):
+            lines.append(f"{name:<20}ERROR {m.error}")
             continue
         lines.append(
-            f"{name:<20}{m['max_position_violation']:>14.3g}{m['max_velocity_violation']:>14.3g}"
-            f"{m['first_joint_gap']:>14.3g}{format_number(m['impact_velocity'], '.3g'):>12}"
+            f"{name:<20}{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
+            f"{m.first_joint_gap:>14.3g}{format_number(m.impact_velocity, '.3g'):>12}"
         )
     return lines

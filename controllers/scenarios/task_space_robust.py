@@ -67,9 +67,6 @@ class RobustSetup(Protocol):
     @property
     def held_torque_drift(self) -> DriftEstimate: ...
 
-    @property
-    def drift_from_cache(self) -> bool: ...
-
 
 #: The robust methods of the scenario (names starting with ``robust``).
 ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
@@ -139,9 +136,10 @@ def robust_metrics(scenario: RobustSetup, run: TaskSpaceRun) -> dict:
     }
 
 
-def drift_summary(scenario: RobustSetup) -> dict:
-    """The drift estimate per joint by name, the braking capabilities and, per joint,
-    whether a robust kernel exists for the box-wide (offline) ``E`` (decided by the core)."""
+def drift_summary(scenario: RobustSetup, from_cache: bool) -> dict:
+    """The drift estimate per joint by name (``from_cache``: read from the on-disk cache), the
+    braking capabilities and, per joint, whether a robust kernel exists for the box-wide
+    (offline) ``E`` (decided by the core)."""
     estimate, limits = scenario.held_torque_drift, scenario.limits
     offline = estimate.offline_bound
     middle = 0.5 * (limits.q_min + limits.q_max)
@@ -159,7 +157,7 @@ def drift_summary(scenario: RobustSetup) -> dict:
         "samples": estimate.n_samples,
         "seed": estimate.seed,
         "seconds": estimate.seconds,
-        "from_cache": scenario.drift_from_cache,
+        "from_cache": from_cache,
     }
 
 

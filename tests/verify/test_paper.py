@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from controllers.scenarios import joint_space, task_space
+from controllers.scenarios.metrics import AccelerationErrorMetrics
+from tests.controllers.metrics_examples import joint_space_metrics, task_space_metrics
 from verify import paper
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.scenarios import (
@@ -46,13 +48,12 @@ def joint_space_results(**methods) -> JointSpaceResults:
 
 
 def metrics(position=0.0, impact=None, jumps=0, velocity=0.0):
-    return {
-        "max_position_violation": position,
-        "max_velocity_violation": velocity,
-        "max_acceleration_violation": 0.0,
-        "impact_velocity": impact,
-        "acceleration_jumps": jumps,
-    }
+    return joint_space_metrics(
+        max_position_violation=position,
+        max_velocity_violation=velocity,
+        impact_velocity=impact,
+        acceleration_jumps=jumps,
+    )
 
 
 def verdicts(evidence) -> dict[str, str]:
@@ -131,7 +132,7 @@ def task_space_results(torque: dict, held: dict) -> TaskSpaceResults:
 
 
 def elbow(impact, violation=0.0):
-    return {"elbow_impact_velocity": impact, "max_position_violation": violation}
+    return task_space_metrics(elbow_impact_velocity=impact, max_position_violation=violation)
 
 
 def fig5_verdicts(torque, held) -> list[str]:
@@ -181,7 +182,11 @@ def robust_verdicts(evidence) -> list[str]:
 
 
 def fig4_with_errors(**methods) -> paper.Evidence:
-    run = AccelerationErrorRun(bound=[0.6] * 7, pieces=4, seed=0, methods=methods)
+    with_gap = {
+        name: AccelerationErrorMetrics(**m.to_dict(), first_joint_gap=0.0)
+        for name, m in methods.items()
+    }
+    run = AccelerationErrorRun(bound=[0.6] * 7, pieces=4, seed=0, methods=with_gap)
     results = joint_space_results(**paper_like_fig4())
     return paper.Evidence(joint_space=dataclasses.replace(results, acceleration_errors=run))
 
@@ -205,12 +210,9 @@ def joint_space_results_evidence() -> paper.Evidence:
 
 
 def robust_fig5(position=0.0, impact=None, ee=0.1):
-    return {
-        "max_position_violation": position,
-        "max_velocity_violation": 0.0,
-        "elbow_impact_velocity": impact,
-        "final_ee_error": ee,
-    }
+    return task_space_metrics(
+        max_position_violation=position, elbow_impact_velocity=impact, final_ee_error=ee
+    )
 
 
 @pytest.mark.parametrize(
@@ -224,7 +226,7 @@ def robust_fig5(position=0.0, impact=None, ee=0.1):
     ],
 )
 def test_fig5_robust_rule(robust, verdict):
-    nominal = {**robust_fig5(position=1e-3, impact=0.1), "final_ee_error": 0.1}
+    nominal = robust_fig5(position=1e-3, impact=0.1, ee=0.1)
     torque = {"viability_x2": nominal, "viability": nominal, "robust_viability": robust}
     evidence = paper.Evidence(task_space=task_space_results(torque, {}))
     assert robust_verdicts(evidence)[1] == verdict

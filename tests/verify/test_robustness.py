@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import core
+from tests.controllers.metrics_examples import error_metrics
 from verify import paper
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import AccelerationErrorRun, JointSpaceResults
@@ -40,7 +41,7 @@ def test_artifacts_round_trip(cost, survived, tmp_path):
     for artifact in (cost, survived):
         artifact.write(tmp_path)
         assert type(artifact).read(tmp_path) == artifact
-    run = AccelerationErrorRun([0.6], 4, 0, {"viability": {"first_joint_gap": -1e-4}})
+    run = AccelerationErrorRun([0.6], 4, 0, {"viability": error_metrics(first_joint_gap=-1e-4)})
     results = JointSpaceResults("fig4", True, True, {}, {}, acceleration_errors=run)
     results.write(tmp_path)
     assert JointSpaceResults.read(tmp_path) == results

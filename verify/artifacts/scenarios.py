@@ -2,32 +2,84 @@
 
 ``methods`` maps each bounds method to its metrics (violations in continuous time, impact
 velocity, ...; ``{"error": ...}`` when the method raised), the contract of
-``python -m verify simulate``. The trajectories are beside it, in the ``.npz`` files of
-:mod:`verify.artifacts.registry`.
+``python -m verify simulate``; they are read into the typed metrics of
+:mod:`controllers.scenarios.metrics` (a :class:`~controllers.scenarios.metrics.MethodError`
+for a failed method), and a metric asked for by a name they do not have raises. The
+trajectories are beside it, in the ``.npz`` files of :mod:`verify.artifacts.registry`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar, Generic, Self, TypeVar
 
+from controllers.scenarios.metrics import (
+    AccelerationErrorRun,
+    JointSpaceMetrics,
+    MethodError,
+    Metrics,
+    MetricsFormatError,
+    RobustTaskSpaceMetrics,
+    TaskSpaceMetrics,
+    check_field,
+    completed_run,
+    read_methods,
+)
 from verify.artifacts import registry
-from verify.artifacts.base import OMIT_NONE, Artifact, dataclass_from_plain
+from verify.artifacts.base import OMIT_NONE, Artifact, ArtifactError
+
+M = TypeVar("M", bound=Metrics)
+
+
+#: Re-exported: the Fig. 4 run with acceleration errors, part of ``joint_space.json``.
+__all__ = [
+    "AccelerationErrorRun",
+    "AccelerationHold",
+    "Algorithm4Run",
+    "HeldTorqueDriftEstimate",
+    "JointSpaceResults",
+    "ScenarioResults",
+    "TaskSpaceResults",
+]
 
 
 @dataclass(frozen=True)
-class ScenarioResults(Artifact):
-    """The metrics of every method of one scenario, and its configuration."""
+class ScenarioResults(Artifact, Generic[M]):
+    """The metrics of every method of one scenario (typed, :data:`METRICS`), and its
+    configuration."""
+
+    #: The metrics types of the scenario's methods.
+    METRICS: ClassVar[tuple[type[Metrics], ...]] = ()
 
     scenario: str
     quick: bool
     ok: bool
-    methods: dict[str, dict[str, Any]]
+    methods: dict[str, M | MethodError]
     parameters: dict[str, Any]
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "methods", read_methods(self.methods, *self.METRICS))
+
+    @classmethod
+    def from_json(cls, data: dict) -> Self:
+        """:meth:`Artifact.from_json`; a method entry matching no metrics type is an
+        :class:`ArtifactError` naming the file and the command that rewrites it."""
+        try:
+            return super().from_json(data)
+        except MetricsFormatError as error:
+            raise ArtifactError(f"{cls.SPEC.file}: {error}: rerun `{cls.SPEC.hint()}`") from None
+
+    def completed(self, method: str) -> M | None:
+        """The metrics of ``method``, ``None`` where it did not run or failed."""
+        return completed_run(self.methods, method)
+
     def metric(self, method: str, key: str) -> Any:
-        """``methods[method][key]``, ``None`` where the method did not run or failed."""
-        return self.methods.get(method, {}).get(key)
+        """The metric ``key`` of ``method``, ``None`` where the method did not run or failed;
+        a ``key`` no metrics type of the scenario has raises
+        :class:`~controllers.scenarios.metrics.UnknownMetricError`."""
+        check_field(key, *self.METRICS)
+        entry = self.completed(method)
+        return None if entry is None else entry.value(key)
 
     def robust_methods(self) -> list[str]:
         """The robust providers among the methods (names starting with ``robust``)."""
@@ -35,24 +87,13 @@ class ScenarioResults(Artifact):
 
 
 @dataclass(frozen=True)
-class AccelerationErrorRun:
-    """Fig. 4 with random acceleration errors ``|e(t)| <= bound`` (per joint), piecewise
-    constant over ``pieces`` pieces of each step, seeded; ``methods`` as in
-    :class:`ScenarioResults`, plus ``first_joint_gap`` (negative: beyond ``q_max``)."""
-
-    bound: list[float]
-    pieces: int
-    seed: int
-    methods: dict[str, dict[str, Any]]
-
-
-@dataclass(frozen=True)
-class JointSpaceResults(ScenarioResults):
+class JointSpaceResults(ScenarioResults[JointSpaceMetrics]):
     """Fig. 4: the joint-space acceleration controller (31)-(32), and the same loop with
     acceleration errors (nominal against robust bounds)."""
 
     SPEC = registry.JOINT_SPACE
     TRAJECTORIES = registry.JOINT_SPACE_TRAJECTORIES
+    METRICS = (JointSpaceMetrics,)
 
     acceleration_errors: AccelerationErrorRun | None = field(default=None, metadata=OMIT_NONE)
 
@@ -79,7 +120,10 @@ class AccelerationHold:
     """The same controllers with the acceleration held over each step instead of the torque."""
 
     note: str
-    methods: dict[str, dict[str, Any]] = field(default_factory=dict)
+    methods: dict[str, TaskSpaceMetrics | MethodError] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "methods", read_methods(self.methods, *TaskSpaceResults.METRICS))
 
 
 @dataclass(frozen=True)
@@ -103,41 +147,20 @@ class HeldTorqueDriftEstimate:
 
 
 @dataclass(frozen=True)
-class RobustDrift:
-    """What a robust method of Fig. 5 measured, per joint by name: the largest per-step drift
-    bound ``E(q, dq)``, the largest error its bounds used, the steps where it was lowered
-    (no robust kernel for ``E``), the drift measured on the simulated steps and its largest
-    ratio to the ``E`` used; and the elbow's closest approach and final margin [rad]."""
-
-    drift_bound_max: dict[str, float]
-    acc_error_max: dict[str, float]
-    lowered_error_steps: dict[str, int]
-    measured_drift_max: dict[str, float]
-    measured_drift_ratio_max: dict[str, float]
-    elbow_gap: float
-    elbow_margin: float
-
-    @property
-    def lowered_joints(self) -> list[str]:
-        """Joints whose error was lowered on at least one step."""
-        return [name for name, steps in self.lowered_error_steps.items() if steps > 0]
-
-
-@dataclass(frozen=True)
-class TaskSpaceResults(ScenarioResults):
+class TaskSpaceResults(ScenarioResults[TaskSpaceMetrics]):
     """Fig. 5: the task-space inverse-dynamics controller (33)-(34), torque held per step;
     the robust methods against the held torque's drift (:meth:`robust_drift`)."""
 
     SPEC = registry.TASK_SPACE
     TRAJECTORIES = registry.TASK_SPACE_TRAJECTORIES
+    METRICS = (TaskSpaceMetrics, RobustTaskSpaceMetrics)
 
     algorithm4: dict[str, Algorithm4Run] = field(default_factory=dict)
     acceleration_hold: AccelerationHold | None = None
     drift: HeldTorqueDriftEstimate | None = field(default=None, metadata=OMIT_NONE)
 
-    def robust_drift(self, method: str) -> RobustDrift | None:
-        """The drift measurements of a robust ``method`` (``None``: absent or failed)."""
-        entry = self.methods.get(method, {})
-        if "drift_bound_max" not in entry:
-            return None
-        return dataclass_from_plain(RobustDrift, entry, f"{self.SPEC.file}.methods.{method}")
+    def robust_drift(self, method: str) -> RobustTaskSpaceMetrics | None:
+        """The metrics of a robust ``method``, with its drift measurements (``None``: absent,
+        failed or not robust)."""
+        entry = self.completed(method)
+        return entry if isinstance(entry, RobustTaskSpaceMetrics) else None

@@ -8,10 +8,12 @@ and accelerations are piecewise constant (drawn as steps).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
+from controllers.scenarios.metrics import MethodError, Metrics, completed_run
 from verify.artifacts.scenarios import JointSpaceResults, ScenarioResults, TaskSpaceResults
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
@@ -46,9 +48,9 @@ def continuous_position(t, q, dq, ddq, samples: int = SAMPLES_PER_STEP):
     return np.append(times.ravel(), t[n]), np.append(pos.ravel(), q[n])
 
 
-def _label(method: str, methods: dict, dt: float | None) -> str:
-    entry = methods.get(method, {})
-    bounds_dt = entry.get("bounds_dt")
+def _label(method: str, methods: Mapping[str, Metrics | MethodError], dt: float | None) -> str:
+    entry = completed_run(methods, method)
+    bounds_dt = None if entry is None else entry.value("bounds_dt")
     step = f", bounds dt {bounds_dt:g} s" if bounds_dt is not None else ""
     if bounds_dt is None and dt is not None:
         step = f", controller dt {dt:g} s"
@@ -177,18 +179,19 @@ def figure_5(
     fig, axes = new_figure(width=11.0, height=6.0, nrows=2, ncols=2, sharex="col")
     contacts = []
     for method in present:
-        entry = methods.get(method, {})
+        entry = completed_run(methods, method)
         sub = f"{method}/t_sub" in trajectories
         t = trajectories[f"{method}/t_sub" if sub else f"{method}/t"]
         q = trajectories[f"{method}/q_sub" if sub else f"{method}/q"][:, e]
         dq = trajectories[f"{method}/dq_sub" if sub else f"{method}/dq"][:, e]
-        impact = entry.get("elbow_impact_velocity")
+        impact = None if entry is None else entry.elbow_impact_velocity
         note = "never reaches the limit" if impact is None else f"impact {impact:.2f} rad/s"
-        label = f"{method} (bounds dt {entry.get('bounds_dt', float('nan')):g} s): {note}"
+        bounds_dt = float("nan") if entry is None else entry.bounds_dt
+        label = f"{method} (bounds dt {bounds_dt:g} s): {note}"
         for column in (0, 1):
             axes[0, column].plot(t, q, color=method_color(method), lw=1.4, label=label)
             axes[1, column].plot(t, dq, color=method_color(method), lw=1.4)
-        contact = entry.get("elbow_contact_time")
+        contact = None if entry is None else entry.elbow_contact_time
         if contact is not None:
             contacts.append(contact)
             k = min(int(np.searchsorted(t, contact)), len(t) - 1)
@@ -250,7 +253,8 @@ def figure_4_errors(
         t = trajectories[f"{key}/t"]
         t_sub = np.linspace(t[0], t[-1], len(q_sub))
         tc, qc = continuous_position(t_sub, q_sub, dq_sub, ddq_sub)
-        gap = run.methods[method].get("first_joint_gap")
+        measured = completed_run(run.methods, method)
+        gap = None if measured is None else measured.first_joint_gap
         label = f"{method}: closest approach {gap:.2g} rad" if gap is not None else method
         style = {"color": method_color(method), "lw": 1.3}
         axes[0].plot(tc, qc, label=label, **style)

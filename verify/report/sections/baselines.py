@@ -8,6 +8,7 @@ import numpy as np
 
 from verify.artifacts import registry
 from verify.artifacts.conservativeness import ConservativenessStudy
+from verify.artifacts.scenarios import ScenarioResults
 from verify.formatting import num, percent
 
 from ..document import Figure, Section, Table
@@ -105,32 +106,39 @@ def blocks(study: ConservativenessStudy, fig_dir: Path) -> list:
     return out
 
 
+#: The metrics of each scenario in the per-method table, as in its columns.
+JOINT_SPACE_CELLS = (
+    "max_position_violation",
+    "max_velocity_violation",
+    "impact_velocity",
+    "repaired_bounds",
+)
+TASK_SPACE_CELLS = (
+    "max_position_violation",
+    "max_velocity_violation",
+    "elbow_impact_velocity",
+    "repaired_bounds",
+)
+
+
+def _cells(results: ScenarioResults | None, method: str, keys) -> list[str]:
+    """The metrics ``keys`` of ``method`` (not measured: absent, failed or not run)."""
+    return [num(None if results is None else results.metric(method, key)) for key in keys]
+
+
 def section(ctx: Context) -> Section:
     section = Section("Baselines")
-    js = ctx.inputs.joint_space.methods if ctx.inputs.joint_space else {}
-    ts = ctx.inputs.task_space.methods if ctx.inputs.task_space else {}
-    if not js:
+    js, ts = ctx.inputs.joint_space, ctx.inputs.task_space
+    if js is None:
         section.add(missing("the joint-space columns", registry.JOINT_SPACE, ctx.inputs))
-    if not ts:
+    if ts is None:
         section.add(missing("the task-space columns", registry.TASK_SPACE, ctx.inputs))
-    names = list(dict.fromkeys([*js, *ts]))
+    names = list(dict.fromkeys([*(js.methods if js else ()), *(ts.methods if ts else ())]))
     if names:
-        rows = []
-        for name in names:
-            a, b = js.get(name, {}), ts.get(name, {})
-            rows.append(
-                [
-                    name,
-                    num(a.get("max_position_violation")),
-                    num(a.get("max_velocity_violation")),
-                    num(a.get("impact_velocity")),
-                    num(a.get("repaired_bounds")),
-                    num(b.get("max_position_violation")),
-                    num(b.get("max_velocity_violation")),
-                    num(b.get("elbow_impact_velocity")),
-                    num(b.get("repaired_bounds")),
-                ]
-            )
+        rows = [
+            [name, *_cells(js, name, JOINT_SPACE_CELLS), *_cells(ts, name, TASK_SPACE_CELLS)]
+            for name in names
+        ]
         section.add(
             Table(
                 [

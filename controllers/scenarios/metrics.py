@@ -1,0 +1,320 @@
+"""What each bounds method of a scenario measured: typed metrics, or the error it raised.
+
+A scenario (Fig. 4, :mod:`controllers.scenarios.joint_space`; Fig. 5,
+:mod:`controllers.scenarios.task_space`) runs every bounds method and records, per method,
+one frozen dataclass of this module: the measurements of a run that completed, or a
+:class:`MethodError` for a method that raised (the scenario's ``ok`` is then false). Their
+JSON form (:meth:`Metrics.to_dict`, :func:`method_from_dict`) is the per-method entry of the
+scenario artifacts, ``{"methods": {name: {"max_position_violation": ..., ...}}}``, and a
+failed method ``{"error": "Type: message"}``.
+
+Violations are measured in continuous time (Section IV: the position between two steps
+follows the step's parabola) in the units of the limit, ``0.0`` when none; impact velocities
+are ``None`` when the joint never reaches its limit.
+
+Reading a metric by name (:meth:`Metrics.value`, :func:`check_field`) refuses a name the
+metrics type does not have (:class:`UnknownMetricError`), so a renamed field fails loudly
+instead of reading as absent. This module holds data only (no numerical code), so the report
+can read it without loading the controllers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, Self, TypeVar
+
+
+class UnknownMetricError(AttributeError):
+    """A metric was asked for by a name that its metrics type does not have.
+
+    Attributes:
+        name: The name asked for.
+        types: The metrics types searched.
+    """
+
+    def __init__(self, name: str, types: Iterable[type[Metrics]]) -> None:
+        self.name = name
+        self.types = tuple(types)
+        known = sorted({f for t in self.types for f in t.field_names()})
+        labels = ", ".join(t.__name__ for t in self.types)
+        super().__init__(f"no metric {name!r} in {labels}; known metrics: {', '.join(known)}")
+
+
+class MetricsFormatError(ValueError):
+    """A JSON entry of ``methods`` is neither a failed method nor any expected metrics type.
+
+    Attributes:
+        keys: The keys of the entry.
+        missing: Keys of the closest expected type absent from the entry.
+        unknown: Keys of the entry that type does not have.
+    """
+
+    def __init__(self, keys, missing, unknown, expected: str) -> None:
+        self.keys, self.missing, self.unknown = tuple(keys), tuple(missing), tuple(unknown)
+        super().__init__(
+            f"a method's metrics do not match {expected}: missing {list(self.missing)}, "
+            f"unknown {list(self.unknown)}"
+        )
+
+
+@dataclass(frozen=True)
+class MethodError:
+    """A bounds method that raised instead of completing its run.
+
+    Attributes:
+        error: ``"ExceptionType: message"``.
+    """
+
+    error: str
+
+    @classmethod
+    def from_exception(cls, exception: BaseException) -> MethodError:
+        return cls(f"{type(exception).__name__}: {exception}")
+
+    def to_dict(self) -> dict[str, str]:
+        """``{"error": ...}``, the JSON form of a failed method."""
+        return {"error": self.error}
+
+
+class Metrics:
+    """Base of the frozen metrics dataclasses: JSON form and strict access by name."""
+
+    #: The key that marks a failed method in JSON, which no metrics type may use.
+    ERROR_KEY: ClassVar[str] = "error"
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-ready entry: every field by name, in declaration order."""
+        return {name: getattr(self, name) for name in self.field_names()}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Self:
+        """The metrics from their :meth:`to_dict` form; any missing or unknown key raises
+        :class:`MetricsFormatError`."""
+        names = cls.field_names()
+        missing = [name for name in names if name not in data]
+        unknown = [key for key in data if key not in names]
+        if missing or unknown:
+            raise MetricsFormatError(data, missing, unknown, cls.__name__)
+        return cls(**data)
+
+    def value(self, name: str) -> Any:
+        """The metric ``name``; :class:`UnknownMetricError` if this type has no such field."""
+        check_field(name, type(self))
+        return getattr(self, name)
+
+
+def check_field(name: str, *types: type[Metrics]) -> None:
+    """Refuse ``name`` (:class:`UnknownMetricError`) unless one of ``types`` has that field."""
+    if not any(name in t.field_names() for t in types):
+        raise UnknownMetricError(name, types)
+
+
+M = TypeVar("M", bound=Metrics)
+
+
+def method_from_dict(data: Mapping[str, Any], *types: type[M]) -> M | MethodError:
+    """One JSON entry of ``methods``: a :class:`MethodError` for ``{"error": ...}``, else the
+    one of ``types`` whose fields are exactly the entry's keys."""
+    if set(data) == {Metrics.ERROR_KEY}:
+        return MethodError(data[Metrics.ERROR_KEY])
+    for metrics_type in types:
+        if set(metrics_type.field_names()) == set(data):
+            return metrics_type.from_dict(data)
+    closest = min(types, key=lambda t: len(set(t.field_names()) ^ set(data))).field_names()
+    raise MetricsFormatError(
+        data,
+        [name for name in closest if name not in data],
+        [key for key in data if key not in closest],
+        " or ".join(t.__name__ for t in types),
+    )
+
+
+def methods_to_dict(methods: Mapping[str, Metrics | MethodError]) -> dict[str, dict[str, Any]]:
+    """The ``methods`` object of a scenario artifact."""
+    return {name: entry.to_dict() for name, entry in methods.items()}
+
+
+def methods_from_dict(
+    data: Mapping[str, Mapping[str, Any]], *types: type[M]
+) -> dict[str, M | MethodError]:
+    """:func:`method_from_dict` for every method of a ``methods`` object."""
+    return {name: method_from_dict(entry, *types) for name, entry in data.items()}
+
+
+def read_methods(methods: Mapping[str, Any], *types: type[M]) -> dict[str, M | MethodError]:
+    """``methods`` with its JSON entries read by :func:`method_from_dict` and its typed
+    entries kept (for a container built either from JSON or by a scenario)."""
+    return {
+        name: method_from_dict(entry, *types) if isinstance(entry, Mapping) else entry
+        for name, entry in methods.items()
+    }
+
+
+def completed_run(methods: Mapping[str, M | MethodError], name: str) -> M | None:
+    """The metrics of ``name``, ``None`` where it is not in ``methods`` or raised."""
+    entry = methods.get(name)
+    return None if entry is None or isinstance(entry, MethodError) else entry
+
+
+def all_ran(methods: Mapping[str, Metrics | MethodError], names: Iterable[str]) -> bool:
+    """Whether every one of ``names`` is in ``methods`` and completed its run."""
+    return all(completed_run(methods, name) is not None for name in names)
+
+
+def none_failed(*groups: Mapping[str, Metrics | MethodError]) -> bool:
+    """Whether no method of any group raised (a scenario's ``ok``)."""
+    return not any(isinstance(e, MethodError) for group in groups for e in group.values())
+
+
+# -- Fig. 4: the joint-space scenario ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class JointSpaceMetrics(Metrics):
+    """One method of the joint-space scenario (controller (31)-(32), acceleration held over
+    each step).
+
+    Attributes:
+        max_position_violation: Largest position-limit violation [rad].
+        max_velocity_violation: Largest velocity-limit violation [rad/s].
+        max_acceleration_violation: Largest violation of the acceleration limits by the
+            commands [rad/s^2].
+        steps_with_violation: Steps where any limit is violated.
+        repaired_bounds: Joint-steps where an empty interval of bounds was resolved.
+        acceleration_jumps: Joint-steps where the command changes by more than half the
+            acceleration range (the discontinuities of Fig. 4c).
+        solver_failures: Steps where the QP solver failed.
+        solver_statuses: Steps per solver status.
+        step_time_median_ms: Median controller step time [ms].
+        step_time_p90_ms: 90th percentile of the step time [ms].
+        impact_velocity: Speed of the first joint when it reaches its upper limit [rad/s].
+        bounds_dt: Time step the bounds are computed with [s] (a multiple of ``dt``).
+    """
+
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    steps_with_violation: int
+    repaired_bounds: int
+    acceleration_jumps: int
+    solver_failures: int
+    solver_statuses: dict[str, int]
+    step_time_median_ms: float
+    step_time_p90_ms: float
+    impact_velocity: float | None
+    bounds_dt: float
+
+
+@dataclass(frozen=True)
+class AccelerationErrorMetrics(JointSpaceMetrics):
+    """One method of the joint-space scenario under random acceleration errors (nominal or
+    robust bounds).
+
+    Attributes:
+        first_joint_gap: The first joint's closest approach to its upper limit [rad]
+            (negative: beyond it).
+    """
+
+    first_joint_gap: float
+
+
+# -- Fig. 5: the task-space scenario ----------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TaskSpaceMetrics(Metrics):
+    """One method of the task-space scenario (QP (33)-(34), torque held over each step).
+
+    Attributes:
+        elbow_impact_velocity: Elbow speed when it first reaches its lower limit [rad/s].
+        elbow_contact_time: When it first reaches it [s].
+        elbow_min_position: The elbow's lowest position [rad].
+        max_position_violation: Largest position-limit violation [rad].
+        max_velocity_violation: Largest velocity-limit violation [rad/s].
+        position_violation_per_joint: Largest position violation per joint [rad].
+        final_ee_error: Norm of ``log(H(q)^-1 H_d)`` at the end.
+        final_ee_position_error: Norm of its linear part [m].
+        final_ee_rotation_error: Norm of its angular part [rad].
+        max_torque_ratio: Largest ``|tau| / tau_max``.
+        repaired_bounds: Joint-steps where an empty interval of bounds was resolved.
+        solver_failures: Steps where the QP solver failed.
+        step_time_median_ms: Median controller step time [ms].
+        step_time_p90_ms: 90th percentile of the step time [ms].
+        elbow_gap: The elbow's closest approach to its lower limit [rad] (negative: beyond).
+        bounds_dt: Time step the bounds are computed with [s].
+    """
+
+    elbow_impact_velocity: float | None
+    elbow_contact_time: float | None
+    elbow_min_position: float
+    max_position_violation: float
+    max_velocity_violation: float
+    position_violation_per_joint: list[float]
+    final_ee_error: float
+    final_ee_position_error: float
+    final_ee_rotation_error: float
+    max_torque_ratio: float
+    repaired_bounds: int
+    solver_failures: int
+    step_time_median_ms: float
+    step_time_p90_ms: float
+    elbow_gap: float
+    bounds_dt: float
+
+
+@dataclass(frozen=True)
+class RobustTaskSpaceMetrics(TaskSpaceMetrics):
+    """A robust method of the task-space scenario, against the drift of the held torque; per
+    joint by name.
+
+    Attributes:
+        drift_bound_max: The largest per-step error bound ``E(q, dq)`` of the run [rad/s^2].
+        acc_error_max: The largest error the bounds used [rad/s^2].
+        lowered_error_steps: Steps where the error was lowered (no robust kernel for ``E``).
+        elbow_margin: ``E dt_b^2 / 2`` of the elbow at the last step [rad].
+        measured_drift_max: The largest drift measured on the simulated steps [rad/s^2].
+        measured_drift_ratio_max: Its largest ratio to the ``E`` used (at most 1 where the
+            error model held).
+    """
+
+    drift_bound_max: dict[str, float]
+    acc_error_max: dict[str, float]
+    lowered_error_steps: dict[str, int]
+    elbow_margin: float
+    measured_drift_max: dict[str, float]
+    measured_drift_ratio_max: dict[str, float]
+
+    @property
+    def lowered_joints(self) -> list[str]:
+        """Joints whose error was lowered on at least one step."""
+        return [name for name, steps in self.lowered_error_steps.items() if steps > 0]
+
+
+@dataclass(frozen=True)
+class AccelerationErrorRun:
+    """The joint-space scenario under random acceleration errors ``|e(t)| <= bound`` (per
+    joint), piecewise constant over ``pieces`` pieces of each step, seeded; per method its
+    :class:`AccelerationErrorMetrics` (or its error)."""
+
+    bound: list[float]
+    pieces: int
+    seed: int
+    methods: dict[str, AccelerationErrorMetrics | MethodError]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "methods", read_methods(self.methods, AccelerationErrorMetrics))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``acceleration_errors`` object of the joint-space artifact."""
+        return {
+            "bound": self.bound,
+            "pieces": self.pieces,
+            "seed": self.seed,
+            "methods": methods_to_dict(self.methods),
+        }

@@ -1,0 +1,68 @@
+"""Hand-made metrics of each type, for the tests that judge or render them: every field
+set (violations and counters zero, no impact), ``changes`` replacing some."""
+
+from __future__ import annotations
+
+from controllers.scenarios.metrics import (
+    AccelerationErrorMetrics,
+    JointSpaceMetrics,
+    RobustTaskSpaceMetrics,
+    TaskSpaceMetrics,
+)
+
+JOINT_SPACE = {
+    "max_position_violation": 0.0,
+    "max_velocity_violation": 0.0,
+    "max_acceleration_violation": 0.0,
+    "steps_with_violation": 0,
+    "repaired_bounds": 0,
+    "acceleration_jumps": 0,
+    "solver_failures": 0,
+    "solver_statuses": {"solved": 400},
+    "step_time_median_ms": 0.1,
+    "step_time_p90_ms": 0.2,
+    "impact_velocity": None,
+    "bounds_dt": 0.01,
+}
+TASK_SPACE = {
+    "elbow_impact_velocity": None,
+    "elbow_contact_time": None,
+    "elbow_min_position": 0.1,
+    "max_position_violation": 0.0,
+    "max_velocity_violation": 0.0,
+    "position_violation_per_joint": [0.0] * 7,
+    "final_ee_error": 0.1,
+    "final_ee_position_error": 0.05,
+    "final_ee_rotation_error": 0.08,
+    "max_torque_ratio": 0.5,
+    "repaired_bounds": 0,
+    "solver_failures": 0,
+    "step_time_median_ms": 0.3,
+    "step_time_p90_ms": 0.4,
+    "elbow_gap": 0.15,
+    "bounds_dt": 0.02,
+}
+ROBUST = {
+    "drift_bound_max": {"right_e0": 30.0, "right_e1": 8.0},
+    "acc_error_max": {"right_e0": 20.0, "right_e1": 8.0},
+    "lowered_error_steps": {"right_e0": 38, "right_e1": 0},
+    "elbow_margin": 0.0004,
+    "measured_drift_max": {"right_e0": 6.0, "right_e1": 1.5},
+    "measured_drift_ratio_max": {"right_e0": 0.3, "right_e1": 0.2},
+}
+
+
+def joint_space_metrics(**changes) -> JointSpaceMetrics:
+    return JointSpaceMetrics(**{**JOINT_SPACE, **changes})
+
+
+def error_metrics(**changes) -> AccelerationErrorMetrics:
+    return AccelerationErrorMetrics(**{**JOINT_SPACE, "first_joint_gap": 1e-6, **changes})
+
+
+def task_space_metrics(**changes) -> TaskSpaceMetrics:
+    return TaskSpaceMetrics(**{**TASK_SPACE, **changes})
+
+
+def robust_task_space_metrics(**changes) -> RobustTaskSpaceMetrics:
+    return RobustTaskSpaceMetrics(**{**TASK_SPACE, **ROBUST, **changes})
