@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, Self, TypeVar
 
 
-class UnknownMetricError(AttributeError):
+class UnknownMetricError(LookupError):
     """A metric was asked for by a name that its metrics type does not have.
 
     Attributes:

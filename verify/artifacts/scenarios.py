@@ -74,12 +74,11 @@ class ScenarioResults(Artifact, Generic[M]):
         return completed_run(self.methods, method)
 
     def metric(self, method: str, key: str) -> Any:
-        """The metric ``key`` of ``method``, ``None`` where the method did not run or failed;
-        a ``key`` no metrics type of the scenario has raises
-        :class:`~controllers.scenarios.metrics.UnknownMetricError`."""
+        """The metric ``key`` of ``method``, ``None`` where the method did not run, failed or
+        does not measure it (a robust metric of a nominal method); a ``key`` no metrics type
+        of the scenario has raises :class:`~controllers.scenarios.metrics.UnknownMetricError`."""
         check_field(key, *self.METRICS)
-        entry = self.completed(method)
-        return None if entry is None else entry.value(key)
+        return getattr(self.completed(method), key, None)
 
     def robust_methods(self) -> list[str]:
         """The robust providers among the methods (names starting with ``robust``)."""
