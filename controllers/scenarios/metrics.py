@@ -121,6 +121,8 @@ M = TypeVar("M", bound=Metrics)
 def method_from_dict(data: Mapping[str, Any], *types: type[M]) -> M | MethodError:
     """One JSON entry of ``methods``: a :class:`MethodError` for ``{"error": ...}``, else the
     one of ``types`` whose fields are exactly the entry's keys."""
+    if not types:
+        raise TypeError("method_from_dict needs the metrics types the entry may have")
     if set(data) == {Metrics.ERROR_KEY}:
         return MethodError(data[Metrics.ERROR_KEY])
     for metrics_type in types:

@@ -90,9 +90,9 @@ class JointSpaceResults(ScenarioResults[JointSpaceMetrics]):
     """Fig. 4: the joint-space acceleration controller (31)-(32), and the same loop with
     acceleration errors (nominal against robust bounds)."""
 
+    METRICS = (JointSpaceMetrics,)
     SPEC = registry.JOINT_SPACE
     TRAJECTORIES = registry.JOINT_SPACE_TRAJECTORIES
-    METRICS = (JointSpaceMetrics,)
 
     acceleration_errors: AccelerationErrorRun | None = field(default=None, metadata=OMIT_NONE)
 
@@ -150,9 +150,9 @@ class TaskSpaceResults(ScenarioResults[TaskSpaceMetrics]):
     """Fig. 5: the task-space inverse-dynamics controller (33)-(34), torque held per step;
     the robust methods against the held torque's drift (:meth:`robust_drift`)."""
 
+    METRICS = (TaskSpaceMetrics, RobustTaskSpaceMetrics)
     SPEC = registry.TASK_SPACE
     TRAJECTORIES = registry.TASK_SPACE_TRAJECTORIES
-    METRICS = (TaskSpaceMetrics, RobustTaskSpaceMetrics)
 
     algorithm4: dict[str, Algorithm4Run] = field(default_factory=dict)
     acceleration_hold: AccelerationHold | None = None
