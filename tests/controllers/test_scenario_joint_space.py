@@ -3,8 +3,14 @@
 import numpy as np
 import pytest
 
-from controllers.scenarios import joint_space
+from controllers.scenarios import joint_space, joint_space_errors
 from controllers.scenarios.joint_space import METHODS, JointSpaceScenario, fig4_scenario
+from controllers.scenarios.metrics import (
+    AccelerationErrorMetrics,
+    JointSpaceMetrics,
+    MethodError,
+    methods_from_dict,
+)
 from tests.controllers.summary_table import assert_printed, rows_of
 
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
@@ -24,12 +30,28 @@ def test_run_returns_every_method_and_its_trajectory(output):
     summary, arrays = output.summary, output.arrays
     assert summary["ok"] is True
     assert set(summary["methods"]) == set(METHODS)
-    for metrics in summary["methods"].values():
-        assert set(VIOLATIONS) <= set(metrics)
+    typed = methods_from_dict(summary["methods"], JointSpaceMetrics)
+    assert {type(m) for m in typed.values()} == {JointSpaceMetrics}  # every field, no other
+    errors = methods_from_dict(summary["acceleration_errors"]["methods"], AccelerationErrorMetrics)
+    assert {type(m) for m in errors.values()} == {AccelerationErrorMetrics}
     assert summary["parameters"]["dt"] == 0.01 and summary["parameters"]["kp"] == 1000.0
     n_steps = summary["parameters"]["n_steps"]
     assert arrays["naive/q"].shape == (n_steps + 1, 7)
     assert arrays["viability_x20/lb"].shape == (n_steps, 7)
+
+
+def test_a_method_that_raises_is_recorded_as_its_error(monkeypatch):
+    def boom(*args, **kwargs):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(JointSpaceScenario, "simulate", boom)
+    monkeypatch.setattr(joint_space_errors, "simulate_with_errors", boom)
+    summary = joint_space.run(quick=True).summary
+    assert summary["ok"] is False
+    assert summary["methods"] == {name: {"error": "RuntimeError: boom"} for name in METHODS}
+    errors = methods_from_dict(summary["acceleration_errors"]["methods"], AccelerationErrorMetrics)
+    assert set(errors.values()) == {MethodError("RuntimeError: boom")}
+    assert "naive         ERROR RuntimeError: boom" in joint_space.format_summary(summary)
 
 
 @pytest.mark.parametrize("method", ["naive", "naive_x2", "naive_x5", "naive_x20", "braking"])

@@ -11,6 +11,11 @@ arrives at rest without any violation, as in the paper.
 import pytest
 
 from controllers.scenarios import algorithm4, task_space
+from controllers.scenarios.metrics import (
+    RobustTaskSpaceMetrics,
+    TaskSpaceMetrics,
+    methods_from_dict,
+)
 from tests.controllers.summary_table import assert_printed, rows_of
 from verify.paper import AT_REST_SPEED
 
@@ -29,10 +34,11 @@ def test_outputs(outcome):
     arrays, summary = outcome
     assert summary["ok"] and summary["quick"]
     assert summary["methods"].keys() == set(task_space.METHODS)
-    for metrics in summary["methods"].values():
-        for key in ("elbow_impact_velocity", "max_position_violation", "final_ee_error"):
-            assert key in metrics
-        assert metrics["solver_failures"] == 0
+    typed = methods_from_dict(summary["methods"], TaskSpaceMetrics, RobustTaskSpaceMetrics)
+    for name, metrics in typed.items():
+        robust = name.startswith("robust")
+        assert type(metrics) is (RobustTaskSpaceMetrics if robust else TaskSpaceMetrics), name
+        assert metrics.solver_failures == 0
     for method in task_space.METHODS:
         n = round(task_space.QUICK_DURATION / task_space.DT)
         assert arrays[f"{method}/q"].shape == (n + 1, 7)
