@@ -2,6 +2,7 @@
 
 Each scenario module exposes ``run(quick=False) -> ScenarioOutput`` (the metrics of every
 bounds method and the trajectories, :class:`~controllers.scenarios.outputs.ScenarioOutput`)
-and ``format_summary(summary) -> str``. The scenarios measure; judging the paper's claims
-on their results is not their job.
+and ``format_summary(summary) -> str``; each method's measurements are the typed metrics of
+:mod:`controllers.scenarios.metrics`. The scenarios measure; judging the paper's claims on
+their results is not their job.
 """

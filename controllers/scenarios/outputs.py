@@ -14,7 +14,8 @@ from ..task_space import TaskSpaceStep
 @dataclass(frozen=True)
 class ScenarioOutput:
     """A scenario's results: ``summary`` holds ``ok``, ``scenario``, ``quick``, ``methods``
-    (the metrics of each bounds method) and ``parameters``; ``arrays`` the trajectories as
+    (the metrics of each bounds method, in the JSON form of
+    :mod:`controllers.scenarios.metrics`) and ``parameters``; ``arrays`` the trajectories as
     ``f"{method}/{field}"``. Writing them is the caller's job (``python -m verify simulate``).
     """
 

@@ -43,9 +43,8 @@ leaves open, made here:
 The configuration is :mod:`controllers.scenarios.task_space_config`, its simulation
 :mod:`controllers.scenarios.task_space_simulation`, the metrics of a run
 :mod:`controllers.scenarios.task_space_measurement`; Algorithm 4 runs through
-:mod:`controllers.scenarios.algorithm4`. ``quick`` uses 50 000
-samples and a 1.5 s horizon (the elbow reaches its limit at about 0.7 s); the code path is
-the same.
+:mod:`controllers.scenarios.algorithm4`. ``quick`` uses 50 000 samples and a 1.5 s horizon
+(the elbow reaches its limit at about 0.7 s); the code path is the same.
 """
 
 from __future__ import annotations
