@@ -75,7 +75,7 @@ class MethodError:
 
     def to_dict(self) -> dict[str, str]:
         """``{"error": ...}``, the JSON form of a failed method."""
-        return {"error": self.error}
+        return {Metrics.ERROR_KEY: self.error}
 
 
 class Metrics:
