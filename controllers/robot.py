@@ -21,13 +21,18 @@ SIDES = ("left", "right")
 
 
 @cache
-def baxter_urdf() -> Path:
-    """Path of ``baxter.urdf`` as installed by the ``example-robot-data`` distribution."""
+def installed_urdf(name: str) -> Path:
+    """Path of ``<name>.urdf`` in ``<name>_description`` as installed by ``example-robot-data``."""
     files = importlib.metadata.files("example-robot-data") or []
     for file in files:
-        if file.name == "baxter.urdf" and "baxter_description" in file.parts:
+        if file.name == f"{name}.urdf" and f"{name}_description" in file.parts:
             return Path(file.locate()).resolve()
-    raise FileNotFoundError("baxter.urdf not found in the example-robot-data distribution")
+    raise FileNotFoundError(f"{name}.urdf not found in the example-robot-data distribution")
+
+
+def baxter_urdf() -> Path:
+    """Path of ``baxter.urdf`` as installed by the ``example-robot-data`` distribution."""
+    return installed_urdf("baxter")
 
 
 def arm_joint_names(side: str = "right") -> list[str]:

@@ -22,7 +22,12 @@ from verify.artifacts import registry
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.claims import ClaimVerdict
-from verify.artifacts.scenarios import JointSpaceResults, ScenarioResults, TaskSpaceResults
+from verify.artifacts.scenarios import (
+    JointSpaceJerkResults,
+    JointSpaceResults,
+    ScenarioResults,
+    TaskSpaceResults,
+)
 from verify.formatting import num, verdict
 from verify.parameters import ParameterSet
 
@@ -77,6 +82,7 @@ class Evidence:
     task_space: TaskSpaceResults | None = None
     benchmarks: BenchResults | None = None
     joint_space_trajectories: dict[str, np.ndarray] | None = None
+    joint_space_jerk: JointSpaceJerkResults | None = None
     fig3_shares: dict[str, float] = field(default_factory=dict)
 
 

@@ -27,6 +27,10 @@ JOINT_SPACE = ArtifactSpec("joint_space.json", ("simulate", "joint-space"))
 JOINT_SPACE_TRAJECTORIES = ArtifactSpec("joint_space_trajectories.npz", ("simulate", "joint-space"))
 TASK_SPACE = ArtifactSpec("task_space.json", ("simulate", "task-space"))
 TASK_SPACE_TRAJECTORIES = ArtifactSpec("task_space_trajectories.npz", ("simulate", "task-space"))
+JOINT_SPACE_JERK = ArtifactSpec("joint_space_jerk.json", ("simulate", "joint-space-jerk"))
+JOINT_SPACE_JERK_TRAJECTORIES = ArtifactSpec(
+    "joint_space_jerk_trajectories.npz", ("simulate", "joint-space-jerk")
+)
 BENCHMARKS = ArtifactSpec("benchmarks.json", ("bench",))
 HORIZON_STUDY = ArtifactSpec("horizon_study.json", ("study", "horizon"))
 CONSERVATIVENESS = ArtifactSpec("conservativeness.json", ("study", "conservativeness"))
@@ -54,6 +58,8 @@ ALL: tuple[ArtifactSpec, ...] = (
     JOINT_SPACE_TRAJECTORIES,
     TASK_SPACE,
     TASK_SPACE_TRAJECTORIES,
+    JOINT_SPACE_JERK,
+    JOINT_SPACE_JERK_TRAJECTORIES,
     BENCHMARKS,
     CLAIMS,
     REPORT_HTML,

@@ -1,4 +1,5 @@
-"""``joint_space.json`` and ``task_space.json``: what a simulated scenario measured.
+"""``joint_space.json``, ``task_space.json`` and ``joint_space_jerk.json``: what a simulated
+scenario measured.
 
 ``methods`` maps each bounds method to its metrics (violations in continuous time, impact
 velocity, ...; ``{"error": ...}`` when the method raised), the contract of
@@ -141,3 +142,28 @@ class TaskSpaceResults(ScenarioResults):
         if "drift_bound_max" not in entry:
             return None
         return dataclass_from_plain(RobustDrift, entry, f"{self.SPEC.file}.methods.{method}")
+
+
+@dataclass(frozen=True)
+class Fig4JerkRun:
+    """Fig. 4 rerun with a jerk limit ``dddq_max`` [rad/s^3] on every joint (control step
+    ``dt``; ``limits`` as lists per joint): per method the jerk metrics and
+    ``acceleration_jumps``."""
+
+    dddq_max: float
+    dt: float
+    limits: dict[str, list[float]]
+    methods: dict[str, dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class JointSpaceJerkResults(ScenarioResults):
+    """The jerk-limited Panda at 1 kHz: per method the pooled jerk metrics (violations of the
+    four limits, jerk steps, impact, tracking, step time), ``admitted_share`` and
+    ``unsafe_share`` against the exact interval, per joint and per run; and Fig. 4 with a jerk
+    limit."""
+
+    SPEC = registry.JOINT_SPACE_JERK
+    TRAJECTORIES = registry.JOINT_SPACE_JERK_TRAJECTORIES
+
+    fig4_jerk: Fig4JerkRun | None = field(default=None, metadata=OMIT_NONE)

@@ -1,8 +1,9 @@
 """``python -m verify claims``: judge the paper's claims on the artifacts in ``--out``.
 
 Reads whatever of ``certificate.json``, ``joint_space.json`` (and its trajectories),
-``task_space.json`` and ``benchmarks.json`` is there (a claim whose artifact is absent is
-``not measured``), computes the Fig. 3 region map and writes ``claims.json``.
+``task_space.json``, ``benchmarks.json`` and ``joint_space_jerk.json`` is there (a claim
+whose artifact is absent is ``not measured``), computes the Fig. 3 region map and writes
+``claims.json``.
 """
 
 from __future__ import annotations
@@ -17,12 +18,16 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from verify import paper
+    from verify import jerk_claims, paper
     from verify.artifacts.base import ArtifactError
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
     from verify.artifacts.claims import ClaimsJudgement
-    from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
+    from verify.artifacts.scenarios import (
+        JointSpaceJerkResults,
+        JointSpaceResults,
+        TaskSpaceResults,
+    )
     from verify.studies.regions import region_map, region_shares
 
     evidence = paper.Evidence()
@@ -31,6 +36,7 @@ def run(args) -> int:
         ("joint_space", JointSpaceResults),
         ("task_space", TaskSpaceResults),
         ("benchmarks", BenchResults),
+        ("joint_space_jerk", JointSpaceJerkResults),
     ):
         try:
             setattr(evidence, name, cls.read(args.out))
@@ -41,7 +47,9 @@ def run(args) -> int:
         with np.load(trajectories) as data:
             evidence.joint_space_trajectories = {key: data[key] for key in data.files}
     evidence.fig3_shares = region_shares(region_map(paper.FIG3.limits, paper.FIG3.dt)[2])
-    judgement = ClaimsJudgement(paper.judge_claims(evidence), evidence.fig3_shares)
+    verdicts = paper.judge_claims(evidence)
+    verdicts += [claim.verdict(evidence) for claim in jerk_claims.CLAIMS]
+    judgement = ClaimsJudgement(verdicts, evidence.fig3_shares)
     path = judgement.write(args.out)
     tally = ", ".join(f"{v} {k}" for k, v in judgement.tally().items())
     print(f"claims: {tally}; wrote {path}")

@@ -20,6 +20,7 @@ STAGES: tuple[tuple[tuple[str, ...], bool], ...] = (
     (("study", "survival"), True),
     (("simulate", "joint-space"), True),
     (("simulate", "task-space"), True),
+    (("simulate", "joint-space-jerk"), True),
     (("bench",), True),
     (("claims",), False),
     (("report",), False),

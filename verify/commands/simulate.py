@@ -1,7 +1,9 @@
-"""``python -m verify simulate {joint-space,task-space}``: the Fig. 4 and Fig. 5 scenarios.
+"""``python -m verify simulate {joint-space,task-space,joint-space-jerk}``: the Fig. 4 and
+Fig. 5 scenarios, and the jerk-limited Panda.
 
 Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
-(``joint_space.json`` or ``task_space.json``) and trajectories (``.npz``). Exits 1 when a
+(``joint_space.json``, ``task_space.json`` or ``joint_space_jerk.json``) and trajectories
+(``.npz``). Exits 1 when a
 method raised (it is recorded in the artifact), 0 otherwise.
 """
 
@@ -13,6 +15,7 @@ import importlib
 SCENARIOS = {
     "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults"),
     "task-space": ("controllers.scenarios.task_space", "TaskSpaceResults"),
+    "joint-space-jerk": ("controllers.scenarios.joint_space_jerk", "JointSpaceJerkResults"),
 }
 
 

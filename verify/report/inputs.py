@@ -21,7 +21,7 @@ from verify.artifacts.horizon_study import HorizonStudy
 from verify.artifacts.outside_11 import Outside11Study
 from verify.artifacts.registry import ArtifactSpec
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
-from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
+from verify.artifacts.scenarios import JointSpaceJerkResults, JointSpaceResults, TaskSpaceResults
 
 #: The artifacts of the report: attribute of :class:`ReportInputs` -> class.
 ARTIFACTS: dict[str, type[Artifact]] = {
@@ -33,6 +33,7 @@ ARTIFACTS: dict[str, type[Artifact]] = {
     "survival": SurvivalStudy,
     "joint_space": JointSpaceResults,
     "task_space": TaskSpaceResults,
+    "joint_space_jerk": JointSpaceJerkResults,
     "benchmarks": BenchResults,
     "claims": ClaimsJudgement,
 }
@@ -51,6 +52,7 @@ class ReportInputs:
     survival: SurvivalStudy | None = None
     joint_space: JointSpaceResults | None = None
     task_space: TaskSpaceResults | None = None
+    joint_space_jerk: JointSpaceJerkResults | None = None
     benchmarks: BenchResults | None = None
     claims: ClaimsJudgement | None = None
     problems: dict[str, str] = field(default_factory=dict)

@@ -1,0 +1,72 @@
+"""The joint-space controller of Section V-A on a jerk-limited joint.
+
+At step ``k`` the controller computes the PD acceleration (32) toward the reference of that
+step and, for an :class:`~controllers.jerk.methods.IntervalMethod`, solves QP (31) within the
+method's interval at the state ``(q, dq, ddq_prev)``; a
+:class:`~controllers.jerk.methods.DirectMethod` computes the command itself. The previous
+acceleration is the controller's own last command (the robot holds it over the step), so
+the controller is stateful: one instance per run.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..joint_space import JointSpaceQP, desired_acceleration
+from ..simulation import ControlStep
+from .methods import DirectMethod, IntervalMethod, JerkMethod
+
+
+class JerkJointSpaceController:
+    """(32) through (31) within a jerk method's bounds, remembering the last command.
+
+    Args:
+        method: The method (:func:`controllers.jerk.methods.jerk_method`).
+        references: Reference positions of each step, shape ``(N, n)``; after the last
+            step the last one is kept.
+        kp, kd: Gains of (32).
+        ddq0: The acceleration held before the first step (the initial ``ddq_prev``).
+    """
+
+    def __init__(self, method: JerkMethod, references, kp: float, kd: float, ddq0) -> None:
+        n = method.limits.n_joints
+        self.method = method
+        self.references = np.array(references, dtype=float)
+        if self.references.ndim != 2 or self.references.shape[1] != n:
+            raise ValueError(f"references must have shape (N, {n}), got {self.references.shape}")
+        self.kp, self.kd = kp, kd
+        self.ddq_prev = np.array(ddq0, dtype=float)
+        if self.ddq_prev.shape != (n,):
+            raise ValueError(f"ddq0 must have shape ({n},), got {self.ddq_prev.shape}")
+        self.qp = JointSpaceQP(n) if isinstance(method, IntervalMethod) else None
+        self.step_index = 0
+
+    def __call__(self, q, dq) -> ControlStep:
+        """One control step, timed from the method's bounds to the command."""
+        q_ref = self.references[min(self.step_index, len(self.references) - 1)]
+        start = time.perf_counter()
+        desired = desired_acceleration(q, dq, q_ref, self.kp, self.kd)
+        if self.qp is not None:
+            lb, ub, repaired = self.method.interval(q, dq, self.ddq_prev)
+            solution = self.qp.solve(desired, lb, ub)
+            seconds = time.perf_counter() - start
+            ddq, status, failed = solution.ddq, solution.status, solution.solver_failed
+        else:
+            assert isinstance(self.method, DirectMethod)
+            ddq = self.method.command(q, dq, self.ddq_prev, q_ref, desired)
+            seconds = time.perf_counter() - start
+            lb, ub, repaired = self._unchanged(q, dq)
+            status, failed = "direct", False
+        self.ddq_prev = np.array(ddq, dtype=float)
+        self.step_index += 1
+        return ControlStep(ddq, lb, ub, repaired, status, failed, seconds)
+
+    def _unchanged(self, q, dq):
+        """A direct method's interval, recorded untimed; NaN for one without an interval."""
+        interval = self.method.interval(q, dq, self.ddq_prev)
+        if interval is None:
+            nan = np.full(self.method.limits.n_joints, np.nan)
+            return nan, nan, np.zeros(nan.shape, dtype=bool)
+        return interval

@@ -1,0 +1,263 @@
+"""The methods compared on a jerk-limited joint, by name (:data:`METHODS`, :func:`jerk_method`).
+
+Every method maps a state ``(q, dq, ddq_prev)`` and the PD acceleration (32) to the
+acceleration held over the next step. Most give an interval ``[lb, ub]`` and the controller
+solves QP (31) in it (:class:`IntervalMethod`); two produce the command themselves
+(:class:`DirectMethod`). ``dt`` is the controller's time step; ``_x<k>`` computes the bounds
+with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt``.
+
+* ``viability``: Algorithm 3, ignoring the jerk limit.
+* ``viability_jerk_clip``, ``viability_x2_jerk_clip``, ``viability_x5_jerk_clip``: Algorithm 3
+  (with ``dt``, ``2 dt``, ``5 dt``) intersected with the jerk window; where they are disjoint
+  the jerk limit wins (:func:`controllers.jerk.window.clip_to_window`).
+* ``rate_limiter``: the PD acceleration through the libfranka-style rate limiter
+  (:mod:`controllers.jerk.rate_limiter`); no position limit.
+* ``klimits``: klimits 1.1.3's ``PosVelJerkLimitation`` range (Kiemel and Kroger, ICRA 2021),
+  configured as in the package's own trajectory-generation example, on one thread (its default
+  thread pool costs milliseconds per call on a shared machine). Its model interpolates the
+  acceleration linearly within a step; here, as a controller would use it, its range bounds
+  the acceleration command that the robot holds over the step.
+* ``ruckig``: Ruckig 0.19.4 (community) as an online trajectory generator toward the reference
+  clipped into the position limits (a target beyond them is accepted silently), with the
+  velocity, acceleration and jerk limits and its ``min_position``/``max_position`` set, fed the
+  measured position and velocity and, as its current acceleration, its own acceleration at
+  the end of its previous step (its trajectory's acceleration is continuous; the held
+  command is not). The command is the mean acceleration of Ruckig's next step,
+  ``(v_next - dq) / dt``, so that the velocities at the samples are Ruckig's.
+* ``jerk_viability``, ``jerk_viability_x2``: the exact jerk-limited bounds
+  (:class:`core.JerkAccBoundsCalculator`), with ``dt`` and with ``2 dt`` (then clipped to the
+  jerk window of ``dt``; no guarantee is claimed for it).
+"""
+
+from __future__ import annotations
+
+import re
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+import core
+from core import JointLimits
+from core.limits import check_time_step
+
+from ..bounds import bounds_provider
+from .rate_limiter import limit_rate, passed_unchanged
+from .window import clip_to_window, jerk_limit, jerk_window
+
+#: Every method of the comparison, in report order.
+METHODS = (
+    "viability",
+    "viability_jerk_clip",
+    "viability_x2_jerk_clip",
+    "viability_x5_jerk_clip",
+    "rate_limiter",
+    "klimits",
+    "ruckig",
+    "jerk_viability",
+    "jerk_viability_x2",
+)
+
+#: An interval of accelerations per joint and where a rule replaced an empty one.
+Interval = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+@dataclass
+class JerkMethod(ABC):
+    """A method for limits with a jerk limit and the controller's time step ``dt``.
+
+    Attributes:
+        name: Its name in :data:`METHODS`.
+        limits: Joint limits, with ``dddq_max``.
+        dt: Controller time step [s].
+        multiple: ``k`` of ``_x<k>``: the bounds are computed with ``k dt``.
+    """
+
+    name: str
+    limits: JointLimits
+    dt: float
+    multiple: int = 1
+
+    def __post_init__(self) -> None:
+        self.dt = check_time_step(self.dt)
+        jerk_limit(self.limits)
+
+    @property
+    def bounds_dt(self) -> float:
+        """The time step the method's bounds are computed with."""
+        return self.multiple * self.dt
+
+    @abstractmethod
+    def interval(self, q, dq, ddq_prev) -> Interval | None:
+        """The accelerations the method admits at states of shape ``(..., n)``, or ``None``
+        for a method that has no interval (it computes a trajectory)."""
+
+
+class IntervalMethod(JerkMethod):
+    """A method whose command is QP (31) within :meth:`interval` (never ``None``)."""
+
+    @abstractmethod
+    def interval(self, q, dq, ddq_prev) -> Interval: ...
+
+
+class DirectMethod(JerkMethod):
+    """A method that computes the command itself from the state and the reference."""
+
+    @abstractmethod
+    def command(self, q, dq, ddq_prev, q_ref, desired) -> np.ndarray:
+        """The acceleration of the next step; ``desired`` is the PD acceleration (32)."""
+
+
+class Algorithm3(IntervalMethod):
+    """Algorithm 3 with ``k dt``; with ``jerk_clip``, intersected with the jerk window."""
+
+    def __init__(self, name, limits, dt, multiple=1, jerk_clip=False) -> None:
+        super().__init__(name, limits, dt, multiple)
+        self.jerk_clip = jerk_clip
+        self._provider = bounds_provider(f"viability_x{multiple}", limits, dt)
+
+    def interval(self, q, dq, ddq_prev) -> Interval:
+        bounds = self._provider.with_info(q, dq)
+        if not self.jerk_clip:
+            return bounds.lb, bounds.ub, bounds.repaired
+        lb, ub, disjoint = clip_to_window(bounds.lb, bounds.ub, *self._window(ddq_prev))
+        return lb, ub, bounds.repaired | disjoint
+
+    def _window(self, ddq_prev):
+        return jerk_window(ddq_prev, self.limits, self.dt)
+
+
+class JerkViability(IntervalMethod):
+    """The exact jerk-limited bounds with ``k dt``, clipped to the jerk window of ``dt``."""
+
+    def __init__(self, name, limits, dt, multiple=1) -> None:
+        super().__init__(name, limits, dt, multiple)
+        self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt)
+
+    def interval(self, q, dq, ddq_prev) -> Interval:
+        info = self._calculator.with_info(q, dq, ddq_prev)
+        if self.multiple == 1:
+            return info.lb, info.ub, info.repaired
+        window = jerk_window(ddq_prev, self.limits, self.dt)
+        lb, ub, disjoint = clip_to_window(info.lb, info.ub, *window)
+        return lb, ub, info.repaired | disjoint
+
+
+class KLimits(IntervalMethod):
+    """klimits' ``PosVelJerkLimitation`` range (module docstring)."""
+
+    def __init__(self, name, limits, dt, multiple=1) -> None:
+        super().__init__(name, limits, dt, multiple)
+        import klimits
+
+        jerk = jerk_limit(limits)
+        self._limitation = klimits.PosVelJerkLimitation(
+            time_step=self.dt,
+            pos_limits=np.stack([limits.q_min, limits.q_max], axis=1).tolist(),
+            vel_limits=np.stack([-limits.dq_max, limits.dq_max], axis=1).tolist(),
+            acc_limits=np.stack([limits.ddq_min, limits.ddq_max], axis=1).tolist(),
+            jerk_limits=np.stack([-jerk, jerk], axis=1).tolist(),
+            acceleration_after_max_vel_limit_factor=0.0001,
+            normalize_acc_range=False,
+            num_threads=1,
+        )
+        self._calls = 0
+
+    def interval(self, q, dq, ddq_prev) -> Interval:
+        q, dq, ddq_prev = np.broadcast_arrays(*(np.asarray(x, float) for x in (q, dq, ddq_prev)))
+        n = self.limits.n_joints
+        ranges = np.empty((*q.shape[:-1], n, 2))
+        for index in np.ndindex(q.shape[:-1]):
+            ranges[index], _ = self._limitation.calculate_valid_acceleration_range(
+                q[index], dq[index], ddq_prev[index], time_step_counter=self._calls
+            )
+            self._calls += 1
+        resolved = core.resolve_empty_intervals(
+            ranges[..., 0], ranges[..., 1], self.limits.ddq_min, self.limits.ddq_max
+        )
+        return resolved[0], resolved[1], resolved[2]
+
+
+class RateLimiter(DirectMethod):
+    """The libfranka-style rate limiter on the PD acceleration."""
+
+    def interval(self, q, dq, ddq_prev) -> Interval:
+        lb, ub = passed_unchanged(dq, ddq_prev, self.limits, self.dt)
+        return lb, ub, lb > ub
+
+    def command(self, q, dq, ddq_prev, q_ref, desired) -> np.ndarray:
+        return limit_rate(desired, dq, ddq_prev, self.limits, self.dt)
+
+
+class Ruckig(DirectMethod):
+    """Ruckig's online trajectory generation toward the clipped reference (module docstring)."""
+
+    def __init__(self, name, limits, dt, multiple=1) -> None:
+        super().__init__(name, limits, dt, multiple)
+        import ruckig
+
+        n = limits.n_joints
+        self._ruckig = ruckig
+        self._otg = ruckig.Ruckig(n, self.dt)
+        self._input = ruckig.InputParameter(n)
+        self._output = ruckig.OutputParameter(n)
+        inp = self._input
+        inp.max_velocity = limits.dq_max.tolist()
+        inp.max_acceleration = limits.ddq_max.tolist()
+        inp.min_acceleration = limits.ddq_min.tolist()
+        inp.max_jerk = jerk_limit(limits).tolist()
+        inp.min_position = limits.q_min.tolist()
+        inp.max_position = limits.q_max.tolist()
+        inp.target_velocity = [0.0] * n
+        inp.target_acceleration = [0.0] * n
+        self._acceleration: np.ndarray | None = None
+
+    def interval(self, q, dq, ddq_prev) -> None:
+        return None
+
+    def command(self, q, dq, ddq_prev, q_ref, desired) -> np.ndarray:
+        inp = self._input
+        inp.current_position = np.asarray(q, dtype=float).tolist()
+        inp.current_velocity = np.asarray(dq, dtype=float).tolist()
+        own = ddq_prev if self._acceleration is None else self._acceleration
+        inp.current_acceleration = np.asarray(own, dtype=float).tolist()
+        inp.target_position = np.clip(q_ref, self.limits.q_min, self.limits.q_max).tolist()
+        result = self._otg.update(inp, self._output)
+        if result not in (self._ruckig.Result.Working, self._ruckig.Result.Finished):
+            raise RuntimeError(f"Ruckig failed: {result}")
+        self._acceleration = np.array(self._output.new_acceleration)
+        return (np.array(self._output.new_velocity) - dq) / self.dt
+
+
+_BUILDERS: dict[str, Callable[..., JerkMethod]] = {
+    "viability": Algorithm3,
+    "viability_jerk_clip": lambda *a, **k: Algorithm3(*a, **k, jerk_clip=True),
+    "rate_limiter": RateLimiter,
+    "klimits": KLimits,
+    "ruckig": Ruckig,
+    "jerk_viability": JerkViability,
+}
+_NAME = re.compile(r"(?P<base>[a-z_]+?)(?:_x(?P<multiple>[0-9]+))?(?P<clip>_jerk_clip)?")
+
+
+def jerk_method(name: str, limits: JointLimits, dt: float) -> JerkMethod:
+    """The method ``name`` (one of :data:`METHODS`, or another ``_x<k>`` multiple of the
+    Algorithm 3 and exact methods) for ``limits`` (with ``dddq_max``) and control step ``dt``.
+
+    Raises:
+        ValueError: unknown name, or limits without a finite jerk limit.
+    """
+    match = _NAME.fullmatch(name) if isinstance(name, str) else None
+    key = match and match["base"] + (match["clip"] or "")
+    if match is None or key not in _BUILDERS:
+        raise ValueError(f"unknown jerk method {name!r}: expected one of {METHODS}")
+    multiple = int(match["multiple"] or 1)
+    if multiple < 1 or (multiple > 1 and key not in _MULTIPLE_OK):
+        raise ValueError(
+            f"method {name!r}: a time-step multiple must be >= 1 and applies only to {_MULTIPLE_OK}"
+        )
+    return _BUILDERS[key](name, limits, dt, multiple)
+
+
+_MULTIPLE_OK = ("viability", "viability_jerk_clip", "jerk_viability")

@@ -1,0 +1,165 @@
+"""What a jerk-limited run measured, per joint: violations, impact, tracking, step time.
+
+The model is the simulator's (:mod:`controllers.simulation`): the acceleration ``a_k`` held
+over step ``k``, the position in continuous time (each step's parabola), the velocity at the
+step ends. The jerk is the finite difference the robot's interface checks,
+``|a_k - a_{k-1}| / dt`` with ``a_{-1}`` the acceleration held before the run. Violations are
+in the units of the limit (rad, rad/s, rad/s^2, rad/s^3) and exactly ``0.0`` where none.
+
+Over several runs (:func:`jerk_metrics` of a list) the per-step values are pooled: worst
+violations and impact speeds over all runs, counts summed, tracking error and step times over
+all steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from core import JointLimits
+
+from ..simulation import (
+    Trajectory,
+    acceleration_violation,
+    impact_velocity,
+    position_violation,
+    velocity_violation,
+)
+from .window import jerk_limit
+
+#: A joint-step counts as over the jerk limit when it exceeds it by more than this [rad/s^3]
+#: (the scale of the rounding of ``(a_k - a_{k-1}) / dt`` at 1 kHz is 1e-12).
+JERK_COUNT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class JerkRun:
+    """One simulated run: the trajectory, the acceleration held before it and the reference
+    positions of each step, ``(N, n)``."""
+
+    trajectory: Trajectory
+    ddq0: np.ndarray
+    references: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointMetrics:
+    """Per-joint values (lists of ``n``), as in :class:`JerkMetrics`; ``impact_velocity`` is
+    ``None`` for a joint that never reached a position limit."""
+
+    position_violation: list[float]
+    velocity_violation: list[float]
+    acceleration_violation: list[float]
+    jerk_violation: list[float]
+    steps_over_jerk_limit: list[int]
+    impact_velocity: list[float | None]
+    tracking_error_rms: list[float]
+
+
+@dataclass(frozen=True)
+class JerkMetrics:
+    """What one method's runs measured (module docstring).
+
+    Attributes:
+        max_position_violation: Worst excursion beyond ``[q_min, q_max]``, continuous time [rad].
+        max_velocity_violation: Worst ``|dq| - dq_max`` [rad/s].
+        max_acceleration_violation: Worst excursion of a command beyond its limits [rad/s^2].
+        max_jerk_violation: Worst ``|a_k - a_{k-1}| / dt - dddq_max`` [rad/s^3].
+        steps_over_jerk_limit: Joint-steps over the jerk limit by more than
+            :data:`JERK_COUNT_TOLERANCE`.
+        max_impact_velocity: Fastest speed at which a joint first reached a position limit
+            [rad/s] (``None``: no joint reached one).
+        tracking_error_rms: RMS over joints and samples of ``q - clip(q_ref)``, the reference
+            clipped into the position limits [rad].
+        repaired_bounds: Joint-steps where the method's interval was empty and a rule fired.
+        solver_failures: Steps where QP (31) failed and the safe action was used.
+        step_time_median_ms: Median wall time of a control step [ms].
+        step_time_p90_ms: Its 90th percentile [ms].
+        per_joint: The same per joint.
+    """
+
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    max_jerk_violation: float
+    steps_over_jerk_limit: int
+    max_impact_velocity: float | None
+    tracking_error_rms: float
+    repaired_bounds: int
+    solver_failures: int
+    step_time_median_ms: float
+    step_time_p90_ms: float
+    per_joint: JointMetrics
+
+
+def jerk_violation(ddq, ddq0, dt: float, limits: JointLimits) -> np.ndarray:
+    """``max(|a_k - a_{k-1}| / dt - dddq_max, 0)`` per step and joint, ``(N, n)``."""
+    commands = np.vstack([np.asarray(ddq0, dtype=float)[None], np.asarray(ddq, dtype=float)])
+    return np.maximum(np.abs(np.diff(commands, axis=0)) / dt - jerk_limit(limits), 0.0)
+
+
+def joint_impact_velocity(trajectory: Trajectory, limits: JointLimits, j: int) -> float | None:
+    """Joint ``j``'s speed when it first reached either position limit (the faster of its
+    arrivals at ``q_max`` and, mirrored, at ``q_min``), ``None`` if it reached neither."""
+    q, dq, ddq = trajectory.q[:-1, j], trajectory.dq[:-1, j], trajectory.ddq[:, j]
+    upper = impact_velocity(q, dq, ddq, trajectory.dt, float(limits.q_max[j]))
+    lower = impact_velocity(-q, -dq, -ddq, trajectory.dt, -float(limits.q_min[j]))
+    speeds = [s for s in (upper, lower) if s is not None]
+    return max(speeds) if speeds else None
+
+
+def _worst(values: Sequence[float | None]) -> float | None:
+    present = [v for v in values if v is not None]
+    return max(present) if present else None
+
+
+def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
+    """The metrics of one method over ``runs`` (pooled, module docstring)."""
+    if not runs:
+        raise ValueError("jerk_metrics needs at least one run")
+    per_step: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "vel", "acc", "jerk", "err")}
+    impacts, repaired, failures, times = [], 0, 0, []
+    for run in runs:
+        t = run.trajectory
+        start, ddq = t.q[:-1], t.ddq
+        per_step["pos"].append(position_violation(start, t.dq[:-1], ddq, t.dt, limits))
+        per_step["vel"].append(velocity_violation(t.dq[:-1], ddq, t.dt, limits))
+        per_step["acc"].append(acceleration_violation(ddq, limits))
+        per_step["jerk"].append(jerk_violation(ddq, run.ddq0, t.dt, limits))
+        target = np.clip(run.references, limits.q_min, limits.q_max)
+        per_step["err"].append(t.q[1:] - target)
+        impacts.append([joint_impact_velocity(t, limits, j) for j in range(limits.n_joints)])
+        repaired += int(np.count_nonzero(t.repaired))
+        failures += int(np.count_nonzero(t.solver_failed))
+        times.append(t.step_time)
+    pos, vel, acc, jerk, err = (
+        np.vstack(per_step[k]) for k in ("pos", "vel", "acc", "jerk", "err")
+    )
+    over = np.count_nonzero(jerk > JERK_COUNT_TOLERANCE, axis=0)
+    joint_impacts = [_worst([run[j] for run in impacts]) for j in range(limits.n_joints)]
+    step_time = np.concatenate(times)
+    per_joint = JointMetrics(
+        position_violation=pos.max(axis=0).tolist(),
+        velocity_violation=vel.max(axis=0).tolist(),
+        acceleration_violation=acc.max(axis=0).tolist(),
+        jerk_violation=jerk.max(axis=0).tolist(),
+        steps_over_jerk_limit=over.tolist(),
+        impact_velocity=joint_impacts,
+        tracking_error_rms=np.sqrt(np.mean(err * err, axis=0)).tolist(),
+    )
+    return JerkMetrics(
+        max_position_violation=float(pos.max()),
+        max_velocity_violation=float(vel.max()),
+        max_acceleration_violation=float(acc.max()),
+        max_jerk_violation=float(jerk.max()),
+        steps_over_jerk_limit=int(over.sum()),
+        max_impact_velocity=_worst(joint_impacts),
+        tracking_error_rms=float(np.sqrt(np.mean(err * err))),
+        repaired_bounds=repaired,
+        solver_failures=failures,
+        step_time_median_ms=1e3 * float(np.median(step_time)),
+        step_time_p90_ms=1e3 * float(np.percentile(step_time, 90)),
+        per_joint=per_joint,
+    )

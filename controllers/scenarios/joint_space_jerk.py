@@ -1,0 +1,298 @@
+"""Joint-space control of a jerk-limited Panda at 1 kHz, and Fig. 4 with a jerk limit.
+
+The controller of Section V-A (PD (32) through QP (31)) on the 7 joints of Franka's Panda
+(example-robot-data's model, Franka's published limits including the jerk limits
+``dddq_max``, dt = 1 ms, the interface's period), with each method of
+:mod:`controllers.jerk.methods`. The acceleration is held over each step and the robot's
+interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from rest with zero
+acceleration (a jerk-viable start):
+
+* ``limits``: as in Fig. 4, every joint starts :data:`START_MARGIN` inside one limit (upper
+  for even joints, lower for odd ones, from ``panda_joint1``) and its reference is
+  :data:`REFERENCE_OFFSET` beyond it, for :data:`DURATION`;
+* ``random_<seed>``: the start uniform in the middle 80 % of each range and a new reference
+  every :data:`TARGET_PERIOD`, uniform in the range widened by :data:`REFERENCE_OFFSET` on
+  both sides (so references past the limits are common), for :data:`RANDOM_DURATION`, one
+  run per seed of :data:`SEEDS`.
+
+Gains are the paper's (kp = 1000, kd = 2 sqrt(kp)). Per method the metrics of
+:mod:`controllers.jerk.metrics` over all runs and per run, and the share of the exact
+interval it admits (:mod:`controllers.jerk.admitted`, over :data:`ADMITTED_STATES` states).
+
+``fig4_jerk``: the Fig. 4 scenario (:mod:`controllers.scenarios.joint_space`) with a jerk
+limit :data:`FIG4_JERK_MAX` on every joint, Algorithm 3 against the exact jerk-limited
+bounds, counting the acceleration jumps of Fig. 4c (changes of more than half the range in one
+step).
+
+``quick``: shorter runs (:data:`QUICK_DURATION`), one random seed, fewer sampled states; the
+code path is the same.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from core import JointLimits
+
+from ..franka_limits import CONTROL_PERIOD
+from ..jerk.admitted import AdmittedShare, SampledStates, admitted_share, sample_states
+from ..jerk.controller import JerkJointSpaceController
+from ..jerk.methods import METHODS, jerk_method
+from ..jerk.metrics import JerkMetrics, JerkRun, jerk_metrics
+from ..jerk.window import jerk_limit, with_jerk_limit
+from ..panda import ARM_JOINTS, panda_arm, panda_limits
+from ..simulation import simulate
+from . import joint_space
+from .outputs import ScenarioOutput, format_number
+
+DT = CONTROL_PERIOD
+KP = 1000.0
+KD = 2.0 * math.sqrt(KP)
+START_MARGIN = 0.2
+REFERENCE_OFFSET = 0.5
+TARGET_PERIOD = 0.3
+DURATION = 1.0
+RANDOM_DURATION = 1.5
+QUICK_DURATION = 0.4
+SEEDS = (0, 1)
+QUICK_SEEDS = (0,)
+ADMITTED_STATES = 2000
+QUICK_ADMITTED_STATES = 200
+ADMITTED_SEED = 0
+#: The jerk limit of the Fig. 4 rerun [rad/s^3]: the acceleration moves at most 5 rad/s^2 per
+#: 10 ms step, so a jump across half its range (12 rad/s^2) is impossible.
+FIG4_JERK_MAX = 500.0
+FIG4_METHODS = ("viability", "jerk_viability")
+#: The trajectories stored for the report: these runs, every method.
+STORED_RUNS = ("limits",)
+STORED_FIELDS = ("t", "q", "dq", "ddq", "lb", "ub")
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """Where one run starts and what it tracks: ``q0``, ``dq0``, ``ddq0`` ``(n,)`` and the
+    reference of each step ``(N, n)``."""
+
+    name: str
+    q0: np.ndarray
+    dq0: np.ndarray
+    ddq0: np.ndarray
+    references: np.ndarray
+
+
+def limits_run(limits, n_steps: int) -> RunSetup:
+    """The ``limits`` run (module docstring)."""
+    upper = np.arange(limits.n_joints) % 2 == 0
+    q0 = np.where(upper, limits.q_max - START_MARGIN, limits.q_min + START_MARGIN)
+    q_ref = np.where(upper, limits.q_max + REFERENCE_OFFSET, limits.q_min - REFERENCE_OFFSET)
+    zero = np.zeros(limits.n_joints)
+    return RunSetup("limits", q0, zero, zero, np.tile(q_ref, (n_steps, 1)))
+
+
+def random_run(limits, n_steps: int, dt: float, seed: int) -> RunSetup:
+    """The ``random_<seed>`` run (module docstring)."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    middle, half = 0.5 * (limits.q_min + limits.q_max), 0.5 * (limits.q_max - limits.q_min)
+    q0 = rng.uniform(middle - 0.8 * half, middle + 0.8 * half)
+    per_target = max(round(TARGET_PERIOD / dt), 1)
+    targets = rng.uniform(
+        limits.q_min - REFERENCE_OFFSET,
+        limits.q_max + REFERENCE_OFFSET,
+        (-(-n_steps // per_target), limits.n_joints),
+    )
+    zero = np.zeros(limits.n_joints)
+    return RunSetup(f"random_{seed}", q0, zero, zero, np.repeat(targets, per_target, 0)[:n_steps])
+
+
+@dataclass(frozen=True)
+class MethodResult:
+    """One method: the time step of its bounds, its metrics over all runs and per run, and
+    its interval against the exact one (``None``: it has no interval)."""
+
+    bounds_dt: float
+    metrics: JerkMetrics
+    runs: dict[str, JerkMetrics]
+    admitted: AdmittedShare | None
+
+    def as_json(self) -> dict:
+        """The ``methods`` entry: the pooled metrics at the top level, then the rest."""
+        admitted = self.admitted
+        return {
+            **asdict(self.metrics),
+            "bounds_dt": self.bounds_dt,
+            "admitted_share": None if admitted is None else admitted.admitted_share,
+            "unsafe_share": None if admitted is None else admitted.unsafe_share,
+            "admitted": None if admitted is None else asdict(admitted),
+            "runs": {name: asdict(metrics) for name, metrics in self.runs.items()},
+        }
+
+
+@dataclass(frozen=True)
+class JerkScenario:
+    """The Panda scenario: limits (with ``dddq_max``), time step, gains, runs, methods."""
+
+    limits: JointLimits
+    dt: float
+    kp: float
+    kd: float
+    runs: tuple[RunSetup, ...]
+    methods: tuple[str, ...] = METHODS
+
+    def simulate(self, method: str, setup: RunSetup) -> JerkRun:
+        """One run of the controller with ``method``'s bounds."""
+        controller = JerkJointSpaceController(
+            jerk_method(method, self.limits, self.dt),
+            setup.references,
+            self.kp,
+            self.kd,
+            setup.ddq0,
+        )
+        n_steps = setup.references.shape[0]
+        trajectory = simulate(controller, setup.q0, setup.dq0, self.dt, n_steps)
+        return JerkRun(trajectory, setup.ddq0, setup.references)
+
+    def evaluate(self, method: str, states: SampledStates, arrays: dict) -> MethodResult:
+        """Every run of ``method``, its metrics and its admitted share; the trajectories of
+        :data:`STORED_RUNS` go into ``arrays`` as ``f"{run}/{method}/{field}"``."""
+        runs = {setup.name: self.simulate(method, setup) for setup in self.runs}
+        for name in STORED_RUNS:
+            fields = runs[name].trajectory.arrays()
+            arrays.update({f"{name}/{method}/{f}": fields[f] for f in STORED_FIELDS})
+        probe = jerk_method(method, self.limits, self.dt)
+        return MethodResult(
+            bounds_dt=probe.bounds_dt,
+            metrics=jerk_metrics(list(runs.values()), self.limits),
+            runs={name: jerk_metrics([run], self.limits) for name, run in runs.items()},
+            admitted=admitted_share(probe, states),
+        )
+
+    def parameters(self) -> dict:
+        """JSON-ready description of the configuration."""
+        return {
+            "robot": "panda (example-robot-data), Franka's published limits",
+            "joint_names": list(ARM_JOINTS),
+            "dt": self.dt,
+            "kp": self.kp,
+            "kd": self.kd,
+            "limits": _limits_json(self.limits),
+            "runs": {
+                s.name: {"n_steps": int(s.references.shape[0]), "q0": s.q0.tolist()}
+                for s in self.runs
+            },
+            "methods": list(self.methods),
+        }
+
+
+def _limits_json(limits: JointLimits) -> dict[str, list[float]]:
+    return {**limits.as_dict(), "dddq_max": jerk_limit(limits).tolist()}
+
+
+def panda_scenario(quick: bool = False) -> JerkScenario:
+    """The Panda scenario of the module docstring."""
+    limits = panda_limits(panda_arm())
+    n_limits = round((QUICK_DURATION if quick else DURATION) / DT)
+    n_random = round((QUICK_DURATION if quick else RANDOM_DURATION) / DT)
+    seeds = QUICK_SEEDS if quick else SEEDS
+    runs = (limits_run(limits, n_limits), *(random_run(limits, n_random, DT, s) for s in seeds))
+    return JerkScenario(limits, DT, KP, KD, runs)
+
+
+def fig4_jerk(quick: bool, arrays: dict) -> dict:
+    """Fig. 4 with :data:`FIG4_JERK_MAX`: per method its metrics and acceleration jumps; the
+    trajectories go into ``arrays`` as ``f"fig4_jerk/{method}/{field}"``."""
+    base = joint_space.fig4_scenario(quick)
+    limits = with_jerk_limit(base.limits, FIG4_JERK_MAX)
+    scenario = JerkScenario(
+        limits,
+        base.dt,
+        base.kp,
+        base.kd,
+        (
+            RunSetup(
+                "fig4_jerk",
+                base.q0,
+                base.dq0,
+                np.zeros(limits.n_joints),
+                np.tile(base.q_ref, (base.n_steps, 1)),
+            ),
+        ),
+        FIG4_METHODS,
+    )
+    half_range = 0.5 * (limits.ddq_max - limits.ddq_min)
+    methods = {}
+    for method in FIG4_METHODS:
+        run = scenario.simulate(method, scenario.runs[0])
+        fields = run.trajectory.arrays()
+        arrays.update({f"fig4_jerk/{method}/{f}": fields[f] for f in STORED_FIELDS})
+        commands = np.vstack([run.ddq0[None], run.trajectory.ddq])
+        methods[method] = {
+            **asdict(jerk_metrics([run], limits)),
+            "acceleration_jumps": int(
+                np.count_nonzero(np.abs(np.diff(commands, axis=0)) > half_range)
+            ),
+        }
+    return {
+        "dddq_max": FIG4_JERK_MAX,
+        "dt": base.dt,
+        "limits": _limits_json(limits),
+        "methods": methods,
+    }
+
+
+def run(quick: bool = False) -> ScenarioOutput:
+    """Run every method of the Panda scenario and the Fig. 4 rerun.
+
+    A method that raises is recorded with its error (and ``ok`` becomes false); the others
+    still run.
+    """
+    scenario = panda_scenario(quick)
+    count = QUICK_ADMITTED_STATES if quick else ADMITTED_STATES
+    states = sample_states(scenario.limits, scenario.dt, count, ADMITTED_SEED)
+    methods: dict[str, dict] = {}
+    arrays: dict[str, np.ndarray] = {}
+    for method in scenario.methods:
+        try:
+            methods[method] = scenario.evaluate(method, states, arrays).as_json()
+        except Exception as error:  # recorded in the summary, not hidden: ok becomes false
+            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+    fig4 = fig4_jerk(quick, arrays)
+    summary = {
+        "ok": all("error" not in entry for entry in methods.values()),
+        "scenario": "joint-space acceleration control of a jerk-limited Panda at 1 kHz",
+        "quick": quick,
+        "methods": methods,
+        "parameters": {**scenario.parameters(), "admitted_states": count},
+        "fig4_jerk": fig4,
+    }
+    return ScenarioOutput(summary, arrays)
+
+
+def format_summary(summary: dict) -> str:
+    """A compact table: one row per method, then the Fig. 4 rerun."""
+    header = (
+        f"{'method':<24}{'pos viol':>10}{'vel viol':>10}{'acc viol':>10}{'jerk viol':>11}"
+        f"{'jerk steps':>11}{'impact':>10}{'track':>8}{'admitted':>9}{'unsafe':>8}{'ms':>7}"
+    )
+    lines = [f"Jerk-limited Panda, joint space ({'quick' if summary['quick'] else 'full'})", header]
+    for name, m in summary["methods"].items():
+        if "error" in m:
+            lines.append(f"{name:<24}ERROR {m['error']}")
+            continue
+        lines.append(
+            f"{name:<24}{m['max_position_violation']:>10.3g}{m['max_velocity_violation']:>10.3g}"
+            f"{m['max_acceleration_violation']:>10.3g}{m['max_jerk_violation']:>11.4g}"
+            f"{m['steps_over_jerk_limit']:>11d}{format_number(m['max_impact_velocity'], '.3g'):>10}"
+            f"{m['tracking_error_rms']:>8.3f}{format_number(m['admitted_share'], '.3f'):>9}"
+            f"{format_number(m['unsafe_share'], '.3f'):>8}{m['step_time_median_ms']:>7.3f}"
+        )
+    fig4 = summary["fig4_jerk"]
+    lines.append(f"Fig. 4 with dddq_max = {fig4['dddq_max']:g} rad/s^3 (dt {fig4['dt']:g} s)")
+    for name, m in fig4["methods"].items():
+        lines.append(
+            f"{name:<24}pos viol {m['max_position_violation']:.3g}, jerk viol "
+            f"{m['max_jerk_violation']:.4g}, acceleration jumps {m['acceleration_jumps']}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,85 @@
+"""Tests of controllers.jerk.methods and .admitted: every interval against the jerk window
+and the exact interval of the core."""
+
+import numpy as np
+import pytest
+
+import core
+from controllers.jerk.admitted import admitted_share, sample_states
+from controllers.jerk.methods import METHODS, IntervalMethod, jerk_method
+from controllers.jerk.window import clip_to_window, jerk_window
+from controllers.panda import panda_limits
+
+LIMITS = panda_limits()
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def states():
+    return sample_states(LIMITS, DT, 300, seed=11)
+
+
+def test_clip_to_window_intersects_or_takes_the_nearest_end():
+    lb, ub, disjoint = clip_to_window([-1.0, -5.0, 3.0], [1.0, -4.0, 4.0], -2.0, 2.0)
+    np.testing.assert_array_equal(lb, [-1.0, -2.0, 2.0])
+    np.testing.assert_array_equal(ub, [1.0, -2.0, 2.0])
+    np.testing.assert_array_equal(disjoint, [False, True, True])
+
+
+@pytest.mark.parametrize("name", [m for m in METHODS if m not in ("viability", "ruckig")])
+def test_jerk_aware_intervals_lie_in_the_jerk_window(name, states):
+    lb, ub, _ = jerk_method(name, LIMITS, DT).interval(states.q, states.dq, states.ddq_prev)
+    low, high = jerk_window(states.ddq_prev, LIMITS, DT)
+    if name in ("rate_limiter", "klimits"):
+        # Not guaranteed: measured (klimits gives up the jerk window near a position limit).
+        return
+    assert np.all(lb <= ub)
+    assert np.all(lb >= low) and np.all(ub <= high)
+
+
+def test_algorithm_3_ignoring_jerk_admits_jumps_beyond_the_window(states):
+    lb, ub, _ = jerk_method("viability", LIMITS, DT).interval(states.q, states.dq, states.ddq_prev)
+    low, high = jerk_window(states.ddq_prev, LIMITS, DT)
+    assert np.mean((lb < low) | (ub > high)) > 0.5
+
+
+def test_the_exact_method_is_the_core_interval(states):
+    method = jerk_method("jerk_viability", LIMITS, DT)
+    lb, ub, repaired = method.interval(states.q, states.dq, states.ddq_prev)
+    ref_lb, ref_ub = core.jerk_acc_bounds(states.q, states.dq, states.ddq_prev, LIMITS, DT)
+    np.testing.assert_array_equal(lb, ref_lb)
+    np.testing.assert_array_equal(ub, ref_ub)
+    viable = core.is_jerk_viable(states.q, states.dq, states.ddq_prev, LIMITS, DT)
+    assert not np.any(repaired & viable)
+
+
+def test_shares_the_exact_method_admits_all_and_algorithm_3_risks(states):
+    exact = admitted_share(jerk_method("jerk_viability", LIMITS, DT), states)
+    assert exact.states == int(states.kept.sum()) > 100
+    assert exact.admitted_share == pytest.approx(1.0) and exact.unsafe_share == 0.0
+    ignoring = admitted_share(jerk_method("viability", LIMITS, DT), states)
+    assert ignoring.unsafe_share > 0.5  # its jumps leave the jerk window
+    clipped = admitted_share(jerk_method("viability_jerk_clip", LIMITS, DT), states)
+    assert 0.0 < clipped.admitted_share <= 1.0 + 1e-12
+    assert admitted_share(jerk_method("ruckig", LIMITS, DT), states) is None
+
+
+def test_every_method_of_the_comparison_is_built_with_its_time_step():
+    for name in METHODS:
+        method = jerk_method(name, LIMITS, DT)
+        assert method.name == name
+        expected = 5 * DT if "_x5" in name else 2 * DT if "_x2" in name else DT
+        assert method.bounds_dt == pytest.approx(expected)
+        assert isinstance(method, IntervalMethod) == (name not in ("rate_limiter", "ruckig"))
+
+
+@pytest.mark.parametrize("name", ["nope", "ruckig_x2", "viability_x0_jerk_clip", 3])
+def test_unknown_names_are_refused(name):
+    with pytest.raises(ValueError):
+        jerk_method(name, LIMITS, DT)
+
+
+def test_limits_without_a_jerk_limit_are_refused():
+    no_jerk = core.JointLimits(LIMITS.q_min, LIMITS.q_max, LIMITS.dq_max, LIMITS.ddq_max)
+    with pytest.raises(ValueError, match="no finite jerk limit"):
+        jerk_method("jerk_viability", no_jerk, DT)

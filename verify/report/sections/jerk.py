@@ -1,0 +1,166 @@
+"""The jerk-limited Panda at 1 kHz, and Fig. 4 with a jerk limit: figures and tables."""
+
+from __future__ import annotations
+
+from verify.artifacts import registry
+from verify.formatting import ABSENT, num, percent
+
+from .. import jerk_figures
+from ..document import Section, Table
+from ..inputs import missing
+from .context import Context
+from .methods import method_table
+
+COLUMNS = (
+    ("bounds dt [s]", "bounds_dt"),
+    ("max position violation [rad]", "max_position_violation"),
+    ("max velocity violation [rad/s]", "max_velocity_violation"),
+    ("max acceleration violation [rad/s^2]", "max_acceleration_violation"),
+    ("max jerk violation [rad/s^3]", "max_jerk_violation"),
+    ("joint-steps over the jerk limit", "steps_over_jerk_limit"),
+    ("max impact velocity [rad/s]", "max_impact_velocity"),
+    ("tracking error RMS [rad]", "tracking_error_rms"),
+    ("step time median [ms]", "step_time_median_ms"),
+)
+FIG4_COLUMNS = (
+    ("max position violation [rad]", "max_position_violation"),
+    ("max jerk violation [rad/s^3]", "max_jerk_violation"),
+    ("joint-steps over the jerk limit", "steps_over_jerk_limit"),
+    ("acceleration jumps", "acceleration_jumps"),
+)
+#: The methods drawn (all of them clutter the plots).
+DRAWN = (
+    "viability",
+    "viability_jerk_clip",
+    "viability_x2_jerk_clip",
+    "rate_limiter",
+    "klimits",
+    "ruckig",
+    "jerk_viability",
+)
+CLIPPED = "viability_jerk_clip"
+
+
+def _shown_joint(methods: dict) -> int:
+    """The joint where Algorithm 3 clipped to the jerk window overshoots most (0 if none)."""
+    per_joint = methods.get(CLIPPED, {}).get("per_joint", {}).get("position_violation")
+    return int(max(range(len(per_joint)), key=per_joint.__getitem__)) if per_joint else 0
+
+
+def _share_table(methods: dict) -> Table:
+    rows = [
+        [name, percent(entry.get("admitted_share")), percent(entry.get("unsafe_share"), 2)]
+        for name, entry in methods.items()
+        if "error" not in entry
+    ]
+    return Table(
+        ["method", "share of the exact interval admitted", "states admitting unsafe commands"],
+        rows,
+        "Each method's interval against the exact jerk-limited one, over jerk-viable states "
+        "drawn uniformly in the limit box (per joint; position, velocity and previous "
+        f"acceleration); {ABSENT}: the method computes a trajectory, not an interval.",
+    )
+
+
+def _per_joint_table(methods: dict, names: list[str]) -> Table:
+    rows = []
+    for name, entry in methods.items():
+        values = entry.get("per_joint", {}).get("position_violation")
+        if values is not None:
+            rows.append([name, *(num(v) for v in values)])
+    return Table(
+        ["method", *names], rows, "Worst position violation per joint [rad], continuous time."
+    )
+
+
+def section(ctx: Context) -> Section:
+    section = Section("Jerk limits: a Panda at 1 kHz")
+    jerk = ctx.inputs.joint_space_jerk
+    if jerk is None:
+        return section.add(missing("this section", registry.JOINT_SPACE_JERK, ctx.inputs))
+    params = jerk.parameters
+    limits = params.get("limits", {})
+    names = params.get("joint_names") or []
+    runs = params.get("runs", {})
+    section.add(
+        "The joint-space controller (31)-(32) on Franka's Panda (example-robot-data model, "
+        f"Franka's published limits with the jerk limits), dt = {num(params.get('dt'))} s, kp = "
+        f"{num(params.get('kp'))}, kd = {num(params.get('kd'))}"
+        + (" (quick run)" if jerk.quick else "")
+        + ". The acceleration is held over each step and the interface checks "
+        "|a_k - a_{k-1}| <= dddq_max dt. Runs: "
+        + ", ".join(f"{name} ({num(r.get('n_steps'))} steps)" for name, r in runs.items())
+        + "; `limits` drives every joint toward a reference 0.5 rad past a limit, the random "
+        "runs switch between seeded references that are often past the limits. Metrics are "
+        "the worst over all runs; violations are in the limit's units and 0 when none."
+    )
+    traj = ctx.inputs.trajectories(registry.JOINT_SPACE_JERK_TRAJECTORIES)
+    joint = _shown_joint(jerk.methods)
+    joint_name = names[joint] if joint < len(names) else f"joint {joint}"
+    if traj is None:
+        section.add(missing("the figures", registry.JOINT_SPACE_JERK_TRAJECTORIES, ctx.inputs))
+    else:
+        title = f"{joint_name}, reference past its limit"
+        name = "jerk_trajectories.png"
+        absent = jerk_figures.trajectories_figure(
+            traj, "limits", DRAWN, limits, joint, title, ctx.fig_dir / name, zoom=True
+        )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "The `limits` run",
+                f"The `limits` run, {joint_name} (where the clipped Algorithm 3 overshoots "
+                "most): position in continuous time as the distance beyond the limit it "
+                "approaches [mrad] (lines leaving the axis go farther), velocity, acceleration "
+                "and jerk, limits dashed.",
+            )
+        )
+        name = "jerk_phase.png"
+        absent = jerk_figures.phase_figure(
+            traj, "limits", DRAWN, limits, joint, title, ctx.fig_dir / name
+        )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "The `limits` run",
+                f"Phase portraits of {joint_name} in the `limits` run: (distance beyond the "
+                "limit [mrad], dq), the position in continuous time, and (dq, ddq), where a "
+                "jump of the acceleration is a vertical stroke.",
+            )
+        )
+    section.add(
+        method_table(jerk.methods, COLUMNS, "Per method, worst over every run and joint."),
+        _share_table(jerk.methods),
+        _per_joint_table(jerk.methods, names),
+    )
+    fig4 = jerk.fig4_jerk
+    if fig4 is None:
+        return section
+    section.add(
+        f"Fig. 4 again (Baxter, dt = {num(fig4.dt)} s) with a jerk limit of "
+        f"{num(fig4.dddq_max)} rad/s^3 on every joint: Algorithm 3, which ignores it, against "
+        "the exact jerk-limited bounds. An acceleration jump is a change of more than half the "
+        "acceleration range in one step."
+    )
+    if traj is not None:
+        name = "fig4_jerk.png"
+        absent = jerk_figures.trajectories_figure(
+            traj,
+            "fig4_jerk",
+            tuple(fig4.methods),
+            fig4.limits,
+            0,
+            "Fig. 4 first joint with a jerk limit",
+            ctx.fig_dir / name,
+        )
+        section.add(
+            *ctx.trajectory_figure(
+                name,
+                absent,
+                "Fig. 4 with a jerk limit",
+                "Fig. 4 with a jerk limit: q, dq, ddq and jerk of the first joint.",
+            )
+        )
+    return section.add(method_table(fig4.methods, FIG4_COLUMNS, "Fig. 4 with a jerk limit."))
