@@ -95,9 +95,10 @@ def _fig4_jumps_vanish(e: Evidence) -> Judgement:
         + f"; {EXACT} position violation "
         f"{num(fig4.methods.get(EXACT, {}).get('max_position_violation'))} rad"
     )
-    if jumps.get(EXACT) is None or jumps.get(IGNORING) is None:
+    exact, ignoring = jumps.get(EXACT), jumps.get(IGNORING)
+    if exact is None or ignoring is None:
         return text, None
-    return text, jumps[EXACT] == 0 and jumps[IGNORING] > 0
+    return text, exact == 0 and ignoring > 0
 
 
 CLAIMS: tuple[Claim, ...] = (

@@ -40,7 +40,9 @@ class JerkJointSpaceController:
         self.ddq_prev = np.array(ddq0, dtype=float)
         if self.ddq_prev.shape != (n,):
             raise ValueError(f"ddq0 must have shape ({n},), got {self.ddq_prev.shape}")
-        self.qp = JointSpaceQP(n) if isinstance(method, IntervalMethod) else None
+        self._bounded = method if isinstance(method, IntervalMethod) else None
+        self._direct = method if isinstance(method, DirectMethod) else None
+        self.qp = None if self._bounded is None else JointSpaceQP(n)
         self.step_index = 0
 
     def __call__(self, q, dq) -> ControlStep:
@@ -48,14 +50,14 @@ class JerkJointSpaceController:
         q_ref = self.references[min(self.step_index, len(self.references) - 1)]
         start = time.perf_counter()
         desired = desired_acceleration(q, dq, q_ref, self.kp, self.kd)
-        if self.qp is not None:
-            lb, ub, repaired = self.method.interval(q, dq, self.ddq_prev)
+        if self._bounded is not None and self.qp is not None:
+            lb, ub, repaired = self._bounded.interval(q, dq, self.ddq_prev)
             solution = self.qp.solve(desired, lb, ub)
             seconds = time.perf_counter() - start
             ddq, status, failed = solution.ddq, solution.status, solution.solver_failed
         else:
-            assert isinstance(self.method, DirectMethod)
-            ddq = self.method.command(q, dq, self.ddq_prev, q_ref, desired)
+            assert self._direct is not None
+            ddq = self._direct.command(q, dq, self.ddq_prev, q_ref, desired)
             seconds = time.perf_counter() - start
             lb, ub, repaired = self._unchanged(q, dq)
             status, failed = "direct", False

@@ -35,6 +35,7 @@ import re
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -232,7 +233,7 @@ class Ruckig(DirectMethod):
 
 _BUILDERS: dict[str, Callable[..., JerkMethod]] = {
     "viability": Algorithm3,
-    "viability_jerk_clip": lambda *a, **k: Algorithm3(*a, **k, jerk_clip=True),
+    "viability_jerk_clip": partial(Algorithm3, jerk_clip=True),
     "rate_limiter": RateLimiter,
     "klimits": KLimits,
     "ruckig": Ruckig,

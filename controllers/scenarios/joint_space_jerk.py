@@ -4,16 +4,17 @@ The controller of Section V-A (PD (32) through QP (31)) on the 7 joints of Frank
 (example-robot-data's model, Franka's published limits including the jerk limits
 ``dddq_max``, dt = 1 ms, the interface's period), with each method of
 :mod:`controllers.jerk.methods`. The acceleration is held over each step and the robot's
-interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from rest with zero
-acceleration (a jerk-viable start):
+interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viable state:
 
-* ``limits``: as in Fig. 4, every joint starts :data:`START_MARGIN` inside one limit (upper
+* ``limits``: as in Fig. 4, every joint starts at rest with zero acceleration
+  :data:`START_MARGIN` inside one limit (upper
   for even joints, lower for odd ones, from ``panda_joint1``) and its reference is
   :data:`REFERENCE_OFFSET` beyond it, for :data:`DURATION`;
-* ``random_<seed>``: the start uniform in the middle 80 % of each range and a new reference
-  every :data:`TARGET_PERIOD`, uniform in the range widened by :data:`REFERENCE_OFFSET` on
-  both sides (so references past the limits are common), for :data:`RANDOM_DURATION`, one
-  run per seed of :data:`SEEDS`.
+* ``random_<seed>``: each joint starts :data:`START_DISTANCE` inside a random one of its limits
+  with a random velocity and previous acceleration (redrawn until the state is jerk viable:
+  a viable start that is not at rest), and every :data:`TARGET_PERIOD` gets a new reference,
+  beyond that limit by up to :data:`REFERENCE_OFFSET` with probability :data:`PAST_SHARE`,
+  uniform in its range otherwise; :data:`RANDOM_DURATION`, one run per seed of :data:`SEEDS`.
 
 Gains are the paper's (kp = 1000, kd = 2 sqrt(kp)). Per method the metrics of
 :mod:`controllers.jerk.metrics` over all runs and per run, and the share of the exact
@@ -35,6 +36,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+import core
 from core import JointLimits
 
 from ..franka_limits import CONTROL_PERIOD
@@ -53,10 +55,17 @@ KP = 1000.0
 KD = 2.0 * math.sqrt(KP)
 START_MARGIN = 0.2
 REFERENCE_OFFSET = 0.5
-TARGET_PERIOD = 0.3
+#: Random runs: distance of the start inside its limit [rad], the share of the velocity and
+#: acceleration limits the start's velocity and previous acceleration are drawn in, the
+#: period of the references [s] and the share of references beyond the near limit.
+START_DISTANCE = (0.05, 0.4)
+START_SPEED = 0.8
+START_ACCELERATION = 0.5
+TARGET_PERIOD = 0.25
+PAST_SHARE = 0.5
 DURATION = 1.0
-RANDOM_DURATION = 1.5
-QUICK_DURATION = 0.4
+RANDOM_DURATION = 1.0
+QUICK_DURATION = 0.3
 SEEDS = (0, 1)
 QUICK_SEEDS = (0,)
 ADMITTED_STATES = 2000
@@ -92,19 +101,27 @@ def limits_run(limits, n_steps: int) -> RunSetup:
     return RunSetup("limits", q0, zero, zero, np.tile(q_ref, (n_steps, 1)))
 
 
-def random_run(limits, n_steps: int, dt: float, seed: int) -> RunSetup:
+def random_run(limits: JointLimits, n_steps: int, dt: float, seed: int) -> RunSetup:
     """The ``random_<seed>`` run (module docstring)."""
     rng = np.random.Generator(np.random.PCG64(seed))
-    middle, half = 0.5 * (limits.q_min + limits.q_max), 0.5 * (limits.q_max - limits.q_min)
-    q0 = rng.uniform(middle - 0.8 * half, middle + 0.8 * half)
+    n = limits.n_joints
+    side = rng.choice([-1.0, 1.0], n)
+    near = np.where(side > 0, limits.q_max, limits.q_min)
+    q0, dq0, ddq0 = np.empty(n), np.empty(n), np.empty(n)
+    todo = np.ones(n, dtype=bool)
+    while todo.any():  # draw until every joint's start is jerk viable
+        k = int(todo.sum())
+        q0[todo] = near[todo] - side[todo] * rng.uniform(*START_DISTANCE, k)
+        dq0[todo] = rng.uniform(-1.0, 1.0, k) * START_SPEED * limits.dq_max[todo]
+        ddq0[todo] = rng.uniform(limits.ddq_min[todo], limits.ddq_max[todo]) * START_ACCELERATION
+        todo = ~np.asarray(core.is_jerk_viable(q0, dq0, ddq0, limits, dt))
     per_target = max(round(TARGET_PERIOD / dt), 1)
-    targets = rng.uniform(
-        limits.q_min - REFERENCE_OFFSET,
-        limits.q_max + REFERENCE_OFFSET,
-        (-(-n_steps // per_target), limits.n_joints),
-    )
-    zero = np.zeros(limits.n_joints)
-    return RunSetup(f"random_{seed}", q0, zero, zero, np.repeat(targets, per_target, 0)[:n_steps])
+    shape = (-(-n_steps // per_target), n)
+    past = near + side * rng.uniform(0.0, REFERENCE_OFFSET, shape)
+    inside = rng.uniform(limits.q_min, limits.q_max, shape)
+    targets = np.where(rng.uniform(size=shape) < PAST_SHARE, past, inside)
+    references = np.repeat(targets, per_target, axis=0)[:n_steps]
+    return RunSetup(f"random_{seed}", q0, dq0, ddq0, references)
 
 
 @dataclass(frozen=True)
@@ -214,7 +231,7 @@ def fig4_jerk(quick: bool, arrays: dict) -> dict:
             RunSetup(
                 "fig4_jerk",
                 base.q0,
-                base.dq0,
+                np.asarray(base.dq0, dtype=float),
                 np.zeros(limits.n_joints),
                 np.tile(base.q_ref, (base.n_steps, 1)),
             ),

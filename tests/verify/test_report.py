@@ -93,6 +93,7 @@ def run_stages(out: Path, monkeypatch) -> None:
         ["study", "survival", "--quick"],
         ["simulate", "joint-space", "--quick"],
         ["simulate", "task-space", "--quick"],
+        ["simulate", "joint-space-jerk", "--quick"],
         ["bench", "--quick"],
         ["claims"],
     ):
@@ -149,6 +150,7 @@ def test_every_referenced_image_exists(built):
     assert sorted(md_images) == sorted(parser.images)
     expected = {"fig1", "fig3", "fig4a", "fig4b", "fig4c", "fig4d", "fig5", "conservativeness"}
     expected |= {"robust_kernel", "fig4_errors", "fig5_robust", "robustness_cost"}
+    expected |= {"jerk_trajectories", "jerk_phase", "fig4_jerk"}
     assert expected <= {Path(src).stem for src in parser.images}
     assert {p.name for p in result.figures} == {Path(src).name for src in parser.images}
 
@@ -174,6 +176,11 @@ def test_tables_hold_one_row_per_method_and_parameter_set(built):
     assert [r[0] for r in rows] == list(joint_space["methods"])
     rows = table_after(parser, ["method", "bounds dt [s]", "elbow impact velocity [rad/s]"])
     assert [r[0] for r in rows] == list(task_space["methods"])
+    jerk = json.loads((out / "joint_space_jerk.json").read_text())
+    rows = table_after(parser, ["method", "share of the exact interval admitted"])
+    assert [r[0] for r in rows] == list(jerk["methods"])
+    rows = table_after(parser, ["method", *jerk["parameters"]["joint_names"]])
+    assert [r[0] for r in rows] == list(jerk["methods"])
     rows = table_after(parser, ["parameter set", "q range [rad]"])
     assert [r[0] for r in rows] == [p["name"] for p in certificate["parameter_sets"]]
     assert [r[-1] for r in rows] == [
