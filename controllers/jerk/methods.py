@@ -31,6 +31,7 @@ with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt
 
 from __future__ import annotations
 
+import math
 import re
 from abc import ABC, abstractmethod
 from collections.abc import Callable
@@ -41,7 +42,6 @@ import numpy as np
 
 import core
 from core import JointLimits
-from core.limits import check_time_step
 
 from ..bounds import bounds_provider
 from .rate_limiter import limit_rate, passed_unchanged
@@ -81,7 +81,9 @@ class JerkMethod(ABC):
     multiple: int = 1
 
     def __post_init__(self) -> None:
-        self.dt = check_time_step(self.dt)
+        self.dt = float(self.dt)
+        if not (math.isfinite(self.dt) and self.dt > 0.0):
+            raise ValueError(f"dt must be finite and positive, got {self.dt}")
         jerk_limit(self.limits)
 
     @property

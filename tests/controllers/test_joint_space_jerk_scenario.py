@@ -48,6 +48,22 @@ def test_the_exact_bounds_keep_every_limit_in_every_run(scenario):
         assert max(getattr(m, key) for key in FOUR) <= TOLERANCE, run.name
 
 
+def test_the_exact_bounds_are_repaired_only_within_rounding_of_the_kernel(scenario):
+    # Pushed toward a reference past the limit, the joint rides the kernel's boundary, where
+    # rounding can make the interval empty: every such state is viable 1e-12 rad inside.
+    import core
+
+    setup = scenario.runs[0]
+    t = scenario.simulate("jerk_viability", setup).trajectory
+    previous = np.vstack([setup.ddq0[None], t.ddq[:-1]])
+    q, dq, limits = t.q[:-1], t.dq[:-1], scenario.limits
+    repaired = ~core.is_jerk_viable(q, dq, previous, limits, scenario.dt)
+    assert repaired.any()  # the boundary is reached (the run is adversarial)
+    toward = np.where(setup.references[0] > limits.q_max, 1.0, -1.0)
+    inside = core.is_jerk_viable(q - 1e-12 * toward, dq, previous, limits, scenario.dt)
+    assert inside[repaired].all()
+
+
 def test_clipped_algorithm_3_keeps_the_jerk_but_overshoots_the_position(scenario):
     m = metrics(scenario, "viability_jerk_clip", scenario.runs[0])
     assert m.max_jerk_violation <= TOLERANCE

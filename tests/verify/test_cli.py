@@ -31,7 +31,13 @@ def test_all_runs_every_registered_producer_before_the_report():
     # the artifacts they judge
     assert stages.index("certify") < stages.index("study outside-11")
     assert stages.index("certify") < stages.index("study conservativeness")
-    for judged in ("certify", "simulate joint-space", "simulate task-space", "bench"):
+    for judged in (
+        "certify",
+        "simulate joint-space",
+        "simulate task-space",
+        "simulate joint-space-jerk",
+        "bench",
+    ):
         assert stages.index(judged) < stages.index("claims")
 
 

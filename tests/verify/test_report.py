@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import socp_factory
-from verify import paper
+from verify import jerk_claims, paper
 from verify.artifacts.certificate import Certificate
 from verify.commands import main
 from verify.parameters import ParameterSet
@@ -209,9 +209,11 @@ def test_claims_table_is_the_claims_artifact(built):
     rows = table_after(html_of(out), ["where", "the paper"])
     claims = json.loads((out / "claims.json").read_text())["claims"]
     assert [[c["where"], c["claim"], c["paper"], c["ours"], c["verdict"]] for c in claims] == rows
-    assert [r[0] for r in rows] == [c.where for c in paper.CLAIMS]
+    assert [r[0] for r in rows] == [c.where for c in (*paper.CLAIMS, *jerk_claims.CLAIMS)]
     naive = next(r for r in rows if r[0].startswith("Fig. 4a"))
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
+    # the jerk statements hold on the quick jerk run too
+    assert [r[-1] for r in rows[-len(jerk_claims.CLAIMS) :]] == ["reproduced"] * 4
 
 
 def test_outside_11_section_shows_a_counterexample(built):

@@ -112,7 +112,7 @@ def section(ctx: Context) -> Section:
                 "The `limits` run",
                 f"The `limits` run, {joint_name} (where the clipped Algorithm 3 overshoots "
                 "most): position in continuous time as the distance beyond the limit it "
-                "approaches [mrad] (lines leaving the axis go farther), velocity, acceleration "
+                "approaches, in mrad (lines leaving the axis go farther), velocity, acceleration "
                 "and jerk, limits dashed.",
             )
         )
@@ -126,7 +126,7 @@ def section(ctx: Context) -> Section:
                 absent,
                 "The `limits` run",
                 f"Phase portraits of {joint_name} in the `limits` run: (distance beyond the "
-                "limit [mrad], dq), the position in continuous time, and (dq, ddq), where a "
+                "limit in mrad, dq), the position in continuous time, and (dq, ddq), where a "
                 "jump of the acceleration is a vertical stroke.",
             )
         )
@@ -154,13 +154,15 @@ def section(ctx: Context) -> Section:
             0,
             "Fig. 4 first joint with a jerk limit",
             ctx.fig_dir / name,
+            zoom=True,
         )
         section.add(
             *ctx.trajectory_figure(
                 name,
                 absent,
                 "Fig. 4 with a jerk limit",
-                "Fig. 4 with a jerk limit: q, dq, ddq and jerk of the first joint.",
+                "Fig. 4 with a jerk limit, first joint: position beyond q_max in mrad (continuous "
+                "time), velocity, acceleration and jerk.",
             )
         )
     return section.add(method_table(fig4.methods, FIG4_COLUMNS, "Fig. 4 with a jerk limit."))
