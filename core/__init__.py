@@ -2,7 +2,7 @@
 
 This namespace is what a controller author needs: the limits, Algorithm 3 and its
 calculator, viability and condition (11), the robust bounds (docs/robust_bounds.md), the
-baselines, Algorithm 4 and the errors.
+baselines, the jerk-limited bounds (docs/jerk_bounds.md), Algorithm 4 and the errors.
 The individual equations and algorithms the bounds are assembled from live in
 :mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
 (last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
@@ -26,6 +26,15 @@ from .exceptions import (
     InvalidErrorBoundsError,
     InvalidLimitsError,
     InvalidStateError,
+)
+from .jerk import (
+    JerkAccBounds,
+    JerkAccBoundsCalculator,
+    JerkConstraint,
+    is_jerk_viable,
+    jerk_acc_bounds,
+    jerk_acc_bounds_with_info,
+    satisfies_jerk_discretization_condition,
 )
 from .limits import JointLimits
 from .robust import (
@@ -57,6 +66,9 @@ __all__ = [
     "InvalidErrorBoundsError",
     "InvalidLimitsError",
     "InvalidStateError",
+    "JerkAccBounds",
+    "JerkAccBoundsCalculator",
+    "JerkConstraint",
     "JointLimits",
     "RobustAccBounds",
     "RobustAccBoundsCalculator",
@@ -64,11 +76,15 @@ __all__ = [
     "acc_bounds_from_torque",
     "acc_bounds_with_info",
     "braking_distance_acc_bounds",
+    "is_jerk_viable",
     "is_viable",
+    "jerk_acc_bounds",
+    "jerk_acc_bounds_with_info",
     "naive_acc_bounds",
     "resolve_empty_intervals",
     "robust_acc_bounds",
     "robust_acc_bounds_with_info",
     "satisfies_discretization_condition",
+    "satisfies_jerk_discretization_condition",
     "satisfies_robust_discretization_condition",
 ]

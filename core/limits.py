@@ -3,7 +3,9 @@
 A :class:`JointLimits` holds, per joint, ``q_min <= q <= q_max``, ``|dq| <= dq_max`` and
 ``ddq_min <= ddq <= ddq_max``. The paper uses symmetric acceleration limits
 (``ddq_min = -ddq_max``); asymmetric ones are supported throughout the core and reduce
-exactly to the paper when they are symmetric.
+exactly to the paper when they are symmetric. An optional jerk limit ``dddq_max`` bounds the
+change of the commanded acceleration per step (the jerk-limited bounds of :mod:`core.jerk`);
+it is infinite (unlimited) by default and ignored by Algorithms 1-3.
 """
 
 from __future__ import annotations
@@ -34,6 +36,24 @@ def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     return array
 
 
+def _as_jerk_vector(value: npt.ArrayLike | None) -> FloatArray:
+    """``dddq_max`` as a 1-D float array: ``None`` is ``inf`` (unlimited), NaN is rejected."""
+    if value is None:
+        return np.array([np.inf])
+    try:
+        array = np.atleast_1d(np.array(value, dtype=float))
+    except (TypeError, ValueError) as error:
+        raise InvalidLimitsError(f"dddq_max must be numeric: {error}") from None
+    if array.ndim > 1:
+        raise InvalidLimitsError(
+            f"dddq_max must be a scalar or a 1-D array, got shape {array.shape}"
+        )
+    bad = np.flatnonzero(np.isnan(array))
+    if bad.size:
+        raise InvalidLimitsError(f"dddq_max[{bad[0]}] is NaN (use inf or None for unlimited)")
+    return array
+
+
 @dataclass(frozen=True, eq=False, init=False)
 class JointLimits:
     """Position, velocity and acceleration limits of ``n`` joints.
@@ -44,6 +64,8 @@ class JointLimits:
         dq_max: Velocity limits [rad/s], ``dq_max > 0``; the velocity box is symmetric, eq. (3).
         ddq_max: Upper acceleration limits [rad/s^2], ``ddq_max > 0``.
         ddq_min: Lower acceleration limits [rad/s^2], ``ddq_min < 0``; ``-ddq_max`` by default.
+        dddq_max: Jerk limits [rad/s^3], ``dddq_max > 0``; ``inf`` where unlimited (the default,
+            ``None``), see :mod:`core.jerk`.
 
     The constructor takes scalars or sequences (anything ``numpy.asarray`` takes); scalars
     broadcast to the number of joints implied by the longest argument. The attributes are
@@ -57,6 +79,7 @@ class JointLimits:
     dq_max: FloatArray
     ddq_max: FloatArray
     ddq_min: FloatArray
+    dddq_max: FloatArray
 
     def __init__(
         self,
@@ -65,6 +88,7 @@ class JointLimits:
         dq_max: npt.ArrayLike,
         ddq_max: npt.ArrayLike,
         ddq_min: npt.ArrayLike | None = None,
+        dddq_max: npt.ArrayLike | None = None,
     ) -> None:
         raw = {"q_min": q_min, "q_max": q_max, "dq_max": dq_max, "ddq_max": ddq_max}
         fields = {name: _as_joint_vector(name, value) for name, value in raw.items()}
@@ -72,6 +96,7 @@ class JointLimits:
             fields["ddq_min"] = -fields["ddq_max"]
         else:
             fields["ddq_min"] = _as_joint_vector("ddq_min", ddq_min)
+        fields["dddq_max"] = _as_jerk_vector(dddq_max)
         sizes = {array.size for array in fields.values()} - {1}
         if len(sizes) > 1:
             shapes = {name: array.shape for name, array in fields.items()}
@@ -85,6 +110,7 @@ class JointLimits:
         self._check("dq_max", self.dq_max > 0.0, "must be positive")
         self._check("ddq_max", self.ddq_max > 0.0, "must be positive")
         self._check("ddq_min", self.ddq_min < 0.0, "must be negative")
+        self._check("dddq_max", self.dddq_max > 0.0, "must be positive (inf: unlimited)")
 
     def _check(self, name: str, ok: npt.NDArray[np.bool_], requirement: str) -> None:
         bad = np.flatnonzero(~ok)
@@ -101,6 +127,11 @@ class JointLimits:
         return self.q_min.size
 
     @property
+    def has_jerk_limits(self) -> npt.NDArray[np.bool_]:
+        """Per joint, whether ``dddq_max`` is finite."""
+        return np.isfinite(self.dddq_max)
+
+    @property
     def is_symmetric(self) -> npt.NDArray[np.bool_]:
         """Per joint, whether ``ddq_min == -ddq_max`` (the paper's setting)."""
         return self.ddq_min == -self.ddq_max
@@ -108,12 +139,20 @@ class JointLimits:
     def with_acc_limits(
         self, ddq_max: npt.ArrayLike, ddq_min: npt.ArrayLike | None = None
     ) -> JointLimits:
-        """Return a copy with other acceleration limits (position and velocity unchanged)."""
-        return JointLimits(self.q_min, self.q_max, self.dq_max, ddq_max, ddq_min)
+        """Return a copy with other acceleration limits (the other limits unchanged)."""
+        return JointLimits(self.q_min, self.q_max, self.dq_max, ddq_max, ddq_min, self.dddq_max)
+
+    def with_jerk_limits(self, dddq_max: npt.ArrayLike | None) -> JointLimits:
+        """Return a copy with other jerk limits (``None``: unlimited)."""
+        return JointLimits(
+            self.q_min, self.q_max, self.dq_max, self.ddq_max, self.ddq_min, dddq_max
+        )
 
     def mirrored(self) -> JointLimits:
         """Limits of the mirrored joint ``q -> -q``: position and acceleration boxes flip."""
-        return JointLimits(-self.q_max, -self.q_min, self.dq_max, -self.ddq_min, -self.ddq_max)
+        return JointLimits(
+            -self.q_max, -self.q_min, self.dq_max, -self.ddq_min, -self.ddq_max, self.dddq_max
+        )
 
     def as_dict(self) -> dict[str, list[float]]:
         """Plain-Python view, for JSON and TOML output."""
@@ -123,6 +162,7 @@ class JointLimits:
             "dq_max": self.dq_max.tolist(),
             "ddq_max": self.ddq_max.tolist(),
             "ddq_min": self.ddq_min.tolist(),
+            **({"dddq_max": self.dddq_max.tolist()} if self.has_jerk_limits.any() else {}),
         }
 
 

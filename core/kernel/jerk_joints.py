@@ -1,0 +1,168 @@
+"""One joint of the jerk-limited bounds: both sides, the interval, the loops over states.
+
+The limits of joint ``j`` are column ``j`` of :func:`core.jerk_units.jerk_kernel_table`: the
+table of Algorithm 3 (:mod:`core.units`) with the jerk step ``s = dddq_max dt`` and the
+acceleration factor appended. A side is evaluated in kernel units; the ramp computations of
+:mod:`core.kernel.jerk_sides` are in ramp units (``s``, ``s dt``, ``s dt^2``), converted here.
+Where ``s >= ddq_max - ddq_min`` (``inf`` included) greedy braking reaches the acceleration
+limit in one step, the constraints are Algorithm 3's own functions and, with ``s = inf``, the
+bounds are Algorithm 3's, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..jerk_units import JERK_STEP, TO_ACCELERATION
+from ..units import DQ_MAX, DT, FROM_ACCELERATION
+from .jerk_sides import peak_position_bound, peak_velocity_bound
+from .jit import MASK, STATES, TABLE, entry, kernel
+from .joints import clamp, toward_lower, toward_upper
+from .sides import position_bound, resolve_empty_interval, tightest, velocity_bound, viability_bound
+
+#: Ramp-unit velocities are clamped to this (see :func:`ramp_side`).
+RAMP_VELOCITY_BOUND = 2.0**100
+
+
+@kernel
+def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
+    """``(peak velocity, peak position)`` bounds of one side for ``s < acc + brake``.
+
+    Converts to ramp units and back. For the peak position the velocity is clamped to
+    ``[-(A + 1)(A + 2) / 2 - 2, dq_max + b + 2]`` (ramp units, ``A = acc / s``, ``b = brake / s``):
+    below it no command of the window gives a positive velocity, above it no command
+    meets the velocity limit (the velocity bound then rules); the distance is clamped to
+    the largest apex any clamped state reaches, beyond which the whole window is admissible.
+    """
+    hs = dt * s
+    v_r = v / hs
+    dq_r = dq_max / hs
+    b_r = brake / s
+    acc_r = acc / s
+    velocity = peak_velocity_bound(min(dq_r - v_r, RAMP_VELOCITY_BOUND)) * s
+    low_v = -0.5 * (acc_r + 1.0) * (acc_r + 2.0) - 2.0
+    high_v = dq_r + b_r + 2.0
+    top_v = high_v + (acc_r + 1.0) * (0.5 * acc_r + 1.0)
+    far = top_v * (acc_r + b_r + 3.0 + top_v / b_r)
+    v_c = min(max(v_r, low_v), high_v)
+    d_c = min(d / (dt * hs), far)
+    a_r = a_prev / s
+    lo = max(a_r - 1.0, -b_r)
+    hi = max(min(a_r + 1.0, acc_r), lo)
+    peak = peak_position_bound(lo, hi, v_c, d_c, b_r) * s
+    return velocity, peak
+
+
+@kernel
+def jerk_side(d, v, a_prev, brake, acc, dt, dq_max, s):
+    """One side's upper bounds ``(window, position, peak velocity, peak position)``.
+
+    ``window = a_prev + s``; ``position`` is Algorithm 1 (step 0). With a ramp longer than
+    one step the peaks are those of greedy braking (:func:`ramp_side`); otherwise greedy
+    braking is ``a``, then ``-brake``: the peak velocity is eq. (23) and the peak position
+    Algorithm 2.
+    """
+    window = a_prev + s
+    position = position_bound(d, v, dt)
+    if s >= acc + brake:
+        return window, position, velocity_bound(v, dq_max, dt), viability_bound(d, v, brake, dt)
+    velocity, peak = ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s)
+    return window, position, velocity, peak
+
+
+@kernel
+def jerk_joint_sides(q, dq, ddq_prev, table, j):
+    """Both sides of joint ``j`` in kernel units: ``(up, lo, acc_up, acc_lo, a_prev)``.
+
+    The lower side is the mirror: ``q -> -q``, ``a_prev -> -a_prev``, the limits swapped.
+    """
+    dt, dq_max, s = table[DT, j], table[DQ_MAX, j], table[JERK_STEP, j]
+    a_prev = clamp(ddq_prev * table[TO_ACCELERATION, j])
+    d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
+    d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
+    up = jerk_side(d_up, v_up, a_prev, brake_up, acc_up, dt, dq_max, s)
+    lo = jerk_side(d_lo, v_lo, -a_prev, brake_lo, acc_lo, dt, dq_max, s)
+    return up, lo, acc_up, acc_lo, a_prev
+
+
+@kernel
+def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
+    """``(lb, ub, repaired)`` in kernel units: the tightest bounds, then the empty-interval policy.
+
+    An empty interval becomes the point ``(clip(lb) + clip(ub)) / 2``, ``clip`` the projection
+    onto the jerk window within the acceleration limits (with ``s = inf``: Algorithm 3's
+    policy). A window outside the acceleration limits (``ddq_prev`` beyond a limit by more
+    than ``s``) is replaced by that limit.
+    """
+    w_hi = min(acc_up, up[0])
+    w_lo = -min(acc_lo, lo[0])
+    upper = tightest(up[1], up[2], up[3], w_hi)
+    lower = tightest(lo[1], lo[2], lo[3], -w_lo)
+    if w_lo > w_hi:
+        w_lo = w_hi = acc_up if a_prev > acc_up else -acc_lo
+    return resolve_empty_interval(-lower, upper, w_lo, w_hi)
+
+
+@kernel
+def jerk_joint_bounds(q, dq, ddq_prev, table, j):
+    """``(lb, ub)`` of joint ``j`` in the caller's units."""
+    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
+    lb, ub, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
+    unit = table[FROM_ACCELERATION, j]
+    return lb * unit, ub * unit
+
+
+@kernel
+def jerk_joint_terms(q, dq, ddq_prev, table, j, lower, upper, i):
+    """``(lb, ub, repaired)`` of joint ``j``, writing the per-constraint bounds into column ``i``.
+
+    Rows in the order of :class:`core.jerk.JerkConstraint`: window, acceleration, position,
+    peak velocity, peak position.
+    """
+    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
+    lb, ub, repaired = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
+    unit = table[FROM_ACCELERATION, j]
+    upper[0, i] = up[0] * unit
+    lower[0, i] = -lo[0] * unit
+    upper[1, i] = acc_up * unit
+    lower[1, i] = -acc_lo * unit
+    for c in range(1, 4):
+        upper[c + 1, i] = up[c] * unit
+        lower[c + 1, i] = -lo[c] * unit
+    return lb * unit, ub * unit, repaired
+
+
+@kernel
+def finite_state(q, dq, ddq):
+    """Whether the joint-state is finite."""
+    return math.isfinite(q) and math.isfinite(dq) and math.isfinite(ddq)
+
+
+@entry(f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+def fill_jerk_bounds(q, dq, ddq, table, lb, ub):
+    """``lb``, ``ub`` of every state; the flat index of the first non-finite state, or ``-1``."""
+    n = table.shape[1]
+    for s in range(q.size // n):
+        for j in range(n):
+            i = s * n + j
+            if not finite_state(q[i], dq[i], ddq[i]):
+                return i
+            lb[i], ub[i] = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
+    return -1
+
+
+@entry(
+    f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})"
+)
+def fill_jerk_terms(q, dq, ddq, table, lb, ub, lower, upper, repaired):
+    """:func:`fill_jerk_bounds` with the per-constraint bounds ``(5, m n)`` and the repair mask."""
+    n = table.shape[1]
+    for s in range(q.size // n):
+        for j in range(n):
+            i = s * n + j
+            if not finite_state(q[i], dq[i], ddq[i]):
+                return i
+            lb[i], ub[i], repaired[i] = jerk_joint_terms(
+                q[i], dq[i], ddq[i], table, j, lower, upper, i
+            )
+    return -1
