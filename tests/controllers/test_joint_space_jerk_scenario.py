@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from controllers.jerk.window import with_jerk_limit
 from controllers.scenarios import joint_space_jerk
@@ -118,3 +120,11 @@ def test_simulate_command_writes_the_contract(tmp_path):
     assert data["fig4_jerk"]["methods"]["jerk_viability"]["acceleration_jumps"] == 0
     with np.load(tmp_path / "joint_space_jerk_trajectories.npz") as arrays:
         assert arrays["limits/jerk_viability/q"].shape[1] == 7
+
+
+@settings(max_examples=12)
+@given(seed=st.integers(min_value=0, max_value=2**32 - 1))
+def test_from_any_seeded_viable_start_the_exact_bounds_keep_every_limit(scenario, seed):
+    run = random_run(scenario.limits, 150, scenario.dt, seed)
+    m = metrics(scenario, "jerk_viability", run)
+    assert max(getattr(m, key) for key in FOUR) <= TOLERANCE
