@@ -124,11 +124,9 @@ class Algorithm3(IntervalMethod):
         bounds = self._provider.with_info(q, dq)
         if not self.jerk_clip:
             return bounds.lb, bounds.ub, bounds.repaired
-        lb, ub, disjoint = clip_to_window(bounds.lb, bounds.ub, *self._window(ddq_prev))
+        window = jerk_window(ddq_prev, self.limits, self.dt)
+        lb, ub, disjoint = clip_to_window(bounds.lb, bounds.ub, *window)
         return lb, ub, bounds.repaired | disjoint
-
-    def _window(self, ddq_prev):
-        return jerk_window(ddq_prev, self.limits, self.dt)
 
 
 class JerkViability(IntervalMethod):
@@ -241,6 +239,8 @@ _BUILDERS: dict[str, Callable[..., JerkMethod]] = {
     "ruckig": Ruckig,
     "jerk_viability": JerkViability,
 }
+#: The methods that take a time-step multiple ``_x<k>``.
+_MULTIPLE_OK = ("viability", "viability_jerk_clip", "jerk_viability")
 _NAME = re.compile(r"(?P<base>[a-z_]+?)(?:_x(?P<multiple>[0-9]+))?(?P<clip>_jerk_clip)?")
 
 
@@ -261,6 +261,3 @@ def jerk_method(name: str, limits: JointLimits, dt: float) -> JerkMethod:
             f"method {name!r}: a time-step multiple must be >= 1 and applies only to {_MULTIPLE_OK}"
         )
     return _BUILDERS[key](name, limits, dt, multiple)
-
-
-_MULTIPLE_OK = ("viability", "viability_jerk_clip", "jerk_viability")
