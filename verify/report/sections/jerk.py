@@ -90,8 +90,9 @@ def section(ctx: Context) -> Section:
         + ". The acceleration is held over each step and the interface checks "
         "|a_k - a_{k-1}| <= dddq_max dt. Runs: "
         + ", ".join(f"{name} ({num(r.get('n_steps'))} steps)" for name, r in runs.items())
-        + "; `limits` drives every joint toward a reference 0.5 rad past a limit, the random "
-        "runs switch between seeded references that are often past the limits. Metrics are "
+        + "; `limits` drives every joint from rest toward a reference 0.5 rad past a limit; "
+        "each random run starts every joint moving near a limit (a seeded jerk-viable state) "
+        "and switches between seeded references, half of them past that limit. Metrics are "
         "the worst over all runs; violations are in the limit's units and 0 when none."
     )
     traj = ctx.inputs.trajectories(registry.JOINT_SPACE_JERK_TRAJECTORIES)
