@@ -26,15 +26,34 @@ def test_clip_to_window_intersects_or_takes_the_nearest_end():
     np.testing.assert_array_equal(disjoint, [False, True, True])
 
 
-@pytest.mark.parametrize("name", [m for m in METHODS if m not in ("viability", "ruckig")])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "viability_jerk_clip",
+        "viability_x2_jerk_clip",
+        "viability_x5_jerk_clip",
+        "jerk_viability",
+        "jerk_viability_x2",
+    ],
+)
 def test_jerk_aware_intervals_lie_in_the_jerk_window(name, states):
     lb, ub, _ = jerk_method(name, LIMITS, DT).interval(states.q, states.dq, states.ddq_prev)
     low, high = jerk_window(states.ddq_prev, LIMITS, DT)
-    if name in ("rate_limiter", "klimits"):
-        # Not guaranteed: measured (klimits gives up the jerk window near a position limit).
-        return
     assert np.all(lb <= ub)
     assert np.all(lb >= low) and np.all(ub <= high)
+
+
+def test_klimits_range_can_miss_the_jerk_window_where_a_jerk_feasible_command_exists():
+    # Measured, not assumed: joint 3 near -dq_max, still accelerating toward it. The exact
+    # interval is non-empty inside the jerk window; klimits' range lies outside the window.
+    q, dq, ddq_prev = np.zeros(7), np.zeros(7), np.zeros(7)
+    q[2], dq[2], ddq_prev[2] = LIMITS.q_min[2] + 2.2472, -2.1691, -9.2893
+    assert core.is_jerk_viable(q, dq, ddq_prev, LIMITS, DT)[2]
+    lb = jerk_method("klimits", LIMITS, DT).interval(q, dq, ddq_prev)[0]
+    low, high = jerk_window(ddq_prev, LIMITS, DT)
+    exact_lb, exact_ub = core.jerk_acc_bounds(q, dq, ddq_prev, LIMITS, DT)
+    assert low[2] <= exact_lb[2] <= exact_ub[2] <= high[2]
+    assert lb[2] > high[2]
 
 
 def test_algorithm_3_ignoring_jerk_admits_jumps_beyond_the_window(states):
