@@ -20,6 +20,7 @@ COLUMNS = (
     ("joint-steps over the jerk limit", "steps_over_jerk_limit"),
     ("max impact velocity [rad/s]", "max_impact_velocity"),
     ("tracking error RMS [rad]", "tracking_error_rms"),
+    ("joint-steps with an empty interval (repaired)", "repaired_bounds"),
     ("step time median [ms]", "step_time_median_ms"),
 )
 FIG4_COLUMNS = (
@@ -132,7 +133,14 @@ def section(ctx: Context) -> Section:
             )
         )
     section.add(
-        method_table(jerk.methods, COLUMNS, "Per method, worst over every run and joint."),
+        method_table(
+            jerk.methods,
+            COLUMNS,
+            "Per method, worst over every run and joint. Repaired: joint-steps where the "
+            "method's interval was empty and its rule chose the command (for the exact bounds: "
+            "rounding on the kernel's boundary, which the joint rides while its reference is "
+            "past the limit).",
+        ),
         _share_table(jerk.methods),
         _per_joint_table(jerk.methods, names),
     )
