@@ -6,6 +6,11 @@ step ends. The jerk is the finite difference the robot's interface checks,
 ``|a_k - a_{k-1}| / dt`` with ``a_{-1}`` the acceleration held before the run. Violations are
 in the units of the limit (rad, rad/s, rad/s^2, rad/s^3) and exactly ``0.0`` where none.
 
+A command is *unsafe* when the state it was chosen at is jerk viable and the command lies
+outside the exact jerk-limited interval there (:func:`core.jerk_acc_bounds`) by more than
+:data:`controllers.jerk.admitted.UNSAFE_TOLERANCE`: after it a violation is unavoidable,
+whatever comes next, though it may show only steps later.
+
 Over several runs (:func:`jerk_metrics` of a list) the per-step values are pooled: worst
 violations and impact speeds over all runs, counts summed, tracking error and step times over
 all steps.
@@ -18,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import core
 from core import JointLimits
 
 from ..simulation import (
@@ -27,6 +33,7 @@ from ..simulation import (
     position_violation,
     velocity_violation,
 )
+from .admitted import UNSAFE_TOLERANCE
 from .window import jerk_limit
 
 #: A joint-step counts as over the jerk limit when it exceeds it by more than this [rad/s^3]
@@ -54,6 +61,7 @@ class JointMetrics:
     acceleration_violation: list[float]
     jerk_violation: list[float]
     steps_over_jerk_limit: list[int]
+    unsafe_commands: list[int]
     impact_velocity: list[float | None]
     tracking_error_rms: list[float]
 
@@ -69,6 +77,7 @@ class JerkMetrics:
         max_jerk_violation: Worst ``|a_k - a_{k-1}| / dt - dddq_max`` [rad/s^3].
         steps_over_jerk_limit: Joint-steps over the jerk limit by more than
             :data:`JERK_COUNT_TOLERANCE`.
+        unsafe_commands: Joint-steps with an unsafe command (module docstring).
         max_impact_velocity: Fastest speed at which a joint first reached a position limit
             [rad/s] (``None``: no joint reached one).
         tracking_error_rms: RMS over joints and samples of ``q - clip(q_ref)``, the reference
@@ -85,6 +94,7 @@ class JerkMetrics:
     max_acceleration_violation: float
     max_jerk_violation: float
     steps_over_jerk_limit: int
+    unsafe_commands: int
     max_impact_velocity: float | None
     tracking_error_rms: float
     repaired_bounds: int
@@ -98,6 +108,15 @@ def jerk_violation(ddq, ddq0, dt: float, limits: JointLimits) -> np.ndarray:
     """``max(|a_k - a_{k-1}| / dt - dddq_max, 0)`` per step and joint, ``(N, n)``."""
     commands = np.vstack([np.asarray(ddq0, dtype=float)[None], np.asarray(ddq, dtype=float)])
     return np.maximum(np.abs(np.diff(commands, axis=0)) / dt - jerk_limit(limits), 0.0)
+
+
+def unsafe_commands(run: JerkRun, limits: JointLimits) -> np.ndarray:
+    """Where a command was unsafe (module docstring), ``(N, n)``."""
+    t = run.trajectory
+    previous = np.vstack([np.asarray(run.ddq0, dtype=float)[None], t.ddq[:-1]])
+    exact = core.jerk_acc_bounds_with_info(t.q[:-1], t.dq[:-1], previous, limits, t.dt)
+    outside = (t.ddq < exact.lb - UNSAFE_TOLERANCE) | (t.ddq > exact.ub + UNSAFE_TOLERANCE)
+    return outside & ~exact.repaired
 
 
 def joint_impact_velocity(trajectory: Trajectory, limits: JointLimits, j: int) -> float | None:
@@ -119,7 +138,8 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
     """The metrics of one method over ``runs`` (pooled, module docstring)."""
     if not runs:
         raise ValueError("jerk_metrics needs at least one run")
-    per_step: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "vel", "acc", "jerk", "err")}
+    keys = ("pos", "vel", "acc", "jerk", "err", "unsafe")
+    per_step: dict[str, list[np.ndarray]] = {k: [] for k in keys}
     impacts, repaired, failures, times = [], 0, 0, []
     for run in runs:
         t = run.trajectory
@@ -128,16 +148,16 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
         per_step["vel"].append(velocity_violation(t.dq[:-1], ddq, t.dt, limits))
         per_step["acc"].append(acceleration_violation(ddq, limits))
         per_step["jerk"].append(jerk_violation(ddq, run.ddq0, t.dt, limits))
+        per_step["unsafe"].append(unsafe_commands(run, limits))
         target = np.clip(run.references, limits.q_min, limits.q_max)
         per_step["err"].append(t.q[1:] - target)
         impacts.append([joint_impact_velocity(t, limits, j) for j in range(limits.n_joints)])
         repaired += int(np.count_nonzero(t.repaired))
         failures += int(np.count_nonzero(t.solver_failed))
         times.append(t.step_time)
-    pos, vel, acc, jerk, err = (
-        np.vstack(per_step[k]) for k in ("pos", "vel", "acc", "jerk", "err")
-    )
+    pos, vel, acc, jerk, err, unsafe = (np.vstack(per_step[k]) for k in keys)
     over = np.count_nonzero(jerk > JERK_COUNT_TOLERANCE, axis=0)
+    unsafe_count = np.count_nonzero(unsafe, axis=0)
     joint_impacts = [_worst([run[j] for run in impacts]) for j in range(limits.n_joints)]
     step_time = np.concatenate(times)
     per_joint = JointMetrics(
@@ -146,6 +166,7 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
         acceleration_violation=acc.max(axis=0).tolist(),
         jerk_violation=jerk.max(axis=0).tolist(),
         steps_over_jerk_limit=over.tolist(),
+        unsafe_commands=unsafe_count.tolist(),
         impact_velocity=joint_impacts,
         tracking_error_rms=np.sqrt(np.mean(err * err, axis=0)).tolist(),
     )
@@ -155,6 +176,7 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
         max_acceleration_violation=float(acc.max()),
         max_jerk_violation=float(jerk.max()),
         steps_over_jerk_limit=int(over.sum()),
+        unsafe_commands=int(unsafe_count.sum()),
         max_impact_velocity=_worst(joint_impacts),
         tracking_error_rms=float(np.sqrt(np.mean(err * err))),
         repaired_bounds=repaired,

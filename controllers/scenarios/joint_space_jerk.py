@@ -291,7 +291,8 @@ def format_summary(summary: dict) -> str:
     """A compact table: one row per method, then the Fig. 4 rerun."""
     header = (
         f"{'method':<24}{'pos viol':>10}{'vel viol':>10}{'acc viol':>10}{'jerk viol':>11}"
-        f"{'jerk steps':>11}{'impact':>10}{'track':>8}{'admitted':>9}{'unsafe':>8}{'ms':>7}"
+        f"{'jerk steps':>11}{'unsafe cmds':>12}{'impact':>10}{'track':>8}{'admitted':>9}"
+        f"{'unsafe':>8}{'ms':>7}"
     )
     lines = [f"Jerk-limited Panda, joint space ({'quick' if summary['quick'] else 'full'})", header]
     for name, m in summary["methods"].items():
@@ -301,7 +302,8 @@ def format_summary(summary: dict) -> str:
         lines.append(
             f"{name:<24}{m['max_position_violation']:>10.3g}{m['max_velocity_violation']:>10.3g}"
             f"{m['max_acceleration_violation']:>10.3g}{m['max_jerk_violation']:>11.4g}"
-            f"{m['steps_over_jerk_limit']:>11d}{format_number(m['max_impact_velocity'], '.3g'):>10}"
+            f"{m['steps_over_jerk_limit']:>11d}{m['unsafe_commands']:>12d}"
+            f"{format_number(m['max_impact_velocity'], '.3g'):>10}"
             f"{m['tracking_error_rms']:>8.3f}{format_number(m['admitted_share'], '.3f'):>9}"
             f"{format_number(m['unsafe_share'], '.3f'):>8}{m['step_time_median_ms']:>7.3f}"
         )

@@ -107,3 +107,12 @@ def test_a_jerk_within_rounding_of_the_limit_is_not_counted():
 def test_no_runs_is_an_error():
     with pytest.raises(ValueError, match="at least one run"):
         jerk_metrics([], LIMITS)
+
+
+def test_a_command_outside_the_jerk_window_from_a_viable_state_is_unsafe():
+    # At rest mid-range, holding still is safe forever; 10 rad/s^2 after 0 leaves the jerk
+    # window (50 rad/s^3 x 0.1 s = 5 rad/s^2), which contains the exact interval.
+    t = hand_trajectory([0.0, 0.0], [0.0, 0.0], [[0.0, 10.0]])
+    m = jerk_metrics([JerkRun(t, np.zeros(2), np.zeros((1, 2)))], LIMITS)
+    assert m.per_joint.unsafe_commands == [0, 1]
+    assert m.unsafe_commands == 1

@@ -48,6 +48,7 @@ def test_the_exact_bounds_keep_every_limit_in_every_run(scenario):
     for run in scenario.runs:
         m = metrics(scenario, "jerk_viability", run)
         assert max(getattr(m, key) for key in FOUR) <= TOLERANCE, run.name
+        assert m.unsafe_commands == 0, run.name
 
 
 def test_the_exact_bounds_are_repaired_only_within_rounding_of_the_kernel(scenario):
@@ -70,6 +71,7 @@ def test_clipped_algorithm_3_keeps_the_jerk_but_overshoots_the_position(scenario
     m = metrics(scenario, "viability_jerk_clip", scenario.runs[0])
     assert m.max_jerk_violation <= TOLERANCE
     assert m.max_position_violation > 1e-4  # millimetre-scale, far beyond rounding
+    assert m.unsafe_commands > 0  # the commands that made the overshoot unavoidable
 
 
 def test_algorithm_3_ignoring_jerk_keeps_the_position_but_not_the_jerk(scenario):

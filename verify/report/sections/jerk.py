@@ -18,6 +18,7 @@ COLUMNS = (
     ("max acceleration violation [rad/s^2]", "max_acceleration_violation"),
     ("max jerk violation [rad/s^3]", "max_jerk_violation"),
     ("joint-steps over the jerk limit", "steps_over_jerk_limit"),
+    ("unsafe commands (joint-steps)", "unsafe_commands"),
     ("max impact velocity [rad/s]", "max_impact_velocity"),
     ("tracking error RMS [rad]", "tracking_error_rms"),
     ("joint-steps with an empty interval (repaired)", "repaired_bounds"),
@@ -136,7 +137,9 @@ def section(ctx: Context) -> Section:
         method_table(
             jerk.methods,
             COLUMNS,
-            "Per method, worst over every run and joint. Repaired: joint-steps where the "
+            "Per method, worst over every run and joint. Unsafe commands: joint-steps at a "
+            "jerk-viable state whose command left the exact jerk-limited interval (a violation "
+            "is then unavoidable, whatever follows). Repaired: joint-steps where the "
             "method's interval was empty and its rule chose the command (for the exact bounds: "
             "rounding on the kernel's boundary, which the joint rides while its reference is "
             "past the limit).",
