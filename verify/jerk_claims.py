@@ -73,7 +73,8 @@ def _clipping_breaks_position(e: Evidence) -> Judgement:
     ran = [name for name in CLIPPED if _ran(jerk, name)]
     text = "; ".join(
         f"{name}: position {num(jerk.metric(name, 'max_position_violation'))} rad, jerk "
-        f"{num(jerk.metric(name, 'max_jerk_violation'))} rad/s^3"
+        f"{num(jerk.metric(name, 'max_jerk_violation'))} rad/s^3, "
+        f"{num(jerk.metric(name, 'unsafe_commands'))} unsafe commands"
         for name in ran
     ) + _quick(jerk)
     if CLIPPED[0] not in ran:
