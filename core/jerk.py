@@ -155,20 +155,45 @@ class JerkAccBoundsCalculator:
         *,
         out: tuple[FloatArray, FloatArray] | None = None,
     ) -> tuple[FloatArray, FloatArray]:
-        """``(lb, ub)``, each of shape ``broadcast(q, dq, ddq_prev)`` (joint axis last)."""
-        q, dq, ddq, shape = _kernel_arrays(q, dq, ddq_prev, self._n)
+        """``(lb, ub)``, each of shape ``broadcast(q, dq, ddq_prev)`` (joint axis last).
+
+        The controller's case, three float64 arrays of shape ``(n,)``, goes to the kernel as
+        is; anything else is broadcast and copied first.
+        """
+        single = (self._n,)
+        if (
+            isinstance(q, np.ndarray)
+            and isinstance(dq, np.ndarray)
+            and isinstance(ddq_prev, np.ndarray)
+            and q.shape == dq.shape == ddq_prev.shape == single
+        ):
+            if out is None:
+                lb, ub = np.empty(single), np.empty(single)
+            else:
+                lb, ub = _output_pair(out, single)
+            try:
+                failure = self._fill(q, dq, ddq_prev, self._table, lb, ub)
+            except TypeError:  # not contiguous float64 arrays: the general path
+                pass
+            else:
+                if failure >= 0:
+                    _raise_non_finite(q, dq, ddq_prev, single)
+                return lb, ub
+        flat_q, flat_dq, flat_ddq, shape = _kernel_arrays(q, dq, ddq_prev, self._n)
         if out is None:
             lb, ub = np.empty(shape), np.empty(shape)
         else:
             lb, ub = _output_pair(out, shape)
         try:
-            failure = self._fill(q, dq, ddq, self._table, lb.reshape(-1), ub.reshape(-1))
+            failure = self._fill(
+                flat_q, flat_dq, flat_ddq, self._table, lb.reshape(-1), ub.reshape(-1)
+            )
         except TypeError as error:
             raise BoundsError(
                 f"out arrays must be writable C-contiguous float64 arrays ({error})"
             ) from None
         if failure >= 0:
-            _raise_non_finite(q, dq, ddq, shape)
+            _raise_non_finite(flat_q, flat_dq, flat_ddq, shape)
         return lb, ub
 
     __call__ = calc

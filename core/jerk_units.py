@@ -47,18 +47,19 @@ def jerk_kernel_table(limits: JointLimits, dt: float) -> np.ndarray:
     table = np.vstack([base, step, to_acceleration])
     span = base[DDQ_MAX] - base[DDQ_MIN]
     ramp = step < span
-    checks = (
-        (span <= _MAX_RAMP * step, "(ddq_max - ddq_min) / (dddq_max dt) exceeds 2^20"),
-        (
-            base[DQ_MAX] <= _MAX_RAMP_VELOCITY * step * base[DT],
-            "dq_max / (dddq_max dt^2) exceeds 2^60",
-        ),
-        (
-            (base[DDQ_MAX] <= -_MAX_ACC_RATIO * base[DDQ_MIN])
-            & (-base[DDQ_MIN] <= _MAX_ACC_RATIO * base[DDQ_MAX]),
-            "ddq_max / |ddq_min| is outside [2^-20, 2^20]",
-        ),
-    )
+    with np.errstate(over="ignore"):  # only joints with a ramp (finite products) are checked
+        checks = (
+            (span <= _MAX_RAMP * step, "(ddq_max - ddq_min) / (dddq_max dt) exceeds 2^20"),
+            (
+                base[DQ_MAX] <= _MAX_RAMP_VELOCITY * step * base[DT],
+                "dq_max / (dddq_max dt^2) exceeds 2^60",
+            ),
+            (
+                (base[DDQ_MAX] <= -_MAX_ACC_RATIO * base[DDQ_MIN])
+                & (-base[DDQ_MIN] <= _MAX_ACC_RATIO * base[DDQ_MAX]),
+                "ddq_max / |ddq_min| is outside [2^-20, 2^20]",
+            ),
+        )
     for ok, message in checks:
         bad = np.flatnonzero(ramp & ~ok)
         if bad.size:

@@ -98,17 +98,14 @@ def socp_interval(
     n = horizon
     a = cp.Variable(n)
     v = cp.hstack([dq, dq + dt * cp.cumsum(a)])  # v_0 .. v_n
-    x_steps = [q]
-    for k in range(n):
-        x_steps.append(x_steps[-1] + dt * v[k] + 0.5 * dt * dt * a[k])
-    x = cp.hstack(x_steps)
+    x = cp.hstack([q, q + dt * cp.cumsum(v[:n]) + 0.5 * dt * dt * cp.cumsum(a)])  # x_0 .. x_n
     step = joint.dddq_max * dt
     jumps = cp.hstack([a[0] - a_prev, cp.diff(a)])
     constraints = [
         cp.abs(jumps) <= step,
         a <= joint.ddq_max,
         a >= joint.ddq_min,
-        cp.abs(v) <= joint.dq_max,
+        cp.abs(v[1:]) <= joint.dq_max,
         v[n] == 0.0,
         a[n - 1] == 0.0,
     ]
