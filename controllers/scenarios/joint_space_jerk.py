@@ -7,8 +7,8 @@ The controller of Section V-A (PD (32) through QP (31)) on the 7 joints of Frank
 interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viable state:
 
 * ``limits``: as in Fig. 4, every joint starts at rest with zero acceleration
-  :data:`START_MARGIN` inside one limit (upper
-  for even joints, lower for odd ones, from ``panda_joint1``) and its reference is
+  :data:`START_MARGIN` inside one limit (the upper one for ``panda_joint1``, 3, 5, 7, the
+  lower one for the others) and its reference is
   :data:`REFERENCE_OFFSET` beyond it, for :data:`DURATION`;
 * ``random_<seed>``: each joint starts :data:`START_DISTANCE` inside a random one of its limits
   with a random velocity and previous acceleration (redrawn until the state is jerk viable:
@@ -63,6 +63,8 @@ START_SPEED = 0.8
 START_ACCELERATION = 0.5
 TARGET_PERIOD = 0.25
 PAST_SHARE = 0.5
+#: Draws of a random start before giving up (a joint's start is viable in most draws).
+MAX_DRAWS = 100
 DURATION = 1.0
 RANDOM_DURATION = 1.0
 QUICK_DURATION = 0.3
@@ -92,7 +94,7 @@ class RunSetup:
     references: np.ndarray
 
 
-def limits_run(limits, n_steps: int) -> RunSetup:
+def limits_run(limits: JointLimits, n_steps: int) -> RunSetup:
     """The ``limits`` run (module docstring)."""
     upper = np.arange(limits.n_joints) % 2 == 0
     q0 = np.where(upper, limits.q_max - START_MARGIN, limits.q_min + START_MARGIN)
@@ -109,12 +111,18 @@ def random_run(limits: JointLimits, n_steps: int, dt: float, seed: int) -> RunSe
     near = np.where(side > 0, limits.q_max, limits.q_min)
     q0, dq0, ddq0 = np.empty(n), np.empty(n), np.empty(n)
     todo = np.ones(n, dtype=bool)
-    while todo.any():  # draw until every joint's start is jerk viable
+    for _ in range(MAX_DRAWS):  # draw until every joint's start is jerk viable
+        if not todo.any():
+            break
         k = int(todo.sum())
         q0[todo] = near[todo] - side[todo] * rng.uniform(*START_DISTANCE, k)
         dq0[todo] = rng.uniform(-1.0, 1.0, k) * START_SPEED * limits.dq_max[todo]
         ddq0[todo] = rng.uniform(limits.ddq_min[todo], limits.ddq_max[todo]) * START_ACCELERATION
         todo = ~np.asarray(core.is_jerk_viable(q0, dq0, ddq0, limits, dt))
+    if todo.any():
+        raise ValueError(
+            f"no jerk-viable start in {MAX_DRAWS} draws for joints {np.flatnonzero(todo)}"
+        )
     per_target = max(round(TARGET_PERIOD / dt), 1)
     shape = (-(-n_steps // per_target), n)
     past = near + side * rng.uniform(0.0, REFERENCE_OFFSET, shape)
