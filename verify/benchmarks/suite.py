@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from tqdm import tqdm
 
-from . import controller_bench, core_bench, oracle_bench, robust_bench, torque_bench
+from . import controller_bench, core_bench, jerk_bench, oracle_bench, robust_bench, torque_bench
 from .entries import Entry
 from .timing import machine
 
@@ -16,6 +16,8 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_single_call,
     core_bench.core_first_call,
     robust_bench.robust_single_call,
+    jerk_bench.jerk_single_call,
+    jerk_bench.jerk_batch,
     torque_bench.torque_bounds,
     oracle_bench.oracle_ipopt,
     oracle_bench.oracle_socp,
