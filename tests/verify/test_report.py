@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from tests.verify.conftest import socp_factory
-from verify import paper
+from verify import jerk_claims, paper
 from verify.artifacts.certificate import Certificate
 from verify.commands import main
 from verify.parameters import ParameterSet
@@ -95,6 +95,7 @@ def run_stages(out: Path, monkeypatch) -> None:
         ["study", "survival", "--quick"],
         ["simulate", "joint-space", "--quick"],
         ["simulate", "task-space", "--quick"],
+        ["simulate", "joint-space-jerk", "--quick"],
         ["bench", "--quick"],
         ["claims"],
     ):
@@ -151,6 +152,7 @@ def test_every_referenced_image_exists(built):
     assert sorted(md_images) == sorted(parser.images)
     expected = {"fig1", "fig3", "fig4a", "fig4b", "fig4c", "fig4d", "fig5", "conservativeness"}
     expected |= {"robust_kernel", "fig4_errors", "fig5_robust", "robustness_cost"}
+    expected |= {"jerk_trajectories", "jerk_phase", "fig4_jerk"}
     assert expected <= {Path(src).stem for src in parser.images}
     assert {p.name for p in result.figures} == {Path(src).name for src in parser.images}
 
@@ -176,6 +178,11 @@ def test_tables_hold_one_row_per_method_and_parameter_set(built):
     assert [r[0] for r in rows] == list(joint_space["methods"])
     rows = table_after(parser, ["method", "bounds dt [s]", "elbow impact velocity [rad/s]"])
     assert [r[0] for r in rows] == list(task_space["methods"])
+    jerk = json.loads((out / "joint_space_jerk.json").read_text())
+    rows = table_after(parser, ["method", "share of the exact interval admitted"])
+    assert [r[0] for r in rows] == list(jerk["methods"])
+    rows = table_after(parser, ["method", *jerk["parameters"]["joint_names"]])
+    assert [r[0] for r in rows] == list(jerk["methods"])
     rows = table_after(parser, ["parameter set", "q range [rad]"])
     assert [r[0] for r in rows] == [p["name"] for p in certificate["parameter_sets"]]
     assert [r[-1] for r in rows] == [
@@ -204,9 +211,11 @@ def test_claims_table_is_the_claims_artifact(built):
     rows = table_after(html_of(out), ["where", "the paper"])
     claims = json.loads((out / "claims.json").read_text())["claims"]
     assert [[c["where"], c["claim"], c["paper"], c["ours"], c["verdict"]] for c in claims] == rows
-    assert [r[0] for r in rows] == [c.where for c in paper.CLAIMS]
+    assert [r[0] for r in rows] == [c.where for c in (*paper.CLAIMS, *jerk_claims.CLAIMS)]
     naive = next(r for r in rows if r[0].startswith("Fig. 4a"))
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
+    # the jerk statements hold on the quick jerk run too
+    assert [r[-1] for r in rows[-len(jerk_claims.CLAIMS) :]] == ["reproduced"] * 4
 
 
 def test_outside_11_section_shows_the_counterexamples_of_the_study(built):
