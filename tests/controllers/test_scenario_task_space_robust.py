@@ -52,7 +52,9 @@ def test_measured_drift_is_the_held_torque_acceleration_change(scenario):
     sub-step, ``(dq(t + h) - dq(t)) / h``, lies within the range of the acceleration over the
     sub-step, so its distance to the commanded ``ddq_k`` is at most the drift (up to the
     sampling of the drift at the sub-step instants) and, as the drift grows over a step, at
-    least the drift less two sub-steps' worth."""
+    least the drift less two sub-steps' worth (where the drift grows monotonically over the
+    step; where it turns within a step, as on a small drift, the same 1e-3 of the largest
+    drift as above bounds the difference)."""
     run = simulate(scenario, "robust_viability")
     drift = task_space_robust.measured_drift(scenario, run)
     m = task_space.N_SUBSTEPS
@@ -61,7 +63,7 @@ def test_measured_drift_is_the_held_torque_acceleration_change(scenario):
     seen = np.abs(mean - commanded).reshape(len(run.steps), m, -1).max(axis=1)
     assert drift.shape == seen.shape == (len(run.steps), 7)
     assert np.all(seen <= drift + 1e-3 * drift.max())
-    assert np.all(seen >= (1.0 - 2.0 / m) * drift - 1e-9)
+    assert np.all(seen >= (1.0 - 2.0 / m) * drift - 1e-3 * drift.max())
 
 
 def test_drift_summary_per_joint(scenario, methods):
