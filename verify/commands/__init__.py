@@ -17,6 +17,7 @@ import importlib
 import sys
 from pathlib import Path
 
+from verify import interrupt
 from verify.commands.options import (
     EXIT_CODES,
     INTERRUPTED,
@@ -69,7 +70,7 @@ def _one_line(error: BaseException) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` and run the command; returns its exit code (never raises for a usage,
-    configuration, store or I/O error, nor for Ctrl-C)."""
+    configuration, store or I/O error, nor for Ctrl-C or SIGTERM: :mod:`verify.interrupt`)."""
     from core import BoundsError
     from verify.artifacts.base import ArtifactError
     from verify.executors.base import ExecutorError
@@ -84,19 +85,26 @@ def main(argv: list[str] | None = None) -> int:
         print("python -m verify: interrupted", file=sys.stderr)
         return INTERRUPTED
     module = _command_module(args.module)
-    try:
-        if not getattr(module, "MAKES_OUT_DIR", False):
-            make_out_dir(args.out)
-        return int(module.run(args) or 0)
-    except (ConfigError, ArtifactError, ExecutorError, BoundsError) as error:
-        print(f"{args.command}: error: {_one_line(error)}", file=sys.stderr)
-    except OSError as error:
-        where = f"{error.filename}: " if error.filename else ""
-        print(
-            f"{args.command}: error: {one_line(where)}{error.strerror or _one_line(error)}",
-            file=sys.stderr,
-        )
-    except KeyboardInterrupt:
+    with interrupt.handling():
+        try:
+            if not getattr(module, "MAKES_OUT_DIR", False):
+                make_out_dir(args.out)
+            code = int(module.run(args) or 0)
+            if code != INTERRUPTED:  # a signal some solver swallowed still ends it with 130
+                interrupt.check()
+            return code
+        except (ConfigError, ArtifactError, ExecutorError, BoundsError, OSError) as error:
+            if not interrupt.received():  # else only a consequence (a worker ended by it)
+                print(f"{args.command}: error: {_error_line(error)}", file=sys.stderr)
+                return USAGE_ERROR
+        except KeyboardInterrupt:
+            pass
         print(f"{args.command}: interrupted", file=sys.stderr)
         return INTERRUPTED
-    return USAGE_ERROR
+
+
+def _error_line(error: Exception) -> str:
+    if isinstance(error, OSError):
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{one_line(where)}{error.strerror or _one_line(error)}"
+    return _one_line(error)

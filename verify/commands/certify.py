@@ -4,18 +4,18 @@ Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (see ``docs/design.m
 summary table and exits 0 when certified, 1 when not, 2 on a usage, configuration, store,
 output-directory or executor error (one line; ``DIR`` is not created when the options or the
 configuration are invalid, and a directory in use by another run is refused), 130 when
-interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and ``--resume``
-continues). ``--quick`` only lowers the number of states per set (same code path).
+interrupted (Ctrl-C or SIGTERM, :mod:`verify.interrupt`: finished tasks are committed first,
+and ``--resume`` continues). ``--quick`` only lowers the number of states per set (same code path).
 """
 
 from __future__ import annotations
 
 import os
-import signal
 import sys
 from pathlib import Path
 
-from verify.commands.options import count, seed
+from verify import interrupt
+from verify.commands.options import INTERRUPTED, count, seed
 
 #: States per parameter set of the default run and of --quick. The default campaign (18 sets,
 #: three oracles, 3600 states) took about 3-5 minutes on the 2-core development machine
@@ -102,11 +102,6 @@ def build_config(args):
         raise ConfigError(f"{args.config}: {error}" if args.config else str(error)) from None
 
 
-def _terminate(signum, frame) -> None:
-    """SIGTERM as Ctrl-C: the campaign commits what has finished before it stops."""
-    raise KeyboardInterrupt
-
-
 def run(args) -> int:
     from verify.campaign import run_campaign
     from verify.certificate.summary import format_summary
@@ -122,7 +117,6 @@ def run(args) -> int:
         + (", resuming" if args.resume else ""),
         file=sys.stderr,
     )
-    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         with executor:
             outcome = run_campaign(
@@ -133,15 +127,15 @@ def run(args) -> int:
                 progress=not args.no_progress,
                 log=lambda message: print(f"certify: {message}", file=sys.stderr),
             )
-    except KeyboardInterrupt:
+    except BaseException as error:
+        if not (isinstance(error, KeyboardInterrupt) or interrupt.received()):
+            raise
         print(
             f"certify: interrupted; finished tasks are in {args.out}/campaign.sqlite, "
             "rerun with --resume (and the same options) to continue",
             file=sys.stderr,
         )
-        return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        return INTERRUPTED
     print(format_summary(outcome.certificate))
     print(
         f"wrote {outcome.certificate_path} and {outcome.store_path} "

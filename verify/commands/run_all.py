@@ -3,7 +3,7 @@
 Each stage writes one artifact into ``--out``; the report reads them. ``--quick`` passes
 ``--quick`` to each stage that takes it: smaller runs, same code paths. Every stage runs even
 when an earlier one fails (a later stage whose input is missing says so); the exit code is
-non-zero if any failed.
+non-zero if any failed. An interrupted stage (exit 130) ends the job with 130.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from verify.commands import main
+    from verify.commands.options import INTERRUPTED
 
     failed = []
     for stage, takes_quick in STAGES:
@@ -43,6 +44,8 @@ def run(args) -> int:
         code = main(argv)
         elapsed = time.perf_counter() - start
         print(f"== {' '.join(stage)}: exit {code} in {elapsed:.1f} s", flush=True)
+        if code == INTERRUPTED:  # Ctrl-C or SIGTERM ends the job, not only the stage
+            return INTERRUPTED
         if code:
             failed.append(" ".join(stage))
     if failed:

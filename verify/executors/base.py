@@ -13,6 +13,8 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from verify.interrupt import received
+
 
 class ExecutorError(RuntimeError):
     """An executor cannot be created or lost its workers."""
@@ -34,11 +36,21 @@ class Executor(ABC):
     def close(self) -> None:  # noqa: B027 - optional hook, most executors hold nothing
         """Release workers; the executor is not used afterwards."""
 
+    def abort(self) -> None:
+        """Stop at once, abandoning running tasks (an interrupted campaign: what finished
+        is stored, ``--resume`` redoes the rest); by default :meth:`close`."""
+        self.close()
+
     def __enter__(self) -> Executor:
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, exc, traceback) -> None:
+        """:meth:`abort` when leaving on an interruption (:mod:`verify.interrupt`), else
+        :meth:`close`."""
+        if exc_type is not None and (issubclass(exc_type, KeyboardInterrupt) or received()):
+            self.abort()
+        else:
+            self.close()
 
     def describe(self) -> str:
         return self.name

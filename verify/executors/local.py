@@ -101,5 +101,19 @@ class LocalExecutor(Executor):
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
+    def abort(self) -> None:
+        """Kill the workers instead of waiting for their running tasks (a task can take
+        seconds; an interrupted run must stop within one): they hold nothing to save, the
+        campaign process stores what they returned."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        processes = list(pool._processes.values())  # the public API only waits for them
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.kill()
+        for process in processes:
+            process.join()
+
     def describe(self) -> str:
         return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"

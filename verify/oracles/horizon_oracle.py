@@ -25,6 +25,7 @@ from abc import abstractmethod
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
+from verify import interrupt
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult
 from verify.oracles.horizon import (
     VARIANTS,
@@ -95,11 +96,16 @@ class HorizonOracle(Oracle):
         or ``(nan, description of the failure)``; solver errors are returned, not raised."""
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
-        """The first attempt that is optimal or infeasible, else every attempt's failure."""
+        """The first attempt that is optimal or infeasible, else every attempt's failure.
+
+        Raises:
+            KeyboardInterrupt: a signal arrived during an attempt (:mod:`verify.interrupt`).
+        """
         failures = []
         value = float("nan")
         for attempt in self.attempts:
             value, status = self.attempt(variant, sense, attempt)
+            interrupt.check()  # CasADi aborts a solve on Ctrl-C but swallows the exception
             if status in (OK, INFEASIBLE):
                 return value, status
             failures.append(status)
