@@ -7,6 +7,8 @@ the whole run and holding the process id and command of its holder. The kernel r
 held by anyone: the next run takes it over (and says so). Whether the lock is held is asked of
 the lock itself, never inferred from the process id, which would mean nothing on another host
 sharing the directory.
+
+Files are written with :func:`write_file`: only regular files, never through a symlink.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import stat
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,6 +28,10 @@ LOCK_NAME = "verify.lock"
 
 class OutputError(ConfigError):
     """``--out`` cannot be used (a file, under a file, unwritable); the message says why."""
+
+
+class OutputFileError(OutputError):
+    """A path a command would write is a symlink or not a regular file (exit 2)."""
 
 
 class LockError(OutputError):
@@ -54,6 +62,41 @@ def make_out_dir(path: Path) -> Path:
         raise OutputError(
             f"--out {path}: cannot create the directory ({error.strerror}); choose another --out"
         ) from None
+    return path
+
+
+def check_target(path: Path) -> None:
+    """Refuse (:class:`OutputFileError`) a ``path`` that is a symlink or not a regular file."""
+    try:
+        mode = path.lstat().st_mode
+    except FileNotFoundError:
+        return
+    if stat.S_ISLNK(mode):
+        raise OutputFileError(
+            f"{path} is a symlink; commands write only regular files of their own: remove it "
+            "or choose another --out"
+        )
+    if not stat.S_ISREG(mode):
+        raise OutputFileError(f"{path} exists and is not a regular file; remove it")
+
+
+def write_file(path: Path, data: bytes | str) -> Path:
+    """Write ``data`` to ``path`` through a new temporary file beside it, renamed over it: a
+    rename replaces the directory entry, so a symlink or hard link at ``path`` never leads
+    the write to another file, and a reader never sees half a file. A symlink or a
+    non-regular file at ``path`` is refused (:func:`check_target`), never replaced."""
+    path = Path(path)
+    check_target(path)
+    payload = data.encode("utf-8") if isinstance(data, str) else data
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(payload)
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
     return path
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 import types
 import typing
 from pathlib import Path
@@ -27,6 +28,45 @@ SCHEMA_KEY = "schema_version"
 
 class ArtifactError(ValueError):
     """An artifact is missing, unreadable or of another schema; the message says how to fix it."""
+
+
+class MalformedArtifactError(ArtifactError):
+    """An artifact file is there but is not what its writer writes: not JSON, a number no
+    float holds (``1e400``, a 400-digit integer, ``NaN``), a value of the wrong type or a
+    missing key. Readers treat it as an error (exit 2), never as an absent artifact."""
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"the number {_clip(text)} is out of the range of a float")
+    return value
+
+
+def _float_range_int(text: str) -> int:
+    value = int(text)
+    if abs(value) > sys.float_info.max:
+        raise ValueError(f"the integer {_clip(text)} is out of the range of a float")
+    return value
+
+
+def _no_constant(text: str) -> float:
+    raise ValueError(f"{text} is not a JSON number (non-finite values are written as null)")
+
+
+def _clip(text: str) -> str:
+    return text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
+
+
+def parse_json(text: str) -> Any:
+    """``text`` as JSON whose every number is a finite float (see
+    :class:`MalformedArtifactError`); :class:`ValueError` otherwise."""
+    return json.loads(
+        text,
+        parse_float=_finite_float,
+        parse_int=_float_range_int,
+        parse_constant=_no_constant,
+    )
 
 
 def to_plain(value: Any) -> Any:
@@ -79,18 +119,26 @@ def from_plain(tp: Any, value: Any, where: str) -> Any:
         if value is None:  # a non-finite float written as null
             return math.nan
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ArtifactError(f"{where}: expected a number, got {value!r}")
-        return float(value)
+            raise MalformedArtifactError(f"{where}: expected a number, got {_clip(repr(value))}")
+        try:
+            number = float(value)
+        except OverflowError:
+            raise MalformedArtifactError(
+                f"{where}: the number {_clip(str(value))} is out of the range of a float"
+            ) from None
+        return number
     if tp in (int, str, bool):
         if not isinstance(value, tp) or (tp is int and isinstance(value, bool)):
-            raise ArtifactError(f"{where}: expected {tp.__name__}, got {value!r}")
+            raise MalformedArtifactError(
+                f"{where}: expected {tp.__name__}, got {_clip(repr(value))}"
+            )
         return value
     return value
 
 
 def _expect(kind: type, value: Any) -> Any:
     if not isinstance(value, kind):
-        raise ArtifactError(f"expected a JSON {kind.__name__}, got {type(value).__name__}")
+        raise MalformedArtifactError(f"expected a JSON {kind.__name__}, got {type(value).__name__}")
     return value
 
 
@@ -105,7 +153,7 @@ def dataclass_from_plain(cls: type, data: Any, where: str) -> Any:
         if f.name in data:
             values[f.name] = from_plain(hints[f.name], data[f.name], f"{where}.{f.name}")
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-            raise ArtifactError(f"{where}: missing key {f.name!r}")
+            raise MalformedArtifactError(f"{where}: missing key {f.name!r}")
     return cls(**values)
 
 
@@ -153,10 +201,13 @@ class Artifact:
         if not path.is_file():
             raise ArtifactError(f"`{cls.SPEC.file}` is missing: run `{cls.SPEC.hint()}`")
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = parse_json(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as error:
-            raise ArtifactError(
+            raise MalformedArtifactError(
                 f"`{cls.SPEC.file}` is unreadable ({type(error).__name__}: {error}): "
                 f"rerun `{cls.SPEC.hint()}`"
             ) from None
-        return cls.from_json(data)
+        try:
+            return cls.from_json(data)
+        except MalformedArtifactError as error:
+            raise MalformedArtifactError(f"{error}: rerun `{cls.SPEC.hint()}`") from None

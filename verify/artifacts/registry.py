@@ -23,6 +23,8 @@ class ArtifactSpec:
 
 CERTIFICATE = ArtifactSpec("certificate.json", ("certify",))
 STORE = ArtifactSpec("campaign.sqlite", ("certify",))
+#: Written only with a signing key (verify.signature); not in :data:`ALL`.
+SIGNATURE = ArtifactSpec("signature.json", ("certify",))
 JOINT_SPACE = ArtifactSpec("joint_space.json", ("simulate", "joint-space"))
 JOINT_SPACE_TRAJECTORIES = ArtifactSpec("joint_space_trajectories.npz", ("simulate", "joint-space"))
 TASK_SPACE = ArtifactSpec("task_space.json", ("simulate", "task-space"))

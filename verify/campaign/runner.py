@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from verify import signature
 from verify.artifacts.certificate import Certificate
 from verify.campaign.config import CampaignConfig
 from verify.campaign.progress import Progress
@@ -90,6 +91,7 @@ def run_campaign(
     oracle_factory: OracleFactory | None = None,
     commit_seconds: float = COMMIT_SECONDS,
     log: Callable[[str], None] | None = None,
+    key: bytes | None = None,
 ) -> CampaignOutcome:
     """Run (or resume) a campaign into ``out_dir`` and write ``certificate.json``.
 
@@ -104,6 +106,8 @@ def run_campaign(
             registry (tests); a module-level callable if the executor uses processes.
         commit_seconds: Commit finished tasks at least this often.
         log: Where to print progress notes (default: nowhere).
+        key: Sign the store at every commit and the certificate with this key
+            (:mod:`verify.signature`); a resumed store must carry a valid signature.
 
     Raises:
         ConfigError: bad configuration, unknown oracle, or a resumed store that differs.
@@ -125,6 +129,15 @@ def run_campaign(
         OutputLock(make_out_dir(out_dir), "certify", log),
         CampaignStore.open(out_dir, config.as_dict(), resume=resume) as store,
     ):
+        if not resume:
+            signature.remove(out_dir)
+        elif key is not None:
+            verdict = signature.check(out_dir, key, store.digest(), finished=False)
+            if not verdict.ok:
+                raise StoreError(
+                    f"{store.path}: {verdict.line}; refusing to resume a store the key does "
+                    "not vouch for (rerun without --resume to start afresh)"
+                )
         done, broken = store.complete_tasks(expected)
         if broken:
             log(f"resume: {len(broken)} task(s) marked done lack rows, redoing them: {broken[:5]}")
@@ -144,6 +157,8 @@ def run_campaign(
                 store.write_tasks(buffer, tolerances.values())
                 buffer.clear()
                 tolerances.clear()
+                if key is not None:
+                    signature.sign(out_dir, key, store.digest())
             last_commit = time.monotonic()
 
         try:
@@ -179,4 +194,6 @@ def run_campaign(
             },
         )
         path = certificate.write(out_dir)
+        if key is not None:
+            signature.sign(out_dir, key, store.digest(), path)
     return CampaignOutcome(certificate, path, out_dir / STORE_NAME, len(tasks), skipped, wall_time)

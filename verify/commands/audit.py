@@ -10,8 +10,15 @@ disagrees, 2 when the store or certificate cannot be read):
 * **certificate**: the certificate rebuilt from the store (its rows' digests checked) equals
   ``DIR/certificate.json`` (timing and the code versions in ``provenance`` aside), store
   digest included;
-* **re-solve**: ``K`` stored states (drawn with ``--seed``) re-solved by each oracle of the
-  campaign give the stored status and, when solved, bounds within the oracle's tolerance.
+* **re-solve**: ``K`` stored states (drawn with ``--seed``; every stored state with
+  ``--all``) re-solved by each oracle of the campaign give the stored status and, when
+  solved, bounds within the oracle's tolerance.
+
+The row digests are unkeyed: they catch accidents, not a forger who recomputes them, whom
+only a re-solve of the forged row catches (``--all`` re-solves every row). With a signing key
+in the environment (:mod:`verify.signature`) the signature of the store and the certificate
+is checked first: a store or certificate changed by someone without the key fails at once,
+with nothing re-solved.
 """
 
 from __future__ import annotations
@@ -31,11 +38,15 @@ NAMED = 3
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument(
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument(
         "--sample",
         type=count,
         default=DEFAULT_SAMPLE,
         help=f"stored states to re-solve with each oracle (default {DEFAULT_SAMPLE})",
+    )
+    which.add_argument(
+        "--all", action="store_true", help="re-solve every stored state with each oracle"
     )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the state draw (default 0)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -168,16 +179,25 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
 
 
 def run(args) -> int:
+    from verify import signature
     from verify.artifacts.certificate import Certificate
     from verify.campaign.rows import rejoined_rows
     from verify.campaign.runner import certificate_from_store
     from verify.output import OutputError, OutputLock
+    from verify.signature import load_key
     from verify.store import STORE_NAME, CampaignStore
 
     path = args.out / STORE_NAME
     if not path.is_file():
         raise OutputError(f"{path}: no campaign store to audit; run `python -m verify certify`")
+    key = load_key()
     with OutputLock(args.out, "audit"), CampaignStore(path) as store:
+        if key is not None:  # a forged store fails here, before anything is re-solved
+            verdict = signature.check(args.out, key, store.digest(), finished=True)
+            print(f"audit: {'ok' if verdict.ok else 'FAIL'} {verdict.line}")
+            if not verdict.ok:
+                print(f"audit: DISAGREEMENT ({args.out}; nothing re-solved)")
+                return 1
         config, sets, samples, closed = _campaign(store)
         rows = store.rows()
         rejoined = rejoined_rows(rows, samples, closed, store.path)
@@ -193,7 +213,7 @@ def run(args) -> int:
             samples,
             rows,
             store.tolerances(),
-            args.sample,
+            len(rows) if args.all else args.sample,
             args.seed,
             not args.no_progress,
         )

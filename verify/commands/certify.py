@@ -5,7 +5,10 @@ summary table and exits 0 when certified, 1 when not, 2 on a usage, configuratio
 output-directory or executor error (one line; ``DIR`` is not created when the options or the
 configuration are invalid, and a directory in use by another run is refused), 130 when
 interrupted (Ctrl-C or SIGTERM, :mod:`verify.interrupt`: finished tasks are committed first,
-and ``--resume`` continues). ``--quick`` only lowers the number of states per set (same code path).
+and ``--resume`` continues). With a signing key in the environment (:mod:`verify.signature`)
+it signs the store and the certificate, and ``--resume`` refuses a store the key does not
+vouch for.
+``--quick`` only lowers the number of states per set (same code path).
 """
 
 from __future__ import annotations
@@ -103,12 +106,15 @@ def build_config(args):
 
 
 def run(args) -> int:
+    from verify.artifacts.registry import SIGNATURE
     from verify.campaign import run_campaign
     from verify.certificate.summary import format_summary
     from verify.executors import make_executor
     from verify.output import check_out_dir
+    from verify.signature import load_key
 
     config = build_config(args)
+    key = load_key()
     check_out_dir(args.out)
     executor = make_executor(args.executor, args.workers, args.scheduler)
     print(
@@ -126,6 +132,7 @@ def run(args) -> int:
                 resume=args.resume,
                 progress=not args.no_progress,
                 log=lambda message: print(f"certify: {message}", file=sys.stderr),
+                key=key,
             )
     except BaseException as error:
         if not (isinstance(error, KeyboardInterrupt) or interrupt.received()):
@@ -137,6 +144,8 @@ def run(args) -> int:
         )
         return INTERRUPTED
     print(format_summary(outcome.certificate))
+    if key is not None:
+        print(f"signed {outcome.certificate_path.parent / SIGNATURE.file} (HMAC-SHA256)")
     print(
         f"wrote {outcome.certificate_path} and {outcome.store_path} "
         f"({outcome.tasks_total} tasks, {outcome.tasks_skipped} resumed, "

@@ -7,8 +7,9 @@ section whose artifact is missing names the command that makes it. The browser c
 image loads and that the console shows no error, and writes ``report.png``; without a
 ``chromium`` on ``PATH`` it is skipped with a note (``make`` installs one).
 
-Exits 1 when a section could not be built or the browser check fails, 0 otherwise (missing
-artifacts are listed, not fatal).
+Exits 1 when a section could not be built or the browser check fails, 2 (one line on stderr,
+after the report of the rest is written) when an artifact is there but malformed (not JSON, a
+number no float holds, a wrong type), 0 otherwise (missing artifacts are listed, not fatal).
 """
 
 from __future__ import annotations
@@ -24,8 +25,10 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from verify.artifacts import registry
+    from verify.commands.options import USAGE_ERROR, one_line
     from verify.report.browser import BrowserError, check_in_browser, find_chromium
     from verify.report.build import build_report
+    from verify.report.files import record
 
     result = build_report(args.out, log=lambda message: print(message, file=sys.stderr))
     for file, problem in result.problems.items():
@@ -36,6 +39,11 @@ def run(args) -> int:
         f"wrote {result.html} and {result.markdown} ({len(result.figures)} figures) "
         f"in {result.seconds:.1f} s"
     )
+    if result.malformed:  # the report shows the rest; the malformed file is an error
+        first = result.malformed[0]
+        more = f" (and {len(result.malformed) - 1} more)" if len(result.malformed) > 1 else ""
+        print(f"report: error: {one_line(result.problems[first])}{more}", file=sys.stderr)
+        return USAGE_ERROR
     failed = bool(result.errors)
     if args.no_browser:
         return 1 if failed else 0
@@ -47,5 +55,6 @@ def run(args) -> int:
     except BrowserError as error:
         print(f"browser check failed: {error}")
         return 1
+    record(args.out, check.screenshots)
     print(f"browser: {check.describe()}; wrote {', '.join(map(str, check.screenshots))}")
     return 1 if failed or not check.ok else 0

@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from verify.output import check_target, write_file
+
 #: Flags of a headless run that touches neither the network nor a profile.
 FLAGS = (
     "--headless",
@@ -226,9 +228,8 @@ def _inspect(pipe: _Pipe, html: Path, screenshot: Path) -> BrowserCheck:
     size = pipe.call("Page.getLayoutMetrics", session=session)["cssContentSize"]
     height = int(size["height"]) + 1
     tiles = tile_paths(screenshot, height)
-    for stale in screenshot.parent.glob(f"{screenshot.stem}-*{screenshot.suffix}"):
-        if stale not in tiles:  # tiles of an earlier, longer page
-            stale.unlink()
+    for path in tiles:  # refused before any is written (tiles of an earlier page are gone:
+        check_target(path)  # the report removed the files its last run listed)
     for index, path in enumerate(tiles):
         top = index * MAX_HEIGHT
         tile = min(MAX_HEIGHT, height - top)
@@ -238,7 +239,7 @@ def _inspect(pipe: _Pipe, html: Path, screenshot: Path) -> BrowserCheck:
             {"format": "png", "captureBeyondViewport": True, "clip": clip},
             session=session,
         )
-        path.write_bytes(base64.b64decode(shot["data"]))
+        write_file(path, base64.b64decode(shot["data"]))
     return BrowserCheck(
         images={src: bool(loaded) for src, loaded in json.loads(images)},
         errors=_errors(pipe.events),

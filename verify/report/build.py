@@ -3,7 +3,9 @@
 :func:`build_report` reads the artifacts in ``DIR`` (:mod:`verify.report.inputs`) and renders
 each section (:mod:`verify.report.sections`); it computes nothing that a stage computes. A
 section that raises is replaced by one that shows the error, so one broken artifact never
-costs the rest of the report; the failure is reported in the result.
+costs the rest of the report; the failure is reported in the result. It writes only regular
+files of its own inside ``DIR``, never through a symlink, and deletes only what its previous
+run wrote (:mod:`verify.report.files`).
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ from pathlib import Path
 import matplotlib
 
 from verify.artifacts import registry
+from verify.output import check_target, write_file
 
-from .document import Section, Table, to_html, to_markdown
+from . import files
+from .document import Figure, Section, to_html, to_markdown
 from .inputs import load_inputs
 
 TITLE = "Exact joint acceleration bounds (Del Prete, RA-L 2018): comparison report"
@@ -34,6 +38,8 @@ class ReportResult:
     problems: dict[str, str]
     errors: dict[str, str] = field(default_factory=dict)
     seconds: float = 0.0
+    #: The files of ``problems`` that are there but malformed.
+    malformed: list[str] = field(default_factory=list)
 
 
 def build_report(out: Path, log: Callable[[str], None] = print) -> ReportResult:
@@ -45,43 +51,34 @@ def build_report(out: Path, log: Callable[[str], None] = print) -> ReportResult:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     inputs = load_inputs(out)
-    fig_dir = out / registry.FIGURE_DIR
-    fig_dir.mkdir(exist_ok=True)
-    for stale in fig_dir.glob("*.png"):
-        stale.unlink()
+    html = out / registry.REPORT_HTML.file
+    markdown = out / registry.REPORT_MARKDOWN.file
+    for path in (html, markdown):  # refused before anything is written or deleted
+        check_target(path)
+    fig_dir = files.figure_dir(out)
+    files.remove_previous(out)
     ctx = sections.Context(inputs=inputs, fig_dir=fig_dir, log=log)
     errors: dict[str, str] = {}
     built = [_safely(builder, ctx, errors, log) for builder in sections.SECTIONS]
     ctx.failed = list(errors)
     built.insert(0, _safely(sections.OVERVIEW, ctx, errors, log))
-    html = out / registry.REPORT_HTML.file
-    markdown = out / registry.REPORT_MARKDOWN.file
-    html.write_text(to_html(TITLE, built), encoding="utf-8")
-    markdown.write_text(to_markdown(TITLE, _markdown_safe(built)), encoding="utf-8")
+    write_file(html, to_html(TITLE, built))
+    write_file(markdown, to_markdown(TITLE, built))
+    figures = sorted({fig_dir / Path(b.path).name for b in _figures(built)})
+    files.record(out, [html, markdown, *figures])
     return ReportResult(
         html=html,
         markdown=markdown,
-        figures=sorted(fig_dir.glob("*.png")),
+        figures=[f for f in figures if f.is_file()],
         problems=dict(inputs.problems),
         errors=errors,
         seconds=time.perf_counter() - start,
+        malformed=list(inputs.malformed),
     )
 
 
-def _markdown_safe(sections: list[Section]) -> list[Section]:
-    """Copies of ``sections`` whose table cells escape ``|`` (a cell separator in Markdown)."""
-
-    def escape(cell: str) -> str:
-        return cell.replace("|", "\\|")
-
-    def block(b):
-        if isinstance(b, Table):
-            return Table(
-                [escape(h) for h in b.header], [[escape(c) for c in r] for r in b.rows], b.caption
-            )
-        return b
-
-    return [Section(s.title, [block(b) for b in s.blocks]) for s in sections]
+def _figures(sections: list[Section]) -> list[Figure]:
+    return [b for s in sections for b in s.blocks if isinstance(b, Figure)]
 
 
 def _safely(builder, ctx, errors: dict[str, str], log) -> Section:

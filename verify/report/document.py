@@ -40,23 +40,48 @@ class Section:
         return self
 
 
+#: The characters that are Markdown markup outside a code span (backslash-escaped there).
+MARKDOWN_SPECIAL = frozenset("\\*_[]<>&~#!")
+
+
+def _md_inline(text: str) -> str:
+    """Text as Markdown that shows it literally, as :func:`_inline` does in HTML: `code`
+    spans stay code (the only inline markup used), every other Markdown character is
+    escaped, and a line break becomes a space (a name can never start a new block)."""
+    parts = " ".join(text.splitlines()).split("`")
+    pieces = []
+    for i, part in enumerate(parts):
+        if i % 2 and i < len(parts) - 1:
+            pieces.append(f"`{part}`")
+        else:  # text, or the text after an unpaired (literal) backtick
+            escaped = "".join(f"\\{c}" if c in MARKDOWN_SPECIAL else c for c in part)
+            pieces.append(f"\\`{escaped}" if i % 2 else escaped)
+    return "".join(pieces)
+
+
+def _md_row(cells: list[str]) -> str:
+    """A table row; ``|`` separates cells in Markdown even inside a code span."""
+    return "| " + " | ".join(_md_inline(c).replace("|", "\\|") for c in cells) + " |"
+
+
 def to_markdown(title: str, sections: list[Section]) -> str:
-    """The report as GitHub-flavoured Markdown."""
-    lines = [f"# {title}", ""]
+    """The report as GitHub-flavoured Markdown, every text escaped (:func:`_md_inline`)."""
+    lines = [f"# {_md_inline(title)}", ""]
     for section in sections:
-        lines += [f"## {section.title}", ""]
+        lines += [f"## {_md_inline(section.title)}", ""]
         for block in section.blocks:
             if isinstance(block, Table):
                 if block.caption:
-                    lines += [f"*{block.caption}*", ""]
-                lines.append("| " + " | ".join(block.header) + " |")
+                    lines += [f"*{_md_inline(block.caption)}*", ""]
+                lines.append(_md_row(block.header))
                 lines.append("|" + "---|" * len(block.header))
-                lines += ["| " + " | ".join(row) + " |" for row in block.rows]
+                lines += [_md_row(row) for row in block.rows]
             elif isinstance(block, Figure):
-                lines.append(f"![{block.caption}]({block.path})")
-                lines += ["", f"*{block.caption}*"]
+                caption = _md_inline(block.caption)
+                lines.append(f"![{caption}]({block.path})")
+                lines += ["", f"*{caption}*"]
             else:
-                lines.append(block)
+                lines.append(_md_inline(block))
             lines.append("")
     return "\n".join(lines)
 

@@ -2,17 +2,19 @@
 
 :func:`load_inputs` reads every artifact that is there; one that is absent or unreadable is
 ``None`` with the reason (which names the command that makes it) in ``problems``, and the
-sections that need it say so (:func:`missing`). Nothing is recomputed here.
+sections that need it say so (:func:`missing`); one that is there but malformed is listed
+in ``malformed`` too (the ``report`` command then exits 2). Nothing is recomputed here.
 """
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from verify.artifacts.base import Artifact, ArtifactError
+from verify.artifacts.base import Artifact, ArtifactError, MalformedArtifactError
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.claims import ClaimsJudgement
@@ -54,6 +56,8 @@ class ReportInputs:
     benchmarks: BenchResults | None = None
     claims: ClaimsJudgement | None = None
     problems: dict[str, str] = field(default_factory=dict)
+    #: The files among ``problems`` that are there but malformed (an error, not an absence).
+    malformed: list[str] = field(default_factory=list)
     _npz: dict[str, dict | None] = field(default_factory=dict)
 
     def trajectories(self, spec: ArtifactSpec) -> dict[str, np.ndarray] | None:
@@ -63,7 +67,7 @@ class ReportInputs:
             try:
                 with np.load(path) as data:
                     self._npz[spec.file] = {key: data[key] for key in data.files}
-            except (OSError, ValueError) as error:
+            except (OSError, ValueError, zipfile.BadZipFile) as error:
                 self.problems[spec.file] = (
                     f"`{spec.file}` is missing or unreadable ({type(error).__name__}): "
                     f"run `{spec.hint()}`"
@@ -78,6 +82,9 @@ def load_inputs(out: Path) -> ReportInputs:
     for attribute, cls in ARTIFACTS.items():
         try:
             setattr(inputs, attribute, cls.read(out))
+        except MalformedArtifactError as error:
+            inputs.problems[cls.SPEC.file] = str(error)
+            inputs.malformed.append(cls.SPEC.file)
         except ArtifactError as error:
             inputs.problems[cls.SPEC.file] = str(error)
     return inputs

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import io
+
 import matplotlib.pyplot as plt
+
+from verify.output import write_file
 
 #: Each method's colour: naive variants in warm tones, viability variants in cool ones.
 METHOD_COLORS = {
@@ -34,6 +38,11 @@ def new_figure(width: float = 7.0, height: float = 4.5, **kwargs):
 
 
 def save(fig, path) -> None:
-    """Write ``fig`` as PNG and release it."""
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    """Write ``fig`` as PNG (:func:`verify.output.write_file`: never through a
+    symlink) and release it."""
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=120)
+    finally:
+        plt.close(fig)
+    write_file(path, buffer.getvalue())

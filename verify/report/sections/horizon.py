@@ -12,6 +12,7 @@ from verify.formatting import num
 from verify.status import INFEASIBLE, OK
 
 from ..document import Figure, Section, Table
+from ..files import figure_name
 from ..inputs import missing
 from ..style import new_figure, save
 from .context import Context
@@ -191,7 +192,7 @@ def section(ctx: Context) -> Section:
         study_table(study),
     )
     for s in study.sets:
-        name = f"horizon_{s.name}.png"
+        name = figure_name("horizon", s.name)
         study_figure(s, ctx.fig_dir / name)
         section.add(
             Figure(

@@ -16,6 +16,7 @@ from verify.parameters import one_joint_limits
 from verify.status import INFEASIBLE
 
 from ..document import Figure, Section, Table
+from ..files import figure_name
 from ..inputs import missing
 from ..style import LIMIT_STYLE, new_figure, save
 from .context import Context
@@ -62,10 +63,6 @@ def totals_table(sets: list[ParameterSetVerdict]) -> Table:
         "Sets violating (11): `ub excess` is the largest ub_closed_form - ub_inner (how much "
         "more the closed form admits than the horizon oracle), `lb excess` the mirror.",
     )
-
-
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in name)
 
 
 def counterexample_blocks(s: Outside11Set) -> list:
@@ -164,7 +161,7 @@ def section(ctx: Context) -> Section:
         return section.add(missing("the worst counterexamples", registry.OUTSIDE_11, ctx.inputs))
     for s in study.sets:
         section.add(*counterexample_blocks(s))
-        name = f"outside11_{_slug(s.name)}.png"
+        name = figure_name("outside11", s.name)
         figure(s, ctx.fig_dir / name)
         section.add(
             Figure(
