@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES
+from verify.oracles.robust_horizon import inner_scope
 from verify.parameters import ConfigError, ParameterSet
 from verify.sampler import SAMPLER_VERSION
 
@@ -82,6 +83,13 @@ class CampaignConfig:
                         f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop "
                         f"(dq_max / (ddq_max dt) + 2), more than the horizon oracles' "
                         f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
+                    )
+                reason = inner_scope(p) if p.robust else None
+                if reason is not None:  # every inner answer would be "outside scope"
+                    raise ConfigError(
+                        f"parameter set {p.name!r}: the robust inner horizon program cannot "
+                        f"answer it ({reason.removeprefix('outside scope: ')}); lower "
+                        "accel_error or leave out the horizon oracles (--oracles dense)"
                     )
 
     def options_for(self, params: ParameterSet, oracle: str) -> dict:

@@ -36,6 +36,7 @@ from verify.oracles.horizon import (
     in_feasible_set,
     to_frame,
 )
+from verify.oracles.units import SI, StepUnits
 from verify.parameters import ParameterSet
 
 #: The senses of the optimisation of ``a_0``.
@@ -68,7 +69,17 @@ class HorizonOracle(Oracle):
         self.solver_options = {**self.DEFAULT_OPTIONS, **(solver_options or {})}
         #: The limits in the near-limit frame (:func:`verify.oracles.horizon.frame_limits`).
         self.limits = frame_limits(params)
+        #: The units the back end writes its programs in (:meth:`program_units`), and the
+        #: frame limits and time step in them.
+        self.units = self.program_units()
+        self.program_limits = self.units.limits(self.limits)
+        self.program_dt = params.dt / self.units.time
         self.build()
+
+    def program_units(self) -> StepUnits:
+        """The units of the programs: SI unless a back end scales them
+        (:mod:`verify.oracles.units`)."""
+        return SI
 
     def option_sets(self) -> tuple[dict[str, Any], ...]:
         """The settings, then each of :attr:`RETRY_OPTIONS` on top of them."""

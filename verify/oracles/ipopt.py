@@ -74,16 +74,30 @@ IPOPT_OPTIONS: dict[str, int | float | str] = {
     "max_iter": 500,
 }
 
-#: Overrides of the last attempt: the adaptive barrier rescues some one-point intervals on
-#: the boundary of ``Vc``, where the monotone one can stall at "Solved_To_Acceptable_Level".
-RETRY_OPTIONS: tuple[dict[str, Any], ...] = ({"mu_strategy": "adaptive"},)
+#: Overrides of the later attempts: the adaptive barrier rescues some one-point intervals on
+#: the boundary of ``Vc``, where the monotone one can stall at "Solved_To_Acceptable_Level";
+#: a smaller initial barrier (``mu_init`` 1e-3 instead of 0.1) rescues the rarer ones that
+#: stall from every start with both (1 of 4000 stratified Fig. 3 states, seed 0: a
+#: one-point interval [10, 10] on the boundary of ``Vc``, whose inner max stalled three
+#: times; the adaptive barrier from the braking start, and ``mu_init`` 1e-3 from either
+#: start, solve it).
+RETRY_OPTIONS: tuple[dict[str, Any], ...] = ({"mu_strategy": "adaptive"}, {"mu_init": 1e-3})
 
 #: The attempts at one solve, in order, until one succeeds or proves infeasibility:
 #: ``(options, start)`` with options an index into
 #: :meth:`~verify.oracles.horizon_oracle.HorizonOracle.option_sets` (0: :data:`IPOPT_OPTIONS`,
-#: 1: plus :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's braking trajectory,
-#: :meth:`IpoptHorizonOracle.braking_start`) or ``"neutral"`` (at rest at mid-range).
-ATTEMPTS: tuple[tuple[int, str], ...] = ((0, "braking"), (0, "neutral"), (1, "neutral"))
+#: 1 and 2: plus an entry of :data:`RETRY_OPTIONS`) and start ``"braking"`` (the state's
+#: braking trajectory, :meth:`IpoptHorizonOracle.braking_start`) or ``"neutral"`` (at rest at
+#: mid-range). Only a failed attempt is followed by the next, so they cost nothing where the
+#: first succeeds; every retry is recorded in the status of a solve that still fails.
+ATTEMPTS: tuple[tuple[int, str], ...] = (
+    (0, "braking"),
+    (0, "neutral"),
+    (1, "neutral"),
+    (1, "braking"),
+    (2, "braking"),
+    (2, "neutral"),
+)
 
 #: The senses of the optimisation of ``a_0`` and the value of ``s`` in ``p = (q0, dq0, s)``.
 SENSES = {"max": 1.0, "min": -1.0}

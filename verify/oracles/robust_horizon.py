@@ -79,11 +79,13 @@ from core import JointLimits
 from verify.oracles.base import Tolerance
 from verify.oracles.horizon import (
     first_step_bounds,
+    frame_limits,
     in_feasible_set,
     position_margins,
     recursion_residuals,
     to_frame,
 )
+from verify.oracles.units import StepUnits
 from verify.parameters import ParameterSet
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon`.
@@ -448,6 +450,16 @@ def deadbeat_scope(limits: JointLimits, dt: float, errors: StateErrors) -> str |
     return None
 
 
+def inner_scope(params: ParameterSet) -> str | None:
+    """Why the robust inner program certifies no terminal set for ``params`` (neither a
+    cycling box, :func:`cycling_box_scope`, nor :func:`deadbeat_scope`), or ``None``: a set
+    with a reason gets no inner answer at any state, so a campaign refuses it at load."""
+    limits, errors = frame_limits(params), StateErrors.of(params)
+    if cycling_box_scope(limits, errors):
+        return None
+    return deadbeat_scope(limits, params.dt, errors)
+
+
 def _pairs(spread: float):
     """The corners of ``B_1`` as (position high?, velocity high?); one if it is a point."""
     return list(itertools.product((0, 1), repeat=2)) if spread else [(1, 1)]
@@ -495,6 +507,9 @@ class RobustHorizonMixin:
     params: ParameterSet
     limits: JointLimits
     n_steps: int
+    units: StepUnits
+    program_limits: JointLimits
+    program_dt: float
 
     def __init__(
         self,
@@ -511,8 +526,20 @@ class RobustHorizonMixin:
         super().__init__(params, n_steps, solver_options)  # type: ignore[call-arg]
 
     def program(self) -> RobustHorizon:
-        """The robust truncated (4) of this oracle, in the near-limit frame."""
-        return RobustHorizon(self.limits, self.params.dt, self.errors, self.n_steps, self.n_cycle)
+        """The robust truncated (4) of this oracle, in the near-limit frame and the units of
+        the back end's programs (:meth:`HorizonOracle.program_units`)."""
+        units, errors = self.units, self.errors
+        return RobustHorizon(
+            self.program_limits,
+            self.program_dt,
+            StateErrors(
+                errors.accel / units.acceleration,
+                errors.position / units.position,
+                errors.velocity / units.velocity,
+            ),
+            self.n_steps,
+            self.n_cycle,
+        )
 
     def start(self, q: float, dq: float) -> tuple[float, float, bool, tuple[float, float]] | None:
         """:func:`robust_start`: ``None`` if the box leaves ``F`` or step 0 has no command."""
@@ -524,8 +551,8 @@ class RobustHorizonMixin:
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
         """The back end's solve, but "outside scope" for an inner one with no certified
         terminal set (neither a cycling box nor :func:`deadbeat_scope`)."""
-        if variant == "inner" and not cycling_box_scope(self.limits, self.errors):
-            reason = deadbeat_scope(self.limits, self.params.dt, self.errors)
+        if variant == "inner":
+            reason = inner_scope(self.params)  # type: ignore[attr-defined]
             if reason is not None:
                 return math.nan, f"{self.name} inner {sense}: {reason}"  # type: ignore[attr-defined]
         return super()._solve_one(variant, sense)  # type: ignore[misc]

@@ -92,7 +92,7 @@ class RobustSocpHorizonOracle(RobustHorizonMixin, SocpHorizonOracle):
     RETRY_OPTIONS = ROBUST_RETRY_OPTIONS
 
     def _build(self, variant: str, sense) -> cp.Problem:
-        builder = CvxpyBuilder(self.params.dt)
+        builder = CvxpyBuilder(self.program_dt)
         a0 = cp.Variable(name="a0")
         builder.constraints += [a0 >= self.a0_lo, a0 <= self.a0_hi]
         getattr(self.program(), variant)(builder, self.q0, self.dq0, a0)

@@ -40,6 +40,7 @@ import cvxpy as cp
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
 from verify.oracles.horizon import VARIANTS, certificate, position_margins, recursion_residuals
 from verify.oracles.horizon_oracle import HorizonOracle
+from verify.oracles.units import StepUnits, program_units
 
 #: Clarabel settings (see the module docstring for the tuning).
 CLARABEL_OPTIONS = {
@@ -72,6 +73,13 @@ class SocpHorizonOracle(HorizonOracle):
     DEFAULT_OPTIONS = CLARABEL_OPTIONS
     RETRY_OPTIONS = RETRY_OPTIONS
 
+    def program_units(self) -> StepUnits:
+        """Step units outside the magnitudes the settings were tuned on, SI inside
+        (:func:`verify.oracles.units.program_units`): the limits, time step, parameters and
+        values of the programs; :meth:`prepare` and :meth:`attempt` convert."""
+        p = self.params
+        return program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt)
+
     def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
         self.dq0 = cp.Parameter(name="dq0")
@@ -83,8 +91,9 @@ class SocpHorizonOracle(HorizonOracle):
         }
 
     def _build(self, variant: str, sense) -> cp.Problem:
-        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
-        n, dt, limits = self.n_steps, self.params.dt, self.limits
+        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame
+        and in step units."""
+        n, dt, limits = self.n_steps, self.program_dt, self.program_limits
         a, q, dq = (cp.Variable(n, name=name) for name in ("a", "q", "dq"))
         q_all, dq_all = cp.hstack([self.q0, q]), cp.hstack([self.dq0, dq])
         constraints = [residual == 0 for residual in recursion_residuals(q_all, dq_all, a, dt)]
@@ -128,8 +137,9 @@ class SocpHorizonOracle(HorizonOracle):
         )
 
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
-        self.q0.value, self.dq0.value = q0, dq0
-        self.a0_lo.value, self.a0_hi.value = a0
+        units = self.units
+        self.q0.value, self.dq0.value = q0 / units.position, dq0 / units.velocity
+        self.a0_lo.value, self.a0_hi.value = (bound / units.acceleration for bound in a0)
 
     def attempt(self, variant: str, sense: str, attempt: dict) -> tuple[float, str]:
         """One solve with the Clarabel settings ``attempt`` at the prepared parameters."""
@@ -141,7 +151,7 @@ class SocpHorizonOracle(HorizonOracle):
         except cp.SolverError as error:
             return math.nan, str(error)
         if problem.status == cp.OPTIMAL:
-            return float(problem.value), OK
+            return float(problem.value) * self.units.acceleration, OK
         if problem.status == cp.INFEASIBLE:
             return math.nan, INFEASIBLE
         return math.nan, str(problem.status)
