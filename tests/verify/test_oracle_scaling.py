@@ -27,8 +27,9 @@ FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 
 
 @pytest.mark.parametrize("state", EXTREME_STATES)
-def test_socp_at_the_extreme_magnitudes_agrees_with_the_closed_form(state):
-    oracle = build_oracle("socp", EXTREME)
+@pytest.mark.parametrize("name", ["socp", "ipopt"])
+def test_horizon_oracles_at_the_extreme_magnitudes_agree_with_the_closed_form(name, state):
+    oracle = build_oracle(name, EXTREME)
     assert oracle.units != SI  # outside the tuned magnitudes: step units
     result = oracle.solve(*state)
     lb, ub = (float(b[0]) for b in core.acc_bounds(*state, EXTREME.limits, EXTREME.dt))

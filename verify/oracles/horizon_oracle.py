@@ -36,7 +36,7 @@ from verify.oracles.horizon import (
     in_feasible_set,
     to_frame,
 )
-from verify.oracles.units import SI, StepUnits
+from verify.oracles.units import StepUnits, program_units
 from verify.parameters import ParameterSet
 
 #: The senses of the optimisation of ``a_0``.
@@ -77,9 +77,20 @@ class HorizonOracle(Oracle):
         self.build()
 
     def program_units(self) -> StepUnits:
-        """The units of the programs: SI unless a back end scales them
-        (:mod:`verify.oracles.units`)."""
-        return SI
+        """The units of the programs: step units outside the magnitudes the solvers'
+        settings were tuned on, SI inside (:func:`verify.oracles.units.program_units`). A
+        back end writes its programs with :attr:`program_limits` and :attr:`program_dt`,
+        converts the state and step-0 interval in :meth:`prepare` and the optimal ``a_0``
+        back in :meth:`attempt` (by :attr:`units`)."""
+        p = self.params
+        return program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt)
+
+    def in_program_units(
+        self, q0: float, dq0: float, a0: tuple[float, float]
+    ) -> tuple[float, float, tuple[float, float]]:
+        """A frame state and step-0 interval in the units of the programs."""
+        u = self.units
+        return q0 / u.position, dq0 / u.velocity, (a0[0] / u.acceleration, a0[1] / u.acceleration)
 
     def option_sets(self) -> tuple[dict[str, Any], ...]:
         """The settings, then each of :attr:`RETRY_OPTIONS` on top of them."""

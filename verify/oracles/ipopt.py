@@ -54,6 +54,7 @@ from verify.oracles.horizon import (
     recursion_residuals,
 )
 from verify.oracles.horizon_oracle import HorizonOracle
+from verify.oracles.units import units_note
 
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone
 #: barrier (the adaptive one failed more often on these degenerate problems) and
@@ -117,13 +118,14 @@ class IpoptHorizonOracle(HorizonOracle):
             for variant in VARIANTS
             for index, options in enumerate(self.option_sets())
         }
-        n, mid = self.n_steps, 0.5 * float(self.limits.q_min[0])
+        n, mid = self.n_steps, 0.5 * float(self.program_limits.q_min[0])
         self._neutral = np.concatenate([np.zeros(n), np.full(n, mid), np.zeros(3 * n - 2)])
         self._state: tuple[float, float, tuple[float, float], np.ndarray] | None = None
 
     def _build(self, variant: str, options: dict):
-        """The ``nlpsol`` of one variant and its variable and constraint bounds (frame)."""
-        n, dt, limits = self.n_steps, self.params.dt, self.limits
+        """The ``nlpsol`` of one variant and its variable and constraint bounds (frame, units
+        of the programs)."""
+        n, dt, limits = self.n_steps, self.program_dt, self.program_limits
         a, q, dq = (ca.SX.sym(name, n) for name in ("a", "q", "dq"))
         z = {side: ca.SX.sym(f"z_{side}", n - 1) for side in SIDES}
         p = ca.SX.sym("p", 3)
@@ -168,10 +170,11 @@ class IpoptHorizonOracle(HorizonOracle):
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
-        eps = CONSTR_VIOL_TOL
-        bound = 2.0 * eps / (h * h) + COMPL_INF_TOL
+        eps = CONSTR_VIOL_TOL * self.units.position  # rad: the programs' units
+        bound = 2.0 * eps / (h * h) + COMPL_INF_TOL * self.units.acceleration
         return Tolerance(
             1e-6 * ddq_max,
+            f"{units_note(self.units)}"
             "Ipopt succeeds at an unscaled complementarity of 1e-10 (compl_inf_tol; for the "
             "active bound of a_0, multiplier x slack is the objective error in rad/s^2) and "
             f"an unscaled constraint violation eps = {eps:g} rad (recursion and certificates "
@@ -191,7 +194,8 @@ class IpoptHorizonOracle(HorizonOracle):
         )
 
     def braking_start(self, q: float, dq: float) -> np.ndarray:
-        """The NLP variables of the braking trajectory from the frame state ``(q, dq)``.
+        """The NLP variables of the braking trajectory from the frame state ``(q, dq)`` (in
+        the units of the programs).
 
         ``a_k = -sign(dq_k) min(ddq_max, |dq_k| / h)``: full braking, then rest. From a
         state of ``V`` it is feasible for both variants (it stops within ``N*`` steps under
@@ -199,13 +203,13 @@ class IpoptHorizonOracle(HorizonOracle):
         certificate term is that of the best multiplier ``mu = max(h c1 + 2 c0, 0)``, the
         maximiser of ``4 y z - x^2``. (Ipopt moves the start inside the variable bounds.)
         """
-        n, h, ddq_max = self.n_steps, self.params.dt, self.params.ddq_max
+        n, h, ddq_max = self.n_steps, self.program_dt, float(self.program_limits.ddq_max[0])
         a, q_all, dq_all = np.zeros(n), np.full(n + 1, q), np.full(n + 1, dq)
         for k in range(n):
             a[k] = -math.copysign(min(ddq_max, abs(dq_all[k]) / h), dq_all[k])
             q_all[k + 1] = q_all[k] + h * dq_all[k] + 0.5 * h * h * a[k]
             dq_all[k + 1] = dq_all[k] + h * a[k]
-        margins = position_margins(q_all[1:n], dq_all[1:n], a[1:], self.limits)
+        margins = position_margins(q_all[1:n], dq_all[1:n], a[1:], self.program_limits)
         z = [
             h * h * c2 + np.maximum(h * c1 + 2.0 * c0, 0.0)
             for c0, c1, c2 in (margins[side] for side in SIDES)
@@ -217,6 +221,7 @@ class IpoptHorizonOracle(HorizonOracle):
         return self._neutral
 
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        q0, dq0, a0 = self.in_program_units(q0, dq0, a0)
         self._state = (q0, dq0, a0, self.braking_start(q0, dq0))
 
     def attempt(self, variant: str, sense: str, attempt: tuple[int, str]) -> tuple[float, str]:
@@ -240,7 +245,7 @@ class IpoptHorizonOracle(HorizonOracle):
             return math.nan, str(error)
         status = solver.stats()["return_status"]
         if status == "Solve_Succeeded":
-            return float(sol["x"][0]), OK
+            return float(sol["x"][0]) * self.units.acceleration, OK
         if status == "Infeasible_Problem_Detected":
             return math.nan, INFEASIBLE
         return math.nan, status

@@ -450,11 +450,13 @@ def deadbeat_scope(limits: JointLimits, dt: float, errors: StateErrors) -> str |
     return None
 
 
-def inner_scope(params: ParameterSet) -> str | None:
-    """Why the robust inner program certifies no terminal set for ``params`` (neither a
-    cycling box, :func:`cycling_box_scope`, nor :func:`deadbeat_scope`), or ``None``: a set
-    with a reason gets no inner answer at any state, so a campaign refuses it at load."""
-    limits, errors = frame_limits(params), StateErrors.of(params)
+def inner_scope(params: ParameterSet, errors: StateErrors | None = None) -> str | None:
+    """Why the robust inner program certifies no terminal set for ``params`` and ``errors``
+    (default: the set's own; neither a cycling box, :func:`cycling_box_scope`, nor
+    :func:`deadbeat_scope`), or ``None``: a set with a reason gets no inner answer at any
+    state, so a campaign refuses it at load."""
+    limits = frame_limits(params)
+    errors = StateErrors.of(params) if errors is None else errors
     if cycling_box_scope(limits, errors):
         return None
     return deadbeat_scope(limits, params.dt, errors)
@@ -552,7 +554,7 @@ class RobustHorizonMixin:
         """The back end's solve, but "outside scope" for an inner one with no certified
         terminal set (neither a cycling box nor :func:`deadbeat_scope`)."""
         if variant == "inner":
-            reason = inner_scope(self.params)  # type: ignore[attr-defined]
+            reason = inner_scope(self.params, self.errors)
             if reason is not None:
                 return math.nan, f"{self.name} inner {sense}: {reason}"  # type: ignore[attr-defined]
         return super()._solve_one(variant, sense)  # type: ignore[misc]

@@ -108,8 +108,8 @@ class RobustIpoptHorizonOracle(RobustHorizonMixin, IpoptHorizonOracle):
         super().build()
 
     def _build(self, variant: str, options: dict):
-        b = CasadiBuilder(self.params.dt)
-        ddq_max = float(self.limits.ddq_max[0])
+        b = CasadiBuilder(self.program_dt)
+        ddq_max = float(self.program_limits.ddq_max[0])
         a0 = b.variables(1, "a0", -ddq_max, ddq_max)  # variable 0: its bounds are set per solve
         p = ca.SX.sym("p", 3)
         getattr(self.program(), variant)(b, p[0], p[1], a0[0])
@@ -135,4 +135,5 @@ class RobustIpoptHorizonOracle(RobustHorizonMixin, IpoptHorizonOracle):
         return self._starts[variant]
 
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
+        q0, dq0, a0 = self.in_program_units(q0, dq0, a0)
         self._state = (q0, dq0, a0, self.neutral_start("outer"))  # no braking start

@@ -40,7 +40,7 @@ import cvxpy as cp
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
 from verify.oracles.horizon import VARIANTS, certificate, position_margins, recursion_residuals
 from verify.oracles.horizon_oracle import HorizonOracle
-from verify.oracles.units import StepUnits, program_units
+from verify.oracles.units import units_note
 
 #: Clarabel settings (see the module docstring for the tuning).
 CLARABEL_OPTIONS = {
@@ -72,13 +72,6 @@ class SocpHorizonOracle(HorizonOracle):
     name = "socp"
     DEFAULT_OPTIONS = CLARABEL_OPTIONS
     RETRY_OPTIONS = RETRY_OPTIONS
-
-    def program_units(self) -> StepUnits:
-        """Step units outside the magnitudes the settings were tuned on, SI inside
-        (:func:`verify.oracles.units.program_units`): the limits, time step, parameters and
-        values of the programs; :meth:`prepare` and :meth:`attempt` convert."""
-        p = self.params
-        return program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt)
 
     def build(self) -> None:
         self.q0 = cp.Parameter(name="q0")
@@ -114,10 +107,12 @@ class SocpHorizonOracle(HorizonOracle):
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
-        eps = 1e-9  # rad: Clarabel's 1e-10, relative to data and iterate norms up to ~10
+        # Clarabel's 1e-10, relative to data and iterate norms up to ~10, in the programs' units
+        eps = 1e-9 * self.units.position
         bound = 2.0 * eps / (h * h)
         return Tolerance(
             2e-6 * ddq_max,
+            f"{units_note(self.units)}"
             "Clarabel stops at duality-gap and feasibility residuals of 1e-10, relative to "
             "the norms of the (equilibrated) data and iterate, which hold positions, "
             "velocities and accelerations (up to ~10): position residuals eps <= ~1e-9 rad. "
@@ -137,9 +132,9 @@ class SocpHorizonOracle(HorizonOracle):
         )
 
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
-        units = self.units
-        self.q0.value, self.dq0.value = q0 / units.position, dq0 / units.velocity
-        self.a0_lo.value, self.a0_hi.value = (bound / units.acceleration for bound in a0)
+        """The DPP parameters, in the units of the programs."""
+        q0, dq0, (lo, hi) = self.in_program_units(q0, dq0, a0)
+        self.q0.value, self.dq0.value, self.a0_lo.value, self.a0_hi.value = q0, dq0, lo, hi
 
     def attempt(self, variant: str, sense: str, attempt: dict) -> tuple[float, str]:
         """One solve with the Clarabel settings ``attempt`` at the prepared parameters."""

@@ -83,3 +83,15 @@ def program_units(q_range: float, dq_max: float, ddq_max: float, dt: float) -> S
         and q_range <= TUNED_MAX_RANGE
     )
     return SI if tuned else StepUnits.of(dt, ddq_max)
+
+
+def units_note(units: StepUnits) -> str:
+    """The sentence a tolerance's justification starts with when the programs are in step
+    units (none in SI units, where the residuals below are in rad and rad/s^2)."""
+    if units == SI:
+        return ""
+    return (
+        f"The programs are in step units (time {units.time:g} s, position {units.position:g} "
+        "rad, exact powers of two): each residual below is in those units, converted to "
+        "rad and rad/s^2 in the bound. "
+    )
