@@ -1,6 +1,4 @@
-import sys
-
-from verify.cli import main
+from verify.cli import run
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

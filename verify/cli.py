@@ -5,13 +5,29 @@ The commands are in :mod:`verify.commands`.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import sys
 
 from verify.commands import COMMANDS, build_parser, main
+from verify.commands.options import INTERRUPTED
 
 __all__ = ["COMMANDS", "build_parser", "main", "run"]
 
 
 def run() -> None:
-    """Entry point of the ``viability-bounds`` console script."""
-    sys.exit(main())
+    """Entry point of the ``viability-bounds`` console script (and of ``python -m verify``).
+
+    An interrupted command (exit 130) has committed what it keeps, released its lock and
+    ended its workers; the process then ends at once (:func:`os._exit`, after flushing the
+    standard streams) instead of running the interpreter's shutdown, which a
+    ``KeyboardInterrupt`` raised at an arbitrary point (inside a library's import or lock)
+    can leave waiting on that lock forever or turn into a death by SIGINT.
+    """
+    code = main()
+    if code == INTERRUPTED:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(code)
+    sys.exit(code)

@@ -1,17 +1,21 @@
 """Ctrl-C and SIGTERM: every command stops with exit 130, solvers included.
 
-Python turns SIGINT into :class:`KeyboardInterrupt` in the main thread, but a compiled solver
+Python turns SIGINT into :class:`KeyboardInterrupt` in the main thread, but compiled code
 may swallow it: CasADi checks for signals during an Ipopt solve, aborts the solve on one and
 returns the status ``NonIpopt_Exception_Thrown`` without re-raising, so a retry loop would
 simply start the next attempt (and the campaign would record a solver failure instead of
-stopping). SIGTERM has no Python handler at all by default (the process dies with 143).
+stopping); an exception raised inside a ctypes callback (numba compiling the kernel through
+llvmlite) is printed as "ignored" and dropped. SIGTERM has no Python handler at all by
+default (the process dies with 143).
 
 :func:`handling` installs one handler for both signals, for the duration of a command: it
 records the signal and raises :class:`KeyboardInterrupt`, so Python code stops where it is
-as for Ctrl-C. Code that calls a solver which may have swallowed the exception calls
-:func:`check` after the solve: it raises :class:`KeyboardInterrupt` again when a signal
-arrived. :func:`received` tells an error handler whether an error is only the consequence of
-an interruption (a worker process ended by the same signal).
+as for Ctrl-C. Code that may follow a swallowed exception calls :func:`check`, which raises
+:class:`KeyboardInterrupt` again when a signal arrived: after every solver attempt, before
+every state a worker solves and every task result the campaign stores; a command that
+returns anyway ends with 130 (:func:`verify.commands.main`). :func:`received` tells an
+error handler whether an error is only the consequence of an interruption (a worker
+process ended by the same signal).
 """
 
 from __future__ import annotations

@@ -15,9 +15,11 @@ from pathlib import Path
 
 import pytest
 
+from tests.verify.conftest import DoubleOracle
 from tests.verify.test_lock import wait_for
-from verify import interrupt
+from verify import interrupt, paper
 from verify.artifacts.certificate import Certificate
+from verify.campaign import CampaignConfig, run_campaign
 from verify.commands import COMMANDS, main
 from verify.oracles.ipopt import IpoptHorizonOracle
 from verify.output import LOCK_NAME
@@ -240,3 +242,44 @@ def test_sigterm_to_a_real_command_exits_130(tmp_path, argv):
     assert "Traceback" not in stderr.decode()
     if argv[0] == "all":
         assert b"== python -m verify study" not in stdout
+
+
+class SwallowingOracle(DoubleOracle):
+    """The closed form, but its first solve receives a Ctrl-C and swallows it, as CasADi
+    and numba's compile callbacks do."""
+
+    swallowed = 0
+
+    def solve(self, q, dq):
+        if not SwallowingOracle.swallowed:
+            SwallowingOracle.swallowed = 1
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(5)
+            except KeyboardInterrupt:
+                pass
+        return super().solve(q, dq)
+
+
+def swallowing_factory(name, params, **options):
+    return SwallowingOracle(params, **options)
+
+
+def test_a_signal_a_library_swallowed_stops_the_campaign_at_the_next_state(tmp_path):
+    config = CampaignConfig(parameter_sets=(paper.FIG3,), samples=40, oracles=("double",))
+    solved = []
+    original = SwallowingOracle.solve
+
+    def counting(self, q, dq):
+        solved.append((q, dq))
+        return original(self, q, dq)
+
+    SwallowingOracle.swallowed = 0
+    with (
+        pytest.MonkeyPatch.context() as patch,
+        interrupt.handling(),
+        pytest.raises(KeyboardInterrupt),
+    ):
+        patch.setattr(SwallowingOracle, "solve", counting)
+        run_campaign(config, tmp_path, progress=False, oracle_factory=swallowing_factory)
+    assert len(solved) == 1  # the swallowed signal ended the task at the next state

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from verify import signature
+from verify import interrupt, signature
 from verify.artifacts.certificate import Certificate
 from verify.campaign.config import CampaignConfig
 from verify.campaign.progress import Progress
@@ -162,7 +162,9 @@ def run_campaign(
             last_commit = time.monotonic()
 
         try:
+            interrupt.check()  # a signal swallowed while compiling the closed form
             for result in executor.map(run_task, pending):
+                interrupt.check()
                 sample = samples[result.parameter_set]
                 rows = result_rows(result, sample, closed[result.parameter_set], result.task_id)
                 buffer.append((result.task_id, result.parameter_set, rows))

@@ -12,6 +12,7 @@ import time
 from collections import OrderedDict
 from dataclasses import dataclass
 
+from verify import interrupt
 from verify.campaign.tasks import Task
 from verify.oracles import OK, build_oracle
 
@@ -105,6 +106,7 @@ def run_task(task: Task) -> TaskResult:
             )
             continue
         for i, q, dq in zip(task.indices, task.q, task.dq, strict=True):
+            interrupt.check()  # a signal a library swallowed (in-process runs)
             start = time.perf_counter()
             try:
                 r = oracle.solve(q, dq)
