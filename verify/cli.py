@@ -26,6 +26,10 @@ def run() -> None:
     """
     code = main()
     if code == INTERRUPTED:
+        if "multiprocessing" in sys.modules:  # release a pool's semaphores, as at exit
+            import multiprocessing.util
+
+            multiprocessing.util._run_finalizers()
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(Exception):
                 stream.flush()

@@ -109,11 +109,26 @@ class LocalExecutor(Executor):
         if pool is None:
             return
         processes = list(pool._processes.values())  # the public API only waits for them
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.kill()
-        for process in processes:
-            process.join()
+        manager = pool._executor_manager_thread
+        previous = threading.excepthook
+
+        def quiet(args) -> None:
+            # A worker killed while it wrote a result leaves half a message in the result
+            # pipe; the pool's manager thread may fail on it. That thread is ending anyway.
+            if args.thread is not manager:
+                previous(args)
+
+        threading.excepthook = quiet
+        try:
+            for process in processes:
+                process.kill()
+            for process in processes:
+                process.join()
+            # The pool sees its workers gone, fails what was pending and releases its queues
+            # and semaphores (else the resource tracker reports them leaked at exit).
+            pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            threading.excepthook = previous
 
     def describe(self) -> str:
         return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"
