@@ -29,7 +29,7 @@ def run() -> None:
         if "multiprocessing" in sys.modules:  # release a pool's semaphores, as at exit
             import multiprocessing.util
 
-            multiprocessing.util._run_finalizers()
+            multiprocessing.util._run_finalizers()  # type: ignore[attr-defined]
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(Exception):
                 stream.flush()
