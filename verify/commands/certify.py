@@ -4,18 +4,21 @@ Writes ``DIR/campaign.sqlite`` and ``DIR/certificate.json`` (see ``docs/design.m
 summary table and exits 0 when certified, 1 when not, 2 on a usage, configuration, store,
 output-directory or executor error (one line; ``DIR`` is not created when the options or the
 configuration are invalid, and a directory in use by another run is refused), 130 when
-interrupted (Ctrl-C or SIGTERM: finished tasks are committed first, and ``--resume``
-continues). ``--quick`` only lowers the number of states per set (same code path).
+interrupted (Ctrl-C or SIGTERM, :mod:`verify.interrupt`: finished tasks are committed first,
+and ``--resume`` continues). With a signing key in the environment (:mod:`verify.signature`)
+it signs the store and the certificate, and ``--resume`` refuses a store the key does not
+vouch for.
+``--quick`` only lowers the number of states per set (same code path).
 """
 
 from __future__ import annotations
 
 import os
-import signal
 import sys
 from pathlib import Path
 
-from verify.commands.options import count, seed
+from verify import interrupt
+from verify.commands.options import INTERRUPTED, count, seed
 
 #: States per parameter set of the default run and of --quick (``docs/results.md`` has the
 #: measured run times).
@@ -101,18 +104,16 @@ def build_config(args):
         raise ConfigError(f"{args.config}: {error}" if args.config else str(error)) from None
 
 
-def _terminate(signum, frame) -> None:
-    """SIGTERM as Ctrl-C: the campaign commits what has finished before it stops."""
-    raise KeyboardInterrupt
-
-
 def run(args) -> int:
+    from verify.artifacts.registry import SIGNATURE
     from verify.campaign import run_campaign
     from verify.certificate.summary import format_summary
     from verify.executors import make_executor
     from verify.output import check_out_dir
+    from verify.signature import load_key
 
     config = build_config(args)
+    key = load_key()
     check_out_dir(args.out)
     executor = make_executor(args.executor, args.workers, args.scheduler)
     print(
@@ -121,7 +122,6 @@ def run(args) -> int:
         + (", resuming" if args.resume else ""),
         file=sys.stderr,
     )
-    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         with executor:
             outcome = run_campaign(
@@ -131,17 +131,20 @@ def run(args) -> int:
                 resume=args.resume,
                 progress=not args.no_progress,
                 log=lambda message: print(f"certify: {message}", file=sys.stderr),
+                key=key,
             )
-    except KeyboardInterrupt:
+    except BaseException as error:
+        if not (isinstance(error, KeyboardInterrupt) or interrupt.received()):
+            raise
         print(
             f"certify: interrupted; finished tasks are in {args.out}/campaign.sqlite, "
             "rerun with --resume (and the same options) to continue",
             file=sys.stderr,
         )
-        return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        return INTERRUPTED
     print(format_summary(outcome.certificate))
+    if key is not None:
+        print(f"signed {outcome.certificate_path.parent / SIGNATURE.file} (HMAC-SHA256)")
     print(
         f"wrote {outcome.certificate_path} and {outcome.store_path} "
         f"({outcome.tasks_total} tasks, {outcome.tasks_skipped} resumed, "

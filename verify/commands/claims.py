@@ -3,12 +3,14 @@
 Reads whatever of ``certificate.json``, ``joint_space.json`` (and its trajectories),
 ``task_space.json``, ``benchmarks.json``, ``joint_space_jerk.json`` and ``regions.json`` (the
 Fig. 3 region map) is there (a claim whose artifact is absent is ``not measured``) and writes
-``claims.json``.
+``claims.json``. An artifact that is there but malformed is an error (exit 2, one line), not an
+absent one.
 """
 
 from __future__ import annotations
 
 import sys
+import zipfile
 
 
 def add_arguments(parser) -> None:
@@ -19,7 +21,7 @@ def run(args) -> int:
     import numpy as np
 
     from verify import jerk_claims, paper
-    from verify.artifacts.base import ArtifactError
+    from verify.artifacts.base import ArtifactError, MalformedArtifactError
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
     from verify.artifacts.claims import ClaimsJudgement
@@ -30,6 +32,15 @@ def run(args) -> int:
         TaskSpaceResults,
     )
 
+    def read(cls):
+        try:
+            return cls.read(args.out)
+        except MalformedArtifactError:
+            raise  # an error (exit 2), not an absent artifact to judge as "not measured"
+        except ArtifactError as error:
+            print(f"claims: {error}", file=sys.stderr)
+            return None
+
     evidence = paper.Evidence()
     for name, cls in (
         ("certificate", Certificate),
@@ -38,18 +49,20 @@ def run(args) -> int:
         ("benchmarks", BenchResults),
         ("joint_space_jerk", JointSpaceJerkResults),
     ):
-        try:
-            setattr(evidence, name, cls.read(args.out))
-        except ArtifactError as error:
-            print(f"claims: {error}", file=sys.stderr)
+        setattr(evidence, name, read(cls))
     trajectories = args.out / JointSpaceResults.TRAJECTORIES.file
     if trajectories.is_file():
-        with np.load(trajectories) as data:
-            evidence.joint_space_trajectories = {key: data[key] for key in data.files}
-    try:
-        evidence.fig3_shares = RegionsStudy.read(args.out).regions.shares()
-    except ArtifactError as error:
-        print(f"claims: {error}", file=sys.stderr)
+        try:
+            with np.load(trajectories) as data:
+                evidence.joint_space_trajectories = {key: data[key] for key in data.files}
+        except (OSError, ValueError, zipfile.BadZipFile) as error:
+            raise MalformedArtifactError(
+                f"`{trajectories.name}` is unreadable ({type(error).__name__}): "
+                f"rerun `{JointSpaceResults.TRAJECTORIES.hint()}`"
+            ) from None
+    regions = read(RegionsStudy)
+    if regions is not None:
+        evidence.fig3_shares = regions.regions.shares()
     verdicts = paper.judge_claims(evidence)
     verdicts += [claim.verdict(evidence) for claim in jerk_claims.CLAIMS]
     judgement = ClaimsJudgement(verdicts, evidence.fig3_shares)

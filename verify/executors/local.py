@@ -101,5 +101,34 @@ class LocalExecutor(Executor):
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
+    def abort(self) -> None:
+        """Kill the workers instead of waiting for their running tasks (a task can take
+        seconds; an interrupted run must stop within one): they hold nothing to save, the
+        campaign process stores what they returned."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        processes = list(pool._processes.values())  # the public API only waits for them
+        manager = pool._executor_manager_thread
+        previous = threading.excepthook
+
+        def quiet(args) -> None:
+            # A worker killed while it wrote a result leaves half a message in the result
+            # pipe; the pool's manager thread may fail on it. That thread is ending anyway.
+            if args.thread is not manager:
+                previous(args)
+
+        threading.excepthook = quiet
+        try:
+            for process in processes:
+                process.kill()
+            for process in processes:
+                process.join()
+            # The pool sees its workers gone, fails what was pending and releases its queues
+            # and semaphores (else the resource tracker reports them leaked at exit).
+            pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            threading.excepthook = previous
+
     def describe(self) -> str:
         return f"local ({self.workers} worker process{'es' if self.workers > 1 else ''})"

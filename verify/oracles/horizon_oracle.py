@@ -25,6 +25,7 @@ from abc import abstractmethod
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
+from verify import interrupt
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult
 from verify.oracles.horizon import (
     VARIANTS,
@@ -35,6 +36,7 @@ from verify.oracles.horizon import (
     in_feasible_set,
     to_frame,
 )
+from verify.oracles.units import StepUnits, program_units
 from verify.parameters import ParameterSet
 
 #: The senses of the optimisation of ``a_0``.
@@ -67,7 +69,28 @@ class HorizonOracle(Oracle):
         self.solver_options = {**self.DEFAULT_OPTIONS, **(solver_options or {})}
         #: The limits in the near-limit frame (:func:`verify.oracles.horizon.frame_limits`).
         self.limits = frame_limits(params)
+        #: The units the back end writes its programs in (:meth:`program_units`), and the
+        #: frame limits and time step in them.
+        self.units = self.program_units()
+        self.program_limits = self.units.limits(self.limits)
+        self.program_dt = params.dt / self.units.time
         self.build()
+
+    def program_units(self) -> StepUnits:
+        """The units of the programs: step units outside the magnitudes the solvers'
+        settings were tuned on, SI inside (:func:`verify.oracles.units.program_units`). A
+        back end writes its programs with :attr:`program_limits` and :attr:`program_dt`,
+        converts the state and step-0 interval in :meth:`prepare` and the optimal ``a_0``
+        back in :meth:`attempt` (by :attr:`units`)."""
+        p = self.params
+        return program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt)
+
+    def in_program_units(
+        self, q0: float, dq0: float, a0: tuple[float, float]
+    ) -> tuple[float, float, tuple[float, float]]:
+        """A frame state and step-0 interval in the units of the programs."""
+        u = self.units
+        return q0 / u.position, dq0 / u.velocity, (a0[0] / u.acceleration, a0[1] / u.acceleration)
 
     def option_sets(self) -> tuple[dict[str, Any], ...]:
         """The settings, then each of :attr:`RETRY_OPTIONS` on top of them."""
@@ -95,11 +118,16 @@ class HorizonOracle(Oracle):
         or ``(nan, description of the failure)``; solver errors are returned, not raised."""
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
-        """The first attempt that is optimal or infeasible, else every attempt's failure."""
+        """The first attempt that is optimal or infeasible, else every attempt's failure.
+
+        Raises:
+            KeyboardInterrupt: a signal arrived during an attempt (:mod:`verify.interrupt`).
+        """
         failures = []
         value = float("nan")
         for attempt in self.attempts:
             value, status = self.attempt(variant, sense, attempt)
+            interrupt.check()  # CasADi aborts a solve on Ctrl-C but swallows the exception
             if status in (OK, INFEASIBLE):
                 return value, status
             failures.append(status)

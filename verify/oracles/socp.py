@@ -40,6 +40,7 @@ import cvxpy as cp
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
 from verify.oracles.horizon import VARIANTS, certificate, position_margins, recursion_residuals
 from verify.oracles.horizon_oracle import HorizonOracle
+from verify.oracles.units import units_note
 
 #: Clarabel settings (see the module docstring for the tuning).
 CLARABEL_OPTIONS = {
@@ -83,8 +84,9 @@ class SocpHorizonOracle(HorizonOracle):
         }
 
     def _build(self, variant: str, sense) -> cp.Problem:
-        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame."""
-        n, dt, limits = self.n_steps, self.params.dt, self.limits
+        """One DPP problem: ``sense(a_0)`` over the truncated (4) of ``variant``, in the frame
+        and in step units."""
+        n, dt, limits = self.n_steps, self.program_dt, self.program_limits
         a, q, dq = (cp.Variable(n, name=name) for name in ("a", "q", "dq"))
         q_all, dq_all = cp.hstack([self.q0, q]), cp.hstack([self.dq0, dq])
         constraints = [residual == 0 for residual in recursion_residuals(q_all, dq_all, a, dt)]
@@ -105,10 +107,12 @@ class SocpHorizonOracle(HorizonOracle):
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
-        eps = 1e-9  # rad: Clarabel's 1e-10, relative to data and iterate norms up to ~10
+        # Clarabel's 1e-10, relative to data and iterate norms up to ~10, in the programs' units
+        eps = 1e-9 * self.units.position
         bound = 2.0 * eps / (h * h)
         return Tolerance(
             2e-6 * ddq_max,
+            f"{units_note(self.units)}"
             "Clarabel stops at duality-gap and feasibility residuals of 1e-10, relative to "
             "the norms of the (equilibrated) data and iterate, which hold positions, "
             "velocities and accelerations (up to ~10): position residuals eps <= ~1e-9 rad. "
@@ -128,8 +132,9 @@ class SocpHorizonOracle(HorizonOracle):
         )
 
     def prepare(self, q0: float, dq0: float, a0: tuple[float, float]) -> None:
-        self.q0.value, self.dq0.value = q0, dq0
-        self.a0_lo.value, self.a0_hi.value = a0
+        """The DPP parameters, in the units of the programs."""
+        q0, dq0, (lo, hi) = self.in_program_units(q0, dq0, a0)
+        self.q0.value, self.dq0.value, self.a0_lo.value, self.a0_hi.value = q0, dq0, lo, hi
 
     def attempt(self, variant: str, sense: str, attempt: dict) -> tuple[float, str]:
         """One solve with the Clarabel settings ``attempt`` at the prepared parameters."""
@@ -141,7 +146,7 @@ class SocpHorizonOracle(HorizonOracle):
         except cp.SolverError as error:
             return math.nan, str(error)
         if problem.status == cp.OPTIMAL:
-            return float(problem.value), OK
+            return float(problem.value) * self.units.acceleration, OK
         if problem.status == cp.INFEASIBLE:
             return math.nan, INFEASIBLE
         return math.nan, str(problem.status)
