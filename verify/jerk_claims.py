@@ -7,6 +7,7 @@ gives no number for jerk); ``python -m verify claims`` judges them after the pap
 
 from __future__ import annotations
 
+from controllers.scenarios.metrics import all_ran, completed_run
 from verify.artifacts import registry
 from verify.artifacts.scenarios import JointSpaceJerkResults
 from verify.formatting import num
@@ -25,10 +26,6 @@ FOUR = (
 )
 
 
-def _ran(jerk: JointSpaceJerkResults, *names: str) -> bool:
-    return all(name in jerk.methods and "error" not in jerk.methods[name] for name in names)
-
-
 def _quick(jerk: JointSpaceJerkResults) -> str:
     return " (quick run)" if jerk.quick else ""
 
@@ -37,10 +34,11 @@ def _exact_never_violates(e: Evidence) -> Judgement:
     jerk = e.joint_space_jerk
     if jerk is None:
         return None
-    if not _ran(jerk, EXACT):
+    exact = jerk.completed(EXACT)
+    if exact is None:
         return f"{EXACT} did not run", None
-    values = {key: jerk.metric(EXACT, key) for key in FOUR}
-    runs = ", ".join(jerk.methods[EXACT].get("runs", {}))
+    values = {key: exact.value(key) for key in FOUR}
+    runs = ", ".join(exact.runs)
     text = (
         "worst over the runs "
         + runs
@@ -55,7 +53,7 @@ def _ignoring_breaks_jerk(e: Evidence) -> Judgement:
     jerk = e.joint_space_jerk
     if jerk is None:
         return None
-    if not _ran(jerk, IGNORING):
+    if not all_ran(jerk.methods, [IGNORING]):
         return f"{IGNORING} did not run", None
     steps = jerk.metric(IGNORING, "steps_over_jerk_limit")
     text = (
@@ -70,7 +68,7 @@ def _clipping_breaks_position(e: Evidence) -> Judgement:
     jerk = e.joint_space_jerk
     if jerk is None:
         return None
-    ran = [name for name in CLIPPED if _ran(jerk, name)]
+    ran = [name for name in CLIPPED if all_ran(jerk.methods, [name])]
     text = "; ".join(
         f"{name}: position {num(jerk.metric(name, 'max_position_violation'))} rad, jerk "
         f"{num(jerk.metric(name, 'max_jerk_violation'))} rad/s^3, "
@@ -89,12 +87,14 @@ def _fig4_jumps_vanish(e: Evidence) -> Judgement:
     fig4 = None if jerk is None else jerk.fig4_jerk
     if fig4 is None:
         return None
-    jumps = {name: entry.get("acceleration_jumps") for name, entry in fig4.methods.items()}
+    ran = {name: completed_run(fig4.methods, name) for name in fig4.methods}
+    jumps = {name: None if m is None else m.acceleration_jumps for name, m in ran.items()}
+    exact_run = ran.get(EXACT)
     text = (
         f"dddq_max {num(fig4.dddq_max)} rad/s^3: acceleration jumps "
         + ", ".join(f"{name} {num(count)}" for name, count in jumps.items())
         + f"; {EXACT} position violation "
-        f"{num(fig4.methods.get(EXACT, {}).get('max_position_violation'))} rad"
+        f"{num(None if exact_run is None else exact_run.max_position_violation)} rad"
     )
     exact, ignoring = jumps.get(EXACT), jumps.get(IGNORING)
     if exact is None or ignoring is None:

@@ -10,7 +10,9 @@ previous acceleration), kept where they are jerk viable and ``E`` is wider than
 
 * ``admitted_share``: the mean of ``|M ∩ E| / |E|``;
 * ``unsafe_share``: the share of states where ``M`` reaches beyond ``E`` by more than
-  :data:`UNSAFE_TOLERANCE`.
+  :data:`UNSAFE_TOLERANCE`;
+
+recorded as the typed :class:`~controllers.scenarios.metrics.AdmittedShare`.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 import core
 from core import JointLimits
 
+from ..scenarios.metrics import AdmittedShare
 from .methods import JerkMethod
 
 #: Exact intervals narrower than this [rad/s^2] are left out (a share of a point is 0/0).
@@ -41,17 +44,6 @@ class SampledStates:
     kept: np.ndarray
     exact_lb: np.ndarray
     exact_ub: np.ndarray
-
-
-@dataclass(frozen=True)
-class AdmittedShare:
-    """A method's interval against the exact one (module docstring); per joint in lists."""
-
-    states: int
-    admitted_share: float
-    unsafe_share: float
-    per_joint_admitted_share: list[float]
-    per_joint_unsafe_share: list[float]
 
 
 def sample_states(limits: JointLimits, dt: float, count: int, seed: int) -> SampledStates:

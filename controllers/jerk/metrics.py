@@ -13,7 +13,7 @@ whatever comes next, though it may show only steps later.
 
 Over several runs (:func:`jerk_metrics` of a list) the per-step values are pooled: worst
 violations and impact speeds over all runs, counts summed, tracking error and step times over
-all steps.
+all steps. The metrics are the typed :class:`~controllers.scenarios.metrics.JerkMetrics`.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import numpy as np
 import core
 from core import JointLimits
 
+from ..scenarios.metrics import JerkJointMetrics, JerkMetrics
 from ..simulation import (
     Trajectory,
     acceleration_violation,
@@ -49,59 +50,6 @@ class JerkRun:
     trajectory: Trajectory
     ddq0: np.ndarray
     references: np.ndarray
-
-
-@dataclass(frozen=True)
-class JointMetrics:
-    """Per-joint values (lists of ``n``), as in :class:`JerkMetrics`; ``impact_velocity`` is
-    ``None`` for a joint that never reached a position limit."""
-
-    position_violation: list[float]
-    velocity_violation: list[float]
-    acceleration_violation: list[float]
-    jerk_violation: list[float]
-    steps_over_jerk_limit: list[int]
-    unsafe_commands: list[int]
-    impact_velocity: list[float | None]
-    tracking_error_rms: list[float]
-
-
-@dataclass(frozen=True)
-class JerkMetrics:
-    """What one method's runs measured (module docstring).
-
-    Attributes:
-        max_position_violation: Worst excursion beyond ``[q_min, q_max]``, continuous time [rad].
-        max_velocity_violation: Worst ``|dq| - dq_max`` [rad/s].
-        max_acceleration_violation: Worst excursion of a command beyond its limits [rad/s^2].
-        max_jerk_violation: Worst ``|a_k - a_{k-1}| / dt - dddq_max`` [rad/s^3].
-        steps_over_jerk_limit: Joint-steps over the jerk limit by more than
-            :data:`JERK_COUNT_TOLERANCE`.
-        unsafe_commands: Joint-steps with an unsafe command (module docstring).
-        max_impact_velocity: Fastest speed at which a joint first reached a position limit
-            [rad/s] (``None``: no joint reached one).
-        tracking_error_rms: RMS over joints and samples of ``q - clip(q_ref)``, the reference
-            clipped into the position limits [rad].
-        repaired_bounds: Joint-steps where the method's interval was empty and a rule fired.
-        solver_failures: Steps where QP (31) failed and the safe action was used.
-        step_time_median_ms: Median wall time of a control step [ms].
-        step_time_p90_ms: Its 90th percentile [ms].
-        per_joint: The same per joint.
-    """
-
-    max_position_violation: float
-    max_velocity_violation: float
-    max_acceleration_violation: float
-    max_jerk_violation: float
-    steps_over_jerk_limit: int
-    unsafe_commands: int
-    max_impact_velocity: float | None
-    tracking_error_rms: float
-    repaired_bounds: int
-    solver_failures: int
-    step_time_median_ms: float
-    step_time_p90_ms: float
-    per_joint: JointMetrics
 
 
 def jerk_violation(ddq, ddq0, dt: float, limits: JointLimits) -> np.ndarray:
@@ -160,7 +108,7 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
     unsafe_count = np.count_nonzero(unsafe, axis=0)
     joint_impacts = [_worst([run[j] for run in impacts]) for j in range(limits.n_joints)]
     step_time = np.concatenate(times)
-    per_joint = JointMetrics(
+    per_joint = JerkJointMetrics(
         position_violation=pos.max(axis=0).tolist(),
         velocity_violation=vel.max(axis=0).tolist(),
         acceleration_violation=acc.max(axis=0).tolist(),

@@ -18,12 +18,13 @@ interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viab
 
 Gains are the paper's (kp = 1000, kd = 2 sqrt(kp)). Per method the metrics of
 :mod:`controllers.jerk.metrics` over all runs and per run, and the share of the exact
-interval it admits (:mod:`controllers.jerk.admitted`, over :data:`ADMITTED_STATES` states).
+interval it admits (:mod:`controllers.jerk.admitted`, over :data:`ADMITTED_STATES` states),
+together a :class:`~controllers.scenarios.metrics.JerkScenarioMetrics`.
 
 ``fig4_jerk``: the Fig. 4 scenario (:mod:`controllers.scenarios.joint_space`) with a jerk
 limit :data:`FIG4_JERK_MAX` on every joint, Algorithm 3 against the exact jerk-limited
 bounds, counting the acceleration jumps of Fig. 4c (changes of more than half the range in one
-step).
+step): per method a :class:`~controllers.scenarios.metrics.Fig4JerkMetrics`.
 
 ``quick``: shorter runs (:data:`QUICK_DURATION`), one random seed, fewer sampled states; the
 code path is the same.
@@ -32,7 +33,7 @@ code path is the same.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,14 +41,22 @@ import core
 from core import JointLimits
 
 from ..franka_limits import CONTROL_PERIOD
-from ..jerk.admitted import AdmittedShare, SampledStates, admitted_share, sample_states
+from ..jerk.admitted import SampledStates, admitted_share, sample_states
 from ..jerk.controller import JerkJointSpaceController
 from ..jerk.methods import METHODS, jerk_method
-from ..jerk.metrics import JerkMetrics, JerkRun, jerk_metrics
+from ..jerk.metrics import JerkRun, jerk_metrics
 from ..jerk.window import jerk_limit, with_jerk_limit
 from ..panda import ARM_JOINTS, panda_arm, panda_limits
 from ..simulation import simulate
 from . import joint_space
+from .metrics import (
+    Fig4JerkMetrics,
+    JerkScenarioMetrics,
+    MethodError,
+    methods_from_dict,
+    methods_to_dict,
+    none_failed,
+)
 from .outputs import ScenarioOutput, format_number
 
 DT = CONTROL_PERIOD
@@ -133,29 +142,6 @@ def random_run(limits: JointLimits, n_steps: int, dt: float, seed: int) -> RunSe
 
 
 @dataclass(frozen=True)
-class MethodResult:
-    """One method: the time step of its bounds, its metrics over all runs and per run, and
-    its interval against the exact one (``None``: it has no interval)."""
-
-    bounds_dt: float
-    metrics: JerkMetrics
-    runs: dict[str, JerkMetrics]
-    admitted: AdmittedShare | None
-
-    def as_json(self) -> dict:
-        """The ``methods`` entry: the pooled metrics at the top level, then the rest."""
-        admitted = self.admitted
-        return {
-            **asdict(self.metrics),
-            "bounds_dt": self.bounds_dt,
-            "admitted_share": None if admitted is None else admitted.admitted_share,
-            "unsafe_share": None if admitted is None else admitted.unsafe_share,
-            "admitted": None if admitted is None else asdict(admitted),
-            "runs": {name: asdict(metrics) for name, metrics in self.runs.items()},
-        }
-
-
-@dataclass(frozen=True)
 class JerkScenario:
     """The Panda scenario: limits (with ``dddq_max``), time step, gains, runs, methods."""
 
@@ -179,19 +165,23 @@ class JerkScenario:
         trajectory = simulate(controller, setup.q0, setup.dq0, self.dt, n_steps)
         return JerkRun(trajectory, setup.ddq0, setup.references)
 
-    def evaluate(self, method: str, states: SampledStates, arrays: dict) -> MethodResult:
-        """Every run of ``method``, its metrics and its admitted share; the trajectories of
+    def evaluate(self, method: str, states: SampledStates, arrays: dict) -> JerkScenarioMetrics:
+        """Every run of ``method``: the time step of its bounds, its metrics over all runs and
+        per run, and its interval against the exact one; the trajectories of
         :data:`STORED_RUNS` go into ``arrays`` as ``f"{run}/{method}/{field}"``."""
         runs = {setup.name: self.simulate(method, setup) for setup in self.runs}
         for name in STORED_RUNS:
             fields = runs[name].trajectory.arrays()
             arrays.update({f"{name}/{method}/{f}": fields[f] for f in STORED_FIELDS})
         probe = jerk_method(method, self.limits, self.dt)
-        return MethodResult(
+        admitted = admitted_share(probe, states)
+        return JerkScenarioMetrics.extend(
+            jerk_metrics(list(runs.values()), self.limits),
             bounds_dt=probe.bounds_dt,
-            metrics=jerk_metrics(list(runs.values()), self.limits),
+            admitted_share=None if admitted is None else admitted.admitted_share,
+            unsafe_share=None if admitted is None else admitted.unsafe_share,
+            admitted=admitted,
             runs={name: jerk_metrics([run], self.limits) for name, run in runs.items()},
-            admitted=admitted_share(probe, states),
         )
 
     def parameters(self) -> dict:
@@ -247,23 +237,21 @@ def fig4_jerk(quick: bool, arrays: dict) -> dict:
         FIG4_METHODS,
     )
     half_range = 0.5 * (limits.ddq_max - limits.ddq_min)
-    methods = {}
+    methods: dict[str, Fig4JerkMetrics] = {}
     for method in FIG4_METHODS:
         run = scenario.simulate(method, scenario.runs[0])
         fields = run.trajectory.arrays()
         arrays.update({f"fig4_jerk/{method}/{f}": fields[f] for f in STORED_FIELDS})
         commands = np.vstack([run.ddq0[None], run.trajectory.ddq])
-        methods[method] = {
-            **asdict(jerk_metrics([run], limits)),
-            "acceleration_jumps": int(
-                np.count_nonzero(np.abs(np.diff(commands, axis=0)) > half_range)
-            ),
-        }
+        jumps = int(np.count_nonzero(np.abs(np.diff(commands, axis=0)) > half_range))
+        methods[method] = Fig4JerkMetrics.extend(
+            jerk_metrics([run], limits), acceleration_jumps=jumps
+        )
     return {
         "dddq_max": FIG4_JERK_MAX,
         "dt": base.dt,
         "limits": _limits_json(limits),
-        "methods": methods,
+        "methods": methods_to_dict(methods),
     }
 
 
@@ -276,19 +264,19 @@ def run(quick: bool = False) -> ScenarioOutput:
     scenario = panda_scenario(quick)
     count = QUICK_ADMITTED_STATES if quick else ADMITTED_STATES
     states = sample_states(scenario.limits, scenario.dt, count, ADMITTED_SEED)
-    methods: dict[str, dict] = {}
+    methods: dict[str, JerkScenarioMetrics | MethodError] = {}
     arrays: dict[str, np.ndarray] = {}
     for method in scenario.methods:
         try:
-            methods[method] = scenario.evaluate(method, states, arrays).as_json()
+            methods[method] = scenario.evaluate(method, states, arrays)
         except Exception as error:  # recorded in the summary, not hidden: ok becomes false
-            methods[method] = {"error": f"{type(error).__name__}: {error}"}
+            methods[method] = MethodError.from_exception(error)
     fig4 = fig4_jerk(quick, arrays)
     summary = {
-        "ok": all("error" not in entry for entry in methods.values()),
+        "ok": none_failed(methods),
         "scenario": "joint-space acceleration control of a jerk-limited Panda at 1 kHz",
         "quick": quick,
-        "methods": methods,
+        "methods": methods_to_dict(methods),
         "parameters": {**scenario.parameters(), "admitted_states": count},
         "fig4_jerk": fig4,
     }
@@ -303,23 +291,26 @@ def format_summary(summary: dict) -> str:
         f"{'unsafe':>8}{'ms':>7}"
     )
     lines = [f"Jerk-limited Panda, joint space ({'quick' if summary['quick'] else 'full'})", header]
-    for name, m in summary["methods"].items():
-        if "error" in m:
-            lines.append(f"{name:<24}ERROR {m['error']}")
+    for name, m in methods_from_dict(summary["methods"], JerkScenarioMetrics).items():
+        if isinstance(m, MethodError):
+            lines.append(f"{name:<24}ERROR {m.error}")
             continue
         lines.append(
-            f"{name:<24}{m['max_position_violation']:>10.3g}{m['max_velocity_violation']:>10.3g}"
-            f"{m['max_acceleration_violation']:>10.3g}{m['max_jerk_violation']:>11.4g}"
-            f"{m['steps_over_jerk_limit']:>11d}{m['unsafe_commands']:>12d}"
-            f"{format_number(m['max_impact_velocity'], '.3g'):>10}"
-            f"{m['tracking_error_rms']:>8.3f}{format_number(m['admitted_share'], '.3f'):>9}"
-            f"{format_number(m['unsafe_share'], '.3f'):>8}{m['step_time_median_ms']:>7.3f}"
+            f"{name:<24}{m.max_position_violation:>10.3g}{m.max_velocity_violation:>10.3g}"
+            f"{m.max_acceleration_violation:>10.3g}{m.max_jerk_violation:>11.4g}"
+            f"{m.steps_over_jerk_limit:>11d}{m.unsafe_commands:>12d}"
+            f"{format_number(m.max_impact_velocity, '.3g'):>10}"
+            f"{m.tracking_error_rms:>8.3f}{format_number(m.admitted_share, '.3f'):>9}"
+            f"{format_number(m.unsafe_share, '.3f'):>8}{m.step_time_median_ms:>7.3f}"
         )
     fig4 = summary["fig4_jerk"]
     lines.append(f"Fig. 4 with dddq_max = {fig4['dddq_max']:g} rad/s^3 (dt {fig4['dt']:g} s)")
-    for name, m in fig4["methods"].items():
+    for name, f in methods_from_dict(fig4["methods"], Fig4JerkMetrics).items():
+        if isinstance(f, MethodError):
+            lines.append(f"{name:<24}ERROR {f.error}")
+            continue
         lines.append(
-            f"{name:<24}pos viol {m['max_position_violation']:.3g}, jerk viol "
-            f"{m['max_jerk_violation']:.4g}, acceleration jumps {m['acceleration_jumps']}"
+            f"{name:<24}pos viol {f.max_position_violation:.3g}, jerk viol "
+            f"{f.max_jerk_violation:.4g}, acceleration jumps {f.acceleration_jumps}"
         )
     return "\n".join(lines)

@@ -1,7 +1,8 @@
 """What each bounds method of a scenario measured: typed metrics, or the error it raised.
 
 A scenario (Fig. 4, :mod:`controllers.scenarios.joint_space`; Fig. 5,
-:mod:`controllers.scenarios.task_space`) runs every bounds method and records, per method,
+:mod:`controllers.scenarios.task_space`; the jerk-limited Panda and Fig. 4 with a jerk limit,
+:mod:`controllers.scenarios.joint_space_jerk`) runs every bounds method and records, per method,
 one frozen dataclass of this module: the measurements of a run that completed, or a
 :class:`MethodError` for a method that raised (the scenario's ``ok`` is then false). Their
 JSON form (:meth:`Metrics.to_dict`, :func:`method_from_dict`) is the per-method entry of the
@@ -89,8 +90,9 @@ class Metrics:
         return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON-ready entry: every field by name, in declaration order."""
-        return {name: getattr(self, name) for name in self.field_names()}
+        """The JSON-ready entry: every field by name, in declaration order (nested metrics as
+        their own entries)."""
+        return dataclasses.asdict(self)  # type: ignore[call-overload]
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Self:
@@ -109,13 +111,19 @@ class Metrics:
         return getattr(self, name)
 
 
+M = TypeVar("M", bound=Metrics)
+
+
+def nested(metrics_type: type[M], value: Any) -> Any:
+    """``value`` read by ``metrics_type.from_dict`` where it is a JSON entry (a mapping), kept
+    where it is already typed (or ``None``): for the nested metrics of a metrics type."""
+    return metrics_type.from_dict(value) if isinstance(value, Mapping) else value
+
+
 def check_field(name: str, *types: type[Metrics]) -> None:
     """Refuse ``name`` (:class:`UnknownMetricError`) unless one of ``types`` has that field."""
     if not any(name in t.field_names() for t in types):
         raise UnknownMetricError(name, types)
-
-
-M = TypeVar("M", bound=Metrics)
 
 
 def method_from_dict(data: Mapping[str, Any], *types: type[M]) -> M | MethodError:
@@ -320,3 +328,127 @@ class AccelerationErrorRun:
             "seed": self.seed,
             "methods": methods_to_dict(self.methods),
         }
+
+
+# -- The jerk-limited Panda, and Fig. 4 with a jerk limit --------------------------------------
+
+
+@dataclass(frozen=True)
+class JerkJointMetrics(Metrics):
+    """Per-joint values (lists of ``n``), as in :class:`JerkMetrics`; ``impact_velocity`` is
+    ``None`` for a joint that never reached a position limit."""
+
+    position_violation: list[float]
+    velocity_violation: list[float]
+    acceleration_violation: list[float]
+    jerk_violation: list[float]
+    steps_over_jerk_limit: list[int]
+    unsafe_commands: list[int]
+    impact_velocity: list[float | None]
+    tracking_error_rms: list[float]
+
+
+@dataclass(frozen=True)
+class JerkMetrics(Metrics):
+    """What a method's runs measured on a jerk-limited robot (:mod:`controllers.jerk.metrics`:
+    the acceleration held over each step, the jerk ``|a_k - a_{k-1}| / dt`` the robot's
+    interface checks).
+
+    Attributes:
+        max_position_violation: Worst excursion beyond ``[q_min, q_max]``, continuous time [rad].
+        max_velocity_violation: Worst ``|dq| - dq_max`` [rad/s].
+        max_acceleration_violation: Worst excursion of a command beyond its limits [rad/s^2].
+        max_jerk_violation: Worst ``|a_k - a_{k-1}| / dt - dddq_max`` [rad/s^3].
+        steps_over_jerk_limit: Joint-steps over the jerk limit (beyond rounding).
+        unsafe_commands: Joint-steps at a jerk-viable state whose command left the exact
+            jerk-limited interval (a violation is then unavoidable).
+        max_impact_velocity: Fastest speed at which a joint first reached a position limit
+            [rad/s] (``None``: no joint reached one).
+        tracking_error_rms: RMS over joints and samples of ``q - clip(q_ref)``, the reference
+            clipped into the position limits [rad].
+        repaired_bounds: Joint-steps where the method's interval was empty and a rule fired.
+        solver_failures: Steps where QP (31) failed and the safe action was used.
+        step_time_median_ms: Median wall time of a control step [ms].
+        step_time_p90_ms: Its 90th percentile [ms].
+        per_joint: The same per joint.
+    """
+
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    max_jerk_violation: float
+    steps_over_jerk_limit: int
+    unsafe_commands: int
+    max_impact_velocity: float | None
+    tracking_error_rms: float
+    repaired_bounds: int
+    solver_failures: int
+    step_time_median_ms: float
+    step_time_p90_ms: float
+    per_joint: JerkJointMetrics
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "per_joint", nested(JerkJointMetrics, self.per_joint))
+
+    @classmethod
+    def extend(cls, metrics: JerkMetrics, **added: Any) -> Self:
+        """``metrics`` with the fields ``cls`` adds to :class:`JerkMetrics`."""
+        return cls(**{name: getattr(metrics, name) for name in JerkMetrics.field_names()}, **added)
+
+
+@dataclass(frozen=True)
+class AdmittedShare(Metrics):
+    """A method's interval against the exact jerk-limited one, over sampled jerk-viable states
+    (:mod:`controllers.jerk.admitted`); per joint in lists.
+
+    Attributes:
+        states: Joint-states sampled.
+        admitted_share: Share of the exact interval the method admits.
+        unsafe_share: Share of the states where it admits a command outside the exact one.
+    """
+
+    states: int
+    admitted_share: float
+    unsafe_share: float
+    per_joint_admitted_share: list[float]
+    per_joint_unsafe_share: list[float]
+
+
+@dataclass(frozen=True)
+class JerkScenarioMetrics(JerkMetrics):
+    """One method of the jerk-limited Panda scenario
+    (:mod:`controllers.scenarios.joint_space_jerk`): its metrics pooled over every run, then
+    per run.
+
+    Attributes:
+        bounds_dt: Time step the bounds are computed with [s].
+        admitted_share: :attr:`AdmittedShare.admitted_share` (``None``: the method computes a
+            trajectory, not an interval).
+        unsafe_share: :attr:`AdmittedShare.unsafe_share` (``None`` likewise).
+        admitted: The whole comparison (``None`` likewise).
+        runs: The metrics of each run by name.
+    """
+
+    bounds_dt: float
+    admitted_share: float | None
+    unsafe_share: float | None
+    admitted: AdmittedShare | None
+    runs: dict[str, JerkMetrics]
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "admitted", nested(AdmittedShare, self.admitted))
+        runs = {name: nested(JerkMetrics, run) for name, run in self.runs.items()}
+        object.__setattr__(self, "runs", runs)
+
+
+@dataclass(frozen=True)
+class Fig4JerkMetrics(JerkMetrics):
+    """One method of Fig. 4 rerun with a jerk limit.
+
+    Attributes:
+        acceleration_jumps: Joint-steps where the command changes by more than half the
+            acceleration range (the discontinuities of Fig. 4c).
+    """
+
+    acceleration_jumps: int

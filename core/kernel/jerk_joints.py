@@ -18,7 +18,13 @@ from ..units import DQ_MAX, DT, FROM_ACCELERATION
 from .jerk_sides import peak_position_bound, peak_velocity_bound
 from .jit import MASK, STATES, TABLE, entry, kernel
 from .joints import clamp, toward_lower, toward_upper
-from .sides import position_bound, resolve_empty_interval, tightest, velocity_bound, viability_bound
+from .sides import (
+    position_bound,
+    resolve_empty_intervals,
+    tightest,
+    velocity_bound,
+    viability_bound,
+)
 
 #: Ramp-unit velocities are clamped to this (see :func:`ramp_side`).
 RAMP_VELOCITY_BOUND = 2.0**100
@@ -100,7 +106,7 @@ def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
     lower = tightest(lo[1], lo[2], lo[3], -w_lo)
     if w_lo > w_hi:
         w_lo = w_hi = acc_up if a_prev > acc_up else -acc_lo
-    return resolve_empty_interval(-lower, upper, w_lo, w_hi)
+    return resolve_empty_intervals(-lower, upper, w_lo, w_hi)
 
 
 @kernel

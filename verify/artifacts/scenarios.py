@@ -16,6 +16,8 @@ from typing import Any, ClassVar, Generic, Self, TypeVar
 
 from controllers.scenarios.metrics import (
     AccelerationErrorRun,
+    Fig4JerkMetrics,
+    JerkScenarioMetrics,
     JointSpaceMetrics,
     MethodError,
     Metrics,
@@ -37,7 +39,9 @@ __all__ = [
     "AccelerationErrorRun",
     "AccelerationHold",
     "Algorithm4Run",
+    "Fig4JerkRun",
     "HeldTorqueDriftEstimate",
+    "JointSpaceJerkResults",
     "JointSpaceResults",
     "ScenarioResults",
     "TaskSpaceResults",
@@ -176,22 +180,27 @@ class TaskSpaceResults(ScenarioResults[TaskSpaceMetrics]):
 @dataclass(frozen=True)
 class Fig4JerkRun:
     """Fig. 4 rerun with a jerk limit ``dddq_max`` [rad/s^3] on every joint (control step
-    ``dt``; ``limits`` as lists per joint): per method the jerk metrics and
+    ``dt``; ``limits`` as lists per joint): per method its
+    :class:`~controllers.scenarios.metrics.Fig4JerkMetrics`, the jerk metrics and
     ``acceleration_jumps``."""
 
     dddq_max: float
     dt: float
     limits: dict[str, list[float]]
-    methods: dict[str, dict[str, Any]]
+    methods: dict[str, Fig4JerkMetrics | MethodError]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "methods", read_methods(self.methods, Fig4JerkMetrics))
 
 
 @dataclass(frozen=True)
-class JointSpaceJerkResults(ScenarioResults):
+class JointSpaceJerkResults(ScenarioResults[JerkScenarioMetrics]):
     """The jerk-limited Panda at 1 kHz: per method the pooled jerk metrics (violations of the
     four limits, jerk steps, impact, tracking, step time), ``admitted_share`` and
     ``unsafe_share`` against the exact interval, per joint and per run; and Fig. 4 with a jerk
     limit."""
 
+    METRICS = (JerkScenarioMetrics,)
     SPEC = registry.JOINT_SPACE_JERK
     TRAJECTORIES = registry.JOINT_SPACE_JERK_TRAJECTORIES
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
+from verify.artifacts.scenarios import JointSpaceJerkResults
 from verify.formatting import ABSENT, num, percent
 
 from .. import jerk_figures
@@ -43,17 +44,19 @@ DRAWN = (
 CLIPPED = "viability_jerk_clip"
 
 
-def _shown_joint(methods: dict) -> int:
+def _shown_joint(jerk: JointSpaceJerkResults) -> int:
     """The joint where Algorithm 3 clipped to the jerk window overshoots most (0 if none)."""
-    per_joint = methods.get(CLIPPED, {}).get("per_joint", {}).get("position_violation")
+    clipped = jerk.completed(CLIPPED)
+    per_joint = [] if clipped is None else clipped.per_joint.position_violation
     return int(max(range(len(per_joint)), key=per_joint.__getitem__)) if per_joint else 0
 
 
-def _share_table(methods: dict) -> Table:
+def _share_table(jerk: JointSpaceJerkResults) -> Table:
+    completed = ((name, jerk.completed(name)) for name in jerk.methods)
     rows = [
-        [name, percent(entry.get("admitted_share")), percent(entry.get("unsafe_share"), 2)]
-        for name, entry in methods.items()
-        if "error" not in entry
+        [name, percent(entry.admitted_share), percent(entry.unsafe_share, 2)]
+        for name, entry in completed
+        if entry is not None
     ]
     return Table(
         ["method", "share of the exact interval admitted", "states admitting unsafe commands"],
@@ -64,12 +67,12 @@ def _share_table(methods: dict) -> Table:
     )
 
 
-def _per_joint_table(methods: dict, names: list[str]) -> Table:
+def _per_joint_table(jerk: JointSpaceJerkResults, names: list[str]) -> Table:
     rows = []
-    for name, entry in methods.items():
-        values = entry.get("per_joint", {}).get("position_violation")
-        if values is not None:
-            rows.append([name, *(num(v) for v in values)])
+    for name in jerk.methods:
+        entry = jerk.completed(name)
+        if entry is not None:
+            rows.append([name, *(num(v) for v in entry.per_joint.position_violation)])
     return Table(
         ["method", *names], rows, "Worst position violation per joint [rad], continuous time."
     )
@@ -98,7 +101,7 @@ def section(ctx: Context) -> Section:
         "the worst over all runs; violations are in the limit's units and 0 when none."
     )
     traj = ctx.inputs.trajectories(registry.JOINT_SPACE_JERK_TRAJECTORIES)
-    joint = _shown_joint(jerk.methods)
+    joint = _shown_joint(jerk)
     joint_name = names[joint] if joint < len(names) else f"joint {joint}"
     if traj is None:
         section.add(missing("the figures", registry.JOINT_SPACE_JERK_TRAJECTORIES, ctx.inputs))
@@ -144,8 +147,8 @@ def section(ctx: Context) -> Section:
             "rounding on the kernel's boundary, which the joint rides while its reference is "
             "past the limit).",
         ),
-        _share_table(jerk.methods),
-        _per_joint_table(jerk.methods, names),
+        _share_table(jerk),
+        _per_joint_table(jerk, names),
     )
     fig4 = jerk.fig4_jerk
     if fig4 is None:
