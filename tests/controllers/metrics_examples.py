@@ -66,3 +66,56 @@ def task_space_metrics(**changes) -> TaskSpaceMetrics:
 
 def robust_task_space_metrics(**changes) -> RobustTaskSpaceMetrics:
     return RobustTaskSpaceMetrics(**{**TASK_SPACE, **ROBUST, **changes})
+
+
+#: The jerk-limited Panda (two joints here): the metrics of one run, as the scenario writes them.
+JERK_PER_JOINT = {
+    "position_violation": [0.0, 0.002],
+    "velocity_violation": [0.0, 0.0],
+    "acceleration_violation": [0.0, 0.0],
+    "jerk_violation": [0.0, 0.0],
+    "steps_over_jerk_limit": [0, 0],
+    "unsafe_commands": [0, 3],
+    "impact_velocity": [None, 0.29],
+    "tracking_error_rms": [0.5, 0.6],
+}
+JERK = {
+    "max_position_violation": 0.002,
+    "max_velocity_violation": 0.0,
+    "max_acceleration_violation": 0.0,
+    "max_jerk_violation": 0.0,
+    "steps_over_jerk_limit": 0,
+    "unsafe_commands": 3,
+    "max_impact_velocity": 0.29,
+    "tracking_error_rms": 0.55,
+    "repaired_bounds": 12,
+    "solver_failures": 0,
+    "step_time_median_ms": 0.13,
+    "step_time_p90_ms": 0.2,
+    "per_joint": JERK_PER_JOINT,
+}
+ADMITTED = {
+    "states": 200,
+    "admitted_share": 0.998,
+    "unsafe_share": 0.0,
+    "per_joint_admitted_share": [0.997, 0.999],
+    "per_joint_unsafe_share": [0.0, 0.0],
+}
+#: One method of the scenario: pooled metrics, then its interval and each run.
+JERK_SCENARIO = {
+    **JERK,
+    "bounds_dt": 0.002,
+    "admitted_share": 0.998,
+    "unsafe_share": 0.0,
+    "admitted": ADMITTED,
+    "runs": {"limits": JERK, "random_0": {**JERK, "unsafe_commands": 0}},
+}
+#: A method without an interval (it computes a trajectory).
+JERK_TRAJECTORY = {
+    **JERK_SCENARIO,
+    "admitted_share": None,
+    "unsafe_share": None,
+    "admitted": None,
+}
+#: One method of Fig. 4 with a jerk limit.
+FIG4_JERK = {**JERK, "acceleration_jumps": 25}

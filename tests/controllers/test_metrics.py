@@ -14,6 +14,11 @@ import controllers
 from controllers.scenarios.metrics import (
     AccelerationErrorMetrics,
     AccelerationErrorRun,
+    AdmittedShare,
+    Fig4JerkMetrics,
+    JerkJointMetrics,
+    JerkMetrics,
+    JerkScenarioMetrics,
     JointSpaceMetrics,
     MethodError,
     MetricsFormatError,
@@ -29,6 +34,12 @@ from controllers.scenarios.metrics import (
     none_failed,
 )
 from tests.controllers.metrics_examples import (
+    ADMITTED,
+    FIG4_JERK,
+    JERK,
+    JERK_PER_JOINT,
+    JERK_SCENARIO,
+    JERK_TRAJECTORY,
     JOINT_SPACE,
     ROBUST,
     TASK_SPACE,
@@ -148,3 +159,57 @@ def test_the_metrics_load_no_solver_and_the_package_exports_resolve():
         assert getattr(controllers, name).__name__ == name
     with pytest.raises(AttributeError):
         _ = controllers.no_such_export
+
+
+def test_a_jerk_entry_reads_into_nested_metrics_and_writes_the_same_json():
+    methods = {"viability_x2_jerk_clip": JERK_SCENARIO, "ruckig": JERK_TRAJECTORY}
+    typed = methods_from_dict(methods, JerkScenarioMetrics)
+    clip, ruckig = typed["viability_x2_jerk_clip"], typed["ruckig"]
+    assert isinstance(clip, JerkScenarioMetrics) and isinstance(ruckig, JerkScenarioMetrics)
+    assert type(clip.per_joint) is JerkJointMetrics
+    assert clip.per_joint.impact_velocity == [None, 0.29]
+    assert type(clip.admitted) is AdmittedShare and clip.admitted.states == 200
+    assert {name: type(run) for name, run in clip.runs.items()} == {
+        "limits": JerkMetrics,
+        "random_0": JerkMetrics,
+    }
+    assert clip.runs["random_0"].unsafe_commands == 0
+    assert ruckig.admitted is None and ruckig.value("admitted_share") is None
+    assert json.loads(json.dumps(methods_to_dict(typed))) == methods
+    assert list(clip.to_dict()) == list(JERK_SCENARIO)
+
+
+def test_extending_the_pooled_jerk_metrics_gives_the_scenario_entry():
+    pooled = JerkMetrics.from_dict(JERK)
+    runs = {"limits": pooled, "random_0": JerkMetrics.from_dict(JERK_SCENARIO["runs"]["random_0"])}
+    entry = JerkScenarioMetrics.extend(
+        pooled,
+        bounds_dt=0.002,
+        admitted_share=0.998,
+        unsafe_share=0.0,
+        admitted=AdmittedShare.from_dict(ADMITTED),
+        runs=runs,
+    )
+    assert entry == JerkScenarioMetrics.from_dict(JERK_SCENARIO)
+    assert Fig4JerkMetrics.extend(pooled, acceleration_jumps=25).to_dict() == FIG4_JERK
+
+
+def test_a_renamed_nested_jerk_metric_is_refused():
+    per_joint = dict(JERK_PER_JOINT)
+    per_joint["impact_speed"] = per_joint.pop("impact_velocity")
+    with pytest.raises(MetricsFormatError) as caught:
+        method_from_dict({**JERK_SCENARIO, "per_joint": per_joint}, JerkScenarioMetrics)
+    assert caught.value.missing == ("impact_velocity",)
+    assert caught.value.unknown == ("impact_speed",)
+    runs = {"limits": {k: v for k, v in JERK.items() if k != "unsafe_commands"}}
+    with pytest.raises(MetricsFormatError) as caught:
+        method_from_dict({**JERK_SCENARIO, "runs": runs}, JerkScenarioMetrics)
+    assert caught.value.missing == ("unsafe_commands",)
+
+
+def test_a_fig4_jerk_entry_is_not_a_scenario_entry():
+    assert type(method_from_dict(FIG4_JERK, Fig4JerkMetrics)) is Fig4JerkMetrics
+    assert method_from_dict(FIG4_JERK, Fig4JerkMetrics).value("acceleration_jumps") == 25
+    with pytest.raises(MetricsFormatError) as caught:
+        method_from_dict(FIG4_JERK, JerkScenarioMetrics)
+    assert caught.value.unknown == ("acceleration_jumps",)

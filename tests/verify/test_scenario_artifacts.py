@@ -8,18 +8,28 @@ import json
 import pytest
 
 from controllers.scenarios.metrics import (
+    Fig4JerkMetrics,
+    JerkScenarioMetrics,
     JointSpaceMetrics,
     MethodError,
     RobustTaskSpaceMetrics,
     TaskSpaceMetrics,
     UnknownMetricError,
 )
-from tests.controllers.metrics_examples import JOINT_SPACE, ROBUST, TASK_SPACE
+from tests.controllers.metrics_examples import (
+    FIG4_JERK,
+    JERK_SCENARIO,
+    JERK_TRAJECTORY,
+    JOINT_SPACE,
+    ROBUST,
+    TASK_SPACE,
+)
 from verify.artifacts.base import ArtifactError
-from verify.artifacts.scenarios import JointSpaceResults, TaskSpaceResults
+from verify.artifacts.scenarios import JointSpaceJerkResults, JointSpaceResults, TaskSpaceResults
+from verify.formatting import ABSENT
 from verify.report.document import Table
 from verify.report.inputs import ReportInputs
-from verify.report.sections import fig4
+from verify.report.sections import fig4, jerk
 from verify.report.sections.context import Context
 from verify.report.sections.methods import method_table
 
@@ -48,11 +58,36 @@ TASK_SPACE_JSON = {
     "algorithm4": {},
     "acceleration_hold": {"note": "held", "methods": {"viability_x2": TASK_SPACE}},
 }
+JERK_JSON = {
+    "schema_version": JointSpaceJerkResults.SCHEMA_VERSION,
+    "scenario": "joint-space acceleration control of a jerk-limited Panda at 1 kHz",
+    "quick": True,
+    "ok": False,
+    "methods": {
+        "viability_jerk_clip": JERK_SCENARIO,
+        "ruckig": JERK_TRAJECTORY,
+        "klimits": {"error": "RuntimeError: boom"},
+    },
+    "parameters": {"dt": 0.001, "joint_names": ["panda_joint1", "panda_joint2"]},
+    "fig4_jerk": {
+        "dddq_max": 500.0,
+        "dt": 0.01,
+        "limits": {"q_max": [1.7]},
+        "methods": {
+            "viability": FIG4_JERK,
+            "jerk_viability": {**FIG4_JERK, "acceleration_jumps": 0},
+        },
+    },
+}
 
 
 @pytest.mark.parametrize(
     ("cls", "document"),
-    [(JointSpaceResults, JOINT_SPACE_JSON), (TaskSpaceResults, TASK_SPACE_JSON)],
+    [
+        (JointSpaceResults, JOINT_SPACE_JSON),
+        (TaskSpaceResults, TASK_SPACE_JSON),
+        (JointSpaceJerkResults, JERK_JSON),
+    ],
 )
 def test_the_artifact_writes_back_the_json_it_read(cls, document, tmp_path):
     results = cls.from_json(document)
@@ -119,3 +154,33 @@ def test_the_report_refuses_a_column_the_metrics_do_not_have():
     methods = JointSpaceResults.from_json(JOINT_SPACE_JSON).methods
     with pytest.raises(UnknownMetricError, match="impact_speed"):
         method_table(methods, [("impact [rad/s]", "impact_speed")], "caption")
+
+
+def test_the_jerk_methods_are_typed():
+    results = JointSpaceJerkResults.from_json(JERK_JSON)
+    clip = results.completed("viability_jerk_clip")
+    assert isinstance(clip, JerkScenarioMetrics) and list(clip.runs) == ["limits", "random_0"]
+    assert results.metric("viability_jerk_clip", "max_position_violation") == 0.002
+    assert results.metric("klimits", "max_position_violation") is None  # failed
+    assert results.methods["klimits"] == MethodError("RuntimeError: boom")
+    with pytest.raises(UnknownMetricError):
+        results.metric("ruckig", "acceleration_jumps")  # a Fig. 4 metric only
+    assert results.fig4_jerk is not None
+    fig4_methods = results.fig4_jerk.methods
+    assert {type(m) for m in fig4_methods.values()} == {Fig4JerkMetrics}
+    assert fig4_methods["jerk_viability"].value("acceleration_jumps") == 0
+
+
+def test_the_jerk_section_shows_a_failed_method_and_leaves_it_out_of_the_shares(tmp_path):
+    results = JointSpaceJerkResults.from_json(JERK_JSON)
+    inputs = ReportInputs(out=tmp_path, joint_space_jerk=results)
+    tables = _tables(jerk.section(Context(inputs, tmp_path, log=lambda m: None)))
+    methods, shares, per_joint, fig4_table = tables
+    assert [row[0] for row in methods.rows] == ["viability_jerk_clip", "ruckig", "klimits"]
+    assert methods.rows[2][1] == "error: RuntimeError: boom"
+    assert [row[0] for row in shares.rows] == ["viability_jerk_clip", "ruckig"]
+    assert shares.rows[0][1] == "99.8 %" and shares.rows[1][1] == ABSENT
+    assert per_joint.rows[0] == ["viability_jerk_clip", "0", "0.002"]
+    columns = [key for _, key in jerk.FIG4_COLUMNS]
+    jumps = {row[0]: row[1 + columns.index("acceleration_jumps")] for row in fig4_table.rows}
+    assert jumps == {"viability": "25", "jerk_viability": "0"}
