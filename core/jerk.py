@@ -75,8 +75,9 @@ class JerkAccBounds:
         ub: Final upper bounds.
         lower: Per-constraint lower bounds, shape ``(5, *batch, n)``, indexed by
             :class:`JerkConstraint`. ``PEAK_POSITION`` is computed inside the jerk window:
-            ``-inf`` where it admits none of it, ``+inf`` (``lower``: ``-inf``) where it
-            admits all of it. Infinite jerk limits give an infinite window.
+            in ``upper``, ``+inf`` where it admits the whole window and ``-inf`` where it
+            admits none of it (mirrored in ``lower``). Infinite jerk limits give an
+            infinite window.
         upper: Per-constraint upper bounds, same layout.
         repaired: Where the interval was empty and the module's policy applied.
     """

@@ -260,3 +260,23 @@ def test_limits_carry_the_jerk_limit():
     assert limits.as_dict()["dddq_max"] == [5000.0, np.inf]
     assert "dddq_max" not in JointLimits(-1.0, 1.0, 2.0, 10.0).as_dict()
     np.testing.assert_array_equal(JointLimits(-1.0, 1.0, 2.0, 10.0).dddq_max, [np.inf])
+
+
+def test_the_condition_separates_the_measured_examples():
+    """Range 0.01 with J = 200 needs a recovery of about ddq^3 / J^2 = 0.025 rad: outside the
+    condition, and there the intersection of the two sides is not the exact interval (SOCP,
+    at a state found by a random search); range 0.05 with J = 300 is inside. Larger jerk
+    limits only help."""
+    dt = 0.01
+    outside = ref.JerkJoint(0.0, 0.01, 0.3, 10.0, -10.0, 200.0)
+    inside = ref.JerkJoint(0.0, 0.05, 0.3, 10.0, -10.0, 300.0)
+    assert not core.satisfies_jerk_discretization_condition(limits_of(outside), dt)[0]
+    assert core.satisfies_jerk_discretization_condition(limits_of(inside), dt)[0]
+    faster = limits_of(outside).with_jerk_limits([200.0 * 2.0**k for k in range(8)])
+    ok = core.satisfies_jerk_discretization_condition(faster, dt)
+    assert not ok[0] and ok[-1] and (np.diff(ok.astype(int)) >= 0).all()
+    state = (0.004299360224369788, 0.2625045370814959, -3.9953540205991276)
+    exact = ref.socp_interval(outside, *state, dt, 120)
+    info = core.jerk_acc_bounds_with_info(*state, limits_of(outside), dt)
+    assert exact is not None and not info.repaired[0]
+    assert max(abs(exact[0] - info.lb[0]), abs(exact[1] - info.ub[0])) > 1e-2
