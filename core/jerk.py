@@ -170,8 +170,8 @@ class JerkAccBoundsCalculator:
         ):
             if out is None:
                 lb, ub = np.empty(single), np.empty(single)
-            else:
-                lb, ub = _output_pair(out, single)
+            else:  # the kernel's signature checks the arrays' type, here their shape
+                lb, ub = out if _is_output_pair(out, single) else _output_pair(out, single)
             try:
                 failure = self._fill(q, dq, ddq_prev, self._table, lb, ub)
             except TypeError:  # not contiguous float64 arrays: the general path
@@ -222,6 +222,17 @@ class JerkAccBoundsCalculator:
         if failure >= 0:
             _raise_non_finite(q, dq, ddq, shape)
         return JerkAccBounds(lb, ub, lower, upper, repaired)
+
+
+def _is_output_pair(out: object, shape: tuple[int, ...]) -> bool:
+    """Whether ``out`` is a tuple of two arrays of ``shape`` (the short path's check)."""
+    return (
+        type(out) is tuple
+        and len(out) == 2
+        and type(out[0]) is np.ndarray
+        and type(out[1]) is np.ndarray
+        and out[0].shape == out[1].shape == shape
+    )
 
 
 def _output_pair(out: object, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:

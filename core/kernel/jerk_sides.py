@@ -188,10 +188,12 @@ def peak_position_bound(lo, hi, v, d, b):
     the first of the (at most three) lengths in the window whose breakpoint
     ``a = n - b`` reaches ``d``; :func:`saturated_root` gives the root on that piece.
     """
-    if d < 0.0 or peak_displacement(lo, v, b) > d:
+    if d < 0.0:
         return -math.inf
-    if peak_displacement(hi, v, b) <= d:
+    if peak_displacement(hi, v, b) <= d:  # the usual case, far from the limit: one evaluation
         return math.inf
+    if peak_displacement(lo, v, b) > d:
+        return -math.inf
     a, u = crossing_root(v, d, b)
     if u < b:
         return min(max(a, lo), hi)
