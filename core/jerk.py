@@ -135,7 +135,8 @@ class JerkAccBoundsCalculator:
 
     ``JerkAccBoundsCalculator(limits, dt).calc(q, dq, ddq_prev)`` equals
     ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)``; ``calc(..., out=(lb, ub))`` writes into
-    preallocated writable C-contiguous float64 arrays of the state's shape.
+    preallocated writable C-contiguous float64 arrays of the state's shape. Batches run on
+    one thread.
     """
 
     def __init__(self, limits: JointLimits, dt: float) -> None:

@@ -138,11 +138,11 @@ def finite_state(q, dq, ddq):
     return math.isfinite(q) and math.isfinite(dq) and math.isfinite(ddq)
 
 
-@entry(f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
-def fill_jerk_bounds(q, dq, ddq, table, lb, ub):
-    """``lb``, ``ub`` of every state; the flat index of the first non-finite state, or ``-1``."""
+@kernel
+def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
+    """``lb``, ``ub`` of states ``start`` to ``stop``; the first non-finite index, or ``-1``."""
     n = table.shape[1]
-    for s in range(q.size // n):
+    for s in range(start, stop):
         for j in range(n):
             i = s * n + j
             if not finite_state(q[i], dq[i], ddq[i]):
@@ -151,13 +151,11 @@ def fill_jerk_bounds(q, dq, ddq, table, lb, ub):
     return -1
 
 
-@entry(
-    f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})"
-)
-def fill_jerk_terms(q, dq, ddq, table, lb, ub, lower, upper, repaired):
-    """:func:`fill_jerk_bounds` with the per-constraint bounds ``(5, m n)`` and the repair mask."""
+@kernel
+def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, start, stop):
+    """:func:`jerk_bounds_range` with the per-constraint bounds and the repair mask."""
     n = table.shape[1]
-    for s in range(q.size // n):
+    for s in range(start, stop):
         for j in range(n):
             i = s * n + j
             if not finite_state(q[i], dq[i], ddq[i]):
@@ -166,3 +164,18 @@ def fill_jerk_terms(q, dq, ddq, table, lb, ub, lower, upper, repaired):
                 q[i], dq[i], ddq[i], table, j, lower, upper, i
             )
     return -1
+
+
+@entry(f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
+def fill_jerk_bounds(q, dq, ddq, table, lb, ub):
+    """:func:`jerk_bounds_range` over every state."""
+    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, q.size // table.shape[1])
+
+
+@entry(
+    f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})"
+)
+def fill_jerk_terms(q, dq, ddq, table, lb, ub, lower, upper, repaired):
+    """:func:`jerk_terms_range` over every state (per-constraint bounds ``(5, m n)``)."""
+    m = q.size // table.shape[1]
+    return jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, 0, m)
