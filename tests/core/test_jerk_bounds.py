@@ -280,3 +280,18 @@ def test_the_condition_separates_the_measured_examples():
     info = core.jerk_acc_bounds_with_info(*state, limits_of(outside), dt)
     assert exact is not None and not info.repaired[0]
     assert max(abs(exact[0] - info.lb[0]), abs(exact[1] - info.ub[0])) > 1e-2
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_the_rows_of_with_info_give_the_bounds(name):
+    """Outside repairs ``lb`` is the largest lower row and ``ub`` the smallest upper row."""
+    joint, dt = SETS[name]
+    rng = np.random.default_rng(17)
+    q, dq, ddq = ref.random_jerk_states(rng, joint, 3000).T
+    info = core.jerk_acc_bounds_with_info(q, dq, ddq, limits_of(joint), dt)
+    keep = ~info.repaired
+    np.testing.assert_array_equal(info.lb[keep], info.lower.max(axis=0)[keep])
+    np.testing.assert_array_equal(info.ub[keep], info.upper.min(axis=0)[keep])
+    np.testing.assert_array_equal(
+        info.lb, core.jerk_acc_bounds(q, dq, ddq, limits_of(joint), dt)[0]
+    )
