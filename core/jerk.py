@@ -75,8 +75,9 @@ class JerkAccBounds:
         ub: Final upper bounds.
         lower: Per-constraint lower bounds, shape ``(5, *batch, n)``, indexed by
             :class:`JerkConstraint`. ``PEAK_POSITION`` is computed inside the jerk window:
-            ``-inf`` where it admits none of it, ``+inf`` (``lower``: ``-inf``) where it
-            admits all of it. Infinite jerk limits give an infinite window.
+            in ``upper``, ``+inf`` where it admits the whole window and ``-inf`` where it
+            admits none of it (mirrored in ``lower``). Infinite jerk limits give an
+            infinite window.
         upper: Per-constraint upper bounds, same layout.
         repaired: Where the interval was empty and the module's policy applied.
     """
@@ -134,7 +135,8 @@ class JerkAccBoundsCalculator:
 
     ``JerkAccBoundsCalculator(limits, dt).calc(q, dq, ddq_prev)`` equals
     ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)``; ``calc(..., out=(lb, ub))`` writes into
-    preallocated writable C-contiguous float64 arrays of the state's shape.
+    preallocated writable C-contiguous float64 arrays of the state's shape. Batches run on
+    one thread.
     """
 
     def __init__(self, limits: JointLimits, dt: float) -> None:
@@ -169,8 +171,8 @@ class JerkAccBoundsCalculator:
         ):
             if out is None:
                 lb, ub = np.empty(single), np.empty(single)
-            else:
-                lb, ub = _output_pair(out, single)
+            else:  # the kernel's signature checks the arrays' type, here their shape
+                lb, ub = out if _is_output_pair(out, single) else _output_pair(out, single)
             try:
                 failure = self._fill(q, dq, ddq_prev, self._table, lb, ub)
             except TypeError:  # not contiguous float64 arrays: the general path
@@ -221,6 +223,17 @@ class JerkAccBoundsCalculator:
         if failure >= 0:
             _raise_non_finite(q, dq, ddq, shape)
         return JerkAccBounds(lb, ub, lower, upper, repaired)
+
+
+def _is_output_pair(out: object, shape: tuple[int, ...]) -> bool:
+    """Whether ``out`` is a tuple of two arrays of ``shape`` (the short path's check)."""
+    return (
+        type(out) is tuple
+        and len(out) == 2
+        and type(out[0]) is np.ndarray
+        and type(out[1]) is np.ndarray
+        and out[0].shape == out[1].shape == shape
+    )
 
 
 def _output_pair(out: object, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
