@@ -18,10 +18,15 @@ robust, see :mod:`verify.parameters`)::
     position_error = 1e-3   # rad, on the measured position
     velocity_error = 1e-2   # rad/s, on the measured velocity
 
+and optionally a jerk limit (absent: unlimited; see :mod:`verify.parameters`)::
+
+    jerk_max = 5000.0       # rad/s^3, |a_k - a_{k-1}| <= jerk_max dt
+
 Every problem raises :class:`~verify.parameters.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
-set that violates condition (11).
+set that violates condition (11) and the robust sets; the jerk sets are
+:func:`verify.jerk_sets.jerk_parameter_sets`.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from verify import paper
-from verify.parameters import ERROR_FIELDS, FIELDS, ConfigError, ParameterSet
+from verify.parameters import ERROR_FIELDS, FIELDS, JERK_FIELD, ConfigError, ParameterSet
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -57,11 +62,11 @@ def _check_table(path, index: int, table) -> ParameterSet:
     where = _where(path, index, table)
     if not isinstance(table, dict):
         raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - set(FIELDS) - set(ERROR_FIELDS))
+    unknown = sorted(set(table) - set(FIELDS) - set(ERROR_FIELDS) - {JERK_FIELD})
     if unknown:
         raise ConfigError(
             f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
-            f"and optionally {list(ERROR_FIELDS)}"
+            f"and optionally {[*ERROR_FIELDS, JERK_FIELD]}"
         )
     for field in FIELDS:
         if field not in table:
@@ -69,7 +74,7 @@ def _check_table(path, index: int, table) -> ParameterSet:
     name = table["name"]
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}: field 'name' must be a non-empty string, got {name!r}")
-    optional = [field for field in ERROR_FIELDS if field in table]
+    optional = [field for field in (*ERROR_FIELDS, JERK_FIELD) if field in table]
     for field in (*FIELDS[1:], *optional):
         value = table[field]
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -86,7 +91,11 @@ def _check_table(path, index: int, table) -> ParameterSet:
     for field in ("dq_max", "ddq_max", "dt"):
         if table[field] <= 0:
             raise ConfigError(f"{where}: field {field!r} must be positive, got {table[field]}")
-    for field in optional:
+    if JERK_FIELD in table and table[JERK_FIELD] <= 0:
+        raise ConfigError(
+            f"{where}: field {JERK_FIELD!r} must be positive, got {table[JERK_FIELD]}"
+        )
+    for field in (f for f in optional if f in ERROR_FIELDS):
         if table[field] < 0:
             raise ConfigError(f"{where}: field {field!r} must be >= 0, got {table[field]}")
     try:
@@ -284,5 +293,7 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
         for field in ERROR_FIELDS:
             if getattr(params, field):
                 lines.append(f"{field} = {getattr(params, field)!r}")
+        if params.jerk_max is not None:
+            lines.append(f"{JERK_FIELD} = {params.jerk_max!r}")
         lines.append("")
     return "\n".join(lines)

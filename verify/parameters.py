@@ -9,6 +9,13 @@ nonzero error is *robust*: its closed form is :func:`core.robust_acc_bounds`, it
 (11) the robust one (:func:`core.satisfies_robust_discretization_condition`) and its oracles
 the robust ones (:func:`verify.oracles.build_oracle`). A robust set whose robust kernel is
 empty is refused (:class:`ConfigError`).
+
+A set may also carry a jerk limit, :data:`JERK_FIELD` ``jerk_max`` (``J``, rad/s^3, > 0; absent
+or ``None``: unlimited). A *jerk set* constrains successive commands by
+``|a_k - a_{k-1}| <= J dt``; its states are ``(q, dq, ddq_prev)``, its horizon oracles are those
+of :mod:`verify.oracles.jerk_horizon` and its stopping horizon is
+:func:`verify.oracles.jerk_horizon.jerk_stopping_steps` (``docs/jerk_oracles.md``). Jerk and
+error bounds together are refused: no program here covers both.
 """
 
 from __future__ import annotations
@@ -31,6 +38,8 @@ from core import (
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
 #: The optional error bounds of a robust set (default 0.0, finite, >= 0).
 ERROR_FIELDS = ("accel_error", "position_error", "velocity_error")
+#: The optional jerk limit of a jerk set (rad/s^3; ``None`` = unlimited).
+JERK_FIELD = "jerk_max"
 #: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
 #: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
 #: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
@@ -65,6 +74,7 @@ class ParameterSet:
     accel_error: float = 0.0
     position_error: float = 0.0
     velocity_error: float = 0.0
+    jerk_max: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -80,6 +90,7 @@ class ParameterSet:
             object.__setattr__(self, field, float(value))
         if self.dt <= 0.0:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
+        self._check_jerk()
         try:
             self.limits  # noqa: B018 - validates the limits
         except ValueError as error:
@@ -87,6 +98,20 @@ class ParameterSet:
         self._check_scale()
         if self.robust:
             self._check_robust_kernel()
+
+    def _check_jerk(self) -> None:
+        """``jerk_max``: ``None`` or a finite number > 0, and not together with errors."""
+        value = self.jerk_max
+        if value is None:
+            return
+        where = f"parameter set {self.name!r}: {JERK_FIELD}"
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{where} must be a number, got {type(value).__name__} {value!r}")
+        if not math.isfinite(value) or value <= 0.0:
+            raise ConfigError(f"{where} must be finite and > 0, got {value!r}")
+        if self.robust:
+            raise ConfigError(f"{where} cannot be combined with error bounds {ERROR_FIELDS}")
+        object.__setattr__(self, "jerk_max", float(value))
 
     def _check_robust_kernel(self) -> None:
         """Refuse errors for which no measured state has a robust interval (core says why)."""
@@ -136,7 +161,8 @@ class ParameterSet:
             )
 
     def to_dict(self) -> dict:
-        """The nine fields, as a config file's ``[[parameter_sets]]`` table holds them."""
+        """The ten fields, as a config file's ``[[parameter_sets]]`` table holds them
+        (``jerk_max`` ``None`` when unlimited)."""
         return asdict(self)
 
     @property
@@ -154,6 +180,16 @@ class ParameterSet:
         return any(getattr(self, field) != 0.0 for field in ERROR_FIELDS)
 
     @property
+    def jerk(self) -> bool:
+        """Whether the set has a jerk limit (its states are ``(q, dq, ddq_prev)``)."""
+        return self.jerk_max is not None
+
+    @property
+    def jerk_step(self) -> float:
+        """``J dt``: the largest change of the command from one step to the next (inf if none)."""
+        return math.inf if self.jerk_max is None else self.jerk_max * self.dt
+
+    @property
     def braking(self) -> float:
         """``ddq_max - E``: the braking a full-braking command guarantees against the error."""
         return self.ddq_max - self.accel_error
@@ -164,12 +200,27 @@ class ParameterSet:
         return one_joint_limits(self.q_min, self.q_max, self.dq_max, self.ddq_max)
 
     @property
+    def jerk_limits(self) -> JointLimits:
+        """The one-joint :class:`core.JointLimits` with the jerk limit ``dddq_max``."""
+        if self.jerk_max is None:
+            raise ValueError(f"parameter set {self.name!r} has no jerk limit")
+        limits = self.limits
+        return JointLimits(
+            limits.q_min, limits.q_max, limits.dq_max, limits.ddq_max, dddq_max=self.jerk_max
+        )
+
+    @property
     def condition_11(self) -> bool:
         """Whether condition (11) holds, so that the closed form is claimed exact for (4).
 
         For a robust set, the robust analogue of (11)
-        (:func:`core.satisfies_robust_discretization_condition`).
+        (:func:`core.satisfies_robust_discretization_condition`); for a jerk set, the jerk
+        condition of the closed form (:func:`core.satisfies_jerk_discretization_condition`).
         """
+        if self.jerk:
+            from core import satisfies_jerk_discretization_condition
+
+            return bool(satisfies_jerk_discretization_condition(self.jerk_limits, self.dt)[0])
         if self.robust:
             return bool(
                 satisfies_robust_discretization_condition(self.limits, self.dt, self.errors)[0]

@@ -106,6 +106,7 @@ class ParameterSetVerdict:
     passed: dict[str, bool]
     n_states: int
     regions: dict[str, int]
+    jerk_max: float | None = None
     outside_11: Outside11 | None = field(default=None, metadata=OMIT_NONE)
 
 

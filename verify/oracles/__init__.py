@@ -8,7 +8,9 @@ parameter set (:attr:`verify.parameters.ParameterSet.robust`) the same name buil
 robust variant of :data:`ROBUST_ORACLES` (the robust programs of
 :mod:`verify.oracles.robust_horizon` and :mod:`verify.oracles.robust_dense`, which read the
 set's errors), so ``--oracles ipopt,socp,dense`` checks every set, nominal or robust, with
-the three methods, and the certificate reports each method once over all sets.
+the three methods, and the certificate reports each method once over all sets. A jerk set
+(:attr:`verify.parameters.ParameterSet.jerk`) likewise builds the variants of
+:data:`JERK_ORACLES`, whose ``solve`` takes the state ``(q, dq, ddq_prev)``.
 """
 
 from __future__ import annotations
@@ -30,6 +32,12 @@ ROBUST_ORACLES = {
     "socp": "verify.oracles.robust_socp:RobustSocpHorizonOracle",
     "dense": "verify.oracles.robust_dense:RobustDenseTimeOracle",
 }
+#: Oracle name -> the jerk variant used on jerk sets (``docs/jerk_oracles.md``).
+JERK_ORACLES = {
+    "ipopt": "verify.oracles.jerk_ipopt:JerkIpoptHorizonOracle",
+    "socp": "verify.oracles.jerk_socp:JerkSocpHorizonOracle",
+    "dense": "verify.oracles.jerk_greedy:GreedyBrakingOracle",
+}
 #: The oracles that solve the truncated problem (4) (subclasses of
 #: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
@@ -43,20 +51,21 @@ HORIZON_OPTION = "n_steps"
 HORIZON_TWINS = {"ipopt": "socp", "socp": "ipopt"}
 
 
-def oracle_class(name: str, robust: bool = False) -> type[Oracle]:
-    """The class registered as ``name`` (its robust variant if ``robust``); unknown names
-    raise ``KeyError`` listing the known."""
+def oracle_class(name: str, robust: bool = False, jerk: bool = False) -> type[Oracle]:
+    """The class registered as ``name`` (its robust variant if ``robust``, its jerk variant
+    if ``jerk``); unknown names raise ``KeyError`` listing the known."""
+    registry = JERK_ORACLES if jerk else ROBUST_ORACLES if robust else ORACLES
     try:
-        module, cls = (ROBUST_ORACLES if robust else ORACLES)[name].split(":")
+        module, cls = registry[name].split(":")
     except KeyError:
         raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}") from None
     return getattr(importlib.import_module(module), cls)
 
 
 def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:
-    """The oracle ``name`` for one parameter set (the robust variant for a robust set);
-    ``options`` go to its constructor."""
-    return oracle_class(name, params.robust)(params, **options)
+    """The oracle ``name`` for one parameter set (the robust variant for a robust set, the
+    jerk variant for a jerk set); ``options`` go to its constructor."""
+    return oracle_class(name, params.robust, params.jerk)(params, **options)
 
 
 __all__ = [
@@ -64,6 +73,7 @@ __all__ = [
     "HORIZON_ORACLES",
     "HORIZON_TWINS",
     "INFEASIBLE",
+    "JERK_ORACLES",
     "OK",
     "ORACLES",
     "ROBUST_ORACLES",

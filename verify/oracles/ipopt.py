@@ -123,6 +123,7 @@ class IpoptHorizonOracle(HorizonOracle):
             x, y, _ = certificate(c0, c1, c2, mu, dt)
             cone = y + z[side] - (x * x + (y - z[side]) ** 2) / (y + z[side])
             rows += [(mu, 0.0, np.inf), (cone, 0.0, np.inf)]
+        rows += self.extra_rows(a, variant)
         nlp = {
             "x": ca.vertcat(a, q, dq, z["upper"], z["lower"]),
             "p": p,
@@ -151,6 +152,11 @@ class IpoptHorizonOracle(HorizonOracle):
         }
         bounds["lbx"][3 * n - 1], bounds["ubx"][3 * n - 1] = -dq_last, dq_last
         return solver, bounds
+
+    def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
+        """Constraints ``(g, lower, upper)`` on the accelerations ``a`` that a subclass adds
+        to ``variant`` (the jerk limit of :mod:`verify.oracles.jerk_ipopt`); none here."""
+        return []
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt

@@ -1,0 +1,95 @@
+"""The jerk-limited problem truncated at ``N`` steps: what the jerk horizon oracles add.
+
+The program is the nominal truncated (4) of :mod:`verify.oracles.horizon` (recursion (1),
+velocity limits at the samples, the continuous-time position certificate of each step
+``k >= 1``, one rotated cone per step and side, and the exact step-0 interval of ``a_0``),
+in the same near-limit frame, with the jerk limit ``J`` and the previous command
+``a_prev`` (``docs/jerk_oracles.md``):
+
+* **Step 0**: ``a_0`` in the jerk window ``[a_prev - J dt, a_prev + J dt]``, intersected with
+  the exact step-0 interval (:meth:`JerkHorizonMixin.start`); an empty intersection is
+  infeasible without a solve. ``a_prev`` enters only there.
+* **Later steps**: ``|a_k - a_{k-1}| <= J dt`` for ``k = 1 .. N - 1`` (linear,
+  :func:`jerk_residuals`).
+* **Variants.** *Inner*: ``dq_N = 0`` and ``|a_{N-1}| <= J dt``, i.e. at rest at ``N`` with the
+  command ``a_N = 0`` admissible; the joint then stays at rest with zero acceleration for
+  ever, so every feasible truncated sequence extends to an infinite one and the optimum
+  under-estimates the true bound. *Outer*: no terminal constraint; it only asks for ``N``
+  feasible steps and over-estimates it.
+
+**Stopping horizon** (:func:`jerk_stopping_steps`): greedy braking from any state of the
+state box reaches ``-ddq_max`` within ``ceil(2 ddq_max / (J dt))`` steps and stops within
+``ceil(dq_max / (ddq_max dt))`` more; from a stop at ``-ddq_max`` the joint comes to rest with
+zero acceleration by ramping up (``ddq_max / (J dt)`` steps, reverse speed
+``ddq_max^2 / (2 J)``) and cancelling that speed with a triangular pulse (about
+``1.42 ddq_max / (J dt)`` steps). So ``N = ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max /
+(J dt)) + 4`` fits the continuation that realises the bound under the jerk condition; at
+1 kHz on the Franka sets that is 145 to 536 steps. The measured gap between the inner and
+outer values says whether it is long enough.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from verify.oracles.base import OracleResult
+from verify.parameters import ParameterSet
+
+
+def jerk_stopping_steps(params: ParameterSet) -> int:
+    """``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4`` (module docstring)."""
+    if not params.jerk:
+        raise ValueError(f"parameter set {params.name!r} has no jerk limit")
+    brake = math.ceil(params.dq_max / (params.ddq_max * params.dt) - 1e-12)
+    ramp = math.ceil(params.ddq_max / params.jerk_step - 1e-12)
+    return brake + 5 * ramp + 4
+
+
+def jerk_window(a_prev: float, params: ParameterSet) -> tuple[float, float]:
+    """``[a_prev - J dt, a_prev + J dt]``: the commands one step may follow ``a_prev`` with."""
+    return a_prev - params.jerk_step, a_prev + params.jerk_step
+
+
+def jerk_residuals(a):
+    """``a_k - a_{k-1}`` for ``k = 1 .. N - 1``: each within ``[-J dt, J dt]``."""
+    return a[1:] - a[:-1]
+
+
+class JerkHorizonMixin:
+    """The jerk limit on a horizon oracle (put first among the bases).
+
+    Args:
+        params: A jerk set.
+        n_steps: Horizon ``N`` (default :func:`jerk_stopping_steps`).
+        solver_options: As the base oracle's.
+    """
+
+    params: ParameterSet
+
+    def __init__(
+        self,
+        params: ParameterSet,
+        n_steps: int | None = None,
+        solver_options: dict[str, Any] | None = None,
+    ) -> None:
+        if not params.jerk:
+            raise ValueError(f"parameter set {params.name!r} has no jerk limit")
+        self._ddq_prev = 0.0
+        n = jerk_stopping_steps(params) if n_steps is None else n_steps
+        super().__init__(params, n, solver_options)  # type: ignore[call-arg]
+
+    def start(self, q: float, dq: float):
+        """The base's start, with ``a_0`` also in the jerk window of the frame's ``a_prev``."""
+        begin = super().start(q, dq)  # type: ignore[misc]
+        if begin is None:
+            return None
+        q0, dq0, mirrored, (lo, hi) = begin
+        w_lo, w_hi = jerk_window(-self._ddq_prev if mirrored else self._ddq_prev, self.params)
+        lo, hi = max(lo, w_lo), min(hi, w_hi)
+        return (q0, dq0, mirrored, (lo, hi)) if lo <= hi else None
+
+    def solve(self, q: float, dq: float, ddq_prev: float = 0.0) -> OracleResult:
+        """Bounds of ``a_0`` at ``(q, dq)`` after the command ``ddq_prev``."""
+        self._ddq_prev = float(ddq_prev)
+        return super().solve(q, dq)  # type: ignore[misc]
