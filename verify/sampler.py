@@ -28,6 +28,8 @@ regions may vanish") passes its share on to the others; counts are reported per 
 The per-set seed is derived from ``(seed, set name)`` with SHA-256, so adding or removing a
 set does not change the states of the others.
 
+A jerk set's states ``(q, dq, ddq_prev)`` and strata are :mod:`verify.jerk_sampler`'s.
+
 For a robust set the states are measured ones and every stratum is mapped to the robust
 kernel of :mod:`verify.kernel`: the active terms are those of :func:`core.robust_acc_bounds`,
 ``vc_boundary`` is the boundary (8)-(9) with the braking ``ddq_max - E`` shifted by the
@@ -85,6 +87,9 @@ class StateSample:
         dq: Velocities [rad/s], shape ``(n,)``.
         stratum: Stratum name of each state (see the module docstring).
         region: Fig. 3 region of the upper bound (:class:`core.paper.Region` value) of each state.
+        ddq_prev: Previous commands [rad/s^2] of a jerk set's states (``None`` otherwise;
+            :mod:`verify.jerk_sampler`).
+        strata: The strata the sample draws from, in order.
     """
 
     params: ParameterSet
@@ -92,13 +97,15 @@ class StateSample:
     dq: np.ndarray
     stratum: tuple[str, ...]
     region: np.ndarray
+    ddq_prev: np.ndarray | None = None
+    strata: tuple[str, ...] = STRATA
 
     def __len__(self) -> int:
         return self.q.size
 
     def counts(self) -> dict[str, int]:
         """Number of states per stratum (every stratum listed, empty ones with 0)."""
-        counts = dict.fromkeys(STRATA, 0)
+        counts = dict.fromkeys(self.strata, 0)
         for name in self.stratum:
             counts[name] += 1
         return counts
@@ -348,6 +355,10 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     Fewer than ``n`` states are returned only if every stratum is exhausted, which takes
     limits for which almost no state is viable.
     """
+    if params.jerk:
+        from verify.jerk_sampler import sample_jerk_states
+
+        return sample_jerk_states(params, n, seed)
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")
     # One child generator per use, so that no stratum's states depend on another's draws.

@@ -51,8 +51,9 @@ from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon import first_step_bounds, in_feasible_set
 from verify.parameters import ParameterSet, one_joint_limits
 
-#: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``).
-GRID = 65
+#: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``;
+#: 9 costs the fewest candidate evaluations to a bracket of 1e-11 among 9, 17, 33 and 65).
+GRID = 9
 #: Multisection stops when every bracket is this fraction of ``ddq_max``.
 BISECTION_TOL = 1e-11
 #: The constraints of one side, in the order :class:`SideBounds` holds them.
@@ -66,11 +67,14 @@ CONSTRAINTS = (
 
 
 def braking_steps(params: ParameterSet) -> int:
-    """Steps after which greedy braking has stopped, from any state with ``|dq| <= dq_max``
-    whose velocity stays within ``dq_max``: at most ``2 ddq_max / (J dt)`` steps of ramp to
-    ``-ddq_max``, then at most ``2 dq_max / (ddq_max dt)`` of full braking, plus 2."""
+    """Steps after which greedy braking has stopped (``dq <= 0`` with a command ``<= 0``, so
+    that it only slows down from then on), from any state whose velocities stay within
+    ``dq_max``: at most ``ceil(2 ddq_max / (J dt))`` steps of ramp from ``ddq_max`` to
+    ``-ddq_max``, then at most ``ceil(dq_max / (ddq_max dt))`` of full braking from at most
+    ``dq_max``, plus 2. A run whose velocity exceeds ``dq_max`` fails its velocity test
+    whether it stopped or not."""
     ramp = math.ceil(2.0 * params.ddq_max / params.jerk_step - 1e-12)
-    brake = math.ceil(2.0 * params.dq_max / (params.ddq_max * params.dt) - 1e-12)
+    brake = math.ceil(params.dq_max / (params.ddq_max * params.dt) - 1e-12)
     return ramp + brake + 2
 
 
@@ -192,13 +196,16 @@ class GreedyInterval:
         return np.isfinite(self.lb) & np.isfinite(self.ub) & (self.lb <= self.ub)
 
 
-def greedy_interval(q, dq, ddq_prev, params: ParameterSet) -> GreedyInterval:
-    """:class:`GreedyInterval` at the states ``(q, dq, ddq_prev)`` (arrays, broadcasting)."""
+def greedy_interval(
+    q, dq, ddq_prev, params: ParameterSet, tol: float | None = None
+) -> GreedyInterval:
+    """:class:`GreedyInterval` at the states ``(q, dq, ddq_prev)`` (arrays, broadcasting),
+    each bound bracketed within ``tol`` (default ``BISECTION_TOL ddq_max``)."""
     if not params.jerk:
         raise ValueError(f"parameter set {params.name!r} has no jerk limit")
     q, dq, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (q, dq, ddq_prev)))
-    upper = upper_side(q - params.q_max, dq, a, params)
-    lower = upper_side(params.q_min - q, -dq, -a, params)
+    upper = upper_side(q - params.q_max, dq, a, params, tol)
+    lower = upper_side(params.q_min - q, -dq, -a, params, tol)
     return GreedyInterval(-lower.bound, upper.bound, upper, lower)
 
 
