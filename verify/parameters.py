@@ -161,9 +161,12 @@ class ParameterSet:
             )
 
     def to_dict(self) -> dict:
-        """The ten fields, as a config file's ``[[parameter_sets]]`` table holds them
-        (``jerk_max`` ``None`` when unlimited)."""
-        return asdict(self)
+        """The fields as a config file's ``[[parameter_sets]]`` table holds them: the nine
+        of every set, and ``jerk_max`` for a jerk set only."""
+        data = asdict(self)
+        if self.jerk_max is None:
+            del data[JERK_FIELD]
+        return data
 
     @property
     def errors(self) -> ErrorBounds:

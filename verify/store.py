@@ -40,7 +40,7 @@ from verify.parameters import ConfigError
 
 STORE_NAME = registry.STORE.file
 #: ``PRAGMA user_version`` of the current schema; raise it whenever a table changes.
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: ``PRAGMA application_id`` of a campaign store (the bytes ``"VbCs"``).
 APPLICATION_ID = int.from_bytes(b"VbCs", "big")
 #: The first 16 bytes of every SQLite 3 database file.
@@ -75,6 +75,7 @@ CREATE TABLE IF NOT EXISTS results (
     err_ub REAL,
     status TEXT NOT NULL,
     solve_time REAL NOT NULL,
+    ddq_prev REAL NOT NULL,
     digest TEXT NOT NULL,
     PRIMARY KEY (parameter_set, state_index, oracle)
 );
@@ -107,7 +108,9 @@ class ResultRow:
     ``viable`` is :func:`verify.kernel.is_viable` (``Vc``, or the robust kernel of a robust
     set), ``repaired`` whether the closed form's empty-interval
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
-    (:func:`verify.kernel.viability_margin`).
+    (:func:`verify.kernel.viability_margin`). ``ddq_prev`` is the previous command of a jerk
+    set's state (0.0 for a set without a jerk limit); for a jerk set ``viable``, ``margin``
+    and the closed form are :mod:`verify.jerk_kernel`'s.
     """
 
     parameter_set: str
@@ -131,6 +134,7 @@ class ResultRow:
     err_ub: float
     status: str
     solve_time: float
+    ddq_prev: float = 0.0
 
 
 COLUMNS = tuple(f.name for f in fields(ResultRow))

@@ -29,7 +29,7 @@ def test_jerk_max_is_read(tmp_path):
     assert params.jerk_max == 5000.0 and params.jerk and params.jerk_step == pytest.approx(5.0)
     (plain,) = load(tmp_path, "")
     assert plain.jerk_max is None and not plain.jerk
-    assert plain.to_dict()["jerk_max"] is None
+    assert "jerk_max" not in plain.to_dict() and params.to_dict()["jerk_max"] == 5000.0
 
 
 @pytest.mark.parametrize(

@@ -51,6 +51,8 @@ def closed_form(sample: StateSample) -> ClosedForm:
     measured coordinates for a robust one (:mod:`verify.kernel`).
     """
     p = sample.params
+    if p.jerk:
+        return _jerk_closed_form(sample)
     info = kernel.closed_form_info(sample.q, sample.dq, p)
     return ClosedForm(
         info.lb[:, 0],
@@ -61,11 +63,27 @@ def closed_form(sample: StateSample) -> ClosedForm:
     )
 
 
+def _jerk_closed_form(sample: StateSample) -> ClosedForm:
+    """:mod:`verify.jerk_kernel` at the states ``(q, dq, ddq_prev)`` of a jerk set."""
+    from verify import jerk_kernel
+
+    a = _ddq_prev(sample)
+    cf = jerk_kernel.closed_form(sample.q, sample.dq, a, sample.params)
+    margin = jerk_kernel.viability_margin(sample.q, sample.dq, a, sample.params)
+    return ClosedForm(cf.lb, cf.ub, cf.viable, cf.repaired, margin)
+
+
+def _ddq_prev(sample: StateSample) -> np.ndarray:
+    """The previous commands of the states (zeros for a set without a jerk limit)."""
+    return np.zeros(len(sample)) if sample.ddq_prev is None else sample.ddq_prev
+
+
 def result_rows(
     result: TaskResult, sample: StateSample, cf: ClosedForm, task_id: str
 ) -> list[ResultRow]:
     """Store rows of one task: the worker's solves joined with the state and closed form."""
     rows = []
+    ddq_prev = _ddq_prev(sample)
     for s in result.solves:
         i = s.state_index
         ok = s.status == OK
@@ -77,6 +95,7 @@ def result_rows(
                 task_id=task_id,
                 q=float(sample.q[i]),
                 dq=float(sample.dq[i]),
+                ddq_prev=float(ddq_prev[i]),
                 stratum=sample.stratum[i],
                 region=int(sample.region[i]),
                 viable=bool(cf.viable[i]),
@@ -103,6 +122,7 @@ def _state_matches(row: ResultRow, sample: StateSample) -> bool:
         0 <= i < len(sample)
         and row.q == float(sample.q[i])
         and row.dq == float(sample.dq[i])
+        and row.ddq_prev == float(_ddq_prev(sample)[i])
         and row.stratum == sample.stratum[i]
         and row.region == int(sample.region[i])
     )

@@ -32,6 +32,8 @@ class Task:
     q: tuple[float, ...]
     dq: tuple[float, ...]
     factory: OracleFactory | None = None
+    #: The previous commands of a jerk set's states (``None``: no jerk limit).
+    ddq_prev: tuple[float, ...] | None = None
 
 
 def make_tasks(
@@ -58,6 +60,9 @@ def make_tasks(
                     tuple(float(x) for x in sample.q[start:stop]),
                     tuple(float(x) for x in sample.dq[start:stop]),
                     factory,
+                    None
+                    if sample.ddq_prev is None
+                    else tuple(float(x) for x in sample.ddq_prev[start:stop]),
                 )
             )
     return tasks

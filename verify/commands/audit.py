@@ -144,6 +144,9 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
             (i,),
             (float(samples[name].q[i]),),
             (float(samples[name].dq[i]),),
+            ddq_prev=None
+            if samples[name].ddq_prev is None
+            else (float(samples[name].ddq_prev[i]),),
         )
         for solve in run_task(task).solves:
             check = checks[solve.oracle]
