@@ -237,5 +237,10 @@ class ParameterSet:
         Under (11) a viable state stops within it, and the truncated (4) with ``dq_N = 0``
         is exact once ``N >= N*`` (``docs/design.md``); a robust set brakes with ``b``
         only (``docs/robust_oracles.md``). For ``E = 0`` it is the nominal ``N*``.
+        A jerk set's is :func:`verify.oracles.jerk_horizon.jerk_stopping_steps`.
         """
+        if self.jerk:
+            from verify.oracles.jerk_horizon import jerk_stopping_steps
+
+            return jerk_stopping_steps(self)
         return math.ceil(self.dq_max / (self.braking * self.dt) - 1e-12) + 2

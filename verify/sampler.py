@@ -349,6 +349,21 @@ def _take_distinct(n: int, pools: dict[str, tuple[np.ndarray, np.ndarray]]):
     return taken
 
 
+#: A jerk set gets ``samples * JERK_STATE_STEPS / N*`` of a campaign's ``samples`` states per
+#: set (at most ``samples``, at least 1; ``N*`` its stopping horizon): a 1 kHz set's horizon
+#: programs have 145 to 540 steps, against 17 to 290 for the nominal sets at 0.01 s, and
+#: cost about that much more per state (``docs/jerk_oracles.md``).
+JERK_STATE_STEPS = 30
+
+
+def states_per_set(params: ParameterSet, samples: int) -> int:
+    """The number of states a campaign of ``samples`` states per set draws for ``params``:
+    ``samples``, or for a jerk set its share by :data:`JERK_STATE_STEPS`."""
+    if not params.jerk or samples <= 0:
+        return samples
+    return min(samples, max(1, samples * JERK_STATE_STEPS // params.stopping_steps))
+
+
 def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     """``n`` states of ``params``, stratified as in the module docstring; deterministic.
 

@@ -49,6 +49,11 @@ def _set_verdict(
     )
 
 
+def _n_states(params: ParameterSet, strata: dict[str, dict[str, int]]) -> int:
+    """The number of states the sampler drew for ``params``."""
+    return sum(strata[params.name].values())
+
+
 def _oracle_summary(pairs: list[PairVerdict]) -> OracleSummary:
     return OracleSummary(
         scope="parameter sets satisfying (11)",
@@ -111,7 +116,7 @@ def build_certificate(
     details: list[PairVerdict] = []
     entries = []
     for params in parameter_sets:
-        n_expected = sum(strata[params.name].values())
+        n_expected = _n_states(params, strata)
         options = config["oracle_options"][params.name]
         agrees = {
             oracle: agreeing_states(
@@ -146,7 +151,8 @@ def build_certificate(
         for name, count in counts.items():
             regions[name] = regions.get(name, 0) + count
     fig3: dict[str, int] = {}
-    seen = set()
+    # A jerk set's region is its binding constraint (verify.jerk_sampler), not a Fig. 3 one.
+    seen = {(p.name, i) for p in parameter_sets if p.jerk for i in range(_n_states(p, strata))}
     for row in rows:
         key = (row.parameter_set, row.state_index)
         if key not in seen:

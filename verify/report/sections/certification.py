@@ -127,6 +127,7 @@ def parameter_set_table(cert: Certificate) -> Table:
                 num(p.dq_max),
                 num(p.ddq_max),
                 num(p.dt),
+                ABSENT if p.jerk_max is None else num(p.jerk_max),
                 yes_no(p.condition_11),
                 num(p.stopping_steps),
                 ", ".join(f"{k} {v}" for k, v in horizon.items() if v is not None) or ABSENT,
@@ -141,6 +142,7 @@ def parameter_set_table(cert: Certificate) -> Table:
             "dq_max [rad/s]",
             "ddq_max [rad/s^2]",
             "dt [s]",
+            "jerk_max [rad/s^3]",
             "(11)",
             "N*",
             "horizon N",
@@ -149,7 +151,10 @@ def parameter_set_table(cert: Certificate) -> Table:
         ],
         rows,
         "Parameter sets. `exact` is the measured verdict: under (11) every oracle passes; "
-        "outside (11) the closed form agrees with the inner horizon oracle on every state.",
+        "outside (11) the closed form agrees with the inner horizon oracle on every state. "
+        "A set with a jerk limit has states (q, dq, ddq_prev), the jerk oracles, the jerk "
+        "condition of the closed form in place of (11) (docs/jerk_oracles.md) and fewer "
+        "states: samples x 30 / N* of them.",
     )
 
 
