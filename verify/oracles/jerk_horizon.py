@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from verify.oracles.base import OracleResult
+from verify.oracles.base import OracleResult, Tolerance
 from verify.parameters import ParameterSet
 
 
@@ -44,6 +44,29 @@ def jerk_stopping_steps(params: ParameterSet) -> int:
     brake = math.ceil(params.dq_max / (params.ddq_max * params.dt) - 1e-12)
     ramp = math.ceil(params.ddq_max / params.jerk_step - 1e-12)
     return brake + 5 * ramp + 4
+
+
+def horizon_tolerance(
+    params: ParameterSet, eps: float, floor: float, extra: float, what: str
+) -> Tolerance:
+    """``max(floor ddq_max, 2 eps / dt^2 + extra)``: the nominal horizon oracles' argument
+    (:mod:`verify.oracles.horizon`: step 0 is its exact interval; every later certificate
+    binds at ``t >= dt``, where a position residual ``eps`` moves ``a_0`` by at most
+    ``2 eps / dt^2``) at the solver's position residual ``eps`` (``what`` says where it comes
+    from). At 1 kHz ``2 / dt^2 = 2e6``, so the residual must be ~1e-11 rad or below for a
+    tolerance of a few 1e-6 ddq_max; the jerk rows are linear and in rad/s^2."""
+    bound = 2.0 * eps / (params.dt * params.dt) + extra
+    value = max(floor * params.ddq_max, bound)
+    return Tolerance(
+        value,
+        f"{what}: position residual eps = {eps:g} rad; step 0 is its exact interval of a_0 "
+        "(within the jerk window), every later certificate binds at t >= dt, where a change "
+        "delta of a_0 moves the positions by at least delta dt^2 / 2, so eps costs at most "
+        f"2 eps / dt^2 = {2.0 * eps / params.dt**2:.2g} rad/s^2 (dt = {params.dt:g} s)"
+        + (f", plus {extra:g}" if extra else "")
+        + f"; tolerance max({floor:g} ddq_max, that) = {value:.2g} rad/s^2. The jerk rows "
+        "are linear, in rad/s^2, met to the same residual.",
+    )
 
 
 def jerk_window(a_prev: float, params: ParameterSet) -> tuple[float, float]:
