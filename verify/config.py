@@ -25,7 +25,7 @@ and optionally a jerk limit (absent: unlimited; see :mod:`verify.parameters`)::
 Every problem raises :class:`~verify.parameters.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
-set that violates condition (11) and the robust sets; the jerk sets are
+set that violates condition (11), the robust sets and the jerk sets of
 :func:`verify.jerk_sets.jerk_parameter_sets`.
 """
 
@@ -271,13 +271,17 @@ def robust_parameter_sets() -> list[ParameterSet]:
 
 
 def default_parameter_sets() -> list[ParameterSet]:
-    """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11) and the
-    5 robust sets of :func:`robust_parameter_sets`."""
+    """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11), the
+    5 robust sets of :func:`robust_parameter_sets` and the 16 jerk sets of
+    :func:`verify.jerk_sets.jerk_parameter_sets` (one outside the jerk condition)."""
+    from verify.jerk_sets import jerk_parameter_sets
+
     sets = [
         *paper_parameter_sets(),
         *baxter_parameter_sets(),
         violating_parameter_set(),
         *robust_parameter_sets(),
+        *jerk_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 
