@@ -353,7 +353,7 @@ def _take_distinct(n: int, pools: dict[str, tuple[np.ndarray, np.ndarray]]):
 #: set (at most ``samples``, at least 1; ``N*`` its stopping horizon): a 1 kHz set's horizon
 #: programs have 145 to 540 steps, against 17 to 290 for the nominal sets at 0.01 s, and
 #: cost about that much more per state (``docs/jerk_oracles.md``).
-JERK_STATE_STEPS = 30
+JERK_STATE_STEPS = 10
 
 
 def states_per_set(params: ParameterSet, samples: int) -> int:

@@ -21,7 +21,7 @@ def campaign(tmp_path_factory):
     sets = [fig4_jerk_parameter_set(), jerk_violating_parameter_set(), FIG3]
     config.write_text(parameter_sets_to_toml(sets), encoding="utf-8")
     out = root / "out"
-    argv = ["certify", "--config", str(config), "--samples", "12", "--out", str(out)]
+    argv = ["certify", "--config", str(config), "--samples", "40", "--out", str(out)]
     code = cli.main([*argv, "--workers", "1", "--no-progress"])
     return code, out
 

@@ -10,7 +10,9 @@ from verify.oracles import INFEASIBLE, OK
 from verify.oracles.jerk_greedy import CONSTRAINTS, greedy_interval
 from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
 from verify.oracles.jerk_socp import JerkSocpHorizonOracle
-from verify.sampler import sample_states
+from verify.paper import FIG3
+from verify.parameters import ParameterSet
+from verify.sampler import sample_states, states_per_set
 
 FIG4_JERK = fig4_jerk_parameter_set()
 
@@ -66,3 +68,13 @@ def test_boundary_and_outside_against_the_horizon_program(sample):
         assert inside.status == OK and inside.ub - inside.lb < 0.1
         assert ipopt.solve(qi, dqi + 1e-3, ai).status == INFEASIBLE
         assert socp.solve(qi, dqi + 1e-2, ai).status == INFEASIBLE
+
+
+def test_states_per_set_scales_with_the_horizon():
+    # fig4_jerk: N* = 36, so 200 x 10 // 36 = 55; a set without jerk limit keeps 200.
+    assert states_per_set(FIG4_JERK, 200) == 55
+    assert states_per_set(FIG3, 200) == 200
+    # At least one state, never more than asked.
+    assert states_per_set(FIG4_JERK, 1) == 1 and states_per_set(FIG4_JERK, 0) == 0
+    slow = ParameterSet("slow", -1.0, 1.0, 0.5, 10.0, 0.01, jerk_max=1e6)
+    assert slow.stopping_steps == 5 + 5 + 4 and states_per_set(slow, 7) == 5

@@ -154,7 +154,7 @@ def parameter_set_table(cert: Certificate) -> Table:
         "outside (11) the closed form agrees with the inner horizon oracle on every state. "
         "A set with a jerk limit has states (q, dq, ddq_prev), the jerk oracles, the jerk "
         "condition of the closed form in place of (11) (docs/jerk_oracles.md) and fewer "
-        "states: samples x 30 / N* of them.",
+        "states: samples x 10 / N* of them.",
     )
 
 
