@@ -38,8 +38,8 @@ def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
     if not np.size(q):
         empty = np.empty(0)
         return JerkClosedForm(empty, empty, np.empty(0, dtype=bool))
-    state = (np.asarray(x, dtype=float)[:, None] for x in (q, dq, ddq_prev))
-    info = core.jerk_acc_bounds_with_info(*state, params.jerk_limits, params.dt)
+    q, dq, a = (np.asarray(x, dtype=float)[:, None] for x in (q, dq, ddq_prev))
+    info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt)
     return JerkClosedForm(info.lb[:, 0], info.ub[:, 0], np.asarray(info.repaired[:, 0], bool))
 
 

@@ -169,10 +169,10 @@ def sample_jerk_states(params: ParameterSet, n: int, seed: int = 0) -> StateSamp
     states, labels = [], []
     for s in JERK_STRATA:
         got = 0
-        for state in pools[s]:
+        for qi, dqi, ai in pools[s]:
             if got == shares[s]:
                 break
-            state = tuple(float(x) for x in state)
+            state = (float(qi), float(dqi), float(ai))
             if state not in used:
                 used.add(state)
                 states.append(state)
