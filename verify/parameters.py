@@ -14,7 +14,7 @@ A set may also carry a jerk limit, :data:`JERK_FIELD` ``jerk_max`` (``J``, rad/s
 or ``None``: unlimited). A *jerk set* constrains successive commands by
 ``|a_k - a_{k-1}| <= J dt``; its states are ``(q, dq, ddq_prev)``, its horizon oracles are those
 of :mod:`verify.oracles.jerk_horizon` and its stopping horizon is
-:func:`verify.oracles.jerk_horizon.jerk_stopping_steps` (``docs/jerk_oracles.md``). Jerk and
+:attr:`ParameterSet.stopping_steps` (``docs/jerk_oracles.md``). Jerk and
 error bounds together are refused: no program here covers both.
 """
 
@@ -237,10 +237,11 @@ class ParameterSet:
         Under (11) a viable state stops within it, and the truncated (4) with ``dq_N = 0``
         is exact once ``N >= N*`` (``docs/design.md``); a robust set brakes with ``b``
         only (``docs/robust_oracles.md``). For ``E = 0`` it is the nominal ``N*``.
-        A jerk set's is :func:`verify.oracles.jerk_horizon.jerk_stopping_steps`.
+        A jerk set's is ``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4``:
+        greedy braking, then coming to rest with zero acceleration
+        (:mod:`verify.oracles.jerk_horizon`).
         """
         if self.jerk:
-            from verify.oracles.jerk_horizon import jerk_stopping_steps
-
-            return jerk_stopping_steps(self)
+            brake = math.ceil(self.dq_max / (self.ddq_max * self.dt) - 1e-12)
+            return brake + 5 * math.ceil(self.ddq_max / self.jerk_step - 1e-12) + 4
         return math.ceil(self.dq_max / (self.braking * self.dt) - 1e-12) + 2

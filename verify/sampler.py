@@ -28,7 +28,8 @@ regions may vanish") passes its share on to the others; counts are reported per 
 The per-set seed is derived from ``(seed, set name)`` with SHA-256, so adding or removing a
 set does not change the states of the others.
 
-A jerk set's states ``(q, dq, ddq_prev)`` and strata are :mod:`verify.jerk_sampler`'s.
+A jerk set's states ``(q, dq, ddq_prev)`` and strata are :mod:`verify.jerk_sampler`'s;
+:mod:`verify.states` picks the sampler of a set.
 
 For a robust set the states are measured ones and every stratum is mapped to the robust
 kernel of :mod:`verify.kernel`: the active terms are those of :func:`core.robust_acc_bounds`,
@@ -349,21 +350,6 @@ def _take_distinct(n: int, pools: dict[str, tuple[np.ndarray, np.ndarray]]):
     return taken
 
 
-#: A jerk set gets ``samples * JERK_STATE_STEPS / N*`` of a campaign's ``samples`` states per
-#: set (at most ``samples``, at least 1; ``N*`` its stopping horizon): a 1 kHz set's horizon
-#: programs have 145 to 540 steps, against 17 to 290 for the nominal sets at 0.01 s, and
-#: cost about that much more per state (``docs/jerk_oracles.md``).
-JERK_STATE_STEPS = 10
-
-
-def states_per_set(params: ParameterSet, samples: int) -> int:
-    """The number of states a campaign of ``samples`` states per set draws for ``params``:
-    ``samples``, or for a jerk set its share by :data:`JERK_STATE_STEPS`."""
-    if not params.jerk or samples <= 0:
-        return samples
-    return min(samples, max(1, samples * JERK_STATE_STEPS // params.stopping_steps))
-
-
 def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     """``n`` states of ``params``, stratified as in the module docstring; deterministic.
 
@@ -371,9 +357,10 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     limits for which almost no state is viable.
     """
     if params.jerk:
-        from verify.jerk_sampler import sample_jerk_states
-
-        return sample_jerk_states(params, n, seed)
+        raise ValueError(
+            f"parameter set {params.name!r} has a jerk limit: its states are "
+            "verify.jerk_sampler.sample_jerk_states's"
+        )
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")
     # One child generator per use, so that no stratum's states depend on another's draws.

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from verify.jerk_kernel import closed_form
+from verify.jerk_sampler import sample_jerk_states
 from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
 from verify.oracles import OK, build_oracle
-from verify.sampler import sample_states
 
 FIG4_JERK = fig4_jerk_parameter_set()
 PANDA_2 = next(p for p in franka_parameter_sets() if p.name == "panda_joint2_jerk")
@@ -25,7 +25,7 @@ def oracle(name, params):
 @pytest.mark.parametrize("name", ["dense", "socp"])
 def test_closed_form_matches_the_oracles(params, n, name):
     assert params.condition_11
-    sample = sample_states(params, n, seed=11)
+    sample = sample_jerk_states(params, n, seed=11)
     cf = closed_form(sample.q, sample.dq, sample.ddq_prev, params)
     o = oracle(name, params)
     tol = o.tolerance().value
@@ -41,7 +41,7 @@ def test_closed_form_matches_the_oracles(params, n, name):
 
 
 def test_outside_states_are_empty_for_the_closed_form():
-    sample = sample_states(FIG4_JERK, 24, seed=11)
+    sample = sample_jerk_states(FIG4_JERK, 24, seed=11)
     outside = np.array(sample.stratum) == "outside"
     cf = closed_form(sample.q, sample.dq, sample.ddq_prev, FIG4_JERK)
     assert outside.any() and not cf.viable[outside].any()

@@ -20,7 +20,6 @@ from verify.jerk_sets import (
 )
 from verify.oracles import INFEASIBLE, OK, build_oracle
 from verify.oracles.jerk_greedy import GreedyBrakingOracle, braking_steps, greedy_interval
-from verify.oracles.jerk_horizon import jerk_stopping_steps
 from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
 from verify.oracles.jerk_socp import JerkSocpHorizonOracle
 from verify.parameters import ParameterSet
@@ -62,11 +61,11 @@ def test_registry_builds_the_jerk_variants():
 
 def test_stopping_horizons_by_hand():
     # FR3 joint 1: 2.62 / (10 * 1e-3) = 262 steps of full braking, 10 / 5 = 2 steps of ramp.
-    assert jerk_stopping_steps(FR3_1) == 262 + 5 * 2 + 4
+    assert FR3_1.stopping_steps == 262 + 5 * 2 + 4
     assert braking_steps(FR3_1) == 2 * 2 + 262 + 2
     # Fig. 4: 2 / 0.12 -> 17, 12 / 5 -> 3.
-    assert jerk_stopping_steps(FIG4_JERK) == 17 + 15 + 4
-    assert oracle("socp", FIG4_JERK).n_steps == jerk_stopping_steps(FIG4_JERK)
+    assert FIG4_JERK.stopping_steps == 17 + 15 + 4
+    assert oracle("socp", FIG4_JERK).n_steps == FIG4_JERK.stopping_steps
 
 
 def test_greedy_hand_values():

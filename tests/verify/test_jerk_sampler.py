@@ -12,14 +12,14 @@ from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
 from verify.oracles.jerk_socp import JerkSocpHorizonOracle
 from verify.paper import FIG3
 from verify.parameters import ParameterSet
-from verify.sampler import sample_states, states_per_set
+from verify.states import states_per_set
 
 FIG4_JERK = fig4_jerk_parameter_set()
 
 
 @pytest.fixture(scope="module")
 def sample():
-    return sample_states(FIG4_JERK, 40, seed=3)
+    return sample_jerk_states(FIG4_JERK, 40, seed=3)
 
 
 def test_deterministic_and_three_dimensional(sample):

@@ -30,7 +30,8 @@ from verify.executors.base import Executor, SerialExecutor
 from verify.oracles import ORACLES
 from verify.output import OutputLock, make_out_dir
 from verify.parameters import ConfigError, ParameterSet
-from verify.sampler import StateSample, sample_states, states_per_set
+from verify.sampler import StateSample
+from verify.states import campaign_states
 from verify.store import STORE_NAME, CampaignStore, ResultRow, StoreError
 
 #: Commit to the store at least this often [s] (and at the end).
@@ -116,10 +117,8 @@ def run_campaign(
     start = time.perf_counter()
     _check_oracle_names(config, oracle_factory)
     out_dir = Path(out_dir)
-    samples = {
-        p.name: sample_states(p, states_per_set(p, config.samples), config.seed)
-        for p in config.parameter_sets
-    }
+    sets = config.parameter_sets
+    samples = {p.name: campaign_states(p, config.samples, config.seed) for p in sets}
     closed = {name: closed_form(sample) for name, sample in samples.items()}
     tasks = make_tasks(config, samples, oracle_factory)
     executor = executor or SerialExecutor()

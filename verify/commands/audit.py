@@ -46,7 +46,7 @@ def _campaign(store):
     from verify.campaign.rows import closed_form
     from verify.config import parse_parameter_sets
     from verify.parameters import ConfigError
-    from verify.sampler import sample_states, states_per_set
+    from verify.states import campaign_states
     from verify.store import StoreError
 
     config = store.config()
@@ -54,10 +54,7 @@ def _campaign(store):
         raise StoreError(f"{store.path}: the store has no campaign configuration")
     try:
         sets = parse_parameter_sets({"parameter_sets": config["parameter_sets"]}, store.path)
-        samples = {
-            p.name: sample_states(p, states_per_set(p, config["samples"]), config["seed"])
-            for p in sets
-        }
+        samples = {p.name: campaign_states(p, config["samples"], config["seed"]) for p in sets}
     except (KeyError, TypeError, ConfigError) as error:
         raise StoreError(f"{store.path}: unreadable campaign configuration ({error})") from None
     closed = {name: closed_form(sample) for name, sample in samples.items()}

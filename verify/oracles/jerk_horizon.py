@@ -17,7 +17,8 @@ in the same near-limit frame, with the jerk limit ``J`` and the previous command
   under-estimates the true bound. *Outer*: no terminal constraint; it only asks for ``N``
   feasible steps and over-estimates it.
 
-**Stopping horizon** (:func:`jerk_stopping_steps`): greedy braking from any state of the
+**Stopping horizon** (:attr:`~verify.parameters.ParameterSet.stopping_steps` of a jerk
+set): greedy braking from any state of the
 state box reaches ``-ddq_max`` within ``ceil(2 ddq_max / (J dt))`` steps and stops within
 ``ceil(dq_max / (ddq_max dt))`` more; from a stop at ``-ddq_max`` the joint comes to rest with
 zero acceleration by ramping up (``ddq_max / (J dt)`` steps, reverse speed
@@ -30,20 +31,10 @@ outer values says whether it is long enough.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from verify.oracles.base import OracleResult, Tolerance
 from verify.parameters import ParameterSet
-
-
-def jerk_stopping_steps(params: ParameterSet) -> int:
-    """``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4`` (module docstring)."""
-    if not params.jerk:
-        raise ValueError(f"parameter set {params.name!r} has no jerk limit")
-    brake = math.ceil(params.dq_max / (params.ddq_max * params.dt) - 1e-12)
-    ramp = math.ceil(params.ddq_max / params.jerk_step - 1e-12)
-    return brake + 5 * ramp + 4
 
 
 def horizon_tolerance(
@@ -84,7 +75,7 @@ class JerkHorizonMixin:
 
     Args:
         params: A jerk set.
-        n_steps: Horizon ``N`` (default :func:`jerk_stopping_steps`).
+        n_steps: Horizon ``N`` (default ``params.stopping_steps``, the jerk ``N*``).
         solver_options: As the base oracle's.
     """
 
@@ -99,8 +90,7 @@ class JerkHorizonMixin:
         if not params.jerk:
             raise ValueError(f"parameter set {params.name!r} has no jerk limit")
         self._ddq_prev = 0.0
-        n = jerk_stopping_steps(params) if n_steps is None else n_steps
-        super().__init__(params, n, solver_options)  # type: ignore[call-arg]
+        super().__init__(params, n_steps, solver_options)  # type: ignore[call-arg]
 
     def start(self, q: float, dq: float):
         """The base's start, with ``a_0`` also in the jerk window of the frame's ``a_prev``."""
