@@ -22,7 +22,7 @@ from tests.verify.conftest import FIG3_TOML as FIG3
 from tests.verify.conftest import forge
 from verify import cli
 from verify.artifacts.certificate import Certificate
-from verify.store import STORE_NAME
+from verify.store import SCHEMA_VERSION, STORE_NAME
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -225,7 +225,7 @@ def _damage(store: Path, case: str) -> None:
         ("directory", "not a regular file"),
         ("foreign", "an SQLite database that is not a campaign store"),
         ("unversioned", "a campaign store of an older, unversioned schema"),
-        ("old_schema", "store schema version 1, this code reads 2"),
+        ("old_schema", f"store schema version 1, this code reads {SCHEMA_VERSION}"),
     ],
 )
 def test_resume_on_a_damaged_store_exit_2(certified, config, capsys, case, needle):
