@@ -185,16 +185,17 @@ class IpoptHorizonOracle(HorizonOracle):
     def braking_start(self, q: float, dq: float) -> np.ndarray:
         """The NLP variables of the braking trajectory from the frame state ``(q, dq)``.
 
-        ``a_k = -sign(dq_k) min(ddq_max, |dq_k| / h)``: full braking, then rest. From a
+        ``a_k`` by :meth:`braking_command`, ``-sign(dq_k) min(ddq_max, |dq_k| / h)``: full
+        braking, then rest. From a
         state of ``V`` it is feasible for both variants (it stops within ``N*`` steps under
         (11)), so Ipopt starts next to the feasible set instead of across it; each
         certificate term is that of the best multiplier ``mu = max(h c1 + 2 c0, 0)``, the
         maximiser of ``4 y z - x^2``. (Ipopt moves the start inside the variable bounds.)
         """
-        n, h, ddq_max = self.n_steps, self.params.dt, self.params.ddq_max
+        n, h = self.n_steps, self.params.dt
         a, q_all, dq_all = np.zeros(n), np.full(n + 1, q), np.full(n + 1, dq)
         for k in range(n):
-            a[k] = -math.copysign(min(ddq_max, abs(dq_all[k]) / h), dq_all[k])
+            a[k] = self.braking_command(dq_all[k], a[k - 1] if k else math.nan)
             q_all[k + 1] = q_all[k] + h * dq_all[k] + 0.5 * h * h * a[k]
             dq_all[k + 1] = dq_all[k] + h * a[k]
         margins = position_margins(q_all[1:n], dq_all[1:n], a[1:], self.limits)
@@ -203,6 +204,11 @@ class IpoptHorizonOracle(HorizonOracle):
             for c0, c1, c2 in (margins[side] for side in SIDES)
         ]
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
+
+    def braking_command(self, dq: float, previous: float) -> float:
+        """The braking start's command at velocity ``dq`` after ``previous`` (``nan`` at
+        step 0): ``-sign(dq) min(ddq_max, |dq| / h)``, whatever came before."""
+        return -math.copysign(min(self.params.ddq_max, abs(dq) / self.params.dt), dq)
 
     def neutral_start(self, variant: str) -> np.ndarray:
         """The start of the ``"neutral"`` attempts: at rest at mid-range, commands 0."""

@@ -89,7 +89,7 @@ class JerkHorizonMixin:
     ) -> None:
         if not params.jerk:
             raise ValueError(f"parameter set {params.name!r} has no jerk limit")
-        self._ddq_prev = 0.0
+        self._ddq_prev = self._frame_ddq_prev = 0.0
         super().__init__(params, n_steps, solver_options)  # type: ignore[call-arg]
 
     def start(self, q: float, dq: float):
@@ -98,7 +98,9 @@ class JerkHorizonMixin:
         if begin is None:
             return None
         q0, dq0, mirrored, (lo, hi) = begin
-        w_lo, w_hi = jerk_window(-self._ddq_prev if mirrored else self._ddq_prev, self.params)
+        #: ``a_prev`` in the near-limit frame of the current solve.
+        self._frame_ddq_prev = -self._ddq_prev if mirrored else self._ddq_prev
+        w_lo, w_hi = jerk_window(self._frame_ddq_prev, self.params)
         lo, hi = max(lo, w_lo), min(hi, w_hi)
         return (q0, dq0, mirrored, (lo, hi)) if lo <= hi else None
 

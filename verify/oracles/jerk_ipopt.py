@@ -8,13 +8,16 @@ admissible). Linear rows in rad/s^2, met to Ipopt's constraint violation; the je
 ``a_0`` is part of its variable bounds. The constraint violation tolerance is 1e-12 rad
 (:data:`JERK_IPOPT_OPTIONS`), so that ``2 eps / dt^2`` stays at 2e-6 rad/s^2 at 1 kHz; on
 sampled Fig. 4, Panda and FR3 jerk states it changed no status and no value against the
-nominal 1e-10 (Ipopt's final iterates met it already). The braking start is the nominal
-one (it breaks the jerk rows; Ipopt starts from it all the same and, failing that, from the
-neutral point).
+nominal 1e-10 (Ipopt's final iterates met it already). The braking start is greedy braking
+(:meth:`JerkIpoptHorizonOracle.braking_command`: the nominal braking command moved at most
+``J dt`` per step), which meets the jerk rows; against the nominal start (which breaks them)
+it halved Ipopt's time on sampled FR3 joint 1 and Panda joint 4 states (3.2 s against 6.2 s,
+1.7 s against 3.5 s for 8 states) with the same statuses.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import casadi as ca
@@ -51,3 +54,11 @@ class JerkIpoptHorizonOracle(JerkHorizonMixin, IpoptHorizonOracle):
             "Ipopt at an unscaled constraint violation of 1e-12 rad and complementarity "
             "1e-10 (the objective error of an active bound of a_0, added)",
         )
+
+    def braking_command(self, dq: float, previous: float) -> float:
+        """The nominal braking command, moved at most ``J dt`` from the previous one (from
+        the frame's ``a_prev`` at step 0): greedy braking, feasible for the jerk rows."""
+        target = super().braking_command(dq, previous)
+        last = self._frame_ddq_prev if math.isnan(previous) else previous
+        step = self.params.jerk_step
+        return min(max(target, last - step), last + step)
