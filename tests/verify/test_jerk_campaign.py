@@ -4,6 +4,7 @@ the store's ``ddq_prev``, the certificate's ``jerk_max`` and verdicts, and the a
 from __future__ import annotations
 
 import json
+import shutil
 import sqlite3
 
 import pytest
@@ -12,6 +13,7 @@ from verify import cli
 from verify.config import parameter_sets_to_toml
 from verify.jerk_sets import fig4_jerk_parameter_set, jerk_violating_parameter_set
 from verify.paper import FIG3
+from verify.store import row_digest
 
 
 @pytest.fixture(scope="module")
@@ -69,3 +71,21 @@ def test_audit_agrees(campaign, capsys):
     _, out = campaign
     assert cli.main(["audit", "--out", str(out), "--no-progress"]) == 0
     assert "everything agrees" in capsys.readouterr().out
+
+
+def test_a_forged_previous_command_is_refused(campaign, tmp_path, capsys):
+    """``ddq_prev`` is part of the state: a row whose previous command was edited (digest
+    recomputed) holds a state the sampler does not produce, and the audit refuses it."""
+    _, out = campaign
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    store = copy / "campaign.sqlite"
+    with sqlite3.connect(store) as db:
+        names = [c[1] for c in db.execute("PRAGMA table_info(results)")][:-1]
+        key = ("fig4_jerk", 0, "socp")
+        where = "parameter_set = ? AND state_index = ? AND oracle = ?"
+        db.execute(f"UPDATE results SET ddq_prev = ddq_prev + 1.0 WHERE {where}", key)
+        row = db.execute(f"SELECT {', '.join(names)} FROM results WHERE {where}", key).fetchone()
+        db.execute(f"UPDATE results SET digest = ? WHERE {where}", (row_digest(row), *key))
+    assert cli.main(["audit", "--out", str(copy), "--no-progress"]) != 0
+    assert "sampler does not produce" in capsys.readouterr().err
