@@ -187,9 +187,10 @@ class IpoptHorizonOracle(HorizonOracle):
 
         ``a_k`` by :meth:`braking_command`, ``-sign(dq_k) min(ddq_max, |dq_k| / h)``: full
         braking, then rest. From a state of ``V`` it is feasible for both variants (it stops
-        within ``N*`` steps under (11)), so Ipopt starts next to the feasible set instead of across it; each
-        certificate term is that of the best multiplier ``mu = max(h c1 + 2 c0, 0)``, the
-        maximiser of ``4 y z - x^2``. (Ipopt moves the start inside the variable bounds.)
+        within ``N*`` steps under (11)), so Ipopt starts next to the feasible set instead of
+        across it; each certificate term is that of the best multiplier
+        ``mu = max(h c1 + 2 c0, 0)``, the maximiser of ``4 y z - x^2``. (Ipopt moves the start
+        inside the variable bounds.)
         """
         n, h = self.n_steps, self.params.dt
         a, q_all, dq_all = np.zeros(n), np.full(n + 1, q), np.full(n + 1, dq)
