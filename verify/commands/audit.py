@@ -57,7 +57,7 @@ def _campaign(store):
     from verify.campaign.rows import closed_form
     from verify.config import parse_parameter_sets
     from verify.parameters import ConfigError
-    from verify.sampler import sample_states
+    from verify.states import campaign_states
     from verify.store import StoreError
 
     config = store.config()
@@ -65,7 +65,7 @@ def _campaign(store):
         raise StoreError(f"{store.path}: the store has no campaign configuration")
     try:
         sets = parse_parameter_sets({"parameter_sets": config["parameter_sets"]}, store.path)
-        samples = {p.name: sample_states(p, config["samples"], config["seed"]) for p in sets}
+        samples = {p.name: campaign_states(p, config["samples"], config["seed"]) for p in sets}
     except (KeyError, TypeError, ConfigError) as error:
         raise StoreError(f"{store.path}: unreadable campaign configuration ({error})") from None
     closed = {name: closed_form(sample) for name, sample in samples.items()}
@@ -155,6 +155,9 @@ def resolve(config, sets, samples, rows, tolerances, k, rng_seed, progress) -> l
             (i,),
             (float(samples[name].q[i]),),
             (float(samples[name].dq[i]),),
+            ddq_prev=None
+            if samples[name].ddq_prev is None
+            else (float(samples[name].ddq_prev[i]),),
         )
         for solve in run_task(task).solves:
             check = checks[solve.oracle]

@@ -139,6 +139,7 @@ class IpoptHorizonOracle(HorizonOracle):
             x, y, _ = certificate(c0, c1, c2, mu, dt)
             cone = y + z[side] - (x * x + (y - z[side]) ** 2) / (y + z[side])
             rows += [(mu, 0.0, np.inf), (cone, 0.0, np.inf)]
+        rows += self.extra_rows(a, variant)
         nlp = {
             "x": ca.vertcat(a, q, dq, z["upper"], z["lower"]),
             "p": p,
@@ -167,6 +168,11 @@ class IpoptHorizonOracle(HorizonOracle):
         }
         bounds["lbx"][3 * n - 1], bounds["ubx"][3 * n - 1] = -dq_last, dq_last
         return solver, bounds
+
+    def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
+        """Constraints ``(g, lower, upper)`` on the accelerations ``a`` that a subclass adds
+        to ``variant`` (the jerk limit of :mod:`verify.oracles.jerk_ipopt`); none here."""
+        return []
 
     def tolerance(self) -> Tolerance:
         ddq_max, h = self.params.ddq_max, self.params.dt
@@ -197,16 +203,17 @@ class IpoptHorizonOracle(HorizonOracle):
         """The NLP variables of the braking trajectory from the frame state ``(q, dq)`` (in
         the units of the programs).
 
-        ``a_k = -sign(dq_k) min(ddq_max, |dq_k| / h)``: full braking, then rest. From a
-        state of ``V`` it is feasible for both variants (it stops within ``N*`` steps under
-        (11)), so Ipopt starts next to the feasible set instead of across it; each
-        certificate term is that of the best multiplier ``mu = max(h c1 + 2 c0, 0)``, the
-        maximiser of ``4 y z - x^2``. (Ipopt moves the start inside the variable bounds.)
+        ``a_k`` by :meth:`braking_command`, ``-sign(dq_k) min(ddq_max, |dq_k| / h)``: full
+        braking, then rest. From a state of ``V`` it is feasible for both variants (it stops
+        within ``N*`` steps under (11)), so Ipopt starts next to the feasible set instead of
+        across it; each certificate term is that of the best multiplier
+        ``mu = max(h c1 + 2 c0, 0)``, the maximiser of ``4 y z - x^2``. (Ipopt moves the start
+        inside the variable bounds.)
         """
-        n, h, ddq_max = self.n_steps, self.program_dt, float(self.program_limits.ddq_max[0])
+        n, h = self.n_steps, self.program_dt
         a, q_all, dq_all = np.zeros(n), np.full(n + 1, q), np.full(n + 1, dq)
         for k in range(n):
-            a[k] = -math.copysign(min(ddq_max, abs(dq_all[k]) / h), dq_all[k])
+            a[k] = self.braking_command(dq_all[k], a[k - 1] if k else math.nan)
             q_all[k + 1] = q_all[k] + h * dq_all[k] + 0.5 * h * h * a[k]
             dq_all[k + 1] = dq_all[k] + h * a[k]
         margins = position_margins(q_all[1:n], dq_all[1:n], a[1:], self.program_limits)
@@ -215,6 +222,12 @@ class IpoptHorizonOracle(HorizonOracle):
             for c0, c1, c2 in (margins[side] for side in SIDES)
         ]
         return np.concatenate([a, q_all[1:], dq_all[1:], *z])
+
+    def braking_command(self, dq: float, previous: float) -> float:
+        """The braking start's command at velocity ``dq`` after ``previous`` (``nan`` at
+        step 0): ``-sign(dq) min(ddq_max, |dq| / h)``, whatever came before."""
+        ddq_max = float(self.program_limits.ddq_max[0])
+        return -math.copysign(min(ddq_max, abs(dq) / self.program_dt), dq)
 
     def neutral_start(self, variant: str) -> np.ndarray:
         """The start of the ``"neutral"`` attempts: at rest at mid-range, commands 0."""
