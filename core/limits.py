@@ -62,6 +62,8 @@ class ValueEquality:
 
     def __hash__(self) -> int:
         return hash(self._value_key)
+
+
 def _as_jerk_vector(value: npt.ArrayLike | None) -> FloatArray:
     """``dddq_max`` as a 1-D float array: ``None`` is ``inf`` (unlimited), NaN is rejected."""
     if value is None:

@@ -280,7 +280,7 @@ def test_elbow_drift_set_is_a_representative_error_within_the_oracles_scope(tmp_
 
     summary = task_space.run(quick=True, cache_dir=tmp_path).summary
     drift = summary["methods"]["robust_viability"]["drift_bound_max"]["right_e1"]
-    assert FIG5_ELBOW_DRIFT <= drift
+    assert drift >= FIG5_ELBOW_DRIFT
     assert FIG5_ELBOW_DRIFT <= FIG5_ELBOW_DDQ_MAX / 3
     box = summary["algorithm4"]["used"]
     assert min(-box["lb"]["right_e1"], box["ub"]["right_e1"]) >= FIG5_ELBOW_DDQ_MAX
