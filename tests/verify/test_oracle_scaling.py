@@ -59,11 +59,17 @@ def test_step_units_map_limits_and_states_back_bit_for_bit():
 
 
 def test_the_built_in_magnitudes_keep_si_units():
-    """Where the solver settings were tuned and measured, the programs are unchanged."""
+    """Where the solver settings were tuned and measured, the programs are unchanged; the
+    jerk programs (1 kHz sets, outside those magnitudes) stay in SI units, where their own
+    tolerances were derived and measured."""
     from verify.config import default_parameter_sets
+    from verify.oracles.jerk_horizon import JerkHorizonMixin
 
     for p in default_parameter_sets():
-        assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
+        if not p.jerk:
+            assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
+    assert any(p.jerk for p in default_parameter_sets())
+    assert JerkHorizonMixin.program_units(None) == SI  # type: ignore[arg-type]
     assert build_oracle("socp", FIG3).units == SI
 
 

@@ -380,7 +380,8 @@ def test_robustness_section_shows_the_studies_and_no_robust_sets(built):
     assert [r[0] for r in rows] == list(survived["methods"])
     task_space = json.loads((out / "task_space.json").read_text())
     rows = table_after(parser, ["per joint [rad/s^2]"])
-    assert rows[4][1:] == [
+    kernel_row = next(row for row in rows if row[0] == "kernel exists for offline E")
+    assert kernel_row[1:] == [
         "yes" if exists else "no"
         for exists in task_space["drift"]["offline_kernel_exists"].values()
     ]
