@@ -53,7 +53,7 @@ class KernelEntries:
             the sizes and the memory of its arrays first (:mod:`core.kernel.outputs`).
         bounds: The same for flat batches of any size (threads from ``PARALLEL_MIN_SIZE``).
         terms: ``(method, *state, table, lb, ub, lower, upper, repaired, conflict)``, the
-            per-constraint bounds ``(4, size)``, the repairs and the conflicts.
+            per-constraint bounds ``(TERM_ROWS, size)``, the repairs and the conflicts.
     """
 
     one_state: Callable[..., int]
@@ -73,7 +73,7 @@ class KernelTerms(NamedTuple):
 
     Attributes:
         lb, ub: The bounds, as the call returns them.
-        lower, upper: Per-constraint bounds, shape ``(4, *batch, n)``.
+        lower, upper: Per-constraint bounds, shape ``(TERM_ROWS, *batch, n)``.
         repaired: Where the empty-interval policy replaced the interval by one point.
         conflict: Where it did so with both sides binding.
     """
@@ -99,6 +99,8 @@ class BoundsCalculator:
 
     #: Names of the state arrays, in the order of the call.
     STATE: ClassVar[tuple[str, ...]] = ("q", "dq")
+    #: Rows of the per-constraint bounds (one per constraint) the terms entry writes.
+    TERM_ROWS: ClassVar[int] = 4
 
     def __init__(
         self,
@@ -158,11 +160,12 @@ class BoundsCalculator:
         self._check_state_count(state)
         arrays, shape = kernel_states(state, self.STATE, self._n)
         lb, ub = np.empty(shape), np.empty(shape)
-        lower, upper = np.empty((4, *shape)), np.empty((4, *shape))
+        rows = self.TERM_ROWS
+        lower, upper = np.empty((rows, *shape)), np.empty((rows, *shape))
         repaired, conflict = np.empty(shape, dtype=bool), np.empty(shape, dtype=bool)
         outputs: tuple[npt.NDArray[np.generic], ...] = (lb, ub, lower, upper, repaired, conflict)
         if len(shape) > 1:  # flat views for the kernel; one state is flat already
-            outputs = (flat(lb), flat(ub), lower.reshape(4, -1), upper.reshape(4, -1))
+            outputs = (flat(lb), flat(ub), lower.reshape(rows, -1), upper.reshape(rows, -1))
             outputs += (flat(repaired), flat(conflict))
         failure = self._terms(self._method, *arrays, self._table, *outputs)
         if failure >= 0:

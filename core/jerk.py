@@ -39,10 +39,11 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import BoundsError, InvalidStateError
+from .calculator import BoundsCalculator, KernelEntries
 from .jerk_condition import satisfies_jerk_discretization_condition
 from .jerk_units import jerk_kernel_table
-from .limits import FloatArray, JointLimits, check_finite, check_time_step
+from .kernel.layout import JERK_LIMITED
+from .limits import FloatArray, JointLimits, check_time_step
 
 __all__ = [
     "JerkAccBounds",
@@ -99,150 +100,44 @@ class JerkAccBounds:
         return np.argmin(self.upper, axis=0)
 
 
-def _kernel_arrays(
-    q: npt.ArrayLike, dq: npt.ArrayLike, ddq_prev: npt.ArrayLike, n_joints: int
-) -> tuple[FloatArray, FloatArray, FloatArray, tuple[int, ...]]:
-    """The state as flat contiguous float64 arrays of the broadcast shape, and that shape."""
-    arrays = [np.asarray(x, dtype=np.float64) for x in (q, dq, ddq_prev)]
-    try:
-        shape = np.broadcast_shapes(*(a.shape for a in arrays), (n_joints,))
-    except ValueError:
-        names = ("q", "dq", "ddq_prev")
-        shapes = ", ".join(f"{name} {a.shape}" for name, a in zip(names, arrays, strict=True))
-        raise InvalidStateError(f"{shapes} do not broadcast with {n_joints} joints") from None
-    flat = []
-    for a in arrays:
-        if a.shape != shape or not (a.flags.carray and a.flags.writeable):
-            a = np.array(np.broadcast_to(a, shape), dtype=np.float64, order="C")
-        flat.append(a.reshape(-1))
-    return flat[0], flat[1], flat[2], shape
+def jerk_entries() -> KernelEntries:
+    """The entries of :mod:`core.kernel.jerk_batch`, imported (with numba) on first use."""
+    from .kernel import jerk_batch
 
-
-def _raise_non_finite(
-    q: FloatArray, dq: FloatArray, ddq: FloatArray, shape: tuple[int, ...]
-) -> None:
-    """The :class:`InvalidStateError` naming the field and joint of a non-finite value."""
-    check_finite(q.reshape(shape), dq.reshape(shape))
-    index = np.argwhere(~np.isfinite(ddq.reshape(shape)))[0]
-    joint = int(index[-1]) if index.size else 0
-    raise InvalidStateError(
-        f"ddq_prev is not finite at joint {joint} (index {tuple(index.tolist())})"
+    return KernelEntries(
+        jerk_batch.fill_jerk_state, jerk_batch.jerk_bounds, jerk_batch.jerk_bounds_with_terms
     )
 
 
-class JerkAccBoundsCalculator:
+class JerkAccBoundsCalculator(BoundsCalculator):
     """The jerk-limited bounds for fixed limits and time step: the controller's entry point.
 
-    ``JerkAccBoundsCalculator(limits, dt).calc(q, dq, ddq_prev)`` equals
-    ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)``; ``calc(..., out=(lb, ub))`` writes into
-    preallocated writable C-contiguous float64 arrays of the state's shape. Batches run on
-    one thread.
+    ``JerkAccBoundsCalculator(limits, dt)(q, dq, ddq_prev)`` equals
+    ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)``; ``calc`` is the same call. It is a
+    calculator of :mod:`core.calculator` with the state ``(q, dq, ddq_prev)``: one state of
+    float64 arrays takes the short path, ``out=(lb, ub)`` writes into the caller's arrays or
+    raises :class:`~core.exceptions.InvalidOutputError` (they must not share memory with
+    ``q``, ``dq``, ``ddq_prev`` or each other), and batches of at least
+    ``PARALLEL_MIN_SIZE`` joint-states are split over threads, with results independent of
+    the number of threads.
     """
 
+    STATE = ("q", "dq", "ddq_prev")
+    TERM_ROWS = len(JerkConstraint)
+
     def __init__(self, limits: JointLimits, dt: float) -> None:
-        from .kernel import jerk_joints
+        dt = check_time_step(dt)
+        table = jerk_kernel_table(limits, dt)
+        super().__init__(limits, dt, table, JERK_LIMITED, jerk_entries())
 
-        self.limits = limits
-        self.dt = check_time_step(dt)
-        self._table = jerk_kernel_table(limits, self.dt)
-        self._fill = jerk_joints.fill_jerk_bounds
-        self._fill_terms = jerk_joints.fill_jerk_terms
-        self._n = limits.n_joints
-
-    def calc(
-        self,
-        q: npt.ArrayLike,
-        dq: npt.ArrayLike,
-        ddq_prev: npt.ArrayLike,
-        *,
-        out: tuple[FloatArray, FloatArray] | None = None,
-    ) -> tuple[FloatArray, FloatArray]:
-        """``(lb, ub)``, each of shape ``broadcast(q, dq, ddq_prev)`` (joint axis last).
-
-        The controller's case, three float64 arrays of shape ``(n,)``, goes to the kernel as
-        is; anything else is broadcast and copied first.
-        """
-        single = (self._n,)
-        if (
-            isinstance(q, np.ndarray)
-            and isinstance(dq, np.ndarray)
-            and isinstance(ddq_prev, np.ndarray)
-            and q.shape == dq.shape == ddq_prev.shape == single
-        ):
-            if out is None:
-                lb, ub = np.empty(single), np.empty(single)
-            else:  # the kernel's signature checks the arrays' type, here their shape
-                lb, ub = out if _is_output_pair(out, single) else _output_pair(out, single)
-            try:
-                failure = self._fill(q, dq, ddq_prev, self._table, lb, ub)
-            except TypeError:  # not contiguous float64 arrays: the general path
-                pass
-            else:
-                if failure >= 0:
-                    _raise_non_finite(q, dq, ddq_prev, single)
-                return lb, ub
-        flat_q, flat_dq, flat_ddq, shape = _kernel_arrays(q, dq, ddq_prev, self._n)
-        if out is None:
-            lb, ub = np.empty(shape), np.empty(shape)
-        else:
-            lb, ub = _output_pair(out, shape)
-        try:
-            failure = self._fill(
-                flat_q, flat_dq, flat_ddq, self._table, lb.reshape(-1), ub.reshape(-1)
-            )
-        except TypeError as error:
-            raise BoundsError(
-                f"out arrays must be writable C-contiguous float64 arrays ({error})"
-            ) from None
-        if failure >= 0:
-            _raise_non_finite(flat_q, flat_dq, flat_ddq, shape)
-        return lb, ub
-
-    __call__ = calc
+    calc = BoundsCalculator.__call__
 
     def with_info(
         self, q: npt.ArrayLike, dq: npt.ArrayLike, ddq_prev: npt.ArrayLike
     ) -> JerkAccBounds:
         """The bounds with per-constraint bounds and the repair mask, see :class:`JerkAccBounds`."""
-        q, dq, ddq, shape = _kernel_arrays(q, dq, ddq_prev, self._n)
-        lb, ub = np.empty(shape), np.empty(shape)
-        rows = len(JerkConstraint)
-        lower, upper = np.empty((rows, *shape)), np.empty((rows, *shape))
-        repaired = np.empty(shape, dtype=bool)
-        failure = self._fill_terms(
-            q,
-            dq,
-            ddq,
-            self._table,
-            lb.reshape(-1),
-            ub.reshape(-1),
-            lower.reshape(rows, -1),
-            upper.reshape(rows, -1),
-            repaired.reshape(-1),
-        )
-        if failure >= 0:
-            _raise_non_finite(q, dq, ddq, shape)
-        return JerkAccBounds(lb, ub, lower, upper, repaired)
-
-
-def _is_output_pair(out: object, shape: tuple[int, ...]) -> bool:
-    """Whether ``out`` is a tuple of two arrays of ``shape`` (the short path's check)."""
-    return (
-        type(out) is tuple
-        and len(out) == 2
-        and type(out[0]) is np.ndarray
-        and type(out[1]) is np.ndarray
-        and out[0].shape == out[1].shape == shape
-    )
-
-
-def _output_pair(out: object, shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
-    if isinstance(out, tuple | list) and len(out) == 2:
-        lb, ub = out
-        arrays = isinstance(lb, np.ndarray) and isinstance(ub, np.ndarray)
-        if arrays and lb.shape == ub.shape == shape and lb.flags.carray and ub.flags.carray:
-            return lb, ub
-    raise BoundsError(f"out must be a pair (lb, ub) of C-contiguous arrays of shape {shape}")
+        terms = self.terms(q, dq, ddq_prev)
+        return JerkAccBounds(terms.lb, terms.ub, terms.lower, terms.upper, terms.repaired)
 
 
 @lru_cache(maxsize=32)
@@ -273,7 +168,7 @@ def jerk_acc_bounds(
         ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, or limits
             outside the kernel's domain (:mod:`core.jerk_units`).
     """
-    return _calculator(limits, check_time_step(dt)).calc(q, dq, ddq_prev)
+    return _calculator(limits, check_time_step(dt))(q, dq, ddq_prev)
 
 
 def jerk_acc_bounds_with_info(

@@ -1,4 +1,5 @@
-"""One joint of the jerk-limited bounds: both sides, the interval, the loops over states.
+"""One joint of the jerk-limited bounds: both sides, the interval, the loops over a range of
+states (the entry points are :mod:`core.kernel.jerk_batch`).
 
 The limits of joint ``j`` are column ``j`` of :func:`core.jerk_units.jerk_kernel_table`: the
 table of Algorithm 3 (:mod:`core.units`) with the jerk step ``s = dddq_max dt`` and the
@@ -16,8 +17,9 @@ import math
 from ..jerk_units import JERK_STEP, TO_ACCELERATION
 from ..units import DQ_MAX, DT, FROM_ACCELERATION
 from .jerk_sides import peak_position_bound, peak_velocity_bound
-from .jit import MASK, STATES, TABLE, entry, kernel
+from .jit import kernel
 from .joints import clamp, toward_lower, toward_upper
+from .layout import DONE
 from .sides import (
     position_bound,
     resolve_empty_intervals,
@@ -93,40 +95,45 @@ def jerk_joint_sides(q, dq, ddq_prev, table, j):
 
 @kernel
 def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
-    """``(lb, ub, repaired)`` in kernel units: the tightest bounds, then the empty-interval policy.
+    """``(lb, ub, repaired, conflict)`` in kernel units: the tightest bounds, then the
+    empty-interval policy.
 
     An empty interval becomes the point ``(clip(lb) + clip(ub)) / 2``, ``clip`` the projection
     onto the jerk window within the acceleration limits (with ``s = inf``: Algorithm 3's
     policy). A window outside the acceleration limits (``ddq_prev`` beyond a limit by more
-    than ``s``) is replaced by that limit.
+    than ``s``) is replaced by that limit. A conflict is a repair where both sides bind (each
+    kinematic bound strictly inside the window), as in :func:`core.kernel.joints.joint_terms`.
     """
     w_hi = min(acc_up, up[0])
     w_lo = -min(acc_lo, lo[0])
     upper = tightest(up[1], up[2], up[3], w_hi)
     lower = tightest(lo[1], lo[2], lo[3], -w_lo)
+    conflict = not (-lower <= upper) and -lower > w_lo and upper < w_hi
     if w_lo > w_hi:
         w_lo = w_hi = acc_up if a_prev > acc_up else -acc_lo
-    return resolve_empty_intervals(-lower, upper, w_lo, w_hi)
+    lb, ub, repaired = resolve_empty_intervals(-lower, upper, w_lo, w_hi)
+    return lb, ub, repaired, conflict
 
 
 @kernel
 def jerk_joint_bounds(q, dq, ddq_prev, table, j):
     """``(lb, ub)`` of joint ``j`` in the caller's units."""
     up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
-    lb, ub, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
+    lb, ub, _, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
     unit = table[FROM_ACCELERATION, j]
     return lb * unit, ub * unit
 
 
 @kernel
 def jerk_joint_terms(q, dq, ddq_prev, table, j, lower, upper, i):
-    """``(lb, ub, repaired)`` of joint ``j``, writing the per-constraint bounds into column ``i``.
+    """``(lb, ub, repaired, conflict)`` of joint ``j``, writing the per-constraint bounds into
+    column ``i``.
 
     Rows in the order of :class:`core.jerk.JerkConstraint`: window, acceleration, position,
     peak velocity, peak position.
     """
     up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
-    lb, ub, repaired = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
+    lb, ub, repaired, conflict = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
     unit = table[FROM_ACCELERATION, j]
     upper[0, i] = up[0] * unit
     lower[0, i] = -lo[0] * unit
@@ -135,7 +142,7 @@ def jerk_joint_terms(q, dq, ddq_prev, table, j, lower, upper, i):
     for c in range(1, 4):
         upper[c + 1, i] = up[c] * unit
         lower[c + 1, i] = -lo[c] * unit
-    return lb * unit, ub * unit, repaired
+    return lb * unit, ub * unit, repaired, conflict
 
 
 @kernel
@@ -154,34 +161,19 @@ def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
             if not finite_state(q[i], dq[i], ddq[i]):
                 return i
             lb[i], ub[i] = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
-    return -1
+    return DONE
 
 
 @kernel
-def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, start, stop):
-    """:func:`jerk_bounds_range` with the per-constraint bounds and the repair mask."""
+def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, start, stop):
+    """:func:`jerk_bounds_range` with the per-constraint bounds, repairs and conflicts."""
     n = table.shape[1]
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
             if not finite_state(q[i], dq[i], ddq[i]):
                 return i
-            lb[i], ub[i], repaired[i] = jerk_joint_terms(
+            lb[i], ub[i], repaired[i], conflict[i] = jerk_joint_terms(
                 q[i], dq[i], ddq[i], table, j, lower, upper, i
             )
-    return -1
-
-
-@entry(f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
-def fill_jerk_bounds(q, dq, ddq, table, lb, ub):
-    """:func:`jerk_bounds_range` over every state."""
-    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, q.size // table.shape[1])
-
-
-@entry(
-    f"int64({STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES}, {TABLE}, {TABLE}, {MASK})"
-)
-def fill_jerk_terms(q, dq, ddq, table, lb, ub, lower, upper, repaired):
-    """:func:`jerk_terms_range` over every state (per-constraint bounds ``(5, m n)``)."""
-    m = q.size // table.shape[1]
-    return jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, 0, m)
+    return DONE

@@ -1,7 +1,8 @@
 """What the Python side and the compiled side of the kernel agree on, without numba.
 
 * The methods of the joint loop (:func:`core.kernel.joints.joint_bounds`): Algorithm 3, the
-  robust bounds (:mod:`core.robust`) and the two heuristics of :mod:`core.baselines`.
+  robust bounds (:mod:`core.robust`) and the two heuristics of :mod:`core.baselines`; and
+  the jerk-limited bounds' own (:mod:`core.jerk`).
 * The rows the robust bounds add to the table of :func:`core.units.kernel_table`.
 * The codes the entry points return: the flat index of the first non-finite state (``>= 0``),
   or one of the negative codes below.
@@ -13,6 +14,9 @@ from __future__ import annotations
 
 #: Methods of the joint loop.
 ALGORITHM_3, NAIVE, BRAKING_DISTANCE, ROBUST = range(4)
+
+#: The one method of the jerk-limited loop (:mod:`core.kernel.jerk_batch`).
+JERK_LIMITED = 4
 
 #: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11

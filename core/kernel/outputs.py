@@ -40,3 +40,16 @@ def check_one_state(q, dq, lb, ub, n):
     if overlap(lb, ub) or outputs_touch(lb, ub, q) or outputs_touch(lb, ub, dq):
         return OVERLAP
     return DONE
+
+
+@kernel
+def check_one_jerk_state(q, dq, ddq_prev, lb, ub, n):
+    """:func:`check_one_state` for the jerk-limited state ``(q, dq, ddq_prev)``."""
+    code = check_one_state(q, dq, lb, ub, n)
+    if code != DONE:
+        return code
+    if ddq_prev.size != n:
+        return NOT_ONE_STATE
+    if outputs_touch(lb, ub, ddq_prev):
+        return OVERLAP
+    return DONE

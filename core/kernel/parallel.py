@@ -28,13 +28,18 @@ def first_failure(failures):
     return DONE
 
 
+@kernel
+def chunks(m, n):
+    """``(chunk, n_chunks)``: states per task and tasks for ``m`` states of ``n`` joints."""
+    chunk = max(1, CHUNK_SIZE // n)
+    return chunk, (m + chunk - 1) // chunk
+
+
 @parallel_entry(BOUNDS)
 def fill_bounds_parallel(method, q, dq, table, lb, ub):
     """:func:`core.kernel.ranges.bounds_range` over every state, one chunk per task."""
-    n = table.shape[1]
-    m = q.size // n
-    chunk = max(1, CHUNK_SIZE // n)
-    n_chunks = (m + chunk - 1) // chunk
+    m = q.size // table.shape[1]
+    chunk, n_chunks = chunks(m, table.shape[1])
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
         stop = min(m, (c + 1) * chunk)
@@ -45,10 +50,8 @@ def fill_bounds_parallel(method, q, dq, table, lb, ub):
 @parallel_entry(TERMS)
 def fill_terms_parallel(method, q, dq, table, lb, ub, lower, upper, repaired, conflict):
     """:func:`core.kernel.ranges.terms_range` over every state, one chunk per task."""
-    n = table.shape[1]
-    m = q.size // n
-    chunk = max(1, CHUNK_SIZE // n)
-    n_chunks = (m + chunk - 1) // chunk
+    m = q.size // table.shape[1]
+    chunk, n_chunks = chunks(m, table.shape[1])
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
         stop = min(m, (c + 1) * chunk)

@@ -244,7 +244,7 @@ def test_bad_input_raises_naming_field_and_joint():
         core.jerk_acc_bounds([0.0, 0.0], [0.0, 0.0], [0.0, 0.0, 0.0], limits, 1e-3)
     with pytest.raises(InvalidStateError, match="dt"):
         core.jerk_acc_bounds(0.0, 0.0, 0.0, limits, 0.0)
-    with pytest.raises(core.BoundsError, match="out"):
+    with pytest.raises(core.InvalidOutputError, match="out lb must be a float64 array of shape"):
         core.JerkAccBoundsCalculator(limits, 1e-3).calc(
             [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], out=(np.empty(3), np.empty(3))
         )

@@ -1,0 +1,94 @@
+"""The entry points of the jerk-limited bounds (:mod:`core.jerk`): one state, a batch (split
+over threads from ``PARALLEL_MIN_SIZE`` joint-states), with or without the per-constraint
+bounds.
+
+They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the state
+``(q, dq, ddq_prev)`` as flat contiguous float64 arrays (state ``s``, joint ``j`` at index
+``s n + j``), the table of :func:`core.jerk_units.jerk_kernel_table`, then the outputs; each
+returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
+The jerk-limited bounds are one method (``JERK_LIMITED``); ``method`` is taken so that every
+calculator calls its entries alike. Each element is computed on its own, so the split over
+threads cannot change a result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from .batch import PARALLEL_MIN_SIZE
+from .jerk_joints import jerk_bounds_range, jerk_terms_range
+from .jit import MASK, STATES, TABLE, entry
+from .layout import DONE
+from .outputs import check_one_jerk_state
+
+FloatArray = npt.NDArray[np.float64]
+Mask = npt.NDArray[np.bool_]
+
+#: Signature of the bounds entries: ``(method, q, dq, ddq_prev, table, lb, ub) -> code``.
+JERK_BOUNDS = f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"
+#: The bounds' with ``lower, upper`` (five rows), ``repaired, conflict``.
+JERK_TERMS = JERK_BOUNDS[:-1] + f", {TABLE}, {TABLE}, {MASK}, {MASK})"
+
+
+@entry(JERK_BOUNDS)
+def fill_jerk_state(method, q, dq, ddq, table, lb, ub):
+    """One state, the controller's call: :func:`jerk_bounds_range` after the checks of
+    :func:`core.kernel.outputs.check_one_jerk_state` (any failing one is returned, nothing
+    written)."""
+    code = check_one_jerk_state(q, dq, ddq, lb, ub, table.shape[1])
+    if code != DONE:
+        return code
+    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, 1)
+
+
+@entry(JERK_BOUNDS)
+def fill_jerk_bounds(method, q, dq, ddq, table, lb, ub):
+    """:func:`jerk_bounds_range` over every state."""
+    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, q.size // table.shape[1])
+
+
+@entry(JERK_TERMS)
+def fill_jerk_terms(method, q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict):
+    """:func:`jerk_terms_range` over every state (per-constraint bounds ``(5, m n)``)."""
+    m = q.size // table.shape[1]
+    return jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, 0, m)
+
+
+def jerk_bounds(
+    method: int,
+    q: FloatArray,
+    dq: FloatArray,
+    ddq: FloatArray,
+    table: FloatArray,
+    lb: FloatArray,
+    ub: FloatArray,
+) -> int:
+    """Fill ``lb`` and ``ub``; the index of a non-finite state, or ``DONE``."""
+    if q.size < PARALLEL_MIN_SIZE:
+        return int(fill_jerk_bounds(method, q, dq, ddq, table, lb, ub))
+    from .jerk_parallel import fill_jerk_bounds_parallel
+
+    return int(fill_jerk_bounds_parallel(method, q, dq, ddq, table, lb, ub))
+
+
+def jerk_bounds_with_terms(
+    method: int,
+    q: FloatArray,
+    dq: FloatArray,
+    ddq: FloatArray,
+    table: FloatArray,
+    lb: FloatArray,
+    ub: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    repaired: Mask,
+    conflict: Mask,
+) -> int:
+    """:func:`jerk_bounds` with the per-constraint bounds, the repairs and the conflicts."""
+    outputs = (lb, ub, lower, upper, repaired, conflict)
+    if q.size < PARALLEL_MIN_SIZE:
+        return int(fill_jerk_terms(method, q, dq, ddq, table, *outputs))
+    from .jerk_parallel import fill_jerk_terms_parallel
+
+    return int(fill_jerk_terms_parallel(method, q, dq, ddq, table, *outputs))
