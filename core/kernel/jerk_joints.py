@@ -101,14 +101,15 @@ def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
     An empty interval becomes the point ``(clip(lb) + clip(ub)) / 2``, ``clip`` the projection
     onto the jerk window within the acceleration limits (with ``s = inf``: Algorithm 3's
     policy). A window outside the acceleration limits (``ddq_prev`` beyond a limit by more
-    than ``s``) is replaced by that limit. A conflict is a repair where both sides bind (each
-    kinematic bound strictly inside the window), as in :func:`core.kernel.joints.joint_terms`.
+    than ``s``) is replaced by that limit. A conflict is a repair of a non-empty window where
+    both sides bind (each kinematic bound strictly inside the window), as in
+    :func:`core.kernel.joints.joint_terms`.
     """
     w_hi = min(acc_up, up[0])
     w_lo = -min(acc_lo, lo[0])
     upper = tightest(up[1], up[2], up[3], w_hi)
     lower = tightest(lo[1], lo[2], lo[3], -w_lo)
-    conflict = not (-lower <= upper) and -lower > w_lo and upper < w_hi
+    conflict = not (-lower <= upper) and w_lo < -lower and upper < w_hi and w_lo <= w_hi
     if w_lo > w_hi:
         w_lo = w_hi = acc_up if a_prev > acc_up else -acc_lo
     lb, ub, repaired = resolve_empty_intervals(-lower, upper, w_lo, w_hi)
