@@ -2,10 +2,11 @@
 the compiled kernel, state arrays in, ``(lb, ub)`` out.
 
 A calculator (:class:`core.AccBoundsCalculator` for Algorithm 3,
-:class:`core.RobustAccBoundsCalculator` for the robust bounds) is built once, for fixed
+:class:`core.RobustAccBoundsCalculator` for the robust bounds,
+:class:`core.JerkAccBoundsCalculator` for the jerk-limited bounds) is built once, for fixed
 limits, time step and model parameters, and called at every control step with the state:
-the arrays named by its ``STATE`` (``q, dq``; a calculator with more state, such as the
-previous acceleration, names more). :class:`BoundsCalculator` holds what they share:
+the arrays named by its ``STATE`` (``q, dq``; the jerk-limited one adds the previous
+acceleration ``ddq_prev``). :class:`BoundsCalculator` holds what they share:
 
 * the kernel's table and method (:mod:`core.kernel.layout`) and its entry points
   (:class:`KernelEntries`), so a calculator is its table plus a docstring;

@@ -294,7 +294,7 @@ def test_caches_hit_for_equal_limits_and_errors():
     assert units.kernel_table(limits_copy(), DT) is units.kernel_table(limits_copy(), DT)
 
 
-# A third calculator with one more state array, as a jerk-limited one would have: the
+# A third calculator with one more state array, as the jerk-limited one has: the
 # skeleton with entries of its own (here the window [p - 1, p + 1] around a previous
 # acceleration p, clipped to the acceleration limits).
 @numba.njit(error_model="numpy")
