@@ -117,9 +117,8 @@ class JerkAccBoundsCalculator(BoundsCalculator):
     calculator of :mod:`core.calculator` with the state ``(q, dq, ddq_prev)``: one state of
     float64 arrays takes the short path, ``out=(lb, ub)`` writes into the caller's arrays or
     raises :class:`~core.exceptions.InvalidOutputError` (they must not share memory with
-    ``q``, ``dq``, ``ddq_prev`` or each other), and batches of at least
-    ``PARALLEL_MIN_SIZE`` joint-states are split over threads, with results independent of
-    the number of threads.
+    ``q``, ``dq``, ``ddq_prev`` or each other); batches run on one thread
+    (:mod:`core.kernel.jerk_batch`).
     """
 
     STATE = ("q", "dq", "ddq_prev")

@@ -1,14 +1,14 @@
-"""The entry points of the jerk-limited bounds (:mod:`core.jerk`): one state, a batch (split
-over threads from ``PARALLEL_MIN_SIZE`` joint-states), with or without the per-constraint
-bounds.
+"""The entry points of the jerk-limited bounds (:mod:`core.jerk`): one state, a batch, with
+or without the per-constraint bounds.
 
 They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the state
 ``(q, dq, ddq_prev)`` as flat contiguous float64 arrays (state ``s``, joint ``j`` at index
 ``s n + j``), the table of :func:`core.jerk_units.jerk_kernel_table`, then the outputs; each
 returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
 The jerk-limited bounds are one method (``JERK_LIMITED``); ``method`` is taken so that every
-calculator calls its entries alike. Each element is computed on its own, so the split over
-threads cannot change a result.
+calculator calls its entries alike. Batches run on one thread: split over two, they were no
+faster on the 2-core development machine (48.4 ns against 51.5 ns per joint-state), and
+compiling the threaded loop took two minutes more on a clean cache.
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .batch import PARALLEL_MIN_SIZE
 from .jerk_joints import jerk_bounds_range, jerk_terms_range
 from .jit import MASK, STATES, TABLE, entry
 from .layout import DONE
@@ -65,11 +64,7 @@ def jerk_bounds(
     ub: FloatArray,
 ) -> int:
     """Fill ``lb`` and ``ub``; the index of a non-finite state, or ``DONE``."""
-    if q.size < PARALLEL_MIN_SIZE:
-        return int(fill_jerk_bounds(method, q, dq, ddq, table, lb, ub))
-    from .jerk_parallel import fill_jerk_bounds_parallel
-
-    return int(fill_jerk_bounds_parallel(method, q, dq, ddq, table, lb, ub))
+    return int(fill_jerk_bounds(method, q, dq, ddq, table, lb, ub))
 
 
 def jerk_bounds_with_terms(
@@ -87,8 +82,4 @@ def jerk_bounds_with_terms(
 ) -> int:
     """:func:`jerk_bounds` with the per-constraint bounds, the repairs and the conflicts."""
     outputs = (lb, ub, lower, upper, repaired, conflict)
-    if q.size < PARALLEL_MIN_SIZE:
-        return int(fill_jerk_terms(method, q, dq, ddq, table, *outputs))
-    from .jerk_parallel import fill_jerk_terms_parallel
-
-    return int(fill_jerk_terms_parallel(method, q, dq, ddq, table, *outputs))
+    return int(fill_jerk_terms(method, q, dq, ddq, table, *outputs))

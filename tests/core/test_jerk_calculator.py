@@ -1,9 +1,8 @@
 """The jerk-limited calculator (core.jerk) as a calculator of core.calculator: the short path
 equals the general one, out= writes the caller's arrays or refuses them (InvalidOutputError,
-before anything is written, overlaps with q, dq and ddq_prev included), large batches use the
-threads and do not depend on their number."""
+before anything is written, overlaps with q, dq and ddq_prev included), a large batch (one
+thread) gives each state the single-state call's bounds."""
 
-import numba
 import numpy as np
 import pytest
 
@@ -194,34 +193,17 @@ def test_out_arrays_sharing_memory_with_each_other_are_refused(calculator):
     np.testing.assert_array_equal(buffer[:3], calculator(q, dq, ddq)[0])
 
 
-def test_large_batches_use_the_threads_and_do_not_depend_on_their_number(calculator, monkeypatch):
-    from core.kernel import jerk_parallel
-
+def test_a_large_batch_equals_its_states_computed_one_by_one(calculator):
+    """Beyond ``PARALLEL_MIN_SIZE`` joint-states (where the other calculators split over
+    threads) every state's bounds are those of the single-state call."""
     q, dq, ddq = states((batch.PARALLEL_MIN_SIZE // 3 + 1001,), seed=5)
     assert q.size >= batch.PARALLEL_MIN_SIZE
-    threaded = []
-    for name in ("fill_jerk_bounds_parallel", "fill_jerk_terms_parallel"):
-        entry = getattr(jerk_parallel, name)
-
-        def spy(*args, entry=entry, name=name):
-            threaded.append(name)
-            return entry(*args)
-
-        monkeypatch.setattr(jerk_parallel, name, spy)
-    results = []
-    previous = numba.get_num_threads()
-    try:
-        for threads in (1, 2):
-            numba.set_num_threads(threads)
-            terms = calculator.terms(q, dq, ddq)
-            results.append((*calculator(q, dq, ddq), *terms))
-    finally:
-        numba.set_num_threads(previous)
-    assert threaded == ["fill_jerk_terms_parallel", "fill_jerk_bounds_parallel"] * 2
-    for expected, got in zip(*results, strict=True):
-        np.testing.assert_array_equal(expected, got)
-    # Each state, around the chunk boundaries too, has the bounds of its own call.
-    for i in [0, 1, 2730, 2731, q.shape[0] - 1]:
-        lb, ub = calculator(q[i].copy(), dq[i].copy(), ddq[i].copy())
-        np.testing.assert_array_equal(results[0][0][i], lb)
-        np.testing.assert_array_equal(results[0][1][i], ub)
+    lb, ub = calculator(q, dq, ddq)
+    terms = calculator.terms(q, dq, ddq)
+    np.testing.assert_array_equal(terms.lb, lb)
+    np.testing.assert_array_equal(terms.ub, ub)
+    rng = np.random.default_rng(0)
+    for s in [0, 1, len(q) - 1, *rng.choice(len(q), size=200, replace=False)]:
+        one = calculator(q[s].copy(), dq[s].copy(), ddq[s].copy())
+        np.testing.assert_array_equal(one[0], lb[s])
+        np.testing.assert_array_equal(one[1], ub[s])
