@@ -41,10 +41,12 @@ Joints without a robust kernel
 ------------------------------
 The robust kernel of a joint is empty when its error is too large for its limits (e.g.
 ``E`` at least the braking capability ``|ddq_min|`` or ``ddq_max``): the core refuses such
-errors (``ValueError``). For such a joint the robust provider lowers the acceleration error
-to the largest the core accepts (:func:`admissible_errors`; if even zero is refused, e.g.
-for a position error wider than the range, all its errors become zero and it gets the
-nominal bounds of Algorithm 3) and flags it in :attr:`AccelerationBounds.lowered`. The
+errors, naming the joint and the reason (:class:`core.EmptyRobustKernelError`). For such
+a joint the robust provider lowers the acceleration error to the largest the core accepts
+(:func:`admissible_errors`; if even zero is refused, e.g. for a position error wider than
+the range, all its errors become zero and it gets the nominal bounds of Algorithm 3) and
+flags it in :attr:`AccelerationBounds.lowered`. Only that refusal is handled so: a bad
+state, bad limits or bad errors raise as they do in the core. The
 guarantee then holds only for errors up to the lowered value, not up to ``E``; but the
 joint is still protected against as much error as any robust bound can be, rather than
 against none, and the flag shows where the guarantee was reduced. Which joints lack a
@@ -68,7 +70,9 @@ from core import (
     braking_distance_acc_bounds,
     naive_acc_bounds,
 )
-from core.limits import check_time_step
+from core.exceptions import EmptyRobustKernelError
+from core.limits import check_state, check_time_step
+from core.robust_viability import check_robust_kernel
 
 RawBounds = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -105,13 +109,14 @@ def _error_fields(errors, n: int) -> dict[str, np.ndarray]:
     }
 
 
-def _accepted(limits: JointLimits, dt: float, fields: dict, q, dq) -> bool:
-    """Whether the core accepts these errors (one joint): it has a robust kernel."""
+def _refusal(limits: JointLimits, dt: float, fields: dict) -> EmptyRobustKernelError | None:
+    """Why the core refuses these errors (its first joint without a robust kernel), or
+    ``None`` where every joint has one. Any other error (bad limits or errors) propagates."""
     try:
-        core.robust_acc_bounds(q, dq, limits, dt, core.ErrorBounds(**fields))
-    except ValueError:
-        return False
-    return True
+        check_robust_kernel(limits, dt, core.ErrorBounds(**fields))
+    except EmptyRobustKernelError as refusal:
+        return refusal
+    return None
 
 
 #: Bisection steps for the largest acceleration error a joint's robust kernel admits.
@@ -122,45 +127,55 @@ BISECTION_STEPS = 30
 Brackets = dict[tuple[int, float, float], tuple[float, float]]
 
 
+def _largest_admitted(joint: JointLimits, dt: float, own: dict[str, float]) -> tuple[float, float]:
+    """Bracket ``(low, high)`` of the largest acceleration error the core admits for one
+    joint with its state errors ``own`` (refused at ``own["ddq"]``, admitted at zero)."""
+    low, high = 0.0, own["ddq"]
+    for _ in range(BISECTION_STEPS):
+        middle = 0.5 * (low + high)
+        admitted = _refusal(joint, dt, {**own, "ddq": middle}) is None
+        low, high = (middle, high) if admitted else (low, middle)
+    return low, high
+
+
 def admissible_errors(limits: JointLimits, dt: float, errors, q, dq, brackets=None):
     """``errors`` with each joint's acceleration error lowered to what the core accepts.
 
-    Returns the errors actually usable and, per joint, whether they were lowered. A joint
-    the core refuses keeps the largest acceleration error it accepts, found by bisection
+    Returns the errors actually usable and, per joint, whether they were lowered. The core
+    names the joints it refuses (:class:`core.EmptyRobustKernelError`, its ``joint``), one
+    at a time; each keeps the largest acceleration error it accepts, found by bisection
     (``BISECTION_STEPS`` halvings of ``[0, E]``), and no error at all if it refuses even a
     zero acceleration error (then it gets the nominal bounds). Whether the core accepts
     does not depend on the state (its kernel conditions are on the parameters only) and
     grows with the error, so ``brackets`` (updated in place) lets later calls with the same
     joint and state errors skip the bisection when their error is at least the refused end.
+
+    Raises:
+        InvalidStateError: ``q`` or ``dq`` is not finite or does not broadcast: a bad state
+            is the caller's error, never taken for a missing robust kernel.
     """
     n = limits.n_joints
+    check_state(q, dq, limits)
     brackets = {} if brackets is None else brackets
     fields = _error_fields(errors, n)
-    q, dq = np.broadcast_arrays(np.asarray(q, float), np.asarray(dq, float))
     usable = {name: value.copy() for name, value in fields.items()}
     lowered = np.zeros(n, dtype=bool)
     for j in range(n):
-        joint = _joint(limits, j)
-        state = (q[..., j : j + 1], dq[..., j : j + 1])
         own = {name: float(value[j]) for name, value in fields.items()}
-        key = (j, own["q"], own["dq"])
-        if key in brackets and own["ddq"] >= brackets[key][1]:
-            lowered[j], usable["ddq"][j] = True, brackets[key][0]
-            continue
-        if _accepted(joint, dt, own, *state):
-            continue
+        bracket = brackets.get((j, own["q"], own["dq"]))
+        if bracket is not None and own["ddq"] >= bracket[1]:
+            lowered[j], usable["ddq"][j] = True, bracket[0]
+    while (refusal := _refusal(limits, dt, usable)) is not None:
+        j = refusal.joint
+        joint = _joint(limits, j)
+        own = {name: float(value[j]) for name, value in fields.items()}
         lowered[j] = True
-        if not _accepted(joint, dt, {**own, "ddq": 0.0}, *state):
+        if _refusal(joint, dt, {**own, "ddq": 0.0}) is not None:
             for value in usable.values():
                 value[j] = 0.0
             continue
-        low, high = 0.0, own["ddq"]
-        for _ in range(BISECTION_STEPS):
-            middle = 0.5 * (low + high)
-            ok = _accepted(joint, dt, {**own, "ddq": middle}, *state)
-            low, high = (middle, high) if ok else (low, middle)
-        brackets[key] = (low, high)
-        usable["ddq"][j] = low
+        brackets[(j, own["q"], own["dq"])] = bracket = _largest_admitted(joint, dt, own)
+        usable["ddq"][j] = bracket[0]
     return core.ErrorBounds(**usable), lowered
 
 
@@ -204,7 +219,7 @@ class RobustViability:
         lowered = np.zeros(self.limits.n_joints, dtype=bool)
         try:
             info = self._robust_info(q, dq, errors)
-        except ValueError:
+        except EmptyRobustKernelError:
             errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq, self._brackets)
             info = self._robust_info(q, dq, errors)
         acc_error = _error_fields(errors, self.limits.n_joints)["ddq"].copy()

@@ -82,28 +82,34 @@ def output_pair(
     unwritten).
     """
     if not (isinstance(out, tuple | list) and len(out) == 2):
-        raise InvalidOutputError(f"out must be a pair (lb, ub) of arrays, got {type(out).__name__}")
+        raise InvalidOutputError(
+            f"out must be a pair (lb, ub) of arrays, got {type(out).__name__}", field="out"
+        )
     for name, array in zip(("lb", "ub"), out, strict=True):
         if not isinstance(array, np.ndarray):
             raise InvalidOutputError(
-                f"out {name} must be a numpy array, got {type(array).__name__}"
+                f"out {name} must be a numpy array, got {type(array).__name__}", field=name
             )
         if array.dtype != np.float64 or array.shape != shape:
             raise InvalidOutputError(
                 f"out {name} must be a float64 array of shape {shape}, "
-                f"got {array.dtype} of shape {array.shape}"
+                f"got {array.dtype} of shape {array.shape}",
+                field=name,
             )
         if not array.flags.c_contiguous:
             raise InvalidOutputError(
-                f"out {name} must be C-contiguous (not Fortran-ordered, transposed or strided)"
+                f"out {name} must be C-contiguous (not Fortran-ordered, transposed or strided)",
+                field=name,
             )
         if not array.flags.writeable:
-            raise InvalidOutputError(f"out {name} is read-only")
+            raise InvalidOutputError(f"out {name} is read-only", field=name)
     lb, ub = out
     if np.shares_memory(lb, ub):
-        raise InvalidOutputError("out lb and ub share memory")
+        raise InvalidOutputError("out lb and ub share memory", field="out")
     for state_name, state in states.items():
         for name, array in (("lb", lb), ("ub", ub)):
             if isinstance(state, np.ndarray) and np.shares_memory(array, state):
-                raise InvalidOutputError(f"out {name} shares memory with the state {state_name}")
+                raise InvalidOutputError(
+                    f"out {name} shares memory with the state {state_name}", field=name
+                )
     return lb, ub

@@ -25,13 +25,18 @@ def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
-        raise InvalidLimitsError(f"{name} must be numeric: {error}") from None
+        raise InvalidLimitsError(f"{name} must be numeric: {error}", field=name) from None
     if array.ndim > 1:
-        raise InvalidLimitsError(f"{name} must be a scalar or a 1-D array, got shape {array.shape}")
+        raise InvalidLimitsError(
+            f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name
+        )
     array = np.atleast_1d(array)
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
-        raise InvalidLimitsError(f"{name}[{bad[0]}] is not finite ({array[bad[0]]})")
+        j = bad[0]
+        raise InvalidLimitsError(
+            f"{name}[{j}] is not finite ({array[j]})", field=name, joint=j, value=array[j]
+        )
     return array
 
 
@@ -103,7 +108,11 @@ class JointLimits(ValueEquality):
         sizes = {array.size for array in fields.values()} - {1}
         if len(sizes) > 1:
             shapes = {name: array.shape for name, array in fields.items()}
-            raise InvalidLimitsError(f"joint limits do not broadcast to one joint count: {shapes}")
+            sized = [(name, array.size) for name, array in fields.items() if array.size != 1]
+            culprit = next(name for name, size in sized if size != sized[0][1])
+            raise InvalidLimitsError(
+                f"joint limits do not broadcast to one joint count: {shapes}", field=culprit
+            )
         n = sizes.pop() if sizes else 1
         for name, array in fields.items():
             array = np.broadcast_to(array, (n,)).copy()
@@ -120,7 +129,10 @@ class JointLimits(ValueEquality):
             j = bad[0]
             raise InvalidLimitsError(
                 f"{name}[{j}] {requirement} (q_min={self.q_min[j]}, q_max={self.q_max[j]}, "
-                f"dq_max={self.dq_max[j]}, ddq_max={self.ddq_max[j]}, ddq_min={self.ddq_min[j]})"
+                f"dq_max={self.dq_max[j]}, ddq_max={self.ddq_max[j]}, ddq_min={self.ddq_min[j]})",
+                field=name,
+                joint=j,
+                value=getattr(self, name)[j],
             )
 
     @property
@@ -159,9 +171,11 @@ def check_time_step(dt: object) -> float:
     try:
         value = float(dt)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise InvalidStateError(f"dt must be a positive scalar, got {dt!r}") from None
+        raise InvalidStateError(f"dt must be a positive scalar, got {dt!r}", field="dt") from None
     if not (np.isfinite(value) and value > 0.0):
-        raise InvalidStateError(f"dt must be finite and positive, got {value}")
+        raise InvalidStateError(
+            f"dt must be finite and positive, got {value}", field="dt", value=value
+        )
     return value
 
 
@@ -187,11 +201,16 @@ def broadcast_state_shape(
     """The common shape of ``q``, ``dq`` (and the named ``more`` state arrays) and the joint
     axis, or :class:`InvalidStateError`."""
     arrays = {"q": q, "dq": dq, **more}
-    try:
-        return np.broadcast_shapes(*(array.shape for array in arrays.values()), (n_joints,))
-    except ValueError:
-        shapes = " and ".join(f"{name} {array.shape}" for name, array in arrays.items())
-        raise InvalidStateError(f"{shapes} do not broadcast with {n_joints} joints") from None
+    shape: tuple[int, ...] = (n_joints,)
+    for field, array in arrays.items():
+        try:
+            shape = np.broadcast_shapes(shape, array.shape)
+        except ValueError:
+            shapes = " and ".join(f"{name} {array.shape}" for name, array in arrays.items())
+            raise InvalidStateError(
+                f"{shapes} do not broadcast with {n_joints} joints", field=field
+            ) from None
+    return shape
 
 
 def check_finite(q: np.ndarray, dq: np.ndarray, **more: np.ndarray) -> None:
@@ -206,5 +225,8 @@ def check_finite(q: np.ndarray, dq: np.ndarray, **more: np.ndarray) -> None:
             index = np.argwhere(~finite)[0]
             joint = int(index[-1]) if index.size else 0
             raise InvalidStateError(
-                f"{name} is not finite at joint {joint} (index {tuple(index.tolist())})"
+                f"{name} is not finite at joint {joint} (index {tuple(index.tolist())})",
+                field=name,
+                joint=joint,
+                value=array[tuple(index)],
             )

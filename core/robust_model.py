@@ -22,17 +22,20 @@ def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
-        raise InvalidErrorBoundsError(f"{name} must be numeric: {error}") from None
+        raise InvalidErrorBoundsError(f"{name} must be numeric: {error}", field=name) from None
     if array.ndim > 1:
         raise InvalidErrorBoundsError(
-            f"{name} must be a scalar or a 1-D array, got shape {array.shape}"
+            f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name
         )
     array = np.atleast_1d(array)
     bad = np.flatnonzero(~(np.isfinite(array) & (array >= 0.0)))
     if bad.size:
         j = bad[0]
         raise InvalidErrorBoundsError(
-            f"{name}[{j}] must be finite and non-negative, got {array[j]}"
+            f"{name}[{j}] must be finite and non-negative, got {array[j]}",
+            field=name,
+            joint=j,
+            value=array[j],
         )
     array.setflags(write=False)
     return array
@@ -67,7 +70,7 @@ class ErrorBounds(ValueEquality):
         def one(name: str, array: FloatArray) -> FloatArray:
             if array.size not in (1, n_joints):
                 raise InvalidErrorBoundsError(
-                    f"{name} has {array.size} entries for {n_joints} joints"
+                    f"{name} has {array.size} entries for {n_joints} joints", field=name
                 )
             return np.broadcast_to(array, (n_joints,))
 

@@ -115,7 +115,12 @@ def check_robust_kernel(limits: JointLimits, dt: float, errors: ErrorBounds) -> 
                 f"joint {j}: the robust kernel is empty: {reason} (E={acc_error[j]}, "
                 f"eq={eq[j]}, edq={edq[j]}, q_min={limits.q_min[j]}, q_max={limits.q_max[j]}, "
                 f"dq_max={limits.dq_max[j]}, ddq_min={limits.ddq_min[j]}, "
-                f"ddq_max={limits.ddq_max[j]}, dt={dt})"
+                f"ddq_max={limits.ddq_max[j]}, dt={dt})",
+                joint=j,
+                reason=reason,
+                ddq=acc_error[j],
+                q=eq[j],
+                dq=edq[j],
             )
 
 

@@ -117,18 +117,31 @@ def sample_states(
     return q, dq
 
 
+def _require(ok: np.ndarray, field: str, requirement: str, array: np.ndarray) -> None:
+    """Raise :class:`InvalidLimitsError` for ``field`` at the first joint where ``ok`` fails."""
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        j = int(bad[0])
+        raise InvalidLimitsError(f"{field} {requirement}", field=field, joint=j, value=array[j])
+
+
 def _state_box(model: pin.Model) -> tuple[FloatArray, FloatArray, FloatArray]:
     if model.nq != model.nv:
         raise InvalidLimitsError(
-            f"Algorithm 4 needs nq == nv (revolute/prismatic joints), got {model}"
+            f"Algorithm 4 needs nq == nv (revolute/prismatic joints), got {model}",
+            field="model",
         )
     box = {
         name: np.array(getattr(model, name), dtype=float)
         for name in ("lowerPositionLimit", "upperPositionLimit", "velocityLimit")
     }
     for name, array in box.items():
-        if not np.all(np.isfinite(array)):
-            raise InvalidLimitsError(f"model.{name} must be finite to sample states, got {array}")
+        _require(
+            np.isfinite(array),
+            f"model.{name}",
+            f"must be finite to sample states, got {array}",
+            array,
+        )
     return box["lowerPositionLimit"], box["upperPositionLimit"], box["velocityLimit"]
 
 
@@ -215,14 +228,20 @@ def torque_acc_bounds(
     tau_max = np.broadcast_to(
         np.array(model.effortLimit if tau_max is None else tau_max, dtype=float), (model.nv,)
     ).copy()
-    if not np.all(np.isfinite(tau_max) & (tau_max > 0.0)):
-        raise InvalidLimitsError(f"tau_max must be finite and positive, got {tau_max}")
+    _require(
+        np.isfinite(tau_max) & (tau_max > 0.0),
+        "tau_max",
+        f"must be finite and positive, got {tau_max}",
+        tau_max,
+    )
     if coupled_acc_max is not None:
         coupled_acc_max = np.broadcast_to(np.array(coupled_acc_max, dtype=float), (model.nv,))
-        if not np.all(np.isfinite(coupled_acc_max) & (coupled_acc_max >= 0.0)):
-            raise InvalidLimitsError(
-                f"coupled_acc_max must be finite and >= 0, got {coupled_acc_max}"
-            )
+        _require(
+            np.isfinite(coupled_acc_max) & (coupled_acc_max >= 0.0),
+            "coupled_acc_max",
+            f"must be finite and >= 0, got {coupled_acc_max}",
+            coupled_acc_max,
+        )
         coupled_acc_max = coupled_acc_max.copy()
     chunks = [
         (start, min(CHUNK_SIZE, n_samples - start), seed, tau_max, coupled_acc_max)

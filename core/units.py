@@ -48,12 +48,19 @@ _ACC_RANGE = (2.0**-500, 2.0**500)
 _VEL_RANGE = (2.0**-1000, 2.0**500)
 
 
-def _check(ok: np.ndarray, message: str, values: dict[str, np.ndarray]) -> None:
+def _check(ok: np.ndarray, message: str, values: dict[str, np.ndarray], field: str) -> None:
+    """Raise naming the first joint where ``ok`` fails, the limits ``values`` involved and
+    the ``field`` of them reported as at fault (``q_max`` for the range ``q_max - q_min``)."""
     bad = np.flatnonzero(~ok)
     if bad.size:
         j = int(bad[0])
         shown = ", ".join(f"{name}[{j}]={float(value[j])!r}" for name, value in values.items())
-        raise InvalidLimitsError(f"{message} at joint {j} ({shown}): outside the kernel's domain")
+        raise InvalidLimitsError(
+            f"{message} at joint {j} ({shown}): outside the kernel's domain",
+            field=field,
+            joint=j,
+            value=values[field][j],
+        )
 
 
 @lru_cache(maxsize=64)
@@ -65,14 +72,15 @@ def kernel_table(limits: JointLimits, dt: float) -> np.ndarray:
     with np.errstate(over="ignore"):
         span = limits.q_max - limits.q_min
     raw = {"q_min": limits.q_min, "q_max": limits.q_max}
-    _check(np.isfinite(span), "q_max - q_min overflows", raw)
+    _check(np.isfinite(span), "q_max - q_min overflows", raw, "q_max")
     _, p = np.frexp(span)
     _, t = np.frexp(dt)
-    _check(np.abs(p) <= _MAX_EXPONENT, "q_max - q_min is too small or too large", raw)
+    _check(np.abs(p) <= _MAX_EXPONENT, "q_max - q_min is too small or too large", raw, "q_max")
     _check(
         (np.abs(t - p) <= _MAX_EXPONENT) & (np.abs(p - 2 * t) <= _MAX_EXPONENT),
         f"dt={dt!r} is too far from the range q_max - q_min",
         raw,
+        "q_max",
     )
     to_position = np.ldexp(1.0, -p)
     to_velocity = np.ldexp(1.0, t - p)
@@ -95,6 +103,7 @@ def kernel_table(limits: JointLimits, dt: float) -> np.ndarray:
             (scaled >= lo) & (scaled <= hi),
             f"{name} * dt^2 / (q_max - q_min) with dt={dt!r}",
             {name: getattr(limits, name), **raw},
+            name,
         )
     lo, hi = _VEL_RANGE
     scaled = table[DQ_MAX]
@@ -102,5 +111,6 @@ def kernel_table(limits: JointLimits, dt: float) -> np.ndarray:
         (scaled >= lo) & (scaled <= hi),
         f"dq_max * dt / (q_max - q_min) with dt={dt!r}",
         {"dq_max": limits.dq_max, **raw},
+        "dq_max",
     )
     return table

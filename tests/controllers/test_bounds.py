@@ -13,6 +13,7 @@ from controllers.bounds import (
     resolve_empty_intervals,
 )
 from core import (
+    EmptyRobustKernelError,
     ErrorBounds,
     JointLimits,
     acc_bounds,
@@ -21,6 +22,7 @@ from core import (
     naive_acc_bounds,
     robust_acc_bounds,
 )
+from core.robust_viability import check_robust_kernel
 
 LIMITS = JointLimits([-2.0, -1.0, -0.5], [2.0, 1.5, 0.5], [2.0, 1.0, 3.0], [12.0, 8.0, 20.0])
 DT = 0.01
@@ -189,7 +191,7 @@ def joint_limits(j):
 def accepted(j, **errors):
     try:
         robust_acc_bounds(0.0, 0.0, joint_limits(j), DT, ErrorBounds(**errors))
-    except ValueError:
+    except EmptyRobustKernelError:
         return False
     return True
 
@@ -242,13 +244,13 @@ def test_errors_are_refused_by_the_methods_without_them():
 
 def test_later_steps_reuse_the_admitted_error_without_bisection(monkeypatch):
     calls = []
-    original = robust_acc_bounds
+    original = check_robust_kernel
 
     def counting(*args):
         calls.append(args)
         return original(*args)
 
-    monkeypatch.setattr("core.robust_acc_bounds", counting)
+    monkeypatch.setattr("controllers.bounds.check_robust_kernel", counting)
     provider = bounds_provider("robust_viability", LIMITS, DT, lambda q, dq: ErrorBounds(ddq=9.0))
     q, dq = random_states(2, seed=7)
     first = provider.with_info(q[0], dq[0])
