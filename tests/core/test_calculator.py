@@ -89,8 +89,10 @@ def test_a_non_finite_state_raises_on_every_path(calculator, field, value):
     state = {"q": q[0].copy(), "dq": dq[0].copy()}
     state[field][1] = value
     message = f"{field} is not finite at joint 1"
-    with pytest.raises(InvalidStateError, match=message):
+    with pytest.raises(InvalidStateError, match=message) as caught:
         calculator(state["q"], state["dq"])
+    assert (caught.value.field, caught.value.joint) == (field, 1)
+    np.testing.assert_equal(caught.value.value, value)
     with pytest.raises(InvalidStateError, match=message):
         calculator(state["q"], state["dq"], out=(np.empty(3), np.empty(3)))
     with pytest.raises(InvalidStateError, match=message):
@@ -132,32 +134,39 @@ def _read_only(shape):
     return array
 
 
-# Each: (what, out for a (4, 3) batch, message); every one refused before anything is written.
+# Each: (what, out for a (4, 3) batch, message, the field at fault); every one refused
+# before anything is written.
 BAD_BATCH_OUTS = [
-    ("Fortran order", lambda: (np.zeros((4, 3), order="F"), np.zeros((4, 3))), "C-contiguous"),
-    ("transposed", lambda: (np.zeros((3, 4)).T, np.zeros((4, 3))), "C-contiguous"),
-    ("row-strided", lambda: (np.zeros((8, 3))[::2], np.zeros((4, 3))), "C-contiguous"),
-    ("read-only", lambda: (np.zeros((4, 3)), _read_only((4, 3))), "read-only"),
-    ("float32", lambda: (np.zeros((4, 3), np.float32), np.zeros((4, 3))), "float64"),
-    ("wrong shape", lambda: (np.zeros((3, 4)), np.zeros((3, 4))), "shape"),
-    ("flat", lambda: (np.zeros(12), np.zeros(12)), "shape"),
-    ("not arrays", lambda: (np.zeros((4, 3)).tolist(), np.zeros((4, 3))), "numpy array"),
-    ("not a pair", lambda: (np.zeros((4, 3)),), "pair"),
-    ("an array", lambda: np.zeros((2, 4, 3)), "pair"),
+    (
+        "Fortran order",
+        lambda: (np.zeros((4, 3), order="F"), np.zeros((4, 3))),
+        "C-contiguous",
+        "lb",
+    ),
+    ("transposed", lambda: (np.zeros((3, 4)).T, np.zeros((4, 3))), "C-contiguous", "lb"),
+    ("row-strided", lambda: (np.zeros((8, 3))[::2], np.zeros((4, 3))), "C-contiguous", "lb"),
+    ("read-only", lambda: (np.zeros((4, 3)), _read_only((4, 3))), "read-only", "ub"),
+    ("float32", lambda: (np.zeros((4, 3), np.float32), np.zeros((4, 3))), "float64", "lb"),
+    ("wrong shape", lambda: (np.zeros((3, 4)), np.zeros((3, 4))), "shape", "lb"),
+    ("flat", lambda: (np.zeros(12), np.zeros(12)), "shape", "lb"),
+    ("not arrays", lambda: (np.zeros((4, 3)).tolist(), np.zeros((4, 3))), "numpy array", "lb"),
+    ("not a pair", lambda: (np.zeros((4, 3)),), "pair", "out"),
+    ("an array", lambda: np.zeros((2, 4, 3)), "pair", "out"),
 ]
 
 
 @pytest.mark.parametrize(
-    ("what", "make", "message"), BAD_BATCH_OUTS, ids=[b[0] for b in BAD_BATCH_OUTS]
+    ("what", "make", "message", "field"), BAD_BATCH_OUTS, ids=[b[0] for b in BAD_BATCH_OUTS]
 )
 def test_batch_out_arrays_that_cannot_be_written_as_given_are_refused(
-    calculator, what, make, message
+    calculator, what, make, message, field
 ):
     q, dq = states((4,))
     out = make()
     before = [np.array(x, copy=True) for x in out]
-    with pytest.raises(InvalidOutputError, match=message):
+    with pytest.raises(InvalidOutputError, match=message) as caught:
         calculator(q, dq, out=out)
+    assert (caught.value.field, caught.value.joint, caught.value.value) == (field, None, None)
     for old, new in zip(before, out, strict=True):
         np.testing.assert_array_equal(np.asarray(new), old)
 
@@ -181,8 +190,9 @@ def test_single_state_out_arrays_that_cannot_be_written_are_refused(
     calculator, what, make, message
 ):
     q, dq = states((1,))
-    with pytest.raises(InvalidOutputError, match=message):
+    with pytest.raises(InvalidOutputError, match=message) as caught:
         calculator(q[0], dq[0], out=make())
+    assert caught.value.field == "lb"
 
 
 def test_out_arrays_sharing_memory_are_refused(calculator):
@@ -190,12 +200,14 @@ def test_out_arrays_sharing_memory_are_refused(calculator):
     q, dq = q[0].copy(), dq[0].copy()
     same = np.zeros(3)
     buffer = np.zeros(5)
-    with pytest.raises(InvalidOutputError, match="lb and ub share memory"):
+    with pytest.raises(InvalidOutputError, match="lb and ub share memory") as caught:
         calculator(q, dq, out=(same, same))
+    assert caught.value.field == "out"
     with pytest.raises(InvalidOutputError, match="lb and ub share memory"):
         calculator(q, dq, out=(buffer[:3], buffer[2:]))  # one element in common
-    with pytest.raises(InvalidOutputError, match="ub shares memory with the state q"):
+    with pytest.raises(InvalidOutputError, match="ub shares memory with the state q") as caught:
         calculator(q, dq, out=(np.zeros(3), q))
+    assert caught.value.field == "ub"
     state = np.zeros(6)
     state[3:] = dq
     with pytest.raises(InvalidOutputError, match="lb shares memory with the state dq"):
@@ -346,10 +358,12 @@ def test_a_calculator_with_three_state_arrays_gets_the_skeletons_call():
     np.testing.assert_array_equal(one[1], expected[1][2])
     broadcast = calculator(q, dq, 0.5)[0]  # a scalar previous acceleration broadcasts
     np.testing.assert_array_equal(broadcast, np.full((5, 3), -0.5))
-    with pytest.raises(InvalidStateError, match="ddq_prev is not finite at joint 2"):
+    with pytest.raises(InvalidStateError, match="ddq_prev is not finite at joint 2") as caught:
         calculator(q[0], dq[0], [0.0, 0.0, np.nan])
-    with pytest.raises(InvalidStateError, match=r"ddq_prev \(2,\) do not broadcast"):
+    assert (caught.value.field, caught.value.joint) == ("ddq_prev", 2)
+    with pytest.raises(InvalidStateError, match=r"ddq_prev \(2,\) do not broadcast") as caught:
         calculator(q[0], dq[0], np.zeros(2))
+    assert (caught.value.field, caught.value.joint) == ("ddq_prev", None)
     with pytest.raises(InvalidOutputError, match="ub shares memory with the state ddq_prev"):
         calculator(q[0], dq[0], p[0], out=(np.empty(3), p[0]))
     with pytest.raises(InvalidOutputError, match="C-contiguous"):

@@ -28,6 +28,12 @@ def names_field_and_joint(message: str, field: str, joint: int) -> bool:
     return re.search(pattern, message) is not None
 
 
+def same_float(reported: float | None, expected: float) -> bool:
+    """The reported value is the expected number (NaN matching NaN)."""
+    both_nan = reported is not None and math.isnan(reported) and math.isnan(expected)
+    return reported == expected or both_nan
+
+
 def test_scalars_broadcast_to_the_joint_count():
     limits = JointLimits(-1.0, [1.0, 2.0, 3.0], 2.0, 10.0)
     assert limits.n_joints == 3
@@ -109,22 +115,34 @@ def test_invalid_limits_name_field_and_joint(field, joint, value, named):
         JointLimits(**values)
     assert isinstance(error.value, ValueError)
     assert names_field_and_joint(str(error.value), named, joint), str(error.value)
+    assert (error.value.field, error.value.joint) == (named, joint)
+    assert same_float(error.value.value, values[named][joint])
 
 
 def test_invalid_scalar_limit_names_joint_zero():
-    with pytest.raises(InvalidLimitsError, match=r"dq_max\[0\]"):
+    with pytest.raises(InvalidLimitsError, match=r"dq_max\[0\]") as error:
         JointLimits(-1.0, 1.0, 0.0, 10.0)
+    assert (error.value.field, error.value.joint, error.value.value) == ("dq_max", 0, 0.0)
 
 
 def test_limits_of_different_lengths_are_rejected():
-    with pytest.raises(InvalidLimitsError, match="q_max"):
+    with pytest.raises(InvalidLimitsError, match="q_max") as error:
         JointLimits([-1.0, -1.0], [1.0, 1.0, 1.0], 2.0, 10.0)
+    assert (error.value.field, error.value.joint, error.value.value) == ("q_max", None, None)
+    with pytest.raises(InvalidLimitsError) as error:
+        JointLimits(-1.0, 1.0, [2.0, 2.0], [10.0, 10.0, 10.0])
+    assert error.value.field == "ddq_max"
 
 
-@pytest.mark.parametrize("value", [[[1.0, 2.0]], "abc", None])
-def test_non_vector_limits_are_rejected(value):
-    with pytest.raises(InvalidLimitsError, match="dq_max"):
+@pytest.mark.parametrize(
+    ("value", "joint", "shown"),
+    [([[1.0, 2.0]], None, None), ("abc", None, None), (None, 0, math.nan)],
+)
+def test_non_vector_limits_are_rejected(value, joint, shown):
+    with pytest.raises(InvalidLimitsError, match="dq_max") as error:
         JointLimits(-1.0, 1.0, value, 10.0)
+    assert (error.value.field, error.value.joint) == ("dq_max", joint)
+    assert error.value.value is None if shown is None else same_float(error.value.value, shown)
 
 
 # --------------------------------------------------------------------------------------------
@@ -155,6 +173,8 @@ def test_non_finite_state_names_field_and_joint(function, field, joint, value):
     with pytest.raises(InvalidStateError) as error:
         function(state["q"], state["dq"], LIMITS, 0.01)
     assert names_field_and_joint(str(error.value), field, joint), str(error.value)
+    assert (error.value.field, error.value.joint) == (field, joint)
+    assert same_float(error.value.value, value)
 
 
 def test_non_finite_state_in_a_batch_names_the_joint():
@@ -163,6 +183,7 @@ def test_non_finite_state_in_a_batch_names_the_joint():
     with pytest.raises(InvalidStateError) as error:
         core.acc_bounds(q, np.zeros(3), LIMITS, 0.01)
     assert names_field_and_joint(str(error.value), "q", 1), str(error.value)
+    assert (error.value.field, error.value.joint) == ("q", 1) and math.isnan(error.value.value)
 
 
 def test_inf_times_zero_in_the_fast_path_is_still_caught():
@@ -172,10 +193,14 @@ def test_inf_times_zero_in_the_fast_path_is_still_caught():
 
 
 @pytest.mark.parametrize("function", STATE_FUNCTIONS)
-@pytest.mark.parametrize(("q_shape", "dq_shape"), [((2,), (2,)), ((4,), (3,)), ((5, 3), (4, 3))])
-def test_shapes_that_do_not_broadcast(function, q_shape, dq_shape):
-    with pytest.raises(InvalidStateError):
+@pytest.mark.parametrize(
+    ("q_shape", "dq_shape", "field"),
+    [((2,), (2,), "q"), ((4,), (3,), "q"), ((5, 3), (4, 3), "dq"), ((3,), (2, 2), "dq")],
+)
+def test_shapes_that_do_not_broadcast(function, q_shape, dq_shape, field):
+    with pytest.raises(InvalidStateError) as error:
         function(np.zeros(q_shape), np.zeros(dq_shape), LIMITS, 0.01)
+    assert (error.value.field, error.value.joint, error.value.value) == (field, None, None)
 
 
 TIME_STEP_FUNCTIONS = [
@@ -188,8 +213,11 @@ TIME_STEP_FUNCTIONS = [
 @pytest.mark.parametrize("function", TIME_STEP_FUNCTIONS)
 @pytest.mark.parametrize("dt", [0.0, -0.01, math.nan, math.inf, "abc", [0.01, 0.02]])
 def test_invalid_time_step(function, dt):
-    with pytest.raises(InvalidStateError, match="dt"):
+    with pytest.raises(InvalidStateError, match="dt") as error:
         function(np.zeros(3), np.zeros(3), LIMITS, dt)
+    assert (error.value.field, error.value.joint) == ("dt", None)
+    numeric = isinstance(dt, float)
+    assert same_float(error.value.value, dt) if numeric else error.value.value is None
 
 
 #: A state (values exact in float32) at which position, velocity and acceleration bounds bind.

@@ -118,8 +118,13 @@ def test_finite_bounds_or_a_domain_error_naming_the_field(problem):
             check_finite_bounds(limits, q, dq, dt)
         else:
             event("outside the domain")
-            with pytest.raises(InvalidLimitsError, match=r"q_max - q_min|dt=|ddq_m|dq_max"):
+            with pytest.raises(
+                InvalidLimitsError, match=r"q_max - q_min|dt=|ddq_m|dq_max"
+            ) as caught:
                 acc_bounds(q, dq, limits, dt)
+            field, joint = caught.value.field, caught.value.joint
+            assert field in ("q_max", "dq_max", "ddq_max", "ddq_min") and field in str(caught.value)
+            assert caught.value.value == getattr(limits, field)[joint]
 
 
 @settings(max_examples=400)
@@ -182,23 +187,28 @@ def test_limits_at_1e154():
 
 @pytest.mark.parametrize("dt", [1e-154, 1e-158, 1e-161, 1e-162, 1e-200, TINY])
 def test_tiny_time_steps_leave_the_domain_naming_dt(dt):
-    with pytest.raises(InvalidLimitsError, match="dt="):
+    with pytest.raises(InvalidLimitsError, match="dt=") as caught:
         acc_bounds(2.0, 0.0, FIG4, dt)
+    field, joint = caught.value.field, caught.value.joint
+    assert caught.value.value == getattr(FIG4, field)[joint]
 
 
 @pytest.mark.parametrize("ddq_max", [1e157, 1e200, LARGEST])
 def test_huge_acceleration_limits_leave_the_domain_naming_ddq_max(ddq_max):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(InvalidLimitsError, match="ddq_max"):
+        with pytest.raises(InvalidLimitsError, match="ddq_max") as caught:
             acc_bounds(0.0, 0.0, JointLimits(-2.0, 2.0, 2.0, ddq_max), 0.01)
+    # -ddq_max is the default ddq_min: checked after ddq_max, which is reported.
+    assert (caught.value.field, caught.value.joint, caught.value.value) == ("ddq_max", 0, ddq_max)
 
 
 def test_span_that_overflows_leaves_the_domain():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(InvalidLimitsError, match="q_max - q_min overflows"):
+        with pytest.raises(InvalidLimitsError, match="q_max - q_min overflows") as caught:
             acc_bounds(0.0, 0.0, JointLimits(-1e308, 1e308, 1.0, 1.0), 0.01)
+    assert (caught.value.field, caught.value.joint, caught.value.value) == ("q_max", 0, 1e308)
 
 
 def test_largest_accelerations_inside_the_domain():

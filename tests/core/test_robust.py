@@ -478,12 +478,20 @@ def test_invalid_error_bounds_name_field_and_joint(kwargs, message):
     with pytest.raises(InvalidErrorBoundsError, match=re.escape(message)) as caught:
         ErrorBounds(**kwargs)
     assert isinstance(caught.value, BoundsError) and isinstance(caught.value, ValueError)
+    ((field, value),) = kwargs.items()
+    assert caught.value.field == field
+    if caught.value.joint is None:  # not one bad entry: the shape or the type
+        assert caught.value.value is None and message in ("1-D", "numeric")
+    else:
+        np.testing.assert_equal(caught.value.value, np.atleast_1d(value)[caught.value.joint])
+        assert f"{field}[{caught.value.joint}]" == message
 
 
 def test_error_bounds_of_the_wrong_length_are_rejected():
     limits = JointLimits([-1.0, -1.0], [1.0, 1.0], 2.0, 10.0)
-    with pytest.raises(InvalidErrorBoundsError, match="3 entries for 2 joints"):
+    with pytest.raises(InvalidErrorBoundsError, match="3 entries for 2 joints") as caught:
         robust_acc_bounds([0.0, 0.0], [0.0, 0.0], limits, 0.01, ErrorBounds(q=[0.0, 0.1, 0.2]))
+    assert (caught.value.field, caught.value.joint, caught.value.value) == ("q", None, None)
 
 
 FIG4 = JointLimits([-2.0, -2.0], [2.0, 2.0], 2.0, 12.0, [-12.0, -6.0])
@@ -505,6 +513,12 @@ def test_empty_robust_kernels_raise_and_say_why(errors, reason):
     with pytest.raises(EmptyRobustKernelError, match=reason) as caught:
         RobustAccBoundsCalculator(FIG4, 0.01, errors)
     assert isinstance(caught.value, BoundsError) and isinstance(caught.value, ValueError)
+    refusal = caught.value
+    assert f"joint {refusal.joint}:" == reason.split()[0] + " " + reason.split()[1]
+    assert refusal.reason in str(refusal)
+    assert empty_kernel_reasons(FIG4, 0.01, errors)[refusal.reason][refusal.joint]
+    per_joint = errors.per_joint(FIG4.n_joints)
+    assert (refusal.ddq, refusal.q, refusal.dq) == tuple(e[refusal.joint] for e in per_joint)
     with pytest.raises(EmptyRobustKernelError):
         robust_acc_bounds([0.0, 0.0], [0.0, 0.0], FIG4, 0.01, errors)
     assert not satisfies_robust_discretization_condition(FIG4, 0.01, errors).all()

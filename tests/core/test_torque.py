@@ -187,5 +187,7 @@ def test_invalid_arguments(model, kwargs, match):
 def test_infinite_limits_rejected():
     model = sample_manipulator()
     model.velocityLimit = np.full(model.nv, np.inf)
-    with pytest.raises(core.InvalidLimitsError, match="velocityLimit"):
+    with pytest.raises(core.InvalidLimitsError, match="velocityLimit") as caught:
         torque_acc_bounds(model, 10)
+    fields = (caught.value.field, caught.value.joint, caught.value.value)
+    assert fields == ("model.velocityLimit", 0, np.inf)
