@@ -1,6 +1,7 @@
 """Tests of controllers.bounds: method names, providers, the incompatibility rule."""
 
 import re
+from functools import partial
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ import pytest
 from controllers.bounds import (
     BISECTION_STEPS,
     METHODS,
+    admissible_errors,
     bounds_provider,
     parse_method,
     resolve_empty_intervals,
@@ -15,6 +17,8 @@ from controllers.bounds import (
 from core import (
     EmptyRobustKernelError,
     ErrorBounds,
+    InvalidErrorBoundsError,
+    InvalidStateError,
     JointLimits,
     acc_bounds,
     acc_bounds_with_info,
@@ -232,6 +236,29 @@ def test_a_joint_refusing_even_zero_acceleration_error_gets_its_nominal_bounds()
     info = provider.with_info(q[0], dq[0])
     np.testing.assert_array_equal(info.lowered, [False, False, True])
     np.testing.assert_array_equal(info.acc_error, [0.5, 0.5, 0.0])
+
+
+@pytest.mark.parametrize("refused", [False, True], ids=["kernel", "no kernel"])
+@pytest.mark.parametrize("field", ["q", "dq"])
+def test_a_non_finite_state_is_an_error_not_a_missing_kernel(refused, field):
+    # With or without a robust kernel for E, a NaN state raises the core's state error
+    # naming it; it never lowers the errors of the joint.
+    errors = ErrorBounds(ddq=[1.0, 9.0 if refused else 2.0, 2.0])
+    state = {"q": np.zeros(3), "dq": np.zeros(3)}
+    state[field][2] = np.nan
+    provider = bounds_provider("robust_viability", LIMITS, DT, errors)
+    for call in (provider.with_info, partial(admissible_errors, LIMITS, DT, errors)):
+        with pytest.raises(InvalidStateError) as caught:
+            call(state["q"], state["dq"])
+        assert (caught.value.field, caught.value.joint) == (field, 2)
+
+
+def test_only_the_refusal_of_a_robust_kernel_lowers_the_errors():
+    # Errors of the wrong length are the caller's error, not a reason to bisect.
+    provider = bounds_provider("robust_viability", LIMITS, DT, ErrorBounds(ddq=[9.0, 1.0]))
+    with pytest.raises(InvalidErrorBoundsError) as caught:
+        provider(np.zeros(3), np.zeros(3))
+    assert caught.value.field == "ddq"
 
 
 def test_errors_are_refused_by_the_methods_without_them():
