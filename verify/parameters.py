@@ -21,6 +21,7 @@ import numpy as np
 from core import (
     BoundsError,
     ErrorBounds,
+    InvalidLimitsError,
     JointLimits,
     RobustAccBoundsCalculator,
     acc_bounds,
@@ -29,8 +30,10 @@ from core import (
 )
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
-#: The optional error bounds of a robust set (default 0.0, finite, >= 0).
-ERROR_FIELDS = ("accel_error", "position_error", "velocity_error")
+#: The optional error bounds of a robust set (default 0.0, finite, >= 0): each config key
+#: and the :class:`core.ErrorBounds` field it is (``E``, ``eq``, ``edq``). The one place the
+#: two names meet; iterating gives the config keys.
+ERROR_FIELDS = {"accel_error": "ddq", "position_error": "q", "velocity_error": "dq"}
 #: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
 #: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
 #: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
@@ -82,7 +85,7 @@ class ParameterSet:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
         try:
             self.limits  # noqa: B018 - validates the limits
-        except ValueError as error:
+        except InvalidLimitsError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
         self._check_scale()
         if self.robust:
@@ -140,13 +143,14 @@ class ParameterSet:
         return asdict(self)
 
     @property
+    def error_values(self) -> dict[str, float]:
+        """The error bounds by their :class:`core.ErrorBounds` names (``ddq``, ``q``, ``dq``)."""
+        return {name: getattr(self, key) for key, name in ERROR_FIELDS.items()}
+
+    @property
     def errors(self) -> ErrorBounds:
-        """The error bounds as :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq``)."""
-        return ErrorBounds(
-            ddq=np.array([self.accel_error]),
-            q=np.array([self.position_error]),
-            dq=np.array([self.velocity_error]),
-        )
+        """The error bounds as a one-joint :class:`core.ErrorBounds`."""
+        return ErrorBounds(**{name: np.array([v]) for name, v in self.error_values.items()})
 
     @property
     def robust(self) -> bool:

@@ -118,7 +118,7 @@ def test_outside_the_robust_condition_is_not_claimed():
 def test_oracle_names_select_the_robust_variant():
     socp = build_oracle("socp", BOTH, n_steps=5)
     assert type(socp) is RobustSocpHorizonOracle
-    assert (socp.errors.accel, socp.errors.position, socp.errors.velocity) == (2.4, 1e-3, 1e-2)
+    assert (socp.errors.ddq, socp.errors.q, socp.errors.dq) == (2.4, 1e-3, 1e-2)
     assert type(build_oracle("socp", FIG4, n_steps=5)) is SocpHorizonOracle
     assert type(build_oracle("dense", BOTH)) is RobustDenseTimeOracle
     assert BOTH.stopping_steps == math.ceil(2.0 / (9.6 * 0.01)) + 2

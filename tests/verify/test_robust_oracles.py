@@ -28,10 +28,10 @@ from verify.parameters import ParameterSet
 
 FIG4 = ParameterSet("fig4", -2.0, 2.0, 2.0, 12.0, 0.01)
 ERRORS = {
-    "E5": StateErrors(accel=0.6),
-    "E20": StateErrors(accel=2.4),
-    "noise": StateErrors(position=1e-3, velocity=1e-2),
-    "E20+noise": StateErrors(accel=2.4, position=1e-3, velocity=1e-2),
+    "E5": StateErrors(ddq=0.6),
+    "E20": StateErrors(ddq=2.4),
+    "noise": StateErrors(q=1e-3, dq=1e-2),
+    "E20+noise": StateErrors(ddq=2.4, q=1e-3, dq=1e-2),
 }
 ROBUST = {
     "socp": RobustSocpHorizonOracle,
@@ -64,12 +64,12 @@ def hand_upper_bound(q: float, dq: float, errors: StateErrors) -> float:
     the step's end, the position at the step's end and braking of the next state with
     ``ddq_max - E``: ``(v + x h)^2 <= 2 b (m - v h - x h^2 / 2)``, a quadratic in ``x``.
     """
-    h, b = FIG4.dt, FIG4.ddq_max - errors.accel
-    m, v = FIG4.q_max - (q + errors.position), dq + errors.velocity
+    h, b = FIG4.dt, FIG4.ddq_max - errors.ddq
+    m, v = FIG4.q_max - (q + errors.q), dq + errors.dq
     lin, const = 2 * v * h + b * h * h, v * v - 2 * b * (m - v * h)
     braking = (-lin + math.sqrt(lin * lin - 4 * h * h * const)) / (2 * h * h)
     x = min(braking, (FIG4.dq_max - v) / h, 2 * (m - v * h) / (h * h))
-    return min(FIG4.ddq_max, x - errors.accel)
+    return min(FIG4.ddq_max, x - errors.ddq)
 
 
 @pytest.mark.parametrize("name", ROBUST)
@@ -139,10 +139,10 @@ def test_hand_derived_upper_bound(set_name, state):
 def test_velocity_limit_leaves_minus_e(set_name):
     """At ``dq + edq = dq_max``: the upper edge must not accelerate, so ``ub = -E``."""
     errors = ERRORS[set_name]
-    state = (0.0, FIG4.dq_max - errors.velocity)
+    state = (0.0, FIG4.dq_max - errors.dq)
     for name in ("socp", "dense"):
         r = solved(name, errors, state)
-        assert r.ok and abs(r.ub + errors.accel) <= tol(name, errors=errors), (name, r)
+        assert r.ok and abs(r.ub + errors.ddq) <= tol(name, errors=errors), (name, r)
 
 
 @pytest.mark.parametrize("name", ["socp", "dense"])
@@ -150,7 +150,7 @@ def test_robust_stopping_distance(name):
     """Braking toward q_max can rely on ddq_max - E only: just beyond that curve no
     command is robustly safe, though the nominal oracle still finds one."""
     errors = ERRORS["E20"]
-    room, b = 0.1, FIG4.ddq_max - errors.accel
+    room, b = 0.1, FIG4.ddq_max - errors.ddq
     edge = math.sqrt(2 * b * room)
     outside, inside = (FIG4.q_max - room, edge * 1.001), (FIG4.q_max - room, edge * 0.99)
     assert robust(name, errors).solve(*outside).status != OK
@@ -165,10 +165,10 @@ def test_robust_stopping_distance(name):
 def test_intervals_shrink_as_e_grows(name, state):
     previous = None
     for accel in (0.0, 0.6, 1.2, 2.4):
-        r = solved(name, StateErrors(accel=accel), state)
+        r = solved(name, StateErrors(ddq=accel), state)
         assert r.ok, r
         if previous is not None:
-            t = tol(name, errors=StateErrors(accel=accel)) + tol(name)
+            t = tol(name, errors=StateErrors(ddq=accel)) + tol(name)
             assert r.ub <= previous.ub + t and r.lb >= previous.lb - t
             assert r.ub - r.lb < previous.ub - previous.lb  # strictly, away from the limits
         previous = r
@@ -212,13 +212,13 @@ def test_error_profiles_integrate_exactly():
 
 
 def test_invalid_errors_are_rejected():
-    with pytest.raises(ValueError, match="accel"):
-        StateErrors(accel=-1.0)
-    with pytest.raises(ValueError, match="velocity"):
-        StateErrors(velocity=math.nan)
+    with pytest.raises(ValueError, match=r"StateErrors\.ddq"):
+        StateErrors(ddq=-1.0)
+    with pytest.raises(ValueError, match=r"StateErrors\.dq"):
+        StateErrors(dq=math.nan)
     for cls in ROBUST.values():
         with pytest.raises(ValueError, match="E = 12"):
-            cls(FIG4, StateErrors(accel=12.0))
+            cls(FIG4, StateErrors(ddq=12.0))
     assert robust_stopping_steps(FIG4, ERRORS["E20"]) == math.ceil(2.0 / (9.6 * 0.01)) + 2
 
 
@@ -228,7 +228,7 @@ def test_feedback_program_takes_over_beyond_sqrt5_minus_2():
     admits every command at rest mid-range, as the outer program and the dense oracle do."""
     limit = math.sqrt(5.0) - 2.0
     for ratio in (0.9 * limit, 1.02 * limit, 0.33):
-        errors = StateErrors(accel=ratio * FIG4.ddq_max)
+        errors = StateErrors(ddq=ratio * FIG4.ddq_max)
         assert cycling_box_scope(frame_limits(FIG4), errors) == (ratio < limit)
         n = None if ratio < limit else 10  # room to settle for the feedback program
         r = RobustSocpHorizonOracle(FIG4, errors, n_steps=n).solve(0.0, 0.0)
@@ -241,8 +241,8 @@ def test_outside_the_deadbeat_scope_the_inner_value_is_reported_missing():
     """Beyond E = D / 3 no terminal set is certified: "outside scope", not "infeasible";
     the outer values stay."""
     limits = frame_limits(FIG4)
-    assert deadbeat_scope(limits, FIG4.dt, StateErrors(accel=FIG4.ddq_max / 3)) is None
-    errors = StateErrors(accel=1.01 * FIG4.ddq_max / 3)
+    assert deadbeat_scope(limits, FIG4.dt, StateErrors(ddq=FIG4.ddq_max / 3)) is None
+    errors = StateErrors(ddq=1.01 * FIG4.ddq_max / 3)
     assert "outside scope" in deadbeat_scope(limits, FIG4.dt, errors)
     for cls in (RobustSocpHorizonOracle, RobustIpoptHorizonOracle):
         r = cls(FIG4, errors, n_steps=4).solve(0.0, 0.0)

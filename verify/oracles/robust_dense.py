@@ -119,20 +119,17 @@ class RobustDenseTimeOracle(DenseTimeOracle):
         self.errors = errors
         self.braking = braking_capability(params, errors)
         if self.braking <= 0.0:
-            raise ValueError(f"E = {errors.accel} >= ddq_max = {params.ddq_max}: empty kernel")
-        self.profiles = error_profiles(errors.accel, params.dt)
+            raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: empty kernel")
+        self.profiles = error_profiles(errors.ddq, params.dt)
         at = np.append(self.times, params.dt)  # the samples, then the end of the step
         self._offsets = [profile.offsets(at) for profile in self.profiles]
         spread = sorted(
-            {
-                (sq * errors.position, sv * errors.velocity)
-                for sq, sv in itertools.product((-1.0, 1.0), repeat=2)
-            }
+            {(sq * errors.q, sv * errors.dq) for sq, sv in itertools.product((-1.0, 1.0), repeat=2)}
         )
         self.corners = tuple(spread)
 
     def tolerance(self) -> Tolerance:
-        ddq, e, r = self.params.ddq_max, self.errors.accel, self.ratio
+        ddq, e, r = self.params.ddq_max, self.errors.ddq, self.ratio
         sampling = (ddq + e) * (r - 1.0) ** 2 / (4.0 * r)
         bisection = 2.0 * BISECTION_TOL * ddq
         return Tolerance(

@@ -92,18 +92,19 @@ UPPER, LOWER = "upper", "lower"
 
 @dataclass(frozen=True)
 class StateErrors:
-    """Error bounds of one joint: acceleration ``E``, measured position and velocity.
+    """Error bounds of one joint, named as the fields of :class:`core.ErrorBounds`.
 
-    ``accel`` bounds ``|e(t)|`` (rad/s^2) inside every step; ``position`` and ``velocity``
-    are the half-widths of the state box around the measured state at step 0.
+    ``ddq`` (``E``) bounds ``|e(t)|`` (rad/s^2) inside every step; ``q`` and ``dq``
+    (``eq``, ``edq``) are the half-widths of the state box around the measured state at
+    step 0.
     """
 
-    accel: float = 0.0
-    position: float = 0.0
-    velocity: float = 0.0
+    ddq: float = 0.0
+    q: float = 0.0
+    dq: float = 0.0
 
     def __post_init__(self) -> None:
-        for field in ("accel", "position", "velocity"):
+        for field in ("ddq", "q", "dq"):
             value = float(getattr(self, field))
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")
@@ -111,12 +112,12 @@ class StateErrors:
 
     @property
     def zero(self) -> bool:
-        return self.accel == self.position == self.velocity == 0.0
+        return self.ddq == self.q == self.dq == 0.0
 
     @classmethod
     def of(cls, params: ParameterSet) -> StateErrors:
-        """The errors a parameter set carries (``accel_error``, ``position_error``, ...)."""
-        return cls(params.accel_error, params.position_error, params.velocity_error)
+        """The errors a parameter set carries (its keys :data:`verify.parameters.ERROR_FIELDS`)."""
+        return cls(**params.error_values)
 
 
 #: The nominal case: no error at all (the oracles' default).
@@ -125,21 +126,21 @@ NO_ERRORS = StateErrors()
 
 def braking_capability(params: ParameterSet, errors: StateErrors) -> float:
     """``ddq_max - E``: the deceleration a full-braking command guarantees against ``e``."""
-    return params.ddq_max - errors.accel
+    return params.ddq_max - errors.ddq
 
 
 def robust_stopping_steps(params: ParameterSet, errors: StateErrors) -> int:
     """``ceil(dq_max / ((ddq_max - E) dt)) + 2``: the nominal ``N*`` with the robust braking."""
     braking = braking_capability(params, errors)
     if braking <= 0.0:
-        raise ValueError(f"E = {errors.accel} >= ddq_max = {params.ddq_max}: no robust braking")
+        raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: no robust braking")
     return math.ceil(params.dq_max / (braking * params.dt) - 1e-12) + 2
 
 
 def box_in_feasible_set(q: float, dq: float, params: ParameterSet, errors: StateErrors) -> bool:
     """Eq. (3) for every true state of the box: its four corners in ``F``."""
     return all(
-        in_feasible_set(q + sq * errors.position, dq + sv * errors.velocity, params.limits)
+        in_feasible_set(q + sq * errors.q, dq + sv * errors.dq, params.limits)
         for sq, sv in itertools.product((-1.0, 1.0), repeat=2)
     )
 
@@ -154,7 +155,7 @@ def robust_first_step_bounds(
     :func:`~verify.oracles.horizon.first_step_bounds` at the corner, minus ``E``. Calling it
     with ``ddq_max + E`` clips the shifted end at ``ddq_max`` itself. The lower end mirrors.
     """
-    e, eq, edq = errors.accel, errors.position, errors.velocity
+    e, eq, edq = errors.ddq, errors.q, errors.dq
     wide = JointLimits(limits.q_min[0], limits.q_max[0], limits.dq_max[0], limits.ddq_max[0] + e)
     hi = first_step_bounds(q + eq, dq + edq, wide, dt)[1] - e
     lo = first_step_bounds(q - eq, dq - edq, wide, dt)[0] + e
@@ -235,7 +236,7 @@ class RobustHorizon:
 
     def _tube(self, b: Builder, start, n: int, name: str):
         """An open-loop tube of ``n`` steps from ``start``: its (upper, lower) edge ends."""
-        e = self.errors.accel
+        e = self.errors.ddq
         commands = b.variables(n, f"{name}_a", -self.limits.ddq_max[0], self.limits.ddq_max[0])
         if e == 0.0:
             end = self._trajectory(b, start, commands, n, 0.0, (UPPER, LOWER), name)
@@ -246,7 +247,7 @@ class RobustHorizon:
 
     def outer(self, b: Builder, q0, dq0, a0) -> None:
         """The scenario relaxation: branches (corner of the state box, ``e = +-E``)."""
-        e, eq, edq = self.errors.accel, self.errors.position, self.errors.velocity
+        e, eq, edq = self.errors.ddq, self.errors.q, self.errors.dq
         signs = itertools.product((-1.0, 1.0), repeat=3)
         branches = sorted({(sq * eq, sv * edq, se * e) for sq, sv, se in signs})
         lim, n = self.limits, self.n_steps - 1
@@ -290,7 +291,7 @@ class RobustHorizon:
         one shorter); each level's tubes start at the corners of the previous box and end in
         the next, and the last box's corners cycle back into it.
         """
-        e, eq, edq = self.errors.accel, self.errors.position, self.errors.velocity
+        e, eq, edq = self.errors.ddq, self.errors.q, self.errors.dq
         high = self._step(q0 + eq, dq0 + edq, a0 + e)
         low = self._step(q0 - eq, dq0 - edq, a0 - e)
         corners = [
@@ -324,10 +325,10 @@ class RobustHorizon:
         :func:`deadbeat_scope`, which the deadbeat feedback keeps for ever.
         """
         lim, h, err = self.limits, self.dt, self.errors
-        e, d_max = err.accel, float(lim.ddq_max[0])
+        e, d_max = err.ddq, float(lim.ddq_max[0])
         q_min, q_max, v_max = float(lim.q_min[0]), float(lim.q_max[0]), float(lim.dq_max[0])
         offsets = ((1.0, 0.0, 0.5 * e * h * h), (0.0, 1.0, e * h))
-        first = ((1.0, 0.0, err.position), (h, 1.0, err.velocity), *offsets)
+        first = ((1.0, 0.0, err.q), (h, 1.0, err.dq), *offsets)
         generators = [[g for g in first if g[2] > 0.0]]
         n = self.n_steps
         xbar = self._step(q0, dq0, a0)
@@ -394,7 +395,7 @@ class RobustHorizon:
     def _enter_deadbeat_set(self, b: Builder, xbar, terms, generators, bound) -> None:
         """``x_N - z_{N-1} in (q_c, 0) + [-sigma, sigma] m`` for every ``z_0 .. z_{N-2}``."""
         lim, h = self.limits, self.dt
-        sigma = float(lim.ddq_max[0]) - 2.0 * self.errors.accel
+        sigma = float(lim.ddq_max[0]) - 2.0 * self.errors.ddq
         rho = deadbeat_reach(lim, h, self.errors)
         q_c = b.variables(1, "q_c", lim.q_min[0] + rho, lim.q_max[0] - rho)[0]
         for pq, pv in terms:  # each column on m (not each generator: no redundant rows)
@@ -413,7 +414,7 @@ GAIN_BOUND = 10.0
 
 def cycling_box_scope(limits: JointLimits, errors: StateErrors) -> bool:
     """``r^2 + 4 r - 1 <= 0`` for ``r = E / ddq_max``: a box can cycle into itself."""
-    r = errors.accel / float(limits.ddq_max[0])
+    r = errors.ddq / float(limits.ddq_max[0])
     return r * r + 4.0 * r - 1.0 <= 0.0
 
 
@@ -423,7 +424,7 @@ def deadbeat_reach(limits: JointLimits, dt: float, errors: StateErrors) -> float
     Inside a step from ``(q_c, 0) + w + s m`` with ``|s| <= sigma = ddq_max - 2 E``,
     ``|q(t) - q_c| <= (3 E + 2 sigma) dt^2``.
     """
-    return (2.0 * float(limits.ddq_max[0]) - errors.accel) * dt * dt
+    return (2.0 * float(limits.ddq_max[0]) - errors.ddq) * dt * dt
 
 
 def deadbeat_scope(limits: JointLimits, dt: float, errors: StateErrors) -> str | None:
@@ -438,7 +439,7 @@ def deadbeat_scope(limits: JointLimits, dt: float, errors: StateErrors) -> str |
     ``|q(t) - q_c| <=`` :func:`deadbeat_reach`: the velocity limit and the position range
     must hold them.
     """
-    d, e = float(limits.ddq_max[0]), errors.accel
+    d, e = float(limits.ddq_max[0]), errors.ddq
     if 3.0 * e > d:
         return f"outside scope: E = {e:g} > ddq_max / 3 = {d / 3.0:g} (no deadbeat terminal set)"
     if 2.0 * d * dt > float(limits.dq_max[0]):
