@@ -11,7 +11,9 @@
 * ``survival``: per bounds method, the largest acceleration error it survives in the Fig. 4
   loop -> ``robust_survival.json``;
 * ``regions``: the curves of Fig. 1, the region grid of Fig. 3 and the robust kernel beside
-  ``Vc``, for the report to draw -> ``regions.json``.
+  ``Vc``, for the report to draw -> ``regions.json``;
+* ``drift``: the Fig. 5 held-torque drift bound against an adversarial search of
+  ``drift / E``, the worst ratio per joint -> ``drift_study.json``.
 
 Exits 2 when an input artifact is missing (the message names the command that makes it).
 """
@@ -20,7 +22,15 @@ from __future__ import annotations
 
 import sys
 
-STUDIES = ("horizon", "conservativeness", "outside-11", "robustness-cost", "survival", "regions")
+STUDIES = (
+    "horizon",
+    "conservativeness",
+    "outside-11",
+    "robustness-cost",
+    "survival",
+    "regions",
+    "drift",
+)
 
 
 def add_arguments(parser) -> None:
@@ -65,6 +75,13 @@ def run(args) -> int:
             regions = run_regions_study()
             artifact = regions
             summary = f"{len(regions.regions.q)} x {len(regions.regions.dq)} grid"
+        elif args.study == "drift":
+            from verify.studies.drift import format_drift_study, run_drift_study
+
+            drift = run_drift_study(args.quick)
+            artifact = drift
+            print(format_drift_study(drift))
+            summary = f"worst drift / E {drift.worst_ratio:.3f} in {drift.seconds:.0f} s"
         else:
             from verify.artifacts.certificate import Certificate
             from verify.studies.outside_11 import run_outside_11_study

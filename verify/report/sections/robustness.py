@@ -212,9 +212,16 @@ def _drift_table(ts: TaskSpaceResults, robust: list[str]) -> str | Table:
     rows: list[list[str]] = [
         ["first order, box-wide", *(num(drift.first_order_box_wide[j]) for j in joints)],
         [
-            f"remainder bound R (x{drift.inflation:g})",
+            f"remainder bound R (x{drift.margin:g}, searched)",
             *(num(drift.remainder_bound[j]) for j in joints),
         ],
+        *(
+            [
+                f"R for initial speeds up to {band:g} dq_max",
+                *(num(drift.remainder_bound_by_speed[j][k]) for j in joints),
+            ]
+            for k, band in enumerate(drift.speed_bands[:-1])
+        ),
         ["offline E (box-wide)", *(num(drift.offline_bound[j]) for j in joints)],
         ["braking capability", *(num(drift.braking_capability[j]) for j in joints)],
         ["kernel exists for offline E", *(yes_no(drift.offline_kernel_exists[j]) for j in joints)],
@@ -240,7 +247,9 @@ def _drift_table(ts: TaskSpaceResults, robust: list[str]) -> str | Table:
     return Table(
         ["per joint [rad/s^2]", *joints],
         rows,
-        f"Held-torque drift bound E per joint ({drift.samples} samples, seed {drift.seed}): "
+        f"Held-torque drift bound E per joint (remainder searched over "
+        f"{drift.search['evaluations']} held-torque steps, seed {drift.seed}; estimated, not "
+        "proved): "
         "the box-wide bound against the braking capability, and along each robust run the "
         "per-step bound, the error the bounds used (lowered where a joint has no robust "
         f"kernel), the measured drift over it. Joints lowered: {note}.",
