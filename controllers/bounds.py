@@ -56,6 +56,7 @@ refused; the other joints keep their errors.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -102,10 +103,14 @@ def _joint(limits: JointLimits, j: int) -> JointLimits:
     )
 
 
+#: The fields of :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq``): the errors' one vocabulary.
+ERROR_NAMES = tuple(f.name for f in dataclasses.fields(core.ErrorBounds))
+
+
 def _error_fields(errors, n: int) -> dict[str, np.ndarray]:
     return {
         name: np.broadcast_to(np.asarray(getattr(errors, name), dtype=float), (n,))
-        for name in ("ddq", "q", "dq")
+        for name in ERROR_NAMES
     }
 
 

@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Protocol
 
 from core import JointLimits
@@ -104,7 +104,7 @@ class StateErrors:
     dq: float = 0.0
 
     def __post_init__(self) -> None:
-        for field in ("ddq", "q", "dq"):
+        for field in (f.name for f in fields(self)):
             value = float(getattr(self, field))
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")

@@ -1,0 +1,31 @@
+"""The error bounds have one set of names in code; the config keys map to it once."""
+
+import dataclasses
+
+import numpy as np
+
+from controllers.bounds import ERROR_NAMES
+from core import ErrorBounds
+from verify.oracles.robust_horizon import StateErrors
+from verify.parameters import ERROR_FIELDS, ParameterSet
+
+#: Distinct values, so that a swapped mapping shows.
+VALUES = {"accel_error": 0.5, "position_error": 1e-3, "velocity_error": 2e-2}
+
+
+def names(cls) -> tuple[str, ...]:
+    return tuple(field.name for field in dataclasses.fields(cls))
+
+
+def test_core_oracles_and_controllers_use_the_same_names():
+    assert names(ErrorBounds) == names(StateErrors) == ERROR_NAMES == ("ddq", "q", "dq")
+    assert tuple(ERROR_FIELDS.values()) == ERROR_NAMES
+
+
+def test_each_config_key_reaches_its_error_bound():
+    params = ParameterSet("p", -1.0, 1.0, 1.0, 10.0, 0.01, **VALUES)
+    expected = {"ddq": 0.5, "q": 1e-3, "dq": 2e-2}  # E, eq, edq: docs/errors.md
+    assert params.error_values == expected
+    for name, value in expected.items():
+        np.testing.assert_array_equal(getattr(params.errors, name), [value])
+    assert StateErrors.of(params) == StateErrors(**expected)
