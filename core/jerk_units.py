@@ -67,6 +67,9 @@ def jerk_kernel_table(limits: JointLimits, dt: float) -> np.ndarray:
             raise InvalidLimitsError(
                 f"dddq_max[{j}]={limits.dddq_max[j]!r} with dt={dt!r}: {message} "
                 f"(ddq_max={limits.ddq_max[j]!r}, ddq_min={limits.ddq_min[j]!r}, "
-                f"dq_max={limits.dq_max[j]!r}); outside the jerk kernel's domain"
+                f"dq_max={limits.dq_max[j]!r}); outside the jerk kernel's domain",
+                field="dddq_max",
+                joint=j,
+                value=float(limits.dddq_max[j]),
             )
     return np.ascontiguousarray(table)

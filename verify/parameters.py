@@ -28,6 +28,7 @@ import numpy as np
 from core import (
     BoundsError,
     ErrorBounds,
+    InvalidLimitsError,
     JointLimits,
     RobustAccBoundsCalculator,
     acc_bounds,
@@ -36,8 +37,10 @@ from core import (
 )
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
-#: The optional error bounds of a robust set (default 0.0, finite, >= 0).
-ERROR_FIELDS = ("accel_error", "position_error", "velocity_error")
+#: The optional error bounds of a robust set (default 0.0, finite, >= 0): each config key
+#: and the :class:`core.ErrorBounds` field it is (``E``, ``eq``, ``edq``). The one place the
+#: two names meet; iterating gives the config keys.
+ERROR_FIELDS = {"accel_error": "ddq", "position_error": "q", "velocity_error": "dq"}
 #: The optional jerk limit of a jerk set (rad/s^3; ``None`` = unlimited).
 JERK_FIELD = "jerk_max"
 #: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
@@ -93,7 +96,7 @@ class ParameterSet:
         self._check_jerk()
         try:
             self.limits  # noqa: B018 - validates the limits
-        except ValueError as error:
+        except InvalidLimitsError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
         self._check_scale()
         if self.robust:
@@ -110,7 +113,7 @@ class ParameterSet:
         if not math.isfinite(value) or value <= 0.0:
             raise ConfigError(f"{where} must be finite and > 0, got {value!r}")
         if self.robust:
-            raise ConfigError(f"{where} cannot be combined with error bounds {ERROR_FIELDS}")
+            raise ConfigError(f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}")
         object.__setattr__(self, "jerk_max", float(value))
 
     def _check_robust_kernel(self) -> None:
@@ -169,13 +172,14 @@ class ParameterSet:
         return data
 
     @property
+    def error_values(self) -> dict[str, float]:
+        """The error bounds by their :class:`core.ErrorBounds` names (``ddq``, ``q``, ``dq``)."""
+        return {name: getattr(self, key) for key, name in ERROR_FIELDS.items()}
+
+    @property
     def errors(self) -> ErrorBounds:
-        """The error bounds as :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq``)."""
-        return ErrorBounds(
-            ddq=np.array([self.accel_error]),
-            q=np.array([self.position_error]),
-            dq=np.array([self.velocity_error]),
-        )
+        """The error bounds as a one-joint :class:`core.ErrorBounds`."""
+        return ErrorBounds(**{name: np.array([v]) for name, v in self.error_values.items()})
 
     @property
     def robust(self) -> bool:
