@@ -34,6 +34,7 @@ from verify.oracles.socp import SocpHorizonOracle
 from verify.paper import FIG4
 from verify.parameters import ConfigError, ParameterSet
 from verify.sampler import sample_states
+from verify.states import states_per_set
 from verify.store import STORE_NAME, row_digest
 
 TABLE = """
@@ -192,7 +193,8 @@ def test_sampler_maps_the_strata_to_the_robust_kernel():
 
 @pytest.fixture(scope="module")
 def robust_campaign(tmp_path_factory):
-    """One robust set (acceleration error and state noise), 12 states, dense and SOCP."""
+    """One robust set (acceleration error and state noise), 12 samples (6 states: a robust
+    set gets half), dense and SOCP."""
     root = tmp_path_factory.mktemp("robust")
     config = root / "both.toml"
     config.write_text(parameter_sets_to_toml([BOTH]))
@@ -217,7 +219,8 @@ def test_small_robust_campaign_is_certified(robust_campaign):
     assert entry["stopping_steps"] == BOTH.stopping_steps
     for name in ("dense", "socp"):
         summary = cert["oracles"][name]
-        assert summary["n_states"] == 12 and summary["failures"] == 0
+        assert summary["n_states"] == states_per_set(BOTH, 12) == 6
+        assert summary["failures"] == 0
         assert summary["max_abs_err_ub"] <= summary["tolerance"]
 
 
@@ -239,7 +242,8 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
     _, out = robust_campaign
     assert cli.main(["audit", "--out", str(out), "--no-progress", "--sample", "3"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert lines[0] == "audit: ok closed form: 24 rows recomputed, 0 differ"
+    recomputed = 2 * states_per_set(BOTH, 12)  # the dense and SOCP rows of each state
+    assert lines[0] == f"audit: ok closed form: {recomputed} rows recomputed, 0 differ"
     assert lines[-1] == f"audit: everything agrees ({out})"
     # A nominal closed form stored in place of the robust one (digest recomputed) is found.
     copy = tmp_path / "copy"
@@ -268,7 +272,8 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
                 (row_digest(row), index, row[names.index("oracle")]),
             )
     assert cli.main(["audit", "--out", str(copy), "--no-progress", "--sample", "1"]) == 1
-    assert "audit: FAIL closed form: 24 rows recomputed, 2 differ" in capsys.readouterr().out
+    failed = f"audit: FAIL closed form: {recomputed} rows recomputed, 2 differ"
+    assert failed in capsys.readouterr().out
 
 
 def test_elbow_drift_set_is_a_representative_error_within_the_oracles_scope(tmp_path):
