@@ -67,11 +67,11 @@ import numpy as np
 import core
 from core import (
     AccBoundsCalculator,
+    EmptyRobustKernelError,
     JointLimits,
     braking_distance_acc_bounds,
     naive_acc_bounds,
 )
-from core.exceptions import EmptyRobustKernelError
 from core.limits import check_state, check_time_step
 from core.robust_viability import check_robust_kernel
 

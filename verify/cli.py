@@ -9,6 +9,7 @@ import contextlib
 import os
 import sys
 
+from verify import interrupt
 from verify.commands import COMMANDS, build_parser, main
 from verify.commands.options import INTERRUPTED
 
@@ -24,6 +25,7 @@ def run() -> None:
     ``KeyboardInterrupt`` raised at an arbitrary point (inside a library's import or lock)
     can leave waiting on that lock forever or turn into a death by SIGINT.
     """
+    interrupt.own_process()
     code = main()
     if code == INTERRUPTED:
         if "multiprocessing" in sys.modules:  # release a pool's semaphores, as at exit

@@ -16,12 +16,21 @@ every state a worker solves and every task result the campaign stores; a command
 returns anyway ends with 130 (:func:`verify.commands.main`). :func:`received` tells an
 error handler whether an error is only the consequence of an interruption (a worker
 process ended by the same signal).
+
+A command with nothing to keep consistent (no store: ``bench``, ``simulate``, ``study``,
+``claims``) does not rely on that: run from the command line (:func:`own_process`), inside
+``handling(at_once=NAME)`` the handler flushes the standard streams and ends the process
+with 130 at once, even while a library
+(numba compiling a kernel, a solver) would swallow the exception; its artifacts are written
+by renaming complete files, so none is left half written.
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 
@@ -29,10 +38,27 @@ from collections.abc import Iterator
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 _received: list[int] = []
+#: The commands, innermost last, whose handling ends the process at once on a signal.
+_at_once: list[str | None] = []
+#: Whether this process is the command line's (:func:`verify.cli.run`): only there may a
+#: signal end the process at once; a caller of :func:`verify.commands.main` in its own
+#: process (a test, a notebook) gets the exit code 130 back instead.
+_owns_process: list[bool] = [False]
+
+
+def own_process() -> None:
+    """Declare this process the command line's (called by :func:`verify.cli.run`)."""
+    _owns_process[0] = True
 
 
 def _handle(signum: int, frame) -> None:
     _received.append(signum)
+    if _owns_process[0] and _at_once and _at_once[-1] is not None:
+        print(f"{_at_once[-1]}: interrupted", file=sys.stderr)
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(130)
     raise KeyboardInterrupt
 
 
@@ -49,10 +75,12 @@ def check() -> None:
 
 
 @contextlib.contextmanager
-def handling() -> Iterator[None]:
+def handling(at_once: str | None = None) -> Iterator[None]:
     """Handle SIGINT and SIGTERM as an interruption (see the module docstring) inside the
     block; the previous handlers are restored after it. Outside the main thread (where no
-    handler can be installed) it does nothing. Nested blocks share the record."""
+    handler can be installed) it does nothing. Nested blocks share the record. With
+    ``at_once``, the name of a command without a store, a signal ends the process with 130
+    at once (module docstring)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -60,9 +88,11 @@ def handling() -> Iterator[None]:
     if outermost:
         _received.clear()
     previous = {signum: signal.signal(signum, _handle) for signum in SIGNALS}
+    _at_once.append(at_once)
     try:
         yield
     finally:
+        _at_once.pop()
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         if outermost:

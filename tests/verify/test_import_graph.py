@@ -142,10 +142,12 @@ def test_no_report_module_imports_core():
         assert not {m for m in GRAPH[module] if m.split(".")[0] == "core"}, module
 
 
-#: The curated core API that verify and controllers may use (and the one exception).
+#: The curated core API that verify and controllers may use (and the exceptions).
 CORE_API = {"core", "core.paper", "core.torque"}
 ALLOWED_CORE_INTERNALS = {
     ("controllers.bounds", "core.limits"),
+    # the robust provider asks core which joint's robust kernel is empty, and why
+    ("controllers.bounds", "core.robust_viability"),
     ("controllers.simulation", "core.limits"),
 }
 

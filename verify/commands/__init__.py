@@ -85,7 +85,8 @@ def main(argv: list[str] | None = None) -> int:
         print("python -m verify: interrupted", file=sys.stderr)
         return INTERRUPTED
     module = _command_module(args.module)
-    with interrupt.handling():
+    at_once = args.command if getattr(module, "STOPS_AT_ONCE", False) else None
+    with interrupt.handling(at_once):
         try:
             if not getattr(module, "MAKES_OUT_DIR", False):
                 make_out_dir(args.out)

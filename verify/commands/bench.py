@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from verify.commands.options import add_qp_argument
 
+#: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
+STOPS_AT_ONCE = True
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes, for smoke tests")

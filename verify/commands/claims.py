@@ -12,6 +12,9 @@ from __future__ import annotations
 import sys
 import zipfile
 
+#: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
+STOPS_AT_ONCE = True
+
 
 def add_arguments(parser) -> None:
     pass

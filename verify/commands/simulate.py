@@ -21,6 +21,10 @@ SCENARIOS = {
 }
 
 
+#: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
+STOPS_AT_ONCE = True
+
+
 def add_arguments(parser) -> None:
     parser.add_argument("scenario", choices=sorted(SCENARIOS), help="which scenario to run")
     parser.add_argument("--quick", action="store_true", help="shorter run for smoke tests")

@@ -33,6 +33,10 @@ STUDIES = (
 )
 
 
+#: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
+STOPS_AT_ONCE = True
+
+
 def add_arguments(parser) -> None:
     parser.add_argument("study", choices=STUDIES, help="which study to run")
     parser.add_argument("--quick", action="store_true", help="fewer horizons or states")
