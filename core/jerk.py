@@ -39,6 +39,7 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
+from .acceleration_bounds import AccBounds
 from .calculator import BoundsCalculator, KernelEntries
 from .jerk_condition import satisfies_jerk_discretization_condition
 from .jerk_units import jerk_kernel_table
@@ -67,7 +68,7 @@ class JerkConstraint(IntEnum):
 
 
 @dataclass(frozen=True)
-class JerkAccBounds:
+class JerkAccBounds(AccBounds):
     """The jerk-limited bounds with their intermediate results.
 
     Attributes:
@@ -81,23 +82,10 @@ class JerkAccBounds:
             infinite window.
         upper: Per-constraint upper bounds, same layout.
         repaired: Where the interval was empty and the module's policy applied.
+
+    :class:`~core.AccBounds` with five rows instead of four; ``active_lower`` and
+    ``active_upper`` index :class:`JerkConstraint`.
     """
-
-    lb: FloatArray
-    ub: FloatArray
-    lower: FloatArray
-    upper: FloatArray
-    repaired: npt.NDArray[np.bool_]
-
-    @property
-    def active_lower(self) -> npt.NDArray[np.intp]:
-        """Index (:class:`JerkConstraint`) of the constraint that sets ``lb``."""
-        return np.argmax(self.lower, axis=0)
-
-    @property
-    def active_upper(self) -> npt.NDArray[np.intp]:
-        """Index (:class:`JerkConstraint`) of the constraint that sets ``ub``."""
-        return np.argmin(self.upper, axis=0)
 
 
 def jerk_entries() -> KernelEntries:
