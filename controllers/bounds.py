@@ -59,7 +59,7 @@ from __future__ import annotations
 import dataclasses
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -78,15 +78,35 @@ from core.robust_viability import check_robust_kernel
 RawBounds = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
-def _viability(limits: JointLimits, dt: float, errors=None) -> RawBounds:
-    """Algorithm 3 before its empty-interval policy: tightest of the four constraints."""
-    calculator = AccBoundsCalculator(limits, dt)
+@dataclass(frozen=True)
+class Viability:
+    """Raw bounds of ``"viability"``: Algorithm 3 before its empty-interval policy, the
+    tightest of the four constraints of problem (12).
 
-    def raw(q, dq):
-        info = calculator.with_info(q, dq)
-        return info.lower.max(axis=0), info.upper.min(axis=0)
+    Attributes:
+        limits: Joint limits.
+        dt: Time step of the bounds.
+        errors: Always ``None``: the method takes no error model (every method of
+            :data:`METHODS` is built from ``(limits, dt, errors)``).
+    """
 
-    return raw
+    limits: JointLimits
+    dt: float
+    errors: None = None
+    _calculator: AccBoundsCalculator = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_calculator", AccBoundsCalculator(self.limits, self.dt))
+
+    def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        terms = self._calculator.terms(q, dq)
+        return terms.lower.max(axis=0), terms.upper.min(axis=0)
+
+    def resolved(self, q, dq) -> AccelerationBounds:
+        """The bounds after the policy, as the kernel applies it (the rule of
+        :func:`resolve_empty_intervals`, in one pass)."""
+        terms = self._calculator.terms(q, dq)
+        return AccelerationBounds(terms.lb, terms.ub, terms.repaired)
 
 
 def _from_function(function) -> Callable[..., RawBounds]:
@@ -214,10 +234,9 @@ class RobustViability:
         object.__setattr__(self, "_calculator", calculator)
         return calculator.with_info(q, dq)
 
-    def evaluate(self, q, dq) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(lb, ub, E, lowered)``: the robust bounds before the empty-interval policy (the
-        tightest of their constraints), the acceleration error bound they protect against
-        per joint, and where it had to be lowered for want of a robust kernel."""
+    def _evaluate(self, q, dq) -> tuple[core.RobustAccBounds, np.ndarray, np.ndarray]:
+        """The robust bounds, the acceleration error bound they protect against per joint,
+        and where it had to be lowered for want of a robust kernel."""
         errors = self.errors if self.errors is not None else core.ErrorBounds()
         if callable(errors):
             errors = errors(q, dq)
@@ -227,12 +246,17 @@ class RobustViability:
         except EmptyRobustKernelError:
             errors, lowered = admissible_errors(self.limits, self.dt, errors, q, dq, self._brackets)
             info = self._robust_info(q, dq, errors)
-        acc_error = _error_fields(errors, self.limits.n_joints)["ddq"].copy()
-        return info.lower.max(axis=0), info.upper.min(axis=0), acc_error, lowered
+        return info, _error_fields(errors, self.limits.n_joints)["ddq"].copy(), lowered
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
-        lb, ub, _, _ = self.evaluate(q, dq)
-        return lb, ub
+        """The robust bounds before the empty-interval policy (the tightest constraints)."""
+        info, _, _ = self._evaluate(q, dq)
+        return info.lower.max(axis=0), info.upper.min(axis=0)
+
+    def resolved(self, q, dq) -> AccelerationBounds:
+        """The bounds after the policy, with the error bounds used and the lowered joints."""
+        info, acc_error, lowered = self._evaluate(q, dq)
+        return AccelerationBounds(info.lb, info.ub, info.repaired, acc_error, lowered)
 
 
 @dataclass(frozen=True)
@@ -259,7 +283,7 @@ class TightenedViability:
     _nominal: RawBounds = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_nominal", _viability(self.limits, self.dt))
+        object.__setattr__(self, "_nominal", Viability(self.limits, self.dt))
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         errors = self.errors if self.errors is not None else core.ErrorBounds()
@@ -274,7 +298,7 @@ class TightenedViability:
 #: allowed. Only the methods of :data:`ERROR_MODEL_METHODS` use ``errors``.
 METHODS: dict[str, Callable[..., RawBounds]] = {
     "naive": _from_function(naive_acc_bounds),
-    "viability": _viability,
+    "viability": Viability,
     "braking": _from_function(braking_distance_acc_bounds),
     "robust_viability": RobustViability,
     "tightened_viability": TightenedViability,
@@ -355,12 +379,11 @@ class BoundsProvider:
 
     def with_info(self, q, dq) -> AccelerationBounds:
         """Compatible bounds and where the incompatibility rule fired (and, for the robust
-        provider, the error bounds used and the joints without a robust kernel)."""
-        if isinstance(self._raw, RobustViability):
-            lb, ub, acc_error, lowered = self._raw.evaluate(q, dq)
-            return replace(
-                resolve_empty_intervals(lb, ub, self.limits), acc_error=acc_error, lowered=lowered
-            )
+        provider, the error bounds used and the joints without a robust kernel). A method
+        whose kernel applies the rule itself (``resolved``) is asked for its result."""
+        resolved = getattr(self._raw, "resolved", None)
+        if resolved is not None:
+            return resolved(q, dq)
         return resolve_empty_intervals(*self._raw(q, dq), self.limits)
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:

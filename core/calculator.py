@@ -41,6 +41,8 @@ from .kernel.layout import DONE
 from .limits import FloatArray, JointLimits
 
 Mask = npt.NDArray[np.bool_]
+Outputs = tuple[FloatArray, FloatArray]
+_empty = np.empty
 
 
 @dataclass(frozen=True)
@@ -122,24 +124,35 @@ class BoundsCalculator:
         self._terms = entries.terms
 
     def __call__(
-        self, *state: npt.ArrayLike, out: tuple[FloatArray, FloatArray] | None = None
-    ) -> tuple[FloatArray, FloatArray]:
+        self,
+        q: npt.ArrayLike,
+        dq: npt.ArrayLike,
+        *more: npt.ArrayLike,
+        out: Outputs | None = None,
+    ) -> Outputs:
         """The bounds ``(lb, ub)``, each of the broadcast shape of the state arrays.
 
-        With ``out=(lb, ub)`` they are written there and ``out`` is returned.
+        ``more`` holds the state arrays after ``dq`` (the jerk-limited calculator's
+        ``ddq_prev``). With ``out=(lb, ub)`` the bounds are written there and ``out`` is
+        returned. ``q`` and ``dq`` are named rather than taken as ``*state``: packing and
+        unpacking the arrays would cost 0.1 us, a tenth of the call.
         """
         if out is None:
-            lb, ub = np.empty(self._n), np.empty(self._n)
+            lb, ub = _empty(self._n), _empty(self._n)
         elif type(out) is tuple and len(out) == 2:
             lb, ub = out
         else:
-            return self._general(state, out)
+            return self._general((q, dq, *more), out)
         try:
-            if self._one_state(self._method, *state, self._table, lb, ub) == DONE:
+            if more:
+                code = self._one_state(self._method, q, dq, *more, self._table, lb, ub)
+            else:
+                code = self._one_state(self._method, q, dq, self._table, lb, ub)
+            if code == DONE:
                 return lb, ub
         except TypeError:  # not float64 C-contiguous writable arrays: the general path says why
             pass
-        return self._general(state, out)
+        return self._general((q, dq, *more), out)
 
     def _general(
         self, state: tuple[npt.ArrayLike, ...], out: object

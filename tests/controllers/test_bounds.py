@@ -115,6 +115,29 @@ def test_viability_provider_is_algorithm_3_and_its_rule_is_the_core_policy(multi
     assert repaired.any(), "states outside V must reach the rule"
 
 
+@pytest.mark.parametrize(
+    ("name", "errors"),
+    [
+        ("viability", None),
+        ("viability_x5", None),
+        ("robust_viability", ErrorBounds(ddq=[0.5, 1.0, 2.0], q=1e-3, dq=0.01)),
+        ("robust_viability_x2", ErrorBounds(ddq=1.0)),
+    ],
+)
+def test_a_kernel_that_applies_the_rule_itself_gives_the_rule_applied_to_its_raw_bounds(
+    name, errors
+):
+    # Algorithm 3 and the robust bounds hand over the kernel's own repaired interval; it
+    # must be, bit for bit, the one rule applied to the tightest constraints (raw bounds).
+    q, dq = random_states(4000, seed=len(name))
+    provider = bounds_provider(name, LIMITS, DT, errors)
+    bounds = provider.with_info(q, dq)
+    reference = resolve_empty_intervals(*provider.raw(q, dq), LIMITS)
+    for field in ("lb", "ub", "repaired"):
+        np.testing.assert_array_equal(getattr(bounds, field), getattr(reference, field))
+    assert bounds.repaired.any() and not bounds.repaired.all()
+
+
 def test_rule_fires_on_naive_bounds_that_cannot_stop_before_the_limit():
     # 1 cm below q_max at 2 rad/s: eq. (2) asks for -200 rad/s^2, beyond ddq_max = 12.
     q = np.array([1.99, 0.0, 0.0])

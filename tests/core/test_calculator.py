@@ -106,8 +106,10 @@ def test_a_state_of_the_wrong_size_is_refused_not_read_past(calculator):
         calculator(np.zeros(6), np.zeros(6))
     with pytest.raises(InvalidStateError, match="do not broadcast with 3 joints"):
         calculator(np.zeros(3), np.zeros(2), out=(np.empty(3), np.empty(3)))
-    with pytest.raises(TypeError, match="takes the state"):
+    with pytest.raises(TypeError, match="dq"):
         calculator(np.zeros(3))
+    with pytest.raises(TypeError, match=r"takes the state \(q, dq\), got 1"):
+        calculator.terms(np.zeros(3))
 
 
 def test_out_writes_the_callers_arrays_on_both_paths(calculator):
