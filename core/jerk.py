@@ -93,7 +93,7 @@ def jerk_entries() -> KernelEntries:
     from .kernel import jerk_batch
 
     return KernelEntries(
-        jerk_batch.fill_jerk_state, jerk_batch.jerk_bounds, jerk_batch.jerk_bounds_with_terms
+        jerk_batch.fill_jerk_state, jerk_batch.fill_jerk_bounds, jerk_batch.fill_jerk_terms
     )
 
 

@@ -6,23 +6,18 @@ They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the s
 ``s n + j``), the table of :func:`core.jerk_units.jerk_kernel_table`, then the outputs; each
 returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
 The jerk-limited bounds are one method (``JERK_LIMITED``); ``method`` is taken so that every
-calculator calls its entries alike. Batches run on one thread: split over two, they were no
+calculator calls its entries alike, and the compiled entries are the calculator's entries
+themselves (no threaded variant to choose). Batches run on one thread: split over two, they were no
 faster on the 2-core development machine (48.4 ns against 51.5 ns per joint-state), and
 compiling the threaded loop took two minutes more on a clean cache.
 """
 
 from __future__ import annotations
 
-import numpy as np
-import numpy.typing as npt
-
 from .jerk_joints import jerk_bounds_range, jerk_terms_range
 from .jit import MASK, STATES, TABLE, entry
 from .layout import DONE
 from .outputs import check_one_jerk_state
-
-FloatArray = npt.NDArray[np.float64]
-Mask = npt.NDArray[np.bool_]
 
 #: Signature of the bounds entries: ``(method, q, dq, ddq_prev, table, lb, ub) -> code``.
 JERK_BOUNDS = f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"
@@ -52,34 +47,3 @@ def fill_jerk_terms(method, q, dq, ddq, table, lb, ub, lower, upper, repaired, c
     """:func:`jerk_terms_range` over every state (per-constraint bounds ``(5, m n)``)."""
     m = q.size // table.shape[1]
     return jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, 0, m)
-
-
-def jerk_bounds(
-    method: int,
-    q: FloatArray,
-    dq: FloatArray,
-    ddq: FloatArray,
-    table: FloatArray,
-    lb: FloatArray,
-    ub: FloatArray,
-) -> int:
-    """Fill ``lb`` and ``ub``; the index of a non-finite state, or ``DONE``."""
-    return int(fill_jerk_bounds(method, q, dq, ddq, table, lb, ub))
-
-
-def jerk_bounds_with_terms(
-    method: int,
-    q: FloatArray,
-    dq: FloatArray,
-    ddq: FloatArray,
-    table: FloatArray,
-    lb: FloatArray,
-    ub: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-    repaired: Mask,
-    conflict: Mask,
-) -> int:
-    """:func:`jerk_bounds` with the per-constraint bounds, the repairs and the conflicts."""
-    outputs = (lb, ub, lower, upper, repaired, conflict)
-    return int(fill_jerk_terms(method, q, dq, ddq, table, *outputs))
