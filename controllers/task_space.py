@@ -298,23 +298,25 @@ class TaskSpaceController:
         return pin.log6(self.data.oMf[self.frame_id].actInv(self.target)).vector.copy()
 
     def problem(self, q, dq, ddq_lb, ddq_ub) -> TaskSpaceProblem:
-        """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds.
+        """The data of (33)-(34) at the state ``(q, dq)`` with the given acceleration bounds.
 
-        Pinocchio's separate algorithms (kinematics at ``ddq = 0``, the frame Jacobian, CRBA,
-        RNEA), not one ``computeAllTerms`` pass: that pass would save under a microsecond
-        per step but round ``M, J, h`` differently (by ~1e-15), which the QP at Clarabel's
-        default tolerances turns into ~1e-5 rad/s^2 changes of the Fig. 5 accelerations
-        (``docs/realtime.md``).
+        One ``pinocchio.computeAllTerms`` pass gives every model term (``docs/realtime.md``,
+        "The task-space model terms"): the joint placements, the spatial accelerations at
+        ``ddq = 0`` (so ``Jdot dq``, the same bits as ``forwardKinematics(q, dq, 0)``), the
+        joint Jacobians in the world frame (``J`` in ``LOCAL`` is read from them), ``M``
+        (its upper triangle, as CRBA) and ``h`` (as RNEA at ``ddq = 0``). Those agree with
+        pinocchio's separate algorithms to rounding (``M, h`` within 2e-14 on the Fig. 5
+        trajectories, ``J`` within 1e-15).
         """
         model, data, frame = self.model, self.data, self.frame_id
         kp, kd = self.gains.kp, self.gains.damping
-        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        pin.computeAllTerms(model, data, q, dq)
         pin.updateFramePlacement(model, data, frame)
         drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector.copy()
         ee_error = pin.log6(data.oMf[frame].actInv(self.target)).vector.copy()
-        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL).copy()
-        mass = pin.crba(model, data, q)[self._upper]  # CRBA fills the upper triangle
-        bias = pin.nonLinearEffects(model, data, q, dq).copy()
+        jacobian = pin.getFrameJacobian(model, data, frame, pin.LOCAL)
+        mass = data.M[self._upper]  # computeAllTerms fills the upper triangle, as CRBA
+        bias = data.nle.copy()
         return TaskSpaceProblem(
             mass=mass,
             bias=bias,
