@@ -296,7 +296,7 @@ class DirectQP:
     def solve(self, values: Sequence[np.ndarray]) -> DirectSolution:
         """Solve at the parameter values ``values`` (in the constructor's order; each array
         raveled in C order)."""
-        theta = np.concatenate([np.ravel(v) for v in values])
+        theta = np.concatenate(values, axis=None)  # each raveled in C order
         if theta.shape != (self._size,):
             raise ValueError(f"expected {self._size} parameter values in all, got {theta.size}")
         vector = self.map(theta)
