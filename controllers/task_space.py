@@ -12,10 +12,11 @@ with the end-effector and postural references
 Frames. ``log(H^-1 H_d)`` (``pinocchio.log6(H.actInv(H_d))``) is a twist expressed in the
 current end-effector frame, so ``J`` is the frame Jacobian in ``pinocchio.LOCAL`` and
 ``J dq`` the frame's spatial velocity in that frame. ``Jdot dq`` is the time derivative of
-``J(q) dq`` at ``ddq = 0``: the frame's *spatial* acceleration in ``LOCAL`` from
-``forwardKinematics(q, dq, 0)`` (``pinocchio.getFrameAcceleration``), not the classical
-acceleration (which adds ``omega x v`` to the linear part and is the derivative of another
-quantity). Then ``J ddq + Jdot dq = d/dt (J dq)`` exactly.
+``J(q) dq`` at ``ddq = 0``: the frame's *spatial* acceleration in ``LOCAL`` at ``ddq = 0``
+(``pinocchio.getFrameAcceleration`` after ``computeAllTerms(q, dq)``, whose kinematics are
+``forwardKinematics(q, dq, 0)``'s), not the classical acceleration (which adds ``omega x v``
+to the linear part and is the derivative of another quantity). Then
+``J ddq + Jdot dq = d/dt (J dq)`` exactly.
 
 The QP is a ``cvxpy`` problem in disciplined parametrised programming (DPP) form, compiled
 once and solved by Clarabel: ``M, h, J``, the constant term ``vdot_d - Jdot dq``, ``ddq_p``
