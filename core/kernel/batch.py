@@ -16,8 +16,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .jit import BOUNDS, MASK, STATES, TERMS, entry
-from .layout import DONE
-from .outputs import check_one_state
+from .layout import NOT_ONE_STATE, OVERLAP
+from .outputs import overlap
 from .ranges import bounds_range, terms_range
 from .sides import resolve_empty_intervals
 
@@ -31,10 +31,12 @@ PARALLEL_MIN_SIZE = 1 << 16
 @entry(BOUNDS)
 def fill_state(method, q, dq, table, lb, ub):
     """One state, the controller's call: :func:`bounds_range` after the checks of
-    :func:`core.kernel.outputs.check_one_state` (any failing one is returned, nothing written)."""
-    code = check_one_state(q, dq, lb, ub, table.shape[1])
-    if code != DONE:
-        return code
+    :mod:`core.kernel.outputs` (``n`` values in each array, outputs sharing no memory)."""
+    n = table.shape[1]
+    if q.size != n or dq.size != n or lb.size != n or ub.size != n:
+        return NOT_ONE_STATE
+    if overlap(lb, ub) or overlap(lb, q) or overlap(ub, q) or overlap(lb, dq) or overlap(ub, dq):
+        return OVERLAP
     return bounds_range(method, q, dq, table, lb, ub, 0, 1)
 
 

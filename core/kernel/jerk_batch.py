@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from .jerk_joints import jerk_bounds_range, jerk_terms_range
 from .jit import MASK, STATES, TABLE, entry
-from .layout import DONE
-from .outputs import check_one_jerk_state
+from .layout import NOT_ONE_STATE, OVERLAP
+from .outputs import overlap
 
 #: Signature of the bounds entries: ``(method, q, dq, ddq_prev, table, lb, ub) -> code``.
 JERK_BOUNDS = f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"
@@ -28,11 +28,14 @@ JERK_TERMS = JERK_BOUNDS[:-1] + f", {TABLE}, {TABLE}, {MASK}, {MASK})"
 @entry(JERK_BOUNDS)
 def fill_jerk_state(method, q, dq, ddq, table, lb, ub):
     """One state, the controller's call: :func:`jerk_bounds_range` after the checks of
-    :func:`core.kernel.outputs.check_one_jerk_state` (any failing one is returned, nothing
-    written)."""
-    code = check_one_jerk_state(q, dq, ddq, lb, ub, table.shape[1])
-    if code != DONE:
-        return code
+    :mod:`core.kernel.outputs` (:func:`core.kernel.batch.fill_state`'s and ``ddq``'s)."""
+    n = table.shape[1]
+    if q.size != n or dq.size != n or ddq.size != n or lb.size != n or ub.size != n:
+        return NOT_ONE_STATE
+    if overlap(lb, ub) or overlap(lb, q) or overlap(ub, q) or overlap(lb, dq) or overlap(ub, dq):
+        return OVERLAP
+    if overlap(lb, ddq) or overlap(ub, ddq):
+        return OVERLAP
     return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, 1)
 
 

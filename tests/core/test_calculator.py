@@ -325,13 +325,13 @@ def _window_range(q, dq, p, table, lb, ub, stop):
 @numba.njit(f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})")
 def _window_state(method, q, dq, p, table, lb, ub):
     n = table.shape[1]
-    if p.size != n:
+    if q.size != n or dq.size != n or p.size != n or lb.size != n or ub.size != n:
         return layout.NOT_ONE_STATE
-    code = outputs.check_one_state(q, dq, lb, ub, n)
-    if code != layout.DONE:
-        return code
-    if outputs.outputs_touch(lb, ub, p):
+    if outputs.overlap(lb, ub):
         return layout.OVERLAP
+    for x in (q, dq, p):
+        if outputs.overlap(lb, x) or outputs.overlap(ub, x):
+            return layout.OVERLAP
     return _window_range(q, dq, p, table, lb, ub, n)
 
 
