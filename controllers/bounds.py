@@ -303,6 +303,12 @@ def parse_method(name: str) -> tuple[str, int]:
     return match["method"], multiple
 
 
+def takes_error_model(name: str) -> bool:
+    """Whether the bounds of ``name`` (``"robust_viability_x2"``, ...) protect against an error
+    model: its method is one of :data:`ERROR_MODEL_METHODS` (the others ignore the errors)."""
+    return parse_method(name)[0] in ERROR_MODEL_METHODS
+
+
 @dataclass(frozen=True)
 class AccelerationBounds:
     """Compatible acceleration bounds of one state.
@@ -381,7 +387,7 @@ def bounds_provider(name: str, limits: JointLimits, dt, errors=None) -> BoundsPr
     """
     method, multiple = parse_method(name)
     bound_dt = multiple * check_time_step(dt)
-    if errors is not None and method not in ERROR_MODEL_METHODS:
+    if errors is not None and not takes_error_model(name):
         raise ValueError(f"method {name!r} takes no error model")
     return BoundsProvider(
         name, method, multiple, limits, bound_dt, METHODS[method](limits, bound_dt, errors)

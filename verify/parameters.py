@@ -55,6 +55,25 @@ DT_RANGE = (1e-6, 10.0)
 MIN_STOPPING_STEPS = 1e-6
 
 
+def braking_capability(ddq_max: float, accel_error: float) -> float:
+    """``b = ddq_max - E``: the deceleration a full-braking command guarantees against every
+    error ``|e(t)| <= E``, the braking of (8)-(9) in the robust kernel (``E = 0``: ``ddq_max``)."""
+    return ddq_max - accel_error
+
+
+def full_braking_steps(dq_max: float, braking: float, dt: float) -> int:
+    """``ceil(dq_max / (b dt))``: the steps of full braking ``b`` that stop any ``|dq| <= dq_max``
+    (a quotient at most ``1e-12`` above an integer, a rounding, counts as that integer)."""
+    return math.ceil(dq_max / (braking * dt) - 1e-12)
+
+
+def stopping_horizon(dq_max: float, braking: float, dt: float) -> int:
+    """``N* = ceil(dq_max / (b dt)) + 2``: under (11) a viable state of (4) stops within it,
+    braking with ``b`` (:func:`braking_capability`), so the truncated (4) with ``dq_N = 0`` is
+    exact once ``N >= N*`` (``docs/design.md``; robust: ``docs/robust_oracles.md``)."""
+    return full_braking_steps(dq_max, braking, dt) + 2
+
+
 def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) -> JointLimits:
     """:class:`core.JointLimits` of a single joint (arrays of shape ``(1,)``)."""
     return JointLimits(*(np.array([float(x)]) for x in (q_min, q_max, dq_max, ddq_max)))
@@ -198,8 +217,8 @@ class ParameterSet:
 
     @property
     def braking(self) -> float:
-        """``ddq_max - E``: the braking a full-braking command guarantees against the error."""
-        return self.ddq_max - self.accel_error
+        """:func:`braking_capability` ``ddq_max - E`` of the set's ``accel_error``."""
+        return braking_capability(self.ddq_max, self.accel_error)
 
     @property
     def limits(self) -> JointLimits:
@@ -236,16 +255,14 @@ class ParameterSet:
 
     @property
     def stopping_steps(self) -> int:
-        """``N* = ceil(dq_max / (b dt)) + 2`` with the braking ``b = ddq_max - E``.
+        """:func:`stopping_horizon` ``N*`` with the set's :attr:`braking` ``b = ddq_max - E``
+        (for ``E = 0`` the nominal ``N*``).
 
-        Under (11) a viable state stops within it, and the truncated (4) with ``dq_N = 0``
-        is exact once ``N >= N*`` (``docs/design.md``); a robust set brakes with ``b``
-        only (``docs/robust_oracles.md``). For ``E = 0`` it is the nominal ``N*``.
-        A jerk set's is ``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4``:
-        greedy braking, then coming to rest with zero acceleration
+        A jerk set's is ``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4``: greedy
+        braking, then coming to rest with zero acceleration
         (:mod:`verify.oracles.jerk_horizon`).
         """
         if self.jerk:
-            brake = math.ceil(self.dq_max / (self.ddq_max * self.dt) - 1e-12)
+            brake = full_braking_steps(self.dq_max, self.ddq_max, self.dt)
             return brake + 5 * math.ceil(self.ddq_max / self.jerk_step - 1e-12) + 4
-        return math.ceil(self.dq_max / (self.braking * self.dt) - 1e-12) + 2
+        return stopping_horizon(self.dq_max, self.braking, self.dt)

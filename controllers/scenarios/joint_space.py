@@ -30,12 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import core
 from core import JointLimits, satisfies_discretization_condition
 
-from ..bounds import bounds_provider, parse_method
+from ..bounds import bounds_provider, parse_method, takes_error_model
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
-from ..simulation import Trajectory, simulate, trajectory_metrics
+from ..simulation import AccelerationErrors, Trajectory, simulate, trajectory_metrics
 from .joint_space_errors import format_errors, run_with_errors
 from .metrics import (
     JointSpaceMetrics,
@@ -147,14 +148,23 @@ class JointSpaceScenario:
         """Number of control steps in ``duration``."""
         return round(self.duration / self.dt)
 
-    def controller(self, method: str) -> JointSpaceController:
-        """The controller (31)-(32) with ``method``'s bounds."""
-        provider = bounds_provider(method, self.limits, self.dt)
+    def controller(
+        self, method: str, errors: AccelerationErrors | None = None
+    ) -> JointSpaceController:
+        """The controller (31)-(32) with ``method``'s bounds; under ``errors``, a method that
+        takes an error model (:func:`~controllers.bounds.takes_error_model`) protects against
+        their bound and the others do not know it."""
+        model = None
+        if errors is not None and takes_error_model(method):
+            model = core.ErrorBounds(ddq=np.asarray(errors.bound))
+        provider = bounds_provider(method, self.limits, self.dt, model)
         return JointSpaceController(provider, self.q_ref, self.kp, self.kd)
 
-    def simulate(self, method: str) -> Trajectory:
-        """Run the scenario with ``method``'s bounds."""
-        return simulate(self.controller(method), self.q0, self.dq0, self.dt, self.n_steps)
+    def simulate(self, method: str, errors: AccelerationErrors | None = None) -> Trajectory:
+        """Run the scenario with ``method``'s bounds (and the acceleration ``errors``, if any,
+        added to every command: :func:`controllers.simulation.simulate`)."""
+        controller = self.controller(method, errors)
+        return simulate(controller, self.q0, self.dq0, self.dt, self.n_steps, errors)
 
     def parameters(self) -> dict:
         """JSON-ready description of the configuration."""

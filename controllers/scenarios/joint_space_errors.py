@@ -16,18 +16,10 @@ from typing import Protocol
 
 import numpy as np
 
-import core
 from core import JointLimits
 
-from ..bounds import bounds_provider, parse_method
-from ..joint_space import JointSpaceController
-from ..simulation import (
-    AccelerationErrors,
-    Trajectory,
-    position_extrema,
-    simulate,
-    trajectory_metrics,
-)
+from ..bounds import parse_method
+from ..simulation import AccelerationErrors, Trajectory, position_extrema, trajectory_metrics
 from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError
 from .outputs import format_number
 
@@ -40,25 +32,10 @@ class Fig4Setup(Protocol):
     def limits(self) -> JointLimits: ...
 
     @property
-    def q0(self) -> np.ndarray: ...
-
-    @property
-    def q_ref(self) -> np.ndarray: ...
-
-    @property
-    def dq0(self) -> np.ndarray | None: ...
-
-    @property
     def dt(self) -> float: ...
 
-    @property
-    def kp(self) -> float: ...
-
-    @property
-    def kd(self) -> float: ...
-
-    @property
-    def n_steps(self) -> int: ...
+    def simulate(self, method: str, errors: AccelerationErrors | None = None) -> Trajectory:
+        """The Fig. 4 loop of ``method`` under ``errors`` (the informed methods know them)."""
 
 
 #: ``E`` as a fraction of ``ddq_max``, pieces per step, seed, and the methods compared.
@@ -73,22 +50,6 @@ def fig4_errors(limits: JointLimits) -> AccelerationErrors:
     return AccelerationErrors(ERROR_FRACTION * limits.ddq_max, ERROR_PIECES, ERROR_SEED)
 
 
-def simulate_with_errors(
-    scenario: Fig4Setup, method: str, errors: AccelerationErrors
-) -> Trajectory:
-    """Run ``scenario`` with ``method``'s bounds under ``errors``; a robust method (name
-    starting with ``robust``) protects against their bound."""
-    robust = method.startswith("robust")
-    bounds = bounds_provider(
-        method,
-        scenario.limits,
-        scenario.dt,
-        core.ErrorBounds(ddq=np.asarray(errors.bound)) if robust else None,
-    )
-    controller = JointSpaceController(bounds, scenario.q_ref, scenario.kp, scenario.kd)
-    return simulate(controller, scenario.q0, scenario.dq0, scenario.dt, scenario.n_steps, errors)
-
-
 def run_with_errors(scenario: Fig4Setup, arrays: dict) -> AccelerationErrorRun:
     """:data:`ERROR_METHODS` under :func:`fig4_errors`: metrics per method (or its error),
     trajectories into ``arrays`` as ``f"{method}@errors/{field}"``."""
@@ -96,7 +57,7 @@ def run_with_errors(scenario: Fig4Setup, arrays: dict) -> AccelerationErrorRun:
     methods: dict[str, AccelerationErrorMetrics | MethodError] = {}
     for method in ERROR_METHODS:
         try:
-            trajectory = simulate_with_errors(scenario, method, errors)
+            trajectory = scenario.simulate(method, errors)
         except Exception as error:  # recorded in the summary, not hidden: ok becomes false
             methods[method] = MethodError.from_exception(error)
             continue

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bounds import bounds_provider
+from ..bounds import bounds_provider, takes_error_model
 from ..dynamics_simulation import TorqueSimulator, rollout
 from ..task_space import TaskSpaceController, TaskSpaceStep
 from .outputs import TaskSpaceRun
@@ -15,10 +15,11 @@ from .task_space_robust import drift_errors
 
 
 def controller(scenario: TaskSpaceScenario, method: str) -> TaskSpaceController:
-    """The controller (33)-(34) with ``method``'s bounds (robust: against the drift)."""
+    """The controller (33)-(34) with ``method``'s bounds (a method that takes an error model,
+    :func:`~controllers.bounds.takes_error_model`: against the drift)."""
     errors = (
         drift_errors(scenario.model, scenario.held_torque_drift)
-        if method.startswith("robust")
+        if takes_error_model(method)
         else None
     )
     bounds = bounds_provider(method, scenario.limits, scenario.dt, errors)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from controllers.scenarios import joint_space, joint_space_errors
+from controllers.bounds import bounds_provider
+from controllers.scenarios import joint_space
 from controllers.scenarios.joint_space import METHODS, JointSpaceScenario, fig4_scenario
 from controllers.scenarios.metrics import (
     AccelerationErrorMetrics,
@@ -11,6 +12,8 @@ from controllers.scenarios.metrics import (
     MethodError,
     methods_from_dict,
 )
+from controllers.simulation import AccelerationErrors
+from core import ErrorBounds
 from tests.controllers.summary_table import assert_printed, rows_of
 
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
@@ -45,7 +48,6 @@ def test_a_method_that_raises_is_recorded_as_its_error(monkeypatch):
         raise RuntimeError("boom")
 
     monkeypatch.setattr(JointSpaceScenario, "simulate", boom)
-    monkeypatch.setattr(joint_space_errors, "simulate_with_errors", boom)
     summary = joint_space.run(quick=True).summary
     assert summary["ok"] is False
     assert summary["methods"] == {name: {"error": "RuntimeError: boom"} for name in METHODS}
@@ -165,3 +167,30 @@ def test_robust_bounds_without_errors_are_the_nominal_run():
     robust, nominal = scenario.simulate("robust_viability"), scenario.simulate("viability")
     np.testing.assert_array_equal(robust.q, nominal.q)
     np.testing.assert_array_equal(robust.ddq, nominal.ddq)
+
+
+@pytest.mark.parametrize(
+    ("method", "informed"),
+    [
+        ("viability", False),
+        ("viability_x2", False),
+        ("tightened_viability", True),
+        ("robust_viability", True),
+        ("robust_viability_x2", True),
+    ],
+)
+def test_under_errors_only_the_methods_with_an_error_model_are_told_the_bound(method, informed):
+    """Every Fig. 4 loop with errors (the scenario's run and the survival study) is built by
+    ``JointSpaceScenario.controller``: it hands the error bound to exactly the methods that
+    take one, and nominal bounds to the others."""
+    scenario = fig4_scenario(quick=True)
+    errors = AccelerationErrors(0.05 * scenario.limits.ddq_max, 4, 0)
+    q, dq = scenario.q0.copy(), np.zeros(scenario.limits.n_joints)
+    q[0], dq[0] = scenario.limits.q_max[0] - 0.05, 1.4
+    told = scenario.controller(method, errors).bounds.raw(q, dq)
+    model = ErrorBounds(ddq=np.asarray(errors.bound)) if informed else None
+    expected = bounds_provider(method, scenario.limits, scenario.dt, model).raw(q, dq)
+    np.testing.assert_array_equal(told, expected)
+    unaware = scenario.controller(method).bounds.raw(q, dq)
+    assert unaware[1][0] < scenario.limits.ddq_max[0]  # the upper bound binds at joint 0
+    assert bool(told[1][0] < unaware[1][0]) is informed

@@ -80,9 +80,8 @@ class CampaignConfig:
             for p in self.parameter_sets:
                 if p.stopping_steps > MAX_STOPPING_STEPS:
                     raise ConfigError(
-                        f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop "
-                        f"(dq_max / (ddq_max dt) + 2), more than the horizon oracles' "
-                        f"{MAX_STOPPING_STEPS}; raise dt or ddq_max"
+                        f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop, "
+                        f"more than the horizon oracles' {MAX_STOPPING_STEPS}; raise dt or ddq_max"
                     )
                 reason = inner_scope(p) if p.robust else None
                 if reason is not None:  # every inner answer would be "outside scope"

@@ -49,7 +49,7 @@ import numpy as np
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon import first_step_bounds, in_feasible_set
-from verify.parameters import ParameterSet, one_joint_limits
+from verify.parameters import ParameterSet, full_braking_steps, one_joint_limits
 
 #: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``;
 #: 9 costs the fewest candidate evaluations to a bracket of 1e-11 among 9, 17, 33 and 65).
@@ -74,7 +74,7 @@ def braking_steps(params: ParameterSet) -> int:
     ``dq_max``, plus 2. A run whose velocity exceeds ``dq_max`` fails its velocity test
     whether it stopped or not."""
     ramp = math.ceil(2.0 * params.ddq_max / params.jerk_step - 1e-12)
-    brake = math.ceil(params.dq_max / (params.ddq_max * params.dt) - 1e-12)
+    brake = full_braking_steps(params.dq_max, params.ddq_max, params.dt)
     return ramp + brake + 2
 
 

@@ -44,7 +44,7 @@ from verify.oracles.dense_time import (
     N_SAMPLES,
     DenseTimeOracle,
 )
-from verify.oracles.robust_horizon import StateErrors, braking_capability
+from verify.oracles.robust_horizon import StateErrors, robust_braking
 from verify.parameters import ParameterSet
 
 
@@ -117,9 +117,7 @@ class RobustDenseTimeOracle(DenseTimeOracle):
         super().__init__(params, n_samples, first_sample, n_grid)
         errors = StateErrors.of(params) if errors is None else errors
         self.errors = errors
-        self.braking = braking_capability(params, errors)
-        if self.braking <= 0.0:
-            raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: empty kernel")
+        self.braking = robust_braking(params, errors)
         self.profiles = error_profiles(errors.ddq, params.dt)
         at = np.append(self.times, params.dt)  # the samples, then the end of the step
         self._offsets = [profile.offsets(at) for profile in self.profiles]

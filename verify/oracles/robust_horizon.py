@@ -86,7 +86,7 @@ from verify.oracles.horizon import (
     to_frame,
 )
 from verify.oracles.units import StepUnits
-from verify.parameters import ParameterSet
+from verify.parameters import ParameterSet, braking_capability, stopping_horizon
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon`.
 UPPER, LOWER = "upper", "lower"
@@ -126,17 +126,19 @@ class StateErrors:
 NO_ERRORS = StateErrors()
 
 
-def braking_capability(params: ParameterSet, errors: StateErrors) -> float:
-    """``ddq_max - E``: the deceleration a full-braking command guarantees against ``e``."""
-    return params.ddq_max - errors.ddq
+def robust_braking(params: ParameterSet, errors: StateErrors) -> float:
+    """:func:`~verify.parameters.braking_capability` ``ddq_max - E`` of ``errors``; raises
+    ``ValueError`` if it is not positive (no robust kernel: full braking need not slow down)."""
+    braking = braking_capability(params.ddq_max, errors.ddq)
+    if braking <= 0.0:
+        raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: no robust braking")
+    return braking
 
 
 def robust_stopping_steps(params: ParameterSet, errors: StateErrors) -> int:
-    """``ceil(dq_max / ((ddq_max - E) dt)) + 2``: the nominal ``N*`` with the robust braking."""
-    braking = braking_capability(params, errors)
-    if braking <= 0.0:
-        raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: no robust braking")
-    return math.ceil(params.dq_max / (braking * params.dt) - 1e-12) + 2
+    """The :func:`~verify.parameters.stopping_horizon` ``N*`` with the robust braking
+    ``ddq_max - E`` (:func:`robust_braking`)."""
+    return stopping_horizon(params.dq_max, robust_braking(params, errors), params.dt)
 
 
 def box_in_feasible_set(q: float, dq: float, params: ParameterSet, errors: StateErrors) -> bool:

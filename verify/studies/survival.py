@@ -8,24 +8,21 @@ limit (continuous time) by more than :data:`TOLERANCE`: the rounding of the simu
 state, summed over the pieces of a step, leaves violations of a few ulps (about 4e-15 rad
 for Algorithm 3 without errors), which exact arithmetic would not. The methods that take an
 error model (``robust_viability``, ``tightened_viability``) are given the true ``E``; the
-others do not know it. ``E`` is scanned upward over :data:`GRID` (fractions of
-``ddq_max``) until the first failure, then bisected between the last survivor and it;
-survival need not be monotone in ``E`` (a heuristic can fail at small ``E`` and pass at a
-large one), so the result is the largest ``E`` up to which *every* tested error survived.
+others do not know it (the scenario's own loop,
+:meth:`~controllers.scenarios.joint_space.JointSpaceScenario.simulate`). ``E`` is scanned
+upward over :data:`GRID` (fractions of ``ddq_max``) until the first failure, then bisected
+between the last survivor and it; survival need not be monotone in ``E`` (a heuristic can
+fail at small ``E`` and pass at a large one), so the result is the largest ``E`` up to
+which *every* tested error survived.
 """
 
 from __future__ import annotations
 
 import time
 
-import numpy as np
-
-import core
-from controllers.bounds import ERROR_MODEL_METHODS, bounds_provider, parse_method
-from controllers.joint_space import JointSpaceController
 from controllers.scenarios.joint_space import METHODS as FIG4_METHODS
 from controllers.scenarios.joint_space import JointSpaceScenario, fig4_scenario
-from controllers.simulation import AccelerationErrors, simulate, trajectory_metrics
+from controllers.simulation import AccelerationErrors, trajectory_metrics
 from verify import paper
 from verify.artifacts.robustness import MethodSurvival, SurvivalStudy, SurvivalTrial
 
@@ -51,11 +48,7 @@ TOLERANCE = paper.ROBUST_VIOLATION_TOLERANCE
 def trial(scenario: JointSpaceScenario, method: str, fraction: float, seed: int) -> SurvivalTrial:
     """One run of ``method`` under errors ``|e| <= fraction ddq_max``."""
     errors = AccelerationErrors(fraction * scenario.limits.ddq_max, PIECES, seed)
-    informed = parse_method(method)[0] in ERROR_MODEL_METHODS
-    model = core.ErrorBounds(ddq=np.asarray(errors.bound)) if informed else None
-    bounds = bounds_provider(method, scenario.limits, scenario.dt, model)
-    controller = JointSpaceController(bounds, scenario.q_ref, scenario.kp, scenario.kd)
-    run = simulate(controller, scenario.q0, scenario.dq0, scenario.dt, scenario.n_steps, errors)
+    run = scenario.simulate(method, errors)
     metrics = trajectory_metrics(run, scenario.limits)
     position, velocity = metrics["max_position_violation"], metrics["max_velocity_violation"]
     return SurvivalTrial(fraction, seed, position, velocity, max(position, velocity) <= TOLERANCE)
