@@ -49,6 +49,16 @@ REPORT_SCREENSHOT = ArtifactSpec("report.png", ("report",))
 #: The directory of the report's figures (relative to the report).
 FIGURE_DIR = "figures"
 
+
+@dataclass(frozen=True)
+class Stage:
+    """One command of the main job (``python -m verify all``) and whether ``all --quick``
+    passes it ``--quick``."""
+
+    command: tuple[str, ...]
+    quick: bool
+
+
 #: Every registered file, in the order ``python -m verify all`` writes them.
 ALL: tuple[ArtifactSpec, ...] = (
     CERTIFICATE,
@@ -71,3 +81,12 @@ ALL: tuple[ArtifactSpec, ...] = (
     REPORT_MARKDOWN,
     REPORT_SCREENSHOT,
 )
+#: The commands that ``all --quick`` runs in full: the regions and outside-(11) studies (short
+#: already), the claims and the report (they only read).
+FULL_IN_QUICK = frozenset({("study", "regions"), ("study", "outside-11"), ("claims",), ("report",)})
+
+
+def main_job() -> tuple[Stage, ...]:
+    """The stages of the main job: the commands of :data:`ALL`, each once, in its order."""
+    commands = dict.fromkeys(spec.command for spec in ALL)
+    return tuple(Stage(command, command not in FULL_IN_QUICK) for command in commands)

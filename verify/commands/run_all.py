@@ -10,21 +10,12 @@ from __future__ import annotations
 
 import time
 
-#: The stages, in data-flow order: (argv after ``python -m verify``, takes --quick).
-STAGES: tuple[tuple[tuple[str, ...], bool], ...] = (
-    (("certify",), True),
-    (("study", "regions"), False),
-    (("study", "horizon"), True),
-    (("study", "conservativeness"), True),
-    (("study", "outside-11"), False),
-    (("study", "robustness-cost"), True),
-    (("study", "survival"), True),
-    (("simulate", "joint-space"), True),
-    (("simulate", "task-space"), True),
-    (("simulate", "joint-space-jerk"), True),
-    (("bench",), True),
-    (("claims",), False),
-    (("report",), False),
+from verify.artifacts.registry import main_job
+
+#: The stages, in data-flow order (the producers of the registered artifacts): (argv after
+#: ``python -m verify``, takes --quick).
+STAGES: tuple[tuple[tuple[str, ...], bool], ...] = tuple(
+    (stage.command, stage.quick) for stage in main_job()
 )
 
 

@@ -8,8 +8,9 @@ in ``malformed`` too (the ``report`` command then exits 2). Nothing is recompute
 
 from __future__ import annotations
 
+import typing
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -26,26 +27,13 @@ from verify.artifacts.registry import ArtifactSpec
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import JointSpaceJerkResults, JointSpaceResults, TaskSpaceResults
 
-#: The artifacts of the report: attribute of :class:`ReportInputs` -> class.
-ARTIFACTS: dict[str, type[Artifact]] = {
-    "certificate": Certificate,
-    "regions": RegionsStudy,
-    "horizon_study": HorizonStudy,
-    "conservativeness": ConservativenessStudy,
-    "outside_11": Outside11Study,
-    "robustness_cost": RobustnessCost,
-    "survival": SurvivalStudy,
-    "joint_space": JointSpaceResults,
-    "task_space": TaskSpaceResults,
-    "joint_space_jerk": JointSpaceJerkResults,
-    "benchmarks": BenchResults,
-    "claims": ClaimsJudgement,
-}
-
 
 @dataclass
 class ReportInputs:
-    """The loaded artifacts; ``None`` where absent, with the reason in ``problems``."""
+    """The loaded artifacts; ``None`` where absent, with the reason in ``problems``.
+
+    Each field typed ``<Artifact class> | None`` is an artifact the report reads
+    (:data:`ARTIFACTS`, in this order)."""
 
     out: Path
     certificate: Certificate | None = None
@@ -79,6 +67,22 @@ class ReportInputs:
                 )
                 self._npz[spec.file] = None
         return self._npz[spec.file]
+
+
+def _artifact_fields() -> dict[str, type[Artifact]]:
+    """The fields of :class:`ReportInputs` that hold an artifact, and its class."""
+    hints = typing.get_type_hints(ReportInputs)
+    found = {}
+    for name in (f.name for f in fields(ReportInputs)):
+        cls = next(iter(typing.get_args(hints[name])), None)  # ``X | None`` -> X
+        if isinstance(cls, type) and issubclass(cls, Artifact):
+            found[name] = cls
+    return found
+
+
+#: The artifacts of the report: attribute of :class:`ReportInputs` -> class (whose ``SPEC``
+#: in :mod:`verify.artifacts.registry` names its file and command), in the fields' order.
+ARTIFACTS: dict[str, type[Artifact]] = _artifact_fields()
 
 
 def load_inputs(out: Path) -> ReportInputs:
