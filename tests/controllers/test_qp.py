@@ -9,7 +9,6 @@ import dataclasses
 
 import cvxpy as cp
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from controllers import qp as qp_module
@@ -24,11 +23,8 @@ from controllers.task_space import (
     TaskSpaceQPError,
 )
 from core import JointLimits
+from tests.controllers.baxter_task import ACC, FRAME, Q_TARGET, TAU_MAX, target_pose
 
-FRAME = "right_gripper"
-Q_TARGET = np.array([0.16, -0.48, 0.58, -0.13, 0.89, 0.58, 0.67])
-TAU_MAX = np.array([50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0])
-ACC = np.array([8.0, 9.0, 18.0, 30.0, 90.0, 95.0, 300.0])
 TOL = 1e-6
 
 
@@ -75,10 +71,9 @@ def model():
 
 @pytest.fixture(scope="module")
 def controller(model):
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, Q_TARGET)
-    target = data.oMf[model.getFrameId(FRAME)]
-    return TaskSpaceController(model, FRAME, target, Q_TARGET, TAU_MAX, None, qp_path="cvxpy")
+    return TaskSpaceController(
+        model, FRAME, target_pose(model), Q_TARGET, TAU_MAX, None, qp_path="cvxpy"
+    )
 
 
 def random_task_problems(model, controller, rng, count):

@@ -12,11 +12,7 @@ from controllers.task_space import (
     TaskSpaceQP,
     TaskSpaceQPError,
 )
-
-FRAME = "right_gripper"
-Q_TARGET = np.array([0.16, -0.48, 0.58, -0.13, 0.89, 0.58, 0.67])
-TAU_MAX = np.array([50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0])
-ACC = np.array([8.0, 9.0, 18.0, 30.0, 90.0, 95.0, 300.0])
+from tests.controllers.baxter_task import ACC, FRAME, Q_TARGET, TAU_MAX, target_pose
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +22,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def controller(model):
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, Q_TARGET)
-    target = data.oMf[model.getFrameId(FRAME)]
+    target = target_pose(model)
     bounds = bounds_provider("viability_x2", arm_limits(model, ACC), 0.01)
     return TaskSpaceController(model, FRAME, target, Q_TARGET, TAU_MAX, bounds)
 
@@ -125,9 +119,7 @@ def test_drift_is_the_derivative_of_the_local_frame_velocity(model, controller):
 
 def test_infeasible_bounds_use_the_safe_action(model):
     """Accelerations no torque can produce: the QP fails, the safe action saturates."""
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, Q_TARGET)
-    target = data.oMf[model.getFrameId(FRAME)]
+    target = target_pose(model)
     limits = arm_limits(model, 1e4)
 
     class Forced:
