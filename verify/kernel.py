@@ -25,7 +25,7 @@ import numpy as np
 
 import core
 import core.paper
-from verify.parameters import ParameterSet, one_joint_limits
+from verify.parameters import ParameterSet, StateErrors, one_joint_limits
 
 
 def braking_limits(params: ParameterSet) -> core.JointLimits:
@@ -41,7 +41,8 @@ def measured_box(params: ParameterSet) -> tuple[float, float, float]:
     ``dq_cap + edq <= dq_max``): ``q_max - eq`` rounded can put the corner an ulp beyond the
     limit.
     """
-    eq, edq = params.position_error, params.velocity_error
+    errors = StateErrors.of(params)
+    eq, edq = errors.q, errors.dq
     q_hi, q_lo, cap = params.q_max - eq, params.q_min + eq, params.dq_max - edq
     while (params.q_max - q_hi) - eq < 0.0:
         q_hi = math.nextafter(q_hi, -math.inf)
@@ -60,7 +61,8 @@ def side_margins(q, dq, params: ParameterSet):
     operations of the closed form: the difference to the nearer limit is exact.
     """
     q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
-    eq, edq = params.position_error, params.velocity_error
+    errors = StateErrors.of(params)
+    eq, edq = errors.q, errors.dq
     return (params.q_max - q) - eq, dq + edq, (q - params.q_min) - eq, edq - dq
 
 
@@ -75,7 +77,7 @@ def upper_edge(q, params: ParameterSet) -> np.ndarray:
     if not params.robust:
         return core.paper.max_viable_velocity(np.asarray(q, dtype=float), params.limits)
     m_up, _, _, _ = side_margins(q, 0.0, params)
-    return _braking_speed(m_up, params) - params.velocity_error
+    return _braking_speed(m_up, params) - StateErrors.of(params).dq
 
 
 def lower_edge(q, params: ParameterSet) -> np.ndarray:
@@ -83,7 +85,7 @@ def lower_edge(q, params: ParameterSet) -> np.ndarray:
     if not params.robust:
         return core.paper.min_viable_velocity(np.asarray(q, dtype=float), params.limits)
     _, _, m_lo, _ = side_margins(q, 0.0, params)
-    return params.velocity_error - _braking_speed(m_lo, params)
+    return StateErrors.of(params).dq - _braking_speed(m_lo, params)
 
 
 def is_viable(q, dq, params: ParameterSet) -> np.ndarray:
@@ -157,7 +159,8 @@ def upper_bound_region(q, dq, params: ParameterSet) -> np.ndarray:
     if not params.robust:
         region = core.paper.upper_bound_region(q[:, None], dq[:, None], params.limits, params.dt)
         return np.asarray(region[:, 0], dtype=int)
-    eq, edq = params.position_error, params.velocity_error
+    errors = StateErrors.of(params)
+    eq, edq = errors.q, errors.dq
     region = core.paper.upper_bound_region(
         (q + eq)[:, None], (dq + edq)[:, None], braking_limits(params), params.dt
     )[:, 0]

@@ -21,7 +21,7 @@ error bounds together are refused: no program here covers both.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -81,6 +81,36 @@ def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) 
 
 class ConfigError(ValueError):
     """A parameter set or campaign configuration is invalid; the message says where."""
+
+
+@dataclass(frozen=True)
+class StateErrors:
+    """Error bounds of one joint, named as the fields of :class:`core.ErrorBounds`.
+
+    ``ddq`` (``E``) bounds ``|e(t)|`` (rad/s^2) inside every step; ``q`` and ``dq``
+    (``eq``, ``edq``) are the half-widths of the state box around the measured state at
+    step 0.
+    """
+
+    ddq: float = 0.0
+    q: float = 0.0
+    dq: float = 0.0
+
+    def __post_init__(self) -> None:
+        for field in (f.name for f in fields(self)):
+            value = float(getattr(self, field))
+            if not math.isfinite(value) or value < 0.0:
+                raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")
+            object.__setattr__(self, field, value)
+
+    @property
+    def zero(self) -> bool:
+        return self.ddq == self.q == self.dq == 0.0
+
+    @classmethod
+    def of(cls, params: ParameterSet) -> StateErrors:
+        """The errors a parameter set carries (its config keys mapped by :data:`ERROR_FIELDS`)."""
+        return cls(**params.error_values)
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ import numpy as np
 
 from core import Constraint
 from verify import kernel
-from verify.parameters import ParameterSet
+from verify.parameters import ParameterSet, StateErrors
 
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
 #: strata, those listed first get one each.
@@ -267,7 +267,7 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
     """
     p = params
     q_lo, q_hi, cap = kernel.measured_box(p)
-    edq = p.velocity_error
+    edq = StateErrors.of(p).dq
     scale = min(p.ddq_max * p.dt**2, q_hi - q_lo)
     qs, dqs = [], []
     for i in range(n):
@@ -374,7 +374,7 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     corner_q, corner_dq = pools["corner"]
     # Exact corners first: the measured states whose box touches (q_max, 0) and (q_min, 0).
     q_lo, q_hi, _ = kernel.measured_box(params)
-    edq = params.velocity_error
+    edq = StateErrors.of(params).dq
     pools["corner"] = (
         np.concatenate([[q_hi, q_lo], corner_q]),
         np.concatenate([[-edq, edq], corner_dq]),

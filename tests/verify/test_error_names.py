@@ -1,13 +1,16 @@
 """The error bounds have one set of names in code; the config keys map to it once."""
 
+import ast
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
 from controllers.bounds import ERROR_NAMES
 from core import ErrorBounds
-from verify.oracles.robust_horizon import StateErrors
-from verify.parameters import ERROR_FIELDS, ParameterSet
+from verify.parameters import ERROR_FIELDS, ParameterSet, StateErrors
+
+ROOT = Path(__file__).resolve().parents[2]
 
 #: Distinct values, so that a swapped mapping shows.
 VALUES = {"accel_error": 0.5, "position_error": 1e-3, "velocity_error": 2e-2}
@@ -29,3 +32,15 @@ def test_each_config_key_reaches_its_error_bound():
     for name, value in expected.items():
         np.testing.assert_array_equal(getattr(params.errors, name), [value])
     assert StateErrors.of(params) == StateErrors(**expected)
+
+
+def test_only_the_parameter_set_reads_its_config_keys():
+    """Code reads the errors of a set by the core names (``StateErrors.of``, ``errors``), so a
+    config key appears as an attribute nowhere but in :mod:`verify.parameters`."""
+    readers = set()
+    for package in ("verify", "controllers"):
+        for path in (ROOT / package).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.Attribute) and node.attr in ERROR_FIELDS:
+                    readers.add(path.relative_to(ROOT).as_posix())
+    assert readers == {"verify/parameters.py"}

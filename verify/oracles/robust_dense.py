@@ -44,8 +44,8 @@ from verify.oracles.dense_time import (
     N_SAMPLES,
     DenseTimeOracle,
 )
-from verify.oracles.robust_horizon import StateErrors, robust_braking
-from verify.parameters import ParameterSet
+from verify.oracles.robust_horizon import robust_braking
+from verify.parameters import ParameterSet, StateErrors
 
 
 @dataclass(frozen=True)
@@ -77,9 +77,10 @@ class ErrorProfile:
         return d, v
 
 
-def error_profiles(accel: float, dt: float) -> tuple[ErrorProfile, ...]:
-    """The family checked: constants, ramps and piecewise constants within ``[-E, E]``."""
-    e, h = accel, dt
+def error_profiles(ddq: float, dt: float) -> tuple[ErrorProfile, ...]:
+    """The family checked: constants, ramps and piecewise constants within ``[-E, E]``, with
+    ``E = ddq`` (:attr:`StateErrors.ddq`)."""
+    e, h = ddq, dt
     if e == 0.0:
         return (ErrorProfile("zero", ((0.0, 0.0), (h, 0.0))),)
     family = []

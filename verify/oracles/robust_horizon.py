@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 from core import JointLimits
@@ -86,40 +86,10 @@ from verify.oracles.horizon import (
     to_frame,
 )
 from verify.oracles.units import StepUnits
-from verify.parameters import ParameterSet, braking_capability, stopping_horizon
+from verify.parameters import ParameterSet, StateErrors, braking_capability, stopping_horizon
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon`.
 UPPER, LOWER = "upper", "lower"
-
-
-@dataclass(frozen=True)
-class StateErrors:
-    """Error bounds of one joint, named as the fields of :class:`core.ErrorBounds`.
-
-    ``ddq`` (``E``) bounds ``|e(t)|`` (rad/s^2) inside every step; ``q`` and ``dq``
-    (``eq``, ``edq``) are the half-widths of the state box around the measured state at
-    step 0.
-    """
-
-    ddq: float = 0.0
-    q: float = 0.0
-    dq: float = 0.0
-
-    def __post_init__(self) -> None:
-        for field in (f.name for f in fields(self)):
-            value = float(getattr(self, field))
-            if not math.isfinite(value) or value < 0.0:
-                raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")
-            object.__setattr__(self, field, value)
-
-    @property
-    def zero(self) -> bool:
-        return self.ddq == self.q == self.dq == 0.0
-
-    @classmethod
-    def of(cls, params: ParameterSet) -> StateErrors:
-        """The errors a parameter set carries (its keys :data:`verify.parameters.ERROR_FIELDS`)."""
-        return cls(**params.error_values)
 
 
 #: The nominal case: no error at all (the oracles' default).
