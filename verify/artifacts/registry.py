@@ -81,6 +81,7 @@ ALL: tuple[ArtifactSpec, ...] = (
     REPORT_MARKDOWN,
     REPORT_SCREENSHOT,
 )
+
 #: The commands that ``all --quick`` runs in full: the regions and outside-(11) studies (short
 #: already), the claims and the report (they only read).
 FULL_IN_QUICK = frozenset({("study", "regions"), ("study", "outside-11"), ("claims",), ("report",)})
