@@ -67,6 +67,12 @@ N_GRID = 33
 BISECTION_TOL = 1e-10
 
 
+def braking_speed(braking: float, room):
+    """``sqrt(2 b max(room, 0))``: the largest speed toward a limit ``room`` away from which
+    braking ``b`` still stops in time, the right-hand side of (8) (and of (9), mirrored)."""
+    return np.sqrt(2.0 * braking * np.maximum(room, 0.0))
+
+
 class DenseTimeOracle(Oracle):
     """Problem (12) with the position constraint sampled at ``n_samples`` geometric times."""
 
@@ -114,12 +120,12 @@ class DenseTimeOracle(Oracle):
         upper = (
             (travel.max(axis=-1) <= limits.q_max[0] - q)
             & (dq_1 <= dq_max)
-            & (dq_1 <= np.sqrt(2.0 * ddq_max * np.maximum(room_up, 0.0)))  # (8)
+            & (dq_1 <= braking_speed(ddq_max, room_up))  # (8)
         )
         lower = (
             (travel.min(axis=-1) >= limits.q_min[0] - q)
             & (dq_1 >= -dq_max)
-            & (dq_1 >= -np.sqrt(2.0 * ddq_max * np.maximum(room_lo, 0.0)))  # (9)
+            & (dq_1 >= -braking_speed(ddq_max, room_lo))  # (9)
         )
         return upper, lower
 

@@ -43,6 +43,7 @@ from verify.oracles.dense_time import (
     N_GRID,
     N_SAMPLES,
     DenseTimeOracle,
+    braking_speed,
 )
 from verify.oracles.robust_horizon import robust_braking
 from verify.parameters import ParameterSet, StateErrors
@@ -162,13 +163,13 @@ class RobustDenseTimeOracle(DenseTimeOracle):
                 & (vc <= dq_max)
                 & (travel.max(axis=-1) <= q_max - qc)
                 & (dq_1 <= dq_max)
-                & (dq_1 <= np.sqrt(2.0 * b * np.maximum(room_up, 0.0)))  # (8), braking b
+                & (dq_1 <= braking_speed(b, room_up))  # (8), braking b
             )
             lower &= (
                 (qc >= q_min)
                 & (vc >= -dq_max)
                 & (travel.min(axis=-1) >= q_min - qc)
                 & (dq_1 >= -dq_max)
-                & (dq_1 >= -np.sqrt(2.0 * b * np.maximum(room_lo, 0.0)))  # (9), braking b
+                & (dq_1 >= -braking_speed(b, room_lo))  # (9), braking b
             )
         return upper, lower
