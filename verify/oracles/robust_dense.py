@@ -43,9 +43,10 @@ from verify.oracles.dense_time import (
     N_GRID,
     N_SAMPLES,
     DenseTimeOracle,
+    braking_speed,
 )
-from verify.oracles.robust_horizon import StateErrors, braking_capability
-from verify.parameters import ParameterSet
+from verify.oracles.robust_horizon import robust_braking
+from verify.parameters import ParameterSet, StateErrors
 
 
 @dataclass(frozen=True)
@@ -77,9 +78,10 @@ class ErrorProfile:
         return d, v
 
 
-def error_profiles(accel: float, dt: float) -> tuple[ErrorProfile, ...]:
-    """The family checked: constants, ramps and piecewise constants within ``[-E, E]``."""
-    e, h = accel, dt
+def error_profiles(ddq: float, dt: float) -> tuple[ErrorProfile, ...]:
+    """The family checked: constants, ramps and piecewise constants within ``[-E, E]``, with
+    ``E = ddq`` (:attr:`StateErrors.ddq`)."""
+    e, h = ddq, dt
     if e == 0.0:
         return (ErrorProfile("zero", ((0.0, 0.0), (h, 0.0))),)
     family = []
@@ -117,9 +119,7 @@ class RobustDenseTimeOracle(DenseTimeOracle):
         super().__init__(params, n_samples, first_sample, n_grid)
         errors = StateErrors.of(params) if errors is None else errors
         self.errors = errors
-        self.braking = braking_capability(params, errors)
-        if self.braking <= 0.0:
-            raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: empty kernel")
+        self.braking = robust_braking(params, errors)
         self.profiles = error_profiles(errors.ddq, params.dt)
         at = np.append(self.times, params.dt)  # the samples, then the end of the step
         self._offsets = [profile.offsets(at) for profile in self.profiles]
@@ -163,13 +163,13 @@ class RobustDenseTimeOracle(DenseTimeOracle):
                 & (vc <= dq_max)
                 & (travel.max(axis=-1) <= q_max - qc)
                 & (dq_1 <= dq_max)
-                & (dq_1 <= np.sqrt(2.0 * b * np.maximum(room_up, 0.0)))  # (8), braking b
+                & (dq_1 <= braking_speed(b, room_up))  # (8), braking b
             )
             lower &= (
                 (qc >= q_min)
                 & (vc >= -dq_max)
                 & (travel.min(axis=-1) >= q_min - qc)
                 & (dq_1 >= -dq_max)
-                & (dq_1 >= -np.sqrt(2.0 * b * np.maximum(room_lo, 0.0)))  # (9), braking b
+                & (dq_1 >= -braking_speed(b, room_lo))  # (9), braking b
             )
         return upper, lower

@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 from core import JointLimits
@@ -86,57 +86,29 @@ from verify.oracles.horizon import (
     to_frame,
 )
 from verify.oracles.units import StepUnits
-from verify.parameters import ParameterSet
+from verify.parameters import ParameterSet, StateErrors, braking_capability, stopping_horizon
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon`.
 UPPER, LOWER = "upper", "lower"
-
-
-@dataclass(frozen=True)
-class StateErrors:
-    """Error bounds of one joint, named as the fields of :class:`core.ErrorBounds`.
-
-    ``ddq`` (``E``) bounds ``|e(t)|`` (rad/s^2) inside every step; ``q`` and ``dq``
-    (``eq``, ``edq``) are the half-widths of the state box around the measured state at
-    step 0.
-    """
-
-    ddq: float = 0.0
-    q: float = 0.0
-    dq: float = 0.0
-
-    def __post_init__(self) -> None:
-        for field in (f.name for f in fields(self)):
-            value = float(getattr(self, field))
-            if not math.isfinite(value) or value < 0.0:
-                raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")
-            object.__setattr__(self, field, value)
-
-    @property
-    def zero(self) -> bool:
-        return self.ddq == self.q == self.dq == 0.0
-
-    @classmethod
-    def of(cls, params: ParameterSet) -> StateErrors:
-        """The errors a parameter set carries (its keys :data:`verify.parameters.ERROR_FIELDS`)."""
-        return cls(**params.error_values)
 
 
 #: The nominal case: no error at all (the oracles' default).
 NO_ERRORS = StateErrors()
 
 
-def braking_capability(params: ParameterSet, errors: StateErrors) -> float:
-    """``ddq_max - E``: the deceleration a full-braking command guarantees against ``e``."""
-    return params.ddq_max - errors.ddq
+def robust_braking(params: ParameterSet, errors: StateErrors) -> float:
+    """:func:`~verify.parameters.braking_capability` ``ddq_max - E`` of ``errors``; raises
+    ``ValueError`` if it is not positive (no robust kernel: full braking need not slow down)."""
+    braking = braking_capability(params.ddq_max, errors.ddq)
+    if braking <= 0.0:
+        raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: no robust braking")
+    return braking
 
 
 def robust_stopping_steps(params: ParameterSet, errors: StateErrors) -> int:
-    """``ceil(dq_max / ((ddq_max - E) dt)) + 2``: the nominal ``N*`` with the robust braking."""
-    braking = braking_capability(params, errors)
-    if braking <= 0.0:
-        raise ValueError(f"E = {errors.ddq} >= ddq_max = {params.ddq_max}: no robust braking")
-    return math.ceil(params.dq_max / (braking * params.dt) - 1e-12) + 2
+    """The :func:`~verify.parameters.stopping_horizon` ``N*`` with the robust braking
+    ``ddq_max - E`` (:func:`robust_braking`)."""
+    return stopping_horizon(params.dq_max, robust_braking(params, errors), params.dt)
 
 
 def box_in_feasible_set(q: float, dq: float, params: ParameterSet, errors: StateErrors) -> bool:
