@@ -1,7 +1,7 @@
 """What the jerk-limited scenario supports: claims about the paper's future work (Section VI,
 "we did not account for jerk limits"), judged on ``joint_space_jerk.json``.
 
-Each is a :class:`verify.paper.Claim` (``paper`` states what the claim rests on: the paper
+Each is a :class:`verify.paper_claims.Claim` (``paper`` states what the claim rests on: the paper
 gives no number for jerk); ``python -m verify claims`` judges them after the paper's own.
 """
 
@@ -11,7 +11,7 @@ from controllers.scenarios.metrics import all_ran, completed_run
 from verify.artifacts import registry
 from verify.artifacts.scenarios import JointSpaceJerkResults
 from verify.formatting import num
-from verify.paper import Claim, Evidence, Judgement
+from verify.paper_claims import Claim, Evidence, Judgement
 
 #: The largest violation, in the limit's units, counted as none (the closed-loop target).
 VIOLATION_TOLERANCE = 1e-9

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.oracles.jerk_greedy import CONSTRAINTS, greedy_interval, greedy_peaks, supremum
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.sampler import StateSample, allocate_capped, set_seed
 
 #: Stratum -> relative share of a jerk set's states.

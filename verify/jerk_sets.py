@@ -1,7 +1,7 @@
 """The built-in jerk sets: Franka's Panda and FR3 joints at 1 kHz, the Fig. 4 joint with a
 jerk limit, and one set outside the jerk condition (measured, not certified).
 
-Each is a :class:`~verify.parameters.ParameterSet` with ``jerk_max``; the published limits
+Each is a :class:`~verify.parameter_set.ParameterSet` with ``jerk_max``; the published limits
 are :mod:`controllers.franka_limits`.
 """
 
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from verify import paper
-from verify.parameters import ParameterSet
+from verify import paper_claims
+from verify.parameter_set import ParameterSet
 
 #: Jerk limit given to the Fig. 4 joint [rad/s^3]: the acceleration may change by 5 rad/s^2
 #: per 0.01 s step, so a full swing between its limits of +-12 rad/s^2 takes 5 steps.
@@ -38,8 +38,8 @@ def franka_parameter_sets() -> list[ParameterSet]:
 
 
 def fig4_jerk_parameter_set() -> ParameterSet:
-    """The Fig. 4 joint (:data:`verify.paper.FIG4`) with :data:`FIG4_JERK_MAX`."""
-    return replace(paper.FIG4, name="fig4_jerk", jerk_max=FIG4_JERK_MAX)
+    """The Fig. 4 joint (:data:`verify.paper_claims.FIG4`) with :data:`FIG4_JERK_MAX`."""
+    return replace(paper_claims.FIG4, name="fig4_jerk", jerk_max=FIG4_JERK_MAX)
 
 
 def jerk_violating_parameter_set() -> ParameterSet:

@@ -21,7 +21,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from verify.parameters import ConfigError
+from verify.parameter_set import ConfigError
 
 LOCK_NAME = "verify.lock"
 

@@ -32,7 +32,7 @@ A jerk set's states ``(q, dq, ddq_prev)`` and strata are :mod:`verify.jerk_sampl
 :mod:`verify.states` picks the sampler of a set.
 
 For a robust set the states are measured ones and every stratum is mapped to the robust
-kernel of :mod:`verify.kernel`: the active terms are those of :func:`core.robust_acc_bounds`,
+kernel of :mod:`verify.viability_set`: the active terms are those of :func:`core.robust_acc_bounds`,
 ``vc_boundary`` is the boundary (8)-(9) with the braking ``ddq_max - E`` shifted by the
 errors, ``velocity_limit`` is ``|dq| = dq_max - edq``, the exact corners are
 ``(q_max - eq, -edq)`` and ``(q_min + eq, edq)`` (whose boxes touch ``(q_max, 0)`` and
@@ -47,8 +47,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import Constraint
-from verify import kernel
-from verify.parameters import ParameterSet, StateErrors
+from verify import viability_set
+from verify.parameter_set import ParameterSet, StateErrors
 
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
 #: strata, those listed first get one each.
@@ -166,7 +166,7 @@ class _Candidates:
 
     def __init__(self, params: ParameterSet, rng: np.random.Generator) -> None:
         self.p = params
-        self.q_lo, self.q_hi, self.cap = kernel.measured_box(params)
+        self.q_lo, self.q_hi, self.cap = viability_set.measured_box(params)
         self.rng = rng
         self.h = params.ddq_max * params.dt**2  # position scale of one step
         self.v = params.ddq_max * params.dt  # velocity scale of one step
@@ -191,7 +191,7 @@ class _Candidates:
         p, rng = self.p, self.rng
         q = rng.uniform(self.q_lo, self.q_hi, n)
         upper = rng.random(n) < 0.5
-        edge = np.where(upper, kernel.upper_edge(q, p), kernel.lower_edge(q, p))
+        edge = np.where(upper, viability_set.upper_edge(q, p), viability_set.lower_edge(q, p))
         edge = np.clip(edge, -self.cap, self.cap)
         # gap: 0 for a quarter of the states, else log-uniform in [1e-9, 1e-1] dq_max
         gap = p.dq_max * 10.0 ** rng.uniform(-9.0, -1.0, n)
@@ -215,8 +215,8 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
     a pool); ``vc_boundary`` only those of the boundary generator and ``corner`` only those
     of the near-limit generator, so that they get states really close to the boundary.
     """
-    viable = kernel.is_viable(q, dq, params)
-    info = kernel.closed_form_info(q, dq, params)
+    viable = viability_set.is_viable(q, dq, params)
+    info = viability_set.closed_form_info(q, dq, params)
     upper = info.active_upper[:, 0]
     lower = info.active_lower[:, 0]
     predicates = {}
@@ -225,9 +225,9 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
             predicates[f"{side}_{constraint.name.lower()}"] = viable & (active == constraint)
     # On or inside the Vc boundary by at most 10 % of dq_max, where that boundary is the
     # viability curve (8)/(9) and not the velocity limit.
-    vm = kernel.upper_edge(q, params)
-    vn = kernel.lower_edge(q, params)
-    q_lo, q_hi, cap = kernel.measured_box(params)
+    vm = viability_set.upper_edge(q, params)
+    vn = viability_set.lower_edge(q, params)
+    q_lo, q_hi, cap = viability_set.measured_box(params)
     gap_up = vm - dq
     gap_down = dq - vn
     tol = 0.1 * params.dq_max
@@ -246,10 +246,10 @@ def _rejection_predicates(params: ParameterSet, q: np.ndarray, dq: np.ndarray, s
 
 def _velocity_limit_states(params: ParameterSet, rng: np.random.Generator, n: int):
     """``|dq| = dq_max`` (``dq_max - edq``) exactly, at positions where it is viable."""
-    q_lo, q_hi, cap = kernel.measured_box(params)
+    q_lo, q_hi, cap = viability_set.measured_box(params)
     q = rng.uniform(q_lo, q_hi, BATCH)
     dq = np.where(rng.random(BATCH) < 0.5, 1.0, -1.0) * cap
-    keep = kernel.is_viable(q, dq, params)
+    keep = viability_set.is_viable(q, dq, params)
     return q[keep][:n], dq[keep][:n]
 
 
@@ -262,11 +262,11 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
     ``m / dt``, and beyond a position limit by ``m`` at rest. ``m`` is 1 % to 10 % of
     ``min(ddq_max dt^2, q_max - q_min)``, and at least 1e-4 rad. Every state is outside
     ``Vc`` (checked), hence outside ``V``. For a robust set, the same beyond the robust
-    kernel in measured coordinates (:mod:`verify.kernel`): braking ``ddq_max - E``, the
+    kernel in measured coordinates (:mod:`verify.viability_set`): braking ``ddq_max - E``, the
     velocity limit ``dq_max - edq``, the positions ``q_min + eq`` and ``q_max - eq``.
     """
     p = params
-    q_lo, q_hi, cap = kernel.measured_box(p)
+    q_lo, q_hi, cap = viability_set.measured_box(p)
     edq = StateErrors.of(p).dq
     scale = min(p.ddq_max * p.dt**2, q_hi - q_lo)
     qs, dqs = [], []
@@ -290,7 +290,7 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
         dqs.append(dq)
     q_out = np.array(qs, dtype=float)
     dq_out = np.array(dqs, dtype=float)
-    if q_out.size and kernel.is_viable(q_out, dq_out, p).any():
+    if q_out.size and viability_set.is_viable(q_out, dq_out, p).any():
         raise AssertionError(f"{p.name}: an 'outside' state is viable")  # pragma: no cover
     return q_out, dq_out
 
@@ -373,7 +373,7 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     )
     corner_q, corner_dq = pools["corner"]
     # Exact corners first: the measured states whose box touches (q_max, 0) and (q_min, 0).
-    q_lo, q_hi, _ = kernel.measured_box(params)
+    q_lo, q_hi, _ = viability_set.measured_box(params)
     edq = StateErrors.of(params).dq
     pools["corner"] = (
         np.concatenate([[q_hi, q_lo], corner_q]),
@@ -389,5 +389,5 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     labels = [s for s in STRATA for _ in taken[s]]
     q = np.array([state[0] for s in STRATA for state in taken[s]], dtype=float)
     dq = np.array([state[1] for s in STRATA for state in taken[s]], dtype=float)
-    region = kernel.upper_bound_region(q, dq, params)
+    region = viability_set.upper_bound_region(q, dq, params)
     return StateSample(params, q, dq, tuple(labels), np.asarray(region, dtype=int))

@@ -15,7 +15,7 @@ main job's 15 minutes hold with the jerk sets only so.
 from __future__ import annotations
 
 from verify.jerk_sampler import sample_jerk_states
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.sampler import StateSample, sample_states
 
 #: A jerk set's states per campaign sample and horizon step (see the module docstring).

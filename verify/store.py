@@ -36,7 +36,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from verify.artifacts import registry
-from verify.parameters import ConfigError
+from verify.parameter_set import ConfigError
 
 STORE_NAME = registry.STORE.file
 #: ``PRAGMA user_version`` of the current schema; raise it whenever a table changes.
@@ -105,12 +105,12 @@ class ResultRow:
     ``lb, ub`` are the oracle's inner (or only) bounds, ``lb_outer, ub_outer`` its outer ones
     (``nan`` when it has none); ``err_lb = |cf_lb - lb|`` and ``err_ub = |cf_ub - ub|`` are
     ``nan`` unless the oracle solved (status ``ok``). ``nan`` is stored as SQL ``NULL``.
-    ``viable`` is :func:`verify.kernel.is_viable` (``Vc``, or the robust kernel of a robust
+    ``viable`` is :func:`verify.viability_set.is_viable` (``Vc``, or the robust kernel of a robust
     set), ``repaired`` whether the closed form's empty-interval
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
-    (:func:`verify.kernel.viability_margin`). ``ddq_prev`` is the previous command of a jerk
+    (:func:`verify.viability_set.viability_margin`). ``ddq_prev`` is the previous command of a jerk
     set's state (0.0 for a set without a jerk limit); for a jerk set ``viable``, ``margin``
-    and the closed form are :mod:`verify.jerk_kernel`'s.
+    and the closed form are :mod:`verify.jerk_viability_set`'s.
     """
 
     parameter_set: str

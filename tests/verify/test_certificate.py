@@ -12,7 +12,7 @@ from verify.artifacts.certificate import Certificate
 from verify.certificate.aggregate import build_certificate
 from verify.certificate.rules import evaluate_pair
 from verify.certificate.summary import format_summary
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
 GOOD = ParameterSet("good", -0.5, 0.5, 2.0, 10.0, 0.1)

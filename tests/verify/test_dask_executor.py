@@ -38,7 +38,7 @@ from verify.campaign import (
 )
 from verify.executors import ExecutorError, SerialExecutor, dask_cluster
 from verify.executors.dask_cluster import DaskExecutor
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.sampler import sample_states
 from verify.store import STORE_NAME, CampaignStore
 

@@ -3,7 +3,7 @@ the infinite-jerk limit against Algorithm 3, and the set outside the jerk condit
 
 The greedy oracle simulates a braking sequence and bisects ``a_0``; the horizon oracles solve
 the two-sided truncated program with Clarabel and Ipopt. They share no code beyond the exact
-step-0 interval of :mod:`verify.oracles.horizon`.
+step-0 interval of :mod:`verify.oracles.horizon_problem`.
 """
 
 import functools
@@ -22,7 +22,7 @@ from verify.oracles import INFEASIBLE, OK, build_oracle
 from verify.oracles.jerk_greedy import GreedyBrakingOracle, braking_steps, greedy_interval
 from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
 from verify.oracles.jerk_socp import JerkSocpHorizonOracle
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 FIG4_JERK = fig4_jerk_parameter_set()
 FR3_1 = next(p for p in franka_parameter_sets() if p.name == "fr3_joint1_jerk")

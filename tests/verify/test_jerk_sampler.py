@@ -10,8 +10,8 @@ from verify.oracles import INFEASIBLE, OK
 from verify.oracles.jerk_greedy import CONSTRAINTS, greedy_interval
 from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
 from verify.oracles.jerk_socp import JerkSocpHorizonOracle
-from verify.paper import FIG3
-from verify.parameters import ParameterSet
+from verify.paper_claims import FIG3
+from verify.parameter_set import ParameterSet
 from verify.states import states_per_set
 
 FIG4_JERK = fig4_jerk_parameter_set()

@@ -12,7 +12,7 @@ import core
 from verify.campaign import CampaignConfig
 from verify.oracles import OK, build_oracle
 from verify.oracles.units import SI, StepUnits, program_units
-from verify.parameters import ConfigError, ParameterSet
+from verify.parameter_set import ConfigError, ParameterSet
 
 #: The extreme set of the report: q range 1e-4, dq_max 1e3, ddq_max 1e6, dt 1e-6 (N* = 1002).
 EXTREME = ParameterSet("extreme", -5e-5, 5e-5, 1e3, 1e6, 1e-6)
@@ -62,8 +62,8 @@ def test_the_built_in_magnitudes_keep_si_units():
     """Where the solver settings were tuned and measured, the programs are unchanged; the
     jerk programs (1 kHz sets, outside those magnitudes) stay in SI units, where their own
     tolerances were derived and measured."""
-    from verify.config import default_parameter_sets
     from verify.oracles.jerk_horizon import JerkHorizonMixin
+    from verify.parameter_sets import default_parameter_sets
 
     for p in default_parameter_sets():
         if not p.jerk:

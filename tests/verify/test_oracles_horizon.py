@@ -1,11 +1,11 @@
-"""The shared mathematics of the truncated problem (4): verify.oracles.horizon (no solver)."""
+"""The shared mathematics of the truncated problem (4), verify.oracles.horizon_problem."""
 
 import math
 
 import numpy as np
 import pytest
 
-from verify.oracles.horizon import (
+from verify.oracles.horizon_problem import (
     certificate,
     first_step_bounds,
     frame_limits,
@@ -16,7 +16,7 @@ from verify.oracles.horizon import (
     recursion_residuals,
     to_frame,
 )
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 

@@ -2,7 +2,7 @@
 
 The states the default campaign failed on, and slow approaches a hair from a limit: a margin
 that binds at time ``t`` moves the bound by ``2 / t^2`` per radian of solver residual, so
-step 0 is imposed exactly (``verify.oracles.horizon.first_step_bounds``) and positions are
+step 0 is imposed exactly (``verify.oracles.horizon_problem.first_step_bounds``) and positions are
 measured from the nearer limit.
 """
 
@@ -14,10 +14,10 @@ import pytest
 
 import core
 from verify.oracles import OK, build_oracle
-from verify.oracles.horizon import recursion_residuals, to_frame
-from verify.parameters import ParameterSet
+from verify.oracles.horizon_problem import recursion_residuals, to_frame
+from verify.parameter_set import ParameterSet
 
-#: The default campaign's Baxter sets, with the URDF limits (see verify.config).
+#: The default campaign's Baxter sets, with the URDF limits (see verify.parameter_sets).
 S0 = ParameterSet("baxter_right_s0_dt0.01", -1.70167993878, 1.70167993878, 1.5, 12.0, 0.01)
 W0 = ParameterSet("baxter_right_w0_dt0.01", -3.059, 3.059, 4.0, 12.0, 0.01)
 E0 = ParameterSet("baxter_right_e0_dt0.02", -3.05417993878, 3.05417993878, 1.5, 12.0, 0.02)

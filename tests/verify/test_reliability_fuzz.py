@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from tests.verify.conftest import FIG3_TOML
 from verify import cli
 from verify.campaign.rows import closed_form
-from verify.config import load_parameter_sets
-from verify.parameters import FIELDS, ConfigError
+from verify.parameter_set import FIELDS, ConfigError
+from verify.parameter_sets import load_parameter_sets
 from verify.sampler import sample_states
 
 numbers = st.one_of(

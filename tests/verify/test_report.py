@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 
 from tests.verify.conftest import socp_factory
-from verify import jerk_claims, paper
+from verify import jerk_claims, paper_claims
 from verify.artifacts.certificate import Certificate
 from verify.commands import main
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.report.browser import MAX_HEIGHT, tile_paths
 from verify.report.build import build_report
 from verify.studies import conservativeness, horizon, robustness_cost, survival
@@ -77,7 +77,9 @@ def run_stages(out: Path, monkeypatch) -> None:
     """Every stage of ``all``, small: campaign, studies, scenarios, bench, claims."""
     from verify.campaign import CampaignConfig, run_campaign
 
-    config = CampaignConfig(parameter_sets=(paper.FIG3, VIOLATES), samples=8, oracles=("socp",))
+    config = CampaignConfig(
+        parameter_sets=(paper_claims.FIG3, VIOLATES), samples=8, oracles=("socp",)
+    )
     run_campaign(config, out, progress=False, oracle_factory=socp_factory)
     monkeypatch.setattr(horizon, "STUDY_SETS", horizon.STUDY_SETS[:1])
     monkeypatch.setattr(horizon, "QUICK_HORIZONS", 3)
@@ -211,7 +213,7 @@ def test_claims_table_is_the_claims_artifact(built):
     rows = table_after(html_of(out), ["where", "the paper"])
     claims = json.loads((out / "claims.json").read_text())["claims"]
     assert [[c["where"], c["claim"], c["paper"], c["ours"], c["verdict"]] for c in claims] == rows
-    assert [r[0] for r in rows] == [c.where for c in (*paper.CLAIMS, *jerk_claims.CLAIMS)]
+    assert [r[0] for r in rows] == [c.where for c in (*paper_claims.CLAIMS, *jerk_claims.CLAIMS)]
     naive = next(r for r in rows if r[0].startswith("Fig. 4a"))
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
     # the jerk statements hold on the quick jerk run too

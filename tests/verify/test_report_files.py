@@ -17,7 +17,7 @@ from verify.artifacts.base import MalformedArtifactError, parse_json
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig, run_campaign
 from verify.commands import main
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.report.build import build_report
 from verify.report.document import Section, Table, to_markdown
 from verify.report.files import MANIFEST, figure_name

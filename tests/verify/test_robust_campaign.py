@@ -1,9 +1,9 @@
 """Robust parameter sets in a campaign: config keys, the kernel, sampler, certificate, audit.
 
 The closed form of a robust set is :func:`core.robust_acc_bounds` and its kernel the robust
-one in measured coordinates (:mod:`verify.kernel`); the references here are written from
+one in measured coordinates (:mod:`verify.viability_set`); the references here are written from
 eqs. (8)-(9) with the braking ``ddq_max - E`` and the four corners of the estimation box,
-not taken from :mod:`verify.kernel`.
+not taken from :mod:`verify.viability_set`.
 """
 
 from __future__ import annotations
@@ -17,22 +17,22 @@ import numpy as np
 import pytest
 
 import core
-from verify import cli, kernel
+from verify import cli, viability_set
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
-from verify.config import (
+from verify.oracles import build_oracle
+from verify.oracles.robust_dense import RobustDenseTimeOracle
+from verify.oracles.robust_socp import RobustSocpHorizonOracle
+from verify.oracles.socp import SocpHorizonOracle
+from verify.paper_claims import FIG4
+from verify.parameter_set import ConfigError, ParameterSet
+from verify.parameter_sets import (
     FIG5_ELBOW_DDQ_MAX,
     FIG5_ELBOW_DRIFT,
     load_parameter_sets,
     parameter_sets_to_toml,
     robust_parameter_sets,
 )
-from verify.oracles import build_oracle
-from verify.oracles.robust_dense import RobustDenseTimeOracle
-from verify.oracles.robust_socp import RobustSocpHorizonOracle
-from verify.oracles.socp import SocpHorizonOracle
-from verify.paper import FIG4
-from verify.parameters import ConfigError, ParameterSet
 from verify.sampler import sample_states
 from verify.states import states_per_set
 from verify.store import STORE_NAME, row_digest
@@ -156,12 +156,13 @@ def test_kernel_is_the_box_in_the_robust_kernel():
     rng = np.random.default_rng(3)
     q, dq = rng.uniform(-2.05, 2.05, 4000), rng.uniform(-2.1, 2.1, 4000)
     for p in (FIG4, BOTH):
-        viable = kernel.is_viable(q, dq, p)
+        viable = viability_set.is_viable(q, dq, p)
         expected = [in_robust_kernel(a, b, p) for a, b in zip(q, dq, strict=True)]
         assert viable.tolist() == expected
-        assert np.array_equal(kernel.viability_margin(q, dq, p) >= 0.0, viable)
+        assert np.array_equal(viability_set.viability_margin(q, dq, p) >= 0.0, viable)
     assert np.array_equal(
-        kernel.is_viable(q, dq, FIG4), core.is_viable(q[:, None], dq[:, None], FIG4.limits)[:, 0]
+        viability_set.is_viable(q, dq, FIG4),
+        core.is_viable(q[:, None], dq[:, None], FIG4.limits)[:, 0],
     )
 
 

@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 from core import ErrorBounds, robust_acc_bounds
-from verify.config import robust_parameter_sets
 from verify.oracles import OK, build_oracle
-from verify.oracles.horizon import frame_limits
+from verify.oracles.horizon_problem import frame_limits
 from verify.oracles.robust_dense import RobustDenseTimeOracle, error_profiles
 from verify.oracles.robust_horizon import (
     NO_ERRORS,
@@ -24,7 +23,8 @@ from verify.oracles.robust_horizon import (
 )
 from verify.oracles.robust_ipopt import RobustIpoptHorizonOracle
 from verify.oracles.robust_socp import RobustSocpHorizonOracle
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
+from verify.parameter_sets import robust_parameter_sets
 
 FIG4 = ParameterSet("fig4", -2.0, 2.0, 2.0, 12.0, 0.01)
 ERRORS = {

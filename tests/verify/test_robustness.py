@@ -10,7 +10,7 @@ import pytest
 
 import core
 from tests.controllers.metrics_examples import error_metrics
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import AccelerationErrorRun, JointSpaceResults
 from verify.report.document import Table
@@ -78,7 +78,7 @@ def test_cost_where_the_velocity_bound_is_active():
     (dq_max - dq) / dt = 5 rad/s^2, and the lower one -ddq_max: against an error E the next
     velocity dq + dt (a + e) <= dq_max asks a <= 5 - E, so E / 17 of the interval is given
     up by the robust bounds and 2 E / 17 by tightening, which is unsafe nowhere here."""
-    params, error = paper.FIG4, 0.05 * paper.FIG4.ddq_max
+    params, error = paper_claims.FIG4, 0.05 * paper_claims.FIG4.ddq_max
     state = (np.zeros((1, 1)), np.full((1, 1), 1.95))
     lb, ub = core.acc_bounds(*state, params.limits, params.dt)
     assert (float(lb[0, 0]), float(ub[0, 0])) == pytest.approx((-12.0, 5.0))

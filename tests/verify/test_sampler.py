@@ -8,8 +8,8 @@ import pytest
 import core
 import core.paper
 from core import Constraint
-from verify.config import paper_parameter_sets, violating_parameter_set
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
+from verify.parameter_sets import paper_parameter_sets, violating_parameter_set
 from verify.sampler import (
     STRATA,
     STRATUM_WEIGHTS,

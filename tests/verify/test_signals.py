@@ -17,13 +17,13 @@ import pytest
 
 from tests.verify.conftest import DoubleOracle
 from tests.verify.test_lock import wait_for
-from verify import interrupt, paper
+from verify import interrupt, paper_claims
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig, run_campaign
 from verify.commands import COMMANDS, main
 from verify.oracles.ipopt import IpoptHorizonOracle
 from verify.output import LOCK_NAME
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -266,7 +266,7 @@ def swallowing_factory(name, params, **options):
 
 
 def test_a_signal_a_library_swallowed_stops_the_campaign_at_the_next_state(tmp_path):
-    config = CampaignConfig(parameter_sets=(paper.FIG3,), samples=40, oracles=("double",))
+    config = CampaignConfig(parameter_sets=(paper_claims.FIG3,), samples=40, oracles=("double",))
     solved = []
     original = SwallowingOracle.solve
 

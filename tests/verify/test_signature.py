@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import FIG3_TOML, double_factory, forge
-from verify import cli, paper, signature
+from verify import cli, paper_claims, signature
 from verify.campaign import CampaignConfig, run_campaign
-from verify.parameters import ConfigError
+from verify.parameter_set import ConfigError
 from verify.store import STORE_NAME, StoreError
 
 KEY = "correct horse battery staple"
@@ -158,7 +158,7 @@ def test_bad_key_exits_2_and_creates_nothing(tmp_path, config, capsys, monkeypat
 
 def test_an_interrupted_signed_campaign_resumes_and_a_forged_one_does_not(tmp_path):
     """The signature is renewed at every commit, so a partial store is vouched for too."""
-    config = CampaignConfig(parameter_sets=(paper.FIG3,), samples=8, oracles=("double",))
+    config = CampaignConfig(parameter_sets=(paper_claims.FIG3,), samples=8, oracles=("double",))
     key = KEY.encode()
     out = tmp_path / "run"
     run_campaign(config, out, progress=False, oracle_factory=double_factory, key=key)

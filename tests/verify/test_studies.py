@@ -10,7 +10,7 @@ import pytest
 from core import braking_distance_acc_bounds, naive_acc_bounds
 from core.paper import upper_bound_region
 from tests.core import reference as ref
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.horizon_study import HorizonSolve, HorizonStudy
 from verify.report.sections.horizon import _ranges, first_converged
 from verify.status import INFEASIBLE, OK
@@ -20,11 +20,11 @@ from verify.studies.outside_11 import counterexamples
 
 
 def test_horizon_study_brackets_the_closed_form(monkeypatch, tmp_path):
-    monkeypatch.setattr(horizon, "STUDY_SETS", (paper.FIG3,))
+    monkeypatch.setattr(horizon, "STUDY_SETS", (paper_claims.FIG3,))
     monkeypatch.setattr(horizon, "QUICK_HORIZONS", 3)
     study = horizon.run_horizon_study(quick=True)
     (s,) = study.sets
-    assert s.n_star == paper.FIG3.stopping_steps == 4
+    assert s.n_star == paper_claims.FIG3.stopping_steps == 4
     assert s.horizons == [1, 4, 5, 8]
     assert len(s.states) == 4
     tol = s.tolerance
@@ -85,7 +85,7 @@ def _overlap(exact: tuple[float, float], lb: float, ub: float, tol: float) -> tu
 def test_conservativeness_statistics_against_the_brute_force_interval():
     """Each method's ``admitted`` and ``unsafe`` shares, recomputed against the brute-force
     solution of problem (12) instead of Algorithm 3; the naive bounds are unsafe somewhere."""
-    params = paper.FIG3
+    params = paper_claims.FIG3
     q, dq = conservativeness.sample_viable(params.limits, 40)
     exact = [
         ref.solve_problem_12(ref.FIG3, params.dt, float(a), float(b))
@@ -154,7 +154,7 @@ def test_fig1_curves_are_where_each_method_stops_admitting_an_acceleration(regio
     """Just below a heuristic's curve its interval is non-empty, just above it is empty
     (where the velocity limit does not cap it); the viability curves are eqs. (8)-(9)."""
     data = regions_study.state_space
-    params = paper.FIG1
+    params = paper_claims.FIG1
     joint = ref.Joint(params.q_min, params.q_max, params.dq_max, params.ddq_max)
     q = np.array(data.q)
     np.testing.assert_allclose(data.viability.upper, ref.max_viable_velocity(q, joint))
@@ -178,14 +178,16 @@ def test_fig3_grid_is_indexed_velocity_first(regions_study):
     assert region.shape == (dq.size, q.size) == (401, 401)
     rng = np.random.default_rng(0)
     i, j = rng.integers(0, 401, 50), rng.integers(0, 401, 50)
-    expected = upper_bound_region(q[j][:, None], dq[i][:, None], paper.FIG3.limits, paper.FIG3.dt)
+    expected = upper_bound_region(
+        q[j][:, None], dq[i][:, None], paper_claims.FIG3.limits, paper_claims.FIG3.dt
+    )
     np.testing.assert_array_equal(region[i, j], expected[:, 0])
     assert [k.code for k in grid.kinds] == list(range(6))
 
 
 def test_robust_kernel_curves_brake_with_ddq_max_less_e(regions_study):
     data = regions_study.robust_kernels
-    params = paper.FIG4
+    params = paper_claims.FIG4
     for panel in data.panels:
         q = np.array(panel.q)
         for curve in panel.robust:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from verify.config import paper_parameter_sets
 from verify.oracles import build_oracle
+from verify.parameter_sets import paper_parameter_sets
 from verify.sampler import sample_states
 
 from .entries import Entry

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES
 from verify.oracles.robust_horizon import inner_scope
-from verify.parameters import ConfigError, ParameterSet
+from verify.parameter_set import ConfigError, ParameterSet
 from verify.sampler import SAMPLER_VERSION
 
 #: The oracles of a default campaign (names of ``verify.oracles.ORACLES``).
@@ -46,7 +46,7 @@ class CampaignConfig:
         chunk_size: States per task.
         horizon_factor: Horizon of the horizon oracles outside (11), in multiples of ``N*``.
         boundary_slack: States whose viability margin
-            (:func:`verify.kernel.viability_margin`, in units of ``dq_max``) is below
+            (:func:`verify.viability_set.viability_margin`, in units of ``dq_max``) is below
             this, and whose interval is (nearly) one point, are *borderline*: an oracle may
             call them feasible or infeasible without failing, see
             :func:`verify.certificate.rules.is_borderline`.

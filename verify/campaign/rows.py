@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify import kernel
+from verify import viability_set
 from verify.campaign.worker import Solve, TaskResult
 from verify.oracles import OK
 from verify.sampler import StateSample
@@ -33,7 +33,7 @@ class ClosedForm:
     """The closed form on the states of one set, with what the certificate needs to know.
 
     Algorithm 3, or :func:`core.robust_acc_bounds` for a robust set; ``viable`` is the
-    kernel of :mod:`verify.kernel`; ``repaired``: where the closed form found the interval
+    kernel of :mod:`verify.viability_set`; ``repaired``: where the closed form found the interval
     empty and its policy returned one point (:attr:`core.AccBounds.repaired`).
     """
 
@@ -48,28 +48,28 @@ def closed_form(sample: StateSample) -> ClosedForm:
     """The closed form, the kernel and the viability margin at every state of ``sample``.
 
     Algorithm 3 and ``Vc`` for a nominal set, the robust bounds and the robust kernel in
-    measured coordinates for a robust one (:mod:`verify.kernel`).
+    measured coordinates for a robust one (:mod:`verify.viability_set`).
     """
     p = sample.params
     if p.jerk:
         return _jerk_closed_form(sample)
-    info = kernel.closed_form_info(sample.q, sample.dq, p)
+    info = viability_set.closed_form_info(sample.q, sample.dq, p)
     return ClosedForm(
         info.lb[:, 0],
         info.ub[:, 0],
-        kernel.is_viable(sample.q, sample.dq, p),
+        viability_set.is_viable(sample.q, sample.dq, p),
         info.repaired[:, 0],
-        kernel.viability_margin(sample.q, sample.dq, p),
+        viability_set.viability_margin(sample.q, sample.dq, p),
     )
 
 
 def _jerk_closed_form(sample: StateSample) -> ClosedForm:
-    """:mod:`verify.jerk_kernel` at the states ``(q, dq, ddq_prev)`` of a jerk set."""
-    from verify import jerk_kernel
+    """:mod:`verify.jerk_viability_set` at the states ``(q, dq, ddq_prev)`` of a jerk set."""
+    from verify import jerk_viability_set
 
     a = _ddq_prev(sample)
-    cf = jerk_kernel.closed_form(sample.q, sample.dq, a, sample.params)
-    margin = jerk_kernel.viability_margin(sample.q, sample.dq, a, sample.params)
+    cf = jerk_viability_set.closed_form(sample.q, sample.dq, a, sample.params)
+    margin = jerk_viability_set.viability_margin(sample.q, sample.dq, a, sample.params)
     return ClosedForm(cf.lb, cf.ub, cf.viable, cf.repaired, margin)
 
 

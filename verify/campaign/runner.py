@@ -30,7 +30,7 @@ from verify.certificate.provenance import provenance
 from verify.executors.base import Executor, SerialExecutor
 from verify.oracles import ORACLES
 from verify.output import OutputLock, make_out_dir
-from verify.parameters import ConfigError, ParameterSet
+from verify.parameter_set import ConfigError, ParameterSet
 from verify.sampler import StateSample
 from verify.states import campaign_states
 from verify.store import STORE_NAME, CampaignStore, ResultRow, StoreError

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from verify.campaign.config import CampaignConfig
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.sampler import StateSample
 
 #: ``factory(name, params, **options) -> Oracle``: how a worker builds an oracle.

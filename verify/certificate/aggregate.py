@@ -25,7 +25,7 @@ from verify.certificate.rules import (
     outside_11,
 )
 from verify.oracles import HORIZON_OPTION, HORIZON_TWINS
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
 

@@ -7,10 +7,10 @@ Definitions (also written into the certificate under ``definitions``):
   robust set (nonzero error bounds) the closed form is :func:`core.robust_acc_bounds`, the
   oracles are the robust ones, ``viable`` means the state's estimation box lies in the
   robust kernel and "(11)" below is the robust condition
-  (:func:`core.satisfies_robust_discretization_condition`); see :mod:`verify.kernel`. For a
+  (:func:`core.satisfies_robust_discretization_condition`); see :mod:`verify.viability_set`. For a
   jerk set (``jerk_max``) the states are ``(q, dq, ddq_prev)``, the closed form is
   :func:`core.jerk_acc_bounds`, ``viable`` is :func:`core.is_jerk_viable`, the margin is the
-  greedy kernel's (:mod:`verify.jerk_kernel`), the oracles are the jerk ones and "(11)" is
+  greedy kernel's (:mod:`verify.jerk_viability_set`), the oracles are the jerk ones and "(11)" is
   :func:`core.satisfies_jerk_discretization_condition` (``docs/jerk_oracles.md``).
 * **Compared** rows: the state is viable and the oracle solved it (status ``ok``). Only they
   enter ``max_abs_err_lb = max |lb_closed_form - lb_oracle|`` and ``max_abs_err_ub``
@@ -56,7 +56,7 @@ from collections.abc import Collection, Iterable, Sequence
 
 from verify.artifacts.certificate import Outside11, PairVerdict, StateRecord
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
 DEFINITIONS = {
@@ -66,7 +66,7 @@ DEFINITIONS = {
     "core.satisfies_robust_discretization_condition",
     "jerk_sets": "sets with a jerk_max: states (q, dq, ddq_prev), closed form "
     "core.jerk_acc_bounds, viable = core.is_jerk_viable, margin from greedy braking "
-    "(verify.jerk_kernel), the jerk variant of each oracle, and condition_11 is "
+    "(verify.jerk_viability_set), the jerk variant of each oracle, and condition_11 is "
     "core.satisfies_jerk_discretization_condition",
     "compared": "viable state (core.is_viable) that the oracle solved (status ok); only these "
     "enter max_abs_err_lb/ub = max |closed form - oracle| (inner value for horizon oracles)",

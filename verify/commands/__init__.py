@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     from verify.artifacts.base import ArtifactError
     from verify.executors.base import ExecutorError
     from verify.output import make_out_dir
-    from verify.parameters import ConfigError
+    from verify.parameter_set import ConfigError
 
     try:
         args = build_parser().parse_args(argv)

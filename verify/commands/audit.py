@@ -55,8 +55,8 @@ def add_arguments(parser) -> None:
 def _campaign(store):
     """Parameter sets, samples and closed forms of the stored configuration."""
     from verify.campaign.rows import closed_form
-    from verify.config import parse_parameter_sets
-    from verify.parameters import ConfigError
+    from verify.parameter_set import ConfigError
+    from verify.parameter_sets import parse_parameter_sets
     from verify.states import campaign_states
     from verify.store import StoreError
 

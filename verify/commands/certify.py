@@ -78,9 +78,9 @@ def add_arguments(parser) -> None:
 def build_config(args):
     """The :class:`~verify.campaign.CampaignConfig` of the command line."""
     from verify.campaign import DEFAULT_CHUNK_SIZE, DEFAULT_ORACLES, CampaignConfig
-    from verify.config import default_parameter_sets, load_parameter_sets
     from verify.oracles import ORACLES
-    from verify.parameters import ConfigError
+    from verify.parameter_set import ConfigError
+    from verify.parameter_sets import default_parameter_sets, load_parameter_sets
 
     sets = load_parameter_sets(args.config) if args.config else default_parameter_sets()
     samples = args.samples

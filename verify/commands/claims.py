@@ -23,7 +23,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from verify import jerk_claims, paper
+    from verify import jerk_claims, paper_claims
     from verify.artifacts.base import ArtifactError, MalformedArtifactError
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
@@ -44,7 +44,7 @@ def run(args) -> int:
             print(f"claims: {error}", file=sys.stderr)
             return None
 
-    evidence = paper.Evidence()
+    evidence = paper_claims.Evidence()
     for name, cls in (
         ("certificate", Certificate),
         ("joint_space", JointSpaceResults),
@@ -66,7 +66,7 @@ def run(args) -> int:
     regions = read(RegionsStudy)
     if regions is not None:
         evidence.fig3_shares = regions.regions.shares()
-    verdicts = paper.judge_claims(evidence)
+    verdicts = paper_claims.judge_claims(evidence)
     verdicts += [claim.verdict(evidence) for claim in jerk_claims.CLAIMS]
     judgement = ClaimsJudgement(verdicts, evidence.fig3_shares)
     path = judgement.write(args.out)

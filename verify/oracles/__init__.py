@@ -4,12 +4,12 @@
 the module on first use, so that ``import verify.oracles`` does not load CasADi or cvxpy.
 
 An oracle name is a method (``ipopt``, ``socp``, ``dense``), not a model: for a robust
-parameter set (:attr:`verify.parameters.ParameterSet.robust`) the same name builds the
+parameter set (:attr:`verify.parameter_set.ParameterSet.robust`) the same name builds the
 robust variant of :data:`ROBUST_ORACLES` (the robust programs of
 :mod:`verify.oracles.robust_horizon` and :mod:`verify.oracles.robust_dense`, which read the
 set's errors), so ``--oracles ipopt,socp,dense`` checks every set, nominal or robust, with
 the three methods, and the certificate reports each method once over all sets. A jerk set
-(:attr:`verify.parameters.ParameterSet.jerk`) likewise builds the variants of
+(:attr:`verify.parameter_set.ParameterSet.jerk`) likewise builds the variants of
 :data:`JERK_ORACLES`, whose ``solve`` takes the state ``(q, dq, ddq_prev)``.
 """
 
@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 #: Oracle name -> ``"module:Class"`` (imported lazily by :func:`build_oracle`).
 ORACLES = {
@@ -45,7 +45,8 @@ HORIZON_ORACLES = ("ipopt", "socp")
 #: Name of the horizon-length argument of the horizon oracles.
 HORIZON_OPTION = "n_steps"
 #: Each horizon oracle's twin: the other back end of the same program (the same truncated
-#: (4), written once in :mod:`verify.oracles.horizon` and :mod:`verify.oracles.robust_horizon`),
+#: (4), written once in :mod:`verify.oracles.horizon_problem` and
+#: :mod:`verify.oracles.robust_horizon`),
 #: solved by another solver. Where one fails to answer at a state, the twin's answer at the
 #: same state is an answer of the same program (:mod:`verify.certificate.rules`).
 HORIZON_TWINS = {"ipopt": "socp", "socp": "ipopt"}

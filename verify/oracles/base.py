@@ -17,7 +17,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar
 
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.status import INFEASIBLE, OK
 
 __all__ = ["INFEASIBLE", "OK", "Oracle", "OracleResult", "Tolerance"]

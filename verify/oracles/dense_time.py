@@ -54,8 +54,8 @@ import time
 import numpy as np
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
-from verify.oracles.horizon import in_feasible_set
-from verify.parameters import ParameterSet
+from verify.oracles.horizon_problem import in_feasible_set
+from verify.parameter_set import ParameterSet
 
 #: Default number of position samples per step: ``delta ~ 7.5e-7 ddq_max``.
 N_SAMPLES = 12_000

@@ -3,7 +3,7 @@
 A horizon oracle is built once per parameter set (its solver problems are compiled in
 :meth:`HorizonOracle.build`) and solves each state four times: ``a_0`` maximised and
 minimised for the *outer* variant (no terminal constraint) and the *inner* one
-(``dq_N = 0``), see :mod:`verify.oracles.horizon`. What differs between back ends is how one
+(``dq_N = 0``), see :mod:`verify.oracles.horizon_problem`. What differs between back ends is how one
 attempt at one of these solves runs (:meth:`HorizonOracle.attempt`) and which attempts are
 tried in order (:attr:`HorizonOracle.attempts`); the frame, the exact step-0 interval, the
 order of the solves, the retries and the result are shared here.
@@ -27,7 +27,7 @@ from typing import Any, ClassVar
 
 from verify import interrupt
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult
-from verify.oracles.horizon import (
+from verify.oracles.horizon_problem import (
     VARIANTS,
     first_step_bounds,
     frame_limits,
@@ -37,7 +37,7 @@ from verify.oracles.horizon import (
     to_frame,
 )
 from verify.oracles.units import StepUnits, program_units
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 #: The senses of the optimisation of ``a_0``.
 SENSES = ("max", "min")
@@ -67,7 +67,7 @@ class HorizonOracle(Oracle):
         super().__init__(params)
         self.n_steps = horizon_length(params, n_steps)
         self.solver_options = {**self.DEFAULT_OPTIONS, **(solver_options or {})}
-        #: The limits in the near-limit frame (:func:`verify.oracles.horizon.frame_limits`).
+        #: The limits in the near-limit frame (:func:`verify.oracles.horizon_problem.frame_limits`).
         self.limits = frame_limits(params)
         #: The units the back end writes its programs in (:meth:`program_units`), and the
         #: frame limits and time step in them.

@@ -1,13 +1,13 @@
 """Horizon oracle: the truncated problem (4) as a smooth convex NLP, by Ipopt through CasADi.
 
-Everything is in the near-limit frame of :mod:`verify.oracles.horizon` (positions measured
-from the limit nearer to the initial state, limits ``[-(q_max - q_min), 0]``).
+Everything is in the near-limit frame of :mod:`verify.oracles.horizon_problem` (positions
+measured from the limit nearer to the initial state, limits ``[-(q_max - q_min), 0]``).
 Variables: the accelerations ``a_k``, the states ``(q_k, dq_k)`` at the step ends and, per
-step ``k >= 1`` and side, the certificate term ``z = h^2 c2 + mu`` of
-:mod:`verify.oracles.horizon`. Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``,
-``|dq_k| <= dq_max`` (and ``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` and
-the exact step-0 interval of ``a_0`` (:func:`~verify.oracles.horizon.first_step_bounds`;
-all variable bounds, set per solve), and the certificate of :mod:`verify.oracles.horizon`
+step ``k >= 1`` and side, the certificate term ``z = h^2 c2 + mu`` of that module.
+Constraints: recursion (1) (equalities), ``|a_k| <= ddq_max``, ``|dq_k| <= dq_max`` (and
+``dq_N = 0`` for the inner variant), ``q_min <= q_k <= q_max`` and the exact step-0 interval
+of ``a_0`` (:func:`~verify.oracles.horizon_problem.first_step_bounds`; all variable bounds,
+set per solve), and the certificate of :mod:`verify.oracles.horizon_problem`
 for the steps ``1 .. N - 1`` as ``mu = z - h^2 c2 >= 0`` with ``z >= 0`` (a bound) and::
 
     (4 y z - x^2) / (y + z) = y + z - (x^2 + (y - z)^2) / (y + z) >= 0.
@@ -46,14 +46,14 @@ import casadi as ca
 import numpy as np
 
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
-from verify.oracles.horizon import (
+from verify.oracles.horizon_oracle import HorizonOracle
+from verify.oracles.horizon_problem import (
     SIDES,
     VARIANTS,
     certificate,
     position_margins,
     recursion_residuals,
 )
-from verify.oracles.horizon_oracle import HorizonOracle
 from verify.oracles.units import units_note
 
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone

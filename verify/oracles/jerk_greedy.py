@@ -25,7 +25,7 @@ solve the two-sided problem itself and check that claim.
 
 **Per constraint.** Each side's bound is the minimum of five: the jerk window
 ``a_prev +- J dt``, the acceleration limit, the exact step-0 interval of the position
-(:func:`verify.oracles.horizon.first_step_bounds`, the step whose sensitivity is unbounded),
+(:func:`verify.oracles.horizon_problem.first_step_bounds`, the step whose sensitivity is unbounded),
 the peak velocity and the peak position of the steps ``k >= 1``; :class:`SideBounds` keeps
 all five, so the sampler can tell which one binds.
 
@@ -48,8 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
-from verify.oracles.horizon import first_step_bounds, in_feasible_set
-from verify.parameters import ParameterSet, full_braking_steps, one_joint_limits
+from verify.oracles.horizon_problem import first_step_bounds, in_feasible_set
+from verify.parameter_set import ParameterSet, full_braking_steps, one_joint_limits
 
 #: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``;
 #: 9 costs the fewest candidate evaluations to a bracket of 1e-11 among 9, 17, 33 and 65).

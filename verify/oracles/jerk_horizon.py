@@ -1,6 +1,6 @@
 """The jerk-limited problem truncated at ``N`` steps: what the jerk horizon oracles add.
 
-The program is the nominal truncated (4) of :mod:`verify.oracles.horizon` (recursion (1),
+The program is the nominal truncated (4) of :mod:`verify.oracles.horizon_problem` (recursion (1),
 velocity limits at the samples, the continuous-time position certificate of each step
 ``k >= 1``, one rotated cone per step and side, and the exact step-0 interval of ``a_0``),
 in the same near-limit frame, with the jerk limit ``J`` and the previous command
@@ -17,7 +17,7 @@ in the same near-limit frame, with the jerk limit ``J`` and the previous command
   under-estimates the true bound. *Outer*: no terminal constraint; it only asks for ``N``
   feasible steps and over-estimates it.
 
-**Stopping horizon** (:attr:`~verify.parameters.ParameterSet.stopping_steps` of a jerk
+**Stopping horizon** (:attr:`~verify.parameter_set.ParameterSet.stopping_steps` of a jerk
 set): greedy braking from any state of the
 state box reaches ``-ddq_max`` within ``ceil(2 ddq_max / (J dt))`` steps and stops within
 ``ceil(dq_max / (ddq_max dt))`` more; from a stop at ``-ddq_max`` the joint comes to rest with
@@ -35,14 +35,14 @@ from typing import Any
 
 from verify.oracles.base import OracleResult, Tolerance
 from verify.oracles.units import SI, StepUnits
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 
 def horizon_tolerance(
     params: ParameterSet, eps: float, floor: float, extra: float, what: str
 ) -> Tolerance:
     """``max(floor ddq_max, 2 eps / dt^2 + extra)``: the nominal horizon oracles' argument
-    (:mod:`verify.oracles.horizon`: step 0 is its exact interval; every later certificate
+    (:mod:`verify.oracles.horizon_problem`: step 0 is its exact interval; every later certificate
     binds at ``t >= dt``, where a position residual ``eps`` moves ``a_0`` by at most
     ``2 eps / dt^2``) at the solver's position residual ``eps`` (``what`` says where it comes
     from). At 1 kHz ``2 / dt^2 = 2e6``, so the residual must be ~1e-11 rad or below for a

@@ -46,7 +46,7 @@ from verify.oracles.dense_time import (
     braking_speed,
 )
 from verify.oracles.robust_horizon import robust_braking
-from verify.parameters import ParameterSet, StateErrors
+from verify.parameter_set import ParameterSet, StateErrors
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ at every instant) and ``e = -E`` (the lowest). The upper constraints (``q <= q_m
 ``(q + eq, dq + edq)`` of the state box; the lower ones mirror. The constraints of one edge
 are those of the nominal problem with the command shifted by ``+-E``, so they keep the exact
 continuous-time certificate (one rotated cone per step and side) of
-:mod:`verify.oracles.horizon`. The next states are not one edge, though: the signals that
+:mod:`verify.oracles.horizon_problem`. The next states are not one edge, though: the signals that
 switch sign inside the step reach a lens of ``(D(h), V(h))`` strictly inside the box
 ``[-E h^2 / 2, E h^2 / 2] x [-E h, E h]``, of which only the two diagonal corners are
 reachable, so no finite set of signals is exact for the recourse problem. Hence a bracket:
@@ -63,7 +63,7 @@ cycle), so both are exact from ``N >= N*``.
 
 Both programs are written once, against :class:`Builder` (cvxpy for Clarabel in
 :mod:`verify.oracles.robust_socp`, CasADi for Ipopt in :mod:`verify.oracles.robust_ipopt`),
-in the near-limit frame of :mod:`verify.oracles.horizon` (symmetric under the mirror, which
+in the near-limit frame of :mod:`verify.oracles.horizon_problem` (symmetric under the mirror, which
 swaps the corners and the sign of ``e``). Step 0 is the exact interval of
 :func:`robust_first_step_bounds`, imposed as the bounds of ``a_0``.
 """
@@ -77,7 +77,7 @@ from typing import Any, Protocol
 
 from core import JointLimits
 from verify.oracles.base import Tolerance
-from verify.oracles.horizon import (
+from verify.oracles.horizon_problem import (
     first_step_bounds,
     frame_limits,
     in_feasible_set,
@@ -86,9 +86,9 @@ from verify.oracles.horizon import (
     to_frame,
 )
 from verify.oracles.units import StepUnits
-from verify.parameters import ParameterSet, StateErrors, braking_capability, stopping_horizon
+from verify.parameter_set import ParameterSet, StateErrors, braking_capability, stopping_horizon
 
-#: Sides of the problem, as in :mod:`verify.oracles.horizon`.
+#: Sides of the problem, as in :mod:`verify.oracles.horizon_problem`.
 UPPER, LOWER = "upper", "lower"
 
 
@@ -97,7 +97,7 @@ NO_ERRORS = StateErrors()
 
 
 def robust_braking(params: ParameterSet, errors: StateErrors) -> float:
-    """:func:`~verify.parameters.braking_capability` ``ddq_max - E`` of ``errors``; raises
+    """:func:`~verify.parameter_set.braking_capability` ``ddq_max - E`` of ``errors``; raises
     ``ValueError`` if it is not positive (no robust kernel: full braking need not slow down)."""
     braking = braking_capability(params.ddq_max, errors.ddq)
     if braking <= 0.0:
@@ -106,7 +106,7 @@ def robust_braking(params: ParameterSet, errors: StateErrors) -> float:
 
 
 def robust_stopping_steps(params: ParameterSet, errors: StateErrors) -> int:
-    """The :func:`~verify.parameters.stopping_horizon` ``N*`` with the robust braking
+    """The :func:`~verify.parameter_set.stopping_horizon` ``N*`` with the robust braking
     ``ddq_max - E`` (:func:`robust_braking`)."""
     return stopping_horizon(params.dq_max, robust_braking(params, errors), params.dt)
 
@@ -126,7 +126,7 @@ def robust_first_step_bounds(
 
     The upper margin is worst on the upper edge from the upper corner: command ``a_0 + E``
     from ``(q + eq, dq + edq)``; so the upper end is that of
-    :func:`~verify.oracles.horizon.first_step_bounds` at the corner, minus ``E``. Calling it
+    :func:`~verify.oracles.horizon_problem.first_step_bounds` at the corner, minus ``E``. Calling it
     with ``ddq_max + E`` clips the shifted end at ``ddq_max`` itself. The lower end mirrors.
     """
     e, eq, edq = errors.ddq, errors.q, errors.dq

@@ -26,7 +26,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from verify.oracles.horizon import certificate
+from verify.oracles.horizon_problem import certificate
 from verify.oracles.ipopt import RETRY_OPTIONS, IpoptHorizonOracle
 from verify.oracles.robust_horizon import RobustHorizonMixin
 

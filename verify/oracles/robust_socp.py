@@ -2,7 +2,7 @@
 
 The programs are those of :mod:`verify.oracles.robust_horizon`, written through
 :class:`CvxpyBuilder`: recursion (1), bounds and box containment are linear, each certified
-step and side is one rotated cone (:func:`verify.oracles.horizon.certificate`). Everything
+step and side is one rotated cone (:func:`verify.oracles.horizon_problem.certificate`). Everything
 else is the nominal :class:`~verify.oracles.socp.SocpHorizonOracle`: the DPP parameters
 (frame state and step-0 interval of ``a_0``), the solves and retries of
 :class:`~verify.oracles.horizon_oracle.HorizonOracle`, the tolerance argument (step 0
@@ -19,7 +19,7 @@ import warnings
 
 import cvxpy as cp
 
-from verify.oracles.horizon import certificate
+from verify.oracles.horizon_problem import certificate
 from verify.oracles.robust_horizon import RobustHorizonMixin
 from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
 

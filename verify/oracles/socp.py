@@ -1,12 +1,12 @@
 """Horizon oracle: the truncated problem (4) as a second-order cone program (Clarabel).
 
 The same truncated problem as :mod:`verify.oracles.ipopt`, in the same near-limit frame
-(:mod:`verify.oracles.horizon`: positions measured from the limit nearer to the initial
+(:mod:`verify.oracles.horizon_problem`: positions measured from the limit nearer to the initial
 state), written as what it is, a convex conic program: the recursion (1), the
 velocity and acceleration limits and the exact step-0 interval of ``a_0``
-(:func:`~verify.oracles.horizon.first_step_bounds`) are linear, and the certificate of each
+(:func:`~verify.oracles.horizon_problem.first_step_bounds`) are linear, and the certificate of each
 later step and side is one rotated second-order cone ``||(x, y - z)||_2 <= y + z``
-(:func:`verify.oracles.horizon.certificate`). The frame state and the step-0 interval enter
+(:func:`verify.oracles.horizon_problem.certificate`). The frame state and the step-0 interval enter
 as four ``cp.Parameter`` objects and every expression is affine in them, so each of the
 four problems (inner/outer, max/min) is DPP: cvxpy canonicalises it once, and a solve only
 substitutes the parameters and calls Clarabel (an interior-point method, so there is no warm
@@ -38,8 +38,13 @@ from typing import Any
 import cvxpy as cp
 
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
-from verify.oracles.horizon import VARIANTS, certificate, position_margins, recursion_residuals
 from verify.oracles.horizon_oracle import HorizonOracle
+from verify.oracles.horizon_problem import (
+    VARIANTS,
+    certificate,
+    position_margins,
+    recursion_residuals,
+)
 from verify.oracles.units import units_note
 
 #: Clarabel settings (see the module docstring for the tuning).

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from core import JointLimits
-from verify.parameters import one_joint_limits
+from verify.parameter_set import one_joint_limits
 
 
 def _power_of_two(x: float) -> float:

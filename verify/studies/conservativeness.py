@@ -27,9 +27,9 @@ from core import (
     is_viable,
     naive_acc_bounds,
 )
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.conservativeness import ConservativenessStudy, MethodConservativeness
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.store import CampaignStore
 
 #: Methods compared with the exact interval: (name, function, time-step multiple).
@@ -44,7 +44,7 @@ METHODS = (
     ("viability_x20", acc_bounds, 20),
 )
 #: The parameter sets of the comparison.
-SETS = (paper.FIG3, paper.FIG4)
+SETS = (paper_claims.FIG3, paper_claims.FIG4)
 SAMPLES = 100_000
 QUICK_SAMPLES = 20_000
 SEED = 2018

@@ -18,11 +18,11 @@ import numpy as np
 
 from core import acc_bounds
 from core.paper import Region
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.horizon_study import HorizonSet, HorizonSolve, HorizonState, HorizonStudy
 from verify.oracles import build_oracle
 from verify.oracles.base import Oracle
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.studies.regions import region_map
 
 #: The regions whose representative state is studied, with the bound active there.
@@ -33,7 +33,7 @@ STUDY_REGIONS = (
     (Region.ACCELERATION, "acceleration limit"),
 )
 #: The paper's parameter sets of the study.
-STUDY_SETS = (paper.FIG3, paper.FIG4)
+STUDY_SETS = (paper_claims.FIG3, paper_claims.FIG4)
 #: Horizons studied in a --quick run: at most this many values of N per set.
 QUICK_HORIZONS = 12
 #: The oracle of the study (exact conic form of the truncated (4)).

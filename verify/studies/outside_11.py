@@ -23,7 +23,7 @@ import numpy as np
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.outside_11 import Counterexample, Outside11Set, Outside11Study
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
-from verify.parameters import one_joint_limits
+from verify.parameter_set import one_joint_limits
 from verify.store import CampaignStore, ResultRow
 from verify.studies.regions import viability_branches
 

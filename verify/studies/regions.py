@@ -7,7 +7,7 @@ kernel beside ``Vc``, computed by ``core`` (``python -m verify study regions``).
 * Fig. 3: which term of Algorithm 3 sets the upper bound (:func:`core.paper.upper_bound_region`)
   on a grid of the state box;
 * the robust kernel ``K_E``: ``Vc`` with the braking ``ddq_max - E``
-  (:func:`verify.kernel.braking_limits`) for a few errors ``E``.
+  (:func:`verify.viability_set.braking_limits`) for a few errors ``E``.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numpy as np
 
 from core import JointLimits
 from core.paper import Region, max_viable_velocity, min_viable_velocity, upper_bound_region
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.regions import (
     Branches,
     HeuristicCurve,
@@ -32,8 +32,8 @@ from verify.artifacts.regions import (
     RobustKernels,
     StateSpace,
 )
-from verify.kernel import braking_limits
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
+from verify.viability_set import braking_limits
 
 #: The label of each region, as drawn and tabulated.
 REGION_LABELS = {
@@ -109,7 +109,7 @@ def _joint(params: ParameterSet) -> JointParameters:
     return JointParameters(params.q_min, params.q_max, params.dq_max, params.ddq_max, params.dt)
 
 
-def state_space(params: ParameterSet = paper.FIG1) -> StateSpace:
+def state_space(params: ParameterSet = paper_claims.FIG1) -> StateSpace:
     """Fig. 1's curves for the joint of ``params``."""
     limits, dt = params.limits, params.dt
     q = np.linspace(params.q_min, params.q_max, CURVE_POINTS)
@@ -132,7 +132,7 @@ def state_space(params: ParameterSet = paper.FIG1) -> StateSpace:
     )
 
 
-def region_grid(params: ParameterSet = paper.FIG3) -> RegionGrid:
+def region_grid(params: ParameterSet = paper_claims.FIG3) -> RegionGrid:
     """Fig. 3's grid for the joint of ``params``."""
     q, dq, region = region_map(params.limits, params.dt)
     return RegionGrid(
@@ -144,7 +144,7 @@ def region_grid(params: ParameterSet = paper.FIG3) -> RegionGrid:
     )
 
 
-def robust_kernels(params: ParameterSet = paper.FIG4) -> RobustKernels:
+def robust_kernels(params: ParameterSet = paper_claims.FIG4) -> RobustKernels:
     """``Vc`` and ``K_E`` for each ``E`` of :data:`KERNEL_FRACTIONS` over the joint's range
     and over its last :data:`KERNEL_ZOOM` rad."""
     ranges = (

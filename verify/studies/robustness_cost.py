@@ -19,9 +19,9 @@ import math
 import numpy as np
 
 import core
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.robustness import CostAtError, RobustnessCost, ShareGivenUp
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 from verify.sampler import sample_states
 
 #: ``E`` as fractions of ``ddq_max``.
@@ -76,7 +76,7 @@ def cost_at(params: ParameterSet, q, dq, fraction: float, tol: float) -> CostAtE
 
 
 def run_robustness_cost_study(
-    quick: bool = False, params: ParameterSet = paper.FIG4, fractions=None
+    quick: bool = False, params: ParameterSet = paper_claims.FIG4, fractions=None
 ) -> RobustnessCost:
     """The cost of the module docstring for every ``E`` of ``fractions``."""
     fractions = FRACTIONS if fractions is None else fractions

@@ -23,7 +23,7 @@ import time
 from controllers.scenarios.joint_space import METHODS as FIG4_METHODS
 from controllers.scenarios.joint_space import JointSpaceScenario, fig4_scenario
 from controllers.simulation import AccelerationErrors, trajectory_metrics
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.robustness import MethodSurvival, SurvivalStudy, SurvivalTrial
 
 #: The methods compared: the Fig. 4 scenario's (the paper's baselines, Algorithm 3 with the
@@ -42,7 +42,7 @@ QUICK_SEEDS = (0, 1)
 BISECTION_STEPS = 5
 QUICK_BISECTION_STEPS = 2
 PIECES = 4
-TOLERANCE = paper.ROBUST_VIOLATION_TOLERANCE
+TOLERANCE = paper_claims.ROBUST_VIOLATION_TOLERANCE
 
 
 def trial(scenario: JointSpaceScenario, method: str, fraction: float, seed: int) -> SurvivalTrial:

@@ -1,16 +1,16 @@
-"""Parameter sets from TOML and the built-in defaults (verify.config)."""
+"""Parameter sets from TOML and the built-in defaults (verify.parameter_sets)."""
 
 from __future__ import annotations
 
 import pytest
 
-from verify.config import (
+from verify.parameter_set import ConfigError, ParameterSet
+from verify.parameter_sets import (
     BAXTER_DDQ_MAX,
     default_parameter_sets,
     load_parameter_sets,
     parameter_sets_to_toml,
 )
-from verify.parameters import ConfigError, ParameterSet
 
 GOOD = """
 [[parameter_sets]]

@@ -17,7 +17,7 @@ import numpy as np
 
 import core
 from verify.jerk_sampler import boundary_velocity
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 
 @dataclass(frozen=True)

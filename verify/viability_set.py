@@ -1,7 +1,7 @@
 """The set of states a campaign checks a parameter set on: ``Vc`` or the robust kernel.
 
 For a nominal set it is ``Vc`` (eqs. (8)-(10)) and the closed form is Algorithm 3. For a
-robust set (:attr:`verify.parameters.ParameterSet.robust`) the states are *measured* ones,
+robust set (:attr:`verify.parameter_set.ParameterSet.robust`) the states are *measured* ones,
 ``(q_hat, dq_hat)``, and the closed form is :func:`core.robust_acc_bounds`. A measured
 state is *viable* when every true state of its estimation box
 ``[q_hat -+ eq] x [dq_hat -+ edq]`` lies in the robust kernel ``K_E``: ``Vc`` with the
@@ -25,7 +25,7 @@ import numpy as np
 
 import core
 import core.paper
-from verify.parameters import ParameterSet, StateErrors, one_joint_limits
+from verify.parameter_set import ParameterSet, StateErrors, one_joint_limits
 
 
 def braking_limits(params: ParameterSet) -> core.JointLimits:

@@ -3,9 +3,9 @@
 import pytest
 
 from controllers.franka_limits import FR3, PANDA
-from verify.config import load_parameter_sets, parameter_sets_to_toml
 from verify.jerk_sets import jerk_parameter_sets
-from verify.parameters import ConfigError, ParameterSet
+from verify.parameter_set import ConfigError, ParameterSet
+from verify.parameter_sets import load_parameter_sets, parameter_sets_to_toml
 
 TABLE = """
 [[parameter_sets]]

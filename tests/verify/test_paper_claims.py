@@ -1,4 +1,4 @@
-"""verify.paper: the reference parameters agree with the scenarios, and each rule judges
+"""verify.paper_claims: the reference parameters agree with the scenarios, and each rule judges
 hand-made measurements the way the paper's statement reads."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 from controllers.scenarios import joint_space, task_space
 from controllers.scenarios.metrics import AccelerationErrorMetrics
 from tests.controllers.metrics_examples import joint_space_metrics, task_space_metrics
-from verify import paper
+from verify import paper_claims
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.scenarios import (
     AccelerationErrorRun,
@@ -25,16 +25,16 @@ def test_reference_parameters_are_the_ones_the_scenarios_use():
     fig4 = joint_space.fig4_scenario(quick=True)
     first = {k: float(getattr(fig4.limits, k)[0]) for k in ("q_min", "q_max", "dq_max", "ddq_max")}
     assert first == {
-        "q_min": paper.FIG4.q_min,
-        "q_max": paper.FIG4.q_max,
-        "dq_max": paper.FIG4.dq_max,
-        "ddq_max": paper.FIG4.ddq_max,
+        "q_min": paper_claims.FIG4.q_min,
+        "q_max": paper_claims.FIG4.q_max,
+        "dq_max": paper_claims.FIG4.dq_max,
+        "ddq_max": paper_claims.FIG4.ddq_max,
     }
-    assert fig4.dt == paper.FIG4.dt
-    assert set(paper.FIG5_IMPACT_VELOCITY) == set(task_space.ACCELERATION_HOLD_METHODS)
-    assert set(paper.FIG5_IMPACT_VELOCITY) <= set(task_space.METHODS)
-    assert {*paper.NAIVE_LARGER, *paper.VIABILITY_ALL} <= set(joint_space.METHODS)
-    assert paper.FIG3.condition_11 and paper.FIG4.condition_11
+    assert fig4.dt == paper_claims.FIG4.dt
+    assert set(paper_claims.FIG5_IMPACT_VELOCITY) == set(task_space.ACCELERATION_HOLD_METHODS)
+    assert set(paper_claims.FIG5_IMPACT_VELOCITY) <= set(task_space.METHODS)
+    assert {*paper_claims.NAIVE_LARGER, *paper_claims.VIABILITY_ALL} <= set(joint_space.METHODS)
+    assert paper_claims.FIG3.condition_11 and paper_claims.FIG4.condition_11
 
 
 def joint_space_results(**methods) -> JointSpaceResults:
@@ -43,7 +43,7 @@ def joint_space_results(**methods) -> JointSpaceResults:
         quick=False,
         ok=True,
         methods=methods,
-        parameters={"limits": {"q_max": [paper.FIG4.q_max]}},
+        parameters={"limits": {"q_max": [paper_claims.FIG4.q_max]}},
     )
 
 
@@ -57,12 +57,12 @@ def metrics(position=0.0, impact=None, jumps=0, velocity=0.0):
 
 
 def verdicts(evidence) -> dict[str, str]:
-    return {f"{v.where}: {v.claim}": v.verdict for v in paper.judge_claims(evidence)}
+    return {f"{v.where}: {v.claim}": v.verdict for v in paper_claims.judge_claims(evidence)}
 
 
 def fig4_verdicts(**methods) -> list[str]:
-    evidence = paper.Evidence(joint_space=joint_space_results(**methods))
-    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("Fig. 4")]
+    evidence = paper_claims.Evidence(joint_space=joint_space_results(**methods))
+    return [v.verdict for v in paper_claims.judge_claims(evidence) if v.where.startswith("Fig. 4")]
 
 
 def paper_like_fig4(**changes):
@@ -102,7 +102,7 @@ def test_fig4_against_the_paper_is_not_reproduced(change, index):
 
 
 def test_one_ulp_past_the_limit_is_reported_as_such():
-    ulp = float(np.spacing(paper.FIG4.q_max))
+    ulp = float(np.spacing(paper_claims.FIG4.q_max))
     verdict = fig4_verdicts(**paper_like_fig4(viability=metrics(ulp, jumps=10)))[2]
     assert verdict == "reproduced within one ulp"
     verdict = fig4_verdicts(**paper_like_fig4(viability=metrics(3 * ulp, jumps=10)))[2]
@@ -115,9 +115,9 @@ def test_oscillation_counts_sign_changes_after_reaching_the_limit():
     q = np.minimum(q_max - 1e-4 * np.abs(np.sin(20 * t)), q_max)[:, None]
     q[:10] = 0.0
     dq = np.gradient(q[:, 0], t)[:, None]
-    found = paper.oscillation({"viability/q": q, "viability/dq": dq}, "viability", q_max)
+    found = paper_claims.oscillation({"viability/q": q, "viability/dq": dq}, "viability", q_max)
     assert found["reached"] and found["sign_changes"] > 0
-    assert paper.oscillation({}, "viability", q_max) is None
+    assert paper_claims.oscillation({}, "viability", q_max) is None
 
 
 def task_space_results(torque: dict, held: dict) -> TaskSpaceResults:
@@ -136,8 +136,8 @@ def elbow(impact, violation=0.0):
 
 
 def fig5_verdicts(torque, held) -> list[str]:
-    evidence = paper.Evidence(task_space=task_space_results(torque, held))
-    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("Fig. 5")]
+    evidence = paper_claims.Evidence(task_space=task_space_results(torque, held))
+    return [v.verdict for v in paper_claims.judge_claims(evidence) if v.where.startswith("Fig. 5")]
 
 
 def test_fig5_verdicts_compare_both_holds_and_the_paper_numbers():
@@ -156,11 +156,11 @@ def test_fig5_verdicts_compare_both_holds_and_the_paper_numbers():
 
 
 def test_without_artifacts_nothing_is_measured():
-    assert set(verdicts(paper.Evidence()).values()) == {"not measured"}
+    assert set(verdicts(paper_claims.Evidence()).values()) == {"not measured"}
 
 
 def test_every_claim_names_where_the_paper_makes_it():
-    for claim in paper.CLAIMS:
+    for claim in paper_claims.CLAIMS:
         assert claim.where and claim.statement and claim.paper
 
 
@@ -173,22 +173,22 @@ def test_algorithm4_is_judged_against_the_papers_five_minutes_per_million(
 ):
     entry = {"seconds_per_item": seconds_per_million / 1e6}
     bench = BenchResults(machine={}, quick=False, entries={"torque_bounds": entry}, curves={})
-    _, result = paper._algorithm4_time(paper.Evidence(benchmarks=bench))
+    _, result = paper_claims._algorithm4_time(paper_claims.Evidence(benchmarks=bench))
     assert result == verdict
 
 
 def robust_verdicts(evidence) -> list[str]:
-    return [v.verdict for v in paper.judge_claims(evidence) if v.where.startswith("VI")]
+    return [v.verdict for v in paper_claims.judge_claims(evidence) if v.where.startswith("VI")]
 
 
-def fig4_with_errors(**methods) -> paper.Evidence:
+def fig4_with_errors(**methods) -> paper_claims.Evidence:
     with_gap = {
         name: AccelerationErrorMetrics(**m.to_dict(), first_joint_gap=0.0)
         for name, m in methods.items()
     }
     run = AccelerationErrorRun(bound=[0.6] * 7, pieces=4, seed=0, methods=with_gap)
     results = joint_space_results(**paper_like_fig4())
-    return paper.Evidence(joint_space=dataclasses.replace(results, acceleration_errors=run))
+    return paper_claims.Evidence(joint_space=dataclasses.replace(results, acceleration_errors=run))
 
 
 def test_fig4_with_errors_needs_the_nominal_to_violate_and_the_robust_not():
@@ -205,8 +205,8 @@ def test_fig4_with_errors_needs_the_nominal_to_violate_and_the_robust_not():
     assert robust_verdicts(joint_space_results_evidence())[0] == "not measured"
 
 
-def joint_space_results_evidence() -> paper.Evidence:
-    return paper.Evidence(joint_space=joint_space_results(**paper_like_fig4()))
+def joint_space_results_evidence() -> paper_claims.Evidence:
+    return paper_claims.Evidence(joint_space=joint_space_results(**paper_like_fig4()))
 
 
 def robust_fig5(position=0.0, impact=None, ee=0.1):
@@ -228,14 +228,14 @@ def robust_fig5(position=0.0, impact=None, ee=0.1):
 def test_fig5_robust_rule(robust, verdict):
     nominal = robust_fig5(position=1e-3, impact=0.1, ee=0.1)
     torque = {"viability_x2": nominal, "viability": nominal, "robust_viability": robust}
-    evidence = paper.Evidence(task_space=task_space_results(torque, {}))
+    evidence = paper_claims.Evidence(task_space=task_space_results(torque, {}))
     assert robust_verdicts(evidence)[1] == verdict
 
 
 def test_fig5_robust_rule_without_the_nominal_runs_is_not_measured():
-    evidence = paper.Evidence(
+    evidence = paper_claims.Evidence(
         task_space=task_space_results({"robust_viability": robust_fig5()}, {})
     )
     assert robust_verdicts(evidence)[1] == "not measured"
-    judged = [v for v in paper.judge_claims(evidence) if v.where.startswith("VI")][1]
+    judged = [v for v in paper_claims.judge_claims(evidence) if v.where.startswith("VI")][1]
     assert "never reaches its limit" in judged.ours

@@ -30,7 +30,7 @@ from verify.artifacts.scenarios import (
     TaskSpaceResults,
 )
 from verify.formatting import num, verdict
-from verify.parameters import ParameterSet
+from verify.parameter_set import ParameterSet
 
 # -- reference parameters --------------------------------------------------------------------
 

@@ -12,17 +12,17 @@ of the ``certify`` command (README, "Command line")::
     dt = 0.1          # s
 
 and optionally the error bounds of the robust bounds (default 0; any nonzero makes the set
-robust, see :mod:`verify.parameters`)::
+robust, see :mod:`verify.parameter_set`)::
 
     accel_error = 0.6       # rad/s^2, |e(t)| on the applied acceleration
     position_error = 1e-3   # rad, on the measured position
     velocity_error = 1e-2   # rad/s, on the measured velocity
 
-and optionally a jerk limit (absent: unlimited; see :mod:`verify.parameters`)::
+and optionally a jerk limit (absent: unlimited; see :mod:`verify.parameter_set`)::
 
     jerk_max = 5000.0       # rad/s^3, |a_k - a_{k-1}| <= jerk_max dt
 
-Every problem raises :class:`~verify.parameters.ConfigError` naming the file, the table
+Every problem raises :class:`~verify.parameter_set.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
 set that violates condition (11), the robust sets and the jerk sets of
@@ -36,8 +36,8 @@ import tomllib
 from dataclasses import replace
 from pathlib import Path
 
-from verify import paper
-from verify.parameters import ERROR_FIELDS, FIELDS, JERK_FIELD, ConfigError, ParameterSet
+from verify import paper_claims
+from verify.parameter_set import ERROR_FIELDS, FIELDS, JERK_FIELD, ConfigError, ParameterSet
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -173,7 +173,7 @@ def paper_parameter_sets() -> list[ParameterSet]:
     * ``fig4``: Fig. 4 gives only ``q_max = 2`` rad for the first Baxter joint; the symmetric
       ``q_min = -2`` rad is used (the lower limit is never approached in that scenario).
     """
-    return [paper.FIG1, paper.FIG3, paper.FIG4]
+    return [paper_claims.FIG1, paper_claims.FIG3, paper_claims.FIG4]
 
 
 def baxter_parameter_sets(
@@ -244,7 +244,7 @@ def robust_parameter_sets() -> list[ParameterSet]:
     ``ddq_max``, with state noise only, with both (20 % and the noise), and the Fig. 5 elbow
     (the position and velocity limits of the built-in ``right_e1`` set at 0.01 s, with
     :data:`FIG5_ELBOW_DDQ_MAX`) with its torque drift :data:`FIG5_ELBOW_DRIFT`."""
-    fig4, (eq, edq) = paper.FIG4, FIG4_STATE_NOISE
+    fig4, (eq, edq) = paper_claims.FIG4, FIG4_STATE_NOISE
     errors = {percent: fig4.ddq_max * percent / 100 for percent in FIG4_ERROR_PERCENT}
     sets = [replace(fig4, name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
     sets.append(replace(fig4, name="fig4_noise", position_error=eq, velocity_error=edq))
