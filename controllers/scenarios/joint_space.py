@@ -41,6 +41,7 @@ from .joint_space_errors import format_errors, run_with_errors
 from .metrics import (
     JointSpaceMetrics,
     MethodError,
+    method_lines,
     methods_from_dict,
     methods_to_dict,
     none_failed,
@@ -247,13 +248,13 @@ def format_summary(summary: dict) -> str:
         f"{'repaired':>13}{'solver fail':>12}{'median ms':>11}"
     )
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
-    for name, m in methods_from_dict(summary["methods"], JointSpaceMetrics).items():
-        if isinstance(m, MethodError):
-            lines.append(f"{name:<14}ERROR {m.error}")
-            continue
-        lines.append(
-            f"{name:<14}{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
+    lines += method_lines(
+        methods_from_dict(summary["methods"], JointSpaceMetrics),
+        14,
+        lambda m: (
+            f"{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
             f"{format_number(m.impact_velocity, '.3g'):>12}{m.repaired_bounds:>13d}"
             f"{m.solver_failures:>12d}{m.step_time_median_ms:>11.3f}"
-        )
+        ),
+    )
     return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

@@ -20,7 +20,7 @@ from core import JointLimits
 
 from ..bounds import parse_method
 from ..simulation import AccelerationErrors, Trajectory, position_extrema, trajectory_metrics
-from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError
+from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError, method_lines
 from .outputs import format_number
 
 
@@ -87,12 +87,11 @@ def format_errors(section: dict) -> list[str]:
         f"{'method':<20}{'max pos viol':>14}{'max vel viol':>14}{'gap to q_max':>14}"
         f"{'impact vel':>12}",
     ]
-    for name, m in run.methods.items():
-        if isinstance(m, MethodError):
-            lines.append(f"{name:<20}ERROR {m.error}")
-            continue
-        lines.append(
-            f"{name:<20}{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
+    return lines + method_lines(
+        run.methods,
+        20,
+        lambda m: (
+            f"{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
             f"{m.first_joint_gap:>14.3g}{format_number(m.impact_velocity, '.3g'):>12}"
-        )
-    return lines
+        ),
+    )

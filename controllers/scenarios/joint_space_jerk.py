@@ -53,6 +53,7 @@ from .metrics import (
     Fig4JerkMetrics,
     JerkScenarioMetrics,
     MethodError,
+    method_lines,
     methods_from_dict,
     methods_to_dict,
     none_failed,
@@ -291,26 +292,26 @@ def format_summary(summary: dict) -> str:
         f"{'unsafe':>8}{'ms':>7}"
     )
     lines = [f"Jerk-limited Panda, joint space ({'quick' if summary['quick'] else 'full'})", header]
-    for name, m in methods_from_dict(summary["methods"], JerkScenarioMetrics).items():
-        if isinstance(m, MethodError):
-            lines.append(f"{name:<24}ERROR {m.error}")
-            continue
-        lines.append(
-            f"{name:<24}{m.max_position_violation:>10.3g}{m.max_velocity_violation:>10.3g}"
+    lines += method_lines(
+        methods_from_dict(summary["methods"], JerkScenarioMetrics),
+        24,
+        lambda m: (
+            f"{m.max_position_violation:>10.3g}{m.max_velocity_violation:>10.3g}"
             f"{m.max_acceleration_violation:>10.3g}{m.max_jerk_violation:>11.4g}"
             f"{m.steps_over_jerk_limit:>11d}{m.unsafe_commands:>12d}"
             f"{format_number(m.max_impact_velocity, '.3g'):>10}"
             f"{m.tracking_error_rms:>8.3f}{format_number(m.admitted_share, '.3f'):>9}"
             f"{format_number(m.unsafe_share, '.3f'):>8}{m.step_time_median_ms:>7.3f}"
-        )
+        ),
+    )
     fig4 = summary["fig4_jerk"]
     lines.append(f"Fig. 4 with dddq_max = {fig4['dddq_max']:g} rad/s^3 (dt {fig4['dt']:g} s)")
-    for name, f in methods_from_dict(fig4["methods"], Fig4JerkMetrics).items():
-        if isinstance(f, MethodError):
-            lines.append(f"{name:<24}ERROR {f.error}")
-            continue
-        lines.append(
-            f"{name:<24}pos viol {f.max_position_violation:.3g}, jerk viol "
+    lines += method_lines(
+        methods_from_dict(fig4["methods"], Fig4JerkMetrics),
+        24,
+        lambda f: (
+            f"pos viol {f.max_position_violation:.3g}, jerk viol "
             f"{f.max_jerk_violation:.4g}, acceleration jumps {f.acceleration_jumps}"
-        )
+        ),
+    )
     return "\n".join(lines)

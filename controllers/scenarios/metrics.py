@@ -22,7 +22,7 @@ can read it without loading the controllers.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, Self, TypeVar
 
@@ -180,6 +180,17 @@ def all_ran(methods: Mapping[str, Metrics | MethodError], names: Iterable[str]) 
 def none_failed(*groups: Mapping[str, Metrics | MethodError]) -> bool:
     """Whether no method of any group raised (a scenario's ``ok``)."""
     return not any(isinstance(e, MethodError) for group in groups for e in group.values())
+
+
+def method_lines(
+    methods: Mapping[str, M | MethodError], width: int, row: Callable[[M], str]
+) -> list[str]:
+    """The printed table's lines: per method its name (padded to ``width``) and ``row`` of
+    its metrics, or ``ERROR`` and the message of a method that raised."""
+    return [
+        f"{name:<{width}}" + (f"ERROR {m.error}" if isinstance(m, MethodError) else row(m))
+        for name, m in methods.items()
+    ]
 
 
 # -- Fig. 4: the joint-space scenario ---------------------------------------------------------

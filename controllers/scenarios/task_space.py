@@ -57,6 +57,7 @@ from .metrics import (
     MethodError,
     RobustTaskSpaceMetrics,
     TaskSpaceMetrics,
+    method_lines,
     methods_from_dict,
     methods_to_dict,
     none_failed,
@@ -174,18 +175,16 @@ def run(quick: bool = False, cache_dir=None) -> ScenarioOutput:
 
 
 def _rows(methods: dict) -> list[str]:
-    rows = []
-    for name, m in methods_from_dict(methods, TaskSpaceMetrics, RobustTaskSpaceMetrics).items():
-        if isinstance(m, MethodError):
-            rows.append(f"{name:<14}ERROR {m.error}")
-            continue
-        rows.append(
-            f"{name:<14}{format_number(m.elbow_impact_velocity, '.3f'):>11}"
+    return method_lines(
+        methods_from_dict(methods, TaskSpaceMetrics, RobustTaskSpaceMetrics),
+        14,
+        lambda m: (
+            f"{format_number(m.elbow_impact_velocity, '.3f'):>11}"
             f"{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
             f"{m.final_ee_error:>14.3g}{m.solver_failures:>12d}"
             f"{m.step_time_median_ms:>11.3f}"
-        )
-    return rows
+        ),
+    )
 
 
 def format_summary(summary: dict) -> str:
