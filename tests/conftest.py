@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, settings
 
 SLOW_MODULES = frozenset(
     {
+        "controllers/test_joint_space_jerk_scenario.py",
         "controllers/test_scenario_joint_space.py",
         "controllers/test_scenario_task_space.py",
         "controllers/test_scenario_task_space_robust.py",
@@ -24,7 +25,11 @@ SLOW_MODULES = frozenset(
         "verify/test_campaign.py",
         "verify/test_certify_cli.py",
         "verify/test_dask_executor.py",
+        "verify/test_drift_study.py",
+        "verify/test_jerk_campaign.py",
+        "verify/test_jerk_closed_form.py",
         "verify/test_lock.py",
+        "verify/test_oracle_scaling.py",
         "verify/test_oracles.py",
         "verify/test_oracles_bracket.py",
         "verify/test_oracles_horizon.py",
@@ -34,6 +39,7 @@ SLOW_MODULES = frozenset(
         "verify/test_report.py",
         "verify/test_robust_campaign.py",
         "verify/test_robust_oracles.py",
+        "verify/test_signals.py",
     }
 )
 TESTS = Path(__file__).resolve().parent
