@@ -12,11 +12,10 @@ with the end-effector and postural references
 Frames. ``log(H^-1 H_d)`` (``pinocchio.log6(H.actInv(H_d))``) is a twist expressed in the
 current end-effector frame, so ``J`` is the frame Jacobian in ``pinocchio.LOCAL`` and
 ``J dq`` the frame's spatial velocity in that frame. ``Jdot dq`` is the time derivative of
-``J(q) dq`` at ``ddq = 0``: the frame's *spatial* acceleration in ``LOCAL`` at ``ddq = 0``
-(``pinocchio.getFrameAcceleration`` after ``computeAllTerms(q, dq)``, whose kinematics are
-``forwardKinematics(q, dq, 0)``'s), not the classical acceleration (which adds ``omega x v``
-to the linear part and is the derivative of another quantity). Then
-``J ddq + Jdot dq = d/dt (J dq)`` exactly.
+``J(q) dq`` at ``ddq = 0``: the frame's *spatial* acceleration in ``LOCAL`` from
+``forwardKinematics(q, dq, 0)`` (``pinocchio.getFrameAcceleration``), not the classical
+acceleration (which adds ``omega x v`` to the linear part and is the derivative of another
+quantity). Then ``J ddq + Jdot dq = d/dt (J dq)`` exactly.
 
 The QP is a ``cvxpy`` problem in disciplined parametrised programming (DPP) form, compiled
 once and solved by Clarabel: ``M, h, J``, the constant term ``vdot_d - Jdot dq``, ``ddq_p``
@@ -299,25 +298,23 @@ class TaskSpaceController:
         return pin.log6(self.data.oMf[self.frame_id].actInv(self.target)).vector.copy()
 
     def problem(self, q, dq, ddq_lb, ddq_ub) -> TaskSpaceProblem:
-        """The data of (33)-(34) at the state ``(q, dq)`` with the given acceleration bounds.
+        """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds.
 
-        One ``pinocchio.computeAllTerms`` pass gives every model term (``docs/realtime.md``,
-        "The task-space model terms"): the joint placements, the spatial accelerations at
-        ``ddq = 0`` (so ``Jdot dq``, the same bits as ``forwardKinematics(q, dq, 0)``), the
-        joint Jacobians in the world frame (``J`` in ``LOCAL`` is read from them), ``M``
-        (its upper triangle, as CRBA) and ``h`` (as RNEA at ``ddq = 0``). Those agree with
-        pinocchio's separate algorithms to rounding (``M, h`` within 2e-14 on the Fig. 5
-        trajectories, ``J`` within 1e-15).
+        Pinocchio's separate algorithms (kinematics at ``ddq = 0``, the frame Jacobian, CRBA,
+        RNEA), not one ``computeAllTerms`` pass: measured, that pass cost the same (3.85 us
+        against 3.83 us) and rounds ``M, h, J`` differently (within 1.4e-14), which the Fig. 5
+        loop amplifies as it amplifies the last bit of ``q0`` (``docs/realtime.md``, "The
+        task-space model terms").
         """
         model, data, frame = self.model, self.data, self.frame_id
         kp, kd = self.gains.kp, self.gains.damping
-        pin.computeAllTerms(model, data, q, dq)
+        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
         pin.updateFramePlacement(model, data, frame)
         drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector.copy()
         ee_error = pin.log6(data.oMf[frame].actInv(self.target)).vector.copy()
-        jacobian = pin.getFrameJacobian(model, data, frame, pin.LOCAL)
-        mass = data.M[self._upper]  # computeAllTerms fills the upper triangle, as CRBA
-        bias = data.nle.copy()
+        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL).copy()
+        mass = pin.crba(model, data, q)[self._upper]  # CRBA fills the upper triangle
+        bias = pin.nonLinearEffects(model, data, q, dq).copy()
         return TaskSpaceProblem(
             mass=mass,
             bias=bias,

@@ -1,7 +1,5 @@
 """The task-space QP (33)-(34): constraints, dynamics, optimality and the kinematic terms."""
 
-from dataclasses import replace
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -117,42 +115,6 @@ def test_drift_is_the_derivative_of_the_local_frame_velocity(model, controller):
     np.testing.assert_allclose(
         problem.jacobian @ ddq + problem.drift, (v_plus - v_minus) / (2 * eps), atol=1e-6
     )
-
-
-def test_single_pass_terms_equal_pinocchios_separate_algorithms(model, controller):
-    """The terms of one ``computeAllTerms`` pass against pinocchio's dedicated algorithms,
-    each on its own ``Data``: CRBA, RNEA at ``ddq = 0``, the ``LOCAL`` frame Jacobian, the
-    frame's spatial acceleration and placement after ``forwardKinematics(q, dq, 0)``;
-    and (33) solved on either set of terms gives the same solution."""
-    frame = model.getFrameId(FRAME)
-    v_max = np.array(model.velocityLimit)
-    qp = TaskSpaceQP(model.nv, TAU_MAX, controller.gains.w)
-    rng = np.random.default_rng(7)
-    for q, _ in states(model, 100, seed=7):
-        dq = rng.uniform(-v_max, v_max)
-        problem = controller.problem(q, dq, -ACC, ACC)
-        mass = pin.crba(model, model.createData(), q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
-        bias = pin.rnea(model, model.createData(), q, dq, np.zeros(model.nv))
-        jacobian = pin.computeFrameJacobian(model, model.createData(), q, frame, pin.LOCAL)
-        data = model.createData()
-        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
-        pin.updateFramePlacement(model, data, frame)
-        drift = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector
-        error = pin.log6(data.oMf[frame].actInv(controller.target)).vector
-        np.testing.assert_array_equal(problem.mass, problem.mass.T)
-        for got, want in [
-            (problem.mass, mass),
-            (problem.bias, bias),
-            (problem.jacobian, jacobian),
-            (problem.drift, drift),
-            (problem.ee_error, error),
-        ]:
-            np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12)
-        separate = replace(problem, mass=mass, bias=bias, jacobian=jacobian, drift=drift)
-        ours, theirs = qp.solve(problem), qp.solve(separate)
-        np.testing.assert_allclose(ours.ddq, theirs.ddq, rtol=0.0, atol=1e-8)
-        np.testing.assert_allclose(ours.tau, theirs.tau, rtol=0.0, atol=1e-8)
 
 
 def test_infeasible_bounds_use_the_safe_action(model):
