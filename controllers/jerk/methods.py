@@ -103,6 +103,13 @@ class IntervalMethod(JerkMethod):
     @abstractmethod
     def interval(self, q, dq, ddq_prev) -> Interval: ...
 
+    def within_jerk_window(self, lb, ub, repaired, ddq_prev) -> Interval:
+        """``[lb, ub]`` intersected with the jerk window of ``dt`` around ``ddq_prev``; where
+        they are disjoint the jerk limit wins and the joint counts as repaired."""
+        window = jerk_window(ddq_prev, self.limits, self.dt)
+        lb, ub, disjoint = clip_to_window(lb, ub, *window)
+        return lb, ub, repaired | disjoint
+
 
 class DirectMethod(JerkMethod):
     """A method that computes the command itself from the state and the reference."""
@@ -124,9 +131,7 @@ class Algorithm3(IntervalMethod):
         bounds = self._provider.with_info(q, dq)
         if not self.jerk_clip:
             return bounds.lb, bounds.ub, bounds.repaired
-        window = jerk_window(ddq_prev, self.limits, self.dt)
-        lb, ub, disjoint = clip_to_window(bounds.lb, bounds.ub, *window)
-        return lb, ub, bounds.repaired | disjoint
+        return self.within_jerk_window(bounds.lb, bounds.ub, bounds.repaired, ddq_prev)
 
 
 class JerkViability(IntervalMethod):
@@ -140,9 +145,7 @@ class JerkViability(IntervalMethod):
         info = self._calculator.with_info(q, dq, ddq_prev)
         if self.multiple == 1:
             return info.lb, info.ub, info.repaired
-        window = jerk_window(ddq_prev, self.limits, self.dt)
-        lb, ub, disjoint = clip_to_window(info.lb, info.ub, *window)
-        return lb, ub, info.repaired | disjoint
+        return self.within_jerk_window(info.lb, info.ub, info.repaired, ddq_prev)
 
 
 class KLimits(IntervalMethod):
