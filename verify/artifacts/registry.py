@@ -7,6 +7,7 @@ A reader that finds an artifact missing names the command from here
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 
 @dataclass(frozen=True)
@@ -50,8 +51,7 @@ REPORT_SCREENSHOT = ArtifactSpec("report.png", ("report",))
 FIGURE_DIR = "figures"
 
 
-@dataclass(frozen=True)
-class Stage:
+class Stage(NamedTuple):
     """One command of the main job (``python -m verify all``) and whether ``all --quick``
     passes it ``--quick``."""
 

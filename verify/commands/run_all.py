@@ -14,9 +14,7 @@ from verify.artifacts.registry import main_job
 
 #: The stages, in data-flow order (the producers of the registered artifacts): (argv after
 #: ``python -m verify``, takes --quick).
-STAGES: tuple[tuple[tuple[str, ...], bool], ...] = tuple(
-    (stage.command, stage.quick) for stage in main_job()
-)
+STAGES = main_job()
 
 
 def add_arguments(parser) -> None:
