@@ -20,6 +20,12 @@ branches on the method. Providers are built from a method name by :func:`bounds_
 and ``"<method>_x<k>"`` computes the same bounds with ``k`` times the control time step,
 the larger-``dt`` variant of the paper's references [1], [2] (Fig. 4b, 4d).
 
+None of these methods knows a jerk limit: like the core's functions they are built from,
+:func:`bounds_provider` refuses limits with a finite ``dddq_max``
+(:class:`core.InvalidLimitsError`, :func:`core.limits.refuse_jerk_limits`); give it
+``limits.without_jerk_limits()`` to ignore the jerk limit on purpose, or use the jerk-limited
+methods of :mod:`controllers.jerk.methods`.
+
 Incompatible bounds (one rule for every method)
 -----------------------------------------------
 Eq. (2) and the braking heuristic can return ``lb > ub``: the QP (31) is then infeasible.
@@ -58,6 +64,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
@@ -72,7 +79,7 @@ from core import (
     braking_distance_acc_bounds,
     naive_acc_bounds,
 )
-from core.limits import check_state, check_time_step
+from core.limits import check_state, check_time_step, refuse_jerk_limits
 from core.robust_viability import check_robust_kernel
 
 RawBounds = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -406,12 +413,19 @@ def bounds_provider(name: str, limits: JointLimits, dt, errors=None) -> BoundsPr
 
     Raises:
         ValueError: unknown method name, ``dt`` not finite and positive, or ``errors`` given
-            to a method that does not use them.
+            to a method that does not use them; :class:`core.InvalidLimitsError`
+            (``field="dddq_max"``) for limits with a finite jerk limit (module docstring).
     """
     method, multiple = parse_method(name)
     bound_dt = multiple * check_time_step(dt)
+    refuse_jerk_limits(limits, f"the bounds provider {name!r} (controllers.bounds)")
     if errors is not None and not takes_error_model(name):
         raise ValueError(f"method {name!r} takes no error model")
-    return BoundsProvider(
-        name, method, multiple, limits, bound_dt, METHODS[method](limits, bound_dt, errors)
-    )
+    with warnings.catch_warnings():
+        if multiple > 1:
+            # The paper's larger-dt variants (Fig. 4b, 4d) are baselines: at k dt a joint may
+            # violate its condition, which is what the scenarios and the study outside (11)
+            # measure, not a mistake to warn about.
+            warnings.simplefilter("ignore", core.ConditionWarning)
+        bounds = METHODS[method](limits, bound_dt, errors)
+    return BoundsProvider(name, method, multiple, limits, bound_dt, bounds)

@@ -1,8 +1,9 @@
 """The Baxter arm of the paper's simulations (Section V), from example-robot-data.
 
 ``example-robot-data`` 6.x installs the robot files only; the URDF is located through the
-package's installed file list and loaded with pinocchio. The 7-DoF arm is obtained by
-locking every other joint (head, other arm, grippers) at its neutral position.
+package's installed file list (:func:`installed_urdf`, any robot: :func:`example_robot_urdf`)
+and loaded with pinocchio. The 7-DoF arm is obtained by locking every other joint (head,
+other arm, grippers) at its neutral position.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from core import JointLimits
 
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 SIDES = ("left", "right")
+#: Robot names whose URDF is not ``<name>.urdf``: the Universal Robots arms.
+ROBOT_FILES = {"ur3": "ur3_robot", "ur5": "ur5_robot", "ur10": "ur10_robot"}
 
 
 @cache
@@ -28,6 +31,31 @@ def installed_urdf(name: str) -> Path:
         if file.name == f"{name}.urdf" and f"{name}_description" in file.parts:
             return Path(file.locate()).resolve()
     raise FileNotFoundError(f"{name}.urdf not found in the example-robot-data distribution")
+
+
+@cache
+def example_robot_urdfs() -> dict[str, list[Path]]:
+    """Every URDF ``example-robot-data`` installs, by file name without ``.urdf``."""
+    found: dict[str, list[Path]] = {}
+    for file in importlib.metadata.files("example-robot-data") or []:
+        if file.suffix == ".urdf":
+            found.setdefault(file.stem, []).append(Path(file.locate()).resolve())
+    return found
+
+
+def example_robot_urdf(name: str) -> Path:
+    """Path of the URDF of robot ``name`` in ``example-robot-data``: ``<name>.urdf``, or the
+    file of :data:`ROBOT_FILES` (``ur5``: ``ur5_robot.urdf``); ``FileNotFoundError`` naming the
+    robots when none or several files match."""
+    urdfs = example_robot_urdfs()
+    paths = urdfs.get(ROBOT_FILES.get(name, name), [])
+    if len(paths) != 1:
+        known = sorted({*ROBOT_FILES, *(stem for stem, p in urdfs.items() if len(p) == 1)})
+        what = "no" if not paths else f"{len(paths)}"
+        raise FileNotFoundError(
+            f"{what} URDF for robot {name!r} in example-robot-data; robots: {', '.join(known)}"
+        )
+    return paths[0]
 
 
 def baxter_urdf() -> Path:

@@ -13,7 +13,8 @@ report reuse the results. An entry is keyed by a SHA-256 of everything the resul
 The directory is ``cache_dir`` if given, else ``$VIABILITY_BOUNDS_CACHE``, else
 ``$XDG_CACHE_HOME/viability-bounds`` (``~/.cache/viability-bounds`` without it). Entries are
 ``<kind>-<key>.npz`` files of named arrays (:func:`cached_arrays`), written atomically
-(temporary file, then rename), so concurrent runs never read a partial entry.
+(temporary file, then rename), so concurrent runs never read a partial entry; where the
+directory cannot be written (an unwritable ``HOME``) the result is computed and not kept.
 """
 
 from __future__ import annotations
@@ -104,10 +105,17 @@ def cached_arrays(
         with np.load(path) as entry:
             return {name: entry[name] for name in entry.files}, True
     fields = compute()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as file:
-        np.savez(file, allow_pickle=False, **fields)
-    os.replace(file.name, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    except OSError:  # an unwritable cache directory (HOME): the result is only not kept
+        return fields, False
+    try:
+        with os.fdopen(fd, "wb") as file:
+            np.savez(file, allow_pickle=False, **fields)
+        os.replace(temporary, path)
+    except OSError:
+        Path(temporary).unlink(missing_ok=True)
     return fields, False
 
 

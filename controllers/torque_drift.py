@@ -27,21 +27,29 @@ Whole step. ``e_i(t) = t j_i(0) + r_i(t)``, where the remainder ``r`` is of seco
 
     |e_i(t)| <= dt J_i(q_0, dq_0) + R_i,      R_i >= max over the step of |r_i(t)|,     (*)
 
-for every command in the box. ``R`` is **estimated and searched, not proved**: the largest
-remainder an adversarial search finds, per speed band (below)
-(:mod:`controllers.drift_search`: corner-biased random points of the position, velocity
-and command boxes, then Nelder-Mead on each joint's remainder from its best points), each
-point's held-torque step integrated over ``dt`` (RK4
-on ``pinocchio.aba``, :class:`~controllers.dynamics_simulation.TorqueSimulator`) and
-``r_i(t)`` read at the sub-steps, times the margin :data:`MARGIN`. The margin covers what the
-search misses (its maximum is a lower estimate) and the instants between sub-steps. Uniform
-sampling, as in Algorithm 4, is not enough here: the remainder is largest at extreme
-velocities and commands, and on the Baxter arm of Fig. 5 the search finds remainders 2.0 to
-5.0 times the largest of 20 000 uniform samples. ``python -m verify study drift`` checks the
-bound with an independent search (another seed, the objective ``drift / E`` itself, the
-worst points re-integrated by an adaptive solver) and reports the worst ratio per joint.
-A proof would need bounds on the second derivatives of ``aba`` over the step's reachable
-box, which this module does not attempt.
+claimed on the box of the steps the controller of Fig. 5 can take: positions within the
+model's limits, initial velocities within those of the speed band (below), commands ``ddq``
+within the acceleration box, **and** the torque ``tau = rnea(q, dq, ddq)`` that commands them
+within the torque limits ``|tau| <= tau_max`` of the QP (33). The first-order part holds on
+the whole box; the remainder's claim only within the torque limits: outside them, where the
+QP never commands, an independent search found ``|r_i| = 1.047 R_i`` at ``right_e0``.
+``R`` is **estimated and searched, not proved**: the largest remainder an adversarial search
+finds, per speed band (below) (:mod:`controllers.drift_search`: corner-biased random points of
+the position, velocity and command boxes, then Nelder-Mead on each joint's remainder from its
+best points), each point's held-torque step integrated over ``dt`` (RK4 on ``pinocchio.aba``,
+:class:`~controllers.dynamics_simulation.TorqueSimulator`) and ``r_i(t)`` read at the
+sub-steps, times the margin :data:`MARGIN`. The search runs over the box without the torque
+limits, a superset of the claimed one; the claim on the torque-limited box is tested by a
+search confined to it (``tests/verify/test_drift_study.py``). The margin covers what the
+search misses (its maximum is a lower estimate) and the instants between sub-steps; an
+estimate of a small budget (the ``--quick`` scenario's) is a smoke test, not a bound
+(``docs/drift.md``). Uniform sampling, as in Algorithm 4, is not enough here: the remainder is
+largest at extreme velocities and commands, and on the Baxter arm of Fig. 5 the search finds
+remainders 2.0 to 5.0 times the largest of 20 000 uniform samples. ``python -m verify study
+drift`` checks the bound with an independent search (another seed, the objective ``drift /
+E`` itself, the worst points re-integrated by an adaptive solver) and reports the worst ratio
+per joint. A proof would need bounds on the second derivatives of ``aba`` over the step's
+reachable box, which this module does not attempt.
 
 Speed bands. Below a third of the velocity limits the remainder is dominated by the
 commands, not the speed, and is about 40 % of its box-wide maximum on Baxter. ``R`` is
@@ -52,7 +60,8 @@ band is the whole box. Two uses:
 
 * per step (:class:`HeldTorqueDrift`): ``E(q, dq) = dt J(q, dq) + R`` at the current state,
   over every acceleration the controller can command (the box, which contains the bounds
-  it gives the QP). Exact in its first-order part; small where the arm moves slowly;
+  it gives the QP, within the torque limits of (33)). Exact in its first-order part; small
+  where the arm moves slowly;
 * offline, per joint (:class:`DriftEstimate`): ``E = dt max J + R``, a single worst case
   over the whole box, the first-order maximum (over the random points of the search) also
   times :data:`MARGIN`. On Baxter it exceeds the braking capability of several joints
@@ -309,7 +318,8 @@ class HeldTorqueDrift:
         self.estimate = estimate
 
     def __call__(self, q, dq) -> np.ndarray:
-        """``E`` per joint [rad/s^2] for any command in the box, held from ``(q, dq)``."""
+        """``E`` per joint [rad/s^2] for any command of the box within the torque limits, held
+        from ``(q, dq)`` ((*) of the module docstring)."""
         estimate = self.estimate
         c, D = jerk_terms(self.model, self.data, q, dq)
         jerk = box_jerk(c, D, estimate.ddq_lb, estimate.ddq_ub)

@@ -22,11 +22,13 @@ from .acceleration_bounds import (
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
 from .exceptions import (
     BoundsError,
+    ConditionWarning,
     EmptyRobustKernelError,
     InvalidErrorBoundsError,
     InvalidLimitsError,
     InvalidOutputError,
     InvalidStateError,
+    InvalidTimeStepError,
 )
 from .jerk import (
     JerkAccBounds,
@@ -41,6 +43,7 @@ from .limits import JointLimits
 from .robust import (
     RobustAccBounds,
     RobustAccBoundsCalculator,
+    is_robust_viable,
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
@@ -62,6 +65,7 @@ __all__ = [
     "AccBounds",
     "AccBoundsCalculator",
     "BoundsError",
+    "ConditionWarning",
     "Constraint",
     "EmptyRobustKernelError",
     "ErrorBounds",
@@ -69,6 +73,7 @@ __all__ = [
     "InvalidLimitsError",
     "InvalidOutputError",
     "InvalidStateError",
+    "InvalidTimeStepError",
     "JerkAccBounds",
     "JerkAccBoundsCalculator",
     "JerkConstraint",
@@ -81,6 +86,7 @@ __all__ = [
     "braking_distance_acc_bounds",
     "in_robust_invariant_set",
     "is_jerk_viable",
+    "is_robust_viable",
     "is_viable",
     "jerk_acc_bounds",
     "jerk_acc_bounds_with_info",

@@ -39,8 +39,9 @@ import numpy.typing as npt
 from .calculator import BoundsCalculator
 from .inputs import drivers, flat
 from .kernel.layout import ALGORITHM_3
-from .limits import FloatArray, JointLimits, check_time_step
+from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
 from .units import kernel_table
+from .viability import satisfies_discretization_condition
 
 
 class Constraint(IntEnum):
@@ -116,13 +117,23 @@ class AccBoundsCalculator(BoundsCalculator):
     state then costs about a microsecond. ``calculator(q, dq, out=(lb, ub))`` writes into
     preallocated arrays and allocates nothing. Batches of at least ``PARALLEL_MIN_SIZE``
     joint-states (:mod:`core.kernel.batch`) are split over threads; results do not depend
-    on the number of threads. The call and its ``out=`` rules are those of every
-    calculator (:mod:`core.calculator`).
+    on the number of threads. The call and its ``out=`` and ``repaired=`` rules are those of
+    every calculator (:mod:`core.calculator`). Limits that fail condition (11) for ``dt``
+    give a :class:`~core.exceptions.ConditionWarning` naming the joints.
+
+    Raises:
+        InvalidLimitsError: ``field="dddq_max"`` for limits with a finite jerk limit, which
+            Algorithm 3 would ignore (:func:`core.limits.refuse_jerk_limits`): use
+            :class:`core.JerkAccBoundsCalculator`, or ``limits.without_jerk_limits()`` to
+            ignore the jerk limit on purpose. The function forms raise the same.
     """
 
     def __init__(self, limits: JointLimits, dt: float) -> None:
         dt = check_time_step(dt)
+        refuse_jerk_limits(limits, "Algorithm 3 (core.acc_bounds, core.AccBoundsCalculator)")
         super().__init__(limits, dt, kernel_table(limits, dt), ALGORITHM_3)
+        condition = "condition (11) (satisfies_discretization_condition)"
+        self.warn_outside_condition(condition, satisfies_discretization_condition, limits, dt)
 
     def with_info(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> AccBounds:
         """Algorithm 3 with per-constraint bounds and the repair mask, see :class:`AccBounds`."""
@@ -150,7 +161,9 @@ def acc_bounds(
         ``(lb, ub)``, finite, ``lb <= ub``; empty intervals follow the module's policy.
 
     Raises:
-        ValueError: non-finite state, shapes that do not broadcast, or ``dt <= 0``.
+        ValueError: non-finite state, shapes that do not broadcast, or ``dt <= 0``;
+            :class:`~core.exceptions.InvalidLimitsError` (``field="dddq_max"``) for limits
+            with a finite jerk limit (see :class:`AccBoundsCalculator`).
     """
     return _calculator(limits, check_time_step(dt))(q, dq)
 

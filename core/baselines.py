@@ -3,6 +3,8 @@
 Both run in the compiled kernel (:mod:`core.kernel.baselines`), as controllers call them
 every step. None of these repairs an empty interval: returning ``lb > ub`` is precisely the
 failure the paper points out for eq. (2), and a controller must decide what to do with it.
+Neither knows a jerk limit: limits with a finite ``dddq_max`` raise
+:class:`~core.exceptions.InvalidLimitsError` (:func:`core.limits.refuse_jerk_limits`).
 """
 
 from __future__ import annotations
@@ -13,12 +15,19 @@ import numpy.typing as npt
 
 from .calculator import BoundsCalculator
 from .kernel.layout import BRAKING_DISTANCE, NAIVE
-from .limits import FloatArray, JointLimits, check_time_step
+from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
 from .units import kernel_table
+
+#: The heuristic of each method, as the refusal of jerk limits names it.
+_NAMES = {
+    NAIVE: "the heuristic (2) (core.naive_acc_bounds)",
+    BRAKING_DISTANCE: "the braking-distance heuristic (core.braking_distance_acc_bounds)",
+}
 
 
 @lru_cache(maxsize=32)
 def _calculator(method: int, limits: JointLimits, dt: float) -> BoundsCalculator:
+    refuse_jerk_limits(limits, _NAMES[method])
     return BoundsCalculator(limits, dt, kernel_table(limits, dt), method)
 
 

@@ -22,21 +22,32 @@ acceleration ``ddq_prev``). :class:`BoundsCalculator` holds what they share:
 * ``out=(lb, ub)``: the bounds are written into the caller's arrays, which must be writable
   C-contiguous float64 arrays of the result's shape, sharing memory neither with each other
   nor with the state; anything else raises :class:`~core.exceptions.InvalidOutputError`
-  (never a silent copy). It is the cheapest form of the call: it allocates nothing;
+  (never a silent copy). It is the cheapest form of the call: it allocates nothing. A call
+  that raises has written nothing (the kernel checks every state before it writes);
+* ``repaired=mask``: a writable C-contiguous boolean array of the result's shape (the same
+  rules) into which the call writes where the empty-interval policy replaced the interval
+  by one point (the state was outside the viability kernel, or on its boundary), at the
+  cost of a flag per joint on the short path, instead of the per-constraint bounds of
+  ``with_info``;
 * the per-constraint bounds (:meth:`BoundsCalculator.terms`) that each calculator's
-  ``with_info`` wraps in its result type.
+  ``with_info`` wraps in its result type;
+* the warning of limits outside the condition of the calculator's model
+  (:meth:`BoundsCalculator.warn_outside_condition`, :class:`~core.exceptions.ConditionWarning`),
+  once per calculator built.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import ClassVar, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from .inputs import drivers, flat, kernel_states, output_pair, raise_non_finite
+from .exceptions import ConditionWarning
+from .inputs import drivers, flat, kernel_states, output_pair, raise_non_finite, repair_mask
 from .kernel.layout import DONE
 from .limits import FloatArray, JointLimits
 
@@ -57,17 +68,22 @@ class KernelEntries:
         bounds: The same for flat batches of any size (threads from ``PARALLEL_MIN_SIZE``).
         terms: ``(method, *state, table, lb, ub, lower, upper, repaired, conflict)``, the
             per-constraint bounds ``(TERM_ROWS, size)``, the repairs and the conflicts.
+        flagged_state: ``one_state`` with the repairs: ``(method, *state, table, lb, ub,
+            repaired)``, compiled on its first call.
     """
 
     one_state: Callable[..., int]
     bounds: Callable[..., int]
     terms: Callable[..., int]
+    flagged_state: Callable[..., int] | None = None
 
 
 def joint_loop_entries() -> KernelEntries:
     """The entries of :mod:`core.kernel.batch`: the joint loop of Algorithm 3 and its kin."""
     batch = drivers()
-    return KernelEntries(batch.fill_state, batch.bounds, batch.bounds_with_terms)
+    return KernelEntries(
+        batch.fill_state, batch.bounds, batch.bounds_with_terms, batch.fill_flagged_state
+    )
 
 
 class KernelTerms(NamedTuple):
@@ -119,9 +135,12 @@ class BoundsCalculator:
         self._table = table
         self._method = method
         self._n = limits.n_joints
-        self._one_state = entries.one_state
+        # The controller's path calls the compiled single-state entry itself (compiled, or
+        # loaded from the cache, when the first calculator is built).
+        self._one_state = getattr(entries.one_state, "dispatcher", entries.one_state)
         self._bounds = entries.bounds
         self._terms = entries.terms
+        self._flagged_state = entries.flagged_state
 
     def __call__(
         self,
@@ -129,22 +148,27 @@ class BoundsCalculator:
         dq: npt.ArrayLike,
         *more: npt.ArrayLike,
         out: Outputs | None = None,
+        repaired: Mask | None = None,
     ) -> Outputs:
         """The bounds ``(lb, ub)``, each of the broadcast shape of the state arrays.
 
         ``more`` holds the state arrays after ``dq`` (the jerk-limited calculator's
         ``ddq_prev``). With ``out=(lb, ub)`` the bounds are written there and ``out`` is
-        returned. ``q`` and ``dq`` are named rather than taken as ``*state``: packing and
-        unpacking the arrays would cost 0.1 us, a tenth of the call.
+        returned; with ``repaired=mask`` the repairs of the empty-interval policy are
+        written into ``mask``. ``q`` and ``dq`` are named rather than taken as ``*state``:
+        packing and unpacking the arrays would cost 0.1 us, a tenth of the call.
         """
         if out is None:
             lb, ub = _empty(self._n), _empty(self._n)
         elif type(out) is tuple and len(out) == 2:
             lb, ub = out
         else:
-            return self._general((q, dq, *more), out)
+            return self._general((q, dq, *more), out, repaired)
         try:
-            if more:
+            if repaired is not None:  # compiled on first use; without one, the general path
+                entry: Any = getattr(self._flagged_state, "dispatcher", self._flagged_state)
+                code = entry(self._method, q, dq, *more, self._table, lb, ub, repaired)
+            elif more:
                 code = self._one_state(self._method, q, dq, *more, self._table, lb, ub)
             else:
                 code = self._one_state(self._method, q, dq, self._table, lb, ub)
@@ -152,22 +176,49 @@ class BoundsCalculator:
                 return lb, ub
         except TypeError:  # not float64 C-contiguous writable arrays: the general path says why
             pass
-        return self._general((q, dq, *more), out)
+        return self._general((q, dq, *more), out, repaired)
 
     def _general(
-        self, state: tuple[npt.ArrayLike, ...], out: object
+        self, state: tuple[npt.ArrayLike, ...], out: object, repaired: object = None
     ) -> tuple[FloatArray, FloatArray]:
         """The call for any input: converted, broadcast, ``out`` checked, threads for batches."""
         self._check_state_count(state)
         arrays, shape = kernel_states(state, self.STATE, self._n)
+        named: dict[str, object] = dict(zip(self.STATE, state, strict=True))
         if out is None:
             lb, ub = np.empty(shape), np.empty(shape)
         else:
-            lb, ub = output_pair(out, shape, dict(zip(self.STATE, state, strict=True)))
-        failure = self._bounds(self._method, *arrays, self._table, flat(lb), flat(ub))
+            lb, ub = output_pair(out, shape, named)
+        if repaired is None:
+            failure = self._bounds(self._method, *arrays, self._table, flat(lb), flat(ub))
+        else:
+            mask = repair_mask(repaired, shape, {**named, "lb": lb, "ub": ub})
+            rows = self.TERM_ROWS
+            lower, upper = np.empty((rows, mask.size)), np.empty((rows, mask.size))
+            conflict = np.empty(mask.size, dtype=bool)
+            outputs = (flat(lb), flat(ub), lower, upper, flat(mask), conflict)
+            failure = self._terms(self._method, *arrays, self._table, *outputs)
         if failure >= 0:
             raise_non_finite(arrays, self.STATE, shape)
         return lb, ub
+
+    def warn_outside_condition(
+        self, condition: str, satisfies: Callable[..., Mask], *args: object
+    ) -> None:
+        """Warn (:class:`~core.exceptions.ConditionWarning`) if some joint fails ``condition``
+        (its name; ``satisfies(*args)`` decides it per joint): outside it the bounds are not
+        proved exact and may admit commands with no feasible continuation. Limits far out in
+        the kernel's domain may overflow the condition's arithmetic: no RuntimeWarning."""
+        with np.errstate(all="ignore"):
+            failing = np.flatnonzero(~satisfies(*args))
+        if failing.size:
+            warnings.warn(
+                ConditionWarning(
+                    f"{type(self).__name__}: joints {failing.tolist()} fail {condition} at "
+                    f"dt={self.dt}: bounds may admit commands with no feasible continuation"
+                ),
+                stacklevel=3,
+            )
 
     def terms(self, *state: npt.ArrayLike) -> KernelTerms:
         """The bounds with the per-constraint bounds, repairs and conflicts."""

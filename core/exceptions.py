@@ -55,9 +55,14 @@ class InvalidLimitsError(InputFieldError):
 
 
 class InvalidStateError(InputFieldError):
-    """A joint state (``field`` ``"q"``, ``"dq"``, ...) is non-finite or of a shape that
-    does not broadcast with the joints, or the time step (``field`` ``"dt"``) is not a
-    finite positive scalar."""
+    """A joint state (``field`` ``"q"``, ``"dq"``, ...) is not a real number (``None``, a
+    string, a complex value), non-finite, or of a shape whose last axis is not the joint
+    axis; or the time step is invalid (:class:`InvalidTimeStepError`)."""
+
+
+class InvalidTimeStepError(InvalidStateError):
+    """The time step (``field`` ``"dt"``) is not a finite positive real scalar. A subclass
+    of :class:`InvalidStateError`, which it was raised as before it had its own type."""
 
 
 class InvalidErrorBoundsError(InputFieldError):
@@ -69,6 +74,13 @@ class InvalidOutputError(InputFieldError):
     """``out=`` arrays the bounds cannot be written into as given: not a pair of writable
     C-contiguous float64 arrays of the result's shape, or sharing memory with each other or
     with the state. ``field`` is ``"out"`` for the pair, ``"lb"`` or ``"ub"`` for one array."""
+
+
+class ConditionWarning(UserWarning):
+    """Limits built into a calculator fail the condition under which its bounds are exact
+    (condition (11), its robust analogue or the jerk condition): the bounds may then admit
+    commands with no feasible continuation. Emitted once per calculator built (the function
+    forms cache their calculators: once per limits); the message names the joints."""
 
 
 class EmptyRobustKernelError(BoundsError):

@@ -14,8 +14,10 @@ from types import ModuleType
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import InvalidOutputError
-from .limits import FloatArray, broadcast_state_shape, check_finite
+from .exceptions import InvalidOutputError, InvalidStateError
+from .limits import FloatArray, broadcast_state_shape, check_finite, real_array
+
+Mask = npt.NDArray[np.bool_]
 
 
 def drivers() -> ModuleType:
@@ -45,10 +47,11 @@ def kernel_states(
 
     Each becomes a flat, contiguous, writable float64 array of the broadcast shape's size
     (copied only when it is not one already). The kernel checks finiteness; see
-    :func:`raise_non_finite`. Shapes that do not broadcast with the joint axis raise
+    :func:`raise_non_finite`. Values that are not real numbers (:func:`core.limits.real_array`)
+    and shapes that do not broadcast with the joint axis raise
     :class:`~core.exceptions.InvalidStateError` naming the arrays (``names``).
     """
-    arrays = [np.asarray(x, dtype=np.float64) for x in states]
+    arrays = [real_array(name, x, InvalidStateError) for name, x in zip(names, states, strict=True)]
     one_state = (n_joints,)
     for array in arrays:
         if array.shape != one_state or not array.flags.carray:
@@ -113,3 +116,25 @@ def output_pair(
                     f"out {name} shares memory with the state {state_name}", field=name
                 )
     return lb, ub
+
+
+def repair_mask(mask: object, shape: tuple[int, ...], others: dict[str, object]) -> Mask:
+    """The caller's ``repaired=`` array, checked like ``out=`` (:func:`output_pair`): a
+    writable C-contiguous boolean array of ``shape`` sharing memory with none of ``others``
+    (the state and the bounds, by name), or :class:`~core.exceptions.InvalidOutputError`."""
+    if not isinstance(mask, np.ndarray):
+        raise InvalidOutputError(
+            f"repaired must be a numpy array, got {type(mask).__name__}", field="repaired"
+        )
+    if mask.dtype != np.bool_ or mask.shape != shape:
+        raise InvalidOutputError(
+            f"repaired must be a boolean array of shape {shape}, "
+            f"got {mask.dtype} of shape {mask.shape}",
+            field="repaired",
+        )
+    if not (mask.flags.c_contiguous and mask.flags.writeable):
+        raise InvalidOutputError("repaired must be writable and C-contiguous", field="repaired")
+    for name, other in others.items():
+        if isinstance(other, np.ndarray) and np.shares_memory(mask, other):
+            raise InvalidOutputError(f"repaired shares memory with {name}", field="repaired")
+    return mask

@@ -93,7 +93,10 @@ def jerk_entries() -> KernelEntries:
     from .kernel import jerk_batch
 
     return KernelEntries(
-        jerk_batch.fill_jerk_state, jerk_batch.fill_jerk_bounds, jerk_batch.fill_jerk_terms
+        jerk_batch.fill_jerk_state,
+        jerk_batch.fill_jerk_bounds,
+        jerk_batch.fill_jerk_terms,
+        jerk_batch.fill_jerk_flagged_state,
     )
 
 
@@ -105,8 +108,10 @@ class JerkAccBoundsCalculator(BoundsCalculator):
     calculator of :mod:`core.calculator` with the state ``(q, dq, ddq_prev)``: one state of
     float64 arrays takes the short path, ``out=(lb, ub)`` writes into the caller's arrays or
     raises :class:`~core.exceptions.InvalidOutputError` (they must not share memory with
-    ``q``, ``dq``, ``ddq_prev`` or each other); batches run on one thread
-    (:mod:`core.kernel.jerk_batch`).
+    ``q``, ``dq``, ``ddq_prev`` or each other), ``repaired=mask`` writes the repairs; batches
+    run on one thread (:mod:`core.kernel.jerk_batch`). Limits that fail the jerk condition
+    (:func:`satisfies_jerk_discretization_condition`) give a
+    :class:`~core.exceptions.ConditionWarning` naming the joints.
     """
 
     STATE = ("q", "dq", "ddq_prev")
@@ -116,6 +121,9 @@ class JerkAccBoundsCalculator(BoundsCalculator):
         dt = check_time_step(dt)
         table = jerk_kernel_table(limits, dt)
         super().__init__(limits, dt, table, JERK_LIMITED, jerk_entries())
+        condition = "the jerk condition (satisfies_jerk_discretization_condition)"
+        satisfies = satisfies_jerk_discretization_condition
+        self.warn_outside_condition(condition, satisfies, limits, dt)
 
     calc = BoundsCalculator.__call__
 

@@ -5,7 +5,10 @@ A :class:`JointLimits` holds, per joint, ``q_min <= q <= q_max``, ``|dq| <= dq_m
 (``ddq_min = -ddq_max``); asymmetric ones are supported throughout the core and reduce
 exactly to the paper when they are symmetric. An optional jerk limit ``dddq_max`` bounds the
 change of the commanded acceleration per step (the jerk-limited bounds of :mod:`core.jerk`);
-it is infinite (unlimited) by default and ignored by Algorithms 1-3.
+it is infinite (unlimited) by default. Only the jerk-limited bounds honour it: Algorithm 3, the
+robust bounds, the heuristics and eq. (10) (:func:`core.is_viable`) refuse a finite one
+(:func:`refuse_jerk_limits`) rather than ignore it; :meth:`JointLimits.without_jerk_limits`
+drops it on purpose.
 """
 
 from __future__ import annotations
@@ -16,18 +19,44 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import InvalidLimitsError, InvalidStateError
+from .exceptions import InputFieldError, InvalidLimitsError, InvalidStateError, InvalidTimeStepError
 
 #: The arrays of the core: float64, any shape.
 FloatArray = npt.NDArray[np.float64]
 
 
+def real_array(name: str, value: object, error: type[InputFieldError]) -> FloatArray:
+    """``value`` as a float64 array, or ``error`` naming ``name`` if it is not real numbers.
+
+    Integers and floats (Python or numpy, and sequences of them) are taken; ``None``,
+    booleans, complex values, strings and other objects are refused, none of them converted
+    (``float(True)`` would be 1.0, a complex value would lose its imaginary part).
+    """
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as failure:
+        raise error(f"{name} must be numeric: {failure}", field=name) from None
+    kind = raw.dtype.kind
+    mixed = isinstance(value, list | tuple) and any(isinstance(x, bool | np.bool_) for x in value)
+    if kind in "iuf" and not mixed:
+        return raw.astype(np.float64)
+    if kind == "b" or mixed:
+        what = "booleans"
+    elif kind == "c":
+        what = "complex numbers"
+    elif kind == "O" and any(x is None for x in raw.flat):
+        what = "None, not a number"
+    else:
+        what = f"not a number ({raw.dtype})"
+    shown = f": {value!r}" if raw.ndim == 0 else ""
+    raise error(f"{name} must be real numbers, got {what}{shown}", field=name)
+
+
 def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     """Return ``value`` as a read-only 1-D float array (scalars become length 1)."""
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise InvalidLimitsError(f"{name} must be numeric: {error}", field=name) from None
+    array = np.array(real_array(name, value, InvalidLimitsError))
     if array.ndim > 1:
         raise InvalidLimitsError(
             f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name
@@ -73,10 +102,7 @@ def _as_jerk_vector(value: npt.ArrayLike | None) -> FloatArray:
     """``dddq_max`` as a 1-D float array: ``None`` is ``inf`` (unlimited), NaN is rejected."""
     if value is None:
         return np.array([np.inf])
-    try:
-        array = np.atleast_1d(np.array(value, dtype=float))
-    except (TypeError, ValueError) as error:
-        raise InvalidLimitsError(f"dddq_max must be numeric: {error}", field="dddq_max") from None
+    array = np.atleast_1d(np.array(real_array("dddq_max", value, InvalidLimitsError)))
     if array.ndim > 1:
         raise InvalidLimitsError(
             f"dddq_max must be a scalar or a 1-D array, got shape {array.shape}",
@@ -194,6 +220,11 @@ class JointLimits(ValueEquality):
             self.q_min, self.q_max, self.dq_max, self.ddq_max, self.ddq_min, dddq_max
         )
 
+    def without_jerk_limits(self) -> JointLimits:
+        """Return a copy without jerk limits (``with_jerk_limits(None)``): the limits that the
+        bounds ignoring the jerk limit (Algorithm 3, the robust bounds) take on purpose."""
+        return self.with_jerk_limits(None)
+
     def mirrored(self) -> JointLimits:
         """Limits of the mirrored joint ``q -> -q``: position and acceleration boxes flip."""
         return JointLimits(
@@ -212,14 +243,46 @@ class JointLimits(ValueEquality):
         }
 
 
+#: What honours a jerk limit: the jerk-limited bounds (:mod:`core.jerk`).
+JERK_LIMITED_BOUNDS = "core.jerk_acc_bounds or core.JerkAccBoundsCalculator"
+
+
+def refuse_jerk_limits(limits: JointLimits, model: str, instead: str = JERK_LIMITED_BOUNDS) -> None:
+    """Raise :class:`~core.exceptions.InvalidLimitsError` (``field="dddq_max"``) if some joint
+    of ``limits`` has a finite jerk limit: ``model`` (e.g. ``"Algorithm 3 (core.acc_bounds,
+    core.AccBoundsCalculator)"``) cannot honour it, and bounds that silently ignored it would
+    break it. The message names the joints, what to use instead (``instead``: the
+    jerk-limited bounds) and how to drop the jerk limit on purpose; ``joint`` and ``value``
+    are those of the first joint."""
+    jerk_limited = np.flatnonzero(limits.has_jerk_limits)
+    if jerk_limited.size:
+        j = int(jerk_limited[0])
+        raise InvalidLimitsError(
+            f"{model} cannot honour a jerk limit, and dddq_max is finite at joints "
+            f"{jerk_limited.tolist()} (dddq_max[{j}]={float(limits.dddq_max[j])!r}): use "
+            f"{instead} to honour it, or pass limits.without_jerk_limits() "
+            "(limits.with_jerk_limits(None)) to ignore it on purpose",
+            field="dddq_max",
+            joint=j,
+            value=float(limits.dddq_max[j]),
+        )
+
+
 def check_time_step(dt: object) -> float:
-    """Return ``dt`` as a float, or raise if it is not a finite positive scalar."""
+    """Return ``dt`` as a float, or raise :class:`~core.exceptions.InvalidTimeStepError` if it
+    is not a finite positive real scalar (booleans, complex values and strings included)."""
+    if type(dt) is float and dt > 0.0 and dt != np.inf:  # the common case, cheaply
+        return dt
+    if isinstance(dt, bool | np.bool_ | str | bytes | complex | np.complexfloating):
+        raise InvalidTimeStepError(f"dt must be a positive real scalar, got {dt!r}", field="dt")
     try:
         value = float(dt)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise InvalidStateError(f"dt must be a positive scalar, got {dt!r}", field="dt") from None
+        raise InvalidTimeStepError(
+            f"dt must be a positive real scalar, got {dt!r}", field="dt"
+        ) from None
     if not (np.isfinite(value) and value > 0.0):
-        raise InvalidStateError(
+        raise InvalidTimeStepError(
             f"dt must be finite and positive, got {value}", field="dt", value=value
         )
     return value
@@ -234,8 +297,8 @@ def check_state(
     axes are batch axes. Raises :class:`~core.exceptions.InvalidStateError` naming the field
     and joint for non-finite values or shapes that do not broadcast.
     """
-    q_array = np.asarray(q, dtype=np.float64)
-    dq_array = np.asarray(dq, dtype=np.float64)
+    q_array = real_array("q", q, InvalidStateError)
+    dq_array = real_array("dq", dq, InvalidStateError)
     shape = broadcast_state_shape(q_array, dq_array, limits.n_joints)
     check_finite(q_array, dq_array)
     return np.broadcast_to(q_array, shape), np.broadcast_to(dq_array, shape)
@@ -245,10 +308,21 @@ def broadcast_state_shape(
     q: np.ndarray, dq: np.ndarray, n_joints: int, **more: np.ndarray
 ) -> tuple[int, ...]:
     """The common shape of ``q``, ``dq`` (and the named ``more`` state arrays) and the joint
-    axis, or :class:`InvalidStateError`."""
+    axis, or :class:`InvalidStateError`.
+
+    The last axis of each array is the joint axis: of length ``n_joints``, or absent (a
+    scalar applies to every joint). A last axis of 1 for several joints is refused rather
+    than broadcast (a ``(n, 1)`` column would give an ``(n, n)`` result).
+    """
     arrays = {"q": q, "dq": dq, **more}
     shape: tuple[int, ...] = (n_joints,)
     for field, array in arrays.items():
+        if n_joints > 1 and array.ndim and array.shape[-1] == 1:
+            raise InvalidStateError(
+                f"{field} has shape {array.shape}: its last axis must be the joint axis, of "
+                f"length {n_joints} (a scalar applies to every joint)",
+                field=field,
+            )
         try:
             shape = np.broadcast_shapes(shape, array.shape)
         except ValueError:

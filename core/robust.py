@@ -34,9 +34,9 @@ import numpy.typing as npt
 from .acceleration_bounds import AccBounds
 from .calculator import BoundsCalculator
 from .kernel.layout import ACC_ERROR, DQ_ERROR, ROBUST
-from .limits import FloatArray, JointLimits, check_time_step
+from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
 from .robust_model import ErrorBounds
-from .robust_viability import check_robust_kernel
+from .robust_viability import check_robust_kernel, satisfies_robust_discretization_condition
 from .units import FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
 
 
@@ -90,18 +90,30 @@ class RobustAccBoundsCalculator(BoundsCalculator):
     are those of every calculator (:mod:`core.calculator`), as for
     :class:`core.AccBoundsCalculator`.
 
+    Limits and errors that fail the robust condition
+    (:func:`core.satisfies_robust_discretization_condition`) give a
+    :class:`~core.exceptions.ConditionWarning` naming the joints (:meth:`with_errors`, made for
+    every step, checks the robust kernel but does not warn).
+
     Raises:
         EmptyRobustKernelError: where no measured state admits a robust interval
             (:func:`core.robust_viability.empty_kernel_reasons`).
+        InvalidLimitsError: ``field="dddq_max"`` for limits with a finite jerk limit, which
+            the robust bounds would ignore (:func:`core.limits.refuse_jerk_limits`).
     """
 
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
         dt = check_time_step(dt)
+        model = "the robust bounds (core.robust_acc_bounds, core.RobustAccBoundsCalculator)"
+        refuse_jerk_limits(limits, model)
         # The kernel's domain first (InvalidLimitsError), then the robust kernel.
         nominal = kernel_table(limits, dt)
         super().__init__(limits, dt, robust_table(nominal, errors), ROBUST)
         check_robust_kernel(limits, dt, errors)
         self.errors = errors
+        condition = "the robust condition (satisfies_robust_discretization_condition)"
+        satisfies = satisfies_robust_discretization_condition
+        self.warn_outside_condition(condition, satisfies, limits, dt, errors)
 
     def with_errors(self, errors: ErrorBounds) -> RobustAccBoundsCalculator:
         """This calculator for other errors, the same limits and time step.
@@ -148,7 +160,8 @@ def robust_acc_bounds(
 
     Raises:
         ValueError: bad state or ``dt``; :class:`EmptyRobustKernelError` where no measured
-            state admits a robust interval.
+            state admits a robust interval; :class:`~core.exceptions.InvalidLimitsError`
+            (``field="dddq_max"``) for limits with a finite jerk limit.
     """
     return _calculator(limits, check_time_step(dt), errors)(q_hat, dq_hat)
 
@@ -158,3 +171,12 @@ def robust_acc_bounds_with_info(
 ) -> RobustAccBounds:
     """:func:`robust_acc_bounds` with per-constraint bounds, repairs and conflicts."""
     return _calculator(limits, check_time_step(dt), errors).with_info(q_hat, dq_hat)
+
+
+def is_robust_viable(
+    q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike, limits: JointLimits, dt: float, errors: ErrorBounds
+) -> npt.NDArray[np.bool_]:
+    """Whether the interval of :func:`robust_acc_bounds` is non-empty (no repair was needed):
+    some command is safe for every error within ``errors``. The shape of
+    :func:`core.is_viable` and :func:`core.is_jerk_viable`."""
+    return ~robust_acc_bounds_with_info(q_hat, dq_hat, limits, dt, errors).repaired

@@ -15,14 +15,11 @@ import numpy as np
 import numpy.typing as npt
 
 from .exceptions import InvalidErrorBoundsError
-from .limits import FloatArray, ValueEquality
+from .limits import FloatArray, ValueEquality, real_array
 
 
 def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise InvalidErrorBoundsError(f"{name} must be numeric: {error}", field=name) from None
+    array = np.array(real_array(name, value, InvalidErrorBoundsError))
     if array.ndim > 1:
         raise InvalidErrorBoundsError(
             f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .limits import FloatArray, JointLimits, check_state, check_time_step
+from .limits import FloatArray, JointLimits, check_state, check_time_step, refuse_jerk_limits
 
 
 def max_viable_velocity(q: npt.ArrayLike, limits: JointLimits) -> FloatArray:
@@ -29,13 +29,28 @@ def min_viable_velocity(q: npt.ArrayLike, limits: JointLimits) -> FloatArray:
 
 
 def is_viable(
-    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, *, tol: float = 0.0
+    q: npt.ArrayLike,
+    dq: npt.ArrayLike,
+    limits: JointLimits,
+    dt: float | None = None,
+    *,
+    tol: float = 0.0,
 ) -> npt.NDArray[np.bool_]:
     """Eq. (10): whether ``(q, dq)`` lies in ``Vc`` (equal to ``V`` under condition (11)).
 
-    ``tol`` relaxes each of the inequalities by that amount (in rad or rad/s), for states
-    that rounding put a few ulps outside. Broadcasts like :func:`core.acc_bounds`.
+    ``dt`` gives the predicate the shape of :func:`core.is_jerk_viable` and
+    :func:`core.is_robust_viable` (``..., limits, dt``): it is checked
+    (:class:`~core.exceptions.InvalidTimeStepError`) and does not change the answer, since
+    ``Vc`` is continuous-time; it is ``V`` of that time step where
+    :func:`satisfies_discretization_condition` holds. ``tol`` relaxes each of the
+    inequalities by that amount (in rad or rad/s), for states that rounding put a few ulps
+    outside. Broadcasts like :func:`core.acc_bounds`. ``Vc`` knows no jerk limit: limits with
+    a finite ``dddq_max`` raise :class:`~core.exceptions.InvalidLimitsError`
+    (:func:`core.limits.refuse_jerk_limits`; :func:`core.is_jerk_viable` honours it).
     """
+    if dt is not None:
+        check_time_step(dt)
+    refuse_jerk_limits(limits, "eq. (10) (core.is_viable)", "core.is_jerk_viable")
     q, dq = check_state(q, dq, limits)
     in_box = (
         (q >= limits.q_min - tol) & (q <= limits.q_max + tol) & (np.abs(dq) <= limits.dq_max + tol)

@@ -18,12 +18,15 @@ from hypothesis import HealthCheck, settings
 SLOW_MODULES = frozenset(
     {
         "controllers/test_joint_space_jerk_scenario.py",
+        "core/test_compilation.py",
         "controllers/test_scenario_joint_space.py",
         "controllers/test_scenario_task_space.py",
         "controllers/test_scenario_task_space_robust.py",
         "verify/test_audit.py",
+        "verify/test_audit_forgery.py",
         "verify/test_campaign.py",
         "verify/test_certify_cli.py",
+        "verify/test_command_line_process.py",
         "verify/test_dask_executor.py",
         "verify/test_drift_study.py",
         "verify/test_jerk_campaign.py",
@@ -34,11 +37,13 @@ SLOW_MODULES = frozenset(
         "verify/test_oracles_bracket.py",
         "verify/test_oracles_horizon.py",
         "verify/test_oracles_near_limits.py",
+        "verify/test_reexamination.py",
         "verify/test_reliability_cli.py",
         "verify/test_reliability_fuzz.py",
         "verify/test_report.py",
         "verify/test_robust_campaign.py",
         "verify/test_robust_oracles.py",
+        "verify/test_robot_certify.py",
         "verify/test_signals.py",
     }
 )

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 
 from verify import interrupt
@@ -23,7 +24,8 @@ def run() -> None:
     ended its workers; the process then ends at once (:func:`os._exit`, after flushing the
     standard streams) instead of running the interpreter's shutdown, which a
     ``KeyboardInterrupt`` raised at an arbitrary point (inside a library's import or lock)
-    can leave waiting on that lock forever or turn into a death by SIGINT.
+    can leave waiting on that lock forever or turn into a death by SIGINT. A command that
+    finished ends with its own code even if a signal arrives during the shutdown.
     """
     interrupt.own_process()
     code = main()
@@ -36,4 +38,8 @@ def run() -> None:
             with contextlib.suppress(Exception):
                 stream.flush()
         os._exit(code)
+    # The command is done: a signal now (the interpreter's shutdown resets the handlers, so
+    # it would kill the process with no line) is left pending, and the exit code is the
+    # command's.
+    signal.pthread_sigmask(signal.SIG_BLOCK, interrupt.SIGNALS)
     sys.exit(code)

@@ -6,6 +6,13 @@ import math
 
 #: What a table cell shows for an absent value.
 ABSENT = "–"
+#: The verdict of a claim whose evidence is too thin to decide it either way.
+UNDECIDED = "not enough evidence"
+
+
+def shortened(text: str) -> str:
+    """``text``, its middle elided when long (a 400-digit integer), for one-line messages."""
+    return text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
 
 
 def num(value, digits: int = 3) -> str:

@@ -13,7 +13,9 @@ records the signal and raises :class:`KeyboardInterrupt`, so Python code stops w
 as for Ctrl-C. Code that may follow a swallowed exception calls :func:`check`, which raises
 :class:`KeyboardInterrupt` again when a signal arrived: after every solver attempt, before
 every state a worker solves and every task result the campaign stores; a command that
-returns anyway ends with 130 (:func:`verify.commands.main`). :func:`received` tells an
+returns anyway ends with 130 (:func:`verify.commands.main`); inside the block the
+"Exception ignored" reports that follow a signal are not printed (one line only).
+:func:`received` tells an
 error handler whether an error is only the consequence of an interruption (a worker
 process ended by the same signal).
 
@@ -23,6 +25,13 @@ A command with nothing to keep consistent (no store: ``bench``, ``simulate``, ``
 with 130 at once, even while a library
 (numba compiling a kernel, a solver) would swallow the exception; its artifacts are written
 by renaming complete files, so none is left half written.
+
+Before any command's handler is installed, :func:`own_process` (the first thing
+``python -m verify`` runs, before even the command line is imported; for the
+``viability-bounds`` script the first thing :func:`verify.cli.run` does, before numba or a
+solver is imported) installs one that ends the process with 130 and
+``python -m verify: interrupted`` at once: nothing is written yet. Only the interpreter's own
+start-up, before the package runs, keeps the operating system's default.
 """
 
 from __future__ import annotations
@@ -32,7 +41,8 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from typing import Any
 
 #: The signals that interrupt a command.
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -47,18 +57,34 @@ _owns_process: list[bool] = [False]
 
 
 def own_process() -> None:
-    """Declare this process the command line's (called by :func:`verify.cli.run`)."""
+    """Declare this process the command line's and end it with 130 on a signal until a
+    command's :func:`handling` takes over (called first thing by ``python -m verify`` and
+    :func:`verify.cli.run`, before the heavy imports: a signal while numba or a solver is
+    imported, or while the arguments are parsed, has nothing to keep consistent)."""
     _owns_process[0] = True
+    if threading.current_thread() is threading.main_thread():
+        for signum in SIGNALS:
+            signal.signal(signum, _exit_at_once)
+
+
+def _exit_at_once(signum: int, frame) -> None:
+    _exit("python -m verify")
+
+
+def _exit(name: str) -> None:
+    """Print ``NAME: interrupted``, flush the standard streams and end the process with 130."""
+    with contextlib.suppress(Exception):
+        print(f"{name}: interrupted", file=sys.stderr)
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(130)
 
 
 def _handle(signum: int, frame) -> None:
     _received.append(signum)
     if _owns_process[0] and _at_once and _at_once[-1] is not None:
-        print(f"{_at_once[-1]}: interrupted", file=sys.stderr)
-        for stream in (sys.stdout, sys.stderr):
-            with contextlib.suppress(Exception):
-                stream.flush()
-        os._exit(130)
+        _exit(_at_once[-1])
     raise KeyboardInterrupt
 
 
@@ -89,11 +115,27 @@ def handling(at_once: str | None = None) -> Iterator[None]:
         _received.clear()
     previous = {signum: signal.signal(signum, _handle) for signum in SIGNALS}
     _at_once.append(at_once)
+    hook = sys.unraisablehook
+    sys.unraisablehook = _quiet(hook)
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         _at_once.pop()
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         if outermost:
             _received.clear()
+
+
+def _quiet(hook: Callable[[Any], None]) -> Callable[[Any], None]:
+    """``sys.unraisablehook`` that, once a signal arrived, drops silently what Python would
+    report as "Exception ignored": the :class:`KeyboardInterrupt` a ctypes callback swallowed
+    (numba compiling through llvmlite; :func:`check` raises it again) and the errors of
+    destructors of objects it left half built. Before a signal, reports go to ``hook``."""
+
+    def quiet(unraisable: Any) -> None:
+        if not _received:
+            hook(unraisable)
+
+    return quiet

@@ -1,5 +1,6 @@
-"""What the jerk-limited scenario supports: claims about the paper's future work (Section VI,
-"we did not account for jerk limits"), judged on ``joint_space_jerk.json``.
+"""What the jerk-limited scenario and campaign support: claims about the paper's future work
+(Section VI, "we did not account for jerk limits"), judged on ``joint_space_jerk.json`` and,
+for the sets outside the jerk condition, on ``certificate.json``.
 
 Each is a :class:`verify.paper_claims.Claim` (``paper`` states what the claim rests on: the paper
 gives no number for jerk); ``python -m verify claims`` judges them after the paper's own.
@@ -11,7 +12,7 @@ from controllers.scenarios.metrics import all_ran, completed_run
 from verify.artifacts import registry
 from verify.artifacts.scenarios import JointSpaceJerkResults
 from verify.formatting import num
-from verify.paper_claims import Claim, Evidence, Judgement
+from verify.paper_claims import Claim, Evidence, Judgement, outside_condition
 
 #: The largest violation, in the limit's units, counted as none (the closed-loop target).
 VIOLATION_TOLERANCE = 1e-9
@@ -102,6 +103,12 @@ def _fig4_jumps_vanish(e: Evidence) -> Judgement:
     return text, exact == 0 and ignoring > 0
 
 
+def _outside_jerk_condition(e: Evidence) -> Judgement:
+    if e.certificate is None:
+        return None
+    return outside_condition(e.certificate, "the jerk condition")
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim(
         "Sec. VI (jerk)",
@@ -133,5 +140,13 @@ CLAIMS: tuple[Claim, ...] = (
         "qualitative",
         registry.JOINT_SPACE_JERK.file,
         _fig4_jumps_vanish,
+    ),
+    Claim(
+        "Sec. VI (jerk)",
+        "Outside the jerk condition (core.satisfies_jerk_discretization_condition) the "
+        "jerk-limited closed form is not exact",
+        "qualitative",
+        registry.CERTIFICATE.file,
+        _outside_jerk_condition,
     ),
 )

@@ -11,6 +11,7 @@ and to the velocity limit, and the position margins over ``dt``, in units of ``d
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,12 +35,16 @@ class JerkClosedForm:
 
 
 def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
-    """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays)."""
+    """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays); the
+    :class:`core.ConditionWarning` of a set outside the jerk condition, measured there on
+    purpose (:attr:`ParameterSet.condition_11`), is silenced."""
     if not np.size(q):
         empty = np.empty(0)
         return JerkClosedForm(empty, empty, np.empty(0, dtype=bool))
     q, dq, a = (np.asarray(x, dtype=float)[:, None] for x in (q, dq, ddq_prev))
-    info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", core.ConditionWarning)
+        info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt)
     return JerkClosedForm(info.lb[:, 0], info.ub[:, 0], np.asarray(info.repaired[:, 0], bool))
 
 

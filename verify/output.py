@@ -8,19 +8,23 @@ held by anyone: the next run takes it over (and says so). Whether the lock is he
 the lock itself, never inferred from the process id, which would mean nothing on another host
 sharing the directory.
 
-Files are written with :func:`write_file`: only regular files, never through a symlink.
+Files are written with :func:`write_file`: only regular files, never through a symlink; the
+lock file is opened with ``O_NOFOLLOW`` and must be a regular file, so a symlink or a FIFO at
+``DIR/verify.lock`` is refused (:class:`OutputFileError`), never written through.
 """
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import json
 import os
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from verify.artifacts.registry import ArtifactSpec
 from verify.parameter_set import ConfigError
 
 LOCK_NAME = "verify.lock"
@@ -53,6 +57,24 @@ def check_out_dir(path: Path) -> None:
         raise OutputError(f"--out {path}: {ancestor} is not writable; choose another --out")
 
 
+def check_inputs(out: Path, specs: Sequence[ArtifactSpec], reader: str) -> None:
+    """Refuse an ``out`` that holds none of the artifacts ``specs`` (a typo in ``--out``, or no
+    stage run yet) for a ``reader`` that would otherwise write an empty result (no writes).
+
+    Raises:
+        OutputError: names the artifacts and the commands that make them.
+    """
+    if out.is_dir() and any(os.path.lexists(out / spec.file) for spec in specs):
+        return
+    where = "holds none of" if out.is_dir() else "does not exist; it needs"
+    files = ", ".join(spec.file for spec in specs)
+    commands = ", ".join(dict.fromkeys(f"`{spec.hint()}`" for spec in specs))
+    raise OutputError(
+        f"--out {out} {where} the artifacts {reader} reads ({files}); make them with "
+        f"{commands}, or all of them with `python -m verify all`"
+    )
+
+
 def make_out_dir(path: Path) -> Path:
     """Create ``path`` (and its parents) after :func:`check_out_dir`."""
     check_out_dir(path)
@@ -65,6 +87,13 @@ def make_out_dir(path: Path) -> Path:
     return path
 
 
+def _refusal(path: Path, what: str) -> str:
+    return (
+        f"{path} {what}; commands write only regular files of their own: remove it or "
+        "choose another --out"
+    )
+
+
 def check_target(path: Path) -> None:
     """Refuse (:class:`OutputFileError`) a ``path`` that is a symlink or not a regular file."""
     try:
@@ -72,12 +101,9 @@ def check_target(path: Path) -> None:
     except FileNotFoundError:
         return
     if stat.S_ISLNK(mode):
-        raise OutputFileError(
-            f"{path} is a symlink; commands write only regular files of their own: remove it "
-            "or choose another --out"
-        )
+        raise OutputFileError(_refusal(path, "is a symlink"))
     if not stat.S_ISREG(mode):
-        raise OutputFileError(f"{path} exists and is not a regular file; remove it")
+        raise OutputFileError(_refusal(path, "exists and is not a regular file"))
 
 
 def write_file(path: Path, data: bytes | str) -> Path:
@@ -105,7 +131,7 @@ def _holder(fd: int) -> dict:
     text = os.read(fd, 4096).decode("utf-8", "replace")
     try:
         data = json.loads(text)
-    except ValueError:
+    except (ValueError, RecursionError):  # a stale lock file of any content
         return {}
     return data if isinstance(data, dict) else {}
 
@@ -128,13 +154,7 @@ class OutputLock:
 
     def __enter__(self) -> OutputLock:
         while True:
-            try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-            except OSError as error:
-                raise OutputError(
-                    f"{self.path}: cannot create the lock file ({error.strerror}); "
-                    "choose another --out"
-                ) from None
+            fd = self._open()
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -163,6 +183,21 @@ class OutputLock:
         os.pwrite(fd, json.dumps({"pid": os.getpid(), "command": self.command}).encode(), 0)
         self.fd = fd
         return self
+
+    def _open(self) -> int:
+        """The lock file, created if absent; a symlink or non-regular file is refused."""
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o644)
+        except OSError as error:
+            if error.errno == errno.ELOOP:  # O_NOFOLLOW met a symlink
+                raise OutputFileError(_refusal(self.path, "is a symlink")) from None
+            raise OutputError(
+                f"{self.path}: cannot create the lock file ({error.strerror}); choose another --out"
+            ) from None
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            raise OutputFileError(_refusal(self.path, "exists and is not a regular file"))
+        return fd
 
     def __exit__(self, *exc) -> None:
         if self.fd is None:

@@ -8,7 +8,9 @@ returns this project's measurement and a verdict. ``python -m verify claims`` ap
 judge and writes ``claims.json``; the report only shows it.
 
 Verdicts: ``reproduced``, ``not reproduced``, ``partly ...``, a qualified string such as
-``reproduced within one ulp``, or ``not measured`` when an artifact it needs is absent.
+``reproduced within one ulp``, ``not measured`` when an artifact it needs is absent, or
+:data:`verify.formatting.UNDECIDED` (``not enough evidence``) when a certificate's verdict
+rests on fewer compared states than it needs (:data:`verify.artifacts.certificate.MIN_COMPARED`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 from controllers.scenarios.metrics import MethodError, TaskSpaceMetrics, all_ran, completed_run
 from verify.artifacts import registry
 from verify.artifacts.bench import BenchResults
-from verify.artifacts.certificate import Certificate
+from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.artifacts.claims import ClaimVerdict
 from verify.artifacts.scenarios import (
     JointSpaceJerkResults,
@@ -29,7 +31,7 @@ from verify.artifacts.scenarios import (
     ScenarioResults,
     TaskSpaceResults,
 )
-from verify.formatting import num, verdict
+from verify.formatting import UNDECIDED, num, verdict
 from verify.parameter_set import ParameterSet
 
 # -- reference parameters --------------------------------------------------------------------
@@ -127,27 +129,48 @@ def _exact(e: Evidence) -> Judgement:
             f"{num(o.tolerance)}), {o.out_of_tolerance} of {o.n_compared} compared states out "
             f"of tolerance, {o.failures} failures (solver failures or feasibility disagreements)"
         )
-    return (
+    text = (
         f"certified {str(cert.certified).lower()} on {len(cert.scope.certified_sets)} sets "
-        "satisfying (11): " + "; ".join(parts),
-        cert.certified,
+        "satisfying their condition ((11), the robust or the jerk condition): " + "; ".join(parts)
     )
+    scope = [d for d in cert.details if d.condition_11]
+    thin = [d for d in scope if not d.enough_evidence]
+    if cert.certified or not thin or not all(d.agrees for d in scope):
+        return text, cert.certified
+    # Everything compared agrees, but some pairs compared too few states to pass.
+    return (
+        text + f"; {len(thin)} (set, oracle) pairs with fewer than {MIN_COMPARED} compared states",
+        UNDECIDED,
+    )
+
+
+def outside_condition(certificate: Certificate, condition: str) -> Judgement:
+    """The sets outside ``condition`` (a :attr:`ParameterSetVerdict.condition`): reproduced
+    when the closed form is not exact on every one of them, not reproduced when it is exact on
+    one on enough compared states, :data:`UNDECIDED` when it is exact on one on too few."""
+    outside = [
+        p
+        for p in certificate.parameter_sets
+        if p.outside_11 is not None and p.condition == condition
+    ]
+    if not outside:
+        return f"no parameter set of the campaign violates {condition}", None
+    text = "; ".join(
+        f"{p.name}: exact {str(p.exact).lower()} on {p.exact_support} compared states, ub "
+        f"excess {num(p.outside_11.ub_excess if p.outside_11 else None)} rad/s^2, "
+        f"{num(p.outside_11.no_horizon_can_save if p.outside_11 else None)} states in the "
+        "closed form's kernel without a feasible future"
+        for p in outside
+    )
+    if any(p.exact and p.decided for p in outside):
+        return text, False
+    return text, True if all(p.decided for p in outside) else UNDECIDED
 
 
 def _outside_11(e: Evidence) -> Judgement:
     if e.certificate is None:
         return None
-    outside = [p for p in e.certificate.parameter_sets if p.outside_11 is not None]
-    if not outside:
-        return "no parameter set of the campaign violates (11)", None
-    text = "; ".join(
-        f"{p.name}: exact {str(p.exact).lower()}, ub excess "
-        f"{num(p.outside_11.ub_excess if p.outside_11 else None)} rad/s^2, "
-        f"{num(p.outside_11.no_horizon_can_save if p.outside_11 else None)} states in Vc "
-        "without a feasible future"
-        for p in outside
-    )
-    return text, all(p.exact is False for p in outside)
+    return outside_condition(e.certificate, "(11)")
 
 
 def _condition_11_typical(e: Evidence) -> Judgement:

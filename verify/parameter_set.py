@@ -1,6 +1,9 @@
 """One-joint parameter sets: the unit a certification campaign samples and checks.
 
-A parameter set is the six fields of a config file's ``[[parameter_sets]]`` table:
+A parameter set is the six fields of a config file's ``[[parameter_sets]]`` table (whose
+keys for the optional fields below are the API's names, ``ddq_error``, ``q_error``,
+``dq_error``, ``dddq_max``: :mod:`verify.parameter_sets`; the fields, the stored
+configuration and the certificate keep the names below):
 ``q_min, q_max, dq_max, ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in
 the paper), and optionally the three error bounds of the robust bounds (:data:`ERROR_FIELDS`,
 default 0): ``accel_error`` (``E``, rad/s^2, on the applied acceleration at every instant of
@@ -21,12 +24,14 @@ error bounds together are refused: no program here covers both.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from core import (
     BoundsError,
+    ConditionWarning,
     ErrorBounds,
     InvalidLimitsError,
     JointLimits,
@@ -35,6 +40,7 @@ from core import (
     satisfies_discretization_condition,
     satisfies_robust_discretization_condition,
 )
+from verify.formatting import shortened
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
 #: The optional error bounds of a robust set (default 0.0, finite, >= 0): each config key
@@ -50,9 +56,24 @@ JERK_FIELD = "jerk_max"
 MAX_ABS_POSITION = 1e6
 RATE_RANGE = (1e-6, 1e6)  # dq_max and ddq_max
 DT_RANGE = (1e-6, 10.0)
+#: ``jerk_max`` [rad/s^3]: the jerk sampler's recovery distance ``ddq_max^3 / J^2`` and the
+#: stopping steps ``ddq_max / (J dt)`` stay finite inside it (Franka's arms: 5000 to 10000).
+JERK_RANGE = (1e-6, 1e12)
 #: The smallest ``dq_max / (ddq_max dt)`` accepted: below it one step's velocity change
 #: dwarfs the velocity limit, and the sampler's states just beyond it round onto it.
 MIN_STOPPING_STEPS = 1e-6
+
+
+def finite_float(value: object) -> float | None:
+    """``value`` as a float when it is a number (not a bool) that a float holds finitely;
+    ``None`` otherwise (a string, ``inf``, ``nan``, an integer beyond the range of a float)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:  # an integer of more than 308 digits
+        return None
+    return number if math.isfinite(number) else None
 
 
 def braking_capability(ddq_max: float, accel_error: float) -> float:
@@ -131,15 +152,24 @@ class ParameterSet:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ConfigError(f"parameter set name must be a non-empty string, got {self.name!r}")
+        if not self.name.isprintable():  # names are printed: no control or ANSI characters
+            raise ConfigError(
+                f"parameter set name {self.name!r} holds a control character; use printable "
+                "characters only"
+            )
         for field in (*FIELDS[1:], *ERROR_FIELDS):
             value = getattr(self, field)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"parameter set {self.name!r}: {field} must be a number")
-            if not math.isfinite(value):
-                raise ConfigError(f"parameter set {self.name!r}: {field} must be finite")
-            if field in ERROR_FIELDS and value < 0:
+            number = finite_float(value)
+            if number is None:
+                raise ConfigError(
+                    f"parameter set {self.name!r}: {field} must be finite in a float, got "
+                    f"{shortened(repr(value))}"
+                )
+            if field in ERROR_FIELDS and number < 0:
                 raise ConfigError(f"parameter set {self.name!r}: {field} must be >= 0")
-            object.__setattr__(self, field, float(value))
+            object.__setattr__(self, field, number)
         if self.dt <= 0.0:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
         self._check_jerk()
@@ -152,23 +182,34 @@ class ParameterSet:
             self._check_robust_kernel()
 
     def _check_jerk(self) -> None:
-        """``jerk_max``: ``None`` or a finite number > 0, and not together with errors."""
+        """``jerk_max``: ``None`` or a number in :data:`JERK_RANGE`, and not with errors."""
         value = self.jerk_max
         if value is None:
             return
         where = f"parameter set {self.name!r}: {JERK_FIELD}"
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{where} must be a number, got {type(value).__name__} {value!r}")
-        if not math.isfinite(value) or value <= 0.0:
-            raise ConfigError(f"{where} must be finite and > 0, got {value!r}")
+        number = finite_float(value)
+        low, high = JERK_RANGE
+        if number is None or not low <= number <= high:
+            raise ConfigError(
+                f"{where} = {shortened(repr(value))} is outside the supported range "
+                f"[{low:g}, {high:g}]; rescale the units"
+            )
         if self.robust:
             raise ConfigError(f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}")
-        object.__setattr__(self, "jerk_max", float(value))
+        object.__setattr__(self, "jerk_max", number)
 
     def _check_robust_kernel(self) -> None:
-        """Refuse errors for which no measured state has a robust interval (core says why)."""
+        """Refuse errors for which no measured state has a robust interval (core says why).
+
+        A set outside its condition is a valid set (:attr:`condition_11` says so and the
+        certificate judges it), so the :class:`core.ConditionWarning` is silenced here and in
+        :meth:`_check_scale`."""
         try:
-            RobustAccBoundsCalculator(self.limits, self.dt, self.errors)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConditionWarning)
+                RobustAccBoundsCalculator(self.limits, self.dt, self.errors)
         except BoundsError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
 
@@ -202,7 +243,8 @@ class ParameterSet:
         )
         dq = np.array([-self.dq_max, self.dq_max, -self.dq_max, self.dq_max, 0.0])
         try:
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConditionWarning)
                 lb, ub = acc_bounds(q[:, None], dq[:, None], self.limits, self.dt)
         except (ValueError, ArithmeticError) as error:
             raise ConfigError(f"{where}: Algorithm 3 fails on these limits ({error})") from None

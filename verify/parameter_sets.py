@@ -11,16 +11,36 @@ of the ``certify`` command (README, "Command line")::
     ddq_max = 10.0    # rad/s^2 (symmetric: ddq_min = -ddq_max, as in the paper)
     dt = 0.1          # s
 
-and optionally the error bounds of the robust bounds (default 0; any nonzero makes the set
-robust, see :mod:`verify.parameter_set`)::
+and optionally the error bounds of the robust bounds, named as the fields of
+``core.ErrorBounds(ddq, q, dq)`` (default 0; any nonzero makes the set robust, see
+:mod:`verify.parameter_set`)::
 
-    accel_error = 0.6       # rad/s^2, |e(t)| on the applied acceleration
-    position_error = 1e-3   # rad, on the measured position
-    velocity_error = 1e-2   # rad/s, on the measured velocity
+    ddq_error = 0.6     # rad/s^2, |e(t)| on the applied acceleration
+    q_error = 1e-3      # rad, on the measured position
+    dq_error = 1e-2     # rad/s, on the measured velocity
 
-and optionally a jerk limit (absent: unlimited; see :mod:`verify.parameter_set`)::
+a jerk limit (``core.JointLimits.dddq_max``; absent: unlimited)::
 
-    jerk_max = 5000.0       # rad/s^3, |a_k - a_{k-1}| <= jerk_max dt
+    dddq_max = 5000.0   # rad/s^3, |a_k - a_{k-1}| <= dddq_max dt
+
+and ``ddq_min``, accepted only as ``-ddq_max``: the oracles, the sampler and the stopping
+horizon assume symmetric acceleration limits, so an asymmetric set is refused. The old
+names ``accel_error``, ``position_error``, ``velocity_error`` and ``jerk_max`` are still read,
+with a warning on stderr naming the new ones (:func:`load_parameter_sets`).
+
+One table may hold several joints: fields given as lists of one length ``n`` (one value
+per joint; scalars are shared) make ``n`` sets, named ``NAME_joint1`` .. ``NAME_joint<n>``,
+or ``NAME_JOINT`` with a list of names ``joints = ["shoulder", ...]``
+(:func:`expand_joints`)::
+
+    [[parameter_sets]]
+    name = "arm"
+    joints = ["shoulder", "elbow"]
+    q_min = [-2.0, -0.5]
+    q_max = [2.0, 2.5]
+    dq_max = [1.5, 2.0]
+    ddq_max = 10.0
+    dt = 0.01
 
 Every problem raises :class:`~verify.parameter_set.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
@@ -31,13 +51,21 @@ set that violates condition (11), the robust sets and the jerk sets of
 
 from __future__ import annotations
 
-import math
+import sys
 import tomllib
 from dataclasses import replace
 from pathlib import Path
 
 from verify import paper_claims
-from verify.parameter_set import ERROR_FIELDS, FIELDS, JERK_FIELD, ConfigError, ParameterSet
+from verify.formatting import shortened
+from verify.parameter_set import (
+    ERROR_FIELDS,
+    FIELDS,
+    JERK_FIELD,
+    ConfigError,
+    ParameterSet,
+    finite_float,
+)
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -45,70 +73,189 @@ BAXTER_DDQ_MAX = 12.0
 #: Control time steps of the Baxter sets [s]: the paper's 0.01 s and twice it.
 BAXTER_TIME_STEPS = (0.01, 0.02)
 
+#: The largest configuration file read [bytes] (a thousand sets take about 130 kB).
+MAX_CONFIG_BYTES = 1 << 24
 #: Top-level keys a configuration file may hold.
 TOP_LEVEL_KEYS = ("parameter_sets",)
+#: The optional keys by the names of :class:`core.JointLimits` (``dddq_max``) and
+#: :class:`core.ErrorBounds` (``ddq``, ``q``, ``dq`` errors), each the
+#: :class:`~verify.parameter_set.ParameterSet` field it fills.
+API_KEYS = {
+    "ddq_error": "accel_error",
+    "q_error": "position_error",
+    "dq_error": "velocity_error",
+    "dddq_max": JERK_FIELD,
+}
+#: The old names of those keys (the field names), still read with a deprecation note.
+DEPRECATED_KEYS = {field: key for key, field in API_KEYS.items()}
+#: Every optional key a set's table may hold, mapped to the field it fills.
+OPTIONAL_KEYS = {**API_KEYS, **{old: API_KEYS[new] for old, new in DEPRECATED_KEYS.items()}}
+#: ``core.JointLimits.ddq_min``: accepted when it is ``-ddq_max`` (the only case certified).
+DDQ_MIN_KEY = "ddq_min"
+#: The optional list of joint names of a per-joint table.
+JOINTS_KEY = "joints"
 
 
-def _where(path, index: int, table) -> str:
+def _where(path, index: int | None, table) -> str:
+    """``PATH: parameter_sets[INDEX] (name NAME)``, or ``PATH: set NAME`` for a table built in
+    code (``index`` ``None``)."""
     name = table.get("name") if isinstance(table, dict) else None
+    named = isinstance(name, str) and name
+    if index is None:
+        return f"{path}: set {name!r}" if named else str(path)
     label = f"parameter_sets[{index}]"
-    if isinstance(name, str) and name:
+    if named:
         label += f" (name {name!r})"
     return f"{path}: {label}"
 
 
-def _check_table(path, index: int, table) -> ParameterSet:
-    """Validate one ``[[parameter_sets]]`` table field by field."""
+def joint_set_name(name: str, joint: str) -> str:
+    """The name of a joint's set: ``NAME_JOINT``, or ``JOINT`` when it already starts with
+    ``NAME_`` (robot ``panda``, joint ``panda_joint1``: ``panda_joint1``)."""
+    return joint if joint.startswith(f"{name}_") else f"{name}_{joint}"
+
+
+def _joint_names(where: str, table: dict) -> list[str] | None:
+    """The ``joints`` list of a table (``None`` if absent): distinct non-empty strings."""
+    joints = table.get(JOINTS_KEY)
+    if joints is None:
+        return None
+    if (
+        not isinstance(joints, list)
+        or not joints
+        or not all(isinstance(j, str) and j.strip() for j in joints)
+    ):
+        raise ConfigError(f"{where}: field {JOINTS_KEY!r} must be a non-empty list of names")
+    if len(set(joints)) != len(joints):
+        raise ConfigError(f"{where}: field {JOINTS_KEY!r} names a joint twice: {joints}")
+    return joints
+
+
+def expand_joints(path, index: int | None, table: dict) -> list[dict]:
+    """One table per joint: a table whose fields are lists of one length ``n`` (scalars are
+    shared by every joint), or with a ``joints`` list of ``n`` names, stands for ``n`` sets,
+    named ``NAME_JOINT`` (:func:`joint_set_name`) or, without ``joints``, ``NAME_joint1`` ..
+    ``NAME_joint<n>``. A table of scalars without ``joints`` is one set, itself."""
     where = _where(path, index, table)
-    if not isinstance(table, dict):
-        raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - set(FIELDS) - set(ERROR_FIELDS) - {JERK_FIELD})
-    if unknown:
+    joints = _joint_names(where, table)
+    lists = {key: value for key, value in table.items() if isinstance(value, list)}
+    lists.pop(JOINTS_KEY, None)
+    if joints is None and not lists:
+        return [table]
+    lengths = {key: len(value) for key, value in lists.items()}
+    if joints is not None:
+        lengths[JOINTS_KEY] = len(joints)
+    if len(set(lengths.values())) != 1:
+        raise ConfigError(f"{where}: per-joint lists of different lengths {lengths}")
+    (n,) = set(lengths.values())
+    if n == 0:
+        raise ConfigError(f"{where}: per-joint lists are empty")
+    name = _check_name(where, table.get("name"))
+    names = (
+        [joint_set_name(name, j) for j in joints]
+        if joints
+        else [f"{name}_joint{i + 1}" for i in range(n)]
+    )
+    scalars = {key: value for key, value in table.items() if key not in lengths}
+    return [
+        {**scalars, **{key: value[i] for key, value in lists.items()}, "name": names[i]}
+        for i in range(n)
+    ]
+
+
+def _check_name(where: str, name) -> str:
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"{where}: field 'name' must be a non-empty string, got {name!r}")
+    return name
+
+
+def _check_number(where: str, key: str, value) -> None:
+    shown = shortened(repr(value))
+    if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConfigError(
-            f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
-            f"and optionally {[*ERROR_FIELDS, JERK_FIELD]}"
+            f"{where}: field {key!r} must be a number, got {type(value).__name__} {shown}"
         )
+    if finite_float(value) is None:
+        raise ConfigError(f"{where}: field {key!r} must be finite in a float, got {shown}")
+
+
+def _check_table(path, index: int | None, table) -> ParameterSet:
+    """Validate one set's table (one joint, scalars) field by field."""
+    where = _where(path, index, table)
     for field in FIELDS:
         if field not in table:
             raise ConfigError(f"{where}: missing key {field!r}")
-    name = table["name"]
-    if not isinstance(name, str) or not name.strip():
-        raise ConfigError(f"{where}: field 'name' must be a non-empty string, got {name!r}")
-    optional = [field for field in (*ERROR_FIELDS, JERK_FIELD) if field in table]
-    for field in (*FIELDS[1:], *optional):
-        value = table[field]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(
-                f"{where}: field {field!r} must be a number, got {type(value).__name__} {value!r}"
-            )
-        if not math.isfinite(value):
-            raise ConfigError(f"{where}: field {field!r} must be finite, got {value!r}")
+    name = _check_name(where, table["name"])
+    optional = [key for key in (*OPTIONAL_KEYS, DDQ_MIN_KEY) if key in table]
+    for key in (*FIELDS[1:], *optional):
+        _check_number(where, key, table[key])
     if table["q_min"] >= table["q_max"]:
         raise ConfigError(
             f"{where}: field 'q_min' must be < q_max, got q_min={table['q_min']} >= "
             f"q_max={table['q_max']}"
         )
-    for field in ("dq_max", "ddq_max", "dt"):
-        if table[field] <= 0:
-            raise ConfigError(f"{where}: field {field!r} must be positive, got {table[field]}")
-    if JERK_FIELD in table and table[JERK_FIELD] <= 0:
+    jerk = [key for key in optional if OPTIONAL_KEYS.get(key) == JERK_FIELD]
+    for key in ("dq_max", "ddq_max", "dt", *jerk):
+        if table[key] <= 0:
+            raise ConfigError(f"{where}: field {key!r} must be positive, got {table[key]}")
+    for key in (k for k in optional if OPTIONAL_KEYS.get(k) in ERROR_FIELDS):
+        if table[key] < 0:
+            raise ConfigError(f"{where}: field {key!r} must be >= 0, got {table[key]}")
+    if DDQ_MIN_KEY in table and table[DDQ_MIN_KEY] != -table["ddq_max"]:
         raise ConfigError(
-            f"{where}: field {JERK_FIELD!r} must be positive, got {table[JERK_FIELD]}"
+            f"{where}: {DDQ_MIN_KEY} = {table[DDQ_MIN_KEY]} differs from -ddq_max = "
+            f"{-table['ddq_max']}: certify checks symmetric acceleration limits only (the "
+            "oracles' near-limit frame, the sampler and the stopping horizon assume "
+            "ddq_min = -ddq_max); leave ddq_min out or set it to -ddq_max"
         )
-    for field in (f for f in optional if f in ERROR_FIELDS):
-        if table[field] < 0:
-            raise ConfigError(f"{where}: field {field!r} must be >= 0, got {table[field]}")
+    values = {field: table[field] for field in FIELDS}
+    values.update({OPTIONAL_KEYS[key]: table[key] for key in optional if key != DDQ_MIN_KEY})
     try:
-        return ParameterSet(**{field: table[field] for field in (*FIELDS, *optional)})
+        return ParameterSet(**values)
     except ConfigError as error:  # anything ParameterSet checks beyond the above
         detail = str(error).removeprefix(f"parameter set {name!r}: ")
         raise ConfigError(f"{where}: {detail}") from None
 
 
-def check_unique(sets: list[ParameterSet], where: str = "parameter sets") -> list[ParameterSet]:
-    """Refuse two sets with the same name (names key the store and the certificate)."""
+def _check_keys(path, index: int | None, table) -> None:
+    """Refuse a non-table, unknown keys, and a field given by its old and new names."""
+    where = _where(path, index, table)
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
+    unknown = sorted(set(table) - set(FIELDS) - set(OPTIONAL_KEYS) - {DDQ_MIN_KEY, JOINTS_KEY})
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
+            f"and optionally {[*API_KEYS, DDQ_MIN_KEY, JOINTS_KEY]}"
+        )
+    for old, new in DEPRECATED_KEYS.items():
+        if old in table and new in table:
+            raise ConfigError(f"{where}: {old!r} is the old name of {new!r}; give only {new!r}")
+
+
+def _check_tables(path, index: int | None, table) -> list[ParameterSet]:
+    """The sets of one ``[[parameter_sets]]`` table (one per joint of a per-joint table)."""
+    _check_keys(path, index, table)
+    return [_check_table(path, index, one) for one in expand_joints(path, index, table)]
+
+
+def deprecated_keys(data: dict) -> list[str]:
+    """The old key names (:data:`DEPRECATED_KEYS`) a parsed document uses."""
+    tables = data.get("parameter_sets")
+    tables = tables if isinstance(tables, list) else []
+    return sorted(
+        {key for t in tables if isinstance(t, dict) for key in t if key in DEPRECATED_KEYS}
+    )
+
+
+def check_unique(
+    sets: list[ParameterSet], where: str = "parameter sets", tables: list[int] | None = None
+) -> list[ParameterSet]:
+    """Refuse two sets with the same name (names key the store and the certificate); the
+    message names the index of each set's table (``tables``, default: the set's own)."""
+    tables = list(range(len(sets))) if tables is None else tables
     seen: dict[str, int] = {}
-    for index, params in enumerate(sets):
+    for index, params in zip(tables, sets, strict=True):
         if params.name in seen:
             raise ConfigError(
                 f"{where}: parameter_sets[{index}]: duplicate name {params.name!r} "
@@ -130,8 +277,14 @@ def parse_parameter_sets(data: dict, path: str | Path = "<config>") -> list[Para
         raise ConfigError(f"{path}: no [[parameter_sets]] table")
     if not isinstance(tables, list) or not tables:
         raise ConfigError(f"{path}: 'parameter_sets' must be a non-empty array of tables")
-    sets = [_check_table(path, index, table) for index, table in enumerate(tables)]
-    return check_unique(sets, str(path))
+    indexed = [(i, p) for i, table in enumerate(tables) for p in _check_tables(path, i, table)]
+    return check_unique([p for _, p in indexed], str(path), [i for i, _ in indexed])
+
+
+def parse_joint_table(table: dict, where: str) -> list[ParameterSet]:
+    """The sets of one table built in code (a robot's per-joint lists, :mod:`verify.robot_sets`),
+    checked as a file's table; messages start with ``where``."""
+    return check_unique(_check_tables(where, None, table), where)
 
 
 def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
@@ -147,8 +300,10 @@ def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
         raise ConfigError(f"{path}: is a directory, not a configuration file")
     try:
         with path.open("rb") as file:
-            text = file.read().decode("utf-8")
-        data = tomllib.loads(text)
+            raw = file.read(MAX_CONFIG_BYTES + 1)  # never all of an endless device
+        if len(raw) > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{path}: larger than {MAX_CONFIG_BYTES} bytes, not a configuration")
+        data = tomllib.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"{path}: configuration file not found") from None
     except OSError as error:
@@ -161,7 +316,16 @@ def load_parameter_sets(path: str | Path) -> list[ParameterSet]:
         raise ConfigError(f"{path}: invalid TOML: {error}") from None
     except RecursionError:
         raise ConfigError(f"{path}: invalid TOML: nested too deeply") from None
-    return parse_parameter_sets(data, path)
+    sets = parse_parameter_sets(data, path)
+    old = deprecated_keys(data)
+    if old:
+        print(
+            f"warning: {path}: deprecated key(s) {old}: write "
+            f"{[DEPRECATED_KEYS[key] for key in old]} (the names of core.JointLimits and "
+            "core.ErrorBounds)",
+            file=sys.stderr,
+        )
+    return sets
 
 
 def paper_parameter_sets() -> list[ParameterSet]:
@@ -296,10 +460,9 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
         lines.append(f'name = "{params.name}"')
         for field in FIELDS[1:]:
             lines.append(f"{field} = {getattr(params, field)!r}")
-        for field in ERROR_FIELDS:
-            if getattr(params, field):
-                lines.append(f"{field} = {getattr(params, field)!r}")
-        if params.jerk_max is not None:
-            lines.append(f"{JERK_FIELD} = {params.jerk_max!r}")
+        for key, field in API_KEYS.items():
+            value = getattr(params, field)
+            if value:
+                lines.append(f"{key} = {value!r}")
         lines.append("")
     return "\n".join(lines)

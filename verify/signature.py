@@ -12,10 +12,11 @@ the certificate. Without the key nobody can sign a changed store, so with the ke
   re-solving anything;
 * ``certify --resume`` refuses (exit 2) a store whose signature is missing or wrong.
 
-The key is the bytes of the file named by ``VIABILITY_BOUNDS_KEY_FILE`` or the UTF-8 text of
-``VIABILITY_BOUNDS_KEY`` (not both); without either nothing is signed or checked. The
-signature says who could have written the campaign (a holder of the key), not that its
-numbers are right: that is what ``audit``'s re-solves check.
+The key is the bytes of the file named by ``VIABILITY_BOUNDS_KEY_FILE`` (a regular file of
+at most 64 KiB) or the UTF-8 text of ``VIABILITY_BOUNDS_KEY`` (not both); without either
+nothing is signed or checked. The signature says who could have written the campaign (a
+holder of the key), not that its numbers are right: that is what ``audit``'s re-solves
+check.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import hashlib
 import hmac
 import json
 import os
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +39,8 @@ KEY_FILE_ENV = "VIABILITY_BOUNDS_KEY_FILE"
 SIGNATURE_NAME = registry.SIGNATURE.file
 CERTIFICATE_NAME = registry.CERTIFICATE.file
 ALGORITHM = "HMAC-SHA256"
+#: The largest key file read [bytes]: a key is a secret of a few dozen bytes.
+MAX_KEY_BYTES = 1 << 16
 
 
 def load_key(environ: Mapping[str, str] | None = None) -> bytes | None:
@@ -50,19 +54,31 @@ def load_key(environ: Mapping[str, str] | None = None) -> bytes | None:
     if text is not None and file is not None:
         raise ConfigError(f"set {KEY_ENV} or {KEY_FILE_ENV}, not both")
     if file is not None:
-        try:
-            key = Path(file).read_bytes()
-        except OSError as error:
-            raise ConfigError(
-                f"{KEY_FILE_ENV}={file}: cannot read the key file ({error.strerror})"
-            ) from None
-        where = f"{KEY_FILE_ENV}={file}"
+        key, where = _read_key_file(file), f"{KEY_FILE_ENV}={file}"
     elif text is not None:
         key, where = text.encode("utf-8"), KEY_ENV
     else:
         return None
     if not key.strip():
         raise ConfigError(f"{where}: the key is empty")
+    return key
+
+
+def _read_key_file(file: str) -> bytes:
+    """The bytes of the key file: a regular file of at most :data:`MAX_KEY_BYTES` (never an
+    endless device such as ``/dev/zero``)."""
+    where = f"{KEY_FILE_ENV}={file}"
+    try:
+        with open(
+            os.open(file, os.O_RDONLY | os.O_NONBLOCK), "rb"
+        ) as handle:  # a FIFO never blocks
+            if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                raise ConfigError(f"{where}: the key file is not a regular file")
+            key = handle.read(MAX_KEY_BYTES + 1)
+    except OSError as error:
+        raise ConfigError(f"{where}: cannot read the key file ({error.strerror})") from None
+    if len(key) > MAX_KEY_BYTES:
+        raise ConfigError(f"{where}: the key file is larger than {MAX_KEY_BYTES} bytes")
     return key
 
 
@@ -105,9 +121,10 @@ def check(out: Path, key: bytes, store_digest: str, finished: bool) -> Signature
         data = json.loads(path.read_text(encoding="utf-8"))
         mac, signed_store = str(data["mac"]), str(data["store_digest"])
         signed_certificate = str(data["certificate_sha256"])
+        mac.encode("ascii")  # hmac.compare_digest takes ASCII strings only
     except FileNotFoundError:
         return SignatureCheck(False, f"signature: {path} is missing (the campaign is unsigned)")
-    except (OSError, ValueError, KeyError, TypeError) as error:
+    except (OSError, ValueError, KeyError, TypeError, RecursionError) as error:
         return SignatureCheck(False, f"signature: {path} is unreadable ({type(error).__name__})")
     certificate = out / CERTIFICATE_NAME
     if finished and not signed_certificate:

@@ -1,19 +1,30 @@
 """The states a campaign checks on each parameter set: how many, and from which sampler.
 
-A set without a jerk limit gets the campaign's ``samples`` states from
-:func:`verify.sampler.sample_states`; a jerk set gets ``samples * JERK_STATE_STEPS / N*`` of
-them (at least 1, at most ``samples``; ``N*`` its stopping horizon) from
-:func:`verify.jerk_sampler.sample_jerk_states`: a 1 kHz set's horizon programs have 145 to
-540 steps, against 4 to 290 for the nominal sets, and cost about that much more per state
-(``docs/jerk_oracles.md``). A robust set gets half the campaign's ``samples`` (at least 1):
-its programs carry the error model (``docs/robust_oracles.md``) and cost about ten times a
-nominal state (Ipopt 0.82 s and Clarabel 0.59 s per robust state against 0.064 s and
-0.031 s per nominal one, summed solve times of one main job on a busy 2-core machine); the
-main job's 15 minutes hold with the jerk sets only so.
+``samples`` (``certify --samples N``) is the number of states of every set up to
+:data:`MIN_SET_STATES`; beyond it, a set without errors or jerk limit (nominal) gets ``N``
+states, a robust set ``N / 2`` and a jerk set ``N * JERK_STATE_STEPS / N*`` (``N*`` its
+stopping horizon), but never fewer than :data:`MIN_SET_STATES` (and never more than ``N``):
+
+* a robust set's programs carry the error model (``docs/robust_oracles.md``) and cost about
+  ten times a nominal state (Ipopt 0.82 s and Clarabel 0.59 s per robust state against
+  0.064 s and 0.031 s per nominal one, summed solve times of one main job on a busy 2-core
+  machine);
+* a 1 kHz jerk set's horizon programs have 145 to 540 steps, against 4 to 290 for the nominal
+  sets, and cost about that much more per state (``docs/jerk_oracles.md``);
+* the floor: the certificate passes a (set, oracle) pair only on at least
+  :data:`verify.artifacts.certificate.MIN_COMPARED` (10) compared states, and a set's states
+  include states outside the kernel, on its boundary and solver failures covered by the
+  twin oracle, which are not compared; twice that minimum leaves room for them.
+
+A nominal set's states come from :func:`verify.sampler.sample_states`, a jerk set's from
+:func:`verify.jerk_sampler.sample_jerk_states`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+from verify.artifacts.certificate import MIN_COMPARED
 from verify.jerk_sampler import sample_jerk_states
 from verify.parameter_set import ParameterSet
 from verify.sampler import StateSample, sample_states
@@ -22,17 +33,69 @@ from verify.sampler import StateSample, sample_states
 JERK_STATE_STEPS = 10
 #: A robust set's states are the campaign's ``samples`` divided by this.
 ROBUST_STATE_DIVISOR = 2
+#: Every set gets at least ``min(samples, MIN_SET_STATES)`` states: twice the certificate's
+#: minimum of compared states per (set, oracle) (see the module docstring).
+MIN_SET_STATES = 2 * MIN_COMPARED
+
+
+def kind(params: ParameterSet) -> str:
+    """``"robust"``, ``"jerk"`` or ``"nominal"``: which share of ``samples`` the set gets."""
+    return "robust" if params.robust else "jerk" if params.jerk else "nominal"
+
+
+def _budget(params: ParameterSet, samples: int) -> int:
+    """The set's share of ``samples`` before the floor (see the module docstring)."""
+    if params.robust:
+        return samples // ROBUST_STATE_DIVISOR
+    if params.jerk:
+        return min(samples, samples * JERK_STATE_STEPS // params.stopping_steps)
+    return samples
 
 
 def states_per_set(params: ParameterSet, samples: int) -> int:
-    """The number of states a campaign of ``samples`` states per set draws for ``params``."""
+    """The number of states a campaign of ``samples`` draws for ``params`` (nondecreasing in
+    ``samples``, at most ``samples``)."""
     if samples <= 0:
-        return samples
-    if params.robust:
-        return max(1, samples // ROBUST_STATE_DIVISOR)
-    if not params.jerk:
-        return samples
-    return min(samples, max(1, samples * JERK_STATE_STEPS // params.stopping_steps))
+        return 0
+    return max(_budget(params, samples), min(samples, MIN_SET_STATES))
+
+
+def samples_for(params: ParameterSet, n_states: int) -> int:
+    """The smallest campaign ``samples`` that gives ``params`` at least ``n_states`` states."""
+    low, high = max(n_states, 1), max(n_states, 1)
+    while states_per_set(params, high) < n_states:
+        low, high = high + 1, 2 * high
+    while low < high:  # states_per_set is nondecreasing in samples
+        middle = (low + high) // 2
+        if states_per_set(params, middle) >= n_states:
+            high = middle
+        else:
+            low = middle + 1
+    return low
+
+
+def describe_states(parameter_sets: Sequence[ParameterSet], samples: int) -> str:
+    """What a campaign of ``samples`` checks, for the line ``certify`` prints first: the
+    number of sets and states, and per kind of set how many states each gets and why."""
+    counts = {p.name: states_per_set(p, samples) for p in parameter_sets}
+    rules = {
+        "nominal": f"--samples {samples}",
+        "robust": f"--samples / {ROBUST_STATE_DIVISOR}",
+        "jerk": f"--samples x {JERK_STATE_STEPS} / N*",
+    }
+    parts = []
+    for name, rule in rules.items():
+        mine = [p for p in parameter_sets if kind(p) == name]
+        if not mine:
+            continue
+        low, high = min(counts[p.name] for p in mine), max(counts[p.name] for p in mine)
+        if any(_budget(p, samples) < counts[p.name] for p in mine):
+            rule += f", at least {min(samples, MIN_SET_STATES)}"
+        each = str(low) if low == high else f"{low} to {high}"
+        parts.append(f"{each} on each of {len(mine)} {name} set(s) ({rule})")
+    return f"{len(parameter_sets)} parameter set(s), {sum(counts.values())} states: " + "; ".join(
+        parts
+    )
 
 
 def campaign_states(params: ParameterSet, samples: int, seed: int) -> StateSample:

@@ -39,8 +39,10 @@ from verify.artifacts import registry
 from verify.parameter_set import ConfigError
 
 STORE_NAME = registry.STORE.file
+#: The files SQLite keeps beside the store (rollback journal, write-ahead log and its index).
+STORE_SUFFIXES = ("-journal", "-wal", "-shm")
 #: ``PRAGMA user_version`` of the current schema; raise it whenever a table changes.
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 #: ``PRAGMA application_id`` of a campaign store (the bytes ``"VbCs"``).
 APPLICATION_ID = int.from_bytes(b"VbCs", "big")
 #: The first 16 bytes of every SQLite 3 database file.
@@ -76,6 +78,7 @@ CREATE TABLE IF NOT EXISTS results (
     status TEXT NOT NULL,
     solve_time REAL NOT NULL,
     ddq_prev REAL NOT NULL,
+    reexamined TEXT NOT NULL,
     digest TEXT NOT NULL,
     PRIMARY KEY (parameter_set, state_index, oracle)
 );
@@ -110,7 +113,8 @@ class ResultRow:
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
     (:func:`verify.viability_set.viability_margin`). ``ddq_prev`` is the previous command of a jerk
     set's state (0.0 for a set without a jerk limit); for a jerk set ``viable``, ``margin``
-    and the closed form are :mod:`verify.jerk_viability_set`'s.
+    and the closed form are :mod:`verify.jerk_viability_set`'s. ``reexamined`` is the proof
+    that settled an out-of-tolerance answer (:mod:`verify.campaign.reexamine`), ``""`` if none.
     """
 
     parameter_set: str
@@ -135,6 +139,9 @@ class ResultRow:
     status: str
     solve_time: float
     ddq_prev: float = 0.0
+    #: How an out-of-tolerance answer was re-examined and settled (``""``: it was not),
+    #: :mod:`verify.campaign.reexamine`.
+    reexamined: str = ""
 
 
 COLUMNS = tuple(f.name for f in fields(ResultRow))
@@ -201,6 +208,10 @@ def _name_rows(keys: list[tuple[str, int, str]]) -> str:
 
 def check_store_file(path: Path) -> None:
     """Refuse what cannot be a campaign store before SQLite opens it (and maybe writes it)."""
+    if path.is_symlink():  # SQLite would write through it
+        raise StoreError(
+            f"{path}: a symlink, not a store of its own; remove it or choose another --out"
+        )
     if not path.exists():
         return
     if not path.is_file():
@@ -214,7 +225,7 @@ def check_store_file(path: Path) -> None:
         what = "an empty file" if not header else "not an SQLite database"
         raise StoreError(
             f"{path}: {what} (truncated, zeroed or foreign), not a campaign store; "
-            "rerun without --resume to start over"
+            "rerun with --force to start over"
         )
 
 
@@ -252,7 +263,7 @@ class CampaignStore:
         except sqlite3.Error as error:
             raise StoreError(
                 f"{self.path}: cannot {action} the store ({error}); "
-                "rerun without --resume to start over"
+                "rerun with --force to start over"
             ) from None
 
     def _check_schema(self) -> None:
@@ -260,13 +271,13 @@ class CampaignStore:
         if pragma("quick_check") != "ok":
             raise StoreError(
                 f"{self.path}: the database is corrupted (integrity check failed); "
-                "rerun without --resume to start over"
+                "rerun with --force to start over"
             )
         tables = {r[0] for r in self.connection.execute("SELECT name FROM sqlite_master")}
         if pragma("application_id") != APPLICATION_ID and {"meta", "results"} <= tables:
             raise StoreError(
                 f"{self.path}: a campaign store of an older, unversioned schema; "
-                "rerun without --resume to start over"
+                "rerun with --force to start over"
             )
         if pragma("application_id") != APPLICATION_ID:
             raise StoreError(
@@ -277,7 +288,7 @@ class CampaignStore:
         if version != SCHEMA_VERSION:
             raise StoreError(
                 f"{self.path}: store schema version {version}, this code reads "
-                f"{SCHEMA_VERSION}; rerun without --resume to start over"
+                f"{SCHEMA_VERSION}; rerun with --force to start over"
             )
         # A dropped table is recreated empty: its tasks then have no rows and are redone.
         self.connection.executescript(SCHEMA)
@@ -292,7 +303,7 @@ class CampaignStore:
         """
         path = Path(directory) / STORE_NAME
         if not resume:
-            for suffix in ("", "-journal", "-wal", "-shm"):
+            for suffix in ("", *STORE_SUFFIXES):
                 try:
                     Path(f"{path}{suffix}").unlink(missing_ok=True)
                 except OSError as error:
@@ -307,7 +318,7 @@ class CampaignStore:
             if stored is None and existed:
                 raise StoreError(
                     f"{path}: the store has no campaign configuration (meta row 'config'), "
-                    "so nothing in it can be trusted to match; rerun without --resume"
+                    "so nothing in it can be trusted to match; rerun with --force"
                 )
             if stored is None:
                 store.set_config(config)
@@ -315,7 +326,7 @@ class CampaignStore:
                 differences = "; ".join(config_differences(stored, config))
                 raise StoreError(
                     f"{path}: --resume with a different campaign configuration ({differences}); "
-                    "rerun without --resume to start over, or with the original options"
+                    "rerun with --force to start over, or with the original options"
                 )
         except BaseException:
             store.close()
@@ -340,12 +351,11 @@ class CampaignStore:
             return None
         try:
             config = json.loads(row[0])
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, RecursionError):
             config = None
         if not isinstance(config, dict):
             raise StoreError(
-                f"{self.path}: the stored configuration is not a JSON object; "
-                "rerun without --resume"
+                f"{self.path}: the stored configuration is not a JSON object; rerun with --force"
             )
         return config
 
@@ -427,7 +437,7 @@ class CampaignStore:
         if tampered:
             raise StoreError(
                 f"{self.path}: {len(tampered)} row(s) do not match their digest (edited "
-                f"outside the campaign): {_name_rows(tampered)}; rerun without --resume"
+                f"outside the campaign): {_name_rows(tampered)}; rerun with --force"
             )
 
     def check_digests(self, task_ids: Iterable[str]) -> None:

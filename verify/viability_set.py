@@ -20,6 +20,7 @@ all errors zero every function here is its nominal counterpart.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -138,12 +139,16 @@ def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
 def closed_form_info(q, dq, params: ParameterSet) -> core.AccBounds:
     """Algorithm 3 with its intermediate results, or the robust bounds for a robust set.
 
-    ``q``, ``dq`` are 1-D; the result has the joint axis of length 1.
+    ``q``, ``dq`` are 1-D; the result has the joint axis of length 1. The sets outside their
+    condition are measured there on purpose (:attr:`ParameterSet.condition_11` says which, and
+    the certificate judges them by it), so the :class:`core.ConditionWarning` is silenced.
     """
     q, dq = np.asarray(q, dtype=float)[:, None], np.asarray(dq, dtype=float)[:, None]
-    if params.robust:
-        return core.robust_acc_bounds_with_info(q, dq, params.limits, params.dt, params.errors)
-    return core.acc_bounds_with_info(q, dq, params.limits, params.dt)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", core.ConditionWarning)
+        if params.robust:
+            return core.robust_acc_bounds_with_info(q, dq, params.limits, params.dt, params.errors)
+        return core.acc_bounds_with_info(q, dq, params.limits, params.dt)
 
 
 def upper_bound_region(q, dq, params: ParameterSet) -> np.ndarray:

@@ -6,7 +6,8 @@ solves QP (31) in it (:class:`IntervalMethod`); two produce the command themselv
 (:class:`DirectMethod`). ``dt`` is the controller's time step; ``_x<k>`` computes the bounds
 with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt``.
 
-* ``viability``: Algorithm 3, ignoring the jerk limit.
+* ``viability``: Algorithm 3, ignoring the jerk limit: it is given the limits without it
+  (``limits.without_jerk_limits()``), since Algorithm 3 refuses a finite one.
 * ``viability_jerk_clip``, ``viability_x2_jerk_clip``, ``viability_x5_jerk_clip``: Algorithm 3
   (with ``dt``, ``2 dt``, ``5 dt``) intersected with the jerk window; where they are disjoint
   the jerk limit wins (:func:`controllers.jerk.window.clip_to_window`).
@@ -27,6 +28,8 @@ with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt
 * ``jerk_viability``, ``jerk_viability_x2``: the exact jerk-limited bounds
   (:class:`core.JerkAccBoundsCalculator`), with ``dt`` and with ``2 dt`` (then clipped to the
   jerk window of ``dt``; no guarantee is claimed for it).
+
+klimits and Ruckig are optional peers (the ``peers`` extra, :mod:`controllers.jerk.peers`).
 """
 
 from __future__ import annotations
@@ -44,6 +47,7 @@ import core
 from core import JointLimits
 
 from ..bounds import bounds_provider
+from .peers import import_peer
 from .rate_limiter import limit_rate, passed_unchanged
 from .window import clip_to_window, jerk_limit, jerk_window
 
@@ -120,12 +124,13 @@ class DirectMethod(JerkMethod):
 
 
 class Algorithm3(IntervalMethod):
-    """Algorithm 3 with ``k dt``; with ``jerk_clip``, intersected with the jerk window."""
+    """Algorithm 3 with ``k dt`` on the limits without their jerk limit (dropped on purpose:
+    Algorithm 3 refuses it); with ``jerk_clip``, intersected with the jerk window."""
 
     def __init__(self, name, limits, dt, multiple=1, jerk_clip=False) -> None:
         super().__init__(name, limits, dt, multiple)
         self.jerk_clip = jerk_clip
-        self._provider = bounds_provider(f"viability_x{multiple}", limits, dt)
+        self._provider = bounds_provider(f"viability_x{multiple}", limits.without_jerk_limits(), dt)
 
     def interval(self, q, dq, ddq_prev) -> Interval:
         bounds = self._provider.with_info(q, dq)
@@ -153,8 +158,7 @@ class KLimits(IntervalMethod):
 
     def __init__(self, name, limits, dt, multiple=1) -> None:
         super().__init__(name, limits, dt, multiple)
-        import klimits
-
+        klimits = import_peer("klimits")
         jerk = jerk_limit(limits)
         self._limitation = klimits.PosVelJerkLimitation(
             time_step=self.dt,
@@ -199,8 +203,7 @@ class Ruckig(DirectMethod):
 
     def __init__(self, name, limits, dt, multiple=1) -> None:
         super().__init__(name, limits, dt, multiple)
-        import ruckig
-
+        ruckig = import_peer("ruckig")
         n = limits.n_joints
         self._ruckig = ruckig
         self._otg = ruckig.Ruckig(n, self.dt)

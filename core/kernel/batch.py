@@ -18,7 +18,7 @@ import numpy.typing as npt
 from .jit import BOUNDS, MASK, STATES, TERMS, entry
 from .layout import NOT_ONE_STATE, OVERLAP
 from .outputs import overlap
-from .ranges import bounds_range, terms_range
+from .ranges import bounds_range, flagged_range, terms_range
 from .sides import resolve_empty_intervals
 
 FloatArray = npt.NDArray[np.float64]
@@ -26,6 +26,9 @@ Mask = npt.NDArray[np.bool_]
 
 #: Inputs of at least this many joint-states are split over threads.
 PARALLEL_MIN_SIZE = 1 << 16
+
+#: Signature of the single-state entry with the repairs: the bounds' with ``repaired``.
+FLAGGED = BOUNDS[:-1] + f", {MASK})"
 
 
 @entry(BOUNDS)
@@ -38,6 +41,22 @@ def fill_state(method, q, dq, table, lb, ub):
     if overlap(lb, ub) or overlap(lb, q) or overlap(ub, q) or overlap(lb, dq) or overlap(ub, dq):
         return OVERLAP
     return bounds_range(method, q, dq, table, lb, ub, 0, 1)
+
+
+@entry(FLAGGED)
+def fill_flagged_state(method, q, dq, table, lb, ub, repaired):
+    """:func:`fill_state` that also writes where the empty-interval policy applied
+    (``calc(..., repaired=mask)``): the same checks, ``repaired`` included."""
+    n = table.shape[1]
+    if q.size != n or dq.size != n or lb.size != n or ub.size != n or repaired.size != n:
+        return NOT_ONE_STATE
+    if overlap(lb, ub) or overlap(lb, q) or overlap(ub, q) or overlap(lb, dq) or overlap(ub, dq):
+        return OVERLAP
+    if overlap(repaired, lb) or overlap(repaired, ub) or overlap(repaired, q):
+        return OVERLAP
+    if overlap(repaired, dq):
+        return OVERLAP
+    return flagged_range(method, q, dq, table, lb, ub, repaired, 0, 1)
 
 
 @entry(BOUNDS)

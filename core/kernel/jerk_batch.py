@@ -14,7 +14,7 @@ compiling the threaded loop took two minutes more on a clean cache.
 
 from __future__ import annotations
 
-from .jerk_joints import jerk_bounds_range, jerk_terms_range
+from .jerk_joints import jerk_bounds_range, jerk_flagged_range, jerk_terms_range
 from .jit import MASK, STATES, TABLE, entry
 from .layout import NOT_ONE_STATE, OVERLAP
 from .outputs import overlap
@@ -23,6 +23,8 @@ from .outputs import overlap
 JERK_BOUNDS = f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"
 #: The bounds' with ``lower, upper`` (five rows), ``repaired, conflict``.
 JERK_TERMS = JERK_BOUNDS[:-1] + f", {TABLE}, {TABLE}, {MASK}, {MASK})"
+#: The bounds' with ``repaired``: the single-state entry of ``calc(..., repaired=mask)``.
+JERK_FLAGGED = JERK_BOUNDS[:-1] + f", {MASK})"
 
 
 @entry(JERK_BOUNDS)
@@ -37,6 +39,25 @@ def fill_jerk_state(method, q, dq, ddq, table, lb, ub):
     if overlap(lb, ddq) or overlap(ub, ddq):
         return OVERLAP
     return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, 1)
+
+
+@entry(JERK_FLAGGED)
+def fill_jerk_flagged_state(method, q, dq, ddq, table, lb, ub, repaired):
+    """:func:`fill_jerk_state` that also writes the repairs, ``repaired`` checked likewise."""
+    n = table.shape[1]
+    if q.size != n or dq.size != n or ddq.size != n or lb.size != n or ub.size != n:
+        return NOT_ONE_STATE
+    if repaired.size != n:
+        return NOT_ONE_STATE
+    if overlap(lb, ub) or overlap(lb, q) or overlap(ub, q) or overlap(lb, dq) or overlap(ub, dq):
+        return OVERLAP
+    if overlap(lb, ddq) or overlap(ub, ddq):
+        return OVERLAP
+    if overlap(repaired, lb) or overlap(repaired, ub) or overlap(repaired, q):
+        return OVERLAP
+    if overlap(repaired, dq) or overlap(repaired, ddq):
+        return OVERLAP
+    return jerk_flagged_range(q, dq, ddq, table, lb, ub, repaired, 0, 1)
 
 
 @entry(JERK_BOUNDS)

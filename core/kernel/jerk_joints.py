@@ -17,7 +17,7 @@ import math
 from ..jerk_units import JERK_STEP, TO_ACCELERATION
 from ..units import DQ_MAX, DT, FROM_ACCELERATION
 from .jerk_sides import peak_position_bound, peak_velocity_bound
-from .jit import kernel
+from .jit import kernel, shared
 from .joints import clamp, toward_lower, toward_upper
 from .layout import DONE
 from .sides import (
@@ -32,7 +32,7 @@ from .sides import (
 RAMP_VELOCITY_BOUND = 2.0**100
 
 
-@kernel
+@shared
 def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
     """``(peak velocity, peak position)`` bounds of one side for ``s < acc + brake``.
 
@@ -118,11 +118,11 @@ def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
 
 @kernel
 def jerk_joint_bounds(q, dq, ddq_prev, table, j):
-    """``(lb, ub)`` of joint ``j`` in the caller's units."""
+    """``(lb, ub, repaired)`` of joint ``j`` in the caller's units."""
     up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
-    lb, ub, _, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
+    lb, ub, repaired, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
     unit = table[FROM_ACCELERATION, j]
-    return lb * unit, ub * unit
+    return lb * unit, ub * unit, repaired
 
 
 @kernel
@@ -147,21 +147,40 @@ def jerk_joint_terms(q, dq, ddq_prev, table, j, lower, upper, i):
 
 
 @kernel
-def finite_state(q, dq, ddq):
-    """Whether the joint-state is finite."""
-    return math.isfinite(q) and math.isfinite(dq) and math.isfinite(ddq)
+def first_non_finite(q, dq, ddq, start, stop):
+    """The first flat index in ``start .. stop - 1`` of a non-finite joint-state, or ``DONE``:
+    every range checks all its states before it writes anything."""
+    for i in range(start, stop):
+        if not (math.isfinite(q[i]) and math.isfinite(dq[i]) and math.isfinite(ddq[i])):
+            return i
+    return DONE
 
 
 @kernel
 def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
     """``lb``, ``ub`` of states ``start`` to ``stop``; the first non-finite index, or ``-1``."""
     n = table.shape[1]
+    failure = first_non_finite(q, dq, ddq, start * n, stop * n)
+    if failure != DONE:
+        return failure
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
-            if not finite_state(q[i], dq[i], ddq[i]):
-                return i
-            lb[i], ub[i] = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
+            lb[i], ub[i], _ = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
+    return DONE
+
+
+@kernel
+def jerk_flagged_range(q, dq, ddq, table, lb, ub, repaired, start, stop):
+    """:func:`jerk_bounds_range` with the repairs of the empty-interval policy."""
+    n = table.shape[1]
+    failure = first_non_finite(q, dq, ddq, start * n, stop * n)
+    if failure != DONE:
+        return failure
+    for s in range(start, stop):
+        for j in range(n):
+            i = s * n + j
+            lb[i], ub[i], repaired[i] = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
     return DONE
 
 
@@ -169,11 +188,12 @@ def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
 def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, start, stop):
     """:func:`jerk_bounds_range` with the per-constraint bounds, repairs and conflicts."""
     n = table.shape[1]
+    failure = first_non_finite(q, dq, ddq, start * n, stop * n)
+    if failure != DONE:
+        return failure
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
-            if not finite_state(q[i], dq[i], ddq[i]):
-                return i
             lb[i], ub[i], repaired[i], conflict[i] = jerk_joint_terms(
                 q[i], dq[i], ddq[i], table, j, lower, upper, i
             )

@@ -94,12 +94,12 @@ def joint_sides(method, q, dq, table, j):
 
 
 @kernel
-def joint_bounds(method, q, dq, table, j):
-    """``(lb, ub)`` of joint ``j`` by ``method``, in the caller's units.
+def joint_interval(method, q, dq, table, j):
+    """``(lb, ub, repaired)`` of joint ``j`` by ``method``, in the caller's units.
 
     ``ALGORITHM_3`` and ``ROBUST``: the tightest of each side's constraints and its
-    acceleration limit, with the empty-interval policy. ``NAIVE`` (eq. (2)) and
-    ``BRAKING_DISTANCE``: the heuristics, unrepaired.
+    acceleration limit, with the empty-interval policy (``repaired`` where it applied).
+    ``NAIVE`` (eq. (2)) and ``BRAKING_DISTANCE``: the heuristics, unrepaired.
     """
     unit = table[FROM_ACCELERATION, j]
     if method in (NAIVE, BRAKING_DISTANCE):
@@ -112,15 +112,22 @@ def joint_bounds(method, q, dq, table, j):
         else:
             upper = braking_distance_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
             lower = braking_distance_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
-        return -lower * unit, upper * unit
+        return -lower * unit, upper * unit, False
     up, lo, acc_up, acc_lo = joint_sides(method, q, dq, table, j)
-    lb, ub, _ = interval_from_sides(
+    lb, ub, repaired = interval_from_sides(
         tightest(lo[0], lo[1], lo[2], acc_lo),
         tightest(up[0], up[1], up[2], acc_up),
         -acc_lo,
         acc_up,
     )
-    return lb * unit, ub * unit
+    return lb * unit, ub * unit, repaired
+
+
+@kernel
+def joint_bounds(method, q, dq, table, j):
+    """``(lb, ub)`` of joint ``j`` by ``method`` (:func:`joint_interval` without the flag)."""
+    lb, ub, _ = joint_interval(method, q, dq, table, j)
+    return lb, ub
 
 
 @kernel

@@ -13,7 +13,7 @@ import numpy as np
 
 from .jit import BOUNDS, TERMS, kernel, parallel_entry
 from .layout import DONE
-from .ranges import bounds_range, terms_range
+from .ranges import bounds_range, first_non_finite, terms_range
 
 #: Joint-states per task.
 CHUNK_SIZE = 1 << 13
@@ -35,10 +35,25 @@ def chunks(m, n):
     return chunk, (m + chunk - 1) // chunk
 
 
+@kernel
+def check_chunks(q, dq, m, n):
+    """The first non-finite flat index of every chunk's states, checked before any chunk
+    writes (so that a failed call writes nothing), or ``DONE``."""
+    chunk, n_chunks = chunks(m, n)
+    failures = np.empty(n_chunks, np.int64)
+    for c in numba.prange(n_chunks):
+        stop = min(m, (c + 1) * chunk)
+        failures[c] = first_non_finite(q, dq, c * chunk * n, stop * n)
+    return first_failure(failures)
+
+
 @parallel_entry(BOUNDS)
 def fill_bounds_parallel(method, q, dq, table, lb, ub):
     """:func:`core.kernel.ranges.bounds_range` over every state, one chunk per task."""
     m = q.size // table.shape[1]
+    failure = check_chunks(q, dq, m, table.shape[1])
+    if failure != DONE:
+        return failure
     chunk, n_chunks = chunks(m, table.shape[1])
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):
@@ -51,6 +66,9 @@ def fill_bounds_parallel(method, q, dq, table, lb, ub):
 def fill_terms_parallel(method, q, dq, table, lb, ub, lower, upper, repaired, conflict):
     """:func:`core.kernel.ranges.terms_range` over every state, one chunk per task."""
     m = q.size // table.shape[1]
+    failure = check_chunks(q, dq, m, table.shape[1])
+    if failure != DONE:
+        return failure
     chunk, n_chunks = chunks(m, table.shape[1])
     failures = np.empty(n_chunks, np.int64)
     for c in numba.prange(n_chunks):

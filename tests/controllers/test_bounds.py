@@ -19,6 +19,7 @@ from core import (
     EmptyRobustKernelError,
     ErrorBounds,
     InvalidErrorBoundsError,
+    InvalidLimitsError,
     InvalidStateError,
     JointLimits,
     acc_bounds,
@@ -69,6 +70,18 @@ def test_every_method_has_a_factory_and_a_multiple_scales_dt():
         provider = bounds_provider(f"{method}_x5", LIMITS, DT)
         assert (provider.name, provider.method, provider.multiple) == (f"{method}_x5", method, 5)
         assert provider.dt == pytest.approx(5 * DT)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_every_method_refuses_a_jerk_limit_when_built(method):
+    """No method knows a jerk limit: each is refused at build (not at its first call),
+    naming the field and the joints, and takes the same limits without it."""
+    jerk_limited = LIMITS.with_jerk_limits([np.inf, 5000.0, np.inf])
+    with pytest.raises(InvalidLimitsError, match=r"finite at joints \[1\]") as caught:
+        bounds_provider(f"{method}_x2", jerk_limited, DT)
+    assert caught.value.field == "dddq_max" and caught.value.joint == 1
+    assert "core.jerk_acc_bounds" in str(caught.value)
+    bounds_provider(f"{method}_x2", jerk_limited.without_jerk_limits(), DT)
 
 
 @pytest.mark.parametrize("dt", [0.0, -0.01, np.inf, np.nan])

@@ -62,6 +62,36 @@ def test_algorithm_3_ignoring_jerk_admits_jumps_beyond_the_window(states):
     assert np.mean((lb < low) | (ub > high)) > 0.5
 
 
+@pytest.mark.parametrize(
+    ("name", "multiple", "clip"),
+    [
+        ("viability", 1, False),
+        ("viability_jerk_clip", 1, True),
+        ("viability_x2_jerk_clip", 2, True),
+        ("viability_x5_jerk_clip", 5, True),
+    ],
+)
+def test_the_algorithm_3_methods_are_algorithm_3_on_the_limits_without_jerk(
+    name, multiple, clip, states
+):
+    """The methods ignoring the jerk limit drop it on purpose (Algorithm 3 refuses it): their
+    intervals are those of Algorithm 3 on the same limits built without ``dddq_max``, bit for
+    bit, clipped to the jerk window of ``dt`` for ``_jerk_clip``."""
+    with pytest.raises(core.InvalidLimitsError, match="dddq_max"):
+        core.acc_bounds(states.q, states.dq, LIMITS, DT)
+    no_jerk = core.JointLimits(LIMITS.q_min, LIMITS.q_max, LIMITS.dq_max, LIMITS.ddq_max)
+    info = core.acc_bounds_with_info(states.q, states.dq, no_jerk, multiple * DT)
+    lb, ub, repaired = jerk_method(name, LIMITS, DT).interval(states.q, states.dq, states.ddq_prev)
+    expected_lb, expected_ub, expected_repaired = info.lb, info.ub, info.repaired
+    if clip:
+        low, high = jerk_window(states.ddq_prev, LIMITS, DT)
+        expected_lb, expected_ub = np.clip(info.lb, low, high), np.clip(info.ub, low, high)
+        expected_repaired = info.repaired | (info.ub < low) | (info.lb > high)
+    np.testing.assert_array_equal(lb, expected_lb)
+    np.testing.assert_array_equal(ub, expected_ub)
+    np.testing.assert_array_equal(repaired, expected_repaired)
+
+
 def test_the_exact_method_is_the_core_interval(states):
     method = jerk_method("jerk_viability", LIMITS, DT)
     lb, ub, repaired = method.interval(states.q, states.dq, states.ddq_prev)

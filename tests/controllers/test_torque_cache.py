@@ -63,3 +63,14 @@ def test_default_directory(monkeypatch, tmp_path):
     monkeypatch.delenv(cache.CACHE_ENV)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     assert cache.default_cache_dir() == tmp_path / "viability-bounds"
+
+
+def test_an_unwritable_cache_directory_computes_and_keeps_nothing(tmp_path):
+    """A cache directory under a file (as with HOME=/dev/null) cannot be created: the
+    estimate is computed, equal to the uncached one, and no entry is kept."""
+    blocked = tmp_path / "file"
+    blocked.write_text("not a directory")
+    result, hit = cache.cached_arrays("x", "k", lambda: {"a": np.arange(3.0)}, blocked / "c")
+    assert not hit
+    np.testing.assert_array_equal(result["a"], [0.0, 1.0, 2.0])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]

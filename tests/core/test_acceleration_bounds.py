@@ -114,6 +114,7 @@ def test_hand_cases_mirrored_give_the_lower_bounds():
 # --------------------------------------------------------------------------------------------
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # violates_11 is outside (11)
 @pytest.mark.parametrize("name", sorted(ref.PARAMETER_SETS))
 def test_matches_brute_force_solution_of_problem_12(name):
     joint, dt = ref.PARAMETER_SETS[name]
@@ -153,6 +154,7 @@ def test_matches_brute_force_solution_of_problem_12(name):
         assert np.count_nonzero(active != Constraint.ACCELERATION) >= 10
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside it on purpose
 def test_outside_condition_11_a_viable_state_can_have_no_feasible_acceleration():
     # dq_max = 1 < dt ddq_max = 2 violates (11). The state (0.4875, 0.49) lies in Vc
     # (sqrt(2 * 10 * 0.0125) = 0.5 > 0.49), but staying below the viability curve needs

@@ -25,7 +25,7 @@ FAILURES = [
     ),
     (
         lambda: core.acc_bounds([0.0, 0.0], [0.0, 0.0], LIMITS, -0.5),
-        core.InvalidStateError,
+        core.InvalidTimeStepError,
         {"field": "dt", "joint": None, "value": -0.5},
     ),
     (

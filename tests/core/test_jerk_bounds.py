@@ -167,7 +167,7 @@ def test_without_a_jerk_limit_the_bounds_are_algorithm_3_bit_for_bit(dddq_max):
     dq = rng.uniform(-3.0, 3.0, size=(3000, 2))
     ddq = rng.uniform(-9.0, 4.0, size=(3000, 2)) if dddq_max else rng.normal(size=(3000, 2)) * 1e3
     for dt in (1e-3, 0.05):
-        expected = core.acc_bounds(q, dq, limits, dt)
+        expected = core.acc_bounds(q, dq, limits.without_jerk_limits(), dt)
         actual = core.jerk_acc_bounds(q, dq, ddq, limits, dt)
         np.testing.assert_array_equal(actual[0], expected[0])
         np.testing.assert_array_equal(actual[1], expected[1])
@@ -178,7 +178,7 @@ def test_the_fr3_probe_state_has_no_jerk_feasible_continuation():
     all of [-10, 10], but even the strongest braking the jerk limit allows overshoots."""
     joint = ref.JerkJoint(-2.0, 2.0, 2.62, 10.0, -10.0, 5000.0)
     limits, dt, state = limits_of(joint), 1e-3, (2.0 - 0.205, 2.0, 10.0)
-    lb, ub = core.acc_bounds(state[0], state[1], limits, dt)
+    lb, ub = core.acc_bounds(state[0], state[1], limits.without_jerk_limits(), dt)
     assert (lb[0], ub[0]) == (-10.0, 10.0)
     info = core.jerk_acc_bounds_with_info(*state, limits, dt)
     assert info.repaired[0] and not core.is_jerk_viable(*state, limits, dt)[0]
@@ -262,6 +262,7 @@ def test_limits_carry_the_jerk_limit():
     np.testing.assert_array_equal(JointLimits(-1.0, 1.0, 2.0, 10.0).dddq_max, [np.inf])
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside it on purpose
 def test_the_condition_separates_the_measured_examples():
     """Range 0.01 with J = 200 needs a recovery of about ddq^3 / J^2 = 0.025 rad: outside the
     condition, and there the intersection of the two sides is not the exact interval (SOCP,

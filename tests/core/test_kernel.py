@@ -133,15 +133,17 @@ def test_each_entry_point_has_one_compiled_signature():
         (q, dq),
         (q[0, 0], dq[0, 0]),
         (np.asfortranarray(q[0]), dq[0]),
-        (q[:, :, 0][..., None], dq[0, 0]),
+        (q[:, ::2], dq[:, ::2]),
         ([0, 0, 0], [1, 0, -1]),
         (0.0, 0.0),
         (frozen, dq[0, 0].astype(np.float32)),
     ]:
-        calculator(*state)
+        shape = calculator(*state)[0].shape
         calculator.with_info(*state)
-    for entry in [batch.fill_state, batch.fill_bounds, batch.fill_terms, batch.fill_resolved]:
-        assert len(entry.signatures) == 1, entry
+        calculator(*state, repaired=np.empty(shape, bool))
+    entries = [batch.fill_state, batch.fill_bounds, batch.fill_terms, batch.fill_resolved]
+    for entry in [*entries, batch.fill_flagged_state]:
+        assert len(entry.dispatcher.signatures) == 1, entry
 
 
 def test_joint_bounds_are_the_two_mirrored_sides():
@@ -168,7 +170,11 @@ def test_import_core_does_not_import_numba():
 
 def test_cached_code_is_stamped_with_the_whole_package_source():
     # A change in a function that others inline (core.kernel.sides) must invalidate them too.
-    for entry in [batch.fill_bounds, parallel.fill_bounds_parallel, sides.position_bound]:
+    for entry in [
+        batch.fill_bounds.dispatcher,
+        parallel.fill_bounds_parallel.dispatcher,
+        sides.position_bound,
+    ]:
         locator = entry._cache._impl.locator
         assert isinstance(locator, jit.UserDirLocator | jit.InTreeLocator), type(locator)
         assert locator.get_source_stamp() == jit.source_fingerprint()

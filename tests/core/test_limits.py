@@ -2,6 +2,7 @@
 
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -136,13 +137,40 @@ def test_limits_of_different_lengths_are_rejected():
 
 @pytest.mark.parametrize(
     ("value", "joint", "shown"),
-    [([[1.0, 2.0]], None, None), ("abc", None, None), (None, 0, math.nan)],
+    [([[1.0, 2.0]], None, None), ("abc", None, None), ([1.0, math.nan], 1, math.nan)],
 )
 def test_non_vector_limits_are_rejected(value, joint, shown):
     with pytest.raises(InvalidLimitsError, match="dq_max") as error:
         JointLimits(-1.0, 1.0, value, 10.0)
     assert (error.value.field, error.value.joint) == ("dq_max", joint)
     assert error.value.value is None if shown is None else same_float(error.value.value, shown)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "says"),
+    [
+        ("dq_max", None, "None, not a number"),
+        ("ddq_max", True, "booleans"),
+        ("dddq_max", True, "booleans"),
+        ("dddq_max", [5000.0, False], "booleans"),
+        ("q_max", 1.0 + 0.0j, "complex"),
+        ("ddq_min", "-3.0", "not a number"),
+    ],
+)
+def test_limits_that_are_not_real_numbers_are_refused(field, value, says):
+    """Neither converted (``float(True)`` is 1.0, ``float("-3.0")`` is -3.0, a complex value
+    would drop its imaginary part) nor reported as a non-finite number."""
+    arguments = {"q_min": -1.0, "q_max": 1.0, "dq_max": 2.0, "ddq_max": 10.0, field: value}
+    with pytest.raises(InvalidLimitsError, match=f"{field} must be real numbers, got {says}") as e:
+        JointLimits(**arguments)
+    assert e.value.field == field
+
+
+@pytest.mark.parametrize("field", ["ddq", "q", "dq"])
+def test_error_bounds_that_are_not_real_numbers_are_refused(field):
+    with pytest.raises(core.InvalidErrorBoundsError, match=f"{field} must be real numbers") as e:
+        core.ErrorBounds(**{field: True})
+    assert e.value.field == field
 
 
 # --------------------------------------------------------------------------------------------
@@ -203,6 +231,45 @@ def test_shapes_that_do_not_broadcast(function, q_shape, dq_shape, field):
     assert (error.value.field, error.value.joint, error.value.value) == (field, None, None)
 
 
+@pytest.mark.parametrize("function", STATE_FUNCTIONS)
+@pytest.mark.parametrize(
+    ("q", "says"),
+    [
+        (None, "None, not a number"),
+        ([0.0, None, 0.0], "None, not a number"),
+        (np.zeros(3, dtype=complex), "complex numbers"),
+        ("abc", "not a number"),
+        (["0", "0", "0"], "not a number"),
+        (np.zeros(3, dtype=bool), "booleans"),
+    ],
+)
+def test_states_that_are_not_real_numbers_are_refused(function, q, says):
+    """The package's own error, not "not finite", a builtin error or a ComplexWarning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidStateError, match=f"q must be real numbers, got {says}") as e:
+            function(q, np.zeros(3), LIMITS, 0.01)
+    assert (e.value.field, e.value.joint) == ("q", None)
+
+
+@pytest.mark.parametrize("function", STATE_FUNCTIONS)
+@pytest.mark.parametrize(
+    ("q_shape", "dq_shape", "field"), [((3, 1), (3,), "q"), ((), (5, 1), "dq")]
+)
+def test_a_last_axis_of_one_for_several_joints_is_refused(function, q_shape, dq_shape, field):
+    """A ``(n, 1)`` column would broadcast to an ``(n, n)`` result: the last axis is the joint
+    axis (README), so it is refused with the shape named; scalars still apply to every joint."""
+    with pytest.raises(InvalidStateError, match=rf"{field} has shape \({q_shape or dq_shape}") as e:
+        function(np.zeros(q_shape), np.zeros(dq_shape), LIMITS, 0.01)
+    assert e.value.field == field
+    dq = np.linspace(-1.0, 1.0, 6).reshape(2, 3)
+    scalar = function(0.25, dq, LIMITS, 0.01)
+    reference = function(np.full((2, 3), 0.25), dq, LIMITS, 0.01)
+    lower = [result.lb if hasattr(result, "lb") else result[0] for result in (scalar, reference)]
+    assert lower[0].shape == (2, 3)
+    np.testing.assert_array_equal(*lower)
+
+
 TIME_STEP_FUNCTIONS = [
     *STATE_FUNCTIONS,
     lambda q, dq, limits, dt: core.satisfies_discretization_condition(limits, dt),
@@ -211,10 +278,13 @@ TIME_STEP_FUNCTIONS = [
 
 
 @pytest.mark.parametrize("function", TIME_STEP_FUNCTIONS)
-@pytest.mark.parametrize("dt", [0.0, -0.01, math.nan, math.inf, "abc", [0.01, 0.02]])
+@pytest.mark.parametrize(
+    "dt", [0.0, -0.01, math.nan, math.inf, "abc", "0.01", [0.01, 0.02], True, 0.01 + 0.0j]
+)
 def test_invalid_time_step(function, dt):
-    with pytest.raises(InvalidStateError, match="dt") as error:
+    with pytest.raises(core.InvalidTimeStepError, match="dt") as error:
         function(np.zeros(3), np.zeros(3), LIMITS, dt)
+    assert isinstance(error.value, InvalidStateError)  # what it was raised as before
     assert (error.value.field, error.value.joint) == ("dt", None)
     numeric = isinstance(dt, float)
     assert same_float(error.value.value, dt) if numeric else error.value.value is None

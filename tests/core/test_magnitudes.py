@@ -15,6 +15,7 @@ from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 from core import (
+    ConditionWarning,
     InvalidLimitsError,
     JointLimits,
     acc_bounds,
@@ -113,6 +114,7 @@ def test_finite_bounds_or_a_domain_error_naming_the_field(problem):
     dt = fields[5]
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no RuntimeWarning either
+        warnings.simplefilter("ignore", ConditionWarning)  # limits of every magnitude
         if in_documented_domain(*fields):
             event("inside the domain")
             check_finite_bounds(limits, q, dq, dt)
@@ -134,6 +136,7 @@ def test_limits_of_every_magnitude_inside_the_domain_give_finite_bounds(problem)
     assert in_documented_domain(*fields), fields
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.simplefilter("ignore", ConditionWarning)  # limits of every magnitude
         check_finite_bounds(JointLimits(*fields[:5]), q, dq, fields[5])
 
 
@@ -211,6 +214,7 @@ def test_span_that_overflows_leaves_the_domain():
     assert (caught.value.field, caught.value.joint, caught.value.value) == ("q_max", 0, 1e308)
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside (11) on purpose
 def test_largest_accelerations_inside_the_domain():
     # ddq_max T^2 / P = 1e150 2^-12 / 2^3 = 3e145 < 2^500: inside the domain.
     limits = JointLimits(-2.0, 2.0, 2.0, 1e150)

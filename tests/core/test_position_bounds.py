@@ -213,6 +213,7 @@ def test_matches_printed_algorithm_1():
             assert ub[i] == pytest.approx(p_ub, abs=tol), (q[i], dq[i])
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside (11) on purpose
 def test_does_not_depend_on_velocity_or_acceleration_limits():
     other = JointLimits(FIG3.q_min, FIG3.q_max, 100.0, 1.0, -50.0)
     q, dq = np.linspace(-0.5, 0.5, 11), np.linspace(-2, 2, 11)

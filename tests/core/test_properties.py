@@ -9,12 +9,17 @@ import math
 
 import core_reference as ref
 import numpy as np
+import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 from core import AccBoundsCalculator, Constraint, JointLimits, acc_bounds, acc_bounds_with_info
 
 EPS = np.finfo(float).eps
+
+#: Limits are drawn at random, inside or outside the model's condition; what is tested holds
+#: in both, so the warning of a calculator built outside it is not asked for here.
+pytestmark = pytest.mark.filterwarnings("ignore::core.ConditionWarning")
 
 
 def exponent(lo, hi):

@@ -95,6 +95,7 @@ def bitwise(x) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=float).view(np.int64)
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # random sets, in or outside
 @given(joints(), st.lists(st.tuples(unit(), unit()), min_size=1, max_size=8), st.booleans())
 def test_zero_errors_give_algorithm_3_bit_for_bit(joint_dt, fractions, negative_zero):
     joint, dt = joint_dt
@@ -118,6 +119,7 @@ def rounding_scale(joint: ref.Joint, dt: float, q: float, dq: float) -> float:
     return 1e-12 * (2.0 * position / dt**2 + abs(dq) / dt + joint.acc_scale)
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # random sets, in or outside
 @given(joints(), error_fractions(), error_fractions(), unit(), unit())
 def test_intervals_shrink_as_errors_grow(joint_dt, small, extra, a, b):
     joint, dt = joint_dt
@@ -372,6 +374,7 @@ def non_empty_kernel(limits, dt, errors):
     return ~np.logical_or.reduce(list(empty_kernel_reasons(limits, dt, errors).values()))
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside it on purpose
 def test_without_the_robust_condition_conflicts_and_violations_occur():
     """The robust condition is not vacuous: drop it (keep only a non-empty kernel) and the
     same loops meet two-sided conflicts, and the policy's point then violates the limits."""
@@ -423,6 +426,7 @@ def near_limit_states(draw, joint: ref.Joint, brake: float):
     return joint.q_max - d, v
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # random sets, in or outside
 @given(joints(), error_fractions(), st.data(), st.booleans())
 def test_just_beyond_a_robust_bound_a_violation_is_unavoidable(joint_dt, fractions, data, lower):
     """Upper bound: from the worst corner ``(q_hat + eq, dq_hat + edq)`` under ``e = +E``,
@@ -471,7 +475,7 @@ def test_just_beyond_a_robust_bound_a_violation_is_unavoidable(joint_dt, fractio
         ({"q": [0.0, float("nan")]}, "q[1]"),
         ({"dq": [0.1, 0.2, float("inf")]}, "dq[2]"),
         ({"q": [[0.0]]}, "1-D"),
-        ({"dq": "fast"}, "numeric"),
+        ({"dq": "fast"}, "real numbers"),
     ],
 )
 def test_invalid_error_bounds_name_field_and_joint(kwargs, message):
@@ -481,7 +485,7 @@ def test_invalid_error_bounds_name_field_and_joint(kwargs, message):
     ((field, value),) = kwargs.items()
     assert caught.value.field == field
     if caught.value.joint is None:  # not one bad entry: the shape or the type
-        assert caught.value.value is None and message in ("1-D", "numeric")
+        assert caught.value.value is None and message in ("1-D", "real numbers")
     else:
         np.testing.assert_equal(caught.value.value, np.atleast_1d(value)[caught.value.joint])
         assert f"{field}[{caught.value.joint}]" == message
@@ -537,6 +541,7 @@ def grid_box_fit_width(joint: ref.Joint, acc_error: float, extent: float, points
     return float(np.max(top + bottom))
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # random sets, in or outside
 @settings(max_examples=50)
 @given(joints(), unit(), unit(), exponent(-0.5, 0.5))
 def test_the_kernel_is_refused_exactly_when_no_box_of_next_states_fits(joint_dt, a, b, speed):

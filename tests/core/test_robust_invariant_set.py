@@ -24,6 +24,10 @@ from core.robust_viability import (
     widest_box,
 )
 
+#: Limits are drawn at random, inside or outside the model's condition; what is tested holds
+#: in both, so the warning of a calculator built outside it is not asked for here.
+pytestmark = pytest.mark.filterwarnings("ignore::core.ConditionWarning")
+
 
 def reference_interval(q_hat, dq_hat, limits: JointLimits, dt: float, errors: ErrorBounds):
     """The robust interval from Algorithm 3's own constraints (not the robust kernel's code):

@@ -24,6 +24,10 @@ from core import (
     robust_acc_bounds,
 )
 
+#: Limits are drawn at random, inside or outside the model's condition; what is tested holds
+#: in both, so the warning of a calculator built outside it is not asked for here.
+pytestmark = pytest.mark.filterwarnings("ignore::core.ConditionWarning")
+
 
 def log_uniform(lo: float, hi: float):
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False).map(lambda e: 10.0**e)

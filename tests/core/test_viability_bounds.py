@@ -161,6 +161,7 @@ def test_matches_printed_algorithm_2(name):
         assert lb[i] == pytest.approx(p_lb, abs=tol), (q[i], dq[i])
 
 
+@pytest.mark.filterwarnings("ignore::core.ConditionWarning")  # outside (11) on purpose
 def test_braking_toward_q_max_uses_the_lower_acceleration_limit():
     # Asymmetric limits: toward q_max the joint brakes with |ddq_min| = 2, toward q_min with
     # ddq_max = 30. At (0, 0), q in [-1, 1], dt = 0.1: (0.1 a)^2 <= 2 * 2 * (1 - 0.005 a)

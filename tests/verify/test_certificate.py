@@ -7,56 +7,17 @@ import math
 
 import pytest
 
+from tests.verify.certificate_rows import row
 from verify.artifacts.base import ArtifactError
-from verify.artifacts.certificate import Certificate
+from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.certificate.aggregate import build_certificate
 from verify.certificate.rules import evaluate_pair
 from verify.certificate.summary import format_summary
 from verify.parameter_set import ParameterSet
-from verify.store import ResultRow
 
 GOOD = ParameterSet("good", -0.5, 0.5, 2.0, 10.0, 0.1)
 BAD = ParameterSet("bad", -0.05, 0.05, 0.5, 10.0, 0.1)
 TOL = (1e-6, "because")
-
-
-def row(
-    i,
-    *,
-    viable=True,
-    status="ok",
-    margin=0.5,
-    cf=(-1.0, 1.0),
-    oracle=(-1.0, 1.0),
-    outer=(-2.0, 2.0),
-    name="good",
-    oracle_name="socp",
-) -> ResultRow:
-    ok = status == "ok"
-    lb, ub = oracle if ok else (math.nan, math.nan)
-    return ResultRow(
-        parameter_set=name,
-        state_index=i,
-        oracle=oracle_name,
-        task_id=f"{name}#0000",
-        q=0.0,
-        dq=0.1 * i,
-        stratum="vc_boundary",
-        region=4,
-        viable=viable,
-        repaired=False,
-        margin=margin,
-        cf_lb=cf[0],
-        cf_ub=cf[1],
-        lb=lb,
-        ub=ub,
-        lb_outer=outer[0] if ok else math.nan,
-        ub_outer=outer[1] if ok else math.nan,
-        err_lb=abs(cf[0] - lb) if ok else math.nan,
-        err_ub=abs(cf[1] - ub) if ok else math.nan,
-        status=status,
-        solve_time=0.5,
-    )
 
 
 def test_classification():
@@ -68,14 +29,20 @@ def test_classification():
         row(3, status="infeasible", margin=1e-9, cf=(-10.0, -10.0)),
         row(4, viable=False, margin=-1e-9, cf=(-10.0, -10.0), oracle=(-10.0, -10.0)),
     ]
-    e = evaluate_pair(GOOD, "socp", rows, 5, TOL, 1e-6)
-    assert e.passed and e.failures == 0
+    e = evaluate_pair(GOOD, "socp", rows, 5, TOL, 1e-6, samples=5)
+    assert e.agrees and e.failures == 0
+    # Two compared states agree, but that is too few to pass: at the same share of compared
+    # states (2 of 5) a nominal set needs 25 states, i.e. --samples 25.
+    assert not e.passed and not e.enough_evidence and e.samples_needed == 25
+    assert e.reason == "2 compared states, at least 10 needed: raise --samples to 25"
     assert e.n_compared == 2 and abs(e.max_abs_err_ub - 5e-7) < 1e-15 and e.max_abs_err_lb == 0.0
     assert e.agreed_infeasible == 1
     assert e.borderline_infeasible == 1 and e.borderline_feasible == 1
     # margin 0 but a wide interval (a corner (q_max, 0)): not borderline
-    corner = evaluate_pair(GOOD, "socp", [row(0, status="infeasible", margin=0.0)], 1, TOL, 1e-6)
-    assert corner.false_infeasible == 1 and not corner.passed
+    corner = evaluate_pair(
+        GOOD, "socp", [row(0, status="infeasible", margin=0.0)], 1, TOL, 1e-6, samples=1
+    )
+    assert corner.false_infeasible == 1 and not corner.passed and not corner.agrees
     assert abs(e.max_gap_ub - 1.0) < 1e-6 and e.worst_ub.state_index == 1
 
 
@@ -86,30 +53,50 @@ def test_failures_and_tolerance():
         row(2, status="Maximum_Iterations_Exceeded"),  # solver failure
         row(3, oracle=(-1.0, 0.9)),  # out of tolerance
     ]
-    e = evaluate_pair(GOOD, "socp", rows, 4, TOL, 1e-6)
-    assert not e.passed
+    e = evaluate_pair(GOOD, "socp", rows, 4, TOL, 1e-6, samples=4)
+    assert not e.passed and not e.agrees
     assert (e.false_infeasible, e.false_feasible, e.solver_failures) == (1, 1, 1)
     assert e.failures == 3 and e.out_of_tolerance == 1
     assert e.status_counts == {"Maximum_Iterations_Exceeded": 1, "infeasible": 1, "ok": 2}
     assert e.first_failure.status == "Maximum_Iterations_Exceeded"
     # a missing row or a missing tolerance also fails
-    assert not evaluate_pair(GOOD, "socp", [row(0)], 2, TOL, 1e-6).passed
-    assert not evaluate_pair(GOOD, "socp", [row(0)], 1, (math.nan, "x"), 1e-6).passed
+    assert not evaluate_pair(GOOD, "socp", [row(0)], 2, TOL, 1e-6, samples=2).agrees
+    assert not evaluate_pair(GOOD, "socp", [row(0)], 1, (math.nan, "x"), 1e-6, samples=1).agrees
+
+
+def test_a_pair_passes_on_enough_compared_states_only():
+    """Agreement on MIN_COMPARED compared states passes; one fewer, or none, does not."""
+    enough = [row(i) for i in range(MIN_COMPARED)]
+    passed = evaluate_pair(GOOD, "socp", enough, MIN_COMPARED, TOL, 1e-6, samples=MIN_COMPARED)
+    assert passed.passed and passed.reason is None and passed.samples_needed is None
+    short = evaluate_pair(GOOD, "socp", enough[1:], MIN_COMPARED - 1, TOL, 1e-6, samples=9)
+    assert short.agrees and not short.passed and short.samples_needed == 10
+    # No state compared (all outside the kernel and agreed infeasible): no pass, and the
+    # suggestion is more than twice as many states.
+    outside = [row(i, viable=False, margin=-0.1, status="infeasible") for i in range(4)]
+    none = evaluate_pair(GOOD, "socp", outside, 4, TOL, 1e-6, samples=4)
+    assert none.n_compared == 0 and none.agrees and not none.passed
+    assert none.samples_needed == 20 and "0 compared states" in none.reason
+
+
+#: States added to the three of a hand-made pair so that it compares enough to pass.
+PAD = range(3, 3 + MIN_COMPARED)
 
 
 def twin_certificate(ipopt_rows, socp_rows, socp_steps=4):
-    """A certificate of the set GOOD with both horizon oracles (3 states each)."""
+    """A certificate of the set GOOD with both horizon oracles (3 states each, then PAD)."""
     config = {
+        "samples": 3 + len(PAD),
         "oracles": ["ipopt", "socp"],
         "boundary_slack": 1e-6,
         "oracle_options": {"good": {"ipopt": {"n_steps": 4}, "socp": {"n_steps": socp_steps}}},
     }
     rows = [
         row(r.state_index, status=r.status, oracle=(r.lb, r.ub), oracle_name="ipopt")
-        for r in ipopt_rows
-    ] + list(socp_rows)
+        for r in [*ipopt_rows, *map(row, PAD)]
+    ] + [*socp_rows, *map(row, PAD)]
     tolerances = {("good", o): TOL for o in ("ipopt", "socp")}
-    strata = {"good": {"vc_boundary": 3}}
+    strata = {"good": {"vc_boundary": 3 + len(PAD)}}
     return build_certificate(config, [GOOD], rows, tolerances, strata)
 
 
@@ -143,6 +130,7 @@ def test_a_solver_failure_is_covered_only_by_an_agreeing_twin_on_the_same_horizo
 
 
 CONFIG = {
+    "samples": 3 + len(PAD),
     "oracles": ["socp", "dense"],
     "boundary_slack": 1e-6,
     "oracle_options": {
@@ -152,15 +140,20 @@ CONFIG = {
 }
 
 
-def certificate(rows_bad):
-    rows = [row(i, oracle_name=o) for i in range(3) for o in ("dense", "socp")] + rows_bad
+def certificate(rows_bad, n_bad=3):
+    """GOOD with 3 + len(PAD) agreeing states, BAD (outside (11)) with ``n_bad``."""
+    good = range(3 + len(PAD))
+    rows = [row(i, oracle_name=o) for i in good for o in ("dense", "socp")] + rows_bad
     tolerances = {(s, o): TOL for s in ("good", "bad") for o in ("socp", "dense")}
-    strata = {"good": {"vc_boundary": 3, "corner": 0}, "bad": {"vc_boundary": 3, "corner": 0}}
+    strata = {
+        "good": {"vc_boundary": len(good), "corner": 0},
+        "bad": {"vc_boundary": n_bad, "corner": 0},
+    }
     return build_certificate(CONFIG, [GOOD, BAD], rows, tolerances, strata, {"wall_time_s": 1.0})
 
 
-def bad_rows(socp_rows):
-    dense = [row(i, name="bad", oracle_name="dense") for i in range(3)]
+def bad_rows(socp_rows, n_bad=3):
+    dense = [row(i, name="bad", oracle_name="dense") for i in range(n_bad)]
     return dense + list(socp_rows)
 
 
@@ -180,15 +173,52 @@ def test_set_outside_11_is_measured_not_certified():
     assert abs(measured["ub_excess"] - 0.3) < 1e-12
     assert measured["lb_excess"] == 0.0
     assert measured["no_horizon_can_save"] == 1
-    assert cert["oracles"]["socp"]["n_states"] == 3  # scope: sets satisfying (11)
+    assert cert["oracles"]["socp"]["n_states"] == 13  # scope: sets satisfying (11)
     assert cert["scope"] == {"certified_sets": ["good"], "measured_only_sets": ["bad"]}
-    assert cert["regions"] == {"vc_boundary": 6, "corner": 0}
-    assert "violates (11); exact=false" in format_summary(typed)
+    assert cert["regions"] == {"vc_boundary": 16, "corner": 0}
+    # A counterexample decides, however few states were compared (2 here).
+    assert bad["exact_support"] == 2 and typed.parameter_set("bad").decided
+    assert "violates (11); exact=false on 2 compared states (ub" in format_summary(typed)
 
 
 def test_set_outside_11_exact_when_oracle_agrees():
-    cert = certificate(bad_rows([row(i, name="bad") for i in range(3)]))
-    assert cert.parameter_sets[1].exact is True
+    """Agreement outside (11) on 3 compared states decides nothing; on MIN_COMPARED it does."""
+    thin = certificate(bad_rows([row(i, name="bad") for i in range(3)]))
+    bad = thin.parameter_sets[1]
+    assert bad.exact is True and bad.exact_support == 3 and not bad.decided
+    # The hand-made set has 3 states where --samples 13 would give 13: the suggestion is
+    # never below the current --samples + 1.
+    assert (
+        "bad: violates (11); exact=true on 3 compared states (too few to decide, at least 10 "
+        "needed: raise --samples to 14)" in format_summary(thin)
+    )
+    n = MIN_COMPARED
+    enough = certificate(bad_rows([row(i, name="bad") for i in range(n)], n), n)
+    assert enough.parameter_sets[1].exact_support == n and enough.parameter_sets[1].decided
+
+
+def test_no_row_passes_with_no_state_compared():
+    """The SOCP answers every state, but each is outside the kernel (agreed infeasible): the
+    pair compared 0 states, its row says so and does not read "pass", and nothing is
+    certified."""
+    n = 3 + len(PAD)
+    outside = [
+        row(i, viable=False, margin=-0.1, status="infeasible", oracle_name=o)
+        for i in range(n)
+        for o in ("socp", "dense")
+    ]
+    config = {**CONFIG, "oracle_options": {"good": CONFIG["oracle_options"]["good"]}}
+    strata = {"good": {"outside": n}}
+    cert = build_certificate(
+        config, [GOOD], outside, {("good", o): TOL for o in ("socp", "dense")}, strata
+    )
+    socp = cert.pairs("good")[0]
+    assert socp.n_compared == 0 and socp.agrees and not socp.passed and not cert.certified
+    table = format_summary(cert)
+    (line,) = [x for x in table.splitlines() if x.startswith("good") and " socp " in x]
+    assert line.split()[3:5] == [str(n), "0"] and line.endswith("too few")
+    assert "  good/socp: 0 compared states, at least 10 needed: raise --samples to 26" in table
+    assert "certified: false" in table
 
 
 def test_contract_fields_and_json(tmp_path):
@@ -209,7 +239,10 @@ def test_contract_fields_and_json(tmp_path):
             "dt",
             "condition_11",
             "exact",
+            "exact_support",
         } <= set(p)
+    for d in back["details"]:
+        assert {"n_compared", "passed", "agrees", "enough_evidence", "reason"} <= set(d)
     assert isinstance(back["regions"], dict)
     assert "NaN" not in path.read_text()
 

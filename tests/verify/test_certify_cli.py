@@ -49,9 +49,9 @@ def tiny(tmp_path):
     return path
 
 
-def certify(main, tmp_path, tiny, *extra):
-    argv = ["certify", "--out", str(tmp_path / "out"), "--config", str(tiny), "--samples", "8"]
-    return main([*argv, "--workers", "1", "--no-progress", *extra])
+def certify(main, tmp_path, tiny, *extra, samples=20):
+    argv = ["certify", "--out", str(tmp_path / "out"), "--config", str(tiny)]
+    return main([*argv, "--samples", str(samples), "--workers", "1", "--no-progress", *extra])
 
 
 def test_end_to_end_with_doubles(cli_with_doubles, tmp_path, tiny, capsys):
@@ -63,13 +63,45 @@ def test_end_to_end_with_doubles(cli_with_doubles, tmp_path, tiny, capsys):
     assert set(cert["oracles"]) == {"ipopt", "socp", "dense"}
     assert [p["name"] for p in cert["parameter_sets"]] == ["fig3", "violates_11"]
     assert cert["parameter_sets"][1]["oracle_options"]["ipopt"] == {"n_steps": 12}
-    assert sum(cert["regions"].values()) == 16
+    assert sum(cert["regions"].values()) == 40
     assert (tmp_path / "out" / "campaign.sqlite").is_file()
     # resume of a finished run redoes nothing and certifies the same
     assert certify(cli_with_doubles, tmp_path, tiny, "--resume") == 0
     captured = capsys.readouterr()
     assert "resume: 2 of 2 tasks already complete" in captured.err
     assert "(2 tasks, 2 resumed" in captured.out
+
+
+def test_too_few_compared_states_is_not_certified_and_says_how_to_get_more(
+    cli_with_doubles, tmp_path, tiny, capsys
+):
+    """6 states per set: the exact doubles agree everywhere, but no pair compared the 10
+    states it needs; each says how many it compared and the --samples that would do."""
+    assert certify(cli_with_doubles, tmp_path, tiny, samples=6) == 1
+    captured = capsys.readouterr()
+    assert (
+        "certify: 2 parameter set(s), 12 states: 6 on each of 2 nominal set(s) (--samples 6)"
+        in (captured.err)
+    )
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
+    assert cert["certified"] is False
+    for pair in cert["details"]:
+        assert pair["agrees"] and not pair["passed"] and pair["n_compared"] < 10
+        assert pair["samples_needed"] > 6
+        assert pair["reason"] == (
+            f"{pair['n_compared']} compared states, at least 10 needed: "
+            f"raise --samples to {pair['samples_needed']}"
+        )
+        if pair["condition_11"]:
+            assert f"  fig3/{pair['oracle']}: {pair['reason']}" in captured.out
+    fig3 = [line for line in captured.out.splitlines() if line.startswith("fig3 ")]
+    assert len(fig3) == 3 and all(line.endswith("too few") for line in fig3)
+    totals = [line for line in captured.out.splitlines() if " compared) on 1 sets " in line]
+    assert len(totals) == 3 and all(line.endswith(": too few") for line in totals)
+    assert "certified: false" in captured.out
+    # The suggested --samples does give every pair enough compared states.
+    needed = max(pair["samples_needed"] for pair in cert["details"] if pair["condition_11"])
+    assert certify(cli_with_doubles, tmp_path, tiny, "--force", samples=needed) == 0
 
 
 def test_not_certified_exits_1(cli_with_doubles, tmp_path, tiny, capsys):
@@ -83,6 +115,7 @@ def test_not_certified_exits_1(cli_with_doubles, tmp_path, tiny, capsys):
         (["--scheduler", "tcp://127.0.0.1:8786"], "only meaningful with --executor dask"),
         (["--oracles", "nope"], "unknown oracle(s) ['nope']"),
         (["--samples", "0"], "argument --samples: must be >= 1"),
+        (["--samples", "1000000000000"], "--samples must be between 1 and 100000, got "),
     ],
 )
 def test_errors_exit_2(cli_with_doubles, tmp_path, tiny, capsys, extra, message):
@@ -115,7 +148,7 @@ def test_real_cli_tiny_campaign(tmp_path, tiny):
             "--config",
             str(one),
             "--samples",
-            "6",
+            "20",
             "--workers",
             "1",
         ],

@@ -3,10 +3,19 @@
 import json
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from controllers.drift_search import SearchBudget
+from controllers.drift_search import SearchBudget, search
+from controllers.dynamics_simulation import TorqueSimulator
 from controllers.scenarios.task_space import fig5_scenario
+from controllers.torque_drift import (
+    N_SUBSTEPS,
+    SPEED_BANDS,
+    drift_box,
+    estimate_drift,
+    integrated_drift,
+)
 from verify.artifacts.drift_study import DriftStudy
 from verify.commands import main
 from verify.studies import drift
@@ -45,6 +54,41 @@ def test_the_remainder_bound_covers_the_remainder_that_broke_the_sampled_bound(s
     estimate = fig5_scenario(quick=True, cache_dir=cache).held_torque_drift
     assert np.all(estimate.remainder_bounds[:, 1] > 1.088)
     assert estimate.remainder_bound[1] > 1.5 * 1.088
+
+
+#: An estimate of ``R`` (controllers.torque_drift.estimate_drift, seed 0, over the whole box)
+#: and an attack on it confined to the box it claims, with a sixth of its budget and another
+#: seed (the full estimate has 1.6 times the budget of the study's attack).
+ESTIMATE = SearchBudget(points=1_000, starts=1, evaluations=1_500)
+TORQUE_LIMITED = SearchBudget(points=500, starts=1, evaluations=200)
+
+
+def test_the_remainder_bound_holds_on_the_torque_limited_box_it_claims(cache):
+    """``R_i >= max |r_i(t)|`` ((*) of controllers.torque_drift) is claimed on the states
+    within the position limits and the velocity limits of the speed band, and the commands of
+    the acceleration box whose torque ``rnea(q, dq, ddq)`` is within the QP's limits
+    ``|tau| <= tau_max``: the steps the controller of Fig. 5 can take. A search of the
+    remainder over that box (points beyond the torque limits score minus their excess) finds
+    points within it and none above ``R``."""
+    scenario = fig5_scenario(quick=True, cache_dir=cache)
+    model, tau_max = scenario.model, scenario.tau_max
+    lb, ub, dt = scenario.algorithm4.lb, scenario.algorithm4.ub, scenario.held_torque_drift.dt
+    estimate = estimate_drift(model, lb, ub, dt, ESTIMATE, seed=0)
+    data, n = model.createData(), model.nv
+    simulator = TorqueSimulator(model, dt, N_SUBSTEPS)
+
+    def remainder_within_torque_limits(x: np.ndarray) -> np.ndarray:
+        q, dq, ddq = x[:n], x[n : 2 * n], x[2 * n :]
+        excess = np.max(np.abs(pin.rnea(model, data, q, dq, ddq)) / tau_max) - 1.0
+        if excess > 0.0:
+            return np.full(n, -excess)
+        return integrated_drift(simulator, q, dq, ddq).remainder
+
+    for band, speed in enumerate(SPEED_BANDS):
+        box = drift_box(model, lb, ub, speed)
+        found = search(remainder_within_torque_limits, *box, TORQUE_LIMITED, seed=7)
+        assert np.all(found.values > 0.0), speed  # points within the torque limits were found
+        assert np.all(found.values <= estimate.remainder_bounds[band]), (speed, found.values)
 
 
 def test_the_dense_drift_of_a_state_at_rest_is_second_order():

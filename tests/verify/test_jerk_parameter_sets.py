@@ -58,7 +58,7 @@ def test_jerk_and_errors_together_are_refused(tmp_path):
 
 
 def test_parameter_set_checks_jerk_max_itself():
-    with pytest.raises(ConfigError, match="jerk_max must be finite and > 0"):
+    with pytest.raises(ConfigError, match=r"jerk_max = -1.0 is outside the supported range"):
         ParameterSet("x", -1.0, 1.0, 1.0, 1.0, 0.01, jerk_max=-1.0)
 
 

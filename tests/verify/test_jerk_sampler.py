@@ -74,7 +74,12 @@ def test_states_per_set_scales_with_the_horizon():
     # fig4_jerk: N* = 36, so 200 x 10 // 36 = 55; a set without jerk limit keeps 200.
     assert states_per_set(FIG4_JERK, 200) == 55
     assert states_per_set(FIG3, 200) == 200
-    # At least one state, never more than asked.
+    # Never more than asked; up to MIN_SET_STATES (20), every set gets what is asked.
     assert states_per_set(FIG4_JERK, 1) == 1 and states_per_set(FIG4_JERK, 0) == 0
     slow = ParameterSet("slow", -1.0, 1.0, 0.5, 10.0, 0.01, jerk_max=1e6)
-    assert slow.stopping_steps == 5 + 5 + 4 and states_per_set(slow, 7) == 5
+    assert slow.stopping_steps == 5 + 5 + 4 and states_per_set(slow, 7) == 7
+    # Beyond: 300 x 10 // 14 = 214 states, above the floor; a 1 kHz set's 200 x 10 // 159
+    # = 12 is raised to the floor, 20.
+    assert states_per_set(slow, 300) == 214
+    panda_joint1 = ParameterSet("p1", -2.8973, 2.8973, 2.175, 15.0, 0.001, jerk_max=7500.0)
+    assert panda_joint1.stopping_steps == 159 and states_per_set(panda_joint1, 200) == 20

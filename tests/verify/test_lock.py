@@ -110,7 +110,7 @@ def test_second_run_into_a_directory_in_use_exits_2_and_first_completes(tmp_path
     )
     try:
         wait_for(first, out)
-        second = run(slow_certify(out, config))
+        second = run(slow_certify(out, config, "--force"))  # would replace: the lock refuses
         assert second.returncode == 2 and "Traceback" not in second.stderr
         assert second.stderr.strip().splitlines()[-1] == (
             f"certify: error: {out} is in use by process {first.pid} (certify); wait for it to "

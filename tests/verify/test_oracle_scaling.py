@@ -60,8 +60,9 @@ def test_step_units_map_limits_and_states_back_bit_for_bit():
 
 def test_the_built_in_magnitudes_keep_si_units():
     """Where the solver settings were tuned and measured, the programs are unchanged; the
-    jerk programs (1 kHz sets, outside those magnitudes) stay in SI units, where their own
-    tolerances were derived and measured."""
+    jerk NLP (1 kHz sets, outside those magnitudes) stays in SI units, where its tolerance
+    was derived and measured, and the jerk SOCP is in step units, where its position rows
+    are met to ~1e-15 rad instead of ~1e-11 (verify.oracles.jerk_socp)."""
     from verify.oracles.jerk_horizon import JerkHorizonMixin
     from verify.parameter_sets import default_parameter_sets
 
@@ -70,6 +71,10 @@ def test_the_built_in_magnitudes_keep_si_units():
             assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
     assert any(p.jerk for p in default_parameter_sets())
     assert JerkHorizonMixin.program_units(None) == SI  # type: ignore[arg-type]
+    fig4_jerk = next(p for p in default_parameter_sets() if p.name == "fig4_jerk")
+    # dt = 0.01 s and ddq_max T^2 = 12 * 2^-14 s^2, each rounded to a power of two
+    assert build_oracle("socp", fig4_jerk).units == StepUnits(2.0**-7, 2.0**-10)
+    assert build_oracle("ipopt", fig4_jerk).units == SI
     assert build_oracle("socp", FIG3).units == SI
 
 

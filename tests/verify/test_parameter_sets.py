@@ -62,7 +62,21 @@ def table(**fields) -> str:
         (table(q_min=2, q_max=1), ["'q_min'", "must be < q_max"]),
         (table(dq_max="nan"), ["'dq_max'", "finite"]),
         (table(dq_max="true"), ["'dq_max'", "must be a number"]),
-        (table(ddq_min=-5), ["unknown key", "ddq_min"]),
+        (table(ddq_min=-5), ["ddq_min = -5 differs from -ddq_max = -10", "symmetric"]),
+        (table(ddq_maximum=5), ["unknown key", "ddq_maximum"]),
+        (table(jerk_max=5, dddq_max=5), ["'jerk_max' is the old name of 'dddq_max'"]),
+        (
+            table(q_min="[-1, -2]", q_max="[1, 2, 3]"),
+            ["per-joint lists of different lengths", "'q_min': 2", "'q_max': 3"],
+        ),
+        (table(joints='["a"]', q_min="[-1, -2]"), ["different lengths", "'joints': 1"]),
+        (table(joints='["a", "a"]'), ["'joints' names a joint twice"]),
+        (table(joints="[]"), ["'joints' must be a non-empty list"]),
+        (
+            table(name='"a"', q_min="[-1, -2]") + table(name='"a_joint2"'),
+            ["parameter_sets[1]: duplicate name 'a_joint2'", "used by parameter_sets[0]"],
+        ),
+        (table(q_min="[-1, 'x']", q_max="[1, 2]"), ["'x_joint2'", "'q_min' must be a number"]),
         (table(name='""'), ["'name'", "non-empty string"]),
         (table() + table(), ["parameter_sets[1]", "duplicate name 'x'", "parameter_sets[0]"]),
         ("title = 'x'\n" + table(), ["unknown top-level key", "title"]),
@@ -133,3 +147,76 @@ def test_toml_round_trip(tmp_path):
     sets = default_parameter_sets()
     path = write(tmp_path, parameter_sets_to_toml(sets))
     assert load_parameter_sets(path) == sets
+
+
+PER_JOINT = """
+[[parameter_sets]]
+name = "arm"
+joints = ["shoulder", "arm_elbow"]
+q_min = [-2.0, -0.5]
+q_max = [2.0, 2.5]
+dq_max = [1.5, 2.0]
+ddq_max = 10.0
+ddq_min = -10.0
+dt = 0.01
+"""
+
+ONE_PER_TABLE = """
+[[parameter_sets]]
+name = "arm_shoulder"
+q_min = -2.0
+q_max = 2.0
+dq_max = 1.5
+ddq_max = 10.0
+dt = 0.01
+
+[[parameter_sets]]
+name = "arm_elbow"
+q_min = -0.5
+q_max = 2.5
+dq_max = 2.0
+ddq_max = 10.0
+dt = 0.01
+"""
+
+
+def test_a_per_joint_table_is_one_set_per_joint(tmp_path, capsys):
+    """A table of per-joint lists gives the sets of one table per joint (a joint name that
+    already starts with the table's name is not prefixed twice)."""
+    per_joint = load_parameter_sets(write(tmp_path, PER_JOINT))
+    assert per_joint == load_parameter_sets(write(tmp_path, ONE_PER_TABLE))
+    assert capsys.readouterr().err == ""
+
+
+def test_per_joint_lists_without_names_number_the_joints(tmp_path):
+    text = table(q_min="[-1, -0.5, -0.2]", dq_max="[2, 3, 4]", jerk_max=None)
+    sets = load_parameter_sets(write(tmp_path, text))
+    assert [p.name for p in sets] == ["x_joint1", "x_joint2", "x_joint3"]
+    assert [(p.q_min, p.q_max, p.dq_max) for p in sets] == [(-1, 1, 2), (-0.5, 1, 3), (-0.2, 1, 4)]
+
+
+def test_api_names_and_old_names_give_the_same_sets(tmp_path, capsys):
+    """``ddq_error, q_error, dq_error`` (core.ErrorBounds) and ``dddq_max`` (core.JointLimits)
+    fill the fields the old names fill; only the old names print the note, once."""
+    new = load_parameter_sets(write(tmp_path, table(ddq_error=0.6, q_error=1e-3, dq_error=1e-2)))
+    assert capsys.readouterr().err == ""
+    old = table(accel_error=0.6, position_error=1e-3, velocity_error=1e-2)
+    assert load_parameter_sets(write(tmp_path, old + old.replace('"x"', '"y"')))[0] == new[0]
+    assert new[0].errors.ddq[0] == 0.6 and new[0].errors.q[0] == 1e-3
+    assert new[0].errors.dq[0] == 1e-2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "deprecated" in err
+    for word in ("accel_error", "ddq_error", "q_error", "dq_error", "core.ErrorBounds"):
+        assert word in err
+    jerk = load_parameter_sets(write(tmp_path, table(dddq_max=5000)))
+    assert jerk == load_parameter_sets(write(tmp_path, table(jerk_max=5000)))
+    assert jerk[0].jerk_limits.dddq_max[0] == 5000.0
+    assert "'jerk_max'" in capsys.readouterr().err
+
+
+def test_toml_writes_the_api_names(tmp_path, capsys):
+    sets = default_parameter_sets()
+    text = parameter_sets_to_toml(sets)
+    assert "dddq_max = " in text and "ddq_error = " in text and "jerk_max" not in text
+    assert load_parameter_sets(write(tmp_path, text)) == sets
+    assert capsys.readouterr().err == ""

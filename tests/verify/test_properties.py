@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import core
 from tests.verify.conftest import DoubleOracle
 from verify import paper_claims
-from verify.artifacts.certificate import Certificate
+from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form, result_rows
 from verify.campaign.worker import Solve, TaskResult
@@ -143,7 +143,10 @@ def test_certificate_json_round_trip(name, n, seed, biased):
         assert not pair.passed and not cert.certified
         assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].q
     else:
-        assert pair.out_of_tolerance == 0 and pair.passed and cert.certified
+        # Everything agrees; it passes (and certifies) on enough compared states only.
+        compared = sum(1 for r in rows if r.viable and r.status == "ok")
+        assert pair.out_of_tolerance == 0 and pair.agrees and pair.n_compared == compared
+        assert pair.passed == cert.certified == (compared >= MIN_COMPARED)
 
 
 @given(state=_states("fig3"), name=st.just("fig3"))

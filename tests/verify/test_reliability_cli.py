@@ -35,8 +35,8 @@ def config(tmp_path) -> Path:
 
 
 def argv(out: Path, config: Path, *extra: str) -> list[str]:
-    base = ["certify", "--out", str(out), "--config", str(config), "--samples", "6"]
-    return [*base, "--chunk-size", "2", "--workers", "1", "--oracles", "dense", *extra]
+    base = ["certify", "--out", str(out), "--config", str(config), "--samples", "20"]
+    return [*base, "--chunk-size", "7", "--workers", "1", "--oracles", "dense", *extra]
 
 
 def error_line(capsys) -> str:
@@ -249,7 +249,7 @@ def _sql(store: Path, *statements: str) -> None:
     [
         ("DROP TABLE results", 3),
         ("DELETE FROM results WHERE task_id = 'fig3#0001'", 1),
-        ("DELETE FROM results WHERE task_id = 'fig3#0002' AND state_index = 5", 1),
+        ("DELETE FROM results WHERE task_id = 'fig3#0002' AND state_index = 15", 1),
     ],
 )
 def test_resume_redoes_tasks_whose_rows_are_missing(certified, config, capsys, statement, redone):
@@ -268,7 +268,7 @@ def test_edited_row_is_refused_naming_it(certified, config, capsys):
     assert cli.main(argv(certified, config, "--resume")) == 2
     assert error_line(capsys) == (
         f"certify: error: {store}: 1 row(s) do not match their digest (edited outside the "
-        "campaign): (fig3, state 3, dense); rerun without --resume"
+        "campaign): (fig3, state 3, dense); rerun with --force"
     )
 
 
@@ -292,7 +292,7 @@ def test_store_without_meta_row_is_never_resumed(certified, tmp_path, capsys):
         assert cli.main(argv(certified, path, "--resume")) == 2
         assert error_line(capsys) == (
             f"certify: error: {store}: the store has no campaign configuration (meta row "
-            "'config'), so nothing in it can be trusted to match; rerun without --resume"
+            "'config'), so nothing in it can be trusted to match; rerun with --force"
         )
 
 

@@ -147,7 +147,7 @@ OPTIONS = [
     "--quick",
     "--no-progress",
     "--config",
-    "--sample",
+    "--samples",
     "--out",
     "--bogus",
     "-x",

@@ -13,6 +13,7 @@ import re
 import shutil
 import subprocess
 import sys
+from html import unescape
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -187,11 +188,12 @@ def test_tables_hold_one_row_per_method_and_parameter_set(built):
     assert [r[0] for r in rows] == list(jerk["methods"])
     rows = table_after(parser, ["parameter set", "q range [rad]"])
     assert [r[0] for r in rows] == [p["name"] for p in certificate["parameter_sets"]]
-    assert [r[-1] for r in rows] == [
-        "yes" if p["exact"] else "no" for p in certificate["parameter_sets"]
+    assert [r[-2:] for r in rows] == [
+        ["yes" if p["exact"] else "no", str(p["exact_support"])]
+        for p in certificate["parameter_sets"]
     ]
-    rows = table_after(parser, ["parameter set", "(11)", "oracle"])
-    assert len(rows) == len(certificate["details"])
+    rows = table_after(parser, ["parameter set", "condition", "oracle", "states", "compared"])
+    assert [r[4] for r in rows] == [str(d["n_compared"]) for d in certificate["details"]]
     rows = table_after(parser, ["oracle", "sets"])
     assert [r[0] for r in rows] == list(certificate["oracles"])
     rows = table_after(parser, ["stratum", "states", "share"])
@@ -216,8 +218,11 @@ def test_claims_table_is_the_claims_artifact(built):
     assert [r[0] for r in rows] == [c.where for c in (*paper_claims.CLAIMS, *jerk_claims.CLAIMS)]
     naive = next(r for r in rows if r[0].startswith("Fig. 4a"))
     assert naive[-1] == "reproduced"  # the naive bounds violate q_max even in the quick run
-    # the jerk statements hold on the quick jerk run too
-    assert [r[-1] for r in rows[-len(jerk_claims.CLAIMS) :]] == ["reproduced"] * 4
+    # the jerk statements hold on the quick jerk run too; this campaign has no jerk set
+    # outside the jerk condition to judge the last one on
+    assert [r[-1] for r in rows[-len(jerk_claims.CLAIMS) :]] == ["reproduced"] * 4 + [
+        "not measured"
+    ]
 
 
 def test_outside_11_section_shows_the_counterexamples_of_the_study(built):
@@ -320,6 +325,10 @@ def test_the_report_loads_no_solver_and_no_command_line():
 
 
 def test_cli_report(tmp_path):
+    """One artifact is enough (the others are listed as missing); with none, exit 2."""
+    from verify.artifacts.claims import ClaimsJudgement
+
+    ClaimsJudgement(claims=[]).write(tmp_path)
     assert main(["report", "--no-browser", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "index.html").is_file()
     assert (tmp_path / "report.md").is_file()
@@ -343,6 +352,80 @@ def test_the_report_in_a_real_browser(built, tmp_path):
         heights.append(int.from_bytes(png[20:24], "big"))
     # Every tile but the last is full; the last holds the rest of the page.
     assert all(h == MAX_HEIGHT for h in heights[:-1]) and 0 < heights[-1] <= MAX_HEIGHT
+
+
+#: Measures the laid-out page and writes it into ``<pre id="layout">`` for ``--dump-dom``:
+#: per table box, whether it is wider than the page, scrolls, its caption fits, and which
+#: numeric cells take more than one line.
+LAYOUT_SCRIPT = """<script>window.addEventListener('load', () => {
+  const page = document.documentElement.clientWidth, tables = [];
+  for (const fig of document.querySelectorAll('figure.table')) {
+    const cap = fig.querySelector('figcaption'), box = fig.querySelector('.scroll');
+    const wrapped = Array.from(fig.querySelectorAll('td.num')).filter(td => {
+      const r = document.createRange(); r.selectNodeContents(td);
+      return new Set(Array.from(r.getClientRects()).map(x => Math.round(x.top))).size > 1;
+    }).map(td => td.textContent);
+    tables.push({caption: cap ? cap.textContent : '', wrapped: wrapped,
+      numbers: fig.querySelectorAll('td.num').length,
+      box_right: box.getBoundingClientRect().right,
+      caption_right: cap ? cap.getBoundingClientRect().right : 0,
+      caption_cut: cap ? cap.scrollWidth > cap.clientWidth : false,
+      scrolls: box.scrollWidth > box.clientWidth, overflow: getComputedStyle(box).overflowX});
+  }
+  const pre = document.createElement('pre'); pre.id = 'layout';
+  pre.textContent = JSON.stringify({page: page, width: document.documentElement.scrollWidth,
+                                    tables: tables});
+  document.body.appendChild(pre);
+});</script>"""
+
+
+def laid_out(html_file: Path, width: int, profile: Path) -> dict:
+    """What :data:`LAYOUT_SCRIPT` measures of ``html_file`` in headless Chromium ``width``
+    px wide."""
+    from verify.report.browser import find_chromium
+
+    chromium = find_chromium()
+    assert chromium, "no chromium on PATH"
+    dom = subprocess.run(
+        [
+            chromium,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            f"--user-data-dir={profile}",
+            f"--window-size={width},2000",
+            "--dump-dom",
+            html_file.resolve().as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    ).stdout
+    found = re.search(r'<pre id="layout">(.*?)</pre>', dom, re.S)
+    assert found, "the layout script did not run"
+    return json.loads(unescape(found.group(1)))
+
+
+@pytest.mark.parametrize("width", [1280, 800])
+def test_tables_fit_or_scroll_and_their_numbers_and_captions_stay_whole(built, tmp_path, width):
+    """In a browser window 1280 and 800 px wide, the page never scrolls sideways: every
+    table's box ends inside it (a wider table scrolls within its box), every caption wraps
+    inside the page, and no number takes two lines."""
+    out, _, _ = built
+    page = tmp_path / "layout.html"
+    text = (out / "index.html").read_text(encoding="utf-8")
+    page.write_text(text.replace("</body>", LAYOUT_SCRIPT + "</body>"), encoding="utf-8")
+    layout = laid_out(page, width, tmp_path / "profile")
+    assert layout["width"] <= layout["page"]
+    tables = layout["tables"]
+    assert len(tables) == len(html_of(out).tables) and sum(t["numbers"] for t in tables) > 100
+    for table in tables:
+        where = table["caption"][:60]
+        assert table["wrapped"] == [], where
+        assert table["box_right"] <= layout["page"] and table["caption_right"] <= layout["page"]
+        assert not table["caption_cut"], where
+        assert not table["scrolls"] or table["overflow"] in ("auto", "scroll"), where
 
 
 def test_screenshot_tiles_are_named_after_the_first():

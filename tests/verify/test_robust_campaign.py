@@ -80,7 +80,7 @@ def test_error_keys_are_read(tmp_path):
         ("position_error = nan\n", ["'position_error'", "finite"]),
         ('velocity_error = "0.1"\n', ["'velocity_error'", "must be a number"]),
         ("velocity_error = true\n", ["'velocity_error'", "must be a number"]),
-        ("accel_err = 0.1\n", ["unknown key(s) ['accel_err']", "accel_error"]),
+        ("accel_err = 0.1\n", ["unknown key(s) ['accel_err']", "ddq_error"]),
         ("accel_error = 12.0\n", ["'r'", "robust kernel is empty", "braking"]),
         ("position_error = 2.1\n", ["'r'", "robust kernel is empty", "position range"]),
     ],
@@ -194,13 +194,13 @@ def test_sampler_maps_the_strata_to_the_robust_kernel():
 
 @pytest.fixture(scope="module")
 def robust_campaign(tmp_path_factory):
-    """One robust set (acceleration error and state noise), 12 samples (6 states: a robust
-    set gets half), dense and SOCP."""
+    """One robust set (acceleration error and state noise), 20 samples (20 states: a robust
+    set gets half of --samples, but at least min(--samples, 20)), dense and SOCP."""
     root = tmp_path_factory.mktemp("robust")
     config = root / "both.toml"
     config.write_text(parameter_sets_to_toml([BOTH]))
     out = root / "run"
-    argv = ["certify", "--out", str(out), "--config", str(config), "--samples", "12"]
+    argv = ["certify", "--out", str(out), "--config", str(config), "--samples", "20"]
     code = cli.main([*argv, "--workers", "1", "--oracles", "dense,socp", "--no-progress"])
     return code, out
 
@@ -220,7 +220,7 @@ def test_small_robust_campaign_is_certified(robust_campaign):
     assert entry["stopping_steps"] == BOTH.stopping_steps
     for name in ("dense", "socp"):
         summary = cert["oracles"][name]
-        assert summary["n_states"] == states_per_set(BOTH, 12) == 6
+        assert summary["n_states"] == states_per_set(BOTH, 20) == 20
         assert summary["failures"] == 0
         assert summary["max_abs_err_ub"] <= summary["tolerance"]
 
@@ -241,9 +241,9 @@ def test_stored_closed_form_is_the_robust_one(robust_campaign):
 
 def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
     _, out = robust_campaign
-    assert cli.main(["audit", "--out", str(out), "--no-progress", "--sample", "3"]) == 0
+    assert cli.main(["audit", "--out", str(out), "--no-progress", "--samples", "3"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    recomputed = 2 * states_per_set(BOTH, 12)  # the dense and SOCP rows of each state
+    recomputed = 2 * states_per_set(BOTH, 20)  # the dense and SOCP rows of each state
     assert lines[0] == f"audit: ok closed form: {recomputed} rows recomputed, 0 differ"
     assert lines[-1] == f"audit: everything agrees ({out})"
     # A nominal closed form stored in place of the robust one (digest recomputed) is found.
@@ -272,7 +272,7 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
                 "UPDATE results SET digest = ? WHERE state_index = ? AND oracle = ?",
                 (row_digest(row), index, row[names.index("oracle")]),
             )
-    assert cli.main(["audit", "--out", str(copy), "--no-progress", "--sample", "1"]) == 1
+    assert cli.main(["audit", "--out", str(copy), "--no-progress", "--samples", "1"]) == 1
     failed = f"audit: FAIL closed form: {recomputed} rows recomputed, 2 differ"
     assert failed in capsys.readouterr().out
 

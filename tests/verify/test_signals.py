@@ -230,7 +230,7 @@ def test_sigterm_to_a_real_command_exits_130(tmp_path, argv):
     deadline = time.monotonic() + 120
     while not out.exists() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)  # --out exists once the command runs, with its handler installed
-    time.sleep(1.0)
+    time.sleep(0.2)  # well before a quick scenario ends (about a second, kernels cached)
     try:
         process.send_signal(signal.SIGTERM)
         stdout, stderr = process.communicate(timeout=EXIT_WITHIN)

@@ -28,8 +28,8 @@ def config(tmp_path) -> Path:
 
 
 def certify(out: Path, config: Path, *extra: str) -> int:
-    argv = ["certify", "--out", str(out), "--config", str(config), "--samples", "6"]
-    return cli.main([*argv, "--workers", "1", "--oracles", "dense", "--chunk-size", "2", *extra])
+    argv = ["certify", "--out", str(out), "--config", str(config), "--samples", "20"]
+    return cli.main([*argv, "--workers", "1", "--oracles", "dense", "--chunk-size", "7", *extra])
 
 
 def audit(out: Path, *extra: str) -> int:
@@ -66,7 +66,7 @@ def test_a_forged_row_fails_audit_without_re_solving(signed, capsys, monkeypatch
 
     monkeypatch.setattr("verify.campaign.worker.run_task", no_re_solve)
     capsys.readouterr()
-    assert audit(signed, "--sample", "2") == 1
+    assert audit(signed, "--samples", "2") == 1
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines == [
         "audit: FAIL signature: does not match (the store changed since it was signed)",
@@ -123,7 +123,7 @@ def test_without_a_key_audit_all_re_solves_every_row_and_finds_the_forgery(
 
 
 def test_sample_and_all_exclude_each_other(tmp_path, capsys):
-    assert audit(tmp_path, "--all", "--sample", "3") == 2
+    assert audit(tmp_path, "--all", "--samples", "3") == 2
     assert "not allowed with argument" in capsys.readouterr().err
 
 

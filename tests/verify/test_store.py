@@ -145,7 +145,7 @@ def test_edited_rows_are_named(tmp_path):
     assert str(error.value) == (
         f"{tmp_path / STORE_NAME}: 7 row(s) do not match their digest (edited outside the "
         "campaign): (s, state 1, a), (s, state 2, a), (s, state 3, a), (s, state 4, a), "
-        "(s, state 5, a) and 2 more; rerun without --resume"
+        "(s, state 5, a) and 2 more; rerun with --force"
     )
 
 

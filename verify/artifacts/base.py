@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, ClassVar, Self
 
 from verify.artifacts.registry import ArtifactSpec
+from verify.formatting import shortened
 
 #: Field metadata: the key is omitted from the JSON while the value is ``None``.
 OMIT_NONE = {"omit_none": True}
@@ -39,23 +40,19 @@ class MalformedArtifactError(ArtifactError):
 def _finite_float(text: str) -> float:
     value = float(text)
     if not math.isfinite(value):
-        raise ValueError(f"the number {_clip(text)} is out of the range of a float")
+        raise ValueError(f"the number {shortened(text)} is out of the range of a float")
     return value
 
 
 def _float_range_int(text: str) -> int:
     value = int(text)
     if abs(value) > sys.float_info.max:
-        raise ValueError(f"the integer {_clip(text)} is out of the range of a float")
+        raise ValueError(f"the integer {shortened(text)} is out of the range of a float")
     return value
 
 
 def _no_constant(text: str) -> float:
     raise ValueError(f"{text} is not a JSON number (non-finite values are written as null)")
-
-
-def _clip(text: str) -> str:
-    return text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
 
 
 def parse_json(text: str) -> Any:
@@ -119,18 +116,20 @@ def from_plain(tp: Any, value: Any, where: str) -> Any:
         if value is None:  # a non-finite float written as null
             return math.nan
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise MalformedArtifactError(f"{where}: expected a number, got {_clip(repr(value))}")
+            raise MalformedArtifactError(
+                f"{where}: expected a number, got {shortened(repr(value))}"
+            )
         try:
             number = float(value)
         except OverflowError:
             raise MalformedArtifactError(
-                f"{where}: the number {_clip(str(value))} is out of the range of a float"
+                f"{where}: the number {shortened(str(value))} is out of the range of a float"
             ) from None
         return number
     if tp in (int, str, bool):
         if not isinstance(value, tp) or (tp is int and isinstance(value, bool)):
             raise MalformedArtifactError(
-                f"{where}: expected {tp.__name__}, got {_clip(repr(value))}"
+                f"{where}: expected {tp.__name__}, got {shortened(repr(value))}"
             )
         return value
     return value
@@ -185,10 +184,12 @@ class Artifact:
         return result
 
     def write(self, out_dir: str | Path) -> Path:
-        """Write the artifact to its registered file in ``out_dir``."""
-        path = Path(out_dir) / self.SPEC.file
-        path.write_text(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n", "utf-8")
-        return path
+        """Write the artifact to its registered file in ``out_dir``, atomically and never
+        through a symlink (:func:`verify.output.write_file`)."""
+        from verify.output import write_file
+
+        text = json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n"
+        return write_file(Path(out_dir) / self.SPEC.file, text)
 
     @classmethod
     def path(cls, out_dir: str | Path) -> Path:
@@ -202,6 +203,10 @@ class Artifact:
             raise ArtifactError(f"`{cls.SPEC.file}` is missing: run `{cls.SPEC.hint()}`")
         try:
             data = parse_json(path.read_text(encoding="utf-8"))
+        except RecursionError:
+            raise MalformedArtifactError(
+                f"`{cls.SPEC.file}` is unreadable (nested too deeply): rerun `{cls.SPEC.hint()}`"
+            ) from None
         except (OSError, ValueError) as error:
             raise MalformedArtifactError(
                 f"`{cls.SPEC.file}` is unreadable ({type(error).__name__}: {error}): "

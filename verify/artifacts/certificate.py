@@ -12,6 +12,11 @@ from dataclasses import dataclass, field
 from verify.artifacts import registry
 from verify.artifacts.base import OMIT_NONE, Artifact
 
+#: The fewest compared states on which a (set, oracle) pair passes and a set's ``exact`` is
+#: decided (the rule of :mod:`verify.certificate.rules`; agreement on a handful of states is
+#: no evidence of exactness).
+MIN_COMPARED = 10
+
 
 @dataclass(frozen=True)
 class StateRecord:
@@ -24,6 +29,14 @@ class StateRecord:
     closed_form: list[float | None]
     oracle: list[float | None]
     status: str
+
+
+@dataclass(frozen=True)
+class ReexaminedRecord:
+    """A re-examined row: the state as quoted, and what was proven about the closed form."""
+
+    state: StateRecord
+    proof: str
 
 
 @dataclass(frozen=True)
@@ -54,13 +67,24 @@ class PairVerdict:
     agreed_empty: int
     out_of_tolerance: int
     status_counts: dict[str, int]
+    #: Every check but the number of compared states holds (``definitions``: agrees).
+    agrees: bool
+    #: At least ``verify.certificate.rules.MIN_COMPARED`` compared states.
+    enough_evidence: bool
     passed: bool
+    #: The ``--samples`` estimated to give enough compared states (``None``: enough now).
+    samples_needed: int | None
+    #: Why the pair does not pass (``None`` when it passes).
+    reason: str | None
     worst_lb: StateRecord | None
     worst_ub: StateRecord | None
     first_failure: StateRecord | None
     #: The solver failures the twin horizon oracle's agreeing answers cover.
     covered_states: list[StateRecord]
     timing: dict[str, float | None]
+    #: Out-of-tolerance rows settled by an exact proof (:mod:`verify.campaign.reexamine`).
+    reexamined: int = 0
+    reexamined_states: list[ReexaminedRecord] = field(default_factory=list)
     max_gap_ub: float | None = field(default=None, metadata=OMIT_NONE)
     max_gap_lb: float | None = field(default=None, metadata=OMIT_NONE)
     ub_excess: float | None = field(default=None, metadata=OMIT_NONE)
@@ -101,6 +125,8 @@ class ParameterSetVerdict:
     velocity_error: float
     condition_11: bool
     exact: bool
+    #: The compared states ``exact`` rests on (the fewest over the oracles it reads).
+    exact_support: int
     stopping_steps: int
     oracle_options: dict[str, dict]
     passed: dict[str, bool]
@@ -108,6 +134,22 @@ class ParameterSetVerdict:
     regions: dict[str, int]
     jerk_max: float | None = None
     outside_11: Outside11 | None = field(default=None, metadata=OMIT_NONE)
+
+    @property
+    def decided(self) -> bool:
+        """Whether ``exact`` is evidence: false (a counterexample, however few states were
+        compared), or true on at least :data:`MIN_COMPARED` compared states."""
+        return not self.exact or self.exact_support >= MIN_COMPARED
+
+    @property
+    def condition(self) -> str:
+        """The name of the set's condition ``condition_11`` stands for: (11) for a nominal
+        set, the robust condition for a robust set, the jerk condition for a jerk set."""
+        if self.jerk_max is not None:
+            return "the jerk condition"
+        if self.accel_error or self.position_error or self.velocity_error:
+            return "the robust condition"
+        return "(11)"
 
 
 @dataclass(frozen=True)
@@ -128,6 +170,8 @@ class OracleSummary:
     passed: bool
     tolerance_justifications: list[str]
     timing: dict[str, float | None]
+    #: Out-of-tolerance rows settled by an exact proof (:mod:`verify.campaign.reexamine`).
+    reexamined: int = 0
 
 
 @dataclass(frozen=True)
@@ -144,8 +188,10 @@ class Certificate(Artifact):
 
     SPEC = registry.CERTIFICATE
     #: 2: parameter sets carry their error bounds (robust sets). 3: solver failures covered by
-    #: the twin horizon oracle (``covered_by_twin``, ``covered_states``).
-    SCHEMA_VERSION = 3
+    #: the twin horizon oracle (``covered_by_twin``, ``covered_states``). 4: the evidence of a
+    #: verdict (``agrees``, ``enough_evidence``, ``samples_needed``, ``reason``,
+    #: ``exact_support``).
+    SCHEMA_VERSION = 4
 
     certified: bool
     scope: Scope

@@ -1,14 +1,8 @@
-"""Benchmarks of Algorithm 3: large batches, one 7-joint state, the first call of a process,
-and scaling curves. Every baseline is checked to compute the bounds core computes before it
-is timed."""
+"""Benchmarks of Algorithm 3: large batches, one 7-joint state, and scaling curves. Every
+baseline is checked to compute the bounds core computes before it is timed."""
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
-import tempfile
 from functools import partial
 
 import numpy as np
@@ -17,7 +11,7 @@ from core import AccBoundsCalculator, JointLimits, acc_bounds_with_info, naive_a
 
 from . import numpy_transcription, scalar_reference
 from .entries import Entry
-from .timing import Timing, measure
+from .timing import measure
 
 DT, N_JOINTS = 0.01, 7
 
@@ -163,56 +157,6 @@ def core_single_call(quick: bool = False) -> Entry:
             "with_info": {"median": info_timing.median},
             "naive_eq2": {"median": naive.median},
         },
-    )
-
-
-#: What a new process runs: import core, build a calculator, one call; seconds to stdout.
-_FIRST_CALL = """
-import json, time
-start = time.perf_counter()
-import numpy as np
-import core
-imported = time.perf_counter()
-limits = core.JointLimits(np.full(7, -2.0), np.full(7, 2.0), np.full(7, 2.0), 12.0)
-core.AccBoundsCalculator(limits, 0.01)(np.zeros(7), np.zeros(7))
-done = time.perf_counter()
-print(json.dumps({"import": imported - start, "first_call": done - start}))
-"""
-
-
-def _first_call(cache_dir: str) -> dict:
-    env = os.environ | {"NUMBA_CACHE_DIR": cache_dir}
-    result = subprocess.run(
-        [sys.executable, "-c", _FIRST_CALL], env=env, capture_output=True, text=True, check=True
-    )
-    return json.loads(result.stdout)
-
-
-def core_first_call(quick: bool = False) -> Entry:
-    """``import core`` and the first call in a fresh process, with a warm and a cold cache.
-
-    Cold: ``NUMBA_CACHE_DIR`` is an empty directory, so the kernel is compiled. Warm: the same
-    directory after one run, so the machine code is loaded from disk. Timed inside the
-    process, from before ``import numpy`` to the first result (interpreter start excluded).
-    """
-    runs = 2 if quick else 5
-    cold, warm = [], []
-    for _ in range(1 if quick else 3):
-        with tempfile.TemporaryDirectory() as cache_dir:
-            cold.append(_first_call(cache_dir))
-    with tempfile.TemporaryDirectory() as cache_dir:
-        _first_call(cache_dir)
-        warm = [_first_call(cache_dir) for _ in range(runs)]
-    return Entry(
-        "core_first_call",
-        "import core + first 7-joint call in a new process, kernel loaded from a warm disk cache",
-        Timing.from_samples([run["first_call"] for run in warm]),
-        1,
-        "process",
-        "the same with a cold (empty) cache: the kernel is compiled",
-        Timing.from_samples([run["first_call"] for run in cold]),
-        1,
-        extra={"import_core": {"median": float(np.median([run["import"] for run in warm]))}},
     )
 
 

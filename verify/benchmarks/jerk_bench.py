@@ -78,9 +78,9 @@ def interpreted_kernel(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, number: i
 
 def klimits_call(limits: JointLimits):
     """klimits 1.1.3 set up as its own example does, for the same limits and time step."""
-    from klimits import PosVelJerkLimitation
+    from controllers.jerk.peers import import_peer
 
-    limitation = PosVelJerkLimitation(
+    limitation = import_peer("klimits").PosVelJerkLimitation(
         time_step=DT,
         pos_limits=np.stack([limits.q_min, limits.q_max], axis=1).tolist(),
         vel_limits=np.stack([-limits.dq_max, limits.dq_max], axis=1).tolist(),
@@ -116,7 +116,7 @@ def jerk_single_call(quick: bool = False) -> Entry:
     out = (np.empty(7), np.empty(7))
     timing = measure(lambda: calculator.calc(q, dq, ddq, out=out))
     klimits_timing = measure(lambda: klimits(q, dq, ddq))
-    nominal = AccBoundsCalculator(limits, DT)
+    nominal = AccBoundsCalculator(limits.without_jerk_limits(), DT)
     nominal_timing = measure(lambda: nominal(q, dq, out=out))
     python = Timing.from_samples(interpreted["samples"])
     return Entry(
@@ -148,7 +148,7 @@ def jerk_batch(quick: bool = False) -> Entry:
     limits = fr3_limits()
     q, dq, ddq = fr3_state(np.random.default_rng(2), (n_states,))
     calculator = JerkAccBoundsCalculator(limits, DT)
-    nominal = AccBoundsCalculator(limits, DT)
+    nominal = AccBoundsCalculator(limits.without_jerk_limits(), DT)
     timing = measure(lambda: calculator.calc(q, dq, ddq), repeats=5)
     nominal_timing = measure(lambda: nominal(q, dq), repeats=5)
     return Entry(

@@ -6,18 +6,28 @@ from collections.abc import Callable
 
 from tqdm import tqdm
 
-from . import controller_bench, core_bench, jerk_bench, oracle_bench, robust_bench, torque_bench
+from . import (
+    controller_bench,
+    core_bench,
+    first_call,
+    jerk_bench,
+    oracle_bench,
+    robust_bench,
+    torque_bench,
+)
 from .entries import Entry
-from .timing import machine
+from .timing import LoadMeter, machine
 
 #: The entries of benchmarks.json, in print order.
 ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_batch,
     core_bench.core_single_call,
-    core_bench.core_first_call,
     robust_bench.robust_single_call,
     jerk_bench.jerk_single_call,
     jerk_bench.jerk_batch,
+    first_call.core_first_call,
+    first_call.robust_first_call,
+    first_call.jerk_first_call,
     torque_bench.torque_bounds,
     oracle_bench.oracle_ipopt,
     oracle_bench.oracle_socp,
@@ -35,7 +45,9 @@ CURVES = {
 
 
 def run_benchmarks(quick: bool = False) -> dict:
-    """Run every entry and curve; the result is what ``benchmarks.json`` holds."""
+    """Run every entry and curve; the result is what ``benchmarks.json`` holds, with
+    whether it was a quick run and how loaded the machine was meanwhile (:class:`LoadMeter`)."""
+    meter = LoadMeter()
     entries: dict[str, dict] = {}
     curves: dict[str, dict] = {}
     jobs: list[tuple[str, Callable[[bool], Entry | dict], dict[str, dict]]] = [
@@ -45,7 +57,13 @@ def run_benchmarks(quick: bool = False) -> dict:
     for name, job, target in tqdm(jobs, desc="bench", unit="entry", leave=False):
         result = job(quick)
         target[name] = result.as_dict() if isinstance(result, Entry) else result
-    return {"machine": machine(), "quick": quick, "entries": entries, "curves": curves}
+    return {
+        "machine": machine(),
+        "quick": quick,
+        "load": meter.result(),
+        "entries": entries,
+        "curves": curves,
+    }
 
 
 def _time(seconds: float) -> str:

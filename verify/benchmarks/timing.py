@@ -1,4 +1,5 @@
-"""Timing primitives: robust statistics of repeated runs and a description of the machine."""
+"""Timing primitives: robust statistics of repeated runs, a description of the machine, and
+how loaded it was while they ran."""
 
 from __future__ import annotations
 
@@ -76,3 +77,54 @@ def machine() -> dict:
         "numpy": np.__version__,
         "platform": platform.platform(),
     }
+
+
+def _busy_cpu_seconds() -> float | None:
+    """CPU time every process of the machine has spent since boot [s], from ``/proc/stat``
+    (user, nice, system, irq, softirq and steal: all but idle and iowait); ``None`` where
+    there is no such file."""
+    try:
+        with open("/proc/stat", encoding="utf-8") as stat:
+            ticks = [int(v) for v in stat.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    if len(ticks) < 8:
+        return None
+    user, nice, system, _idle, _iowait, irq, softirq, steal = ticks
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def _own_cpu_seconds() -> float:
+    """CPU time of this process and of its finished children [s]."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+class LoadMeter:
+    """How loaded the machine is around a run, measured from its start to :meth:`result`:
+    the 1-, 5- and 15-minute load averages before and after (``os.getloadavg``; the run
+    itself adds about one runnable process to the second), and the share of all cores the
+    *other* processes kept busy meanwhile (the machine's busy CPU time minus this process's,
+    over wall time x cores; ``None`` without ``/proc/stat``)."""
+
+    def __init__(self) -> None:
+        self._wall = time.perf_counter()
+        self._busy = _busy_cpu_seconds()
+        self._own = _own_cpu_seconds()
+        self._before = os.getloadavg()
+
+    def result(self) -> dict:
+        """``cores``, ``loadavg_before``, ``loadavg_after`` and ``others_cpu_share``."""
+        cores = os.cpu_count() or 1
+        wall = time.perf_counter() - self._wall
+        busy = _busy_cpu_seconds()
+        others = None
+        if busy is not None and self._busy is not None and wall > 0:
+            own = _own_cpu_seconds() - self._own
+            others = max(0.0, busy - self._busy - own) / (wall * cores)
+        return {
+            "cores": cores,
+            "loadavg_before": list(self._before),
+            "loadavg_after": list(os.getloadavg()),
+            "others_cpu_share": others,
+        }

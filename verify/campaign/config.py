@@ -29,6 +29,10 @@ DEFAULT_CHUNK_SIZE = 20
 #: The longest stopping horizon ``N*`` a campaign with horizon oracles accepts: they solve
 #: a problem of ``N*`` steps (``horizon_factor N*`` outside (11)) per state.
 MAX_STOPPING_STEPS = 10_000
+#: The most states per set a campaign accepts: at about 0.1 s per state for the three
+#: oracles, these take hours per set; a stored configuration asking for more (which would
+#: keep the sampler busy for ever) is refused by ``audit`` as a store error.
+MAX_SAMPLES = 100_000
 
 CONFIG_VERSION = 1
 
@@ -70,8 +74,8 @@ class CampaignConfig:
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
             raise ConfigError(f"duplicate parameter set names: {duplicates}")
-        if self.samples < 1:
-            raise ConfigError(f"--samples must be >= 1, got {self.samples}")
+        if not 1 <= self.samples <= MAX_SAMPLES:
+            raise ConfigError(f"--samples must be between 1 and {MAX_SAMPLES}, got {self.samples}")
         if self.chunk_size < 1:
             raise ConfigError(f"chunk size must be >= 1, got {self.chunk_size}")
         if not self.oracles or len(set(self.oracles)) != len(self.oracles):

@@ -9,19 +9,22 @@ the sampler (a function of the configuration) and Algorithm 3 is cheap. The cert
 therefore built from :func:`rejoined_rows`, the stored answers joined again with the
 sampler's states and the closed form of the code that builds it, so that it never carries a
 closed-form number the current code does not compute. Edited answers are caught by the row
-digests of :mod:`verify.store`.
+digests of :mod:`verify.store`. The join also re-examines each answer off by more than its
+tolerance where the other oracles agree (:mod:`verify.campaign.reexamine`), against that
+same closed form.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from verify import viability_set
+from verify.campaign.reexamine import reexamine
 from verify.campaign.worker import Solve, TaskResult
 from verify.oracles import OK
 from verify.sampler import StateSample
@@ -79,9 +82,17 @@ def _ddq_prev(sample: StateSample) -> np.ndarray:
 
 
 def result_rows(
-    result: TaskResult, sample: StateSample, cf: ClosedForm, task_id: str
+    result: TaskResult,
+    sample: StateSample,
+    cf: ClosedForm,
+    task_id: str,
+    tolerances: dict[str, float] | None = None,
 ) -> list[ResultRow]:
-    """Store rows of one task: the worker's solves joined with the state and closed form."""
+    """Store rows of one task: the worker's solves joined with the state and closed form,
+    each disputed one re-examined (:mod:`verify.campaign.reexamine`) with ``tolerances``
+    (oracle -> value; default the task's own)."""
+    if tolerances is None:
+        tolerances = {oracle: value for oracle, value, _ in result.tolerances}
     rows = []
     ddq_prev = _ddq_prev(sample)
     for s in result.solves:
@@ -113,7 +124,7 @@ def result_rows(
                 solve_time=s.solve_time,
             )
         )
-    return rows
+    return reexamine(sample.params, rows, tolerances)
 
 
 def _state_matches(row: ResultRow, sample: StateSample) -> bool:
@@ -133,8 +144,13 @@ def rejoined_rows(
     samples: dict[str, StateSample],
     closed: dict[str, ClosedForm],
     store_path: Path | str,
+    tolerances: dict[tuple[str, str], tuple[float, str]] | None = None,
 ) -> list[ResultRow]:
     """The stored oracle answers joined with the sampler's states and the current closed form.
+
+    With the store's ``tolerances`` (``(set, oracle) -> (value, justification)``) every
+    disputed row is re-examined again against that closed form; without them each row keeps
+    its stored ``reexamined``.
 
     Raises:
         StoreError: a row of an unknown set, or whose state is not the sampler's, naming
@@ -149,7 +165,7 @@ def rejoined_rows(
         named = ", ".join(f"({s}, state {i}, {o})" for s, i, o in foreign[:NAMED_ROWS])
         raise StoreError(
             f"{store_path}: {len(foreign)} row(s) hold a state the sampler does not produce "
-            f"for this configuration: {named}; rerun without --resume"
+            f"for this configuration: {named}; rerun with --force"
         )
     by_task: dict[tuple[str, str], list[Solve]] = {}
     for r in rows:
@@ -157,9 +173,18 @@ def rejoined_rows(
             r.oracle, r.state_index, r.lb, r.ub, r.lb_outer, r.ub_outer, r.status, r.solve_time
         )
         by_task.setdefault((r.task_id, r.parameter_set), []).append(solve)
-    out = []
+    stored = {(r.parameter_set, r.state_index, r.oracle): r.reexamined for r in rows}
+    out: list[ResultRow] = []
     for (task_id, name), solves in by_task.items():
         result = TaskResult(task_id, name, tuple(solves), (), 0.0)
-        out.extend(result_rows(result, samples[name], closed[name], task_id))
+        if tolerances is None:
+            joined = result_rows(result, samples[name], closed[name], task_id, {})
+            out.extend(
+                replace(r, reexamined=stored[r.parameter_set, r.state_index, r.oracle])
+                for r in joined
+            )
+        else:
+            own = {o: v for (s, o), (v, _) in tolerances.items() if s == name}
+            out.extend(result_rows(result, samples[name], closed[name], task_id, own))
     out.sort(key=lambda r: (r.parameter_set, r.state_index, r.oracle))
     return out

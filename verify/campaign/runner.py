@@ -20,6 +20,7 @@ from pathlib import Path
 
 from verify import interrupt, signature
 from verify.artifacts.certificate import Certificate
+from verify.artifacts.registry import CERTIFICATE
 from verify.campaign.config import CampaignConfig
 from verify.campaign.progress import Progress
 from verify.campaign.rows import ClosedForm, closed_form, rejoined_rows, result_rows
@@ -74,7 +75,7 @@ def certificate_from_store(
     return build_certificate(
         config,
         parameter_sets,
-        rejoined_rows(store.rows(), samples, closed, store.path),
+        rejoined_rows(store.rows(), samples, closed, store.path, store.tolerances()),
         store.tolerances(),
         {p.name: samples[p.name].counts() for p in parameter_sets},
         timing=timing,
@@ -127,18 +128,20 @@ def run_campaign(
     tasks = make_tasks(config, samples, oracle_factory)
     executor = executor or SerialExecutor()
     expected = {t.task_id: len(t.indices) * len(config.oracles) for t in tasks}
+    interrupt.check()  # a signal swallowed while compiling: stop before anything is written
     with (
         OutputLock(make_out_dir(out_dir), "certify", log),
         CampaignStore.open(out_dir, config.as_dict(), resume=resume) as store,
     ):
-        if not resume:
+        if not resume:  # the previous campaign's certificate and signature go with its store
             signature.remove(out_dir)
+            (out_dir / CERTIFICATE.file).unlink(missing_ok=True)
         elif key is not None:
             verdict = signature.check(out_dir, key, store.digest(), finished=False)
             if not verdict.ok:
                 raise StoreError(
                     f"{store.path}: {verdict.line}; refusing to resume a store the key does "
-                    "not vouch for (rerun without --resume to start afresh)"
+                    "not vouch for (rerun with --force to start afresh)"
                 )
         done, broken = store.complete_tasks(expected)
         if broken:

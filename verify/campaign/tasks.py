@@ -7,7 +7,7 @@ or distributed run has the same tasks as a local one.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from verify.campaign.config import CampaignConfig
@@ -36,6 +36,34 @@ class Task:
     ddq_prev: tuple[float, ...] | None = None
 
 
+def oracle_entries(config: CampaignConfig, params: ParameterSet) -> tuple:
+    """``Task.oracles`` of ``params``: each oracle's name with its options, sorted."""
+    return tuple(
+        (name, tuple(sorted(config.options_for(params, name).items()))) for name in config.oracles
+    )
+
+
+def state_task(
+    task_id: str,
+    params: ParameterSet,
+    oracles: tuple,
+    sample: StateSample,
+    indices: Sequence[int],
+    factory: OracleFactory | None = None,
+) -> Task:
+    """The task solving the states ``indices`` of ``sample`` with ``oracles``."""
+    return Task(
+        task_id,
+        params,
+        oracles,
+        tuple(indices),
+        tuple(float(sample.q[i]) for i in indices),
+        tuple(float(sample.dq[i]) for i in indices),
+        factory,
+        None if sample.ddq_prev is None else tuple(float(sample.ddq_prev[i]) for i in indices),
+    )
+
+
 def make_tasks(
     config: CampaignConfig,
     samples: dict[str, StateSample],
@@ -44,25 +72,10 @@ def make_tasks(
     """The deterministic partition: per set, chunks of ``chunk_size`` consecutive states."""
     tasks = []
     for params in config.parameter_sets:
-        sample = samples[params.name]
-        oracles = tuple(
-            (name, tuple(sorted(config.options_for(params, name).items())))
-            for name in config.oracles
-        )
+        sample, oracles = samples[params.name], oracle_entries(config, params)
         for chunk, start in enumerate(range(0, len(sample), config.chunk_size)):
-            stop = min(start + config.chunk_size, len(sample))
+            indices = range(start, min(start + config.chunk_size, len(sample)))
             tasks.append(
-                Task(
-                    f"{params.name}#{chunk:04d}",
-                    params,
-                    oracles,
-                    tuple(range(start, stop)),
-                    tuple(float(x) for x in sample.q[start:stop]),
-                    tuple(float(x) for x in sample.dq[start:stop]),
-                    factory,
-                    None
-                    if sample.ddq_prev is None
-                    else tuple(float(x) for x in sample.ddq_prev[start:stop]),
-                )
+                state_task(f"{params.name}#{chunk:04d}", params, oracles, sample, indices, factory)
             )
     return tasks

@@ -1,8 +1,8 @@
 """The certificate of a campaign, aggregated from its store alone (rows and tolerances).
 
 Each (parameter set, oracle) pair is judged by :func:`verify.certificate.rules.evaluate_pair`;
-this module combines the verdicts: per set (``exact``, and the measurements outside (11)),
-per oracle over the sets satisfying (11), and ``certified``.
+this module combines the verdicts: per set (``exact``, the compared states it rests on, and
+the measurements outside (11)), per oracle over the sets satisfying (11), and ``certified``.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from verify.certificate.rules import (
     finite_max,
     outside_11,
 )
-from verify.oracles import HORIZON_OPTION, HORIZON_TWINS
+from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS
 from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
@@ -32,14 +32,17 @@ from verify.store import ResultRow
 def _set_verdict(
     params: ParameterSet, pairs: list[PairVerdict], config: dict, strata: dict[str, int]
 ) -> ParameterSetVerdict:
+    # The oracles ``exact`` reads: all of them under (11), the inner horizon ones outside.
+    read = pairs if params.condition_11 else [e for e in pairs if e.oracle in HORIZON_ORACLES]
     if params.condition_11:
-        exact, measured = all(e.passed for e in pairs), None
+        exact, measured = all(e.agrees for e in pairs), None
     else:
         exact, measured = outside_11(pairs)
     return ParameterSetVerdict(
         **params.to_dict(),
         condition_11=params.condition_11,
         exact=exact,
+        exact_support=min((e.n_compared for e in read), default=0),
         outside_11=measured,
         stopping_steps=params.stopping_steps,
         oracle_options=config["oracle_options"][params.name],
@@ -56,7 +59,7 @@ def _n_states(params: ParameterSet, strata: dict[str, dict[str, int]]) -> int:
 
 def _oracle_summary(pairs: list[PairVerdict]) -> OracleSummary:
     return OracleSummary(
-        scope="parameter sets satisfying (11)",
+        scope="parameter sets satisfying their condition ((11), the robust or the jerk one)",
         n_sets=len(pairs),
         n_states=sum(e.n_states for e in pairs),
         n_compared=sum(e.n_compared for e in pairs),
@@ -66,6 +69,7 @@ def _oracle_summary(pairs: list[PairVerdict]) -> OracleSummary:
         failures=sum(e.failures for e in pairs),
         covered_by_twin=sum(e.covered_by_twin for e in pairs),
         out_of_tolerance=sum(e.out_of_tolerance for e in pairs),
+        reexamined=sum(e.reexamined for e in pairs),
         agreed_infeasible=sum(e.agreed_infeasible for e in pairs),
         passed=bool(pairs) and all(e.passed for e in pairs),
         tolerance_justifications=sorted({e.tolerance_justification for e in pairs}),
@@ -136,6 +140,7 @@ def build_certificate(
                 tolerances.get((params.name, oracle)),
                 slack,
                 _twin_agrees(oracle, oracles, options, agrees),
+                samples=int(config["samples"]),
             )
             for oracle in oracles
         ]

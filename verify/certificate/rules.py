@@ -30,20 +30,33 @@ Definitions (also written into the certificate under ``definitions``):
   closed-form interval not empty, not borderline, oracle infeasible) and *false feasible*
   (not viable, not borderline, oracle ok). Under (11) ``V = Vc``, so each is a disagreement
   or a missing answer; none is dropped, except:
+* **Re-examined** (``reexamined``): a compared row out of tolerance at a state where every
+  other oracle agrees, whose disputed closed-form endpoint was proven within the tolerance
+  exactly (:mod:`verify.campaign.reexamine`, the row's ``reexamined``): an agreeing answer,
+  kept out of ``max_abs_err_lb/ub`` and listed in ``reexamined_states``.
 * **Covered by the twin**: a solver failure of a horizon oracle at a state where its twin
   (:data:`verify.oracles.HORIZON_TWINS`: the other solver of the same program, with the same
   horizon) gave an agreeing answer (compared within its tolerance, agreed infeasible, agreed
   empty or borderline). The program then has an answer at that state and it agrees; one
   solver failing to reach it is counted (``solver_failures``, ``covered_by_twin``, the
   states in ``covered_states``) but is no failure. If both fail, both count the failure.
-* A (set, oracle) pair **passes** when its tolerance is finite, every state has a row,
-  ``failures == 0`` and every compared row is within the tolerance.
+* A (set, oracle) pair **agrees** when its tolerance is finite, every state has a row,
+  ``failures == 0`` and every compared row is within the tolerance. It **passes** when it
+  agrees on at least :data:`MIN_COMPARED` compared states (``enough_evidence``; a
+  re-examined state, whose disputed endpoint was proven exactly, counts as one): agreement
+  on a handful of states is no evidence of exactness. A pair with fewer compared states does
+  not pass; its ``reason`` says how many it compared and ``samples_needed`` the ``--samples``
+  estimated to give enough (from the set's share of compared states,
+  :func:`samples_needed`).
 * ``certified``: at least one parameter set satisfies (11), and on every such set every
   oracle passes. Sets violating (11) never affect ``certified``; their ``exact`` is measured.
-* ``exact`` (per set): under (11), every oracle passes. Outside (11), the closed form agrees
+* ``exact`` (per set): under (11), every oracle agrees. Outside (11), the closed form agrees
   with the inner horizon oracle(s) on every state: no compared row out of tolerance, no
   viable non-borderline state they find infeasible, no solver failure the twin does not
-  cover. Also reported there:
+  cover. ``exact_support`` is the number of compared states it rests on (the fewest over
+  those oracles): ``exact`` true on fewer than :data:`MIN_COMPARED` states decides nothing,
+  while one disagreement is a counterexample however few states were compared. Also
+  reported outside (11):
   ``ub_excess`` (largest ``ub_closed_form - ub_inner``, how much more the closed form admits),
   ``lb_excess`` (largest ``lb_inner - lb_closed_form``) and ``no_horizon_can_save``, the
   states that ``Vc`` calls viable but the inner horizon oracle finds infeasible.
@@ -54,9 +67,16 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterable, Sequence
 
-from verify.artifacts.certificate import Outside11, PairVerdict, StateRecord
+from verify.artifacts.certificate import (
+    MIN_COMPARED,
+    Outside11,
+    PairVerdict,
+    ReexaminedRecord,
+    StateRecord,
+)
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
 from verify.parameter_set import ParameterSet
+from verify.states import MIN_SET_STATES, samples_for
 from verify.store import ResultRow
 
 DEFINITIONS = {
@@ -79,16 +99,27 @@ DEFINITIONS = {
     "failures": "solver failures not covered by the twin + false infeasible (viable, "
     "closed-form interval not empty, not borderline, oracle infeasible) + false feasible (not "
     "viable, not borderline, oracle ok)",
+    "reexamined": "compared rows out of tolerance at states where every other oracle agrees, "
+    "whose disputed closed-form endpoint was proven within the tolerance in exact arithmetic "
+    "(verify.campaign.reexamine: the command tol beyond it inadmissible, and one at most tol "
+    "inside it admissible by a continuation checked against every limit); agreeing, not in "
+    "max_abs_err_lb/ub, listed in reexamined_states",
     "covered_by_twin": "solver failures of a horizon oracle at states where its twin (the other "
     "solver of the same truncated (4), same horizon: ipopt <-> socp) gave an agreeing answer "
     "(compared within tolerance, agreed infeasible, agreed empty or borderline); counted in "
     "solver_failures, listed in covered_states, not failures",
-    "passed": "finite tolerance, a row for every state, no failures, every compared row "
+    "agrees": "finite tolerance, a row for every state, no failures, every compared row "
     "within tolerance",
+    "enough_evidence": f"at least {MIN_COMPARED} compared or re-examined states (MIN_COMPARED)",
+    "passed": "agrees and enough_evidence; otherwise reason says why not, and "
+    "samples_needed the --samples estimated to give enough compared states",
     "certified": "some set satisfies (11) and every oracle passes on every such set",
-    "exact": "under (11): every oracle passes; outside (11): the closed form agrees with "
+    "exact": "under (11): every oracle agrees; outside (11): the closed form agrees with "
     "the inner horizon oracle(s) on every state within tolerance (no out-of-tolerance, no "
     "false infeasible, no solver failure the twin does not cover)",
+    "exact_support": "the compared states exact rests on: the fewest over the oracles it "
+    f"reads (every oracle under (11), the horizon oracles outside); below {MIN_COMPARED}, "
+    "exact true decides nothing (exact false is a counterexample)",
     "no_horizon_can_save": "states viable by Vc that the inner horizon oracle finds infeasible",
     "closed_form_empty_too": "of those, states where Algorithm 3 found the interval empty "
     "too (its policy point was returned): the closed form does not claim them",
@@ -134,6 +165,7 @@ def is_borderline(params: ParameterSet, row: ResultRow, boundary_slack: float) -
 #: The kinds of row (see the module docstring); :func:`classify` gives each row one.
 COMPARED = "compared"
 OUT_OF_TOLERANCE = "out_of_tolerance"
+REEXAMINED = "reexamined"
 AGREED_INFEASIBLE = "agreed_infeasible"
 AGREED_EMPTY = "agreed_empty"
 BORDERLINE_INFEASIBLE = "borderline_infeasible"
@@ -143,7 +175,14 @@ FALSE_FEASIBLE = "false_feasible"
 SOLVER_FAILURE = "solver_failure"
 #: The kinds that are an answer agreeing with the closed form.
 AGREEING = frozenset(
-    {COMPARED, AGREED_INFEASIBLE, AGREED_EMPTY, BORDERLINE_INFEASIBLE, BORDERLINE_FEASIBLE}
+    {
+        COMPARED,
+        REEXAMINED,
+        AGREED_INFEASIBLE,
+        AGREED_EMPTY,
+        BORDERLINE_INFEASIBLE,
+        BORDERLINE_FEASIBLE,
+    }
 )
 
 
@@ -152,7 +191,9 @@ def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: f
     if row.status == OK:
         if row.viable:
             within = math.isfinite(tol) and max(row.err_lb, row.err_ub) <= tol
-            return COMPARED if within else OUT_OF_TOLERANCE
+            if within:
+                return COMPARED
+            return REEXAMINED if row.reexamined else OUT_OF_TOLERANCE
         return BORDERLINE_FEASIBLE if is_borderline(params, row, boundary_slack) else FALSE_FEASIBLE
     if row.status == INFEASIBLE:
         if not row.viable:
@@ -165,6 +206,37 @@ def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: f
             return BORDERLINE_INFEASIBLE
         return FALSE_INFEASIBLE
     return SOLVER_FAILURE
+
+
+def samples_needed(params: ParameterSet, n_states: int, n_compared: int) -> int:
+    """The campaign ``samples`` estimated to give ``params`` :data:`MIN_COMPARED` compared
+    states: ``n_compared`` of ``n_states`` were compared, the same share of more states is
+    assumed (with none compared, twice the states and at least ``MIN_SET_STATES``)."""
+    if n_compared:
+        wanted = math.ceil(MIN_COMPARED * n_states / n_compared)
+    else:
+        wanted = max(MIN_SET_STATES, 2 * n_states)
+    return samples_for(params, wanted)
+
+
+def _reason(
+    n_expected: int, n_rows: int, tol: float, failures: int, out: int, compared: int, more: int
+) -> str | None:
+    """Why a pair does not pass (``None`` when it passes)."""
+    parts = []
+    if not math.isfinite(tol):
+        parts.append("no tolerance")
+    if n_rows != n_expected:
+        parts.append(f"{n_rows} rows for {n_expected} states")
+    if failures:
+        parts.append(f"{failures} failure(s)")
+    if out:
+        parts.append(f"{out} compared state(s) out of tolerance")
+    if compared < MIN_COMPARED:
+        parts.append(
+            f"{compared} compared states, at least {MIN_COMPARED} needed: raise --samples to {more}"
+        )
+    return "; ".join(parts) or None
 
 
 def agreeing_states(
@@ -188,12 +260,15 @@ def evaluate_pair(
     tolerance: tuple[float, str] | None,
     boundary_slack: float,
     twin_agrees: Collection[int] = frozenset(),
+    *,
+    samples: int,
 ) -> PairVerdict:
     """The verdict of one oracle on one parameter set (see the module docstring).
 
     ``twin_agrees``: the states where the oracle's twin (:data:`verify.oracles.HORIZON_TWINS`,
     the same program by another solver) gave an agreeing answer; a solver failure at such a
-    state is *covered* and not a failure.
+    state is *covered* and not a failure. ``samples``: the campaign's, which
+    ``samples_needed`` raises when too few states were compared.
     """
     tol, justification = tolerance if tolerance is not None else (math.nan, "no tolerance")
     kinds = [classify(params, r, tol, boundary_slack) for r in rows]
@@ -231,6 +306,12 @@ def evaluate_pair(
                 if not (math.isfinite(r.lb_outer) or math.isfinite(r.ub_outer))
             ),
         }
+    agrees = math.isfinite(tol) and len(rows) == n_expected and not failed and not out_of_tolerance
+    # The evidence: compared states, and states whose disputed endpoint was proven exactly.
+    evidence = len(compared) + len(of(REEXAMINED))
+    enough = evidence >= MIN_COMPARED
+    # More samples than now, even where the share of compared states promises enough.
+    more = max(samples + 1, samples_needed(params, n_expected, evidence))
     return PairVerdict(
         parameter_set=params.name,
         oracle=oracle,
@@ -253,14 +334,25 @@ def evaluate_pair(
         agreed_empty=len(of(AGREED_EMPTY)),
         out_of_tolerance=len(out_of_tolerance),
         status_counts=dict(sorted(statuses.items())),
-        passed=math.isfinite(tol)
-        and len(rows) == n_expected
-        and not failed
-        and not out_of_tolerance,
+        agrees=agrees,
+        enough_evidence=enough,
+        passed=agrees and enough,
+        samples_needed=None if enough else more,
+        reason=_reason(
+            n_expected,
+            len(rows),
+            tol,
+            len(failed),
+            len(out_of_tolerance),
+            evidence,
+            more,
+        ),
         worst_lb=_state(worst_lb) if worst_lb else None,
         worst_ub=_state(worst_ub) if worst_ub else None,
         first_failure=_state(failed[0]) if failed else None,
         covered_states=[_state(r) for r in covered],
+        reexamined=len(of(REEXAMINED)),
+        reexamined_states=[ReexaminedRecord(_state(r), r.reexamined) for r in of(REEXAMINED)],
         timing={
             "solve_time_total_s": sum(r.solve_time for r in rows),
             "solve_time_max_s": finite_max(r.solve_time for r in rows),

@@ -1,14 +1,15 @@
 """The sub-commands of ``python -m verify`` (and of the ``viability-bounds`` script).
 
 Each command module defines ``add_arguments(parser)`` (cheap: no heavy imports at module
-level) and ``run(args) -> int`` (the exit code). Every command takes ``--out DIR`` (default
-``reports/``), prints a short summary and exits with one of
-:data:`~verify.commands.options.EXIT_CODES`. A usage, configuration, store or I/O error ends
-with one line on stderr naming the file or option and what to do (never a traceback), and
-creates nothing: a command module that sets ``MAKES_OUT_DIR`` creates ``--out`` itself once
-its inputs are validated; for the others :func:`main` creates it. Command modules are
-imported only when their command runs, so that ``--help`` does not pay for CasADi, cvxpy or
-pinocchio.
+level) and ``run(args) -> int`` (the exit code), and ``CHOICES`` when it has sub-commands
+(its positional argument's choices, listed in the top-level help). Every command takes
+``--out DIR`` (default ``reports/``; an empty name is a usage error), prints a short
+summary and exits with one of :data:`~verify.commands.options.EXIT_CODES`. A usage,
+configuration, store or I/O error ends with one line on stderr naming the file or option
+and what to do (never a traceback), and creates nothing: a command module that sets
+``MAKES_OUT_DIR`` creates ``--out`` itself once its inputs are validated; for the others
+:func:`main` creates it. Command modules are imported only when their command runs, so
+that ``--help`` does not pay for CasADi, cvxpy or pinocchio.
 """
 
 from __future__ import annotations
@@ -24,18 +25,18 @@ from verify.commands.options import (
     USAGE_ERROR,
     ArgumentParser,
     one_line,
+    out_dir,
 )
 
 #: name -> (module under verify.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "certify": ("certify", "certify Algorithm 3 against the numerical oracles"),
     "audit": ("audit", "re-solve stored states and check the store and certificate agree"),
-    "study": (
-        "study",
-        "run a study of the report: regions, horizon, conservativeness, outside-11, "
-        "robustness-cost or survival",
+    "study": ("study", "run a study of the report"),
+    "simulate": (
+        "simulate",
+        "run a scenario (Fig. 4, Fig. 5, the jerk-limited Panda)",
     ),
-    "simulate": ("simulate", "run the joint-space (Fig. 4) or task-space (Fig. 5) scenario"),
     "bench": ("bench", "time the core, oracles and controllers against baselines"),
     "claims": ("claims", "judge the paper's claims on the artifacts"),
     "report": ("report", "render the artifacts as a report (index.html, report.md, figures)"),
@@ -51,9 +52,15 @@ def build_parser() -> ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
+        choices = getattr(_command_module(module), "CHOICES", None)
+        if choices:  # the sub-commands, so that the top-level help lists every one
+            help_text = f"{help_text}: {' | '.join(choices)}"
         command = sub.add_parser(name, help=help_text, description=help_text)
         command.add_argument(
-            "--out", type=Path, default=Path("reports"), help="output directory (default: reports)"
+            "--out",
+            type=out_dir,
+            default=Path("reports"),
+            help="output directory (default: reports)",
         )
         command.set_defaults(module=module)
         _command_module(module).add_arguments(command)
@@ -71,6 +78,7 @@ def _one_line(error: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` and run the command; returns its exit code (never raises for a usage,
     configuration, store or I/O error, nor for Ctrl-C or SIGTERM: :mod:`verify.interrupt`)."""
+    from controllers.jerk.peers import MissingPeerError
     from core import BoundsError
     from verify.artifacts.base import ArtifactError
     from verify.executors.base import ExecutorError
@@ -94,7 +102,14 @@ def main(argv: list[str] | None = None) -> int:
             if code != INTERRUPTED:  # a signal some solver swallowed still ends it with 130
                 interrupt.check()
             return code
-        except (ConfigError, ArtifactError, ExecutorError, BoundsError, OSError) as error:
+        except (
+            ConfigError,
+            ArtifactError,
+            ExecutorError,
+            BoundsError,
+            MissingPeerError,
+            OSError,
+        ) as error:
             if not interrupt.received():  # else only a consequence (a worker ended by it)
                 print(f"{args.command}: error: {_error_line(error)}", file=sys.stderr)
                 return USAGE_ERROR

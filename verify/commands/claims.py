@@ -3,8 +3,8 @@
 Reads whatever of ``certificate.json``, ``joint_space.json`` (and its trajectories),
 ``task_space.json``, ``benchmarks.json``, ``joint_space_jerk.json`` and ``regions.json`` (the
 Fig. 3 region map) is there (a claim whose artifact is absent is ``not measured``) and writes
-``claims.json``. An artifact that is there but malformed is an error (exit 2, one line), not an
-absent one.
+``claims.json``; with none of them there (a typo in ``--out``) it exits 2 and writes nothing.
+An artifact that is there but malformed is an error (exit 2, one line), not an absent one.
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ import zipfile
 
 #: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
 STOPS_AT_ONCE = True
+#: ``claims`` judges what is there: ``--out`` must hold an artifact, it is never created.
+MAKES_OUT_DIR = True
 
 
 def add_arguments(parser) -> None:
@@ -24,7 +26,7 @@ def run(args) -> int:
     import numpy as np
 
     from verify import jerk_claims, paper_claims
-    from verify.artifacts.base import ArtifactError, MalformedArtifactError
+    from verify.artifacts.base import Artifact, ArtifactError, MalformedArtifactError
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
     from verify.artifacts.claims import ClaimsJudgement
@@ -34,6 +36,7 @@ def run(args) -> int:
         JointSpaceResults,
         TaskSpaceResults,
     )
+    from verify.output import check_inputs
 
     def read(cls):
         try:
@@ -44,14 +47,17 @@ def run(args) -> int:
             print(f"claims: {error}", file=sys.stderr)
             return None
 
+    inputs: dict[str, type[Artifact]] = {
+        "certificate": Certificate,
+        "joint_space": JointSpaceResults,
+        "task_space": TaskSpaceResults,
+        "benchmarks": BenchResults,
+        "joint_space_jerk": JointSpaceJerkResults,
+    }
+    specs = [cls.SPEC for cls in inputs.values()] + [RegionsStudy.SPEC]
+    check_inputs(args.out, specs, "claims")
     evidence = paper_claims.Evidence()
-    for name, cls in (
-        ("certificate", Certificate),
-        ("joint_space", JointSpaceResults),
-        ("task_space", TaskSpaceResults),
-        ("benchmarks", BenchResults),
-        ("joint_space_jerk", JointSpaceJerkResults),
-    ):
+    for name, cls in inputs.items():
         setattr(evidence, name, read(cls))
     trajectories = args.out / JointSpaceResults.TRAJECTORIES.file
     if trajectories.is_file():

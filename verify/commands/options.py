@@ -4,6 +4,7 @@ and a usage error is one line on stderr with exit 2 (:data:`USAGE_ERROR`)."""
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 #: The exit codes of every command.
 EXIT_CODES = {
@@ -40,6 +41,14 @@ def _integer(text: str, minimum: int, expected: str) -> int:
     if value < minimum:
         raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
     return value
+
+
+def out_dir(text: str) -> Path:
+    """An ``argparse`` type: ``--out DIR``, a non-empty path (``--out ""`` would otherwise
+    mean the current directory)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a directory, got an empty name")
+    return Path(text)
 
 
 def count(text: str) -> int:

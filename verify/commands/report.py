@@ -9,12 +9,17 @@ image loads and that the console shows no error, and writes ``report.png``; with
 
 Exits 1 when a section could not be built or the browser check fails, 2 (one line on stderr,
 after the report of the rest is written) when an artifact is there but malformed (not JSON, a
-number no float holds, a wrong type), 0 otherwise (missing artifacts are listed, not fatal).
+number no float holds, a wrong type) or when ``--out`` holds none of the artifacts (nothing is
+written; the message names them and the commands that make them), 0 otherwise (some missing
+artifacts are listed, not fatal).
 """
 
 from __future__ import annotations
 
 import sys
+
+#: ``report`` only reads: ``--out`` must already hold artifacts, it is never created.
+MAKES_OUT_DIR = True
 
 
 def add_arguments(parser) -> None:
@@ -26,10 +31,13 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from verify.artifacts import registry
     from verify.commands.options import USAGE_ERROR, one_line
+    from verify.output import check_inputs
     from verify.report.browser import BrowserError, check_in_browser, find_chromium
     from verify.report.build import build_report
     from verify.report.files import record
+    from verify.report.inputs import ARTIFACTS
 
+    check_inputs(args.out, [cls.SPEC for cls in ARTIFACTS.values()], "the report")
     result = build_report(args.out, log=lambda message: print(message, file=sys.stderr))
     for file, problem in result.problems.items():
         print(f"{file}: {problem}")

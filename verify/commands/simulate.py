@@ -3,30 +3,38 @@ Fig. 5 scenarios, and the jerk-limited Panda.
 
 Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
 (``joint_space.json``, ``task_space.json`` or ``joint_space_jerk.json``) and trajectories
-(``.npz``). Exits 1 when a
-method raised (it is recorded in the artifact), 0 otherwise.
+(``.npz``), both written atomically. Exits 1 when a method raised (it is recorded in the
+artifact), 2 at once when an optional peer the scenario compares (klimits, Ruckig) is not
+installed (the message names the extra, :mod:`controllers.jerk.peers`), 0 otherwise.
 """
 
 from __future__ import annotations
 
 import importlib
+import io
 
 from verify.commands.options import add_qp_argument
 
-#: scenario -> (module of controllers.scenarios, artifact class in verify.artifacts.scenarios)
+#: scenario -> (module of controllers.scenarios, artifact class in verify.artifacts.scenarios,
+#: the optional peers it runs: :mod:`controllers.jerk.peers`)
 SCENARIOS = {
-    "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults"),
-    "task-space": ("controllers.scenarios.task_space", "TaskSpaceResults"),
-    "joint-space-jerk": ("controllers.scenarios.joint_space_jerk", "JointSpaceJerkResults"),
+    "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults", ()),
+    "task-space": ("controllers.scenarios.task_space", "TaskSpaceResults", ()),
+    "joint-space-jerk": (
+        "controllers.scenarios.joint_space_jerk",
+        "JointSpaceJerkResults",
+        ("klimits", "ruckig"),
+    ),
 }
-
+#: The scenarios, as ``simulate`` takes them.
+CHOICES = tuple(SCENARIOS)
 
 #: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
 STOPS_AT_ONCE = True
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("scenario", choices=sorted(SCENARIOS), help="which scenario to run")
+    parser.add_argument("scenario", choices=CHOICES, help="which scenario to run")
     parser.add_argument("--quick", action="store_true", help="shorter run for smoke tests")
     add_qp_argument(parser)
 
@@ -34,17 +42,22 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
+    from controllers.jerk import peers
     from controllers.qp import qp_path
     from verify.artifacts import scenarios
+    from verify.output import write_file
 
-    module, artifact = SCENARIOS[args.scenario]
+    module, artifact, needs = SCENARIOS[args.scenario]
+    peers.require(needs)  # before anything runs
     scenario = importlib.import_module(module)
     with qp_path(args.qp):
         output = scenario.run(quick=args.quick)
     cls = getattr(scenarios, artifact)
     results = cls.from_json({"schema_version": cls.SCHEMA_VERSION, **output.summary})
     path = results.write(args.out)
-    np.savez(args.out / cls.TRAJECTORIES.file, **output.arrays)
+    buffer = io.BytesIO()
+    np.savez(buffer, **output.arrays)
+    write_file(args.out / cls.TRAJECTORIES.file, buffer.getvalue())
     print(scenario.format_summary(output.summary))
     print(f"wrote {path} and {args.out / cls.TRAJECTORIES.file}")
     return 0 if results.ok else 1

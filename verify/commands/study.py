@@ -15,14 +15,16 @@
 * ``drift``: the Fig. 5 held-torque drift bound against an adversarial search of
   ``drift / E``, the worst ratio per joint -> ``drift_study.json``.
 
-Exits 2 when an input artifact is missing (the message names the command that makes it).
+Exits 2 when an input artifact is missing (the message names the command that makes it; ``--out``
+is then not created).
 """
 
 from __future__ import annotations
 
 import sys
 
-STUDIES = (
+#: The studies, as ``study`` takes them.
+CHOICES = (
     "horizon",
     "conservativeness",
     "outside-11",
@@ -35,17 +37,22 @@ STUDIES = (
 
 #: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
 STOPS_AT_ONCE = True
+#: ``--out`` is checked first and created only to write the artifact: a study whose input is
+#: missing creates nothing.
+MAKES_OUT_DIR = True
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("study", choices=STUDIES, help="which study to run")
+    parser.add_argument("study", choices=CHOICES, help="which study to run")
     parser.add_argument("--quick", action="store_true", help="fewer horizons or states")
 
 
 def run(args) -> int:
     from verify.artifacts import registry
     from verify.artifacts.base import Artifact, ArtifactError
+    from verify.output import check_out_dir, make_out_dir
 
+    check_out_dir(args.out)
     try:
         if args.study == "horizon":
             from verify.studies.horizon import run_horizon_study
@@ -107,6 +114,6 @@ def run(args) -> int:
     except ArtifactError as error:
         print(f"study {args.study}: error: {error}", file=sys.stderr)
         return 2
-    path = artifact.write(args.out)
+    path = artifact.write(make_out_dir(args.out))
     print(f"study {args.study}: {summary}; wrote {path}")
     return 0

@@ -94,10 +94,11 @@ class JerkHorizonMixin:
         super().__init__(params, n_steps, solver_options)  # type: ignore[call-arg]
 
     def program_units(self) -> StepUnits:
-        """SI units, whatever the magnitudes: the jerk programs' tolerances (``2 eps / dt^2``
-        with the tightened solver settings, :mod:`verify.oracles.jerk_ipopt` and
-        :mod:`verify.oracles.jerk_socp`) were derived and measured in SI units on the 1 kHz
-        sets, and their jerk rows are written in them."""
+        """SI units, whatever the magnitudes: Ipopt's tolerance (``2 eps / dt^2`` with its
+        tightened settings, :mod:`verify.oracles.jerk_ipopt`) was derived and measured in SI
+        units on the 1 kHz sets, and its jerk rows are written in them. The SOCP overrides
+        this with step units (:mod:`verify.oracles.jerk_socp`: in SI its position residuals
+        of ~1e-11 rad cost up to 7e-5 rad/s^2 at 1 kHz)."""
         return SI
 
     def start(self, q: float, dq: float):

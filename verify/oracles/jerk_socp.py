@@ -1,18 +1,27 @@
 """Jerk horizon oracle: the jerk-limited truncated problem as an SOCP (Clarabel).
 
 The DPP problems of :class:`~verify.oracles.socp.SocpHorizonOracle` (same frame, cones,
-settings, retries and tolerance argument) with the linear constraints of
+retries and tolerance argument) with the linear constraints of
 :mod:`verify.oracles.jerk_horizon`: ``|a_k - a_{k-1}| <= J dt`` for ``k >= 1`` and, in the
 inner variant, ``|a_{N-1}| <= J dt`` (with ``dq_N = 0``). The jerk window of ``a_0`` enters
 through the step-0 parameters ``a0_lo, a0_hi``, so the problems stay DPP.
 
-Settings (:data:`JERK_CLARABEL_OPTIONS`), measured on sampled jerk states: the nominal
-static regularisation 1e-12 ended 19 of 39 feasible random Fig. 4 jerk states "almost
-solved" (``optimal_inaccurate``), even with the nominal retries; 1e-10 with 200 iterations
-solved them all. The nominal gap and feasibility tolerances (1e-10) are too loose at 1 kHz:
-a residual of ~1e-9 rad moves ``a_0`` by up to ``2 eps / dt^2 = 2e-3`` rad/s^2, and on
-one-point intervals at the kernel's boundary (Panda joints 2 and 4, FR3 joint 1) the error
-was 1.8e-3, 4.2e-5 and 1.1e-4 rad/s^2; with 1e-12 it was 3e-9, 5e-8 and 4e-8. Retries:
+**Step units** (:class:`verify.oracles.units.StepUnits`: time ``dt``, position
+``ddq_max dt^2``, powers of two, so the change is exact). In SI units a 1 kHz program mixes
+accelerations of ~10 rad/s^2 with near-limit positions of ~1e-5 rad, and Clarabel's
+residuals, relative to the largest entries, left position rows off by ~1.2e-11 rad: through
+the sensitivity ``2 / dt^2 = 2e6`` of a cone binding at ``t = dt`` that is an error of
+3.66e-5 rad/s^2 (Panda joint 5, seed 11), 6.97e-5 (Panda joint 4) and 7.30e-5 (FR3 joint
+5, seed 3) on the lower end of one-point intervals at the kernel's boundary, beyond
+tolerances of 3e-5, 2.5e-5 and 2e-5. In step units ``dt = 1`` and accelerations are within
+a factor 2 of 1: the same states are solved to 2e-11 .. 8e-10 rad/s^2. The jerk rows are
+written in those units (``J dt / acceleration unit``, exact).
+
+Settings (:data:`JERK_CLARABEL_OPTIONS`), measured on the campaign states of the 15
+certified jerk sets (seeds 0, 3, 11, 12, 13 at ``--samples 40``, seed 3 at 20, seeds 1 and
+2 at 100: 325 states): gap and feasibility tolerances of 1e-11, static regularisation 1e-10
+and 200 iterations solved all of them (no "almost solved") to at most 1.6e-8 rad/s^2
+(8e-4 of the tolerance); with 1e-12 three boundary states ended "almost solved". Retries:
 regularisation 1e-8, then also shorter steps.
 """
 
@@ -23,18 +32,23 @@ import cvxpy as cp
 from verify.oracles.base import Tolerance
 from verify.oracles.jerk_horizon import JerkHorizonMixin, horizon_tolerance, jerk_residuals
 from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
+from verify.oracles.units import StepUnits
 
-#: Over the nominal settings: more regularisation and iterations (module docstring).
+#: Over the nominal settings: tighter tolerances, more regularisation and iterations
+#: (module docstring).
 JERK_CLARABEL_OPTIONS = {
     **CLARABEL_OPTIONS,
-    "tol_gap_abs": 1e-12,
-    "tol_gap_rel": 1e-12,
-    "tol_feas": 1e-12,
+    "tol_gap_abs": 1e-11,
+    "tol_gap_rel": 1e-11,
+    "tol_feas": 1e-11,
     "static_regularization_constant": 1e-10,
     "max_iter": 200,
 }
-#: Position residual at those settings [rad]: 1e-12 relative to norms up to ~10.
-JERK_POSITION_RESIDUAL = 1e-11
+#: Residuals of the recursion rows at those settings, with a margin: measured at most
+#: 1.3e-15 rad (positions) and 4e-12 rad/s (velocities) on the campaign states of seeds 11
+#: and 12 at ``--samples 40`` and seed 3 at 20, against 2.3e-10 rad in SI units.
+JERK_POSITION_RESIDUAL = 1e-13
+JERK_VELOCITY_RESIDUAL = 1e-11
 #: Retries of a failed solve, in order.
 JERK_RETRY_OPTIONS = (
     {"static_regularization_constant": 1e-8},
@@ -49,10 +63,14 @@ class JerkSocpHorizonOracle(JerkHorizonMixin, SocpHorizonOracle):
     DEFAULT_OPTIONS = JERK_CLARABEL_OPTIONS
     RETRY_OPTIONS = JERK_RETRY_OPTIONS
 
+    def program_units(self) -> StepUnits:
+        """Step units, whatever the magnitudes (module docstring)."""
+        return StepUnits.of(self.params.dt, self.params.ddq_max)
+
     def _build(self, variant: str, sense) -> cp.Problem:
         nominal = super()._build(variant, sense)
         a = next(v for v in nominal.variables() if v.name() == "a")
-        step = self.params.jerk_step
+        step = self.params.jerk_step / self.units.acceleration  # exact: a power of two
         constraints = [cp.abs(jerk_residuals(a)) <= step] if self.n_steps > 1 else []
         if variant == "inner":
             constraints.append(cp.abs(a[self.n_steps - 1]) <= step)
@@ -65,7 +83,11 @@ class JerkSocpHorizonOracle(JerkHorizonMixin, SocpHorizonOracle):
             self.params,
             JERK_POSITION_RESIDUAL,
             2e-6,
-            0.0,
-            "Clarabel at gap and feasibility tolerances of 1e-12, relative to data and "
-            "iterate norms up to ~10",
+            JERK_VELOCITY_RESIDUAL / self.params.dt,
+            f"Clarabel in step units (time {self.units.time:g} s, position "
+            f"{self.units.position:g} rad) at gap and feasibility tolerances of 1e-11: the "
+            "recursion rows were met to at most 1.3e-15 rad and 4e-12 rad/s on sampled "
+            f"1 kHz states; bound used eps = {JERK_POSITION_RESIDUAL:g} rad, and a velocity "
+            f"residual of {JERK_VELOCITY_RESIDUAL:g} rad/s, which moves a_0 by at most "
+            "that over dt",
         )

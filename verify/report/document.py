@@ -8,7 +8,10 @@ beside it, and opens offline.
 from __future__ import annotations
 
 import html
+import re
 from dataclasses import dataclass, field
+
+from verify.formatting import ABSENT
 
 
 @dataclass
@@ -89,16 +92,33 @@ def to_markdown(title: str, sections: list[Section]) -> str:
 _CSS = """
 body { font-family: system-ui, sans-serif; max-width: 70rem; margin: 2rem auto; padding: 0 1rem;
        color: #222; line-height: 1.45; }
-table { border-collapse: collapse; margin: 0.5rem 0 1rem; font-size: 0.9rem; }
-th, td { border: 1px solid #ccc; padding: 0.25rem 0.6rem; text-align: right; }
+figure.table { margin: 0.5rem 0 1rem; max-width: 100%; }
+.scroll { overflow-x: auto; max-width: 100%; }
+table { border-collapse: collapse; font-size: 0.875rem; }
+th, td { border: 1px solid #ccc; padding: 0.25rem 0.4rem; text-align: right; }
 th { background: #f3f3f3; }
 td:first-child, th:first-child, td.text { text-align: left; }
-td { vertical-align: top; } .scroll { overflow-x: auto; }
+td { vertical-align: top; }
+td.num { white-space: nowrap; font-variant-numeric: tabular-nums; }
 figure { margin: 1rem 0; } figure img { max-width: 100%; border: 1px solid #eee; }
-figcaption, caption { font-size: 0.9rem; color: #555; }
+figcaption { font-size: 0.9rem; color: #555; overflow-wrap: break-word; }
+figure.table figcaption { margin-bottom: 0.25rem; }
 code { background: #f6f6f6; padding: 0 0.2rem; }
 nav a { margin-right: 0.8rem; }
+@media (max-width: 60rem) { table { font-size: 0.8rem; } th, td { padding: 0.2rem 0.3rem; } }
 """
+
+#: A cell that is one number: an optional comparison, a sign, digits, an exponent and a
+#: unit of at most two letters or a percent sign (``6.89e-05``, ``-4.5 %``, ``1.23 ms``,
+#: ``>= 5 %``), or ``inf`` or the absent mark. It never wraps (:data:`NUMERIC_CLASS`).
+_NUMBER = re.compile(
+    r"(?:[<>]=? ?)?[-+]?(?:\d[\d,]*(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?(?: ?(?:%|[a-zµ]{1,2}))?"
+    rf"|[-+]?inf|{ABSENT}"
+)
+#: The class of a numeric cell (``white-space: nowrap`` in the page's CSS).
+NUMERIC_CLASS = "num"
+#: A prose cell longer than this is left-aligned.
+PROSE = 24
 
 
 def _inline(text: str) -> str:
@@ -107,10 +127,44 @@ def _inline(text: str) -> str:
     return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
 
 
-def _cell(text: str) -> str:
-    """A table cell: numbers stay right-aligned, prose (long cells) is left-aligned."""
-    css = ' class="text"' if len(text) > 24 else ""
-    return f"<td{css}>{_inline(text)}</td>"
+#: Where a long identifier may break: after a ``_`` or a ``.`` followed by a letter.
+_JOINT = re.compile(r"([_.])(?=[A-Za-z])")
+
+
+def _breakable(text: str) -> str:
+    """:func:`_inline`, with a line-break opportunity inside a long identifier (after each
+    ``_`` or ``.`` before a letter: ``calculate_valid_acceleration_range``,
+    ``AccBoundsCalculator.__call__``), so that a header or a prose cell of a wide table
+    wraps inside its box instead of widening it."""
+    return _JOINT.sub(r"\1<wbr>", _inline(text))
+
+
+def _cell(text: str, name: bool = False) -> str:
+    """A table cell: a number never wraps and stays right-aligned; prose longer than
+    :data:`PROSE` characters is left-aligned and may break inside an identifier, except in
+    the row's ``name`` (its first cell), which breaks only at spaces."""
+    if _NUMBER.fullmatch(text.strip()):
+        return f'<td class="{NUMERIC_CLASS}">{_inline(text)}</td>'
+    if len(text) <= PROSE:
+        return f"<td>{_inline(text)}</td>"
+    return f'<td class="text">{_inline(text) if name else _breakable(text)}</td>'
+
+
+def _row(cells: list[str]) -> str:
+    return "<tr>" + "".join(_cell(c, name=i == 0) for i, c in enumerate(cells)) + "</tr>"
+
+
+def _table(table: Table) -> str:
+    """A table in a box that scrolls horizontally when the table is wider than the page;
+    its caption sits above the box as text of the page's width, so it wraps and is never
+    cut by the scrolling box."""
+    caption = f"<figcaption>{_inline(table.caption)}</figcaption>" if table.caption else ""
+    head = "".join(f"<th>{_breakable(h)}</th>" for h in table.header)
+    rows = "".join(_row(row) for row in table.rows)
+    return (
+        f'<figure class="table">{caption}<div class="scroll"><table><thead><tr>{head}</tr>'
+        f"</thead><tbody>{rows}</tbody></table></div></figure>"
+    )
 
 
 def to_html(title: str, sections: list[Section]) -> str:
@@ -124,15 +178,7 @@ def to_html(title: str, sections: list[Section]) -> str:
         body.append(f'<h2 id="{anchor}">{html.escape(section.title)}</h2>')
         for block in section.blocks:
             if isinstance(block, Table):
-                caption = f"<caption>{_inline(block.caption)}</caption>" if block.caption else ""
-                head = "".join(f"<th>{_inline(h)}</th>" for h in block.header)
-                rows = "".join(
-                    "<tr>" + "".join(_cell(c) for c in row) + "</tr>" for row in block.rows
-                )
-                body.append(
-                    f'<div class="scroll"><table>{caption}<thead><tr>{head}</tr></thead>'
-                    f"{rows}</table></div>"
-                )
+                body.append(_table(block))
             elif isinstance(block, Figure):
                 src, alt = html.escape(block.path), html.escape(block.caption)
                 body.append(

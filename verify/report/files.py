@@ -69,7 +69,7 @@ def _listed(out: Path) -> list[str]:
         if not stat.S_ISREG(manifest.lstat().st_mode):
             return []
         entries = json.loads(manifest.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return []
     safe = []
     for entry in entries if isinstance(entries, list) else []:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
-from .trajectories import continuous_position
+from .trajectories import VIOLATED, continuous_position
 
 #: Colours of the methods that only this scenario has (the others keep the report's).
 JERK_COLORS = {
@@ -105,7 +105,7 @@ def trajectories_figure(
     else:
         axes[0].axhline(0.0, **LIMIT_STYLE)
         axes[0].set_ylim(*ZOOM_MRAD)
-        axes[0].set_ylabel("beyond the limit [mrad]")
+        axes[0].set_ylabel(f"beyond the limit [mrad] ({VIOLATED})")
     _limit(axes[1], limits.get("dq_max"), joint, both=True)
     _limit(axes[2], limits.get("ddq_max"), joint)
     _limit(axes[2], limits.get("ddq_min"), joint)
@@ -143,7 +143,7 @@ def phase_figure(
         axes[1].plot(dq[:-1], ddq, color=color(method), lw=0.8)
     axes[0].axvline(0.0, **LIMIT_STYLE)
     axes[0].set_xlim(*ZOOM_MRAD)
-    axes[0].set_xlabel("beyond the limit [mrad]")
+    axes[0].set_xlabel(f"beyond the limit [mrad] ({VIOLATED})")
     axes[0].set_ylabel("dq [rad/s]")
     axes[1].set_xlabel("dq [rad/s]")
     axes[1].set_ylabel("ddq [rad/s$^2$]")

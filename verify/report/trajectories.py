@@ -15,6 +15,7 @@ import numpy as np
 
 from controllers.scenarios.metrics import MethodError, Metrics, completed_run
 from verify.artifacts.scenarios import JointSpaceResults, ScenarioResults, TaskSpaceResults
+from verify.formatting import num
 
 from .style import LIMIT_STYLE, method_color, new_figure, save
 
@@ -29,6 +30,9 @@ FIG4_PANELS = (
 FIG5_METHODS = ("naive_x2", "naive_x20", "viability_x2")
 #: Points per control step for the continuous-time position.
 SAMPLES_PER_STEP = 8
+
+#: How the report reads a distance beyond a limit (q - q_max, q_min - q), in tables and plots.
+VIOLATED = "above 0: violated"
 
 REFERENCE_STYLE = {"color": "#555555", "linestyle": ":", "linewidth": 1.0}
 
@@ -255,7 +259,7 @@ def figure_4_errors(
         tc, qc = continuous_position(t_sub, q_sub, dq_sub, ddq_sub)
         measured = completed_run(run.methods, method)
         gap = None if measured is None else measured.first_joint_gap
-        label = f"{method}: closest approach {gap:.2g} rad" if gap is not None else method
+        label = method if gap is None else f"{method}: max(q - q_max) = {num(-gap)} rad"
         style = {"color": method_color(method), "lw": 1.3}
         axes[0].plot(tc, qc, label=label, **style)
         if q_max is not None:
@@ -264,7 +268,7 @@ def figure_4_errors(
         axes[0].axhline(q_max, label=f"q_max {q_max:g} rad", **LIMIT_STYLE)
         axes[1].axhline(0.0, **LIMIT_STYLE)
         axes[1].set_ylim(-3.0, 1.0)
-        axes[1].set_ylabel("q - q_max [mrad]")
+        axes[1].set_ylabel(f"q - q_max [mrad] ({VIOLATED})")
     axes[0].set_ylabel("q [rad]")
     for ax in axes:
         ax.set_xlabel("time [s]")
@@ -274,7 +278,7 @@ def figure_4_errors(
         f"Fig. 4 with errors |e(t)| <= {bound:g} rad/s$^2$ ({run.pieces} pieces per step)",
         fontsize=9,
     )
-    axes[1].set_title("near the limit (above 0: violated)", fontsize=9)
+    axes[1].set_title(f"near the limit ({VIOLATED})", fontsize=9)
     axes[0].legend(loc="lower right", fontsize=8)
     save(fig, path)
     return [m for m in run.methods if m not in present]

@@ -16,11 +16,13 @@ Per method, over the states:
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from core import (
+    ConditionWarning,
     JointLimits,
     acc_bounds,
     braking_distance_acc_bounds,
@@ -87,7 +89,9 @@ def compare(limits: JointLimits, dt: float, q, dq) -> dict[str, dict]:
     tol = 1e-9 * float(limits.ddq_max[0])
     results = {}
     for name, function, multiple in METHODS:
-        lb, ub = function(q, dq, limits, multiple * dt)
+        with warnings.catch_warnings():  # at k dt outside (11) on purpose: the comparison
+            warnings.simplefilter("ignore", ConditionWarning)
+            lb, ub = function(q, dq, limits, multiple * dt)
         o = interval_overlap(exact_lb[:, 0], exact_ub[:, 0], lb[:, 0], ub[:, 0], tol)
         results[name] = {
             "bounds_dt": multiple * dt,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import Certificate, PairVerdict
+from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict
 from verify.formatting import ABSENT, num, yes_no
 
 from ..document import Section, Table
@@ -13,8 +13,10 @@ from .context import Context
 
 def _verdict(entry: PairVerdict) -> str:
     if not entry.condition_11:
-        return "measured (outside (11))"
-    return "pass" if entry.passed else "FAIL"
+        return "measured (outside its condition)"
+    if entry.passed:
+        return "pass"
+    return f"{'too few' if entry.agrees else 'FAIL'}: {entry.reason}"
 
 
 def summary_paragraph(cert: Certificate) -> str:
@@ -22,14 +24,18 @@ def summary_paragraph(cert: Certificate) -> str:
     sets = cert.scope.certified_sets
     measured = cert.scope.measured_only_sets
     oracles = ", ".join(cert.oracles) or ABSENT
-    states = cert.config.get("samples")
+    counts = [p.n_states for p in cert.parameter_sets]
     text = (
-        f"Certified: {yes_no(certified)}. Oracles: {oracles}. Parameter sets satisfying (11), "
-        f"which decide the verdict: {len(sets)}; violating it, only measured: {len(measured)}"
+        f"Certified: {yes_no(certified)}. Oracles: {oracles}. Parameter sets satisfying their "
+        f"condition ((11), the robust or the jerk condition), which decide the verdict: "
+        f"{len(sets)}; violating it, only measured: {len(measured)}"
     )
-    if states is not None:
-        text += f"; {states} states per set (seed {cert.config.get('seed', '?')})"
-    return text + "."
+    if counts:
+        text += (
+            f"; {sum(counts)} states, {min(counts)} to {max(counts)} per set (--samples "
+            f"{cert.config.get('samples', '?')}, seed {cert.config.get('seed', '?')})"
+        )
+    return text + f". A (set, oracle) pair passes on at least {MIN_COMPARED} compared states."
 
 
 def oracle_table(cert: Certificate) -> Table:
@@ -66,7 +72,8 @@ def oracle_table(cert: Certificate) -> Table:
             "verdict",
         ],
         rows,
-        "Per oracle, over the parameter sets satisfying (11) (the scope of the certificate).",
+        "Per oracle, over the parameter sets satisfying their condition ((11), the robust or "
+        "the jerk condition): the scope of the certificate.",
     )
 
 
@@ -94,7 +101,7 @@ def detail_table(cert: Certificate) -> Table:
     return Table(
         [
             "parameter set",
-            "(11)",
+            "condition",
             "oracle",
             "states",
             "compared",
@@ -108,15 +115,18 @@ def detail_table(cert: Certificate) -> Table:
             "verdict",
         ],
         rows,
-        "Per parameter set and oracle: states checked, largest |closed form - oracle| "
-        "(rad/s^2; inner value for horizon oracles), tolerance and verdict. Covered by twin: "
+        "Per parameter set and oracle: states checked and compared (viable states the oracle "
+        "solved), largest |closed form - oracle| (rad/s^2; inner value for horizon oracles), "
+        "tolerance and verdict; condition: the set satisfies (11), the robust or the jerk "
+        f"condition. A pair passes on at least {MIN_COMPARED} compared states. Covered by twin: "
         "solver failures at states where the other solver of the same horizon program "
         "(Ipopt or Clarabel) gave an agreeing answer; not failures.",
     )
 
 
 def parameter_set_table(cert: Certificate) -> Table:
-    """One row per parameter set: limits, (11), N*, the measured verdict ``exact``."""
+    """One row per parameter set: limits, its condition, N*, the measured verdict ``exact``
+    and the compared states it rests on."""
     rows = []
     for p in cert.parameter_sets:
         horizon = {k: v.get("n_steps") for k, v in p.oracle_options.items() if v}
@@ -133,6 +143,7 @@ def parameter_set_table(cert: Certificate) -> Table:
                 ", ".join(f"{k} {v}" for k, v in horizon.items() if v is not None) or ABSENT,
                 num(p.n_states),
                 yes_no(p.exact),
+                num(p.exact_support),
             ]
         )
     return Table(
@@ -143,18 +154,21 @@ def parameter_set_table(cert: Certificate) -> Table:
             "ddq_max [rad/s^2]",
             "dt [s]",
             "jerk_max [rad/s^3]",
-            "(11)",
+            "condition",
             "N*",
             "horizon N",
             "states",
             "exact (measured)",
+            "exact on (compared states)",
         ],
         rows,
-        "Parameter sets. `exact` is the measured verdict: under (11) every oracle passes; "
-        "outside (11) the closed form agrees with the inner horizon oracle on every state. "
-        "A set with a jerk limit has states (q, dq, ddq_prev), the jerk oracles, the jerk "
-        "condition of the closed form in place of (11) (docs/jerk_oracles.md) and fewer "
-        "states: samples x 10 / N* of them.",
+        "Parameter sets. `exact` is the measured verdict: under (11) every oracle agrees; "
+        "outside (11) the closed form agrees with the inner horizon oracle on every state; "
+        f"true on fewer than {MIN_COMPARED} compared states it decides nothing. A robust set "
+        "has the robust condition in place of (11) and half the states, a set with a jerk "
+        "limit has states (q, dq, ddq_prev), the jerk oracles, the jerk condition of the "
+        "closed form in place of (11) (docs/jerk_oracles.md) and samples x 10 / N* states "
+        "(verify/states.py: the floor every set gets).",
     )
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import ParameterSetVerdict
+from verify.artifacts.certificate import MIN_COMPARED, ParameterSetVerdict
 from verify.artifacts.outside_11 import Counterexample, Outside11Set
 from verify.formatting import ABSENT, num, yes_no
 from verify.status import INFEASIBLE
@@ -38,8 +38,9 @@ def totals_table(sets: list[ParameterSetVerdict]) -> Table:
         rows.append(
             [
                 p.name,
-                _condition_parts(p),
+                _condition_parts(p) if p.condition == "(11)" else f"violates {p.condition}",
                 yes_no(p.exact),
+                num(p.exact_support),
                 num(m.ub_excess),
                 num(m.lb_excess),
                 num(m.no_horizon_can_save),
@@ -50,16 +51,19 @@ def totals_table(sets: list[ParameterSetVerdict]) -> Table:
     return Table(
         [
             "parameter set",
-            "condition (11)",
+            "condition",
             "exact",
+            "exact on (compared states)",
             "ub excess [rad/s^2]",
             "lb excess [rad/s^2]",
             "viable by Vc, infeasible for (4)",
             "... also outer-infeasible",
         ],
         rows,
-        "Sets violating (11): `ub excess` is the largest ub_closed_form - ub_inner (how much "
-        "more the closed form admits than the horizon oracle), `lb excess` the mirror.",
+        "Sets violating their condition ((11), the robust or the jerk condition): `ub excess` "
+        "is the largest ub_closed_form - ub_inner (how much more the closed form admits than "
+        "the horizon oracle), `lb excess` the mirror; `exact` true on fewer than "
+        f"{MIN_COMPARED} compared states decides nothing.",
     )
 
 
@@ -115,7 +119,7 @@ def counterexample_blocks(s: Outside11Set) -> list:
     return blocks
 
 
-def figure(s: Outside11Set, path: Path) -> None:
+def figure(s: Outside11Set, condition: str, path: Path) -> None:
     """The sampled states of ``s`` in the (q, dq) plane, with ``Vc`` and the counterexamples."""
     fig, ax = new_figure(width=7.0, height=4.5)
     q = np.asarray(s.boundary_q)
@@ -136,7 +140,7 @@ def figure(s: Outside11Set, path: Path) -> None:
         ax.scatter(wq, wdq, marker="^", s=40, color="#ff7f0e", label="closed form admits more")
     ax.set_xlabel("q [rad]")
     ax.set_ylabel("dq [rad/s]")
-    ax.set_title(f"{s.name}: dt {s.dt:g} s violates (11)", fontsize=10)
+    ax.set_title(f"{s.name}: dt {s.dt:g} s violates {condition}", fontsize=10)
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
     ax.grid(alpha=0.3)
     save(fig, path)
@@ -159,7 +163,7 @@ def section(ctx: Context) -> Section:
     for s in study.sets:
         section.add(*counterexample_blocks(s))
         name = figure_name("outside11", s.name)
-        figure(s, ctx.fig_dir / name)
+        figure(s, cert.parameter_set(s.name).condition, ctx.fig_dir / name)
         section.add(
             Figure(
                 ctx.ref(name),

@@ -2,17 +2,72 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from verify.artifacts import registry
+from verify.artifacts.bench import LOADED_PER_CORE, BenchResults
 from verify.formatting import ABSENT, num, percent, seconds
 
 from ..document import Figure, Section, Table
 from ..inputs import missing
 from ..style import method_color, new_figure, save
 from .context import Context
+
+#: What a ratio below 1 says: this run timed the entry slower than its baseline.
+SLOWER = "slower than the baseline in this run"
+
+
+def conditions(bench: BenchResults) -> str | None:
+    """The sentence that warns the figures come from a quick or a loaded run (``None`` for a
+    full run on an idle machine, :data:`verify.artifacts.bench.LOADED_PER_CORE`)."""
+    warnings = []
+    if bench.quick:
+        warnings.append(
+            "this is a quick run (`--quick`: small sizes, few repeats), so every figure is "
+            "rough; `python -m verify bench` measures the real ones"
+        )
+    load = bench.load
+    if load is not None and load.loaded:
+        others = (
+            ""
+            if load.others_cpu_share is None
+            else f"other processes kept {percent(load.others_cpu_share, 0)} of its "
+            f"{load.cores} cores busy during the run; "
+        )
+        warnings.append(
+            f"the machine was loaded ({others}1-minute load average {num(load.before_per_core)} "
+            f"per core before it, {num(load.after_per_core)} after, "
+            "this run included), so times are longer and noisier than on an idle machine and "
+            "a ratio can drop below 1 for that alone"
+        )
+    if not warnings:
+        return None
+    return "Caution: " + "; ".join(warnings) + "."
+
+
+def _below_one(ratio) -> bool:
+    """Whether ``ratio`` is below 1 as the table prints it (0.9996 prints as 1)."""
+    return isinstance(ratio, int | float) and math.isfinite(ratio) and float(num(ratio)) < 1.0
+
+
+def _load_note(bench: BenchResults) -> str:
+    """What ``benchmarks.json`` says about the machine's load, in one clause."""
+    load = bench.load
+    if load is None:
+        return "The machine's load was not recorded (a `benchmarks.json` written before it was)."
+    others = (
+        "not measured"
+        if load.others_cpu_share is None
+        else f"{percent(load.others_cpu_share, 0)} of the cores"
+    )
+    return (
+        f"Machine load: 1-minute load average {num(load.before_per_core)} per core before the "
+        f"run ({load.cores} cores), other processes' share during it {others}; a run counts "
+        f"as loaded above {num(LOADED_PER_CORE)} per core."
+    )
 
 
 def section(ctx: Context) -> Section:
@@ -23,6 +78,7 @@ def section(ctx: Context) -> Section:
     rows = []
     for name, e in bench.entries.items():
         base = e.get("baseline") or {}
+        ratio = e.get("ratio")
         rows.append(
             [
                 name,
@@ -32,13 +88,19 @@ def section(ctx: Context) -> Section:
                 percent(e.get("spread")),
                 str(base.get("name", ABSENT)),
                 seconds(base.get("seconds_per_item")),
-                num(e.get("ratio")),
+                percent((base.get("timing") or {}).get("spread")),
+                num(ratio),
+                SLOWER if _below_one(ratio) else "",
             ]
         )
+    warning = conditions(bench)
+    if warning is not None:
+        section.add(warning)
     section.add(
         "From `benchmarks.json`" + (" (quick run)" if bench.quick else "") + ". "
-        "`ratio` = baseline time / measured time per item (above 1: faster than the baseline); "
-        "`spread` = interquartile range / median of the repeats.",
+        "`ratio` = baseline time / measured time per item (above 1: faster than the baseline, "
+        f"below 1: {SLOWER}); `spread` = interquartile range / median of the repeats, of the "
+        "entry and of its baseline. " + _load_note(bench),
         Table(
             [
                 "entry",
@@ -48,7 +110,9 @@ def section(ctx: Context) -> Section:
                 "spread",
                 "baseline",
                 "baseline per item",
+                "baseline spread",
                 "ratio",
+                "reading",
             ],
             rows,
             "Benchmark entries, each timed beside its baseline in the same run.",

@@ -21,7 +21,7 @@ from ..document import Figure, Section, Table
 from ..inputs import missing
 from ..style import method_color, new_figure, save
 from .context import Context
-from .methods import method_table
+from .methods import Beyond, method_table
 
 #: The error keys of a certificate's parameter set (zero: a nominal set).
 ERROR_KEYS = ("accel_error", "position_error", "velocity_error")
@@ -29,14 +29,14 @@ ERRORS_COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
     ("max position violation [rad]", "max_position_violation"),
     ("max velocity violation [rad/s]", "max_velocity_violation"),
-    ("closest approach to q_max [rad]", "first_joint_gap"),
+    (f"first joint max(q - q_max) [rad] ({trajectories.VIOLATED})", Beyond("first_joint_gap")),
     ("impact velocity [rad/s]", "impact_velocity"),
     ("solver failures", "solver_failures"),
 )
 ROBUST_FIG5_COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
     ("elbow impact velocity [rad/s]", "elbow_impact_velocity"),
-    ("elbow closest approach [rad]", "elbow_gap"),
+    (f"elbow max(q_min - q) [rad] ({trajectories.VIOLATED})", Beyond("elbow_gap")),
     ("max position violation [rad]", "max_position_violation"),
     ("max velocity violation [rad/s]", "max_velocity_violation"),
     ("final ee error", "final_ee_error"),
@@ -164,7 +164,8 @@ def _fig4(ctx: Context, section: Section) -> None:
             f"Fig. 4 with |e(t)| <= {num(run.bound[0] if run.bound else None)} rad/s^2 on every "
             f"joint, {run.pieces} random pieces per step (seed {run.seed})"
             + (" (quick run)" if js.quick else "")
-            + ": violations in continuous time; the closest approach is negative beyond q_max.",
+            + ": violations in continuous time; max(q - q_max) is the first joint's largest "
+            f"distance beyond q_max, as in the plot ({trajectories.VIOLATED}).",
         )
     )
 
