@@ -38,8 +38,8 @@ import numpy.typing as npt
 
 from .calculator import BoundsCalculator
 from .inputs import drivers, flat
-from .kernel.layout import ALGORITHM_3
-from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
+from .kernel.layout import ALGORITHM_3, SETTLE
+from .limits import FloatArray, JointLimits, check_settle, check_time_step, refuse_jerk_limits
 from .units import kernel_table
 from .viability import satisfies_discretization_condition
 
@@ -121,6 +121,13 @@ class AccBoundsCalculator(BoundsCalculator):
     every calculator (:mod:`core.calculator`). Limits that fail condition (11) for ``dt``
     give a :class:`~core.exceptions.ConditionWarning` naming the joints.
 
+    ``settle=True`` gives the settling bounds instead (docs/settling_bounds.md): Algorithm 2
+    replaced by the states that can stop at rest *at a sample* without reversing, so that a
+    controller saturating the interval comes to rest at the limit instead of chattering
+    around it. The interval lies inside Algorithm 3's and differs from it only in a layer of
+    about ``|ddq_min| dt^2 / 8`` in position at the boundary of the viability kernel.
+    ``settle=False`` is Algorithm 3 bit for bit.
+
     Raises:
         InvalidLimitsError: ``field="dddq_max"`` for limits with a finite jerk limit, which
             Algorithm 3 would ignore (:func:`core.limits.refuse_jerk_limits`): use
@@ -128,10 +135,12 @@ class AccBoundsCalculator(BoundsCalculator):
             ignore the jerk limit on purpose. The function forms raise the same.
     """
 
-    def __init__(self, limits: JointLimits, dt: float) -> None:
+    def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
         dt = check_time_step(dt)
         refuse_jerk_limits(limits, "Algorithm 3 (core.acc_bounds, core.AccBoundsCalculator)")
-        super().__init__(limits, dt, kernel_table(limits, dt), ALGORITHM_3)
+        self.settle = check_settle(settle)
+        method = SETTLE if self.settle else ALGORITHM_3
+        super().__init__(limits, dt, kernel_table(limits, dt), method)
         condition = "condition (11) (satisfies_discretization_condition)"
         self.warn_outside_condition(condition, satisfies_discretization_condition, limits, dt)
 
@@ -142,12 +151,17 @@ class AccBoundsCalculator(BoundsCalculator):
 
 
 @lru_cache(maxsize=32)
-def _calculator(limits: JointLimits, dt: float) -> AccBoundsCalculator:
-    return AccBoundsCalculator(limits, dt)
+def _calculator(limits: JointLimits, dt: float, settle: bool) -> AccBoundsCalculator:
+    return AccBoundsCalculator(limits, dt, settle=settle)
 
 
 def acc_bounds(
-    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+    q: npt.ArrayLike,
+    dq: npt.ArrayLike,
+    limits: JointLimits,
+    dt: float,
+    *,
+    settle: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """Algorithm 3: the exact interval of accelerations solving problem (12) (and (4) under (11)).
 
@@ -156,6 +170,8 @@ def acc_bounds(
         dq: Joint velocities, broadcastable with ``q``.
         limits: The joint limits (``n`` joints).
         dt: Control time step (a larger multiple gives the paper's smoother variant).
+        settle: The settling bounds (see :class:`AccBoundsCalculator`) instead of the
+            exact ones.
 
     Returns:
         ``(lb, ub)``, finite, ``lb <= ub``; empty intervals follow the module's policy.
@@ -165,11 +181,19 @@ def acc_bounds(
             :class:`~core.exceptions.InvalidLimitsError` (``field="dddq_max"``) for limits
             with a finite jerk limit (see :class:`AccBoundsCalculator`).
     """
-    return _calculator(limits, check_time_step(dt))(q, dq)
+    return _calculator(limits, check_time_step(dt), check_settle(settle))(q, dq)
 
 
 def acc_bounds_with_info(
-    q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits, dt: float
+    q: npt.ArrayLike,
+    dq: npt.ArrayLike,
+    limits: JointLimits,
+    dt: float,
+    *,
+    settle: bool = False,
 ) -> AccBounds:
-    """:func:`acc_bounds` with the per-constraint bounds and where the empty-set policy fired."""
-    return _calculator(limits, check_time_step(dt)).with_info(q, dq)
+    """:func:`acc_bounds` with the per-constraint bounds and where the empty-set policy fired.
+
+    With ``settle=True`` the ``VIABILITY`` row holds the settling bound.
+    """
+    return _calculator(limits, check_time_step(dt), check_settle(settle)).with_info(q, dq)

@@ -288,6 +288,17 @@ def check_time_step(dt: object) -> float:
     return value
 
 
+def check_settle(settle: object) -> bool:
+    """Return ``settle`` as a bool, or raise ``TypeError`` for anything but a boolean.
+
+    A string such as ``"false"`` would otherwise be true and silently select the settling
+    bounds.
+    """
+    if isinstance(settle, bool | np.bool_):
+        return bool(settle)
+    raise TypeError(f"settle must be True or False, got {settle!r}")
+
+
 def check_state(
     q: npt.ArrayLike, dq: npt.ArrayLike, limits: JointLimits
 ) -> tuple[FloatArray, FloatArray]:

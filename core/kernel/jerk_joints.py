@@ -22,7 +22,7 @@ from .joints import clamp, toward_lower, toward_upper
 from .layout import DONE
 from .sides import (
     position_bound,
-    resolve_empty_intervals,
+    resolve_rounded_intervals,
     tightest,
     velocity_bound,
     viability_bound,
@@ -112,7 +112,7 @@ def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
     conflict = not (-lower <= upper) and w_lo < -lower and upper < w_hi and w_lo <= w_hi
     if w_lo > w_hi:
         w_lo = w_hi = acc_up if a_prev > acc_up else -acc_lo
-    lb, ub, repaired = resolve_empty_intervals(-lower, upper, w_lo, w_hi)
+    lb, ub, repaired = resolve_rounded_intervals(-lower, upper, w_lo, w_hi)
     return lb, ub, repaired, conflict
 
 

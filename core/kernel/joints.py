@@ -24,9 +24,9 @@ from ..units import (
 )
 from .baselines import braking_distance_bound, naive_bound
 from .jit import kernel
-from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST
+from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST, SETTLE
 from .robust import robust_side_bounds
-from .sides import interval_from_sides, side_bounds, tightest
+from .sides import interval_from_sides, settling_side_bounds, side_bounds, tightest
 
 
 @kernel
@@ -73,10 +73,12 @@ def toward_lower(q, dq, table, j):
 
 @kernel
 def joint_sides(method, q, dq, table, j):
-    """Both sides of joint ``j`` by ``method`` (``ALGORITHM_3`` or ``ROBUST``), in kernel units.
+    """Both sides of joint ``j`` by ``method`` (``ALGORITHM_3``, ``SETTLE`` or ``ROBUST``), in
+    kernel units.
 
     Returns ``(up, lo, acc_up, acc_lo)``: each side's ``(position, velocity, viability)``
-    bounds (:func:`core.kernel.sides.side_bounds`, or their robust form
+    bounds (:func:`core.kernel.sides.side_bounds`, with the settling bound for ``SETTLE``
+    (:func:`core.kernel.sides.settling_side_bounds`), or their robust form
     :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table) and its
     acceleration limit.
     """
@@ -87,6 +89,9 @@ def joint_sides(method, q, dq, table, j):
         acc_error, q_error, dq_error = table[ACC_ERROR, j], table[Q_ERROR, j], table[DQ_ERROR, j]
         up = robust_side_bounds(d_up, v_up, brake_up, dt, dq_max, acc_error, q_error, dq_error)
         lo = robust_side_bounds(d_lo, v_lo, brake_lo, dt, dq_max, acc_error, q_error, dq_error)
+    elif method == SETTLE:
+        up = settling_side_bounds(d_up, v_up, brake_up, dt, dq_max)
+        lo = settling_side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
     else:
         up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
         lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
@@ -97,7 +102,7 @@ def joint_sides(method, q, dq, table, j):
 def joint_interval(method, q, dq, table, j):
     """``(lb, ub, repaired)`` of joint ``j`` by ``method``, in the caller's units.
 
-    ``ALGORITHM_3`` and ``ROBUST``: the tightest of each side's constraints and its
+    ``ALGORITHM_3``, ``SETTLE`` and ``ROBUST``: the tightest of each side's constraints and its
     acceleration limit, with the empty-interval policy (``repaired`` where it applied).
     ``NAIVE`` (eq. (2)) and ``BRAKING_DISTANCE``: the heuristics, unrepaired.
     """
@@ -132,7 +137,7 @@ def joint_bounds(method, q, dq, table, j):
 
 @kernel
 def joint_terms(method, q, dq, table, j, lower, upper, i):
-    """:func:`joint_bounds` (``ALGORITHM_3`` or ``ROBUST``) with its per-constraint bounds.
+    """:func:`joint_bounds` (``ALGORITHM_3``, ``SETTLE`` or ``ROBUST``) with per-constraint bounds.
 
     Writes the position, velocity, viability and acceleration bounds (the order of
     :class:`core.Constraint`) into ``lower[:, i]`` and ``upper[:, i]`` and returns

@@ -18,6 +18,9 @@ ALGORITHM_3, NAIVE, BRAKING_DISTANCE, ROBUST = range(4)
 #: The one method of the jerk-limited loop (:mod:`core.kernel.jerk_batch`).
 JERK_LIMITED = 4
 
+#: Algorithm 3 with the settling bound in place of Algorithm 2 (docs/settling_bounds.md).
+SETTLE = 5
+
 #: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11
 

@@ -15,7 +15,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .jit import kernel
+
+#: Kernel units (positions in ``P``, accelerations in ``P / T^2``, with the range and ``dt``
+#: in ``[0.5, 1)``): an empty interval whose ends cross by at most this, or a distance this
+#: far beyond a limit, is the rounding of a state on the boundary (about 1e-11 of the range).
+ROUNDING = 2.0**-36
 
 
 @kernel
@@ -76,6 +83,62 @@ def viability_bound(d, v, brake, dt):
     return four_k / (brake_dt + root) * (0.5 / dt) - (1.0 / dt) * v
 
 
+#: Ramp counts beyond which the settling stop's rounding corrections stop (``m`` is then
+#: exact only to rounding, and a unit move may not change it).
+SETTLE_COUNT_BOUND = 2.0**40
+
+
+@kernel
+def settling_bound(d, v, brake, dt):
+    """The settling bound, one side: the next state can stop *at a sample*, without reversing.
+
+    From velocity ``w >= 0`` the shortest stop that ends at rest at a sample brakes at ``-B``
+    for ``m = ceil(w / (B dt)) - 1`` steps and takes the remainder ``w - m B dt`` in the last
+    one, covering ``D(w) = dt ((m + 1/2) w - B dt m (m + 1) / 2)``: the piecewise linear
+    interpolant of ``w^2 / (2 B)`` at the knots ``w = m B dt`` (docs/settling_bounds.md).
+    The next state ``(d - dt (v + w) / 2, w)`` must satisfy ``d_1 >= D(w)``, i.e.
+    ``R = d - dt v / 2 >= E(w) = D(w) + dt w / 2``, piecewise linear and increasing with
+    ``E(m B dt) = B dt^2 m (m + 1) / 2``. So ``m`` is the integer with
+    ``m (m + 1) <= 2 R / (B dt^2) < (m + 1)(m + 2)`` (one square root, corrected by a move
+    at most each way), and ``w = R / (dt (m + 1)) + B dt m / 2``. ``R < 0`` admits no
+    ``w >= 0``: the bound is ``w = 0`` (the position bound then decides), as in
+    :func:`viability_bound`. Returns ``(w - v) / dt``.
+    """
+    r = d - (0.5 * dt) * v
+    if not r > 0.0:
+        return (-1.0 / dt) * v
+    x = (r + r) / (brake * dt * dt)
+    m = np.floor(0.5 * (math.sqrt(4.0 * x + 1.0) - 1.0))
+    if m < SETTLE_COUNT_BOUND:
+        while m > 0.0 and m * (m + 1.0) > x:
+            m -= 1.0
+        while (m + 1.0) * (m + 2.0) <= x:
+            m += 1.0
+    return r / (m + 1.0) / (dt * dt) + 0.5 * brake * m - (1.0 / dt) * v
+
+
+@kernel
+def settling_side_bounds(d, v, brake, dt, dq_max):
+    """:func:`side_bounds` with the settling bound in place of Algorithm 2's.
+
+    A joint at rest on its limit to rounding (``|d| <= ROUNDING``, outward ``dt v <=
+    ROUNDING``) counts as at rest on it: its distance as ``max(d, 0)`` and, for Algorithm 1,
+    its outward velocity as 0. Otherwise the ulp that rounding leaves it outside (or moving
+    out) would make Algorithm 1 ``-inf`` and brake it away and back, forever; the settling
+    bound then stops the residual velocity (``a = -v / dt``), so the position overshoots by
+    at most ``ROUNDING`` (kernel units).
+    """
+    position_v = v
+    if -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING:
+        d = max(d, 0.0)
+        position_v = min(v, 0.0)
+    return (
+        position_bound(d, position_v, dt),
+        velocity_bound(v, dq_max, dt),
+        settling_bound(d, v, brake, dt),
+    )
+
+
 @kernel
 def side_bounds(d, v, brake, dt, dq_max):
     """The kinematic constraints of (12) toward one limit: ``(position, velocity, viability)``.
@@ -119,9 +182,23 @@ def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
 
 
 @kernel
+def resolve_rounded_intervals(lb, ub, ddq_min, ddq_max):
+    """:func:`resolve_empty_intervals` in kernel units, flagging only real repairs.
+
+    Every empty interval becomes the same point; one whose ends cross by at most
+    :data:`ROUNDING` is a one-point interval on the boundary of the kernel split by rounding,
+    not a state outside it, and is not flagged.
+    """
+    rounding = lb - ub <= ROUNDING
+    lb, ub, empty = resolve_empty_intervals(lb, ub, ddq_min, ddq_max)
+    return lb, ub, empty and not rounding
+
+
+@kernel
 def interval_from_sides(lower, upper, ddq_min, ddq_max):
     """Combine the two sides: ``lb = -lower``, ``ub = upper``, then the empty-interval policy.
 
-    ``lower`` is the bound of the mirrored (lower) side, ``upper`` that of the upper side.
+    ``lower`` is the bound of the mirrored (lower) side, ``upper`` that of the upper side;
+    a crossing within :data:`ROUNDING` is not flagged (:func:`resolve_rounded_intervals`).
     """
-    return resolve_empty_intervals(-lower, upper, ddq_min, ddq_max)
+    return resolve_rounded_intervals(-lower, upper, ddq_min, ddq_max)

@@ -289,7 +289,10 @@ def test_states_outside_v_follow_the_policy(name):
     assert not ref.exactly_viable(joint, q, dq)
     assert ref.solve_problem_12(joint, dt, q, dq) is None  # truly empty
     lb, ub, repaired, _ = bounds_at(joint, dt, q, dq)
-    assert math.isfinite(lb) and lb == ub and repaired
+    assert math.isfinite(lb) and lb == ub
+    # An interval split by rounding (one ulp off the boundary) is not a repair: it is the
+    # one-point interval of a boundary state, and ``repaired`` means "outside by more".
+    assert repaired == (name != "one ulp above the viability boundary")
     assert joint.ddq_min <= lb <= joint.ddq_max
     assert lb == pytest.approx(expected, rel=1e-15)
 
