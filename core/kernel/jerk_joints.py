@@ -21,6 +21,8 @@ from .jit import kernel, shared
 from .joints import clamp, toward_lower, toward_upper
 from .layout import DONE
 from .sides import (
+    ROUNDING,
+    admit_rounding,
     position_bound,
     resolve_rounded_intervals,
     tightest,
@@ -57,7 +59,7 @@ def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
     a_r = a_prev / s
     lo = max(a_r - 1.0, -b_r)
     hi = max(min(a_r + 1.0, acc_r), lo)
-    peak = peak_position_bound(lo, hi, v_c, d_c, b_r) * s
+    peak = peak_position_bound(lo, hi, v_c, d_c, b_r, ROUNDING / (dt * hs)) * s
     return velocity, peak
 
 
@@ -65,13 +67,14 @@ def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
 def jerk_side(d, v, a_prev, brake, acc, dt, dq_max, s):
     """One side's upper bounds ``(window, position, peak velocity, peak position)``.
 
-    ``window = a_prev + s``; ``position`` is Algorithm 1 (step 0). With a ramp longer than
+    ``window = a_prev + s``; ``position`` is Algorithm 1 (step 0), admitting the window's
+    strongest braking where it overshoots by rounding only. With a ramp longer than
     one step the peaks are those of greedy braking (:func:`ramp_side`); otherwise greedy
     braking is ``a``, then ``-brake``: the peak velocity is eq. (23) and the peak position
     Algorithm 2.
     """
     window = a_prev + s
-    position = position_bound(d, v, dt)
+    position = admit_rounding(position_bound(d, v, dt), d, v, dt, max(a_prev - s, -brake))
     if s >= acc + brake:
         return window, position, velocity_bound(v, dq_max, dt), viability_bound(d, v, brake, dt)
     velocity, peak = ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s)

@@ -179,21 +179,27 @@ def saturated_root(v, d, b, n):
 
 
 @kernel
-def peak_position_bound(lo, hi, v, d, b):
+def peak_position_bound(lo, hi, v, d, b, slack):
     """The largest ``a`` in ``[lo, hi]`` (``-b <= lo <= hi``) whose peak displacement is ``<= d``.
 
-    ``+inf`` if all of ``[lo, hi]`` is admissible, ``-inf`` if none of it is (or ``d < 0``).
+    ``+inf`` if all of ``[lo, hi]`` is admissible, ``-inf`` if none of it is (or ``d < 0``),
+    except that a window whose strongest braking ``lo`` overshoots by at most ``slack`` (the
+    rounding of a state on the boundary, where ``lo`` is the one admissible command) gives
+    ``lo``: that state is not outside the kernel, and its interval is not a repair.
     Otherwise the root lies in ``(lo, hi]``: if :func:`crossing_root` is valid it is the
     root; else the ramp saturates before the apex, and the ramp length ``n`` of the root is
     the first of the (at most three) lengths in the window whose breakpoint
     ``a = n - b`` reaches ``d``; :func:`saturated_root` gives the root on that piece.
     """
     if d < 0.0:
-        return -math.inf
+        if d < -slack:
+            return -math.inf
+        d = 0.0
     if peak_displacement(hi, v, b) <= d:  # the usual case, far from the limit: one evaluation
         return math.inf
-    if peak_displacement(lo, v, b) > d:
-        return -math.inf
+    overshoot = peak_displacement(lo, v, b) - d
+    if overshoot > 0.0:
+        return lo if overshoot <= slack else -math.inf
     a, u = crossing_root(v, d, b)
     if u < b:
         return min(max(a, lo), hi)

@@ -26,7 +26,13 @@ from .baselines import braking_distance_bound, naive_bound
 from .jit import kernel
 from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST, SETTLE
 from .robust import robust_side_bounds
-from .sides import interval_from_sides, settling_side_bounds, side_bounds, tightest
+from .sides import (
+    admit_rounding,
+    interval_from_sides,
+    settling_side_bounds,
+    side_bounds,
+    tightest,
+)
 
 
 @kernel
@@ -79,8 +85,11 @@ def joint_sides(method, q, dq, table, j):
     Returns ``(up, lo, acc_up, acc_lo)``: each side's ``(position, velocity, viability)``
     bounds (:func:`core.kernel.sides.side_bounds`, with the settling bound for ``SETTLE``
     (:func:`core.kernel.sides.settling_side_bounds`), or their robust form
-    :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table) and its
-    acceleration limit.
+    :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table), its
+    acceleration limit, and the position bound each side's interval takes: Algorithm 1's
+    row, admitting full braking where that overshoots by rounding only
+    (:func:`core.kernel.sides.rounded_position_bound`; the robust bounds take the row).
+    Returns ``(up, lo, acc_up, acc_lo, position_up, position_lo)``.
     """
     dt, dq_max = table[DT, j], table[DQ_MAX, j]
     d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
@@ -89,13 +98,16 @@ def joint_sides(method, q, dq, table, j):
         acc_error, q_error, dq_error = table[ACC_ERROR, j], table[Q_ERROR, j], table[DQ_ERROR, j]
         up = robust_side_bounds(d_up, v_up, brake_up, dt, dq_max, acc_error, q_error, dq_error)
         lo = robust_side_bounds(d_lo, v_lo, brake_lo, dt, dq_max, acc_error, q_error, dq_error)
-    elif method == SETTLE:
+        return up, lo, acc_up, acc_lo, up[0], lo[0]
+    if method == SETTLE:
         up = settling_side_bounds(d_up, v_up, brake_up, dt, dq_max)
         lo = settling_side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
     else:
         up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
         lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
-    return up, lo, acc_up, acc_lo
+    position_up = admit_rounding(up[0], d_up, v_up, dt, -brake_up)
+    position_lo = admit_rounding(lo[0], d_lo, v_lo, dt, -brake_lo)
+    return up, lo, acc_up, acc_lo, position_up, position_lo
 
 
 @kernel
@@ -118,10 +130,10 @@ def joint_interval(method, q, dq, table, j):
             upper = braking_distance_bound(d_up, v_up, brake_up, acc_up, dt, dq_max)
             lower = braking_distance_bound(d_lo, v_lo, brake_lo, acc_lo, dt, dq_max)
         return -lower * unit, upper * unit, False
-    up, lo, acc_up, acc_lo = joint_sides(method, q, dq, table, j)
+    up, lo, acc_up, acc_lo, position_up, position_lo = joint_sides(method, q, dq, table, j)
     lb, ub, repaired = interval_from_sides(
-        tightest(lo[0], lo[1], lo[2], acc_lo),
-        tightest(up[0], up[1], up[2], acc_up),
+        tightest(position_lo, lo[1], lo[2], acc_lo),
+        tightest(position_up, up[1], up[2], acc_up),
         -acc_lo,
         acc_up,
     )
@@ -144,9 +156,9 @@ def joint_terms(method, q, dq, table, j, lower, upper, i):
     ``(lb, ub, repaired, conflict)``; a conflict is a repair where both sides bind (the
     lower bound above ``ddq_min`` and the upper one below ``ddq_max``).
     """
-    up, lo, acc_up, acc_lo = joint_sides(method, q, dq, table, j)
-    low = -tightest(lo[0], lo[1], lo[2], acc_lo)
-    high = tightest(up[0], up[1], up[2], acc_up)
+    up, lo, acc_up, acc_lo, position_up, position_lo = joint_sides(method, q, dq, table, j)
+    low = -tightest(position_lo, lo[1], lo[2], acc_lo)
+    high = tightest(position_up, up[1], up[2], acc_up)
     conflict = not (low <= high) and low > -acc_lo and high < acc_up
     lb, ub, repaired = interval_from_sides(-low, high, -acc_lo, acc_up)
     unit = table[FROM_ACCELERATION, j]

@@ -52,6 +52,35 @@ def position_bound(d, v, dt):
 
 
 @kernel
+def step_overshoot(d, v, a, dt):
+    """How far ``q + t v + t^2 a / 2`` passes the limit on ``[0, dt]`` (``<= 0``: it does not).
+
+    The highest displacement is at the apex ``t = -v / a`` when that falls inside the step
+    (``a < 0``), else at an end.
+    """
+    if a < 0.0 and v > 0.0 and v < -a * dt:
+        return v / (-2.0 * a) * v - d
+    return max(0.0, dt * v + (0.5 * dt * dt) * a) - d
+
+
+@kernel
+def admit_rounding(position, d, v, dt, strongest):
+    """Algorithm 1's bound ``position``, or the strongest braking ``strongest`` where only
+    rounding keeps that braking outside the limit.
+
+    Where even ``strongest`` (the most negative command available: ``ddq_min`` toward
+    ``q_max``, or the jerk window's low end) passes the limit, Algorithm 1 is below it and the
+    interval is empty. If it passes by at most :data:`ROUNDING` the state lies on the
+    boundary up to the rounding of its coordinates (near the apex a position error ``e``
+    moves Algorithm 1 by ``v^2 e / (2 d^2)``, unboundedly): the interval takes
+    ``strongest``, the one-point interval of the boundary, not a repair.
+    """
+    if position < strongest and step_overshoot(d, v, strongest, dt) <= ROUNDING:
+        return strongest
+    return position
+
+
+@kernel
 def velocity_bound(v, dq_max, dt):
     """Eq. (23), one side: the velocity is linear in time, so ``v + dt a <= dq_max``."""
     return dq_max / dt - (1.0 / dt) * v

@@ -303,14 +303,15 @@ def test_output_is_finite_at_a_limit_with_a_tiny_outward_velocity(side):
     # it under the dev profile). q = q_max, dq = 1e-200: outside V (eq. (8) allows dq <= 0
     # there) and no acceleration keeps q(t) <= q_max. As for "beyond q_max": ub_kin = -inf,
     # lb_kin = max(2 (q_min - q_max) / dt^2 = -200, (-dq_max - dq) / dt = -10, ...) < -1,
-    # both clip to -1: full braking, repaired. The same holds at dq = 1e-150, where no
+    # both clip to -1: full braking. The same holds at dq = 1e-150, where no
     # underflow occurs; at 1e-200 dq^2 underflows and the core returns NaN.
     joint, dt = ref.Joint(0.0, 1.0, 1.0, 1.0), 0.1
     q = joint.q_max if side > 0 else joint.q_min
     for dq in (1e-150, 1e-200):
         lb, ub, repaired, _ = bounds_at(joint, dt, q, side * dq)
         assert math.isfinite(lb) and math.isfinite(ub), (dq, lb, ub)
-        assert lb == ub == -side and repaired
+        # full braking passes the limit by dq^2 / 2 (1e-300 or less): rounding, not a repair
+        assert lb == ub == -side and not repaired
 
 
 def test_small_overspeed_is_an_interval_that_recovers_the_velocity():
