@@ -13,6 +13,7 @@ from . import (
     jerk_bench,
     oracle_bench,
     robust_bench,
+    settle_bench,
     torque_bench,
 )
 from .entries import Entry
@@ -22,6 +23,7 @@ from .timing import LoadMeter, machine
 ENTRIES: list[Callable[[bool], Entry]] = [
     core_bench.core_batch,
     core_bench.core_single_call,
+    settle_bench.settle_single_call,
     robust_bench.robust_single_call,
     jerk_bench.jerk_single_call,
     jerk_bench.jerk_batch,
