@@ -24,6 +24,12 @@ from .jit import kernel
 #: far beyond a limit, is the rounding of a state on the boundary (about 1e-11 of the range).
 ROUNDING = 2.0**-36
 
+#: Kernel units: an empty interval whose ends cross by at most this is a one-point interval
+#: split by rounding. Far smaller than :data:`ROUNDING`: over a stop of ``m`` steps an
+#: acceleration gap moves the final position ``m`` times as much, so the gap that rounding
+#: makes (a few ulps of the bounds' terms) is the right scale, not a position's.
+CROSSING = 2.0**-42
+
 
 @kernel
 def position_bound(d, v, dt):
@@ -215,10 +221,10 @@ def resolve_rounded_intervals(lb, ub, ddq_min, ddq_max):
     """:func:`resolve_empty_intervals` in kernel units, flagging only real repairs.
 
     Every empty interval becomes the same point; one whose ends cross by at most
-    :data:`ROUNDING` is a one-point interval on the boundary of the kernel split by rounding,
+    :data:`CROSSING` is a one-point interval on the boundary of the kernel split by rounding,
     not a state outside it, and is not flagged.
     """
-    rounding = lb - ub <= ROUNDING
+    rounding = lb - ub <= CROSSING
     lb, ub, empty = resolve_empty_intervals(lb, ub, ddq_min, ddq_max)
     return lb, ub, empty and not rounding
 
@@ -228,6 +234,6 @@ def interval_from_sides(lower, upper, ddq_min, ddq_max):
     """Combine the two sides: ``lb = -lower``, ``ub = upper``, then the empty-interval policy.
 
     ``lower`` is the bound of the mirrored (lower) side, ``upper`` that of the upper side;
-    a crossing within :data:`ROUNDING` is not flagged (:func:`resolve_rounded_intervals`).
+    a crossing within :data:`CROSSING` is not flagged (:func:`resolve_rounded_intervals`).
     """
     return resolve_rounded_intervals(-lower, upper, ddq_min, ddq_max)

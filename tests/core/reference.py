@@ -243,6 +243,31 @@ class ExactStep:
         )
 
 
+def stop_distance(w: Fraction, brake: Fraction, dt: Fraction) -> Fraction:
+    """Distance of the shortest stop from ``w >= 0`` that ends at rest at a sample, exactly.
+
+    ``m = ceil(w / (B dt)) - 1`` full steps at ``-B``, then the remainder in one step: the
+    trapezoids of the sampled velocities ``w, w - B dt, ..., w - m B dt, 0`` summed in rational
+    arithmetic (a sum of ``m`` terms written as its arithmetic series).
+    """
+    if w <= 0:
+        return Fraction(0)
+    m = math.ceil(w / (brake * dt)) - 1
+    return dt * (w / 2 + m * w - brake * dt * m * (m + 1) / 2)
+
+
+class SettleStep(ExactStep):
+    """Problem (12) with the next state asked to stop at a sample, not merely to be in ``Vc``."""
+
+    def next_viable(self, a) -> bool:
+        q_next, w = self.next_state(a)
+        if not (self.q_min <= q_next <= self.q_max and abs(w) <= self.dq_max):
+            return False
+        if w > 0:
+            return stop_distance(w, self.brake_up, self.dt) <= self.q_max - q_next
+        return stop_distance(-w, self.brake_down, self.dt) <= q_next - self.q_min
+
+
 def _float_slack(joint: Joint, dt: float, q: float, dq: float, a: np.ndarray) -> np.ndarray:
     """Smallest normalised slack of the constraints of (12) on a float grid (search aid only)."""
     with np.errstate(divide="ignore", invalid="ignore"):

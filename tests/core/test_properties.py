@@ -370,3 +370,40 @@ def test_batch_equals_single_states(joint_dt, fractions):
     for i in range(q.size):
         one_lb, one_ub = acc_bounds(q[i : i + 1], dq[i : i + 1], limits, dt)
         assert (lb[i, 0], ub[i, 0]) == (one_lb[0], one_ub[0])
+
+
+# --------------------------------------------------------------------------------------------
+# The settling bounds (settle=True, docs/settling_bounds.md)
+# --------------------------------------------------------------------------------------------
+
+
+@given(problems())
+def test_the_settling_interval_lies_inside_the_exact_one(problem):
+    """Where both are intervals (outside condition (11) some states of Vc have none)."""
+    joint, dt, q, dq = problem
+    limits = limits_of(joint)
+    exact = acc_bounds_with_info(np.array([q]), np.array([dq]), limits, dt)
+    settle = acc_bounds_with_info(np.array([q]), np.array([dq]), limits, dt, settle=True)
+    assume(not exact.repaired[0] and not settle.repaired[0])
+    tol = 1e-9 * joint.acc_scale
+    assert settle.lb[0] >= exact.lb[0] - tol and settle.ub[0] <= exact.ub[0] + tol
+
+
+@given(problems(), unit())
+def test_every_command_of_the_settling_interval_can_stop_at_a_sample(problem, s):
+    """Each command (ends included) is admissible for the exact stop at a sample (relaxed by
+    1e-9 of the limits for rounding), and its next state keeps a non-empty interval."""
+    joint, dt, q, dq = problem
+    limits = limits_of(joint)
+    info = acc_bounds_with_info(np.array([q]), np.array([dq]), limits, dt, settle=True)
+    assume(not info.repaired[0])
+    lb, ub = float(info.lb[0]), float(info.ub[0])
+    tol_q = 1e-9 * (joint.q_max - joint.q_min)
+    step = ref.SettleStep(joint, dt, q, dq, tol_q=tol_q, tol_v=1e-9 * joint.dq_max)
+    for a in (lb, ub, min(lb + s * (ub - lb), ub)):
+        assert step.feasible(a), (a, step.violated(a))
+        q_next, dq_next = ref.integrate(q, dq, a, dt)
+        following = acc_bounds_with_info(
+            np.array([q_next]), np.array([dq_next]), limits, dt, settle=True
+        )
+        assert not following.repaired[0], (a, q_next, dq_next)

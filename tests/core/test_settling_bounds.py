@@ -1,12 +1,10 @@
 """The settling bounds (``settle=True``, docs/settling_bounds.md) against an exact reference.
 
-The reference decides, in rational arithmetic, whether a command leaves a next state from
-which the joint can stop *at rest at a sample* without reversing: it simulates that stop
-step by step (full braking, the remainder in the last step) instead of using the closed
-form of the kernel, and bisects for the largest such command.
+The reference (``core_reference.SettleStep``) decides, in rational arithmetic, whether a
+command leaves a next state from which the joint can stop *at rest at a sample* without
+reversing: it sums that stop's sampled velocities (full braking, the remainder in the last
+step) instead of inverting the closed form as the kernel does, and bisects for the interval.
 """
-
-from fractions import Fraction
 
 import core_reference as ref
 import numpy as np
@@ -23,31 +21,9 @@ def limits_of(joint):
     return JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min)
 
 
-def stop_distance(w: Fraction, brake: Fraction, dt: Fraction) -> Fraction:
-    """Distance of the shortest stop from ``w >= 0`` that ends at rest at a sample, simulated."""
-    distance = Fraction(0)
-    while w > 0:
-        step = min(w, brake * dt)
-        distance += dt * (w + (w - step)) / 2
-        w -= step
-    return distance
-
-
-class SettleStep(ref.ExactStep):
-    """Problem (12) with the next state asked to stop at a sample, not merely to be in ``Vc``."""
-
-    def next_viable(self, a) -> bool:
-        q_next, w = self.next_state(a)
-        if not (self.q_min <= q_next <= self.q_max and abs(w) <= self.dq_max):
-            return False
-        if w > 0:
-            return stop_distance(w, self.brake_up, self.dt) <= self.q_max - q_next
-        return stop_distance(-w, self.brake_down, self.dt) <= q_next - self.q_min
-
-
 def reference_interval(joint, dt, q, dq):
     """``(lb, ub)`` of the settling problem by bisection, or ``None`` when no command is found."""
-    step = SettleStep(joint, dt, q, dq)
+    step = ref.SettleStep(joint, dt, q, dq)
     a0 = ref.find_feasible_point(step)
     if a0 is None:
         return None
@@ -90,7 +66,7 @@ def uniform_near_limit_states(joint, rng, n, reach=0.3):
 
 
 @pytest.mark.parametrize("name", sorted(SETS))
-def test_matches_the_simulated_stop(name):
+def test_matches_the_exact_stop(name):
     joint, dt = SETS[name]
     q, dq = near_limit_states(joint, np.random.default_rng(7), 40)
     compared = 0
