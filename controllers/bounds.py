@@ -6,6 +6,10 @@ branches on the method. Providers are built from a method name by :func:`bounds_
 * ``"naive"``: eq. (2) (:func:`core.naive_acc_bounds`);
 * ``"viability"``: Algorithm 3 (:class:`core.AccBoundsCalculator`), the exact solution of
   problem (12);
+* ``"viability_settle"``: the settling bounds (``AccBoundsCalculator(limits, dt,
+  settle=True)``, docs/settling_bounds.md): Algorithm 3 with Algorithm 2 replaced by the
+  states that can stop at rest at a sample, so that a saturated joint comes to rest at its
+  limit instead of chattering there (the same :class:`Viability` with ``settle=True``);
 * ``"braking"``: eq. (2) plus a braking-distance velocity limit
   (:func:`core.braking_distance_acc_bounds`), the heuristic of IK libraries;
 * ``"robust_viability"``: the robust bounds (:func:`core.robust_acc_bounds`) for an error
@@ -88,22 +92,26 @@ RawBounds = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 @dataclass(frozen=True)
 class Viability:
     """Raw bounds of ``"viability"``: Algorithm 3 before its empty-interval policy, the
-    tightest of the four constraints of problem (12).
+    tightest of the four constraints of problem (12); with ``settle``, those of
+    ``"viability_settle"`` (the settling bounds).
 
     Attributes:
         limits: Joint limits.
         dt: Time step of the bounds.
         errors: Always ``None``: the method takes no error model (every method of
             :data:`METHODS` is built from ``(limits, dt, errors)``).
+        settle: The settling bounds instead of Algorithm 3 (:class:`core.AccBoundsCalculator`).
     """
 
     limits: JointLimits
     dt: float
     errors: None = None
+    settle: bool = False
     _calculator: AccBoundsCalculator = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_calculator", AccBoundsCalculator(self.limits, self.dt))
+        calculator = AccBoundsCalculator(self.limits, self.dt, settle=self.settle)
+        object.__setattr__(self, "_calculator", calculator)
 
     def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         terms = self._calculator.terms(q, dq)
@@ -306,6 +314,7 @@ class TightenedViability:
 METHODS: dict[str, Callable[..., RawBounds]] = {
     "naive": _from_function(naive_acc_bounds),
     "viability": Viability,
+    "viability_settle": partial(Viability, settle=True),
     "braking": _from_function(braking_distance_acc_bounds),
     "robust_viability": RobustViability,
     "tightened_viability": TightenedViability,

@@ -28,6 +28,10 @@ with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt
 * ``jerk_viability``, ``jerk_viability_x2``: the exact jerk-limited bounds
   (:class:`core.JerkAccBoundsCalculator`), with ``dt`` and with ``2 dt`` (then clipped to the
   jerk window of ``dt``; no guarantee is claimed for it).
+* ``jerk_viability_settle``: the jerk-limited settling bounds
+  (``core.JerkAccBoundsCalculator(limits, dt, settle=True)``): those states that can still
+  come to rest (``dq = 0``, ``|ddq| <= dddq_max dt``) inside the limits, so that a saturated
+  joint settles at its limit.
 
 klimits and Ruckig are optional peers (the ``peers`` extra, :mod:`controllers.jerk.peers`).
 """
@@ -62,6 +66,7 @@ METHODS = (
     "ruckig",
     "jerk_viability",
     "jerk_viability_x2",
+    "jerk_viability_settle",
 )
 
 #: An interval of accelerations per joint and where a rule replaced an empty one.
@@ -140,11 +145,15 @@ class Algorithm3(IntervalMethod):
 
 
 class JerkViability(IntervalMethod):
-    """The exact jerk-limited bounds with ``k dt``, clipped to the jerk window of ``dt``."""
+    """The exact jerk-limited bounds with ``k dt``, clipped to the jerk window of ``dt``; with
+    ``settle``, the jerk-limited settling bounds."""
 
-    def __init__(self, name, limits, dt, multiple=1) -> None:
+    def __init__(self, name, limits, dt, multiple=1, settle=False) -> None:
         super().__init__(name, limits, dt, multiple)
-        self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt)
+        if settle:
+            self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt, settle=True)
+        else:
+            self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt)
 
     def interval(self, q, dq, ddq_prev) -> Interval:
         info = self._calculator.with_info(q, dq, ddq_prev)
@@ -244,6 +253,7 @@ _BUILDERS: dict[str, Callable[..., JerkMethod]] = {
     "klimits": KLimits,
     "ruckig": Ruckig,
     "jerk_viability": JerkViability,
+    "jerk_viability_settle": partial(JerkViability, settle=True),
 }
 #: The methods that take a time-step multiple ``_x<k>``.
 _MULTIPLE_OK = ("viability", "viability_jerk_clip", "jerk_viability")

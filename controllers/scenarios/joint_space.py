@@ -2,7 +2,9 @@
 
 The controller (31)-(32) drives the first joint toward a reference 0.1 rad above its upper
 position limit, with the acceleration bounds of each method (naive (2), Algorithm 3, each
-also with 2x, 5x and 20x the control step, and the braking-distance heuristic).
+also with 2x, 5x and 20x the control step, the settling bounds and the braking-distance
+heuristic). The first joint's arrival and rest at its limit are measured by
+:mod:`controllers.settling` (``settling`` of each method's metrics).
 
 Parameters are the paper's where it gives them: dt = 0.01 s, kp = 1000, kd = 2 sqrt(kp); first
 joint (``right_s0``) q_max = 2 rad, dq_max = 2 rad/s, ddq_max = 12 rad/s^2; 4 s. Choices the
@@ -36,6 +38,7 @@ from core import JointLimits, satisfies_discretization_condition
 from ..bounds import bounds_provider, parse_method, takes_error_model
 from ..joint_space import JointSpaceController
 from ..robot import arm_joint_names, arm_limits, baxter_arm
+from ..settling import trajectory_settling
 from ..simulation import AccelerationErrors, Trajectory, simulate, trajectory_metrics
 from .joint_space_errors import format_errors, run_with_errors
 from .metrics import (
@@ -46,7 +49,7 @@ from .metrics import (
     methods_to_dict,
     none_failed,
 )
-from .outputs import ScenarioOutput, format_number
+from .outputs import ScenarioOutput, format_number, settling_lines
 
 METHODS = (
     "naive",
@@ -57,6 +60,7 @@ METHODS = (
     "viability_x2",
     "viability_x5",
     "viability_x20",
+    "viability_settle",
     "braking",
 )
 DT = 0.01
@@ -226,7 +230,9 @@ def run(quick: bool = False) -> ScenarioOutput:
             continue
         _, multiple = parse_method(method)
         methods[method] = JointSpaceMetrics(
-            **trajectory_metrics(trajectory, scenario.limits), bounds_dt=multiple * scenario.dt
+            **trajectory_metrics(trajectory, scenario.limits),
+            bounds_dt=multiple * scenario.dt,
+            settling=trajectory_settling(trajectory, scenario.limits, [0]),
         )
         arrays.update({f"{method}/{name}": value for name, value in trajectory.arrays().items()})
     with_errors = run_with_errors(scenario, arrays)
@@ -242,19 +248,21 @@ def run(quick: bool = False) -> ScenarioOutput:
 
 
 def format_summary(summary: dict) -> str:
-    """A compact table: one row per method."""
+    """A compact table: one row per method, then the first joint's settling at its limit."""
     header = (
-        f"{'method':<14}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
-        f"{'repaired':>13}{'solver fail':>12}{'median ms':>11}"
+        f"{'method':<18}{'max pos viol':>14}{'max vel viol':>14}{'impact vel':>12}"
+        f"{'repaired':>10}{'solver fail':>12}{'median ms':>11}"
     )
+    methods = methods_from_dict(summary["methods"], JointSpaceMetrics)
     lines = [f"Fig. 4 joint-space ({'quick' if summary['quick'] else 'full'})", header]
     lines += method_lines(
-        methods_from_dict(summary["methods"], JointSpaceMetrics),
-        14,
+        methods,
+        18,
         lambda m: (
             f"{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
-            f"{format_number(m.impact_velocity, '.3g'):>12}{m.repaired_bounds:>13d}"
+            f"{format_number(m.impact_velocity, '.3g'):>12}{m.repaired_bounds:>10d}"
             f"{m.solver_failures:>12d}{m.step_time_median_ms:>11.3f}"
         ),
     )
+    lines += settling_lines(methods, 18, "first joint at its limit")
     return "\n".join([*lines, *format_errors(summary["acceleration_errors"])])

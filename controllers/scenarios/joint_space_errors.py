@@ -19,6 +19,7 @@ import numpy as np
 from core import JointLimits
 
 from ..bounds import parse_method
+from ..settling import trajectory_settling
 from ..simulation import AccelerationErrors, Trajectory, position_extrema, trajectory_metrics
 from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError, method_lines
 from .outputs import format_number
@@ -66,6 +67,7 @@ def run_with_errors(scenario: Fig4Setup, arrays: dict) -> AccelerationErrorRun:
         methods[method] = AccelerationErrorMetrics(
             **trajectory_metrics(trajectory, scenario.limits),
             bounds_dt=parse_method(method)[1] * scenario.dt,
+            settling=trajectory_settling(trajectory, scenario.limits, [0]),
             first_joint_gap=float(scenario.limits.q_max[0] - high.max()),
         )
         arrays.update({f"{method}@errors/{k}": v for k, v in trajectory.arrays().items()})

@@ -26,6 +26,9 @@ limit :data:`FIG4_JERK_MAX` on every joint, Algorithm 3 against the exact jerk-l
 bounds, counting the acceleration jumps of Fig. 4c (changes of more than half the range in one
 step): per method a :class:`~controllers.scenarios.metrics.Fig4JerkMetrics`.
 
+Every method's arrival and rest at the limits (:mod:`controllers.settling`) are measured on
+the ``limits`` run, every joint (``settling``), and on the first joint of ``fig4_jerk``.
+
 ``quick``: shorter runs (:data:`QUICK_DURATION`), one random seed, fewer sampled states; the
 code path is the same.
 """
@@ -47,6 +50,7 @@ from ..jerk.methods import METHODS, jerk_method
 from ..jerk.metrics import JerkRun, jerk_metrics
 from ..jerk.window import jerk_limit, with_jerk_limit
 from ..panda import ARM_JOINTS, panda_arm, panda_limits
+from ..settling import acceleration_jumps, trajectory_settling
 from ..simulation import simulate
 from . import joint_space
 from .metrics import (
@@ -58,7 +62,7 @@ from .metrics import (
     methods_to_dict,
     none_failed,
 )
-from .outputs import ScenarioOutput, format_number
+from .outputs import ScenarioOutput, format_number, settling_lines
 
 DT = CONTROL_PERIOD
 KP = 1000.0
@@ -87,6 +91,8 @@ ADMITTED_SEED = 0
 #: 10 ms step, so a jump across half its range (12 rad/s^2) is impossible.
 FIG4_JERK_MAX = 500.0
 FIG4_METHODS = ("viability", "jerk_viability")
+#: The run whose arrival and rest at the limits are measured (every joint is driven there).
+SETTLING_RUN = "limits"
 #: The trajectories stored for the report: these runs, every method.
 STORED_RUNS = ("limits",)
 STORED_FIELDS = ("t", "q", "dq", "ddq", "lb", "ub")
@@ -176,6 +182,8 @@ class JerkScenario:
             arrays.update({f"{name}/{method}/{f}": fields[f] for f in STORED_FIELDS})
         probe = jerk_method(method, self.limits, self.dt)
         admitted = admitted_share(probe, states)
+        settled = runs[SETTLING_RUN]
+        joints = range(self.limits.n_joints)
         return JerkScenarioMetrics.extend(
             jerk_metrics(list(runs.values()), self.limits),
             bounds_dt=probe.bounds_dt,
@@ -183,6 +191,7 @@ class JerkScenario:
             unsafe_share=None if admitted is None else admitted.unsafe_share,
             admitted=admitted,
             runs={name: jerk_metrics([run], self.limits) for name, run in runs.items()},
+            settling=trajectory_settling(settled.trajectory, self.limits, joints, settled.ddq0),
         )
 
     def parameters(self) -> dict:
@@ -237,16 +246,16 @@ def fig4_jerk(quick: bool, arrays: dict) -> dict:
         ),
         FIG4_METHODS,
     )
-    half_range = 0.5 * (limits.ddq_max - limits.ddq_min)
     methods: dict[str, Fig4JerkMetrics] = {}
     for method in FIG4_METHODS:
         run = scenario.simulate(method, scenario.runs[0])
         fields = run.trajectory.arrays()
         arrays.update({f"fig4_jerk/{method}/{f}": fields[f] for f in STORED_FIELDS})
-        commands = np.vstack([run.ddq0[None], run.trajectory.ddq])
-        jumps = int(np.count_nonzero(np.abs(np.diff(commands, axis=0)) > half_range))
+        jumps = acceleration_jumps(run.trajectory.ddq, limits, run.ddq0)
         methods[method] = Fig4JerkMetrics.extend(
-            jerk_metrics([run], limits), acceleration_jumps=jumps
+            jerk_metrics([run], limits),
+            acceleration_jumps=int(jumps.sum()),
+            settling=trajectory_settling(run.trajectory, limits, [0], run.ddq0),
         )
     return {
         "dddq_max": FIG4_JERK_MAX,
@@ -304,6 +313,9 @@ def format_summary(summary: dict) -> str:
             f"{format_number(m.unsafe_share, '.3f'):>8}{m.step_time_median_ms:>7.3f}"
         ),
     )
+    lines += settling_lines(
+        methods_from_dict(summary["methods"], JerkScenarioMetrics), 24, "limits run"
+    )
     fig4 = summary["fig4_jerk"]
     lines.append(f"Fig. 4 with dddq_max = {fig4['dddq_max']:g} rad/s^3 (dt {fig4['dt']:g} s)")
     lines += method_lines(
@@ -314,4 +326,5 @@ def format_summary(summary: dict) -> str:
             f"{f.max_jerk_violation:.4g}, acceleration jumps {f.acceleration_jumps}"
         ),
     )
+    lines += settling_lines(methods_from_dict(fig4["methods"], Fig4JerkMetrics), 24, "first joint")
     return "\n".join(lines)

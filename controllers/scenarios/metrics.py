@@ -193,6 +193,56 @@ def method_lines(
     ]
 
 
+# -- Arrival and settling at a limit, in every scenario --------------------------------------
+
+
+@dataclass(frozen=True)
+class SettlingJointMetrics(Metrics):
+    """Per joint (lists of ``n``), as in :class:`SettlingMetrics`; ``None`` where a joint never
+    came within the contact distance of a limit (contact, RMS) or never came to rest (rest
+    time, gaps)."""
+
+    contact_time: list[float | None]
+    acceleration_rms_after_contact: list[float | None]
+    acceleration_jumps: list[int]
+    rest_time: list[float | None]
+    rest_gap: list[float | None]
+    rest_gap_relative: list[float | None]
+
+
+@dataclass(frozen=True)
+class SettlingMetrics(Metrics):
+    """How the joints driven toward a limit arrive and settle there
+    (:mod:`controllers.settling`, docs/metrics.md): the commanded accelerations after the
+    first contact (the chattering of Fig. 4c), when the joint comes to rest and how far from
+    its limit. The scalars summarize :attr:`joints`; :attr:`per_joint` holds every joint.
+
+    Attributes:
+        joints: The joints summarized (indices): those the scenario drives toward a limit.
+        acceleration_rms_after_contact: Largest over them of the RMS of the commands from the
+            step of the first contact on [rad/s^2] (``None``: none made contact).
+        acceleration_jumps: Their joint-steps where the command changes by more than half
+            the acceleration range.
+        rest_time: The latest time from which each of them stays at rest to the end [s]
+            (``None``: one never comes to rest, "never").
+        rest_gap: Largest distance of a rest position to the nearest limit, in the limit's
+            units (negative: beyond it; ``None`` likewise).
+        rest_gap_relative: Largest rest gap as a share of the joint's range.
+        per_joint: The same per joint.
+    """
+
+    joints: list[int]
+    acceleration_rms_after_contact: float | None
+    acceleration_jumps: int
+    rest_time: float | None
+    rest_gap: float | None
+    rest_gap_relative: float | None
+    per_joint: SettlingJointMetrics
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "per_joint", nested(SettlingJointMetrics, self.per_joint))
+
+
 # -- Fig. 4: the joint-space scenario ---------------------------------------------------------
 
 
@@ -216,6 +266,7 @@ class JointSpaceMetrics(Metrics):
         step_time_p90_ms: 90th percentile of the step time [ms].
         impact_velocity: Speed of the first joint when it reaches its upper limit [rad/s].
         bounds_dt: Time step the bounds are computed with [s] (a multiple of ``dt``).
+        settling: The first joint's arrival and rest at its limit.
     """
 
     max_position_violation: float
@@ -230,6 +281,10 @@ class JointSpaceMetrics(Metrics):
     step_time_p90_ms: float
     impact_velocity: float | None
     bounds_dt: float
+    settling: SettlingMetrics
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))
 
 
 @dataclass(frozen=True)
@@ -269,6 +324,8 @@ class TaskSpaceMetrics(Metrics):
         step_time_p90_ms: 90th percentile of the step time [ms].
         elbow_gap: The elbow's closest approach to its lower limit [rad] (negative: beyond).
         bounds_dt: Time step the bounds are computed with [s].
+        settling: The elbow's arrival and rest at its limit (the commanded accelerations,
+            the velocities at the control steps).
     """
 
     elbow_impact_velocity: float | None
@@ -287,6 +344,10 @@ class TaskSpaceMetrics(Metrics):
     step_time_p90_ms: float
     elbow_gap: float
     bounds_dt: float
+    settling: SettlingMetrics
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))
 
 
 @dataclass(frozen=True)
@@ -438,6 +499,7 @@ class JerkScenarioMetrics(JerkMetrics):
         unsafe_share: :attr:`AdmittedShare.unsafe_share` (``None`` likewise).
         admitted: The whole comparison (``None`` likewise).
         runs: The metrics of each run by name.
+        settling: Every joint's arrival and rest at its limit in the ``limits`` run.
     """
 
     bounds_dt: float
@@ -445,10 +507,12 @@ class JerkScenarioMetrics(JerkMetrics):
     unsafe_share: float | None
     admitted: AdmittedShare | None
     runs: dict[str, JerkMetrics]
+    settling: SettlingMetrics
 
     def __post_init__(self) -> None:
         super().__post_init__()
         object.__setattr__(self, "admitted", nested(AdmittedShare, self.admitted))
+        object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))
         runs = {name: nested(JerkMetrics, run) for name, run in self.runs.items()}
         object.__setattr__(self, "runs", runs)
 
@@ -460,6 +524,12 @@ class Fig4JerkMetrics(JerkMetrics):
     Attributes:
         acceleration_jumps: Joint-steps where the command changes by more than half the
             acceleration range (the discontinuities of Fig. 4c).
+        settling: The first joint's arrival and rest at its limit.
     """
 
     acceleration_jumps: int
+    settling: SettlingMetrics
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))

@@ -3,12 +3,14 @@ the record of one simulated Fig. 5 method that the scenario's measurements read.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..dynamics_simulation import TorqueTrajectory
 from ..task_space import TaskSpaceStep
+from .metrics import MethodError, Metrics, method_lines
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,27 @@ class ScenarioOutput:
 def format_number(value, spec: str) -> str:
     """``value`` formatted with ``spec``, or ``-`` where it was not measured (``None``)."""
     return "-" if value is None else format(value, spec)
+
+
+def settling_lines(methods: Mapping[str, Metrics | MethodError], width: int, what: str) -> list:
+    """The printed settling table (:class:`~controllers.scenarios.metrics.SettlingMetrics`,
+    each method's ``settling``): acceleration jumps, RMS after the first contact, time to
+    rest ("never" where a joint does not come to rest) and the rest gap."""
+    header = (
+        f"{'settling: ' + what:<{width + 8}}{'jumps':>6}{'rms after contact':>19}"
+        f"{'rest time':>11}{'rest gap':>12}{'gap/range':>11}"
+    )
+
+    def row(m) -> str:
+        s = m.settling
+        rest = "never" if s.rest_time is None else format(s.rest_time, ".3f")
+        return (
+            f"{'':8}{s.acceleration_jumps:>6d}"
+            f"{format_number(s.acceleration_rms_after_contact, '.4g'):>19}{rest:>11}"
+            f"{format_number(s.rest_gap, '.3g'):>12}{format_number(s.rest_gap_relative, '.3g'):>11}"
+        )
+
+    return [header, *method_lines(methods, width, row)]
 
 
 @dataclass(frozen=True)

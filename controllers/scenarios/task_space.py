@@ -3,9 +3,9 @@
 The inverse-dynamics QP (33)-(34) moves the end effector (frame ``right_gripper``) to a
 pose that drives the elbow ``right_e1`` toward its lower position limit (-0.05 rad), within
 the acceleration bounds of each method (naive (2) and Algorithm 3, both with 2x the control
-step as in the paper, naive with 20x, Algorithm 3 with 1x and the braking-distance
-heuristic). The torque is held over each control step and the arm simulated with
-:class:`~controllers.dynamics_simulation.TorqueSimulator` (RK4, 10 sub-steps).
+step as in the paper, naive with 20x, Algorithm 3 with 1x, the settling bounds beside it
+and the braking-distance heuristic). The torque is held over each control step and the arm
+simulated with :class:`~controllers.dynamics_simulation.TorqueSimulator` (RK4, 10 sub-steps).
 
 Parameters are the paper's where it gives them: dt = 0.01 s, kp = 10, kd = 2 sqrt(kp),
 w = 1e-3, acceleration bounds from Algorithm 4 with N = 1e6 samples. Choices the paper
@@ -32,7 +32,8 @@ leaves open, made here:
   a lower limit) on the sub-step samples: the speed when the elbow first comes within
   ``1e-9`` rad of its limit, 0 if it arrives there at rest, ``None`` if it never does;
 * the simulation holds the torque over each step (the physical zero-order hold). The
-  paper's three methods also run with the acceleration held instead
+  paper's three methods, Algorithm 3 and the settling bounds (both at dt) also run with the
+  acceleration held instead
   (``acceleration_hold`` in the JSON), which makes Section IV's approximation "constant
   torque gives constant acceleration" exact: the difference between both runs is the
   effect of that approximation, not of the bounds;
@@ -62,7 +63,7 @@ from .metrics import (
     methods_to_dict,
     none_failed,
 )
-from .outputs import ScenarioOutput, format_number
+from .outputs import ScenarioOutput, format_number, settling_lines
 from .task_space_config import (
     DT,
     ELBOW,
@@ -99,8 +100,15 @@ __all__ = [
     "run",
 ]
 
-#: The paper's three methods, also run with the acceleration held over each step.
-ACCELERATION_HOLD_METHODS = ("naive_x2", "naive_x20", "viability_x2")
+#: The paper's three methods, and Algorithm 3 and the settling bounds at the controller's dt,
+#: also run with the acceleration held over each step.
+ACCELERATION_HOLD_METHODS = (
+    "naive_x2",
+    "naive_x20",
+    "viability_x2",
+    "viability",
+    "viability_settle",
+)
 
 
 def _run_methods(
@@ -124,10 +132,11 @@ def _run_methods(
 def run(quick: bool = False, cache_dir=None) -> ScenarioOutput:
     """Run every method of the Fig. 5 scenario.
 
-    Every method runs with the torque held over each step (``methods``); the paper's three
-    also with the acceleration held (``acceleration_hold``). A method that raises is recorded
-    with its error (and ``ok`` becomes false); the others still run. Trajectory arrays are
-    stored as ``f"{method}/{field}"`` with the fields of :meth:`TaskSpaceRun.arrays`.
+    Every method runs with the torque held over each step (``methods``); those of
+    :data:`ACCELERATION_HOLD_METHODS` also with the acceleration held
+    (``acceleration_hold``). A method that raises is recorded with its error (and ``ok``
+    becomes false); the others still run. Trajectory arrays are stored as
+    ``f"{method}/{field}"`` with the fields of :meth:`TaskSpaceRun.arrays`.
     """
     scenario, cached = fig5_setup(quick, cache_dir)
     urdf, urdf_cached = algorithm4(scenario.model, None, scenario.algorithm4.n_samples, cache_dir)
@@ -174,10 +183,14 @@ def run(quick: bool = False, cache_dir=None) -> ScenarioOutput:
     return ScenarioOutput(summary, arrays)
 
 
+def _typed(methods: dict) -> dict[str, TaskSpaceMetrics | MethodError]:
+    return methods_from_dict(methods, TaskSpaceMetrics, RobustTaskSpaceMetrics)
+
+
 def _rows(methods: dict) -> list[str]:
     return method_lines(
-        methods_from_dict(methods, TaskSpaceMetrics, RobustTaskSpaceMetrics),
-        14,
+        _typed(methods),
+        20,
         lambda m: (
             f"{format_number(m.elbow_impact_velocity, '.3f'):>11}"
             f"{m.max_position_violation:>14.3g}{m.max_velocity_violation:>14.3g}"
@@ -191,7 +204,7 @@ def format_summary(summary: dict) -> str:
     """A compact table: one row per method (torque held, then acceleration held), then
     Algorithm 4."""
     header = (
-        f"{'method':<14}{'impact vel':>11}{'max pos viol':>14}"
+        f"{'method':<20}{'impact vel':>11}{'max pos viol':>14}"
         f"{'max vel viol':>14}{'final ee err':>14}{'solver fail':>12}{'median ms':>11}"
     )
     held = summary["acceleration_hold"]
@@ -201,6 +214,8 @@ def format_summary(summary: dict) -> str:
         *_rows(summary["methods"]),
         "acceleration held per step (Section IV's approximation)",
         *_rows(held["methods"]),
+        *settling_lines(_typed(summary["methods"]), 20, "elbow, torque held"),
+        *settling_lines(_typed(held["methods"]), 20, "elbow, acceleration held"),
     ]
     for label, entry in summary["algorithm4"].items():
         lines.append(

@@ -24,7 +24,15 @@ from ..torque_drift import DriftEstimate
 from .algorithm4 import N_SAMPLES, QUICK_N_SAMPLES, SEED, algorithm4, torque_limits
 from .task_space_robust import ROBUST_METHODS, drift_estimate
 
-METHODS = ("naive_x2", "naive_x20", "viability_x2", "viability", "braking", *ROBUST_METHODS)
+METHODS = (
+    "naive_x2",
+    "naive_x20",
+    "viability_x2",
+    "viability",
+    "viability_settle",
+    "braking",
+    *ROBUST_METHODS,
+)
 DT = 0.01
 GAINS = TaskSpaceGains(kp=10.0, kd=2.0 * math.sqrt(10.0), w=1e-3)
 FRAME = "right_gripper"

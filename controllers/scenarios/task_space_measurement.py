@@ -1,6 +1,8 @@
 """Measuring one simulated method of the Fig. 5 scenario: violations in continuous time (each
-sub-step's parabola), the elbow's impact at its lower limit, the end-effector error, torque
-and solver counters, step time; and for a robust method the drift measurements of
+sub-step's parabola), the elbow's impact at its lower limit and its settling there
+(:mod:`controllers.settling`: the commanded accelerations, the velocities at the control
+steps, contact on the sub-steps), the end-effector error, torque and solver counters, step
+time; and for a robust method the drift measurements of
 :func:`controllers.scenarios.task_space_robust.robust_metrics`."""
 
 from __future__ import annotations
@@ -8,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ..settling import settling_metrics, step_extrema
 from ..simulation import impact_velocity as upper_impact_velocity
 from ..simulation import position_extrema, position_violation, velocity_violation
 from .metrics import RobustTaskSpaceMetrics, TaskSpaceMetrics
@@ -48,6 +51,11 @@ def measure(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> TaskSpaceMetrics:
     contact = np.flatnonzero(low <= limits.q_min[e] + CONTACT_TOLERANCE)
     final = pose_error(scenario, trajectory.q[-1])
     step_time = np.array([step.seconds for step in run.steps])
+    commands = np.array([step.ddq for step in run.steps])
+    extrema = step_extrema(q, dq, ddq, h, commands.shape[0])
+    settling = settling_metrics(
+        trajectory.t, trajectory.q, trajectory.dq, commands, limits, [e], extrema=extrema
+    )
     nominal = TaskSpaceMetrics(
         elbow_impact_velocity=lower_impact_velocity(
             q[:, e], dq[:, e], ddq[:, e], h, float(limits.q_min[e])
@@ -67,6 +75,7 @@ def measure(scenario: TaskSpaceScenario, run: TaskSpaceRun) -> TaskSpaceMetrics:
         step_time_p90_ms=1e3 * float(np.percentile(step_time, 90)),
         elbow_gap=float(low.min() - limits.q_min[e]),
         bounds_dt=run.bounds_dt,
+        settling=settling,
     )
     robust = robust_metrics(scenario, run)
     return RobustTaskSpaceMetrics(**nominal.to_dict(), **robust) if robust else nominal

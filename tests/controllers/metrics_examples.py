@@ -10,6 +10,24 @@ from controllers.scenarios.metrics import (
     TaskSpaceMetrics,
 )
 
+#: A joint that touched its limit at 1.1 s and rests there from 1.2 s (the first of two).
+SETTLING_PER_JOINT = {
+    "contact_time": [1.1, None],
+    "acceleration_rms_after_contact": [0.5, None],
+    "acceleration_jumps": [0, 0],
+    "rest_time": [1.2, 0.0],
+    "rest_gap": [0.0, 1.5],
+    "rest_gap_relative": [0.0, 0.4],
+}
+SETTLING = {
+    "joints": [0],
+    "acceleration_rms_after_contact": 0.5,
+    "acceleration_jumps": 0,
+    "rest_time": 1.2,
+    "rest_gap": 0.0,
+    "rest_gap_relative": 0.0,
+    "per_joint": SETTLING_PER_JOINT,
+}
 JOINT_SPACE = {
     "max_position_violation": 0.0,
     "max_velocity_violation": 0.0,
@@ -23,6 +41,7 @@ JOINT_SPACE = {
     "step_time_p90_ms": 0.2,
     "impact_velocity": None,
     "bounds_dt": 0.01,
+    "settling": SETTLING,
 }
 TASK_SPACE = {
     "elbow_impact_velocity": None,
@@ -41,6 +60,7 @@ TASK_SPACE = {
     "step_time_p90_ms": 0.4,
     "elbow_gap": 0.15,
     "bounds_dt": 0.02,
+    "settling": SETTLING,
 }
 ROBUST = {
     "drift_bound_max": {"right_e0": 30.0, "right_e1": 8.0},
@@ -109,6 +129,7 @@ JERK_SCENARIO = {
     "unsafe_share": 0.0,
     "admitted": ADMITTED,
     "runs": {"limits": JERK, "random_0": {**JERK, "unsafe_commands": 0}},
+    "settling": SETTLING,
 }
 #: A method without an interval (it computes a trajectory).
 JERK_TRAJECTORY = {
@@ -118,4 +139,4 @@ JERK_TRAJECTORY = {
     "admitted": None,
 }
 #: One method of Fig. 4 with a jerk limit.
-FIG4_JERK = {**JERK, "acceleration_jumps": 25}
+FIG4_JERK = {**JERK, "acceleration_jumps": 25, "settling": SETTLING}

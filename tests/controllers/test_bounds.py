@@ -49,6 +49,8 @@ def random_states(n_states, seed=0):
         ("naive", ("naive", 1)),
         ("naive_x20", ("naive", 20)),
         ("viability_x5", ("viability", 5)),
+        ("viability_settle", ("viability_settle", 1)),
+        ("viability_settle_x2", ("viability_settle", 2)),
         ("braking", ("braking", 1)),
         ("braking_x3", ("braking", 3)),
     ],
@@ -128,10 +130,29 @@ def test_viability_provider_is_algorithm_3_and_its_rule_is_the_core_policy(multi
     assert repaired.any(), "states outside V must reach the rule"
 
 
+@pytest.mark.parametrize("multiple", [1, 2])
+def test_the_settling_provider_is_the_core_settling_bounds(multiple):
+    q, dq = random_states(2000, seed=10 + multiple)
+    provider = bounds_provider(f"viability_settle_x{multiple}", LIMITS, DT)
+    assert (provider.method, provider.multiple) == ("viability_settle", multiple)
+    info = acc_bounds_with_info(q, dq, LIMITS, multiple * DT, settle=True)
+    bounds = provider.with_info(q, dq)
+    np.testing.assert_array_equal(bounds.lb, info.lb)
+    np.testing.assert_array_equal(bounds.ub, info.ub)
+    np.testing.assert_array_equal(bounds.repaired, info.repaired)
+    exact_lb, exact_ub = acc_bounds(q, dq, LIMITS, multiple * DT)
+    inside = ~info.repaired
+    assert np.all(bounds.lb[inside] >= exact_lb[inside]) and np.all(
+        bounds.ub[inside] <= exact_ub[inside]
+    )
+    assert np.any(bounds.ub[inside] < exact_ub[inside]), "the settling layer must show"
+
+
 @pytest.mark.parametrize(
     ("name", "errors"),
     [
         ("viability", None),
+        ("viability_settle", None),
         ("viability_x5", None),
         ("robust_viability", ErrorBounds(ddq=[0.5, 1.0, 2.0], q=1e-3, dq=0.01)),
         ("robust_viability_x2", ErrorBounds(ddq=1.0)),

@@ -23,6 +23,8 @@ from controllers.scenarios.metrics import (
     MethodError,
     MetricsFormatError,
     RobustTaskSpaceMetrics,
+    SettlingJointMetrics,
+    SettlingMetrics,
     TaskSpaceMetrics,
     UnknownMetricError,
     all_ran,
@@ -42,6 +44,7 @@ from tests.controllers.metrics_examples import (
     JERK_TRAJECTORY,
     JOINT_SPACE,
     ROBUST,
+    SETTLING,
     TASK_SPACE,
     error_metrics,
     joint_space_metrics,
@@ -189,9 +192,13 @@ def test_extending_the_pooled_jerk_metrics_gives_the_scenario_entry():
         unsafe_share=0.0,
         admitted=AdmittedShare.from_dict(ADMITTED),
         runs=runs,
+        settling=SettlingMetrics.from_dict(SETTLING),
     )
     assert entry == JerkScenarioMetrics.from_dict(JERK_SCENARIO)
-    assert Fig4JerkMetrics.extend(pooled, acceleration_jumps=25).to_dict() == FIG4_JERK
+    fig4 = Fig4JerkMetrics.extend(pooled, acceleration_jumps=25, settling=SETTLING)
+    assert fig4.to_dict() == FIG4_JERK
+    assert type(fig4.settling) is SettlingMetrics
+    assert type(fig4.settling.per_joint) is SettlingJointMetrics
 
 
 def test_a_renamed_nested_jerk_metric_is_refused():

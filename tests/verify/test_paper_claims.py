@@ -31,7 +31,7 @@ def test_reference_parameters_are_the_ones_the_scenarios_use():
         "ddq_max": paper_claims.FIG4.ddq_max,
     }
     assert fig4.dt == paper_claims.FIG4.dt
-    assert set(paper_claims.FIG5_IMPACT_VELOCITY) == set(task_space.ACCELERATION_HOLD_METHODS)
+    assert set(paper_claims.FIG5_IMPACT_VELOCITY) <= set(task_space.ACCELERATION_HOLD_METHODS)
     assert set(paper_claims.FIG5_IMPACT_VELOCITY) <= set(task_space.METHODS)
     assert {*paper_claims.NAIVE_LARGER, *paper_claims.VIABILITY_ALL} <= set(joint_space.METHODS)
     assert paper_claims.FIG3.condition_11 and paper_claims.FIG4.condition_11

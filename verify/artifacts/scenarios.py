@@ -98,6 +98,8 @@ class JointSpaceResults(ScenarioResults[JointSpaceMetrics]):
     METRICS = (JointSpaceMetrics,)
     SPEC = registry.JOINT_SPACE
     TRAJECTORIES = registry.JOINT_SPACE_TRAJECTORIES
+    #: 2: every method's ``settling`` (arrival and rest at the limit).
+    SCHEMA_VERSION = 2
 
     acceleration_errors: AccelerationErrorRun | None = field(default=None, metadata=OMIT_NONE)
 
@@ -163,8 +165,9 @@ class TaskSpaceResults(ScenarioResults[TaskSpaceMetrics]):
     METRICS = (TaskSpaceMetrics, RobustTaskSpaceMetrics)
     SPEC = registry.TASK_SPACE
     TRAJECTORIES = registry.TASK_SPACE_TRAJECTORIES
-    #: 2: the drift estimate is searched (``margin``, ``search``), no longer sampled.
-    SCHEMA_VERSION = 2
+    #: 2: the drift estimate is searched (``margin``, ``search``), no longer sampled;
+    #: 3: every method's ``settling`` (the elbow's arrival and rest at its limit).
+    SCHEMA_VERSION = 3
 
     algorithm4: dict[str, Algorithm4Run] = field(default_factory=dict)
     acceleration_hold: AccelerationHold | None = None
@@ -203,5 +206,8 @@ class JointSpaceJerkResults(ScenarioResults[JerkScenarioMetrics]):
     METRICS = (JerkScenarioMetrics,)
     SPEC = registry.JOINT_SPACE_JERK
     TRAJECTORIES = registry.JOINT_SPACE_JERK_TRAJECTORIES
+    #: 2: every method's ``settling`` (the ``limits`` run, and the first joint of
+    #: ``fig4_jerk``).
+    SCHEMA_VERSION = 2
 
     fig4_jerk: Fig4JerkRun | None = field(default=None, metadata=OMIT_NONE)

@@ -56,7 +56,7 @@ def _approached_limit(trajectories: dict, run: str, methods, limits: dict, joint
     return q_min[joint], -1.0
 
 
-def _beyond(q, approached) -> np.ndarray:
+def beyond(q, approached) -> np.ndarray:
     """Position beyond the approached limit [mrad] (positive: violated)."""
     limit, sign = approached
     return 1e3 * sign * (np.asarray(q) - limit)
@@ -93,7 +93,7 @@ def trajectories_figure(
         tc, qc = continuous_position(t, q, dq, ddq)
         dt = t[1] - t[0]
         jerk = np.diff(np.concatenate([[0.0], ddq])) / dt
-        shown = qc if approached is None else _beyond(qc, approached)
+        shown = qc if approached is None else beyond(qc, approached)
         axes[0].plot(tc, shown, color=color(method), lw=1.2, label=method)
         axes[1].plot(t, dq, color=color(method), lw=1.2)
         axes[2].step(t[:-1], ddq, where="post", color=color(method), lw=1.0)
@@ -138,7 +138,7 @@ def phase_figure(
         t, q, dq, ddq = _series(trajectories, run, method, joint)
         # Sampled densely within each step, so an overshoot between samples shows.
         tc, qc = continuous_position(t, q, dq, ddq)
-        axes[0].plot(_beyond(qc, approached), np.interp(tc, t, dq), color=color(method), lw=1.0,
+        axes[0].plot(beyond(qc, approached), np.interp(tc, t, dq), color=color(method), lw=1.0,
                      label=method)  # fmt: skip
         axes[1].plot(dq[:-1], ddq, color=color(method), lw=0.8)
     axes[0].axvline(0.0, **LIMIT_STYLE)

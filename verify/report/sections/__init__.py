@@ -25,6 +25,7 @@ from . import (
     overview,
     performance,
     robustness,
+    settling,
 )
 from .context import Context
 
@@ -36,6 +37,7 @@ SECTIONS: tuple[Callable[[Context], Section], ...] = (
     fig4.section,
     fig5.section,
     jerk.section,
+    settling.section,
     certification.section,
     horizon.section,
     outside_11.section,

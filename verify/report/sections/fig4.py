@@ -9,7 +9,7 @@ from .. import trajectories
 from ..document import Figure, Section
 from ..inputs import missing
 from .context import Context
-from .methods import method_table
+from .methods import SETTLING_COLUMNS, method_table
 
 JOINT_SPACE_COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
@@ -20,6 +20,7 @@ JOINT_SPACE_COLUMNS = (
     ("acceleration jumps", "acceleration_jumps"),
     ("solver failures", "solver_failures"),
     ("step time median [ms]", "step_time_median_ms"),
+    *SETTLING_COLUMNS,
 )
 
 
@@ -53,7 +54,10 @@ def section(ctx: Context) -> Section:
             JOINT_SPACE_COLUMNS,
             "Fig. 4 scenario, per method: violations in continuous time (0 when none), impact "
             "velocity at q_max, joint-steps where empty bounds were resolved, acceleration "
-            "jumps (more than half the range in one step).",
+            "jumps (more than half the range in one step); the first joint's settling at "
+            "q_max: RMS of the commands from the first contact (within 1e-6 of the range "
+            "of the limit) on, time from which |dq| <= 1e-9 dq_max and |ddq| <= 1e-9 "
+            "ddq_max hold to the end, and the gap of that rest position to the limit [rad].",
         )
     )
     return section

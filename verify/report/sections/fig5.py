@@ -9,7 +9,7 @@ from .. import trajectories
 from ..document import Figure, Section
 from ..inputs import missing
 from .context import Context
-from .methods import method_table
+from .methods import SETTLING_COLUMNS, method_table
 
 TASK_SPACE_COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
@@ -21,6 +21,7 @@ TASK_SPACE_COLUMNS = (
     ("repaired bounds", "repaired_bounds"),
     ("solver failures", "solver_failures"),
     ("step time median [ms]", "step_time_median_ms"),
+    *SETTLING_COLUMNS,
 )
 
 

@@ -10,7 +10,7 @@ from .. import jerk_figures
 from ..document import Section, Table
 from ..inputs import missing
 from .context import Context
-from .methods import method_table
+from .methods import SETTLING_COLUMNS, Settled, method_table
 
 COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
@@ -24,12 +24,15 @@ COLUMNS = (
     ("tracking error RMS [rad]", "tracking_error_rms"),
     ("joint-steps with an empty interval (repaired)", "repaired_bounds"),
     ("step time median [ms]", "step_time_median_ms"),
+    ("acceleration jumps (limits run)", Settled("acceleration_jumps")),
+    *SETTLING_COLUMNS,
 )
 FIG4_COLUMNS = (
     ("max position violation [rad]", "max_position_violation"),
     ("max jerk violation [rad/s^3]", "max_jerk_violation"),
     ("joint-steps over the jerk limit", "steps_over_jerk_limit"),
     ("acceleration jumps", "acceleration_jumps"),
+    *SETTLING_COLUMNS,
 )
 #: The methods drawn (all of them clutter the plots).
 DRAWN = (
@@ -145,7 +148,10 @@ def section(ctx: Context) -> Section:
             "is then unavoidable, whatever follows). Repaired: joint-steps where the "
             "method's interval was empty and its rule chose the command (for the exact bounds: "
             "rounding on the kernel's boundary, which the joint rides while its reference is "
-            "past the limit).",
+            "past the limit). Settling, in the `limits` run over every joint: acceleration "
+            "jumps, the largest RMS of the commands after a joint's first contact with its "
+            "limit, the latest time to rest (never: a joint does not rest by the end) and "
+            "the largest rest gap [rad].",
         ),
         _share_table(jerk),
         _per_joint_table(jerk, names),

@@ -1,4 +1,4 @@
-"""The per-method table of the scenario sections (Fig. 4 and Fig. 5)."""
+"""The per-method table of the scenario sections (Fig. 4, Fig. 5, the jerk-limited Panda)."""
 
 from __future__ import annotations
 
@@ -24,15 +24,39 @@ class Beyond:
         return None if margin is None else -margin
 
 
-def _value(entry: Metrics, key: str | Beyond):
-    return key.of(entry) if isinstance(key, Beyond) else entry.value(key)
+@dataclass(frozen=True)
+class Settled:
+    """A column showing a field of the method's settling metrics
+    (:class:`~controllers.scenarios.metrics.SettlingMetrics`, its ``settling``); where the
+    field is ``None`` the column shows ``none`` (e.g. "never" for the time to rest)."""
+
+    field: str
+    none: str = ABSENT
+
+    def of(self, entry: Metrics) -> float | str | None:
+        value = entry.value("settling").value(self.field)
+        return self.none if value is None else value
+
+
+#: The settling columns every scenario table shows (docs/metrics.md, "Settling").
+SETTLING_COLUMNS = (
+    ("RMS acceleration after contact [rad/s^2]", Settled("acceleration_rms_after_contact")),
+    ("time to rest [s]", Settled("rest_time", "never")),
+    ("rest gap to the limit", Settled("rest_gap")),
+    ("rest gap / range", Settled("rest_gap_relative")),
+)
+
+
+def _value(entry: Metrics, key: str | Beyond | Settled):
+    return key.of(entry) if isinstance(key, Beyond | Settled) else entry.value(key)
 
 
 def method_table(methods: Mapping[str, Metrics | MethodError], columns, caption: str) -> Table:
     """One row per method with the metrics named by ``columns`` (``(label, field)`` pairs,
-    ``field`` a metric's name or a :class:`Beyond`); a failed method shows its error. A field
-    its metrics do not have raises :class:`~controllers.scenarios.metrics.UnknownMetricError`
-    (the section fails, rather than showing the column as not measured)."""
+    ``field`` a metric's name, a :class:`Beyond` or a :class:`Settled`); a failed method
+    shows its error. A field its metrics do not have raises
+    :class:`~controllers.scenarios.metrics.UnknownMetricError` (the section fails, rather
+    than showing the column as not measured)."""
     rows = []
     for name, entry in methods.items():
         if isinstance(entry, MethodError):
