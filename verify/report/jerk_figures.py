@@ -24,6 +24,7 @@ JERK_COLORS = {
     "ruckig": "#9467bd",
     "jerk_viability": "#2ca02c",
     "jerk_viability_x2": "#17becf",
+    "jerk_viability_settle": "#e6550d",
 }
 
 

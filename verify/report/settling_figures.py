@@ -23,6 +23,8 @@ from .trajectories import VIOLATED, continuous_position
 ZOOM_MRAD = (-1.0, 0.25)
 #: Time drawn before the earliest first contact [s].
 BEFORE_CONTACT = 0.1
+#: Line widths: the chattering exact bounds thin and underneath, the others over them.
+WIDTH = {"viability": 0.7, "jerk_viability": 0.7}
 
 
 @dataclass(frozen=True)
@@ -81,14 +83,15 @@ def settling_figure(panels: list[Panel], path: Path) -> bool:
         approached = _approached(panel)
         for method, (t, q, dq, ddq) in panel.series.items():
             tc, qc = continuous_position(t, q, dq, ddq)
-            style = {"color": color(method), "lw": 1.2}
+            thin = method in WIDTH
+            style = {"color": color(method), "lw": WIDTH.get(method, 1.4), "zorder": 1 + (not thin)}
             column[0].plot(tc, beyond(qc, approached), label=method, **style)
             column[1].plot(t, dq, **style)
             column[2].step(t[:-1], ddq, where="post", **style)
         j = panel.joint
-        column[0].axhline(0.0, **LIMIT_STYLE)
+        column[0].axhline(0.0, zorder=0.5, **LIMIT_STYLE)  # under a joint resting on it
         column[0].set_ylim(*ZOOM_MRAD)
-        column[0].set_ylabel(f"beyond the limit [mrad] ({VIOLATED})")
+        column[0].set_ylabel(f"beyond the limit [mrad]\n({VIOLATED})")
         column[1].set_ylabel("dq [rad/s]")
         column[2].set_ylabel("ddq [rad/s$^2$]")
         for key in ("ddq_min", "ddq_max"):

@@ -18,6 +18,7 @@ METHOD_COLORS = {
     "viability_x2": "#17becf",
     "viability_x5": "#2ca02c",
     "viability_x20": "#9467bd",
+    "viability_settle": "#e6550d",
     "braking": "#7f7f7f",
     "tightened_viability": "#e7ba52",
     "robust_viability": "#a50f15",

@@ -42,7 +42,7 @@ class Settled:
 SETTLING_COLUMNS = (
     ("RMS acceleration after contact [rad/s^2]", Settled("acceleration_rms_after_contact")),
     ("time to rest [s]", Settled("rest_time", "never")),
-    ("rest gap to the limit", Settled("rest_gap")),
+    ("rest gap to the limit [rad]", Settled("rest_gap")),
     ("rest gap / range", Settled("rest_gap_relative")),
 )
 

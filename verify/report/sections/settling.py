@@ -26,6 +26,8 @@ FIG4_METHODS = ("viability", "viability_settle", "viability_x2", "viability_x20"
 PANDA_METHODS = ("jerk_viability", "jerk_viability_settle", "jerk_viability_x2", "ruckig")
 #: The Panda joint drawn is the one where this method's commands after contact are largest.
 PANDA_CHOICE = "jerk_viability"
+#: A rest gap within this share of the range counts as at the limit (the tests' tolerance).
+REST_AT_LIMIT = 1e-6
 
 PAPER = (
     "The paper expected (Section V-A, Fig. 4c): with Algorithm 3 at the controller's dt "
@@ -68,6 +70,37 @@ def describe(results: ScenarioResults, method: str, joint: int, steps: int) -> s
         f"({num(relative)} of the range)"
     )
     return f"`{method}`: {jumps} acceleration jumps in {steps} steps, {contact}, {at_rest}"
+
+
+def verdict(results: ScenarioResults, joint: int = 0) -> str:
+    """The paper's expectation against the runs, in one sentence built from the metrics of
+    :data:`FIG4_METHODS` (exact, settling, larger dt)."""
+    exact, settle, *larger = (_per_joint(results, m, joint) for m in FIG4_METHODS)
+    if exact is None or settle is None or None in larger:
+        return ""
+    if exact[2] is None:
+        parts = ["So Algorithm 3 at dt never comes to rest, as the paper says"]
+    else:
+        parts = [f"So Algorithm 3 at dt comes to rest at {num(exact[2])} s, unlike the paper"]
+    resting = [v for v in larger if v[2] is not None]
+    if len(resting) == len(larger):
+        gap = max(v[4] for v in resting)
+        where = "at the limit itself" if gap <= REST_AT_LIMIT else "short of the limit"
+        times = ", ".join(f"{num(v[2])} s" for v in resting)
+        parts.append(
+            f"the larger dt does come to rest, {where} (largest gap {num(gap)} of the range), "
+            f"after {times}"
+        )
+    else:
+        parts.append("the larger dt does not always come to rest")
+    if settle[2] is not None:
+        parts.append(
+            f"the settling bounds at the controller's dt rest at {num(settle[2])} s, "
+            f"{num(settle[3])} rad from q_max, with {settle[1]} acceleration jumps"
+        )
+    else:
+        parts.append("the settling bounds do not come to rest either")
+    return "; ".join(parts) + "."
 
 
 def _steps(results: ScenarioResults, run: str | None = None) -> int:
@@ -114,7 +147,8 @@ def section(ctx: Context) -> Section:
     if js is None:
         return section.add(missing("this section", registry.JOINT_SPACE, ctx.inputs))
     measured = [describe(js, m, 0, _steps(js)) for m in FIG4_METHODS]
-    text = f"{PAPER} Measured, Fig. 4's first joint: " + "; ".join(measured) + "."
+    text = f"{PAPER} Measured, Fig. 4's first joint: " + "; ".join(measured) + ". "
+    text += verdict(js)
     spec = registry.JOINT_SPACE_TRAJECTORIES
     panels = [_panel(ctx, spec, js, "", FIG4_METHODS, 0, "Fig. 4 first joint at q_max")]
     if jerk is not None:
