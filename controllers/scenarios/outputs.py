@@ -34,8 +34,9 @@ def settling_lines(methods: Mapping[str, Metrics | MethodError], width: int, wha
     """The printed settling table (:class:`~controllers.scenarios.metrics.SettlingMetrics`,
     each method's ``settling``): acceleration jumps, RMS after the first contact, time to
     rest ("never" where a joint does not come to rest) and the rest gap."""
+    title = f"settling, {what} (contact: within 1e-6 of the range; rest: 1e-9 of dq_max, ddq_max)"
     header = (
-        f"{'settling: ' + what:<{width + 8}}{'jumps':>6}{'rms after contact':>19}"
+        f"{'method':<{width}}{'jumps':>8}{'rms after contact':>19}"
         f"{'rest time':>11}{'rest gap':>12}{'gap/range':>11}"
     )
 
@@ -43,12 +44,12 @@ def settling_lines(methods: Mapping[str, Metrics | MethodError], width: int, wha
         s = m.settling
         rest = "never" if s.rest_time is None else format(s.rest_time, ".3f")
         return (
-            f"{'':8}{s.acceleration_jumps:>6d}"
+            f"{s.acceleration_jumps:>8d}"
             f"{format_number(s.acceleration_rms_after_contact, '.4g'):>19}{rest:>11}"
             f"{format_number(s.rest_gap, '.3g'):>12}{format_number(s.rest_gap_relative, '.3g'):>11}"
         )
 
-    return [header, *method_lines(methods, width, row)]
+    return [title, header, *method_lines(methods, width, row)]
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from controllers.jerk.admitted import admitted_share, sample_states
 from controllers.jerk.methods import METHODS, IntervalMethod, jerk_method
 from controllers.jerk.window import clip_to_window, jerk_window
 from controllers.panda import panda_limits
+from tests.controllers.jerk_settle import needs_jerk_settle
 
 LIMITS = panda_limits()
 DT = 1e-3
@@ -100,6 +101,22 @@ def test_the_exact_method_is_the_core_interval(states):
     np.testing.assert_array_equal(ub, ref_ub)
     viable = core.is_jerk_viable(states.q, states.dq, states.ddq_prev, LIMITS, DT)
     assert not np.any(repaired & viable)
+
+
+@needs_jerk_settle
+def test_the_settling_method_is_the_core_settling_interval_inside_the_exact_one(states):
+    method = jerk_method("jerk_viability_settle", LIMITS, DT)
+    assert method.bounds_dt == DT
+    lb, ub, repaired = method.interval(states.q, states.dq, states.ddq_prev)
+    ref = core.jerk_acc_bounds_with_info(
+        states.q, states.dq, states.ddq_prev, LIMITS, DT, settle=True
+    )
+    np.testing.assert_array_equal(lb, ref.lb)
+    np.testing.assert_array_equal(ub, ref.ub)
+    np.testing.assert_array_equal(repaired, ref.repaired)
+    exact_lb, exact_ub = core.jerk_acc_bounds(states.q, states.dq, states.ddq_prev, LIMITS, DT)
+    inside = ~repaired
+    assert np.all(lb[inside] >= exact_lb[inside]) and np.all(ub[inside] <= exact_ub[inside])
 
 
 def test_shares_the_exact_method_admits_all_and_algorithm_3_risks(states):

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from controllers.jerk.metrics import jerk_metrics
 from controllers.jerk.window import with_jerk_limit
 from controllers.scenarios import joint_space_jerk
 from controllers.scenarios.joint_space_jerk import (
@@ -19,6 +20,7 @@ from controllers.scenarios.joint_space_jerk import (
     panda_scenario,
     random_run,
 )
+from tests.controllers.jerk_settle import needs_jerk_settle
 
 TOLERANCE = 1e-9
 FOUR = (
@@ -65,6 +67,25 @@ def test_the_exact_bounds_are_repaired_only_within_rounding_of_the_kernel(scenar
     toward = np.where(setup.references[0] > limits.q_max, 1.0, -1.0)
     inside = core.is_jerk_viable(q - 1e-12 * toward, dq, previous, limits, scenario.dt)
     assert inside[repaired].all()
+
+
+@needs_jerk_settle
+def test_the_jerk_settling_bounds_keep_every_limit_and_rest_every_joint(scenario):
+    """The ``limits`` run for 1 s (every joint driven toward a limit, arriving by about
+    0.23 s): no limit broken, and each joint at rest at the end, ``|dq| <= 1e-9 dq_max``
+    and ``|ddq| <= 1e-9 ddq_max``, within 1e-6 of its range of the limit (on the arrays)."""
+    setup = limits_run(scenario.limits, 1000)
+    run = scenario.simulate("jerk_viability_settle", setup)
+    found = jerk_metrics([run], scenario.limits)
+    assert max(getattr(found, key) for key in FOUR) <= TOLERANCE
+    t, limits = run.trajectory, scenario.limits
+    span = limits.q_max - limits.q_min
+    gap = np.minimum(limits.q_max - t.q[-1], t.q[-1] - limits.q_min)
+    assert np.all(np.abs(gap) <= 1e-6 * span)
+    for j in range(limits.n_joints):
+        dq, ddq = np.abs(t.dq[:, j]), np.abs(t.ddq[:, j])
+        still = (dq[:-1] <= 1e-9 * limits.dq_max[j]) & (ddq <= 1e-9 * limits.ddq_max[j])
+        assert still[-1] and dq[-1] <= 1e-9 * limits.dq_max[j], j
 
 
 def test_clipped_algorithm_3_keeps_the_jerk_but_overshoots_the_position(scenario):

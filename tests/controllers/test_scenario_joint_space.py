@@ -53,7 +53,7 @@ def test_a_method_that_raises_is_recorded_as_its_error(monkeypatch):
     assert summary["methods"] == {name: {"error": "RuntimeError: boom"} for name in METHODS}
     errors = methods_from_dict(summary["acceleration_errors"]["methods"], AccelerationErrorMetrics)
     assert set(errors.values()) == {MethodError("RuntimeError: boom")}
-    assert "naive         ERROR RuntimeError: boom" in joint_space.format_summary(summary)
+    assert f"{'naive':<18}ERROR RuntimeError: boom" in joint_space.format_summary(summary)
 
 
 @pytest.mark.parametrize("method", ["naive", "naive_x2", "naive_x5", "naive_x20", "braking"])
@@ -99,6 +99,25 @@ def test_summary_table_rows_hold_each_methods_numbers(quick_run):
         assert_printed(impact, m["impact_velocity"])
         assert int(repaired) == m["repaired_bounds"] and int(failures) == m["solver_failures"]
         assert_printed(median, m["step_time_median_ms"], abs_=5e-4)
+
+
+def test_settling_rows_hold_each_methods_numbers(quick_run):
+    summary = quick_run[1]
+    lines = joint_space.format_summary(summary).splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("settling, first joint"))
+    rows = rows_of(lines[start + 2 :], summary["methods"])
+    for name, m in summary["methods"].items():
+        settling = m["settling"]
+        jumps, rms, rest, gap, relative = rows[name]
+        assert int(jumps) == settling["acceleration_jumps"] == m["acceleration_jumps"]
+        assert_printed(rms, settling["acceleration_rms_after_contact"])
+        if settling["rest_time"] is None:
+            assert rest == "never"
+        else:
+            assert_printed(rest, settling["rest_time"])
+        assert_printed(gap, settling["rest_gap"])
+        assert_printed(relative, settling["rest_gap_relative"])
+    assert rows["viability"][2] == "never" and rows["viability_settle"][2] != "never"
 
 
 @pytest.fixture(scope="module")

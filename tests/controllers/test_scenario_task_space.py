@@ -93,6 +93,36 @@ def test_viability_with_acceleration_hold_arrives_at_rest(outcome):
     assert (viability["elbow_impact_velocity"] or 0.0) <= AT_REST_SPEED
 
 
+def test_the_settling_bounds_with_acceleration_hold_rest_the_elbow_at_its_limit(outcome):
+    """Checked on the arrays: from some step on the elbow's velocity and commanded
+    acceleration stay within 1e-9 of their limits and it sits within 1e-6 of its range of
+    q_min; Algorithm 3 at the same dt keeps switching its command there."""
+    arrays, summary = outcome
+    limits, names = summary["parameters"]["limits"], summary["parameters"]["joint_names"]
+    e = names.index(task_space.ELBOW)
+    q_min, span = limits["q_min"][e], limits["q_max"][e] - limits["q_min"][e]
+    dq_max, ddq_max = limits["dq_max"][e], limits["ddq_max"][e]
+
+    def still_from(method):
+        dq, ddq = (
+            arrays[f"{method}@acceleration/dq"][:, e],
+            arrays[f"{method}@acceleration/ddq"][:, e],
+        )
+        for k in range(len(ddq)):
+            if (abs(dq[k:]) <= 1e-9 * dq_max).all() and (abs(ddq[k:]) <= 1e-9 * ddq_max).all():
+                return k
+        return None
+
+    rest = still_from("viability_settle")
+    assert rest is not None
+    q = arrays["viability_settle@acceleration/q"][rest:, e]
+    assert (abs(q - q_min) <= 1e-6 * span).all()
+    assert still_from("viability") is None
+    held = summary["acceleration_hold"]["methods"]
+    assert held["viability_settle"]["max_position_violation"] == 0.0
+    assert held["viability_settle"]["settling"]["rest_time"] == pytest.approx(rest * task_space.DT)
+
+
 def test_summary_table_rows_hold_each_methods_numbers(outcome):
     summary = outcome[1]
     lines = task_space.format_summary(summary).splitlines()
