@@ -57,7 +57,8 @@ def section(ctx: Context) -> Section:
             "jumps (more than half the range in one step); the first joint's settling at "
             "q_max: RMS of the commands from the first contact (within 1e-6 of the range "
             "of the limit) on, time from which |dq| <= 1e-9 dq_max and |ddq| <= 1e-9 "
-            "ddq_max hold to the end, and the gap of that rest position to the limit [rad].",
+            "ddq_max hold to the end, and how far that rest position is beyond the limit "
+            "(negative: inside).",
         )
     )
     return section

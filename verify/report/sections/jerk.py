@@ -151,7 +151,8 @@ def section(ctx: Context) -> Section:
             "past the limit). Settling, in the `limits` run over every joint: acceleration "
             "jumps, the largest RMS of the commands after a joint's first contact with its "
             "limit, the latest time to rest (never: a joint does not rest by the end) and "
-            "the largest rest gap [rad].",
+            "the rest position beyond its nearest limit of the joint resting farthest from it "
+            "(negative: inside).",
         ),
         _share_table(jerk),
         _per_joint_table(jerk, names),

@@ -9,6 +9,7 @@ from controllers.scenarios.metrics import MethodError, Metrics
 from verify.formatting import ABSENT, num
 
 from ..document import Table
+from ..trajectories import VIOLATED
 
 
 @dataclass(frozen=True)
@@ -28,22 +29,26 @@ class Beyond:
 class Settled:
     """A column showing a field of the method's settling metrics
     (:class:`~controllers.scenarios.metrics.SettlingMetrics`, its ``settling``); where the
-    field is ``None`` the column shows ``none`` (e.g. "never" for the time to rest)."""
+    field is ``None`` the column shows ``none`` (e.g. "never" for the time to rest). A rest
+    gap is a margin: ``beyond`` shows it negated, as :class:`Beyond` does."""
 
     field: str
     none: str = ABSENT
+    beyond: bool = False
 
     def of(self, entry: Metrics) -> float | str | None:
         value = entry.value("settling").value(self.field)
-        return self.none if value is None else value
+        if value is None:
+            return self.none
+        return -value if self.beyond else value
 
 
 #: The settling columns every scenario table shows (docs/metrics.md, "Settling").
 SETTLING_COLUMNS = (
     ("RMS acceleration after contact [rad/s^2]", Settled("acceleration_rms_after_contact")),
     ("time to rest [s]", Settled("rest_time", "never")),
-    ("rest gap to the limit [rad]", Settled("rest_gap")),
-    ("rest gap / range", Settled("rest_gap_relative")),
+    (f"rest position beyond the limit [rad] ({VIOLATED})", Settled("rest_gap", beyond=True)),
+    ("the same / range", Settled("rest_gap_relative", beyond=True)),
 )
 
 
