@@ -53,20 +53,19 @@ def test_the_exact_bounds_keep_every_limit_in_every_run(scenario):
         assert m.unsafe_commands == 0, run.name
 
 
-def test_the_exact_bounds_are_repaired_only_within_rounding_of_the_kernel(scenario):
+def test_riding_the_kernel_boundary_is_not_a_repair(scenario):
     # Pushed toward a reference past the limit, the joint rides the kernel's boundary, where
-    # rounding can make the interval empty: every such state is viable 1e-12 rad inside.
+    # rounding splits one-point intervals and leaves it an ulp outside: no state is flagged.
     import core
 
     setup = scenario.runs[0]
     t = scenario.simulate("jerk_viability", setup).trajectory
     previous = np.vstack([setup.ddq0[None], t.ddq[:-1]])
     q, dq, limits = t.q[:-1], t.dq[:-1], scenario.limits
-    repaired = ~core.is_jerk_viable(q, dq, previous, limits, scenario.dt)
-    assert repaired.any()  # the boundary is reached (the run is adversarial)
-    toward = np.where(setup.references[0] > limits.q_max, 1.0, -1.0)
-    inside = core.is_jerk_viable(q - 1e-12 * toward, dq, previous, limits, scenario.dt)
-    assert inside[repaired].all()
+    span = limits.q_max - limits.q_min
+    toward = np.where(setup.references[0] > limits.q_max, limits.q_max, limits.q_min)
+    assert np.any(np.abs(q - toward) <= 1e-6 * span)  # the boundary is reached
+    assert core.is_jerk_viable(q, dq, previous, limits, scenario.dt).all()
 
 
 @needs_jerk_settle
