@@ -26,6 +26,7 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     settle_bench.settle_single_call,
     robust_bench.robust_single_call,
     jerk_bench.jerk_single_call,
+    settle_bench.jerk_settle_single_call,
     jerk_bench.jerk_batch,
     first_call.core_first_call,
     first_call.robust_first_call,
