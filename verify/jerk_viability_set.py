@@ -37,14 +37,17 @@ class JerkClosedForm:
 def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
     """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays); the
     :class:`core.ConditionWarning` of a set outside the jerk condition, measured there on
-    purpose (:attr:`ParameterSet.condition_11`), is silenced."""
+    purpose (:attr:`ParameterSet.condition_11`), is silenced. A settle set's are the jerk
+    settling bounds (``settle=True``, passed only then: a ``core`` without them refuses the
+    set at its construction, :func:`verify.parameter_set.jerk_settle_available`)."""
     if not np.size(q):
         empty = np.empty(0)
         return JerkClosedForm(empty, empty, np.empty(0, dtype=bool))
     q, dq, a = (np.asarray(x, dtype=float)[:, None] for x in (q, dq, ddq_prev))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", core.ConditionWarning)
-        info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt)
+        settle = {"settle": True} if params.settle else {}
+        info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt, **settle)
     return JerkClosedForm(info.lb[:, 0], info.ub[:, 0], np.asarray(info.repaired[:, 0], bool))
 
 

@@ -19,10 +19,19 @@ or ``None``: unlimited). A *jerk set* constrains successive commands by
 of :mod:`verify.oracles.jerk_horizon` and its stopping horizon is
 :attr:`ParameterSet.stopping_steps` (``docs/jerk_oracles.md``). Jerk and
 error bounds together are refused: no program here covers both.
+
+A nominal or jerk set may be a *settle set*, :data:`SETTLE_FIELD` ``settle = True``: its bounds
+under test are the settling bounds (``core.acc_bounds(..., settle=True)``, for a jerk set
+``core.jerk_acc_bounds(..., settle=True)``), the commands from which the joint can still come
+to rest inside its limits with a stop that ends at rest at a sample without reversing; its
+oracles are those of :data:`verify.oracles.SETTLE_ORACLES` (``docs/settling_oracles.md``).
+Settling bounds with error bounds are refused (no robust settling bounds exist), and so is a
+jerk settle set while ``core`` has no jerk settling bounds (:func:`jerk_settle_available`).
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 import warnings
 from dataclasses import asdict, dataclass, fields
@@ -34,6 +43,7 @@ from core import (
     ConditionWarning,
     ErrorBounds,
     InvalidLimitsError,
+    JerkAccBoundsCalculator,
     JointLimits,
     RobustAccBoundsCalculator,
     acc_bounds,
@@ -49,6 +59,8 @@ FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
 ERROR_FIELDS = {"accel_error": "ddq", "position_error": "q", "velocity_error": "dq"}
 #: The optional jerk limit of a jerk set (rad/s^3; ``None`` = unlimited).
 JERK_FIELD = "jerk_max"
+#: The optional flag of a settle set (``True``: the settling bounds are under test).
+SETTLE_FIELD = "settle"
 #: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
 #: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
 #: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
@@ -93,6 +105,12 @@ def stopping_horizon(dq_max: float, braking: float, dt: float) -> int:
     braking with ``b`` (:func:`braking_capability`), so the truncated (4) with ``dq_N = 0`` is
     exact once ``N >= N*`` (``docs/design.md``; robust: ``docs/robust_oracles.md``)."""
     return full_braking_steps(dq_max, braking, dt) + 2
+
+
+def jerk_settle_available() -> bool:
+    """Whether ``core`` has the jerk settling bounds (``core.JerkAccBoundsCalculator(limits,
+    dt, settle=True)``), without which a jerk settle set has no bounds to certify."""
+    return "settle" in inspect.signature(JerkAccBoundsCalculator).parameters
 
 
 def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) -> JointLimits:
@@ -148,6 +166,7 @@ class ParameterSet:
     position_error: float = 0.0
     velocity_error: float = 0.0
     jerk_max: float | None = None
+    settle: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -173,6 +192,7 @@ class ParameterSet:
         if self.dt <= 0.0:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
         self._check_jerk()
+        self._check_settle()
         try:
             self.limits  # noqa: B018 - validates the limits
         except InvalidLimitsError as error:
@@ -199,6 +219,25 @@ class ParameterSet:
         if self.robust:
             raise ConfigError(f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}")
         object.__setattr__(self, "jerk_max", number)
+
+    def _check_settle(self) -> None:
+        """``settle``: a bool; not with error bounds, and on a jerk set only where ``core``
+        has the jerk settling bounds (:func:`jerk_settle_available`)."""
+        where = f"parameter set {self.name!r}: {SETTLE_FIELD}"
+        if not isinstance(self.settle, bool):
+            raise ConfigError(f"{where} must be true or false, got {self.settle!r}")
+        if not self.settle:
+            return
+        if self.robust:
+            raise ConfigError(
+                f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}: there "
+                "are no robust settling bounds to certify"
+            )
+        if self.jerk and not jerk_settle_available():
+            raise ConfigError(
+                f"{where} with {JERK_FIELD}: the jerk settling bounds are unavailable (this "
+                "core.JerkAccBoundsCalculator takes no settle argument)"
+            )
 
     def _check_robust_kernel(self) -> None:
         """Refuse errors for which no measured state has a robust interval (core says why).
@@ -256,10 +295,12 @@ class ParameterSet:
 
     def to_dict(self) -> dict:
         """The fields as a config file's ``[[parameter_sets]]`` table holds them: the nine
-        of every set, and ``jerk_max`` for a jerk set only."""
+        of every set, ``jerk_max`` for a jerk set only and ``settle`` for a settle set only."""
         data = asdict(self)
         if self.jerk_max is None:
             del data[JERK_FIELD]
+        if not self.settle:
+            del data[SETTLE_FIELD]
         return data
 
     @property

@@ -23,6 +23,11 @@ a jerk limit (``core.JointLimits.dddq_max``; absent: unlimited)::
 
     dddq_max = 5000.0   # rad/s^3, |a_k - a_{k-1}| <= dddq_max dt
 
+the flag of a settle set (:mod:`verify.parameter_set`: the settling bounds
+``core.acc_bounds(..., settle=True)`` are under test; refused with error bounds)::
+
+    settle = true
+
 and ``ddq_min``, accepted only as ``-ddq_max``: the oracles, the sampler and the stopping
 horizon assume symmetric acceleration limits, so an asymmetric set is refused. The old
 names ``accel_error``, ``position_error``, ``velocity_error`` and ``jerk_max`` are still read,
@@ -45,8 +50,9 @@ or ``NAME_JOINT`` with a list of names ``joints = ["shoulder", ...]``
 Every problem raises :class:`~verify.parameter_set.ConfigError` naming the file, the table
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
-set that violates condition (11), the robust sets and the jerk sets of
-:func:`verify.jerk_sets.jerk_parameter_sets`.
+set that violates condition (11), the robust sets, the jerk sets of
+:func:`verify.jerk_sets.jerk_parameter_sets` and the settle sets of
+:func:`verify.settle_sets.settle_parameter_sets`.
 """
 
 from __future__ import annotations
@@ -62,6 +68,7 @@ from verify.parameter_set import (
     ERROR_FIELDS,
     FIELDS,
     JERK_FIELD,
+    SETTLE_FIELD,
     ConfigError,
     ParameterSet,
     finite_float,
@@ -94,6 +101,8 @@ OPTIONAL_KEYS = {**API_KEYS, **{old: API_KEYS[new] for old, new in DEPRECATED_KE
 DDQ_MIN_KEY = "ddq_min"
 #: The optional list of joint names of a per-joint table.
 JOINTS_KEY = "joints"
+#: The optional flag of a settle set, a boolean (:data:`~verify.parameter_set.SETTLE_FIELD`).
+SETTLE_KEY = SETTLE_FIELD
 
 
 def _where(path, index: int | None, table) -> str:
@@ -210,6 +219,13 @@ def _check_table(path, index: int | None, table) -> ParameterSet:
         )
     values = {field: table[field] for field in FIELDS}
     values.update({OPTIONAL_KEYS[key]: table[key] for key in optional if key != DDQ_MIN_KEY})
+    if SETTLE_KEY in table:
+        if not isinstance(table[SETTLE_KEY], bool):
+            raise ConfigError(
+                f"{where}: field {SETTLE_KEY!r} must be true or false, got "
+                f"{shortened(repr(table[SETTLE_KEY]))}"
+            )
+        values[SETTLE_FIELD] = table[SETTLE_KEY]
     try:
         return ParameterSet(**values)
     except ConfigError as error:  # anything ParameterSet checks beyond the above
@@ -222,11 +238,12 @@ def _check_keys(path, index: int | None, table) -> None:
     where = _where(path, index, table)
     if not isinstance(table, dict):
         raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - set(FIELDS) - set(OPTIONAL_KEYS) - {DDQ_MIN_KEY, JOINTS_KEY})
+    extra = {DDQ_MIN_KEY, JOINTS_KEY, SETTLE_KEY}
+    unknown = sorted(set(table) - set(FIELDS) - set(OPTIONAL_KEYS) - extra)
     if unknown:
         raise ConfigError(
             f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
-            f"and optionally {[*API_KEYS, DDQ_MIN_KEY, JOINTS_KEY]}"
+            f"and optionally {[*API_KEYS, SETTLE_KEY, DDQ_MIN_KEY, JOINTS_KEY]}"
         )
     for old, new in DEPRECATED_KEYS.items():
         if old in table and new in table:
@@ -438,9 +455,11 @@ def robust_parameter_sets() -> list[ParameterSet]:
 
 def default_parameter_sets() -> list[ParameterSet]:
     """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11), the
-    5 robust sets of :func:`robust_parameter_sets` and the 16 jerk sets of
-    :func:`verify.jerk_sets.jerk_parameter_sets` (one outside the jerk condition)."""
+    5 robust sets of :func:`robust_parameter_sets`, the 16 jerk sets of
+    :func:`verify.jerk_sets.jerk_parameter_sets` (one outside the jerk condition) and the
+    settle sets of :func:`verify.settle_sets.settle_parameter_sets`."""
     from verify.jerk_sets import jerk_parameter_sets
+    from verify.settle_sets import settle_parameter_sets
 
     sets = [
         *paper_parameter_sets(),
@@ -448,6 +467,7 @@ def default_parameter_sets() -> list[ParameterSet]:
         violating_parameter_set(),
         *robust_parameter_sets(),
         *jerk_parameter_sets(),
+        *settle_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 
@@ -464,5 +484,7 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
             value = getattr(params, field)
             if value:
                 lines.append(f"{key} = {value!r}")
+        if params.settle:
+            lines.append(f"{SETTLE_KEY} = true")
         lines.append("")
     return "\n".join(lines)

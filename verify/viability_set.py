@@ -137,7 +137,9 @@ def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
 
 
 def closed_form_info(q, dq, params: ParameterSet) -> core.AccBounds:
-    """Algorithm 3 with its intermediate results, or the robust bounds for a robust set.
+    """Algorithm 3 with its intermediate results, or the robust bounds for a robust set, or
+    the settling bounds (``settle=True``, the ``VIABILITY`` row the settling bound) for a
+    settle set.
 
     ``q``, ``dq`` are 1-D; the result has the joint axis of length 1. The sets outside their
     condition are measured there on purpose (:attr:`ParameterSet.condition_11` says which, and
@@ -148,7 +150,7 @@ def closed_form_info(q, dq, params: ParameterSet) -> core.AccBounds:
         warnings.simplefilter("ignore", core.ConditionWarning)
         if params.robust:
             return core.robust_acc_bounds_with_info(q, dq, params.limits, params.dt, params.errors)
-        return core.acc_bounds_with_info(q, dq, params.limits, params.dt)
+        return core.acc_bounds_with_info(q, dq, params.limits, params.dt, settle=params.settle)
 
 
 def upper_bound_region(q, dq, params: ParameterSet) -> np.ndarray:

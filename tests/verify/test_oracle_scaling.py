@@ -67,7 +67,7 @@ def test_the_built_in_magnitudes_keep_si_units():
     from verify.parameter_sets import default_parameter_sets
 
     for p in default_parameter_sets():
-        if not p.jerk:
+        if not p.jerk and not p.settle:  # the 1 kHz settle set is outside them too
             assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
     assert any(p.jerk for p in default_parameter_sets())
     assert JerkHorizonMixin.program_units(None) == SI  # type: ignore[arg-type]

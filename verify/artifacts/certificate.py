@@ -110,6 +110,29 @@ class Outside11:
 
 
 @dataclass(frozen=True)
+class SettleCheck:
+    """The checks of a settle set's closed form besides the oracles' rows
+    (:mod:`verify.certificate.settle_check`): at every viable state where the settling
+    interval is not empty, its ends proven exactly within ``endpoint_margin`` of the
+    settling problem's (the command that far beyond each end inadmissible, one at most that
+    far inside it admissible) and the interval inside Algorithm 3's (the jerk bounds') to
+    ``inclusion_tolerance``."""
+
+    n_checked: int
+    endpoint_margin: float
+    endpoints_proven: int
+    endpoint_failures: int
+    inclusion_tolerance: float
+    #: ``max(lb_exact - lb, ub - ub_exact)``: negative when the interval is strictly inside.
+    max_inclusion_excess: float | None
+    inclusion_failures: int
+    #: At least ``MIN_COMPARED`` states checked.
+    enough_evidence: bool
+    passed: bool
+    first_failure: str | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
 class ParameterSetVerdict:
     """One parameter set: its limits, its error bounds (all 0 for a nominal set), condition
     (11) (the robust condition for a robust set) and the measured verdict ``exact``."""
@@ -134,6 +157,9 @@ class ParameterSetVerdict:
     regions: dict[str, int]
     jerk_max: float | None = None
     outside_11: Outside11 | None = field(default=None, metadata=OMIT_NONE)
+    #: A settle set (the settling bounds under test), and the checks of its closed form.
+    settle: bool | None = field(default=None, metadata=OMIT_NONE)
+    settle_check: SettleCheck | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def decided(self) -> bool:

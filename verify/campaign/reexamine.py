@@ -9,15 +9,16 @@ or a nominal set the closed form's disputed endpoint ``e`` is checked directly, 
 (:mod:`verify.oracles.jerk_endpoint`), with the oracle's tolerance ``tol``: the command
 ``e + tol`` (``e - tol`` for the lower end) is proven inadmissible, and one command between
 ``e`` and ``e - tol`` (``e + tol``), inside the closed form's interval, is proven admissible
-by a continuation checked against every limit. Together they put the true end, of the
+by a continuation checked against every limit (a settle set: the same for the settling
+problem, :mod:`verify.oracles.settle_endpoint`). Together they put the true end, of the
 infinite problem, within ``tol`` of ``e``: the oracle's answer is its own error, whichever
 way it is off.
 
 A row so proven keeps the oracle's numbers and gets ``reexamined = "endpoint: ..."``
 (what was proven, per side), which the certificate counts as agreeing (``reexamined``);
 a row without a proof (a closed form really off, a robust set, whose error model the exact
-check does not carry) stays out of tolerance. The proof is a function of the stored row and
-the tolerance, recomputed whenever the rows are joined with the closed form
+check does not carry, a jerk settle set) stays out of tolerance. The proof is a function of
+the stored row and the tolerance, recomputed whenever the rows are joined with the closed form
 (:mod:`verify.campaign.rows`), so it never refers to another closed form than the one the
 certificate shows.
 """
@@ -25,11 +26,11 @@ certificate shows.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from fractions import Fraction
 
-from verify.oracles import OK
+from verify.oracles import OK, settle_endpoint
 from verify.oracles.jerk_endpoint import admissible, beyond_upper_end
 from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
@@ -51,19 +52,31 @@ def _disputed(row: ResultRow, peers: Sequence[ResultRow], tolerances: dict[str, 
     return bool(others) and all(_within(p, tolerances.get(p.oracle, math.nan)) for p in others)
 
 
-def _side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> str | None:
+def _exact_checks(
+    params: ParameterSet, row: ResultRow
+) -> tuple[Callable[..., str | None], Callable[..., str | None], tuple]:
+    """The exact checks of the set's problem (beyond the upper end, admissible) and the row's
+    state as they take it: the settling problem's at ``(q, dq)`` for a settle set, (4)'s or
+    the jerk-limited one's at ``(q, dq, ddq_prev)`` otherwise."""
+    if params.settle:
+        return settle_endpoint.beyond_upper_end, settle_endpoint.admissible, (row.q, row.dq)
+    return beyond_upper_end, admissible, (row.q, row.dq, row.ddq_prev)
+
+
+def side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> str | None:
     """The proof that the closed form's ``side`` end ``e`` is within ``tol`` of the true one:
     the command ``tol`` beyond ``e`` inadmissible, and one between ``e`` and ``tol`` inside it
-    (within the closed form's interval) admissible; ``None`` if either fails."""
-    state = (row.q, row.dq, row.ddq_prev)
+    (within the closed form's interval) admissible; ``None`` if either fails. A settle set's
+    ends are those of the settling problem (:mod:`verify.oracles.settle_endpoint`)."""
+    beyond, shown, state = _exact_checks(params, row)
     t, lb, ub = Fraction(tol), Fraction(row.cf_lb), Fraction(row.cf_ub)
     if side == "ub":
         outside, inside = ub + t, (max(ub - t, lb) + ub) / 2
-        why = beyond_upper_end(params, *state, outside)
+        why = beyond(params, *state, outside)
     else:
         outside, inside = lb - t, (lb + min(lb + t, ub)) / 2
-        why = beyond_upper_end(params, *state, -outside, mirrored=True)
-    how = why and admissible(params, *state, inside)
+        why = beyond(params, *state, -outside, mirrored=True)
+    how = why and shown(params, *state, inside)
     if not how:
         return None
     return f"{side}: {float(outside)!r} inadmissible, {why}; {float(inside)!r} admissible, {how}"
@@ -72,13 +85,13 @@ def _side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> 
 def endpoint_proof(params: ParameterSet, row: ResultRow, tol: float) -> str:
     """``"endpoint: ..."`` when each end the oracle disputes is proven within ``tol``, else
     ``""`` (see the module docstring)."""
-    if params.robust:
+    if params.robust or (params.settle and params.jerk):
         return ""
     proofs = []
     for side, err in (("lb", row.err_lb), ("ub", row.err_ub)):
         if err <= tol:
             continue
-        proof = _side_proof(params, row, side, tol)
+        proof = side_proof(params, row, side, tol)
         if proof is None:
             return ""
         proofs.append(proof)

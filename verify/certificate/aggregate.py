@@ -1,8 +1,10 @@
 """The certificate of a campaign, aggregated from its store alone (rows and tolerances).
 
 Each (parameter set, oracle) pair is judged by :func:`verify.certificate.rules.evaluate_pair`;
-this module combines the verdicts: per set (``exact``, the compared states it rests on, and
-the measurements outside (11)), per oracle over the sets satisfying (11), and ``certified``.
+this module combines the verdicts: per set (``exact``, the compared states it rests on, the
+measurements outside (11) and, for a settle set, the checks of its closed form of
+:mod:`verify.certificate.settle_check`), per oracle over the sets satisfying (11), and
+``certified`` (which a settle set's failed check also denies).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from verify.artifacts.certificate import (
     PairVerdict,
     ParameterSetVerdict,
     Scope,
+    SettleCheck,
 )
 from verify.certificate.rules import (
     DEFINITIONS,
@@ -24,13 +27,18 @@ from verify.certificate.rules import (
     finite_max,
     outside_11,
 )
+from verify.certificate.settle_check import settle_check
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS
 from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
 
 def _set_verdict(
-    params: ParameterSet, pairs: list[PairVerdict], config: dict, strata: dict[str, int]
+    params: ParameterSet,
+    pairs: list[PairVerdict],
+    config: dict,
+    strata: dict[str, int],
+    settled: SettleCheck | None = None,
 ) -> ParameterSetVerdict:
     # The oracles ``exact`` reads: all of them under (11), the inner horizon ones outside.
     read = pairs if params.condition_11 else [e for e in pairs if e.oracle in HORIZON_ORACLES]
@@ -38,6 +46,8 @@ def _set_verdict(
         exact, measured = all(e.agrees for e in pairs), None
     else:
         exact, measured = outside_11(pairs)
+    if settled is not None:  # a settle set: its closed form's own checks too
+        exact = exact and settled.endpoint_failures == settled.inclusion_failures == 0
     return ParameterSetVerdict(
         **params.to_dict(),
         condition_11=params.condition_11,
@@ -49,6 +59,7 @@ def _set_verdict(
         passed={e.oracle: e.passed for e in pairs},
         n_states=sum(strata.values()),
         regions={k: v for k, v in strata.items() if v},
+        settle_check=settled,
     )
 
 
@@ -145,7 +156,12 @@ def build_certificate(
             for oracle in oracles
         ]
         details.extend(pairs)
-        entries.append(_set_verdict(params, pairs, config, strata[params.name]))
+        settled = None
+        if params.settle:
+            settled = settle_check(
+                params, [r for o in oracles for r in by_pair.get((params.name, o), [])]
+            )
+        entries.append(_set_verdict(params, pairs, config, strata[params.name], settled))
 
     summary = {
         oracle: _oracle_summary([e for e in details if e.oracle == oracle and e.condition_11])
@@ -166,8 +182,11 @@ def build_certificate(
             fig3[name] = fig3.get(name, 0) + 1
 
     certified_sets = [p.name for p in parameter_sets if p.condition_11]
+    settle_checks = [e.settle_check for e in entries if e.settle_check and e.condition_11]
     return Certificate(
-        certified=bool(certified_sets) and all(e.passed for e in details if e.condition_11),
+        certified=bool(certified_sets)
+        and all(e.passed for e in details if e.condition_11)
+        and all(c.passed for c in settle_checks),
         scope=Scope(
             certified_sets=certified_sets,
             measured_only_sets=[p.name for p in parameter_sets if not p.condition_11],

@@ -11,7 +11,12 @@ Definitions (also written into the certificate under ``definitions``):
   jerk set (``jerk_max``) the states are ``(q, dq, ddq_prev)``, the closed form is
   :func:`core.jerk_acc_bounds`, ``viable`` is :func:`core.is_jerk_viable`, the margin is the
   greedy kernel's (:mod:`verify.jerk_viability_set`), the oracles are the jerk ones and "(11)" is
-  :func:`core.satisfies_jerk_discretization_condition` (``docs/jerk_oracles.md``).
+  :func:`core.satisfies_jerk_discretization_condition` (``docs/jerk_oracles.md``). For a
+  settle set (``settle``) the closed form is the settling bounds (``core.acc_bounds(...,
+  settle=True)``), the oracles are the settle ones, ``viable`` is still ``Vc`` (where the
+  settling interval is empty the closed form's policy fires: *agreed empty*), and the set's
+  closed form is checked besides (:mod:`verify.certificate.settle_check`,
+  ``docs/settling_oracles.md``).
 * **Compared** rows: the state is viable and the oracle solved it (status ``ok``). Only they
   enter ``max_abs_err_lb = max |lb_closed_form - lb_oracle|`` and ``max_abs_err_ub``
   (for horizon oracles, against the *inner* value: exact under (11) with ``N >= N*``).
@@ -88,6 +93,11 @@ DEFINITIONS = {
     "core.jerk_acc_bounds, viable = core.is_jerk_viable, margin from greedy braking "
     "(verify.jerk_viability_set), the jerk variant of each oracle, and condition_11 is "
     "core.satisfies_jerk_discretization_condition",
+    "settle_sets": "sets with settle = true: closed form the settling bounds "
+    "core.acc_bounds(..., settle=True) (jerk: core.jerk_acc_bounds(..., settle=True)), the "
+    "settle variant of each oracle (a stop at rest at a sample without reversing), viable = Vc "
+    "as for the nominal sets, and settle_check: every end proven exactly within its margin "
+    "and the interval inside the exact one (verify.certificate.settle_check)",
     "compared": "viable state (core.is_viable) that the oracle solved (status ok); only these "
     "enter max_abs_err_lb/ub = max |closed form - oracle| (inner value for horizon oracles)",
     "agreed_infeasible": "state outside Vc that the oracle calls infeasible (expected)",

@@ -8,6 +8,7 @@ from verify.artifacts.certificate import (
     Certificate,
     PairVerdict,
     ParameterSetVerdict,
+    SettleCheck,
 )
 from verify.oracles import HORIZON_TWINS
 
@@ -37,6 +38,19 @@ def exact_line(certificate: Certificate, entry: ParameterSetVerdict) -> str:
         text += f" (too few to decide, at least {MIN_COMPARED} needed"
         text += f": raise --samples to {max(more)})" if more else ")"
     return text
+
+
+def settle_line(name: str, check: SettleCheck) -> str:
+    """A settle set's checks of its closed form (:mod:`verify.certificate.settle_check`)."""
+    verdict = "pass" if check.passed else "too few" if not check.enough_evidence else "FAIL"
+    text = (
+        f"{name}: settling interval on {check.n_checked} states: ends proven exactly within "
+        f"{_fmt(check.endpoint_margin)} on {check.endpoints_proven} "
+        f"({check.endpoint_failures} not), inside the exact interval to "
+        f"{_fmt(check.inclusion_tolerance)} (largest excess {_fmt(check.max_inclusion_excess)}, "
+        f"{check.inclusion_failures} beyond): {verdict}"
+    )
+    return text + (f"; first failure: {check.first_failure}" if check.first_failure else "")
 
 
 def format_summary(certificate: Certificate) -> str:
@@ -71,6 +85,9 @@ def format_summary(certificate: Certificate) -> str:
                 f"viable by the closed form's kernel but infeasible for the horizon oracle: "
                 f"{_fmt(m.no_horizon_can_save)})"
             )
+    for p in certificate.parameter_sets:
+        if p.settle_check is not None:
+            lines.append(settle_line(p.name, p.settle_check))
     regions = " ".join(f"{k}={v}" for k, v in certificate.regions.items() if v)
     lines.append(f"states per stratum: {regions}")
     for name, o in certificate.oracles.items():

@@ -10,7 +10,10 @@ robust variant of :data:`ROBUST_ORACLES` (the robust programs of
 set's errors), so ``--oracles ipopt,socp,dense`` checks every set, nominal or robust, with
 the three methods, and the certificate reports each method once over all sets. A jerk set
 (:attr:`verify.parameter_set.ParameterSet.jerk`) likewise builds the variants of
-:data:`JERK_ORACLES`, whose ``solve`` takes the state ``(q, dq, ddq_prev)``.
+:data:`JERK_ORACLES`, whose ``solve`` takes the state ``(q, dq, ddq_prev)``. A settle set
+(:attr:`verify.parameter_set.ParameterSet.settle`) builds those of :data:`SETTLE_ORACLES`
+(jerk: :data:`JERK_SETTLE_ORACLES`), the programs of the settling problem
+(``docs/settling_oracles.md``).
 """
 
 from __future__ import annotations
@@ -38,6 +41,19 @@ JERK_ORACLES = {
     "socp": "verify.oracles.jerk_socp:JerkSocpHorizonOracle",
     "dense": "verify.oracles.jerk_greedy:GreedyBrakingOracle",
 }
+#: Oracle name -> the settle variant used on settle sets (``docs/settling_oracles.md``).
+SETTLE_ORACLES = {
+    "ipopt": "verify.oracles.settle_ipopt:SettleIpoptHorizonOracle",
+    "socp": "verify.oracles.settle_socp:SettleSocpHorizonOracle",
+    "dense": "verify.oracles.settle_dense:SettleDenseTimeOracle",
+}
+#: Oracle name -> the variant used on jerk settle sets. No dense one: greedy braking
+#: (:mod:`verify.oracles.jerk_greedy`) bounds problem (4), not the settling problem, and no
+#: sampled one-step problem of a jerk settling set is written (``docs/settling_oracles.md``).
+JERK_SETTLE_ORACLES = {
+    "ipopt": "verify.oracles.settle_ipopt:SettleJerkIpoptHorizonOracle",
+    "socp": "verify.oracles.settle_socp:SettleJerkSocpHorizonOracle",
+}
 #: The oracles that solve the truncated problem (4) (subclasses of
 #: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
@@ -52,21 +68,32 @@ HORIZON_OPTION = "n_steps"
 HORIZON_TWINS = {"ipopt": "socp", "socp": "ipopt"}
 
 
-def oracle_class(name: str, robust: bool = False, jerk: bool = False) -> type[Oracle]:
+def _registry(robust: bool, jerk: bool, settle: bool) -> dict[str, str]:
+    if settle:
+        return JERK_SETTLE_ORACLES if jerk else SETTLE_ORACLES
+    return JERK_ORACLES if jerk else ROBUST_ORACLES if robust else ORACLES
+
+
+def oracle_class(
+    name: str, robust: bool = False, jerk: bool = False, settle: bool = False
+) -> type[Oracle]:
     """The class registered as ``name`` (its robust variant if ``robust``, its jerk variant
-    if ``jerk``); unknown names raise ``KeyError`` listing the known."""
-    registry = JERK_ORACLES if jerk else ROBUST_ORACLES if robust else ORACLES
-    try:
-        module, cls = registry[name].split(":")
-    except KeyError:
-        raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}") from None
+    if ``jerk``, its settle variant if ``settle``); unknown names raise ``KeyError`` listing
+    the known, a name without a variant for the kind of set ``KeyError`` saying so."""
+    if name not in ORACLES:
+        raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}")
+    registry = _registry(robust, jerk, settle)
+    if name not in registry:
+        raise KeyError(f"oracle {name!r} has no variant for jerk settle sets")
+    module, cls = registry[name].split(":")
     return getattr(importlib.import_module(module), cls)
 
 
 def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:
     """The oracle ``name`` for one parameter set (the robust variant for a robust set, the
-    jerk variant for a jerk set); ``options`` go to its constructor."""
-    return oracle_class(name, params.robust, params.jerk)(params, **options)
+    jerk variant for a jerk set, the settle variant for a settle set); ``options`` go to
+    its constructor."""
+    return oracle_class(name, params.robust, params.jerk, params.settle)(params, **options)
 
 
 __all__ = [
@@ -75,9 +102,11 @@ __all__ = [
     "HORIZON_TWINS",
     "INFEASIBLE",
     "JERK_ORACLES",
+    "JERK_SETTLE_ORACLES",
     "OK",
     "ORACLES",
     "ROBUST_ORACLES",
+    "SETTLE_ORACLES",
     "Oracle",
     "OracleResult",
     "Tolerance",

@@ -108,7 +108,7 @@ class DenseTimeOracle(Oracle):
     def _sides(self, q: float, dq: float, a) -> tuple[np.ndarray, np.ndarray]:
         """Whether the upper-side and the lower-side constraints of (12) hold at ``a``."""
         limits, dt = self.params.limits, self.params.dt
-        dq_max, ddq_max = limits.dq_max[0], limits.ddq_max[0]
+        dq_max = limits.dq_max[0]
         a = np.asarray(a, dtype=float)
         t = self.times
         # (13) at the samples by (5), as margins to the limits: q_max - q is exact near the
@@ -117,17 +117,21 @@ class DenseTimeOracle(Oracle):
         room_up = limits.q_max[0] - q - travel[..., -1]  # q_max - q_1, recursion (1)
         room_lo = q - limits.q_min[0] + travel[..., -1]  # q_1 - q_min
         dq_1 = dq + dt * a
-        upper = (
-            (travel.max(axis=-1) <= limits.q_max[0] - q)
-            & (dq_1 <= dq_max)
-            & (dq_1 <= braking_speed(ddq_max, room_up))  # (8)
-        )
-        lower = (
-            (travel.min(axis=-1) >= limits.q_min[0] - q)
-            & (dq_1 >= -dq_max)
-            & (dq_1 >= -braking_speed(ddq_max, room_lo))  # (9)
-        )
+        kernel_up, kernel_lo = self.next_state_sides(room_up, room_lo, dq_1)
+        upper = (travel.max(axis=-1) <= limits.q_max[0] - q) & (dq_1 <= dq_max) & kernel_up
+        lower = (travel.min(axis=-1) >= limits.q_min[0] - q) & (dq_1 >= -dq_max) & kernel_lo
         return upper, lower
+
+    def next_state_sides(self, room_up, room_lo, dq_1) -> tuple[np.ndarray, np.ndarray]:
+        """Whether the next state meets the upper-side and the lower-side conditions of the
+        kernel it must end in: (8) and (9), ``dq_1 <= sqrt(2 ddq_max (q_max - q_1))`` and the
+        mirror, exactly (``room_up = q_max - q_1``, ``room_lo = q_1 - q_min``). Each is
+        monotone in ``a`` (module docstring)."""
+        ddq_max = self.params.ddq_max
+        return (
+            dq_1 <= braking_speed(ddq_max, room_up),  # (8)
+            dq_1 >= -braking_speed(ddq_max, room_lo),  # (9)
+        )
 
     def _bisect(self, holds, inside: float, outside: float) -> float:
         """The end of ``{a: holds(a)}`` between ``inside`` (holds) and ``outside`` (fails)."""

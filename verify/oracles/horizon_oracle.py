@@ -153,10 +153,17 @@ class HorizonOracle(Oracle):
             q0, dq0, mirrored, a0 = begin
             status = OK
             self.prepare(q0, dq0, a0)
+        values, status = self.solve_variants(status)
+        return horizon_result(values, status, mirrored, start)
+
+    def solve_variants(self, status: str) -> tuple[dict[tuple[str, str], float], str]:
+        """The optimal ``a_0`` of each ``(variant, sense)`` at the prepared state, and the
+        status: nothing is solved unless ``status`` is ``OK`` on entry, and the first solve
+        that is not optimal ends the solves."""
         values: dict[tuple[str, str], float] = {}
         # Outer first: it relaxes the inner problem, so its infeasibility ends the solve.
         for variant, sense in itertools.product(VARIANTS, SENSES):
             if status != OK:
                 break
             values[variant, sense], status = self._solve_one(variant, sense)
-        return horizon_result(values, status, mirrored, start)
+        return values, status

@@ -1,0 +1,56 @@
+"""The built-in settle sets: the settling bounds of the Fig. 4 joint and of one Panda joint.
+
+Each is a nominal set of the main campaign with ``settle = True``
+(:mod:`verify.parameter_set`), named ``..._settle``: its bounds under test are
+``core.acc_bounds(..., settle=True)``, checked against the settling programs of
+``docs/settling_oracles.md``. The jerk settle sets join them when ``core`` has the jerk
+settling bounds (:func:`verify.parameter_set.jerk_settle_available`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from verify import paper_claims
+from verify.parameter_set import ParameterSet, jerk_settle_available
+
+#: The Panda joint of the settle sets (1-based): joint 7, the one of the shortest stop at
+#: 1 kHz (``dq_max / (ddq_max dt)`` = 130.5 steps), so the cheapest horizon programs.
+PANDA_SETTLE_JOINT = 7
+
+
+def settle_name(params: ParameterSet) -> str:
+    """``NAME_settle``: the name says that the settling bounds are under test."""
+    return f"{params.name}_settle"
+
+
+def settled(params: ParameterSet) -> ParameterSet:
+    """``params`` as a settle set, named by :func:`settle_name`."""
+    return replace(params, name=settle_name(params), settle=True)
+
+
+def panda_parameter_set(joint: int = PANDA_SETTLE_JOINT) -> ParameterSet:
+    """The nominal set of one Panda joint (published limits, 1 kHz, no jerk limit)."""
+    from controllers.franka_limits import CONTROL_PERIOD, PANDA
+
+    j = joint - 1
+    return ParameterSet(
+        f"panda_joint{joint}",
+        q_min=PANDA.q_min[j],
+        q_max=PANDA.q_max[j],
+        dq_max=PANDA.dq_max[j],
+        ddq_max=PANDA.ddq_max[j],
+        dt=CONTROL_PERIOD,
+    )
+
+
+def settle_parameter_sets() -> list[ParameterSet]:
+    """``fig4_settle`` and ``panda_joint7_settle``, and ``fig4_jerk_settle`` and
+    ``panda_joint7_jerk_settle`` once ``core`` has the jerk settling bounds."""
+    sets = [settled(paper_claims.FIG4), settled(panda_parameter_set())]
+    if jerk_settle_available():
+        from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
+
+        panda = franka_parameter_sets()[PANDA_SETTLE_JOINT - 1]
+        sets += [settled(fig4_jerk_parameter_set()), settled(panda)]
+    return sets
