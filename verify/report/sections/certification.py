@@ -172,6 +172,47 @@ def parameter_set_table(cert: Certificate) -> Table:
     )
 
 
+def settle_table(cert: Certificate) -> list[Table]:
+    """One row per settle set (``docs/settling_oracles.md``): the checks of its closed form
+    besides the oracles' rows; no table when the campaign has none."""
+    rows = [
+        [
+            p.name,
+            num(c.n_checked),
+            f"{num(c.endpoints_proven)} ({num(c.endpoint_failures)} not)",
+            num(c.endpoint_margin),
+            ABSENT if c.max_inclusion_excess is None else num(c.max_inclusion_excess),
+            num(c.inclusion_failures),
+            "pass" if c.passed else "too few" if not c.enough_evidence else "FAIL",
+        ]
+        for p in cert.parameter_sets
+        if (c := p.settle_check) is not None
+    ]
+    if not rows:
+        return []
+    header = [
+        "settle set",
+        "states checked",
+        "ends proven",
+        "margin [rad/s^2]",
+        "largest excess over the exact interval",
+        "beyond it",
+        "verdict",
+    ]
+    return [
+        Table(
+            header,
+            rows,
+            "Settle sets (settle = true): their bounds under test are the settling bounds "
+            "(a stop at rest at a sample without reversing). Besides the oracles' rows, at "
+            "every viable state with a settling interval each end is proven in exact "
+            "arithmetic within the margin of the settling problem's (the command that far "
+            "beyond inadmissible, one that far inside admissible), and the interval lies "
+            "inside the exact one (Algorithm 3's) to the same margin (docs/settling_oracles.md).",
+        )
+    ]
+
+
 def coverage_tables(cert: Certificate) -> list[Table]:
     """States per sampler stratum (total and per set) and per Fig. 3 region."""
     tables = []
@@ -220,6 +261,7 @@ def section(ctx: Context) -> Section:
         oracle_table(cert),
         parameter_set_table(cert),
         detail_table(cert),
+        *settle_table(cert),
         "Coverage of the state space by the stratified sampler:",
         *coverage_tables(cert),
     )
