@@ -142,3 +142,14 @@ def test_the_jerk_settle_programs_keep_the_jerk_window():
         assert result.ok
         assert result.lb == pytest.approx(-12.0, abs=1e-6)
         assert result.ub == pytest.approx(-5.0, abs=1e-6)
+
+
+def test_the_settle_registry():
+    from verify.oracles import oracle_class
+
+    assert oracle_class("socp", settle=True).name == "settle_socp"
+    assert oracle_class("ipopt", jerk=True, settle=True).name == "settle_jerk_ipopt"
+    with pytest.raises(KeyError, match="no variant for jerk settle sets"):
+        oracle_class("dense", jerk=True, settle=True)
+    with pytest.raises(KeyError, match="unknown oracle"):
+        oracle_class("bogus", settle=True)
