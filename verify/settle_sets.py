@@ -3,8 +3,11 @@
 Each is a nominal set of the main campaign with ``settle = True``
 (:mod:`verify.parameter_set`), named ``..._settle``: its bounds under test are
 ``core.acc_bounds(..., settle=True)``, checked against the settling programs of
-``docs/settling_oracles.md``. The jerk settle sets join them when ``core`` has the jerk
-settling bounds (:func:`verify.parameter_set.jerk_settle_available`).
+``docs/settling_oracles.md``. The jerk settle sets (:func:`jerk_settle_parameter_sets`, once
+``core`` has the jerk settling bounds) are not in the built-in campaign: its three oracles
+run on every set, and the dense one has no jerk settle variant
+(:data:`verify.oracles.JERK_SETTLE_ORACLES`); certify them from a file with
+``--oracles ipopt,socp``.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from verify import paper_claims
-from verify.parameter_set import ParameterSet, jerk_settle_available
+from verify.parameter_set import ParameterSet
 
 #: The Panda joint of the settle sets (1-based): joint 7, the one of the shortest stop at
 #: 1 kHz (``dq_max / (ddq_max dt)`` = 130.5 steps), so the cheapest horizon programs.
@@ -45,12 +48,15 @@ def panda_parameter_set(joint: int = PANDA_SETTLE_JOINT) -> ParameterSet:
 
 
 def settle_parameter_sets() -> list[ParameterSet]:
-    """``fig4_settle`` and ``panda_joint7_settle``, and ``fig4_jerk_settle`` and
-    ``panda_joint7_jerk_settle`` once ``core`` has the jerk settling bounds."""
-    sets = [settled(paper_claims.FIG4), settled(panda_parameter_set())]
-    if jerk_settle_available():
-        from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
+    """``fig4_settle`` and ``panda_joint7_settle`` (nominal, in the built-in campaign)."""
+    return [settled(paper_claims.FIG4), settled(panda_parameter_set())]
 
-        panda = franka_parameter_sets()[PANDA_SETTLE_JOINT - 1]
-        sets += [settled(fig4_jerk_parameter_set()), settled(panda)]
-    return sets
+
+def jerk_settle_parameter_sets() -> list[ParameterSet]:
+    """``fig4_jerk_settle`` and ``panda_joint7_jerk_settle``: the jerk sets of the same joints
+    as settle sets (a :class:`~verify.parameter_set.ConfigError` while ``core`` has no jerk
+    settling bounds, :func:`verify.parameter_set.jerk_settle_available`)."""
+    from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
+
+    panda = franka_parameter_sets()[PANDA_SETTLE_JOINT - 1]
+    return [settled(fig4_jerk_parameter_set()), settled(panda)]

@@ -4,7 +4,7 @@ import pytest
 
 from verify.parameter_set import ConfigError, ParameterSet, jerk_settle_available
 from verify.parameter_sets import load_parameter_sets, parameter_sets_to_toml
-from verify.settle_sets import settle_parameter_sets
+from verify.settle_sets import jerk_settle_parameter_sets, settle_parameter_sets
 
 TABLE = """
 [[parameter_sets]]
@@ -71,4 +71,10 @@ def test_the_built_in_settle_sets():
     )
     assert (panda.q_max, panda.dq_max, panda.ddq_max, panda.dt) == (2.8973, 2.61, 20.0, 0.001)
     assert all(p.settle and p.name.endswith("_settle") and p.condition_11 for p in sets.values())
-    assert any(p.jerk for p in sets.values()) == jerk_settle_available()
+    assert not any(p.jerk for p in sets.values())
+
+
+@pytest.mark.skipif(jerk_settle_available(), reason="core has the jerk settling bounds")
+def test_the_jerk_settle_sets_wait_for_the_jerk_settling_bounds():
+    with pytest.raises(ConfigError, match="jerk settling bounds are unavailable"):
+        jerk_settle_parameter_sets()
