@@ -35,7 +35,8 @@ from verify.store import NAMED_ROWS, ResultRow, StoreError
 class ClosedForm:
     """The closed form on the states of one set, with what the certificate needs to know.
 
-    Algorithm 3, or :func:`core.robust_acc_bounds` for a robust set; ``viable`` is the
+    Algorithm 3, or :func:`core.robust_acc_bounds` for a robust set, or the settling bounds
+    (``settle=True``) for a settle set; ``viable`` is the
     kernel of :mod:`verify.viability_set`; ``repaired``: where the closed form found the interval
     empty and its policy returned one point (:attr:`core.AccBounds.repaired`).
     """

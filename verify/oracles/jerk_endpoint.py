@@ -71,7 +71,7 @@ class ExactJoint:
         )
 
 
-def _step_extremes(q: Fraction, v: Fraction, a: Fraction, dt: Fraction) -> tuple[bool, bool]:
+def step_extremes(q: Fraction, v: Fraction, a: Fraction, dt: Fraction) -> tuple[bool, bool]:
     """Whether ``q(t) = q + v t + a t^2 / 2`` has an interior maximum / minimum on ``(0, dt)``:
     the velocity ``v + a t`` changes sign at ``t = -v / a`` inside the step."""
     if a == 0 or v == 0 or -v / a >= dt:
@@ -93,7 +93,7 @@ def broken_limit(joint: ExactJoint, q, dq, a_prev, commands) -> str | None:
             return f"jerk at step {k}"
         if abs(a) > joint.ddq_max:
             return f"acceleration at step {k}"
-        peak, trough = _step_extremes(q, v, a, dt)
+        peak, trough = step_extremes(q, v, a, dt)
         q_end, v_end = q + v * dt + a * dt * dt / 2, v + a * dt
         if q_end > joint.q_max or (peak and (joint.q_max - q) * 2 * -a < v * v):
             return f"q_max in step {k}"
@@ -120,7 +120,7 @@ def beyond_upper_end(params: ParameterSet, q, dq, a_prev, a0, mirrored=False) ->
         return "outside the acceleration limits"
     dt = joint.dt
     for k in range(joint.max_steps):
-        peak, _ = _step_extremes(q, v, a, dt)
+        peak, _ = step_extremes(q, v, a, dt)
         q_end, v_end = q + v * dt + a * dt * dt / 2, v + a * dt
         if q_end > joint.q_max or (peak and (joint.q_max - q) * 2 * -a < v * v):
             return f"greedy braking crosses the position limit in step {k}"

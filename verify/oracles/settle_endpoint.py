@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from verify.oracles.jerk_endpoint import ExactJoint, _step_extremes, broken_limit
+from verify.oracles.jerk_endpoint import ExactJoint, broken_limit, step_extremes
 from verify.parameter_set import ParameterSet
 
 
@@ -63,7 +63,7 @@ def beyond_upper_end(params: ParameterSet, q, dq, a0, mirrored: bool = False) ->
     dt = joint.dt
     if a > joint.ddq_max:
         return "outside the acceleration limits"
-    peak, _ = _step_extremes(q, v, a, dt)
+    peak, _ = step_extremes(q, v, a, dt)
     q_1, v_1 = q + v * dt + a * dt * dt / 2, v + a * dt
     if q_1 > joint.q_max or (peak and (joint.q_max - q) * 2 * -a < v * v):
         return "step 0 crosses the position limit"
