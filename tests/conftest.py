@@ -38,6 +38,7 @@ SLOW_MODULES = frozenset(
         "verify/test_oracles_horizon.py",
         "verify/test_oracles_near_limits.py",
         "verify/test_reexamination.py",
+        "verify/test_settle_campaign.py",
         "verify/test_reliability_cli.py",
         "verify/test_reliability_fuzz.py",
         "verify/test_report.py",
