@@ -12,8 +12,8 @@ import numpy as np
 
 from core import AccBoundsCalculator, JerkAccBoundsCalculator
 
-from .core_bench import DT, N_JOINTS, _arm_limits
 from . import jerk_bench
+from .core_bench import DT, N_JOINTS, _arm_limits
 from .entries import Entry
 from .timing import measure
 
