@@ -458,8 +458,8 @@ def default_parameter_sets() -> list[ParameterSet]:
     5 robust sets of :func:`robust_parameter_sets`, the 16 jerk sets of
     :func:`verify.jerk_sets.jerk_parameter_sets` (one outside the jerk condition) and the
     settle sets of :func:`verify.settle_sets.settle_parameter_sets`."""
+    from verify import settle_sets
     from verify.jerk_sets import jerk_parameter_sets
-    from verify.settle_sets import settle_parameter_sets
 
     sets = [
         *paper_parameter_sets(),
@@ -467,7 +467,7 @@ def default_parameter_sets() -> list[ParameterSet]:
         violating_parameter_set(),
         *robust_parameter_sets(),
         *jerk_parameter_sets(),
-        *settle_parameter_sets(),
+        *settle_sets.settle_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 

@@ -4,10 +4,9 @@ Each is a nominal set of the main campaign with ``settle = True``
 (:mod:`verify.parameter_set`), named ``..._settle``: its bounds under test are
 ``core.acc_bounds(..., settle=True)``, checked against the settling programs of
 ``docs/settling_oracles.md``. The jerk settle sets (:func:`jerk_settle_parameter_sets`, once
-``core`` has the jerk settling bounds) are not in the built-in campaign: its three oracles
-run on every set, and the dense one has no jerk settle variant
-(:data:`verify.oracles.JERK_SETTLE_ORACLES`); certify them from a file with
-``--oracles ipopt,socp``.
+``core`` has the jerk settling bounds) are not in the built-in campaign yet; certified, the
+dense oracle does not apply to them (:data:`verify.oracles.NOT_APPLICABLE`) and ``ipopt`` and
+``socp`` judge them.
 """
 
 from __future__ import annotations

@@ -149,7 +149,7 @@ def test_the_settle_registry():
 
     assert oracle_class("socp", settle=True).name == "settle_socp"
     assert oracle_class("ipopt", jerk=True, settle=True).name == "settle_jerk_ipopt"
-    with pytest.raises(KeyError, match="no variant for jerk settle sets"):
+    with pytest.raises(KeyError, match="does not apply to jerk settle sets: no sampled problem"):
         oracle_class("dense", jerk=True, settle=True)
     with pytest.raises(KeyError, match="unknown oracle"):
         oracle_class("bogus", settle=True)

@@ -160,6 +160,9 @@ class ParameterSetVerdict:
     #: A settle set (the settling bounds under test), and the checks of its closed form.
     settle: bool | None = field(default=None, metadata=OMIT_NONE)
     settle_check: SettleCheck | None = field(default=None, metadata=OMIT_NONE)
+    #: The campaign's oracles that do not apply to the set, each with the reason
+    #: (:func:`verify.oracles.not_applicable`): not run, not in ``passed`` nor ``exact``.
+    not_applicable: dict[str, str] | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def decided(self) -> bool:
@@ -246,6 +249,10 @@ class Certificate(Artifact):
             if entry.name == name:
                 return entry
         raise KeyError(name)
+
+    def not_applicable_to(self, oracle: str) -> list[str]:
+        """The sets the campaign's ``oracle`` does not apply to (not run on them)."""
+        return [p.name for p in self.parameter_sets if oracle in (p.not_applicable or {})]
 
     def pairs(self, parameter_set: str) -> list[PairVerdict]:
         """The per-oracle verdicts of one set, in campaign order."""

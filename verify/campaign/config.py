@@ -2,13 +2,17 @@
 
 The configuration is stored in the campaign's SQLite store (``--resume`` refuses a store of
 another configuration) and copied into the certificate.
+
+An oracle of the campaign that does not apply to a set (:func:`verify.oracles.not_applicable`)
+is left out of that set's tasks and options; the set keeps at least two applicable oracles
+(one if the campaign asks for one), else the configuration is refused.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES
+from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, split_applicable
 from verify.oracles.robust_horizon import inner_scope
 from verify.parameter_set import ConfigError, ParameterSet
 from verify.sampler import SAMPLER_VERSION
@@ -45,7 +49,7 @@ class CampaignConfig:
         parameter_sets: The sets to certify (unique names).
         samples: States per parameter set.
         seed: Seed of the sampler.
-        oracles: Oracle names.
+        oracles: Oracle names (each runs on the sets it applies to, :meth:`applicable`).
         oracle_options: Extra options per oracle name, passed to ``build_oracle``.
         chunk_size: States per task.
         horizon_factor: Horizon of the horizon oracles outside (11), in multiples of ``N*``.
@@ -80,20 +84,38 @@ class CampaignConfig:
             raise ConfigError(f"chunk size must be >= 1, got {self.chunk_size}")
         if not self.oracles or len(set(self.oracles)) != len(self.oracles):
             raise ConfigError(f"oracles must be distinct and non-empty, got {self.oracles}")
-        if any(o in HORIZON_ORACLES for o in self.oracles):
-            for p in self.parameter_sets:
-                if p.stopping_steps > MAX_STOPPING_STEPS:
-                    raise ConfigError(
-                        f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop, "
-                        f"more than the horizon oracles' {MAX_STOPPING_STEPS}; raise dt or ddq_max"
-                    )
-                reason = inner_scope(p) if p.robust else None
-                if reason is not None:  # every inner answer would be "outside scope"
-                    raise ConfigError(
-                        f"parameter set {p.name!r}: the robust inner horizon program cannot "
-                        f"answer it ({reason.removeprefix('outside scope: ')}); lower "
-                        "accel_error or leave out the horizon oracles (--oracles dense)"
-                    )
+        fewest = min(2, len(self.oracles))  # one oracle only when the campaign asks for one
+        for p in self.parameter_sets:
+            applicable = self.applicable(p)
+            if len(applicable) < fewest:
+                skipped = "; ".join(f"{o}: {why}" for o, why in self.not_applicable(p).items())
+                raise ConfigError(
+                    f"parameter set {p.name!r}: {len(applicable)} of the oracles "
+                    f"{list(self.oracles)} apply to it, at least {fewest} needed to judge it "
+                    f"(not applicable: {skipped}); add oracles that apply or leave the set out"
+                )
+            if not any(o in HORIZON_ORACLES for o in applicable):
+                continue
+            if p.stopping_steps > MAX_STOPPING_STEPS:
+                raise ConfigError(
+                    f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop, "
+                    f"more than the horizon oracles' {MAX_STOPPING_STEPS}; raise dt or ddq_max"
+                )
+            reason = inner_scope(p) if p.robust else None
+            if reason is not None:  # every inner answer would be "outside scope"
+                raise ConfigError(
+                    f"parameter set {p.name!r}: the robust inner horizon program cannot "
+                    f"answer it ({reason.removeprefix('outside scope: ')}); lower "
+                    "accel_error or leave out the horizon oracles (--oracles dense)"
+                )
+
+    def applicable(self, params: ParameterSet) -> tuple[str, ...]:
+        """The campaign's oracles that apply to ``params``, in campaign order."""
+        return tuple(split_applicable(self.oracles, params)[0])
+
+    def not_applicable(self, params: ParameterSet) -> dict[str, str]:
+        """The campaign's oracles that do not apply to ``params``, each with the reason."""
+        return split_applicable(self.oracles, params)[1]
 
     def options_for(self, params: ParameterSet, oracle: str) -> dict:
         """Options of ``oracle`` on ``params``: the horizon for horizon oracles, then extras.
@@ -126,7 +148,7 @@ class CampaignConfig:
             "oracles": list(self.oracles),
             "parameter_sets": [p.to_dict() for p in self.parameter_sets],
             "oracle_options": {
-                p.name: {o: self.options_for(p, o) for o in self.oracles}
+                p.name: {o: self.options_for(p, o) for o in self.applicable(p)}
                 for p in self.parameter_sets
             },
         }

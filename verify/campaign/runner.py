@@ -127,7 +127,7 @@ def run_campaign(
     closed = {name: closed_form(sample) for name, sample in samples.items()}
     tasks = make_tasks(config, samples, oracle_factory)
     executor = executor or SerialExecutor()
-    expected = {t.task_id: len(t.indices) * len(config.oracles) for t in tasks}
+    expected = {t.task_id: len(t.indices) * len(t.oracles) for t in tasks}
     interrupt.check()  # a signal swallowed while compiling: stop before anything is written
     with (
         OutputLock(make_out_dir(out_dir), "certify", log),
@@ -180,7 +180,7 @@ def run_campaign(
                         value,
                         justification,
                     )
-                bar.update(len(rows) // max(len(config.oracles), 1), result.parameter_set)
+                bar.update(len({r.state_index for r in rows}), result.parameter_set)
                 if time.monotonic() - last_commit >= commit_seconds:
                     flush()
         finally:

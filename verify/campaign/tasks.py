@@ -1,8 +1,9 @@
 """The deterministic partition of a campaign's states into tasks.
 
 A task is a chunk of ``chunk_size`` consecutive states of one parameter set, to be solved by
-every oracle of the campaign. The partition depends on the configuration only, so a resumed
-or distributed run has the same tasks as a local one.
+every oracle of the campaign that applies to the set
+(:meth:`verify.campaign.CampaignConfig.applicable`). The partition depends on the
+configuration only, so a resumed or distributed run has the same tasks as a local one.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ OracleFactory = Callable[..., object]
 
 @dataclass(frozen=True)
 class Task:
-    """A chunk of states of one parameter set, to be solved by every oracle.
+    """A chunk of states of one parameter set, to be solved by every oracle of ``oracles``.
 
     Picklable; ``factory`` must be a module-level callable (``None``: the registry).
     """
@@ -37,9 +38,10 @@ class Task:
 
 
 def oracle_entries(config: CampaignConfig, params: ParameterSet) -> tuple:
-    """``Task.oracles`` of ``params``: each oracle's name with its options, sorted."""
+    """``Task.oracles`` of ``params``: each applicable oracle's name with its options, sorted."""
     return tuple(
-        (name, tuple(sorted(config.options_for(params, name).items()))) for name in config.oracles
+        (name, tuple(sorted(config.options_for(params, name).items())))
+        for name in config.applicable(params)
     )
 
 

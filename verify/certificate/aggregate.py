@@ -4,7 +4,9 @@ Each (parameter set, oracle) pair is judged by :func:`verify.certificate.rules.e
 this module combines the verdicts: per set (``exact``, the compared states it rests on, the
 measurements outside (11) and, for a settle set, the checks of its closed form of
 :mod:`verify.certificate.settle_check`), per oracle over the sets satisfying (11), and
-``certified`` (which a settle set's failed check also denies).
+``certified`` (which a settle set's failed check also denies). Only the pairs whose oracle
+applies to the set (:func:`verify.oracles.not_applicable`) are judged and read; each set
+lists the others under ``not_applicable`` with the reason.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from verify.certificate.rules import (
     outside_11,
 )
 from verify.certificate.settle_check import settle_check
-from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS
+from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS, split_applicable
 from verify.parameter_set import ParameterSet
 from verify.store import ResultRow
 
@@ -38,9 +40,10 @@ def _set_verdict(
     pairs: list[PairVerdict],
     config: dict,
     strata: dict[str, int],
+    skipped: dict[str, str],
     settled: SettleCheck | None = None,
 ) -> ParameterSetVerdict:
-    # The oracles ``exact`` reads: all of them under (11), the inner horizon ones outside.
+    # The oracles ``exact`` reads: all that apply under (11), the inner horizon ones outside.
     read = pairs if params.condition_11 else [e for e in pairs if e.oracle in HORIZON_ORACLES]
     if params.condition_11:
         exact, measured = all(e.agrees for e in pairs), None
@@ -60,6 +63,7 @@ def _set_verdict(
         n_states=sum(strata.values()),
         regions={k: v for k, v in strata.items() if v},
         settle_check=settled,
+        not_applicable=skipped or None,
     )
 
 
@@ -123,7 +127,6 @@ def build_certificate(
         provenance: What produced the certificate
             (:func:`verify.certificate.integrity.provenance`).
     """
-    oracles = list(config["oracles"])
     slack = float(config["boundary_slack"])
     by_pair: dict[tuple[str, str], list[ResultRow]] = {}
     for row in rows:
@@ -133,6 +136,7 @@ def build_certificate(
     for params in parameter_sets:
         n_expected = _n_states(params, strata)
         options = config["oracle_options"][params.name]
+        oracles, skipped = split_applicable(config["oracles"], params)
         agrees = {
             oracle: agreeing_states(
                 params,
@@ -161,11 +165,12 @@ def build_certificate(
             settled = settle_check(
                 params, [r for o in oracles for r in by_pair.get((params.name, o), [])]
             )
-        entries.append(_set_verdict(params, pairs, config, strata[params.name], settled))
+        entries.append(_set_verdict(params, pairs, config, strata[params.name], skipped, settled))
 
+    # Each oracle over the sets it applies to (its pairs) that satisfy their condition.
     summary = {
         oracle: _oracle_summary([e for e in details if e.oracle == oracle and e.condition_11])
-        for oracle in oracles
+        for oracle in config["oracles"]
     }
     regions: dict[str, int] = {}
     for counts in strata.values():

@@ -54,7 +54,10 @@ Definitions (also written into the certificate under ``definitions``):
   estimated to give enough (from the set's share of compared states,
   :func:`samples_needed`).
 * ``certified``: at least one parameter set satisfies (11), and on every such set every
-  oracle passes. Sets violating (11) never affect ``certified``; their ``exact`` is measured.
+  oracle passes. "Every oracle" of a set means, here and below, every oracle of the campaign
+  that applies to it (:func:`verify.oracles.not_applicable`); the others are not run on it
+  and the set lists them under ``not_applicable`` with the reason. Sets violating (11)
+  never affect ``certified``; their ``exact`` is measured.
 * ``exact`` (per set): under (11), every oracle agrees. Outside (11), the closed form agrees
   with the inner horizon oracle(s) on every state: no compared row out of tolerance, no
   viable non-borderline state they find infeasible, no solver failure the twin does not

@@ -1,5 +1,6 @@
 """The table ``python -m verify certify`` prints: one line per (set, oracle) with the states
-it compared, why a pair does not pass, the sets outside their condition, then totals."""
+it compared, why a pair does not pass, the oracles that do not apply to a set and why, the
+sets outside their condition, then totals."""
 
 from __future__ import annotations
 
@@ -53,6 +54,11 @@ def settle_line(name: str, check: SettleCheck) -> str:
     return text + (f"; first failure: {check.first_failure}" if check.first_failure else "")
 
 
+def not_run(entry: ParameterSetVerdict) -> list[tuple[str, str]]:
+    """The oracles of the campaign that do not apply to the set, with the reason."""
+    return sorted((entry.not_applicable or {}).items())
+
+
 def format_summary(certificate: Certificate) -> str:
     """The summary table of a certificate, as printed at the end of a campaign."""
     header = (
@@ -75,6 +81,10 @@ def format_summary(certificate: Certificate) -> str:
     if failing:
         lines.append("not passed:")
         lines += [f"  {e.parameter_set}/{e.oracle}: {e.reason}" for e in failing]
+    skipped = [(p.name, o, why) for p in certificate.parameter_sets for o, why in not_run(p)]
+    if skipped:
+        lines.append("not applicable (not run, not in the set's verdict):")
+        lines += [f"  {name}/{oracle}: {why}" for name, oracle, why in skipped]
     lines.append("")
     for p in certificate.parameter_sets:
         if p.outside_11 is not None:
@@ -95,12 +105,16 @@ def format_summary(certificate: Certificate) -> str:
         scope = [e for e in certificate.details if e.oracle == name and e.condition_11]
         agrees = bool(scope) and all(e.agrees for e in scope)
         twin += f", {o.reexamined} re-examined" if o.reexamined else ""
+        unfit = len(certificate.not_applicable_to(name))
+        ran = any(e.oracle == name for e in certificate.details)
+        outcome = "pass" if o.passed else "too few" if agrees else "FAIL"
         lines.append(
             f"{name}: {o.n_states} states ({o.n_compared} compared) on {o.n_sets} sets "
-            "satisfying their condition, "
-            f"max err lb {_fmt(o.max_abs_err_lb)} ub {_fmt(o.max_abs_err_ub)}, "
+            "satisfying their condition"
+            + (f" (not applicable to {unfit} other sets), " if unfit else ", ")
+            + f"max err lb {_fmt(o.max_abs_err_lb)} ub {_fmt(o.max_abs_err_ub)}, "
             f"tolerance <= {_fmt(o.tolerance)}, failures {o.failures}{twin}: "
-            f"{'pass' if o.passed else 'too few' if agrees else 'FAIL'}"
+            + (outcome if ran else "not applicable")
         )
     covered = [e for e in certificate.details if e.covered_by_twin]
     if covered:

@@ -14,11 +14,16 @@ the three methods, and the certificate reports each method once over all sets. A
 (:attr:`verify.parameter_set.ParameterSet.settle`) builds those of :data:`SETTLE_ORACLES`
 (jerk: :data:`JERK_SETTLE_ORACLES`), the programs of the settling problem
 (``docs/settling_oracles.md``).
+
+A name missing from the registry of a set's kind does not apply to that set
+(:func:`not_applicable`, with the reason of :data:`NOT_APPLICABLE`): a campaign runs the
+others on it and its certificate lists the missing one with the reason.
 """
 
 from __future__ import annotations
 
 import importlib
+from collections.abc import Sequence
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.parameter_set import ParameterSet
@@ -54,6 +59,22 @@ JERK_SETTLE_ORACLES = {
     "ipopt": "verify.oracles.settle_ipopt:SettleJerkIpoptHorizonOracle",
     "socp": "verify.oracles.settle_socp:SettleJerkSocpHorizonOracle",
 }
+#: Kind of parameter set -> its registry (:func:`set_kind`).
+REGISTRIES = {
+    "nominal": ORACLES,
+    "robust": ROBUST_ORACLES,
+    "jerk": JERK_ORACLES,
+    "settle": SETTLE_ORACLES,
+    "jerk settle": JERK_SETTLE_ORACLES,
+}
+#: Kind of set -> oracle name -> why the registry of that kind has no such oracle: the
+#: one-line reason the certificate gives for a (set, oracle) pair it does not run.
+NOT_APPLICABLE = {
+    "jerk settle": {
+        "dense": "no sampled problem of the jerk settling set (greedy braking bounds "
+        "problem (4), not the settling problem)",
+    },
+}
 #: The oracles that solve the truncated problem (4) (subclasses of
 #: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
@@ -68,10 +89,42 @@ HORIZON_OPTION = "n_steps"
 HORIZON_TWINS = {"ipopt": "socp", "socp": "ipopt"}
 
 
-def _registry(robust: bool, jerk: bool, settle: bool) -> dict[str, str]:
+def _kind(robust: bool, jerk: bool, settle: bool) -> str:
     if settle:
-        return JERK_SETTLE_ORACLES if jerk else SETTLE_ORACLES
-    return JERK_ORACLES if jerk else ROBUST_ORACLES if robust else ORACLES
+        return "jerk settle" if jerk else "settle"
+    return "jerk" if jerk else "robust" if robust else "nominal"
+
+
+def set_kind(params: ParameterSet) -> str:
+    """The kind of ``params``, a key of :data:`REGISTRIES` (whose registry its oracles come
+    from): ``jerk settle``, ``settle``, ``jerk``, ``robust`` or ``nominal``."""
+    return _kind(params.robust, params.jerk, params.settle)
+
+
+def _reason(name: str, kind: str) -> str:
+    return NOT_APPLICABLE.get(kind, {}).get(name, f"no variant for {kind} sets")
+
+
+def not_applicable(name: str, params: ParameterSet) -> str | None:
+    """Why the oracle ``name`` does not apply to ``params`` (one line), ``None`` when it
+    does: it applies when the registry of the set's kind (:data:`REGISTRIES`) has it.
+
+    A name no registry knows (a test double built by a campaign's own factory) is not
+    refused here (``None``); :func:`oracle_class` refuses it."""
+    kind = set_kind(params)
+    if name not in ORACLES or name in REGISTRIES[kind]:
+        return None
+    return _reason(name, kind)
+
+
+def split_applicable(
+    names: Sequence[str], params: ParameterSet
+) -> tuple[list[str], dict[str, str]]:
+    """``names`` split into those that apply to ``params`` (in order) and those that do not,
+    each with its reason (:func:`not_applicable`)."""
+    reasons = {name: not_applicable(name, params) for name in names}
+    skipped = {name: why for name, why in reasons.items() if why is not None}
+    return [name for name in names if name not in skipped], skipped
 
 
 def oracle_class(
@@ -79,12 +132,13 @@ def oracle_class(
 ) -> type[Oracle]:
     """The class registered as ``name`` (its robust variant if ``robust``, its jerk variant
     if ``jerk``, its settle variant if ``settle``); unknown names raise ``KeyError`` listing
-    the known, a name without a variant for the kind of set ``KeyError`` saying so."""
+    the known, a name without a variant for the kind of set ``KeyError`` saying why."""
     if name not in ORACLES:
         raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}")
-    registry = _registry(robust, jerk, settle)
+    kind = _kind(robust, jerk, settle)
+    registry = REGISTRIES[kind]
     if name not in registry:
-        raise KeyError(f"oracle {name!r} has no variant for jerk settle sets")
+        raise KeyError(f"oracle {name!r} does not apply to {kind} sets: {_reason(name, kind)}")
     module, cls = registry[name].split(":")
     return getattr(importlib.import_module(module), cls)
 
@@ -103,13 +157,18 @@ __all__ = [
     "INFEASIBLE",
     "JERK_ORACLES",
     "JERK_SETTLE_ORACLES",
+    "NOT_APPLICABLE",
     "OK",
     "ORACLES",
+    "REGISTRIES",
     "ROBUST_ORACLES",
     "SETTLE_ORACLES",
     "Oracle",
     "OracleResult",
     "Tolerance",
     "build_oracle",
+    "not_applicable",
     "oracle_class",
+    "set_kind",
+    "split_applicable",
 ]

@@ -38,6 +38,11 @@ def summary_paragraph(cert: Certificate) -> str:
     return text + f". A (set, oracle) pair passes on at least {MIN_COMPARED} compared states."
 
 
+def _ran(cert: Certificate, oracle: str) -> bool:
+    """Whether ``oracle`` applied to (and ran on) any set of the campaign."""
+    return any(e.oracle == oracle for e in cert.details)
+
+
 def oracle_table(cert: Certificate) -> Table:
     """One row per oracle: its totals over the sets satisfying (11)."""
     rows = []
@@ -54,7 +59,7 @@ def oracle_table(cert: Certificate) -> Table:
                 num(o.failures),
                 num(o.covered_by_twin),
                 num(o.out_of_tolerance),
-                "pass" if o.passed else "FAIL",
+                "pass" if o.passed else "FAIL" if _ran(cert, name) else "not applicable",
             ]
         )
     return Table(
@@ -77,27 +82,34 @@ def oracle_table(cert: Certificate) -> Table:
     )
 
 
+def _pair_row(e: PairVerdict) -> list[str]:
+    return [
+        e.parameter_set,
+        yes_no(e.condition_11),
+        e.oracle,
+        num(e.n_states),
+        num(e.n_compared),
+        num(e.max_abs_err_lb),
+        num(e.max_abs_err_ub),
+        num(e.tolerance),
+        num(e.failures),
+        num(e.covered_by_twin),
+        num(e.out_of_tolerance),
+        num(e.agreed_infeasible),
+        _verdict(e),
+    ]
+
+
 def detail_table(cert: Certificate) -> Table:
-    """One row per (parameter set, oracle)."""
+    """One row per (parameter set, oracle), the oracles that do not apply to a set included
+    (with the reason, and nothing measured)."""
     rows = []
-    for e in cert.details:
-        rows.append(
-            [
-                e.parameter_set,
-                yes_no(e.condition_11),
-                e.oracle,
-                num(e.n_states),
-                num(e.n_compared),
-                num(e.max_abs_err_lb),
-                num(e.max_abs_err_ub),
-                num(e.tolerance),
-                num(e.failures),
-                num(e.covered_by_twin),
-                num(e.out_of_tolerance),
-                num(e.agreed_infeasible),
-                _verdict(e),
-            ]
-        )
+    for p in cert.parameter_sets:
+        rows += [_pair_row(e) for e in cert.pairs(p.name)]
+        rows += [
+            [p.name, yes_no(p.condition_11), oracle, *[ABSENT] * 9, f"not applicable: {why}"]
+            for oracle, why in sorted((p.not_applicable or {}).items())
+        ]
     return Table(
         [
             "parameter set",
@@ -120,7 +132,9 @@ def detail_table(cert: Certificate) -> Table:
         "tolerance and verdict; condition: the set satisfies (11), the robust or the jerk "
         f"condition. A pair passes on at least {MIN_COMPARED} compared states. Covered by twin: "
         "solver failures at states where the other solver of the same horizon program "
-        "(Ipopt or Clarabel) gave an agreeing answer; not failures.",
+        "(Ipopt or Clarabel) gave an agreeing answer; not failures. Not applicable: the "
+        "oracle has no variant for the kind of set; it was not run there, and the set's "
+        "verdict reads the other oracles.",
     )
 
 
