@@ -25,7 +25,7 @@ from verify.store import CampaignStore
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 SMALL = ParameterSet("small", -1.0, 1.0, 3.0, 10.0, 0.05)
 ALL = ("ipopt", "socp", "dense")
-WHY = "ipopt: none for this kind, made by the test"
+WHY = "no variant of this kind, made by the test"
 
 
 def test_an_oracle_applies_exactly_where_its_registry_has_a_variant():
