@@ -19,6 +19,15 @@ exact interval (docs/jerk_bounds.md says what is proved).
 
 With ``dddq_max = inf`` the bounds are those of :func:`core.acc_bounds`, bit for bit.
 
+``settle=True`` gives the settling bounds (docs/settling_bounds_jerk.md): the commands from
+which the joint can still come to rest inside its limits with a stop that ends *at rest at
+a sample without reversing* (``dq = 0`` and ``|ddq| <= dddq_max dt``, so that the command 0
+is jerk-admissible next). Saturating them brings a joint to rest at its limit with zero
+acceleration, where the exact bounds' boundary stop ends braking at ``ddq_min`` and a
+controller pushing toward the limit oscillates. The interval lies inside the exact one; the
+``PEAK_POSITION`` row holds the settling bound. With ``dddq_max = inf`` they are
+``acc_bounds(..., settle=True)``'s bit for bit; ``settle=False`` is the exact bounds.
+
 Empty intervals
 ---------------
 Where the interval is empty (no jerk-feasible continuation exists, or rounding on its
@@ -43,8 +52,8 @@ from .acceleration_bounds import AccBounds
 from .calculator import BoundsCalculator, KernelEntries
 from .jerk_condition import satisfies_jerk_discretization_condition
 from .jerk_units import jerk_kernel_table
-from .kernel.layout import JERK_LIMITED
-from .limits import FloatArray, JointLimits, check_time_step
+from .kernel.layout import JERK_LIMITED, JERK_SETTLE
+from .limits import FloatArray, JointLimits, check_settle, check_time_step
 
 __all__ = [
     "JerkAccBounds",
@@ -111,16 +120,19 @@ class JerkAccBoundsCalculator(BoundsCalculator):
     ``q``, ``dq``, ``ddq_prev`` or each other), ``repaired=mask`` writes the repairs; batches
     run on one thread (:mod:`core.kernel.jerk_batch`). Limits that fail the jerk condition
     (:func:`satisfies_jerk_discretization_condition`) give a
-    :class:`~core.exceptions.ConditionWarning` naming the joints.
+    :class:`~core.exceptions.ConditionWarning` naming the joints. ``settle=True`` gives the
+    settling bounds (see :mod:`core.jerk`).
     """
 
     STATE = ("q", "dq", "ddq_prev")
     TERM_ROWS = len(JerkConstraint)
 
-    def __init__(self, limits: JointLimits, dt: float) -> None:
+    def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
         dt = check_time_step(dt)
+        self.settle = check_settle(settle)
         table = jerk_kernel_table(limits, dt)
-        super().__init__(limits, dt, table, JERK_LIMITED, jerk_entries())
+        method = JERK_SETTLE if self.settle else JERK_LIMITED
+        super().__init__(limits, dt, table, method, jerk_entries())
         condition = "the jerk condition (satisfies_jerk_discretization_condition)"
         satisfies = satisfies_jerk_discretization_condition
         self.warn_outside_condition(condition, satisfies, limits, dt)
@@ -136,8 +148,8 @@ class JerkAccBoundsCalculator(BoundsCalculator):
 
 
 @lru_cache(maxsize=32)
-def _calculator(limits: JointLimits, dt: float) -> JerkAccBoundsCalculator:
-    return JerkAccBoundsCalculator(limits, dt)
+def _calculator(limits: JointLimits, dt: float, settle: bool) -> JerkAccBoundsCalculator:
+    return JerkAccBoundsCalculator(limits, dt, settle=settle)
 
 
 def jerk_acc_bounds(
@@ -146,6 +158,8 @@ def jerk_acc_bounds(
     ddq_prev: npt.ArrayLike,
     limits: JointLimits,
     dt: float,
+    *,
+    settle: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """The exact interval of commands under position, velocity, acceleration and jerk limits.
 
@@ -154,6 +168,7 @@ def jerk_acc_bounds(
         ddq_prev: The previous command (the acceleration held over the last step).
         limits: The joint limits, with ``dddq_max`` (``inf``: Algorithm 3).
         dt: Control time step.
+        settle: The settling bounds (see :mod:`core.jerk`) instead of the exact ones.
 
     Returns:
         ``(lb, ub)``: finite, ``lb <= ub``, inside the jerk window and the acceleration
@@ -162,8 +177,9 @@ def jerk_acc_bounds(
     Raises:
         ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, or limits
             outside the kernel's domain (:mod:`core.jerk_units`).
+        TypeError: ``settle`` not a boolean.
     """
-    return _calculator(limits, check_time_step(dt))(q, dq, ddq_prev)
+    return _calculator(limits, check_time_step(dt), check_settle(settle))(q, dq, ddq_prev)
 
 
 def jerk_acc_bounds_with_info(
@@ -172,9 +188,15 @@ def jerk_acc_bounds_with_info(
     ddq_prev: npt.ArrayLike,
     limits: JointLimits,
     dt: float,
+    *,
+    settle: bool = False,
 ) -> JerkAccBounds:
-    """:func:`jerk_acc_bounds` with the per-constraint bounds and the repair mask."""
-    return _calculator(limits, check_time_step(dt)).with_info(q, dq, ddq_prev)
+    """:func:`jerk_acc_bounds` with the per-constraint bounds and the repair mask.
+
+    With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound.
+    """
+    calculator = _calculator(limits, check_time_step(dt), check_settle(settle))
+    return calculator.with_info(q, dq, ddq_prev)
 
 
 def is_jerk_viable(

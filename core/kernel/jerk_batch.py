@@ -5,9 +5,9 @@ They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the s
 ``(q, dq, ddq_prev)`` as flat contiguous float64 arrays (state ``s``, joint ``j`` at index
 ``s n + j``), the table of :func:`core.jerk_units.jerk_kernel_table`, then the outputs; each
 returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
-The jerk-limited bounds are one method (``JERK_LIMITED``); ``method`` is taken so that every
-calculator calls its entries alike, and the compiled entries are the calculator's entries
-themselves (no threaded variant to choose). Batches run on one thread: split over two, they were no
+The methods are ``JERK_LIMITED`` (the exact bounds) and ``JERK_SETTLE`` (the settling
+bounds); the compiled entries are the calculator's entries themselves (no threaded variant
+to choose). Batches run on one thread: split over two, they were no
 faster on the 2-core development machine (48.4 ns against 51.5 ns per joint-state), and
 compiling the threaded loop took two minutes more on a clean cache.
 """
@@ -38,7 +38,7 @@ def fill_jerk_state(method, q, dq, ddq, table, lb, ub):
         return OVERLAP
     if overlap(lb, ddq) or overlap(ub, ddq):
         return OVERLAP
-    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, 1)
+    return jerk_bounds_range(method, q, dq, ddq, table, lb, ub, 0, 1)
 
 
 @entry(JERK_FLAGGED)
@@ -57,17 +57,19 @@ def fill_jerk_flagged_state(method, q, dq, ddq, table, lb, ub, repaired):
         return OVERLAP
     if overlap(repaired, dq) or overlap(repaired, ddq):
         return OVERLAP
-    return jerk_flagged_range(q, dq, ddq, table, lb, ub, repaired, 0, 1)
+    return jerk_flagged_range(method, q, dq, ddq, table, lb, ub, repaired, 0, 1)
 
 
 @entry(JERK_BOUNDS)
 def fill_jerk_bounds(method, q, dq, ddq, table, lb, ub):
     """:func:`jerk_bounds_range` over every state."""
-    return jerk_bounds_range(q, dq, ddq, table, lb, ub, 0, q.size // table.shape[1])
+    return jerk_bounds_range(method, q, dq, ddq, table, lb, ub, 0, q.size // table.shape[1])
 
 
 @entry(JERK_TERMS)
 def fill_jerk_terms(method, q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict):
     """:func:`jerk_terms_range` over every state (per-constraint bounds ``(5, m n)``)."""
     m = q.size // table.shape[1]
-    return jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, 0, m)
+    return jerk_terms_range(
+        method, q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, 0, m
+    )

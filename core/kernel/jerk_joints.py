@@ -8,6 +8,12 @@ acceleration factor appended. A side is evaluated in kernel units; the ramp comp
 Where ``s >= ddq_max - ddq_min`` (``inf`` included) greedy braking reaches the acceleration
 limit in one step, the constraints are Algorithm 3's own functions and, with ``s = inf``, the
 bounds are Algorithm 3's, bit for bit.
+
+Two methods (:mod:`core.kernel.layout`): ``JERK_LIMITED``, the exact bounds, and
+``JERK_SETTLE``, the settling bounds (:mod:`core.kernel.jerk_settle`), whose peak-position
+row also holds the settling bound (with a one-step ramp, the nominal one of
+:func:`core.kernel.sides.settling_bound`, so that with ``s = inf`` they are
+``acc_bounds(..., settle=True)``'s bit for bit).
 """
 
 from __future__ import annotations
@@ -16,13 +22,16 @@ import math
 
 from ..jerk_units import JERK_STEP, TO_ACCELERATION
 from ..units import DQ_MAX, DT, FROM_ACCELERATION
+from .jerk_settle import settling_ramp_bound
 from .jerk_sides import peak_position_bound, peak_velocity_bound
 from .jit import kernel, shared
 from .joints import clamp, toward_lower, toward_upper
-from .layout import DONE
+from .layout import DONE, JERK_SETTLE
 from .sides import (
+    ROUNDING,
     position_bound,
     resolve_rounded_intervals,
+    settling_bound,
     tightest,
     velocity_bound,
     viability_bound,
@@ -30,10 +39,13 @@ from .sides import (
 
 #: Ramp-unit velocities are clamped to this (see :func:`ramp_side`).
 RAMP_VELOCITY_BOUND = 2.0**100
+#: Ramp-unit distances of the settling bound are clamped to this: beyond it every clamped
+#: state's stop fits (its displacement is below ``2^300``), so the whole window settles.
+RAMP_DISTANCE_BOUND = 2.0**400
 
 
 @shared
-def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
+def ramp_side(d, v, peak_v, a_prev, brake, acc, dt, dq_max, s, settle):
     """``(peak velocity, peak position)`` bounds of one side for ``s < acc + brake``.
 
     Converts to ramp units and back. For the peak position the velocity is clamped to
@@ -41,6 +53,12 @@ def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
     below it no command of the window gives a positive velocity, above it no command
     meets the velocity limit (the velocity bound then rules); the distance is clamped to
     the largest apex any clamped state reaches, beyond which the whole window is admissible.
+    The peak position of greedy braking is that of velocity ``peak_v`` (``v`` but at rest on
+    the limit, see :func:`jerk_side`). With ``settle`` it is also limited by the settling bound
+    (:func:`core.kernel.jerk_settle.settling_ramp_bound`, the distance clamped to
+    :data:`RAMP_DISTANCE_BOUND`), with a slack of ``ROUNDING`` in position for the window's
+    lowest command: on the boundary stop while it brakes the interval is that one point,
+    which the rounding of the last step must not empty.
     """
     hs = dt * s
     v_r = v / hs
@@ -53,43 +71,62 @@ def ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s):
     top_v = high_v + (acc_r + 1.0) * (0.5 * acc_r + 1.0)
     far = top_v * (acc_r + b_r + 3.0 + top_v / b_r)
     v_c = min(max(v_r, low_v), high_v)
+    peak_v_c = min(max(peak_v / hs, low_v), high_v)
     d_c = min(d / (dt * hs), far)
     a_r = a_prev / s
     lo = max(a_r - 1.0, -b_r)
     hi = max(min(a_r + 1.0, acc_r), lo)
-    peak = peak_position_bound(lo, hi, v_c, d_c, b_r) * s
+    peak = peak_position_bound(lo, hi, peak_v_c, d_c, b_r) * s
+    if settle:
+        d_s = min(d / (dt * hs), RAMP_DISTANCE_BOUND)
+        slack = ROUNDING / (dt * hs)
+        peak = min(peak, settling_ramp_bound(lo, hi, v_c, d_s, b_r, slack) * s)
     return velocity, peak
 
 
 @kernel
-def jerk_side(d, v, a_prev, brake, acc, dt, dq_max, s):
+def jerk_side(d, v, a_prev, brake, acc, dt, dq_max, s, settle):
     """One side's upper bounds ``(window, position, peak velocity, peak position)``.
 
     ``window = a_prev + s``; ``position`` is Algorithm 1 (step 0). With a ramp longer than
     one step the peaks are those of greedy braking (:func:`ramp_side`); otherwise greedy
     braking is ``a``, then ``-brake``: the peak velocity is eq. (23) and the peak position
-    Algorithm 2.
+    Algorithm 2, or with ``settle`` the settling bound.
+
+    With ``settle`` a joint at rest on its limit to rounding (``|d| <= ROUNDING``, outward
+    ``dt v <= ROUNDING``) counts as at rest on it, as in
+    :func:`core.kernel.sides.settling_side_bounds`: its distance as ``max(d, 0)`` and, for
+    Algorithm 1 and greedy braking's peak position, its outward velocity as 0.
     """
     window = a_prev + s
-    position = position_bound(d, v, dt)
+    position_v = v
+    if settle and -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING:
+        d = max(d, 0.0)
+        position_v = min(v, 0.0)
+    position = position_bound(d, position_v, dt)
     if s >= acc + brake:
-        return window, position, velocity_bound(v, dq_max, dt), viability_bound(d, v, brake, dt)
-    velocity, peak = ramp_side(d, v, a_prev, brake, acc, dt, dq_max, s)
+        velocity = velocity_bound(v, dq_max, dt)
+        if settle:
+            return window, position, velocity, settling_bound(d, v, brake, dt)
+        return window, position, velocity, viability_bound(d, v, brake, dt)
+    velocity, peak = ramp_side(d, v, position_v, a_prev, brake, acc, dt, dq_max, s, settle)
     return window, position, velocity, peak
 
 
 @kernel
-def jerk_joint_sides(q, dq, ddq_prev, table, j):
-    """Both sides of joint ``j`` in kernel units: ``(up, lo, acc_up, acc_lo, a_prev)``.
+def jerk_joint_sides(method, q, dq, ddq_prev, table, j):
+    """Both sides of joint ``j`` by ``method``, in kernel units: ``(up, lo, acc_up, acc_lo,
+    a_prev)``.
 
     The lower side is the mirror: ``q -> -q``, ``a_prev -> -a_prev``, the limits swapped.
     """
+    settle = method == JERK_SETTLE
     dt, dq_max, s = table[DT, j], table[DQ_MAX, j], table[JERK_STEP, j]
     a_prev = clamp(ddq_prev * table[TO_ACCELERATION, j])
     d_up, v_up, brake_up, acc_up = toward_upper(q, dq, table, j)
     d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
-    up = jerk_side(d_up, v_up, a_prev, brake_up, acc_up, dt, dq_max, s)
-    lo = jerk_side(d_lo, v_lo, -a_prev, brake_lo, acc_lo, dt, dq_max, s)
+    up = jerk_side(d_up, v_up, a_prev, brake_up, acc_up, dt, dq_max, s, settle)
+    lo = jerk_side(d_lo, v_lo, -a_prev, brake_lo, acc_lo, dt, dq_max, s, settle)
     return up, lo, acc_up, acc_lo, a_prev
 
 
@@ -117,23 +154,23 @@ def jerk_interval(up, lo, acc_up, acc_lo, a_prev):
 
 
 @kernel
-def jerk_joint_bounds(q, dq, ddq_prev, table, j):
-    """``(lb, ub, repaired)`` of joint ``j`` in the caller's units."""
-    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
+def jerk_joint_bounds(method, q, dq, ddq_prev, table, j):
+    """``(lb, ub, repaired)`` of joint ``j`` by ``method`` in the caller's units."""
+    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(method, q, dq, ddq_prev, table, j)
     lb, ub, repaired, _ = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
     unit = table[FROM_ACCELERATION, j]
     return lb * unit, ub * unit, repaired
 
 
 @kernel
-def jerk_joint_terms(q, dq, ddq_prev, table, j, lower, upper, i):
+def jerk_joint_terms(method, q, dq, ddq_prev, table, j, lower, upper, i):
     """``(lb, ub, repaired, conflict)`` of joint ``j``, writing the per-constraint bounds into
     column ``i``.
 
     Rows in the order of :class:`core.jerk.JerkConstraint`: window, acceleration, position,
     peak velocity, peak position.
     """
-    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(q, dq, ddq_prev, table, j)
+    up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(method, q, dq, ddq_prev, table, j)
     lb, ub, repaired, conflict = jerk_interval(up, lo, acc_up, acc_lo, a_prev)
     unit = table[FROM_ACCELERATION, j]
     upper[0, i] = up[0] * unit
@@ -157,7 +194,7 @@ def first_non_finite(q, dq, ddq, start, stop):
 
 
 @kernel
-def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
+def jerk_bounds_range(method, q, dq, ddq, table, lb, ub, start, stop):
     """``lb``, ``ub`` of states ``start`` to ``stop``; the first non-finite index, or ``-1``."""
     n = table.shape[1]
     failure = first_non_finite(q, dq, ddq, start * n, stop * n)
@@ -166,12 +203,12 @@ def jerk_bounds_range(q, dq, ddq, table, lb, ub, start, stop):
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
-            lb[i], ub[i], _ = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
+            lb[i], ub[i], _ = jerk_joint_bounds(method, q[i], dq[i], ddq[i], table, j)
     return DONE
 
 
 @kernel
-def jerk_flagged_range(q, dq, ddq, table, lb, ub, repaired, start, stop):
+def jerk_flagged_range(method, q, dq, ddq, table, lb, ub, repaired, start, stop):
     """:func:`jerk_bounds_range` with the repairs of the empty-interval policy."""
     n = table.shape[1]
     failure = first_non_finite(q, dq, ddq, start * n, stop * n)
@@ -180,12 +217,14 @@ def jerk_flagged_range(q, dq, ddq, table, lb, ub, repaired, start, stop):
     for s in range(start, stop):
         for j in range(n):
             i = s * n + j
-            lb[i], ub[i], repaired[i] = jerk_joint_bounds(q[i], dq[i], ddq[i], table, j)
+            lb[i], ub[i], repaired[i] = jerk_joint_bounds(method, q[i], dq[i], ddq[i], table, j)
     return DONE
 
 
 @kernel
-def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, start, stop):
+def jerk_terms_range(
+    method, q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict, start, stop
+):
     """:func:`jerk_bounds_range` with the per-constraint bounds, repairs and conflicts."""
     n = table.shape[1]
     failure = first_non_finite(q, dq, ddq, start * n, stop * n)
@@ -195,6 +234,6 @@ def jerk_terms_range(q, dq, ddq, table, lb, ub, lower, upper, repaired, conflict
         for j in range(n):
             i = s * n + j
             lb[i], ub[i], repaired[i], conflict[i] = jerk_joint_terms(
-                q[i], dq[i], ddq[i], table, j, lower, upper, i
+                method, q[i], dq[i], ddq[i], table, j, lower, upper, i
             )
     return DONE

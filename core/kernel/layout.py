@@ -2,7 +2,7 @@
 
 * The methods of the joint loop (:func:`core.kernel.joints.joint_bounds`): Algorithm 3, the
   robust bounds (:mod:`core.robust`) and the two heuristics of :mod:`core.baselines`; and
-  the jerk-limited bounds' own (:mod:`core.jerk`).
+  the jerk-limited bounds' own (:mod:`core.jerk`), exact and settling.
 * The rows the robust bounds add to the table of :func:`core.units.kernel_table`.
 * The codes the entry points return: the flat index of the first non-finite state (``>= 0``),
   or one of the negative codes below.
@@ -15,11 +15,14 @@ from __future__ import annotations
 #: Methods of the joint loop.
 ALGORITHM_3, NAIVE, BRAKING_DISTANCE, ROBUST = range(4)
 
-#: The one method of the jerk-limited loop (:mod:`core.kernel.jerk_batch`).
+#: The exact method of the jerk-limited loop (:mod:`core.kernel.jerk_batch`).
 JERK_LIMITED = 4
 
 #: Algorithm 3 with the settling bound in place of Algorithm 2 (docs/settling_bounds.md).
 SETTLE = 5
+
+#: The jerk-limited loop with the settling bound (docs/settling_bounds_jerk.md).
+JERK_SETTLE = 6
 
 #: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11

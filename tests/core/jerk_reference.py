@@ -12,6 +12,10 @@ time, velocities at the samples.
   at its end (``v_N = 0``, ``a_{N-1} = 0``), as a second-order cone program: the position
   over a step, ``d_k - v_k t - a_k t^2 / 2 >= 0`` on ``[0, dt]``, is written by the
   Lukacs certificate ``sigma(t) + t (dt - t) mu`` (``sigma`` a square, ``mu >= 0``).
+* :func:`settling_upper_bound`: the largest command toward ``q_max`` from which the joint
+  comes to rest at a sample without reversing: the upper limits alone, a truncated horizon
+  ending at rest (``v_N = 0``, ``|a_{N-1}| <= s``) with non-negative sampled velocities,
+  the position in continuous time as in :func:`socp_interval`.
 """
 
 from __future__ import annotations
@@ -109,16 +113,7 @@ def socp_interval(
         v[n] == 0.0,
         a[n - 1] == 0.0,
     ]
-    for sign, limit in ((1.0, joint.q_max), (-1.0, -joint.q_min)):
-        # p(t) = c0 + c1 t + c2 t^2 >= 0 on [0, dt]: c0 = limit - sign x_k, c1 = -sign v_k,
-        # c2 = -sign a_k / 2; p = sigma + t (dt - t) mu, sigma = [1 t] [[c0, y], [y, z]] [1 t]^T.
-        mu = cp.Variable(n, nonneg=True)
-        c0 = limit - sign * x[:n]
-        c1 = -sign * v[:n]
-        c2 = -0.5 * sign * a
-        y = 0.5 * (c1 - mu * dt)
-        z = c2 + mu
-        constraints.append(cp.SOC(c0 + z, cp.vstack([2.0 * y, c0 - z])))
+    constraints += position_cones(cp, x, v, a, n, dt, ((1.0, joint.q_max), (-1.0, -joint.q_min)))
     ends = []
     for objective in (cp.Minimize(a[0]), cp.Maximize(a[0])):
         problem = cp.Problem(objective, constraints)
@@ -127,6 +122,55 @@ def socp_interval(
             return None
         ends.append(float(a.value[0]))
     return ends[0], ends[1]
+
+
+def position_cones(cp, x, v, a, n, dt, limits):
+    """The cone constraints ``sign q(t) <= limit`` on every step, for ``(sign, limit)`` pairs."""
+    cones = []
+    for sign, limit in limits:
+        # p(t) = c0 + c1 t + c2 t^2 >= 0 on [0, dt]: c0 = limit - sign x_k, c1 = -sign v_k,
+        # c2 = -sign a_k / 2; p = sigma + t (dt - t) mu, sigma = [1 t] [[c0, y], [y, z]] [1 t]^T.
+        mu = cp.Variable(n, nonneg=True)
+        c0 = limit - sign * x[:n]
+        c1 = -sign * v[:n]
+        c2 = -0.5 * sign * a
+        y = 0.5 * (c1 - mu * dt)
+        z = c2 + mu
+        cones.append(cp.SOC(c0 + z, cp.vstack([2.0 * y, c0 - z])))
+    return cones
+
+
+def settling_upper_bound(
+    joint: JerkJoint, q: float, dq: float, a_prev: float, dt: float, horizon: int
+) -> float | None:
+    """The largest ``a_0`` toward ``q_max`` that comes to rest without reversing, or None.
+
+    The continuation respects the jerk and acceleration limits, keeps ``0 <= v_k <= dq_max``
+    (``k >= 1``) and ``q(t) <= q_max`` and ends at rest: ``v_N = 0`` and ``|a_{N-1}| <= s``.
+    """
+    import cvxpy as cp
+
+    n = horizon
+    a = cp.Variable(n)
+    v = cp.hstack([dq, dq + dt * cp.cumsum(a)])
+    x = cp.hstack([q, q + dt * cp.cumsum(v[:n]) + 0.5 * dt * dt * cp.cumsum(a)])
+    step = joint.dddq_max * dt
+    jumps = cp.hstack([a[0] - a_prev, cp.diff(a)])
+    constraints = [
+        cp.abs(jumps) <= step,
+        a <= joint.ddq_max,
+        a >= joint.ddq_min,
+        v[1:] >= 0.0,
+        v[1:] <= joint.dq_max,
+        v[n] == 0.0,
+        cp.abs(a[n - 1]) <= step,
+        *position_cones(cp, x, v, a, n, dt, ((1.0, joint.q_max),)),
+    ]
+    problem = cp.Problem(cp.Maximize(a[0]), constraints)
+    problem.solve(solver=cp.CLARABEL)
+    if problem.status not in ("optimal", "optimal_inaccurate"):
+        return None
+    return float(a.value[0])
 
 
 def closed_loop_violations(
