@@ -18,7 +18,8 @@ and the velocity is unimodal, so they never reverse. Their final velocity
 ``c`` where it is 0; its displacement is ``X(a) = -sum (k + 1/2) a_k``. ``S`` and ``X`` are
 closed forms in ``(a, c)`` (:func:`stop_sums`). Where ``v + S(a, |a|) < 0`` no stop of the
 family exists (the velocity never becomes positive under the lowest continuation, or it
-must reverse): the side then imposes only the exact constraints of :mod:`core.jerk_sides`.
+must reverse): the side then imposes only the exact constraints of
+:mod:`core.kernel.jerk_sides`.
 
 The stop of a command is in closed form once it holds ``-b`` (:func:`held_length`), and by
 a bracketed root search on ``c`` for shorter ones; the bound is a bracketed root search on
@@ -189,6 +190,16 @@ def stop_displacement_of(a, v, b):
 
 
 @kernel
+def first_stopping_command(v):
+    """The ``a`` where the family starts to have a stop: ``v + P(a) = 0`` (``a >= 0``, for
+    ``v <= 0``) or ``v - P(-a) = 0`` (``a < 0``), ``P`` inverted as in
+    :func:`held_length`."""
+    if v > 0.0:
+        return -peak_velocity_bound(v)
+    return peak_velocity_bound(-v) if v < 0.0 else 0.0
+
+
+@kernel
 def settling_ramp_bound(lo, hi, v, d, b, slack):
     """The largest ``a`` in ``[lo, hi]`` (``-b <= lo <= hi``) that settles: no stop, or
     ``X(a) <= d``.
@@ -200,6 +211,10 @@ def settling_ramp_bound(lo, hi, v, d, b, slack):
     ``lo`` is the continuation of the boundary stop while it brakes (ramp
     down or hold), so a state that rounding left beyond that stop by at most ``slack`` keeps
     ``lo``: its stop goes on at the same small excess, which does not grow.
+
+    The commands below :func:`first_stopping_command` have no stop: the search starts there
+    when it is inside the window and its (shortest) stop fits, so that both ends of the
+    bracket have finite values.
     """
     f_hi = d - stop_displacement_of(hi, v, b)
     if f_hi >= 0.0:
@@ -207,9 +222,14 @@ def settling_ramp_bound(lo, hi, v, d, b, slack):
     f_lo = d - stop_displacement_of(lo, v, b)
     if not f_lo >= 0.0:
         return lo if f_lo + slack >= 0.0 else -math.inf
+    first = first_stopping_command(v)
+    if lo < first < hi:
+        f_first = d - stop_displacement_of(first, v, b)
+        if f_first >= 0.0:
+            lo, f_lo = first, f_first
     width, side = WIDTH * (hi - lo), 0
     for i in range(ITERATIONS):
-        if hi - lo <= width:
+        if hi - lo <= width or f_lo == 0.0:
             break
         x = next_point(lo, hi, f_lo, f_hi, i % 3 == 2)
         f_x = d - stop_displacement_of(x, v, b)
