@@ -468,6 +468,7 @@ def default_parameter_sets() -> list[ParameterSet]:
         *robust_parameter_sets(),
         *jerk_parameter_sets(),
         *settle_sets.settle_parameter_sets(),
+        *settle_sets.jerk_settle_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 

@@ -1,12 +1,11 @@
 """The built-in settle sets: the settling bounds of the Fig. 4 joint and of one Panda joint.
 
-Each is a nominal set of the main campaign with ``settle = True``
-(:mod:`verify.parameter_set`), named ``..._settle``: its bounds under test are
-``core.acc_bounds(..., settle=True)``, checked against the settling programs of
-``docs/settling_oracles.md``. The jerk settle sets (:func:`jerk_settle_parameter_sets`, once
-``core`` has the jerk settling bounds) are not in the built-in campaign yet; certified, the
-dense oracle does not apply to them (:data:`verify.oracles.NOT_APPLICABLE`) and ``ipopt`` and
-``socp`` judge them.
+Each is a set of the main campaign with ``settle = True`` (:mod:`verify.parameter_set`),
+named ``..._settle``: its bounds under test are ``core.acc_bounds(..., settle=True)`` (the
+jerk settle sets of :func:`jerk_settle_parameter_sets`: ``core.jerk_acc_bounds(...,
+settle=True)``), checked against the settling programs of ``docs/settling_oracles.md``. The
+dense oracle does not apply to the jerk settle sets (:data:`verify.oracles.NOT_APPLICABLE`):
+``ipopt`` and ``socp`` judge them.
 """
 
 from __future__ import annotations

@@ -24,7 +24,9 @@ must reverse): the side then imposes only the exact constraints of
 The stop of a command is in closed form once it holds ``-b`` (:func:`held_length`), and by
 a bracketed root search on ``c`` for shorter ones; the bound is a bracketed root search on
 ``a``. Each search has a fixed maximum number of steps: the work per side is bounded
-independently of the length of the stop.
+independently of the length of the stop. The two searching functions are compiled once and
+called (:func:`core.kernel.jit.shared`), not inlined into every entry point of the jerk loop:
+inlined, a cold first call compiled for minutes.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ import math
 import numpy as np
 
 from .jerk_sides import peak_velocity_bound
-from .jit import kernel
+from .jit import kernel, shared
 
 #: Iterations of a root search: every third one halves the bracket, so the bracket is
 #: within :data:`WIDTH` of its first width before this count.
@@ -153,7 +155,7 @@ def held_length(w, b):
     return b + m + t
 
 
-@kernel
+@shared
 def stop_displacement_of(a, v, b):
     """``X(a)``, the displacement of the settling stop from command ``a``; ``-inf`` if none.
 
@@ -199,7 +201,7 @@ def first_stopping_command(v):
     return peak_velocity_bound(-v) if v < 0.0 else 0.0
 
 
-@kernel
+@shared
 def settling_ramp_bound(lo, hi, v, d, b, slack):
     """The largest ``a`` in ``[lo, hi]`` (``-b <= lo <= hi``) that settles: no stop, or
     ``X(a) <= d``.

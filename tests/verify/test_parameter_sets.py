@@ -11,7 +11,7 @@ from verify.parameter_sets import (
     load_parameter_sets,
     parameter_sets_to_toml,
 )
-from verify.settle_sets import settle_parameter_sets
+from verify.settle_sets import jerk_settle_parameter_sets, settle_parameter_sets
 
 GOOD = """
 [[parameter_sets]]
@@ -110,7 +110,7 @@ def test_missing_file():
 def test_defaults():
     sets = default_parameter_sets()
     names = [p.name for p in sets]
-    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + len(settle_parameter_sets())
+    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + len(settle_parameter_sets()) + len(jerk_settle_parameter_sets())
     by_name = {p.name: p for p in sets}
     assert by_name["fig3"] == ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
     assert by_name["fig1"] == ParameterSet("fig1", -1.0, 1.0, 5.0, 15.0, 0.01)
