@@ -110,7 +110,8 @@ def test_missing_file():
 def test_defaults():
     sets = default_parameter_sets()
     names = [p.name for p in sets]
-    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + len(settle_parameter_sets()) + len(jerk_settle_parameter_sets())
+    settle = len(settle_parameter_sets()) + len(jerk_settle_parameter_sets())
+    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + settle
     by_name = {p.name: p for p in sets}
     assert by_name["fig3"] == ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
     assert by_name["fig1"] == ParameterSet("fig1", -1.0, 1.0, 5.0, 15.0, 0.01)
@@ -123,7 +124,7 @@ def test_defaults():
     assert (s1.q_min, s1.q_max, s1.dq_max) == (-2.147, 1.047, 1.5)
     violating = [p.name for p in sets if not p.condition_11]
     assert violating == ["violates_11", "violates_jerk"]
-    assert len([p for p in sets if p.jerk]) == 16
+    assert len([p for p in sets if p.jerk and not p.settle]) == 16
     robust = {p.name: p for p in sets if p.robust}
     assert sorted(robust) == sorted(
         ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
