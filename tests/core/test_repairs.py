@@ -5,7 +5,8 @@ points inside it: always ``ub``, always ``lb``, random points (ends included), a
 between the ends. They start viable and stay inside the bounds, so every state they visit is
 in the kernel up to rounding; riding the boundary, rounding splits one-point intervals and
 leaves a joint an ulp outside. Such states must not be flagged (at most one joint-step in
-5000; measured: none), while a state outside by more than rounding still is.
+5000; measured: none), while a state outside by more than rounding still is. The same for the
+exact and the settling bounds of both models.
 """
 
 import numpy as np
@@ -60,12 +61,17 @@ def nominal(settle):
     return lambda q, dq, a, mask: calculator(q, dq, repaired=mask)
 
 
-def jerk():
-    calculator = JerkAccBoundsCalculator(JERK, DT)
+def jerk(settle):
+    calculator = JerkAccBoundsCalculator(JERK, DT, settle=settle)
     return lambda q, dq, a, mask: calculator(q, dq, a, repaired=mask)
 
 
-BOUNDS = {"exact": lambda: nominal(False), "settle": lambda: nominal(True), "jerk": jerk}
+BOUNDS = {
+    "exact": lambda: nominal(False),
+    "settle": lambda: nominal(True),
+    "jerk": lambda: jerk(False),
+    "jerk_settle": lambda: jerk(True),
+}
 
 
 @pytest.mark.parametrize("kind", sorted(BOUNDS))
