@@ -29,7 +29,8 @@ from .joints import clamp, toward_lower, toward_upper
 from .layout import DONE, JERK_SETTLE
 from .sides import (
     ROUNDING,
-    admit_rounding,
+    at_rest_on_limit,
+    interval_position_bound,
     position_bound,
     resolve_rounded_intervals,
     settling_bound,
@@ -95,18 +96,15 @@ def jerk_side(d, v, a_prev, brake, acc, dt, dq_max, s, settle):
     braking is ``a``, then ``-brake``: the peak velocity is eq. (23) and the peak position
     Algorithm 2, or with ``settle`` the settling bound.
 
-    With ``settle`` a joint at rest on its limit to rounding (``|d| <= ROUNDING``, outward
-    ``dt v <= ROUNDING``) counts as at rest on it, as in
-    :func:`core.kernel.sides.settling_side_bounds`: its distance as ``max(d, 0)`` and, for
-    Algorithm 1 and greedy braking's peak position, its outward velocity as 0.
+    Algorithm 1 takes the allowances for rounding of
+    :func:`core.kernel.sides.interval_position_bound`, as Algorithm 3's interval does; a joint
+    at rest on its limit to rounding also has its outward velocity counted as 0 for greedy
+    braking's peak position.
     """
     window = a_prev + s
-    position_v = v
-    if settle and -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING:
-        d = max(d, 0.0)
-        position_v = min(v, 0.0)
     strongest = max(a_prev - s, -brake)
-    position = admit_rounding(position_bound(d, position_v, dt), d, position_v, dt, strongest)
+    position = interval_position_bound(position_bound(d, v, dt), d, v, dt, strongest)
+    position_v = min(v, 0.0) if at_rest_on_limit(d, v, dt) else v
     if s >= acc + brake:
         velocity = velocity_bound(v, dq_max, dt)
         if settle:

@@ -27,8 +27,8 @@ from .jit import kernel
 from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST, SETTLE
 from .robust import robust_side_bounds
 from .sides import (
-    admit_rounding,
     interval_from_sides,
+    interval_position_bound,
     settling_side_bounds,
     side_bounds,
     tightest,
@@ -87,8 +87,8 @@ def joint_sides(method, q, dq, table, j):
     (:func:`core.kernel.sides.settling_side_bounds`), or their robust form
     :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table), its
     acceleration limit, and the position bound each side's interval takes: Algorithm 1's
-    row, admitting full braking where that overshoots by rounding only
-    (:func:`core.kernel.sides.rounded_position_bound`; the robust bounds take the row).
+    row with the allowances for rounding of :func:`core.kernel.sides.interval_position_bound`
+    (the robust bounds take the row).
     Returns ``(up, lo, acc_up, acc_lo, position_up, position_lo)``.
     """
     dt, dq_max = table[DT, j], table[DQ_MAX, j]
@@ -105,8 +105,8 @@ def joint_sides(method, q, dq, table, j):
     else:
         up = side_bounds(d_up, v_up, brake_up, dt, dq_max)
         lo = side_bounds(d_lo, v_lo, brake_lo, dt, dq_max)
-    position_up = admit_rounding(up[0], d_up, v_up, dt, -brake_up)
-    position_lo = admit_rounding(lo[0], d_lo, v_lo, dt, -brake_lo)
+    position_up = interval_position_bound(up[0], d_up, v_up, dt, -brake_up)
+    position_lo = interval_position_bound(lo[0], d_lo, v_lo, dt, -brake_lo)
     return up, lo, acc_up, acc_lo, position_up, position_lo
 
 

@@ -87,6 +87,29 @@ def admit_rounding(position, d, v, dt, strongest):
 
 
 @kernel
+def at_rest_on_limit(d, v, dt):
+    """Whether the joint is at rest on the limit up to rounding: ``|d| <= ROUNDING`` and an
+    outward ``dt v <= ROUNDING`` (kernel units)."""
+    return -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING
+
+
+@kernel
+def interval_position_bound(position, d, v, dt, strongest):
+    """The position bound an interval takes: Algorithm 1's bound ``position`` at ``(d, v)``,
+    with two allowances for rounding.
+
+    At rest on the limit to rounding (:func:`at_rest_on_limit`) it is Algorithm 1 at
+    ``(max(d, 0), min(v, 0))``: otherwise the ulp that rounding leaves a resting joint outside
+    (or moving out) would make it ``-inf`` and brake the joint away and back, forever; the
+    velocity and viability bounds stop the residual velocity, so the position overshoots by
+    at most :data:`ROUNDING`. Elsewhere :func:`admit_rounding`.
+    """
+    if at_rest_on_limit(d, v, dt):
+        return position_bound(max(d, 0.0), min(v, 0.0), dt)
+    return admit_rounding(position, d, v, dt, strongest)
+
+
+@kernel
 def velocity_bound(v, dq_max, dt):
     """Eq. (23), one side: the velocity is linear in time, so ``v + dt a <= dq_max``."""
     return dq_max / dt - (1.0 / dt) * v
@@ -154,21 +177,9 @@ def settling_bound(d, v, brake, dt):
 
 @kernel
 def settling_side_bounds(d, v, brake, dt, dq_max):
-    """:func:`side_bounds` with the settling bound in place of Algorithm 2's.
-
-    A joint at rest on its limit to rounding (``|d| <= ROUNDING``, outward ``dt v <=
-    ROUNDING``) counts as at rest on it: its distance as ``max(d, 0)`` and, for Algorithm 1,
-    its outward velocity as 0. Otherwise the ulp that rounding leaves it outside (or moving
-    out) would make Algorithm 1 ``-inf`` and brake it away and back, forever; the settling
-    bound then stops the residual velocity (``a = -v / dt``), so the position overshoots by
-    at most ``ROUNDING`` (kernel units).
-    """
-    position_v = v
-    if -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING:
-        d = max(d, 0.0)
-        position_v = min(v, 0.0)
+    """:func:`side_bounds` with the settling bound in place of Algorithm 2's."""
     return (
-        position_bound(d, position_v, dt),
+        position_bound(d, v, dt),
         velocity_bound(v, dq_max, dt),
         settling_bound(d, v, brake, dt),
     )

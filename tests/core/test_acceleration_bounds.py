@@ -303,15 +303,18 @@ def test_output_is_finite_at_a_limit_with_a_tiny_outward_velocity(side):
     # it under the dev profile). q = q_max, dq = 1e-200: outside V (eq. (8) allows dq <= 0
     # there) and no acceleration keeps q(t) <= q_max. As for "beyond q_max": ub_kin = -inf,
     # lb_kin = max(2 (q_min - q_max) / dt^2 = -200, (-dq_max - dq) / dt = -10, ...) < -1,
-    # both clip to -1: full braking. The same holds at dq = 1e-150, where no
+    # both clip to -1: full braking. Within rounding of the limit at rest (docs/settling_bounds.md,
+    # Section 5) Algorithm 1 ignores the outward ulp, and the velocity bounds stop it. The same holds at dq = 1e-150, where no
     # underflow occurs; at 1e-200 dq^2 underflows and the core returns NaN.
     joint, dt = ref.Joint(0.0, 1.0, 1.0, 1.0), 0.1
     q = joint.q_max if side > 0 else joint.q_min
     for dq in (1e-150, 1e-200):
         lb, ub, repaired, _ = bounds_at(joint, dt, q, side * dq)
         assert math.isfinite(lb) and math.isfinite(ub), (dq, lb, ub)
-        # full braking passes the limit by dq^2 / 2 (1e-300 or less): rounding, not a repair
-        assert lb == ub == -side and not repaired
+        # at rest on the limit up to rounding: the interval is every braking down to the one
+        # that stops the residual velocity (-dq / dt), not a repair
+        assert not repaired
+        assert (lb, ub) == ((-1.0, -dq / dt) if side > 0 else (dq / dt, 1.0))
 
 
 def test_small_overspeed_is_an_interval_that_recovers_the_velocity():

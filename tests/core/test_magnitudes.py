@@ -163,8 +163,6 @@ FIG4 = JointLimits(-2.0, 2.0, 2.0, 12.0)
         # Far below q_min and moving up faster than any limit: both limits are violated;
         # the policy's point (clip(lb) + clip(ub)) / 2 = (12 - 12) / 2.
         (-1.7e308, 1e308, (0.0, 0.0)),
-        # At q_max moving outward at the smallest float: no acceleration keeps q <= q_max.
-        (2.0, TINY, (-12.0, -12.0)),
         (0.0, LARGEST, (-12.0, -12.0)),
     ],
 )
@@ -173,6 +171,15 @@ def test_extreme_states(q, dq, expected):
         warnings.simplefilter("error")
         lb, ub = acc_bounds(q, dq, FIG4, 0.01)
     assert (lb[0], ub[0]) == expected
+
+
+def test_at_the_limit_moving_out_at_the_smallest_float():
+    """At rest on the limit up to rounding (docs/settling_bounds.md, Section 5): every braking
+    down to one that stops the (subnormal) velocity, not a repair."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        lb, ub = acc_bounds(2.0, TINY, FIG4, 0.01)
+    assert lb[0] == -12.0 and -1e-300 < ub[0] < 0.0
 
 
 def test_limits_at_1e154():
