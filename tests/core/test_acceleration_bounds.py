@@ -299,13 +299,11 @@ def test_states_outside_v_follow_the_policy(name):
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_output_is_finite_at_a_limit_with_a_tiny_outward_velocity(side):
-    # Found while writing these tests (see the report; the hypothesis mirror property finds
-    # it under the dev profile). q = q_max, dq = 1e-200: outside V (eq. (8) allows dq <= 0
-    # there) and no acceleration keeps q(t) <= q_max. As for "beyond q_max": ub_kin = -inf,
-    # lb_kin = max(2 (q_min - q_max) / dt^2 = -200, (-dq_max - dq) / dt = -10, ...) < -1,
-    # both clip to -1: full braking. Within rounding of the limit at rest (docs/settling_bounds.md,
-    # Section 5) Algorithm 1 ignores the outward ulp, and the velocity bounds stop it. The same holds at dq = 1e-150, where no
-    # underflow occurs; at 1e-200 dq^2 underflows and the core returns NaN.
+    # Found while writing these tests (the hypothesis mirror property finds it under the dev
+    # profile): q = q_max, dq = 1e-200, where dq^2 underflows and the printed Algorithm 1
+    # divides 0 by 0. Exactly, no acceleration keeps q(t) <= q_max there (eq. (8) allows
+    # dq <= 0); but the state is at rest on the limit up to rounding (docs/settling_bounds.md,
+    # Section 5), so the interval ignores the outward ulp and stops it: finite, not repaired.
     joint, dt = ref.Joint(0.0, 1.0, 1.0, 1.0), 0.1
     q = joint.q_max if side > 0 else joint.q_min
     for dq in (1e-150, 1e-200):
