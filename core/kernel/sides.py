@@ -19,15 +19,17 @@ import numpy as np
 
 from .jit import kernel
 
-#: Kernel units (positions in ``P``, accelerations in ``P / T^2``, with the range and ``dt``
-#: in ``[0.5, 1)``): an empty interval whose ends cross by at most this, or a distance this
-#: far beyond a limit, is the rounding of a state on the boundary (about 1e-11 of the range).
-ROUNDING = 2.0**-36
+#: Kernel units (positions in ``P``, with the range and ``dt`` in ``[0.5, 1)``): a position
+#: this far beyond a limit, or beyond the stop of the strongest braking, is the rounding of a
+#: state on the boundary (about 1e-12 of the range; the adversarial loops of the tests leave
+#: a joint up to about 2e-14 of its range outside).
+ROUNDING = 2.0**-40
 
-#: Kernel units: an empty interval whose ends cross by at most this is a one-point interval
-#: split by rounding. Far smaller than :data:`ROUNDING`: over a stop of ``m`` steps an
-#: acceleration gap moves the final position ``m`` times as much, so the gap that rounding
-#: makes (a few ulps of the bounds' terms) is the right scale, not a position's.
+#: Kernel units (accelerations in ``P / T^2``): an empty interval whose ends cross by at most
+#: this is a one-point interval split by rounding. It is an acceleration, not a position: over
+#: a stop of ``m`` steps a gap in the command moves the final position about ``m`` times its
+#: one-step effect, so a position's allowance would admit states far outside; this one is a
+#: few hundred ulps of the bounds' terms.
 CROSSING = 2.0**-42
 
 
