@@ -1,7 +1,8 @@
-"""Test helpers for ``core``: registers ``reference.py`` as the module ``core_reference``.
+"""Test helpers for ``core``: registers ``reference.py`` as the module ``core_reference`` and
+``jerk_reference.py`` as ``jerk_reference``.
 
 Pytest runs with ``--import-mode=importlib``, so sibling modules of the tests are not on
-``sys.path``. The independent references are loaded here, under a name that cannot clash
+``sys.path``. The independent references are loaded here, under names that cannot clash
 with helpers of other test packages, before any test module of this folder is imported.
 """
 
@@ -9,10 +10,11 @@ import importlib.util
 import sys
 from pathlib import Path
 
-_NAME = "core_reference"
+_REFERENCES = {"core_reference": "reference.py", "jerk_reference": "jerk_reference.py"}
 
-if _NAME not in sys.modules:
-    _spec = importlib.util.spec_from_file_location(_NAME, Path(__file__).with_name("reference.py"))
-    _module = importlib.util.module_from_spec(_spec)
-    sys.modules[_NAME] = _module
-    _spec.loader.exec_module(_module)
+for _name, _file in _REFERENCES.items():
+    if _name not in sys.modules:
+        _spec = importlib.util.spec_from_file_location(_name, Path(__file__).with_name(_file))
+        _module = importlib.util.module_from_spec(_spec)
+        sys.modules[_name] = _module
+        _spec.loader.exec_module(_module)

@@ -348,9 +348,13 @@ def infimum(
     return -supremum(lambda a: pred(-a), -hi, -lo, rel, abs_tol)
 
 
-def solve_problem_12(joint: Joint, dt: float, q: float, dq: float):
-    """Brute-force ``(lb, ub)`` of problem (12), or ``None`` when no feasible point is found."""
-    step = ExactStep(joint, dt, q, dq)
+def solve_problem_12(joint: Joint, dt: float, q: float, dq: float, problem=ExactStep):
+    """Brute-force ``(lb, ub)`` of problem (12), or ``None`` when no feasible point is found.
+
+    ``problem`` decides the constraints: :class:`ExactStep` (problem (12)) or
+    :class:`SettleStep` (its settling form).
+    """
+    step = problem(joint, dt, q, dq)
     a0 = find_feasible_point(step)
     if a0 is None:
         return None

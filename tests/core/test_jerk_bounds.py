@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
+import jerk_reference as ref
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -13,13 +10,6 @@ from hypothesis import strategies as st
 
 import core
 from core import InvalidLimitsError, InvalidStateError, JerkConstraint, JointLimits
-
-_spec = importlib.util.spec_from_file_location(
-    "jerk_reference", Path(__file__).with_name("jerk_reference.py")
-)
-ref = importlib.util.module_from_spec(_spec)
-sys.modules.setdefault("jerk_reference", ref)
-_spec.loader.exec_module(ref)
 
 #: Parameter sets ``(joint, dt)``: FR3 at 1 kHz, an asymmetric joint, the Fig. 4 joint with a
 #: jerk limit, and a slow ramp (many steps) with strongly asymmetric acceleration limits.

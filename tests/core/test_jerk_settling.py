@@ -7,23 +7,14 @@ the stop built step by step.
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
+import jerk_reference as ref
 import numpy as np
 import pytest
 
 import core
 from core import JointLimits
-
-_spec = importlib.util.spec_from_file_location(
-    "jerk_reference", Path(__file__).with_name("jerk_reference.py")
-)
-ref = importlib.util.module_from_spec(_spec)
-sys.modules.setdefault("jerk_reference", ref)
-_spec.loader.exec_module(ref)
 
 #: ``(joint, dt)``: FR3-like joints at 1 kHz with ramps of 4, 10 and 20 steps, and a small
 #: asymmetric joint (ramp of about 5 steps at 100 Hz).

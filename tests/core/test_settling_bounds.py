@@ -23,22 +23,7 @@ def limits_of(joint):
 
 def reference_interval(joint, dt, q, dq):
     """``(lb, ub)`` of the settling problem by bisection, or ``None`` when no command is found."""
-    step = ref.SettleStep(joint, dt, q, dq)
-    a0 = ref.find_feasible_point(step)
-    if a0 is None:
-        return None
-    tol = 1e-13 * joint.acc_scale
-    ub = (
-        joint.ddq_max
-        if step.feasible(joint.ddq_max)
-        else ref.supremum(step.feasible, a0, joint.ddq_max, abs_tol=tol)
-    )
-    lb = (
-        joint.ddq_min
-        if step.feasible(joint.ddq_min)
-        else ref.infimum(step.feasible, joint.ddq_min, a0, abs_tol=tol)
-    )
-    return lb, ub
+    return ref.solve_problem_12(joint, dt, q, dq, problem=ref.SettleStep)
 
 
 def settle_at(joint, dt, q, dq):
