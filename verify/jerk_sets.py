@@ -17,24 +17,29 @@ from verify.parameter_set import ParameterSet
 FIG4_JERK_MAX = 500.0
 
 
+def arm_joint_parameter_set(arm, j: int, jerk: bool = True) -> ParameterSet:
+    """Joint ``j`` (from 0) of a Franka arm (:class:`controllers.franka_limits.ArmLimits`) with
+    its published limits at the interfaces' 1 kHz, and its jerk limit if ``jerk``
+    (``<arm>_joint<j + 1>_jerk``; without it ``<arm>_joint<j + 1>``)."""
+    from controllers.franka_limits import CONTROL_PERIOD
+
+    return ParameterSet(
+        f"{arm.name}_joint{j + 1}" + ("_jerk" if jerk else ""),
+        q_min=arm.q_min[j],
+        q_max=arm.q_max[j],
+        dq_max=arm.dq_max[j],
+        ddq_max=arm.ddq_max[j],
+        dt=CONTROL_PERIOD,
+        jerk_max=arm.dddq_max[j] if jerk else None,
+    )
+
+
 def franka_parameter_sets() -> list[ParameterSet]:
     """One set per joint of the Panda and the FR3, with the published position, velocity,
     acceleration and jerk limits, at the interfaces' 1 kHz."""
-    from controllers.franka_limits import CONTROL_PERIOD, FR3, PANDA
+    from controllers.franka_limits import FR3, PANDA
 
-    return [
-        ParameterSet(
-            f"{arm.name}_joint{j + 1}_jerk",
-            q_min=arm.q_min[j],
-            q_max=arm.q_max[j],
-            dq_max=arm.dq_max[j],
-            ddq_max=arm.ddq_max[j],
-            dt=CONTROL_PERIOD,
-            jerk_max=arm.dddq_max[j],
-        )
-        for arm in (PANDA, FR3)
-        for j in range(arm.n_joints)
-    ]
+    return [arm_joint_parameter_set(arm, j) for arm in (PANDA, FR3) for j in range(arm.n_joints)]
 
 
 def fig4_jerk_parameter_set() -> ParameterSet:

@@ -32,17 +32,10 @@ def settled(params: ParameterSet) -> ParameterSet:
 
 def panda_parameter_set(joint: int = PANDA_SETTLE_JOINT) -> ParameterSet:
     """The nominal set of one Panda joint (published limits, 1 kHz, no jerk limit)."""
-    from controllers.franka_limits import CONTROL_PERIOD, PANDA
+    from controllers.franka_limits import PANDA
+    from verify.jerk_sets import arm_joint_parameter_set
 
-    j = joint - 1
-    return ParameterSet(
-        f"panda_joint{joint}",
-        q_min=PANDA.q_min[j],
-        q_max=PANDA.q_max[j],
-        dq_max=PANDA.dq_max[j],
-        ddq_max=PANDA.ddq_max[j],
-        dt=CONTROL_PERIOD,
-    )
+    return arm_joint_parameter_set(PANDA, joint - 1, jerk=False)
 
 
 def settle_parameter_sets() -> list[ParameterSet]:
