@@ -38,8 +38,7 @@ def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
     """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays); the
     :class:`core.ConditionWarning` of a set outside the jerk condition, measured there on
     purpose (:attr:`ParameterSet.condition_11`), is silenced. A settle set's are the jerk
-    settling bounds (``settle=True``, passed only then: a ``core`` without them refuses the
-    set at its construction, :func:`verify.parameter_set.jerk_settle_available`)."""
+    settling bounds (``settle=True``)."""
     if not np.size(q):
         empty = np.empty(0)
         return JerkClosedForm(empty, empty, np.empty(0, dtype=bool))

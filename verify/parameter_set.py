@@ -25,13 +25,11 @@ under test are the settling bounds (``core.acc_bounds(..., settle=True)``, for a
 ``core.jerk_acc_bounds(..., settle=True)``), the commands from which the joint can still come
 to rest inside its limits with a stop that ends at rest at a sample without reversing; its
 oracles are those of :data:`verify.oracles.SETTLE_ORACLES` (``docs/settling_oracles.md``).
-Settling bounds with error bounds are refused (no robust settling bounds exist), and so is a
-jerk settle set while ``core`` has no jerk settling bounds (:func:`jerk_settle_available`).
+Settling bounds with error bounds are refused (no robust settling bounds exist).
 """
 
 from __future__ import annotations
 
-import inspect
 import math
 import warnings
 from dataclasses import asdict, dataclass, fields
@@ -43,7 +41,6 @@ from core import (
     ConditionWarning,
     ErrorBounds,
     InvalidLimitsError,
-    JerkAccBoundsCalculator,
     JointLimits,
     RobustAccBoundsCalculator,
     acc_bounds,
@@ -105,12 +102,6 @@ def stopping_horizon(dq_max: float, braking: float, dt: float) -> int:
     braking with ``b`` (:func:`braking_capability`), so the truncated (4) with ``dq_N = 0`` is
     exact once ``N >= N*`` (``docs/design.md``; robust: ``docs/robust_oracles.md``)."""
     return full_braking_steps(dq_max, braking, dt) + 2
-
-
-def jerk_settle_available() -> bool:
-    """Whether ``core`` has the jerk settling bounds (``core.JerkAccBoundsCalculator(limits,
-    dt, settle=True)``), without which a jerk settle set has no bounds to certify."""
-    return "settle" in inspect.signature(JerkAccBoundsCalculator).parameters
 
 
 def one_joint_limits(q_min: float, q_max: float, dq_max: float, ddq_max: float) -> JointLimits:
@@ -221,8 +212,7 @@ class ParameterSet:
         object.__setattr__(self, "jerk_max", number)
 
     def _check_settle(self) -> None:
-        """``settle``: a bool; not with error bounds, and on a jerk set only where ``core``
-        has the jerk settling bounds (:func:`jerk_settle_available`)."""
+        """``settle``: a bool; not with error bounds."""
         where = f"parameter set {self.name!r}: {SETTLE_FIELD}"
         if not isinstance(self.settle, bool):
             raise ConfigError(f"{where} must be true or false, got {self.settle!r}")
@@ -232,11 +222,6 @@ class ParameterSet:
             raise ConfigError(
                 f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}: there "
                 "are no robust settling bounds to certify"
-            )
-        if self.jerk and not jerk_settle_available():
-            raise ConfigError(
-                f"{where} with {JERK_FIELD}: the jerk settling bounds are unavailable (this "
-                "core.JerkAccBoundsCalculator takes no settle argument)"
             )
 
     def _check_robust_kernel(self) -> None:

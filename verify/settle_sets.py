@@ -45,8 +45,7 @@ def settle_parameter_sets() -> list[ParameterSet]:
 
 def jerk_settle_parameter_sets() -> list[ParameterSet]:
     """``fig4_jerk_settle`` and ``panda_joint7_jerk_settle``: the jerk sets of the same joints
-    as settle sets (a :class:`~verify.parameter_set.ConfigError` while ``core`` has no jerk
-    settling bounds, :func:`verify.parameter_set.jerk_settle_available`)."""
+    as settle sets."""
     from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
 
     panda = franka_parameter_sets()[PANDA_SETTLE_JOINT - 1]

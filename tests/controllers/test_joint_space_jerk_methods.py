@@ -9,7 +9,6 @@ from controllers.jerk.admitted import admitted_share, sample_states
 from controllers.jerk.methods import METHODS, IntervalMethod, jerk_method
 from controllers.jerk.window import clip_to_window, jerk_window
 from controllers.panda import panda_limits
-from tests.controllers.jerk_settle import needs_jerk_settle
 
 LIMITS = panda_limits()
 DT = 1e-3
@@ -103,7 +102,6 @@ def test_the_exact_method_is_the_core_interval(states):
     assert not np.any(repaired & viable)
 
 
-@needs_jerk_settle
 def test_the_settling_method_is_the_core_settling_interval_inside_the_exact_one(states):
     method = jerk_method("jerk_viability_settle", LIMITS, DT)
     assert method.bounds_dt == DT

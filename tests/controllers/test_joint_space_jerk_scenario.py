@@ -20,7 +20,6 @@ from controllers.scenarios.joint_space_jerk import (
     panda_scenario,
     random_run,
 )
-from tests.controllers.jerk_settle import needs_jerk_settle
 
 TOLERANCE = 1e-9
 FOUR = (
@@ -68,7 +67,6 @@ def test_riding_the_kernel_boundary_is_not_a_repair(scenario):
     assert core.is_jerk_viable(q, dq, previous, limits, scenario.dt).all()
 
 
-@needs_jerk_settle
 def test_the_jerk_settling_bounds_keep_every_limit_and_rest_every_joint(scenario):
     """The ``limits`` run for 1 s (every joint driven toward a limit, arriving by about
     0.23 s): no limit broken, and each joint at rest at the end, ``|dq| <= 1e-9 dq_max``

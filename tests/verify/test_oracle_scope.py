@@ -56,14 +56,12 @@ def test_dense_does_not_apply_to_a_jerk_settle_set_and_says_why():
     assert oracles.not_applicable("double", jerk_settle) is None
 
 
-def test_the_built_in_oracles_judge_the_jerk_settle_sets_without_dense(monkeypatch):
-    """The real jerk settle sets (their bounds stubbed as available: only the configuration
-    is built) with the default oracles: dense does not apply, ipopt and socp do."""
-    from verify import parameter_set
+def test_the_built_in_oracles_judge_the_jerk_settle_sets_without_dense():
+    """The real jerk settle sets with the default oracles: dense does not apply, ipopt and
+    socp do."""
     from verify.campaign import DEFAULT_ORACLES
     from verify.settle_sets import jerk_settle_parameter_sets
 
-    monkeypatch.setattr(parameter_set, "jerk_settle_available", lambda: True)
     sets = tuple(jerk_settle_parameter_sets())
     config = CampaignConfig(parameter_sets=sets, samples=30, oracles=DEFAULT_ORACLES)
     for p in sets:

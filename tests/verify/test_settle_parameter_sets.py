@@ -2,9 +2,9 @@
 
 import pytest
 
-from verify.parameter_set import ConfigError, ParameterSet, jerk_settle_available
+from verify.parameter_set import ConfigError, ParameterSet
 from verify.parameter_sets import load_parameter_sets, parameter_sets_to_toml
-from verify.settle_sets import jerk_settle_parameter_sets, settle_parameter_sets
+from verify.settle_sets import settle_parameter_sets
 
 TABLE = """
 [[parameter_sets]]
@@ -51,12 +51,6 @@ def test_robust_settle_sets_are_refused(tmp_path, errors):
         ParameterSet("r", -1.0, 1.0, 2.0, 10.0, 0.01, accel_error=0.5, settle=True)
 
 
-@pytest.mark.skipif(jerk_settle_available(), reason="core has the jerk settling bounds")
-def test_jerk_settle_sets_are_refused_without_the_jerk_settling_bounds(tmp_path):
-    with pytest.raises(ConfigError, match="jerk settling bounds are unavailable"):
-        load(tmp_path, "settle = true\ndddq_max = 5000\n")
-
-
 def test_the_built_in_settle_sets():
     """The Fig. 4 joint (the paper's Baxter-like joint: q_max = 2 rad, 2 rad/s, 12 rad/s^2,
     10 ms) and Panda joint 7 at 1 kHz (Franka's published limits), named as settle sets."""
@@ -72,9 +66,3 @@ def test_the_built_in_settle_sets():
     assert (panda.q_max, panda.dq_max, panda.ddq_max, panda.dt) == (2.8973, 2.61, 20.0, 0.001)
     assert all(p.settle and p.name.endswith("_settle") and p.condition_11 for p in sets.values())
     assert not any(p.jerk for p in sets.values())
-
-
-@pytest.mark.skipif(jerk_settle_available(), reason="core has the jerk settling bounds")
-def test_the_jerk_settle_sets_wait_for_the_jerk_settling_bounds():
-    with pytest.raises(ConfigError, match="jerk settling bounds are unavailable"):
-        jerk_settle_parameter_sets()
