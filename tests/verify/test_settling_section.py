@@ -47,9 +47,9 @@ def test_the_paragraph_quotes_each_methods_metrics(tmp_path):
     assert "`viability`: 217 acceleration jumps in 400 steps" in text
     assert "RMS acceleration 9.87 rad/s^2 after the first contact, never at rest" in text
     assert "`viability_settle`: 0 acceleration jumps" in text and "at rest from 1.23 s" in text
-    assert "at rest from 3.46 s, 0.004 rad from the limit (0.001 of the range)" in text
+    assert "at rest from 3.46 s, 0.004 rad inside the limit (0.001 of the range)" in text
     assert "never comes to rest, as the paper says" in text
-    assert "short of the limit (largest gap 0.001 of the range), after 2.71 s, 3.46 s" in text
+    assert "away from the limit (within 0.001 of the range), after 2.71 s, 3.46 s" in text
     assert "Panda" not in text.split("Contact:")[0]  # no jerk artifact: not described
 
 

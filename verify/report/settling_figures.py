@@ -83,8 +83,9 @@ def settling_figure(panels: list[Panel], path: Path) -> bool:
         approached = _approached(panel)
         for method, (t, q, dq, ddq) in panel.series.items():
             tc, qc = continuous_position(t, q, dq, ddq)
-            thin = method in WIDTH
-            style = {"color": color(method), "lw": WIDTH.get(method, 1.4), "zorder": 1 + (not thin)}
+            # the settling methods on top: they rest where the others also sit at times
+            layer = 3 if method.endswith("_settle") else 1 + (method not in WIDTH)
+            style = {"color": color(method), "lw": WIDTH.get(method, 1.4), "zorder": layer}
             column[0].plot(tc, beyond(qc, approached), label=method, **style)
             column[1].plot(t, dq, **style)
             column[2].step(t[:-1], ddq, where="post", **style)

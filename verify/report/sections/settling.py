@@ -52,6 +52,18 @@ def _per_joint(results: ScenarioResults, method: str, joint: int):
     )
 
 
+def jumps_phrase(jumps: int) -> str:
+    return f"{jumps} acceleration jump{'' if jumps == 1 else 's'}"
+
+
+def gap_phrase(gap: float, relative: float) -> str:
+    """Where a joint rests: ``gap`` rad inside its limit (negative: beyond it)."""
+    if gap == 0.0:
+        return "exactly at the limit"
+    side = "inside" if gap > 0.0 else "beyond"
+    return f"{num(abs(gap))} rad {side} the limit ({num(abs(relative))} of the range)"
+
+
 def describe(results: ScenarioResults, method: str, joint: int, steps: int) -> str:
     """One method's arrival at the limit, in words, from its settling metrics."""
     values = _per_joint(results, method, joint)
@@ -66,10 +78,9 @@ def describe(results: ScenarioResults, method: str, joint: int, steps: int) -> s
     at_rest = (
         "never at rest by the end of the run"
         if rest is None
-        else f"at rest from {num(rest)} s, {num(gap)} rad from the limit "
-        f"({num(relative)} of the range)"
+        else f"at rest from {num(rest)} s, {gap_phrase(gap, relative)}"
     )
-    return f"`{method}`: {jumps} acceleration jumps in {steps} steps, {contact}, {at_rest}"
+    return f"`{method}`: {jumps_phrase(jumps)} in {steps} steps, {contact}, {at_rest}"
 
 
 def verdict(results: ScenarioResults, joint: int = 0) -> str:
@@ -84,11 +95,11 @@ def verdict(results: ScenarioResults, joint: int = 0) -> str:
         parts = [f"So Algorithm 3 at dt comes to rest at {num(exact[2])} s, unlike the paper"]
     resting = [v for v in larger if v[2] is not None]
     if len(resting) == len(larger):
-        gap = max(v[4] for v in resting)
-        where = "at the limit itself" if gap <= REST_AT_LIMIT else "short of the limit"
+        gap = max(abs(v[4]) for v in resting)
+        where = "at the limit itself" if gap <= REST_AT_LIMIT else "away from the limit"
         times = ", ".join(f"{num(v[2])} s" for v in resting)
         parts.append(
-            f"the larger dt does come to rest, {where} (largest gap {num(gap)} of the range), "
+            f"the larger dt does come to rest, {where} (within {num(gap)} of the range), "
             f"after {times}"
         )
     else:
@@ -96,7 +107,7 @@ def verdict(results: ScenarioResults, joint: int = 0) -> str:
     if settle[2] is not None:
         parts.append(
             f"the settling bounds at the controller's dt rest at {num(settle[2])} s, "
-            f"{num(settle[3])} rad from q_max, with {settle[1]} acceleration jumps"
+            f"{gap_phrase(settle[3], settle[4])}, with {jumps_phrase(settle[1])}"
         )
     else:
         parts.append("the settling bounds do not come to rest either")
