@@ -153,3 +153,18 @@ def test_the_settle_registry():
         oracle_class("dense", jerk=True, settle=True)
     with pytest.raises(KeyError, match="unknown oracle"):
         oracle_class("bogus", settle=True)
+
+
+def test_the_certificate_line_says_when_no_end_is_proven_exactly():
+    """A jerk settle set gets the inclusion check only: its line says so instead of "proven
+    ... on 0"; a nominal one counts its proofs."""
+    from verify.artifacts.certificate import SettleCheck
+    from verify.certificate.summary import settle_line
+
+    def check(proven, failures):
+        return SettleCheck(12, 2.4e-8, proven, failures, 2.4e-8, -1.0, 0, True, True)
+
+    jerk = settle_line("fig4_jerk_settle", check(0, 0))
+    assert "judged by the oracles only" in jerk and "proven" not in jerk
+    nominal = settle_line("fig4_settle", check(12, 0))
+    assert "proven exactly within 2.40e-08 on 12 (0 not)" in nominal

@@ -44,10 +44,16 @@ def exact_line(certificate: Certificate, entry: ParameterSetVerdict) -> str:
 def settle_line(name: str, check: SettleCheck) -> str:
     """A settle set's checks of its closed form (:mod:`verify.certificate.settle_check`)."""
     verdict = "pass" if check.passed else "too few" if not check.enough_evidence else "FAIL"
+    proven = check.endpoints_proven + check.endpoint_failures
+    ends = (
+        f"ends proven exactly within {_fmt(check.endpoint_margin)} on "
+        f"{check.endpoints_proven} ({check.endpoint_failures} not)"
+        if proven
+        else "ends judged by the oracles only (no exact proof for this model)"
+    )
     text = (
-        f"{name}: settling interval on {check.n_checked} states: ends proven exactly within "
-        f"{_fmt(check.endpoint_margin)} on {check.endpoints_proven} "
-        f"({check.endpoint_failures} not), inside the exact interval to "
+        f"{name}: settling interval on {check.n_checked} states: {ends}, inside the exact "
+        "interval to "
         f"{_fmt(check.inclusion_tolerance)} (largest excess {_fmt(check.max_inclusion_excess)}, "
         f"{check.inclusion_failures} beyond): {verdict}"
     )
