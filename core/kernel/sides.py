@@ -88,11 +88,17 @@ def admit_rounding(position, d, v, dt, strongest):
     return position
 
 
+#: Kernel units: a joint that moves less than this in a step (an ulp of the range) moves by
+#: rounding only. Larger outward motions, however small, are the exact bounds' to judge: a
+#: joint on the boundary of the kernel a few ulps from its limit must still brake fully.
+REST_STEP = 2.0**-52
+
+
 @kernel
 def at_rest_on_limit(d, v, dt):
     """Whether the joint is at rest on the limit up to rounding: ``|d| <= ROUNDING`` and an
-    outward ``dt v <= ROUNDING`` (kernel units)."""
-    return -ROUNDING <= d <= ROUNDING and dt * v <= ROUNDING
+    outward ``dt v <= REST_STEP`` (kernel units)."""
+    return -ROUNDING <= d <= ROUNDING and dt * v <= REST_STEP
 
 
 @kernel
