@@ -6,7 +6,10 @@ The public API, for building a controller of one's own:
 * the robot: :func:`baxter_arm` (pinocchio model of one 7-DoF arm), :func:`arm_limits`,
   :func:`arm_joint_names`;
 * the bounds a controller enforces: :func:`bounds_provider` by method name (``naive``,
-  ``viability``, ``braking``, each with an ``_xK`` time-step multiple, :func:`parse_method`);
+  ``viability``, ``braking``, ..., each with an ``_xK`` time-step multiple,
+  :func:`parse_method`), from the one registry of methods (:mod:`controllers.registry`), the
+  providers in the folder of their bounds model (:mod:`controllers.nominal`,
+  :mod:`controllers.robust`, :mod:`controllers.jerk`);
 * the controllers: :class:`JointSpaceController` (31)-(32), :class:`TaskSpaceController`
   (33)-(34) with :class:`TaskSpaceGains`;
 * the simulators: :func:`simulate` (acceleration held over each step) with
@@ -27,8 +30,8 @@ from typing import Any
 #: pinocchio nor the QP solvers.
 _MODULE_OF = {
     "BoundsProvider": "controllers.bounds",
-    "bounds_provider": "controllers.bounds",
-    "parse_method": "controllers.bounds",
+    "bounds_provider": "controllers.registry",
+    "parse_method": "controllers.registry",
     "TorqueSimulator": "controllers.dynamics_simulation",
     "TorqueTrajectory": "controllers.dynamics_simulation",
     "rollout": "controllers.dynamics_simulation",

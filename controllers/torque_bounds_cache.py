@@ -1,7 +1,7 @@
 """On-disk cache of sampled estimates on a robot model: Algorithm 4 and the held-torque drift.
 
 Algorithm 4 (:func:`core.torque.torque_acc_bounds`) with the paper's ``N = 1e6`` takes
-seconds, and so does the drift estimate of :mod:`controllers.torque_drift`; scenarios and the
+seconds, and so does the drift estimate of :mod:`controllers.robust.torque_drift`; scenarios and the
 report reuse the results. An entry is keyed by a SHA-256 of everything the result depends on:
 
 * the model: joint types, placements, body inertias, position/velocity/effort limits and

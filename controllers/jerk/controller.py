@@ -23,7 +23,7 @@ class JerkJointSpaceController:
     """(32) through (31) within a jerk method's bounds, remembering the last command.
 
     Args:
-        method: The method (:func:`controllers.jerk.methods.jerk_method`).
+        method: The method (:func:`controllers.registry.jerk_method`).
         references: Reference positions of each step, shape ``(N, n)``; after the last
             step the last one is kept.
         kp, kd: Gains of (32).

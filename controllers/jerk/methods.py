@@ -1,33 +1,35 @@
-"""The methods compared on a jerk-limited joint, by name (:data:`METHODS`, :func:`jerk_method`).
+"""The methods for a jerk-limited joint: bounds or commands at the state ``(q, dq, ddq_prev)``.
 
 Every method maps a state ``(q, dq, ddq_prev)`` and the PD acceleration (32) to the
 acceleration held over the next step. Most give an interval ``[lb, ub]`` and the controller
 solves QP (31) in it (:class:`IntervalMethod`); two produce the command themselves
 (:class:`DirectMethod`). ``dt`` is the controller's time step; ``_x<k>`` computes the bounds
-with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt``.
+with ``k dt`` (the paper's larger-``dt`` trick) while the jerk window keeps ``dt``. The
+registry (:mod:`controllers.registry`) names them, by family:
 
-* ``viability``: Algorithm 3, ignoring the jerk limit: it is given the limits without it
-  (``limits.without_jerk_limits()``), since Algorithm 3 refuses a finite one.
-* ``viability_jerk_clip``, ``viability_x2_jerk_clip``, ``viability_x5_jerk_clip``: Algorithm 3
-  (with ``dt``, ``2 dt``, ``5 dt``) intersected with the jerk window; where they are disjoint
-  the jerk limit wins (:func:`controllers.jerk.window.clip_to_window`).
+* ``viability``: Algorithm 3 ignoring the jerk limit (:class:`Algorithm3`): it is given the
+  limits without it (``limits.without_jerk_limits()``), since Algorithm 3 refuses a finite one.
+* ``viability_jerk_clip`` (``viability_x<k>_jerk_clip`` with ``k dt``): Algorithm 3
+  intersected with the jerk window; where they are disjoint the jerk limit wins
+  (:func:`controllers.jerk.window.clip_to_window`).
 * ``rate_limiter``: the PD acceleration through the libfranka-style rate limiter
-  (:mod:`controllers.jerk.rate_limiter`); no position limit.
-* ``klimits``: klimits 1.1.3's ``PosVelJerkLimitation`` range (Kiemel and Kroger, ICRA 2021),
-  configured as in the package's own trajectory-generation example, on one thread (its default
-  thread pool costs milliseconds per call on a shared machine). Its model interpolates the
+  (:class:`RateLimiter`, :mod:`controllers.jerk.rate_limiter`); no position limit.
+* ``klimits``: klimits 1.1.3's ``PosVelJerkLimitation`` range (Kiemel and Kroger, ICRA 2021;
+  :class:`KLimits`), configured as in the package's own trajectory-generation example, on one
+  thread (its default thread pool is slow on a shared machine). Its model interpolates the
   acceleration linearly within a step; here, as a controller would use it, its range bounds
   the acceleration command that the robot holds over the step.
-* ``ruckig``: Ruckig 0.19.4 (community) as an online trajectory generator toward the reference
-  clipped into the position limits (a target beyond them is accepted silently), with the
-  velocity, acceleration and jerk limits and its ``min_position``/``max_position`` set, fed the
-  measured position and velocity and, as its current acceleration, its own acceleration at
-  the end of its previous step (its trajectory's acceleration is continuous; the held
-  command is not). The command is the mean acceleration of Ruckig's next step,
-  ``(v_next - dq) / dt``, so that the velocities at the samples are Ruckig's.
-* ``jerk_viability``, ``jerk_viability_x2``: the exact jerk-limited bounds
-  (:class:`core.JerkAccBoundsCalculator`), with ``dt`` and with ``2 dt`` (then clipped to the
-  jerk window of ``dt``; no guarantee is claimed for it).
+* ``ruckig``: Ruckig 0.19.4 (community) as an online trajectory generator (:class:`Ruckig`)
+  toward the reference clipped into the position limits (a target beyond them is accepted
+  silently), with the velocity, acceleration and jerk limits and its
+  ``min_position``/``max_position`` set, fed the measured position and velocity and, as its
+  current acceleration, its own acceleration at the end of its previous step (its
+  trajectory's acceleration is continuous; the held command is not). The command is the mean
+  acceleration of Ruckig's next step, ``(v_next - dq) / dt``, so that the velocities at the
+  samples are Ruckig's.
+* ``jerk_viability`` (``jerk_viability_x<k>``): the exact jerk-limited bounds
+  (:class:`JerkViability`, :class:`core.JerkAccBoundsCalculator`), with ``k dt`` (for ``k >
+  1`` clipped to the jerk window of ``dt``; no guarantee is claimed for it).
 * ``jerk_viability_settle``: the jerk-limited settling bounds
   (``core.JerkAccBoundsCalculator(limits, dt, settle=True)``): those states that can still
   come to rest (``dq = 0``, ``|ddq| <= dddq_max dt``) inside the limits, so that a saturated
@@ -39,35 +41,19 @@ klimits and Ruckig are optional peers (the ``peers`` extra, :mod:`controllers.je
 from __future__ import annotations
 
 import math
-import re
 from abc import ABC, abstractmethod
-from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
 import core
 from core import JointLimits
 
-from ..bounds import bounds_provider
+from ..bounds import time_step_multiple
+from ..nominal.providers import Viability
 from .peers import import_peer
 from .rate_limiter import limit_rate, passed_unchanged
 from .window import clip_to_window, jerk_limit, jerk_window
-
-#: Every method of the comparison, in report order.
-METHODS = (
-    "viability",
-    "viability_jerk_clip",
-    "viability_x2_jerk_clip",
-    "viability_x5_jerk_clip",
-    "rate_limiter",
-    "klimits",
-    "ruckig",
-    "jerk_viability",
-    "jerk_viability_x2",
-    "jerk_viability_settle",
-)
 
 #: An interval of accelerations per joint and where a rule replaced an empty one.
 Interval = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -78,7 +64,7 @@ class JerkMethod(ABC):
     """A method for limits with a jerk limit and the controller's time step ``dt``.
 
     Attributes:
-        name: Its name in :data:`METHODS`.
+        name: The name it was built from (:func:`controllers.registry.jerk_method`).
         limits: Joint limits, with ``dddq_max``.
         dt: Controller time step [s].
         multiple: ``k`` of ``_x<k>``: the bounds are computed with ``k dt``.
@@ -135,10 +121,11 @@ class Algorithm3(IntervalMethod):
     def __init__(self, name, limits, dt, multiple=1, jerk_clip=False) -> None:
         super().__init__(name, limits, dt, multiple)
         self.jerk_clip = jerk_clip
-        self._provider = bounds_provider(f"viability_x{multiple}", limits.without_jerk_limits(), dt)
+        with time_step_multiple(multiple):
+            self._viability = Viability(limits.without_jerk_limits(), self.bounds_dt)
 
     def interval(self, q, dq, ddq_prev) -> Interval:
-        bounds = self._provider.with_info(q, dq)
+        bounds = self._viability.resolved(q, dq)
         if not self.jerk_clip:
             return bounds.lb, bounds.ub, bounds.repaired
         return self.within_jerk_window(bounds.lb, bounds.ub, bounds.repaired, ddq_prev)
@@ -244,36 +231,3 @@ class Ruckig(DirectMethod):
             raise RuntimeError(f"Ruckig failed: {result}")
         self._acceleration = np.array(self._output.new_acceleration)
         return (np.array(self._output.new_velocity) - dq) / self.dt
-
-
-_BUILDERS: dict[str, Callable[..., JerkMethod]] = {
-    "viability": Algorithm3,
-    "viability_jerk_clip": partial(Algorithm3, jerk_clip=True),
-    "rate_limiter": RateLimiter,
-    "klimits": KLimits,
-    "ruckig": Ruckig,
-    "jerk_viability": JerkViability,
-    "jerk_viability_settle": partial(JerkViability, settle=True),
-}
-#: The methods that take a time-step multiple ``_x<k>``.
-_MULTIPLE_OK = ("viability", "viability_jerk_clip", "jerk_viability")
-_NAME = re.compile(r"(?P<base>[a-z_]+?)(?:_x(?P<multiple>[0-9]+))?(?P<clip>_jerk_clip)?")
-
-
-def jerk_method(name: str, limits: JointLimits, dt: float) -> JerkMethod:
-    """The method ``name`` (one of :data:`METHODS`, or another ``_x<k>`` multiple of the
-    Algorithm 3 and exact methods) for ``limits`` (with ``dddq_max``) and control step ``dt``.
-
-    Raises:
-        ValueError: unknown name, or limits without a finite jerk limit.
-    """
-    match = _NAME.fullmatch(name) if isinstance(name, str) else None
-    key = match and match["base"] + (match["clip"] or "")
-    if match is None or key not in _BUILDERS:
-        raise ValueError(f"unknown jerk method {name!r}: expected one of {METHODS}")
-    multiple = int(match["multiple"] or 1)
-    if multiple < 1 or (multiple > 1 and key not in _MULTIPLE_OK):
-        raise ValueError(
-            f"method {name!r}: a time-step multiple must be >= 1 and applies only to {_MULTIPLE_OK}"
-        )
-    return _BUILDERS[key](name, limits, dt, multiple)

@@ -35,8 +35,8 @@ import numpy as np
 import core
 from core import JointLimits, satisfies_discretization_condition
 
-from ..bounds import bounds_provider, parse_method, takes_error_model
 from ..joint_space import JointSpaceController
+from ..registry import JOINT_STATE, bounds_provider, parse_method, takes_error_model
 from ..robot import arm_joint_names, arm_limits, baxter_arm
 from ..settling import trajectory_settling
 from ..simulation import AccelerationErrors, Trajectory, simulate, trajectory_metrics
@@ -105,7 +105,7 @@ class JointSpaceScenario:
         kp: Proportional gain of (32).
         kd: Derivative gain of (32).
         duration: Simulated time [s], at least one step.
-        methods: Bounds methods to compare (names as in :func:`controllers.bounds.parse_method`).
+        methods: Bounds methods to compare (names as in :func:`controllers.registry.parse_method`).
     """
 
     limits: JointLimits
@@ -146,7 +146,7 @@ class JointSpaceScenario:
         if not self.methods or len(set(self.methods)) != len(self.methods):
             raise ValueError(f"methods must be non-empty and distinct, got {self.methods}")
         for method in self.methods:
-            parse_method(method)
+            parse_method(method, JOINT_STATE)
 
     @property
     def n_steps(self) -> int:
@@ -157,7 +157,7 @@ class JointSpaceScenario:
         self, method: str, errors: AccelerationErrors | None = None
     ) -> JointSpaceController:
         """The controller (31)-(32) with ``method``'s bounds; under ``errors``, a method that
-        takes an error model (:func:`~controllers.bounds.takes_error_model`) protects against
+        takes an error model (:func:`~controllers.registry.takes_error_model`) protects against
         their bound and the others do not know it."""
         model = None
         if errors is not None and takes_error_model(method):

@@ -18,7 +18,7 @@ import numpy as np
 
 from core import JointLimits
 
-from ..bounds import parse_method
+from ..registry import parse_method
 from ..settling import trajectory_settling
 from ..simulation import AccelerationErrors, Trajectory, position_extrema, trajectory_metrics
 from .metrics import AccelerationErrorMetrics, AccelerationErrorRun, MethodError, method_lines

@@ -2,8 +2,8 @@
 
 The controller of Section V-A (PD (32) through QP (31)) on the 7 joints of Franka's Panda
 (example-robot-data's model, Franka's published limits including the jerk limits
-``dddq_max``, dt = 1 ms, the interface's period), with each method of
-:mod:`controllers.jerk.methods`. The acceleration is held over each step and the robot's
+``dddq_max``, dt = 1 ms, the interface's period), with each method of :data:`METHODS`
+(:mod:`controllers.jerk.methods`). The acceleration is held over each step and the robot's
 interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viable state:
 
 * ``limits``: as in Fig. 4, every joint starts at rest with zero acceleration
@@ -46,10 +46,10 @@ from core import JointLimits
 from ..franka_limits import CONTROL_PERIOD
 from ..jerk.admitted import SampledStates, admitted_share, sample_states
 from ..jerk.controller import JerkJointSpaceController
-from ..jerk.methods import METHODS, jerk_method
 from ..jerk.metrics import JerkRun, jerk_metrics
 from ..jerk.window import jerk_limit, with_jerk_limit
 from ..panda import ARM_JOINTS, panda_arm, panda_limits
+from ..registry import jerk_method
 from ..settling import acceleration_jumps, trajectory_settling
 from ..simulation import simulate
 from . import joint_space
@@ -64,6 +64,19 @@ from .metrics import (
 )
 from .outputs import ScenarioOutput, format_number, settling_lines
 
+#: Every method of the comparison (:func:`controllers.registry.jerk_method`), in report order.
+METHODS = (
+    "viability",
+    "viability_jerk_clip",
+    "viability_x2_jerk_clip",
+    "viability_x5_jerk_clip",
+    "rate_limiter",
+    "klimits",
+    "ruckig",
+    "jerk_viability",
+    "jerk_viability_x2",
+    "jerk_viability_settle",
+)
 DT = CONTROL_PERIOD
 KP = 1000.0
 KD = 2.0 * math.sqrt(KP)

@@ -19,8 +19,8 @@ from core import JointLimits
 from core.torque import TorqueAccBounds
 
 from ..robot import arm_limits, baxter_arm
+from ..robust.torque_drift import DriftEstimate
 from ..task_space import TaskSpaceGains
-from ..torque_drift import DriftEstimate
 from .algorithm4 import N_SAMPLES, QUICK_N_SAMPLES, SEED, algorithm4, torque_limits
 from .task_space_robust import ROBUST_METHODS, drift_estimate
 

@@ -2,7 +2,7 @@
 
 The task-space scenario (:mod:`controllers.scenarios.task_space`) holds the torque over each
 control step, so the applied acceleration drifts away from the commanded one within the step
-(:mod:`controllers.torque_drift`). The robust methods ``robust_viability`` and
+(:mod:`controllers.robust.torque_drift`). The robust methods ``robust_viability`` and
 ``robust_viability_x2`` give the QP the robust bounds (:func:`core.robust_acc_bounds`)
 against that drift, with the acceleration error bound
 
@@ -19,7 +19,7 @@ measurements this module reports:
   per-step ``E`` stays below 8 rad/s^2 (``drift_bound_max``), well inside its kernel;
 * joints whose per-step ``E`` leaves them without a robust kernel (``right_e0`` while it
   moves fast) keep the largest error the core accepts
-  (:func:`controllers.bounds.admissible_errors`); the steps are counted per joint
+  (:func:`controllers.robust.providers.admissible_errors`); the steps are counted per joint
   (``lowered_error_steps``), and the drift measured on the simulated steps is compared
   with the ``E`` actually used (``measured_drift_ratio_max``, at most 1 where the error
   model held);
@@ -41,10 +41,10 @@ import pinocchio as pin
 
 import core
 
-from ..bounds import admissible_errors
-from ..drift_search import SearchBudget
 from ..robot import arm_joint_names
-from ..torque_drift import (
+from ..robust.drift_search import SearchBudget
+from ..robust.providers import admissible_errors
+from ..robust.torque_drift import (
     MARGIN,
     SPEED_BANDS,
     DriftEstimate,
@@ -77,7 +77,7 @@ class RobustSetup(Protocol):
 
 #: The robust methods of the scenario (names starting with ``robust``).
 ROBUST_METHODS = ("robust_viability_x2", "robust_viability")
-#: The search of the drift estimate (:mod:`controllers.drift_search`), full and quick.
+#: The search of the drift estimate (:mod:`controllers.robust.drift_search`), full and quick.
 DRIFT_BUDGET = SearchBudget(points=20_000, starts=8, evaluations=2_000)
 QUICK_DRIFT_BUDGET = SearchBudget(points=2_000, starts=1, evaluations=600)
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bounds import bounds_provider, takes_error_model
 from ..dynamics_simulation import TorqueSimulator, rollout
+from ..registry import bounds_provider, takes_error_model
 from ..task_space import TaskSpaceController, TaskSpaceStep
 from .outputs import TaskSpaceRun
 from .task_space_config import FRAME, GAINS, N_SUBSTEPS, TaskSpaceScenario
@@ -16,7 +16,7 @@ from .task_space_robust import drift_errors
 
 def controller(scenario: TaskSpaceScenario, method: str) -> TaskSpaceController:
     """The controller (33)-(34) with ``method``'s bounds (a method that takes an error model,
-    :func:`~controllers.bounds.takes_error_model`: against the drift)."""
+    :func:`~controllers.registry.takes_error_model`: against the drift)."""
     errors = (
         drift_errors(scenario.model, scenario.held_torque_drift)
         if takes_error_model(method)

@@ -1,20 +1,15 @@
-"""Tests of controllers.bounds: method names, providers, the incompatibility rule."""
+"""Tests of the joint-state bounds providers (controllers.nominal, controllers.robust, built by
+controllers.registry.bounds_provider) and the incompatibility rule of controllers.bounds."""
 
-import re
 from functools import partial
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from controllers.bounds import (
-    BISECTION_STEPS,
-    METHODS,
-    admissible_errors,
-    bounds_provider,
-    parse_method,
-    resolve_empty_intervals,
-)
+from controllers.bounds import resolve_empty_intervals
+from controllers.registry import JOINT_STATE, bounds_provider, families, parse_method
+from controllers.robust.providers import BISECTION_STEPS, admissible_errors
 from core import (
     EmptyRobustKernelError,
     ErrorBounds,
@@ -30,6 +25,8 @@ from core import (
 )
 from core.robust_viability import check_robust_kernel
 
+#: Every family of the joint-space and task-space controllers.
+METHODS = families(JOINT_STATE)
 LIMITS = JointLimits([-2.0, -1.0, -0.5], [2.0, 1.5, 0.5], [2.0, 1.0, 3.0], [12.0, 8.0, 20.0])
 DT = 0.01
 
@@ -41,30 +38,6 @@ def random_states(n_states, seed=0):
     q = rng.uniform(LIMITS.q_min - 0.05 * span, LIMITS.q_max + 0.05 * span, (n_states, 3))
     dq = rng.uniform(-1.1 * LIMITS.dq_max, 1.1 * LIMITS.dq_max, (n_states, 3))
     return q, dq
-
-
-@pytest.mark.parametrize(
-    ("name", "expected"),
-    [
-        ("naive", ("naive", 1)),
-        ("naive_x20", ("naive", 20)),
-        ("viability_x5", ("viability", 5)),
-        ("viability_settle", ("viability_settle", 1)),
-        ("viability_settle_x2", ("viability_settle", 2)),
-        ("braking", ("braking", 1)),
-        ("braking_x3", ("braking", 3)),
-    ],
-)
-def test_parse_method_splits_method_and_multiple(name, expected):
-    assert parse_method(name) == expected
-
-
-@pytest.mark.parametrize(
-    "name", ["", "foo", "naive_x0", "naive_x", "naive_2", "Naive", "viability_x-2", "x20", None]
-)
-def test_parse_method_rejects_bad_names(name):
-    with pytest.raises(ValueError, match=re.escape(repr(name))):
-        parse_method(name)
 
 
 def test_every_method_has_a_factory_and_a_multiple_scales_dt():
@@ -338,7 +311,7 @@ def test_later_steps_reuse_the_admitted_error_without_bisection(monkeypatch):
         calls.append(args)
         return original(*args)
 
-    monkeypatch.setattr("controllers.bounds.check_robust_kernel", counting)
+    monkeypatch.setattr("controllers.robust.providers.check_robust_kernel", counting)
     provider = bounds_provider("robust_viability", LIMITS, DT, lambda q, dq: ErrorBounds(ddq=9.0))
     q, dq = random_states(2, seed=7)
     first = provider.with_info(q[0], dq[0])

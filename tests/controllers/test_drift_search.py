@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from controllers.drift_search import CORNER, SearchBudget, corner_biased_points, search
+from controllers.robust.drift_search import CORNER, SearchBudget, corner_biased_points, search
 
 LOWER, UPPER = np.array([0.0, -1.0, 2.0]), np.array([1.0, 1.0, 5.0])
 

@@ -4,8 +4,8 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from controllers.bounds import bounds_provider
 from controllers.joint_space import JointSpaceController, JointSpaceQP, desired_acceleration
+from controllers.registry import bounds_provider
 from core import JointLimits
 
 

@@ -1,14 +1,16 @@
-"""Tests of controllers.jerk.methods and .admitted: every interval against the jerk window
-and the exact interval of the core."""
+"""Tests of controllers.jerk.methods (built by controllers.registry.jerk_method) and .admitted:
+every interval against the jerk window and the exact interval of the core."""
 
 import numpy as np
 import pytest
 
 import core
 from controllers.jerk.admitted import admitted_share, sample_states
-from controllers.jerk.methods import METHODS, IntervalMethod, jerk_method
+from controllers.jerk.methods import IntervalMethod
 from controllers.jerk.window import clip_to_window, jerk_window
 from controllers.panda import panda_limits
+from controllers.registry import jerk_method
+from controllers.scenarios.joint_space_jerk import METHODS
 
 LIMITS = panda_limits()
 DT = 1e-3

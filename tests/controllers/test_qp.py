@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from controllers import qp as qp_module
-from controllers.bounds import bounds_provider
 from controllers.joint_space import JointSpaceController, JointSpaceQP, desired_acceleration
 from controllers.qp import QP_PATHS, DirectQP, DirectSolution, default_qp_path, qp_path
+from controllers.registry import bounds_provider
 from controllers.robot import baxter_arm
 from controllers.task_space import (
     TaskSpaceController,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from controllers.bounds import bounds_provider
+from controllers.registry import bounds_provider
 from controllers.scenarios import joint_space
 from controllers.scenarios.joint_space import METHODS, JointSpaceScenario, fig4_scenario
 from controllers.scenarios.metrics import (

@@ -4,7 +4,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controllers.bounds import bounds_provider, resolve_empty_intervals
+from controllers.bounds import resolve_empty_intervals
+from controllers.registry import bounds_provider
 from controllers.robot import arm_limits, baxter_arm
 from controllers.task_space import (
     TaskSpaceController,

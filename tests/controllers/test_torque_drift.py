@@ -8,10 +8,10 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import solve_ivp
 
-from controllers import torque_drift
-from controllers.drift_search import SearchBudget, corner_biased_points
 from controllers.dynamics_simulation import TorqueSimulator
 from controllers.robot import baxter_arm
+from controllers.robust import torque_drift
+from controllers.robust.drift_search import SearchBudget, corner_biased_points
 
 DT = 0.01
 #: Magnitudes of Algorithm 4's bounds on the Baxter arm (Fig. 5 torque limits), rad/s^2.

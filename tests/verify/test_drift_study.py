@@ -6,16 +6,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controllers.drift_search import SearchBudget, search
 from controllers.dynamics_simulation import TorqueSimulator
-from controllers.scenarios.task_space import fig5_scenario
-from controllers.torque_drift import (
+from controllers.robust.drift_search import SearchBudget, search
+from controllers.robust.torque_drift import (
     N_SUBSTEPS,
     SPEED_BANDS,
     drift_box,
     estimate_drift,
     integrated_drift,
 )
+from controllers.scenarios.task_space import fig5_scenario
 from verify.artifacts.drift_study import DriftStudy
 from verify.commands import main
 from verify.studies import drift

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.bounds import ERROR_NAMES
+from controllers.robust.providers import ERROR_NAMES
 from core import ErrorBounds
 from verify.parameter_set import ERROR_FIELDS, ParameterSet, StateErrors
 

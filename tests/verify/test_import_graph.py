@@ -145,9 +145,10 @@ def test_no_report_module_imports_core():
 #: The curated core API that verify and controllers may use (and the exceptions).
 CORE_API = {"core", "core.paper", "core.torque"}
 ALLOWED_CORE_INTERNALS = {
-    ("controllers.bounds", "core.limits"),
+    ("controllers.registry", "core.limits"),
+    ("controllers.robust.providers", "core.limits"),
     # the robust provider asks core which joint's robust kernel is empty, and why
-    ("controllers.bounds", "core.robust_viability"),
+    ("controllers.robust.providers", "core.robust_viability"),
     ("controllers.simulation", "core.limits"),
 }
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from controllers.bounds import bounds_provider
 from controllers.joint_space import JointSpaceController, desired_acceleration
+from controllers.registry import bounds_provider
 from controllers.robot import arm_limits, baxter_arm
 from controllers.scenarios import joint_space as fig4
 from controllers.scenarios import task_space as fig5

@@ -24,11 +24,10 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
-from controllers.drift_search import SearchBudget, search
 from controllers.dynamics_simulation import TorqueSimulator
 from controllers.robot import arm_joint_names
-from controllers.scenarios.task_space import fig5_scenario
-from controllers.torque_drift import (
+from controllers.robust.drift_search import SearchBudget, search
+from controllers.robust.torque_drift import (
     MARGIN,
     N_SUBSTEPS,
     SPEED_BANDS,
@@ -36,6 +35,7 @@ from controllers.torque_drift import (
     drift_box,
     integrated_drift,
 )
+from controllers.scenarios.task_space import fig5_scenario
 from verify.artifacts.drift_study import DriftStudy, JointDrift
 
 #: Seed of the study's search (the estimate's is the scenario's seed, 0).

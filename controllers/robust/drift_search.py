@@ -1,6 +1,6 @@
 """Adversarial search over a box: corner-biased random points, then Nelder-Mead per joint.
 
-The held-torque drift (:mod:`controllers.torque_drift`) is largest at extreme velocities and
+The held-torque drift (:mod:`controllers.robust.torque_drift`) is largest at extreme velocities and
 commands, which uniform sampling of a 21-dimensional box (positions, velocities and commands
 of a 7-DoF arm) rarely reaches. The search maximises a per-joint objective ``f(x)`` (one
 value per joint) over a box ``lower <= x <= upper`` in two phases:
