@@ -301,10 +301,10 @@ class TaskSpaceController:
         """The data of (33) at the state ``(q, dq)`` with the given acceleration bounds.
 
         Pinocchio's separate algorithms (kinematics at ``ddq = 0``, the frame Jacobian, CRBA,
-        RNEA), not one ``computeAllTerms`` pass: measured, that pass cost the same (3.85 us
-        against 3.83 us) and rounds ``M, h, J`` differently (within 1.4e-14), which the Fig. 5
-        loop amplifies as it amplifies the last bit of ``q0`` (``docs/realtime.md``, "The
-        task-space model terms").
+        RNEA), not one ``computeAllTerms`` pass: that pass is no faster (measured in
+        ``docs/realtime.md``, "The task-space model terms") and rounds ``M, h, J`` differently
+        (within 1.4e-14), which the Fig. 5 loop amplifies as it amplifies the last bit of
+        ``q0``.
         """
         model, data, frame = self.model, self.data, self.frame_id
         kp, kd = self.gains.kp, self.gains.damping
