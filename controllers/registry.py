@@ -14,15 +14,16 @@ bounds model:
 * :data:`JOINT_STATE`: ``(limits, dt, errors) -> (q, dq) -> (lb, ub)`` (the raw bounds of
   :data:`controllers.bounds.RawBounds`), wrapped by :func:`bounds_provider` into a
   :class:`controllers.bounds.BoundsProvider` for the joint-space (31) and task-space (33)
-  controllers; the nominal models in :mod:`controllers.nominal.providers`, the robust ones in
-  :mod:`controllers.robust.providers`;
+  controllers; the nominal families' in :mod:`controllers.nominal.providers`, the robust
+  ones' in :mod:`controllers.robust.providers`;
 * :data:`JERK_STATE`: ``(name, limits, dt, multiple) -> JerkMethod`` for the controller of a
   jerk-limited joint (:class:`controllers.jerk.controller.JerkJointSpaceController`), built by
-  :func:`jerk_method`; in :mod:`controllers.jerk.methods`.
+  :func:`jerk_method`; in :mod:`controllers.jerk.methods` (for ``viability``, Algorithm 3
+  ignoring the jerk limit).
 
 Whether a method protects against an error model is its family's
-(:attr:`Family.error_model`, :func:`takes_error_model`); no other property of a method is
-read from its name.
+(:attr:`Family.error_model`, :func:`takes_error_model`): a name says its family and its
+multiple, and the family says the rest.
 
 The joint-state methods know no jerk limit: like the core's functions they are built from,
 :func:`bounds_provider` refuses limits with a finite ``dddq_max``

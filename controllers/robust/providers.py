@@ -49,6 +49,7 @@ from ..nominal.providers import Viability
 
 
 def _joint(limits: JointLimits, j: int) -> JointLimits:
+    """The limits of joint ``j`` alone."""
     return JointLimits(
         limits.q_min[j],
         limits.q_max[j],
