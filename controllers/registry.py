@@ -18,7 +18,7 @@ bounds model:
   ones' in :mod:`controllers.robust.providers`;
 * :data:`JERK_STATE`: ``(name, limits, dt, multiple) -> JerkMethod`` for the controller of a
   jerk-limited joint (:class:`controllers.jerk.controller.JerkJointSpaceController`), built by
-  :func:`jerk_method`; in :mod:`controllers.jerk.methods` (for ``viability``, Algorithm 3
+  :func:`jerk_method`; in :mod:`controllers.jerk.providers` (for ``viability``, Algorithm 3
   ignoring the jerk limit).
 
 Whether a method protects against an error model is its family's
@@ -44,7 +44,7 @@ from core import JointLimits
 from core.limits import check_time_step, refuse_jerk_limits
 
 from .bounds import BoundsProvider, time_step_multiple
-from .jerk.methods import Algorithm3, JerkMethod, JerkViability, KLimits, RateLimiter, Ruckig
+from .jerk.providers import Algorithm3, JerkMethod, JerkViability, KLimits, RateLimiter, Ruckig
 from .nominal.providers import Viability, braking, naive, settling_viability
 from .robust.providers import RobustViability, TightenedViability
 
@@ -88,7 +88,7 @@ FAMILIES: dict[str, Family] = {
         # robust: controllers.robust.providers
         Family("robust_viability", {JOINT_STATE: RobustViability}, error_model=True),
         Family("tightened_viability", {JOINT_STATE: TightenedViability}, error_model=True),
-        # jerk-limited: controllers.jerk.methods
+        # jerk-limited: controllers.jerk.providers
         Family(
             "viability_jerk_clip",
             {JERK_STATE: partial(Algorithm3, jerk_clip=True)},

@@ -6,7 +6,7 @@ interface checks), and the methods compared on it.
   dt]`` within the acceleration limits;
 * :mod:`controllers.jerk.rate_limiter`: a rate limiter in the style of libfranka's
   ``limitRate`` (jerk, then acceleration, then velocity clamped);
-* :mod:`controllers.jerk.methods`: the methods at the state ``(q, dq, ddq_prev)``, the
+* :mod:`controllers.jerk.providers`: the methods at the state ``(q, dq, ddq_prev)``, the
   providers of the jerk-limited families of :mod:`controllers.registry`;
 * :mod:`controllers.jerk.peers`: the optional peers klimits and Ruckig;
 * :mod:`controllers.jerk.controller`: the PD (32) tracked through QP (31) within a method's

@@ -25,7 +25,7 @@ import core
 from core import JointLimits
 
 from ..scenarios.metrics import AdmittedShare
-from .methods import JerkMethod
+from .providers import JerkMethod
 
 #: Exact intervals narrower than this [rad/s^2] are left out (a share of a point is 0/0).
 MIN_WIDTH = 1e-9

@@ -1,9 +1,9 @@
 """The joint-space controller of Section V-A on a jerk-limited joint.
 
 At step ``k`` the controller computes the PD acceleration (32) toward the reference of that
-step and, for an :class:`~controllers.jerk.methods.IntervalMethod`, solves QP (31) within the
+step and, for an :class:`~controllers.jerk.providers.IntervalMethod`, solves QP (31) within the
 method's interval at the state ``(q, dq, ddq_prev)``; a
-:class:`~controllers.jerk.methods.DirectMethod` computes the command itself. The previous
+:class:`~controllers.jerk.providers.DirectMethod` computes the command itself. The previous
 acceleration is the controller's own last command (the robot holds it over the step), so
 the controller is stateful: one instance per run.
 """
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..joint_space import JointSpaceQP, desired_acceleration
 from ..simulation import ControlStep
-from .methods import DirectMethod, IntervalMethod, JerkMethod
+from .providers import DirectMethod, IntervalMethod, JerkMethod
 
 
 class JerkJointSpaceController:

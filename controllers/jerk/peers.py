@@ -1,6 +1,6 @@
 """The optional peers of the jerk comparison, klimits and Ruckig: the ``peers`` extra.
 
-The ``klimits`` and ``ruckig`` methods (:mod:`controllers.jerk.methods`) and the klimits
+The ``klimits`` and ``ruckig`` methods (:mod:`controllers.jerk.providers`) and the klimits
 benchmark import them through :func:`import_peer`; a command that needs them checks first
 (:func:`require`), so a missing peer is one line naming the extra to install instead of a
 traceback or a run whose peer rows are errors.

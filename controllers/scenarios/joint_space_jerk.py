@@ -3,7 +3,7 @@
 The controller of Section V-A (PD (32) through QP (31)) on the 7 joints of Franka's Panda
 (example-robot-data's model, Franka's published limits including the jerk limits
 ``dddq_max``, dt = 1 ms, the interface's period), with each method of :data:`METHODS`
-(:mod:`controllers.jerk.methods`). The acceleration is held over each step and the robot's
+(:mod:`controllers.jerk.providers`). The acceleration is held over each step and the robot's
 interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viable state:
 
 * ``limits``: as in Fig. 4, every joint starts at rest with zero acceleration

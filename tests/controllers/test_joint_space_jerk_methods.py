@@ -1,4 +1,4 @@
-"""Tests of controllers.jerk.methods (built by controllers.registry.jerk_method) and .admitted:
+"""Tests of controllers.jerk.providers (built by controllers.registry.jerk_method) and .admitted:
 every interval against the jerk window and the exact interval of the core."""
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 
 import core
 from controllers.jerk.admitted import admitted_share, sample_states
-from controllers.jerk.methods import IntervalMethod
+from controllers.jerk.providers import IntervalMethod
 from controllers.jerk.window import clip_to_window, jerk_window
 from controllers.panda import panda_limits
 from controllers.registry import jerk_method

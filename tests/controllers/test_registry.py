@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from controllers.jerk.methods import JerkMethod
+from controllers.jerk.providers import JerkMethod
 from controllers.panda import panda_limits
 from controllers.registry import (
     FAMILIES,

@@ -1,4 +1,4 @@
-"""The methods for a jerk-limited joint: bounds or commands at the state ``(q, dq, ddq_prev)``.
+"""The providers of the jerk-limited families: bounds or commands at ``(q, dq, ddq_prev)``.
 
 Every method maps a state ``(q, dq, ddq_prev)`` and the PD acceleration (32) to the
 acceleration held over the next step. Most give an interval ``[lb, ub]`` and the controller
