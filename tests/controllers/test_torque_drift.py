@@ -180,3 +180,19 @@ def test_empty_box_and_no_points_are_refused(model):
         SearchBudget(points=0, starts=0, evaluations=1)
     with pytest.raises(ValueError, match="starts from only"):
         SearchBudget(points=2, starts=3, evaluations=1)
+
+
+def test_the_contracted_module_name_re_exports_every_public_name():
+    """``controllers.torque_drift`` (the name checks rely on) is the robust model's module under
+    another name: each public name defined there is the same object here."""
+    import controllers.torque_drift as alias
+
+    defined = {
+        name
+        for name, value in vars(torque_drift).items()
+        if not name.startswith("_")
+        and getattr(value, "__module__", torque_drift.__name__) == torque_drift.__name__
+        and not isinstance(value, type(torque_drift))
+    }
+    assert defined == set(alias.__all__)
+    assert all(getattr(alias, name) is getattr(torque_drift, name) for name in defined)
