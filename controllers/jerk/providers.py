@@ -137,10 +137,7 @@ class JerkViability(IntervalMethod):
 
     def __init__(self, name, limits, dt, multiple=1, settle=False) -> None:
         super().__init__(name, limits, dt, multiple)
-        if settle:
-            self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt, settle=True)
-        else:
-            self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt)
+        self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt, settle=settle)
 
     def interval(self, q, dq, ddq_prev) -> Interval:
         info = self._calculator.with_info(q, dq, ddq_prev)
