@@ -4,50 +4,18 @@ marker.
 ``HYPOTHESIS_PROFILE=ci`` (what ``make test`` sets) derandomizes every property so that CI
 runs are reproducible; ``dev`` explores more examples with fresh randomness.
 
-Every test of a module in :data:`SLOW_MODULES` is marked ``slow``: those run numerical
-oracles, campaigns, Dask clusters, subprocesses, whole scenarios or the report's stages.
-``make check`` runs the others (``pytest -m "not slow"``), ``make test`` all of them.
+A module whose tests run numerical oracles, campaigns, Dask clusters, subprocesses, whole
+scenarios or the report's stages marks itself ``pytestmark = pytest.mark.slow``. ``make check``
+runs the others (``pytest -m "not slow"``), ``make test`` all of them. So that a slow module
+that forgets its mark does not join ``make check`` unnoticed, a run's summary names every
+unmarked module whose tests took longer than :data:`UNMARKED_BUDGET` seconds together.
 """
 
 import os
 from pathlib import Path
 
-import pytest
 from hypothesis import HealthCheck, settings
 
-SLOW_MODULES = frozenset(
-    {
-        "controllers/test_joint_space_jerk_scenario.py",
-        "core/test_compilation.py",
-        "controllers/test_scenario_joint_space.py",
-        "controllers/test_scenario_task_space.py",
-        "controllers/test_scenario_task_space_robust.py",
-        "verify/test_audit.py",
-        "verify/test_audit_forgery.py",
-        "verify/test_campaign.py",
-        "verify/test_certify_cli.py",
-        "verify/test_command_line_process.py",
-        "verify/test_dask_executor.py",
-        "verify/test_drift_study.py",
-        "verify/test_jerk_campaign.py",
-        "verify/test_jerk_closed_form.py",
-        "verify/test_lock.py",
-        "verify/test_oracle_scaling.py",
-        "verify/test_oracles.py",
-        "verify/test_oracles_bracket.py",
-        "verify/test_oracles_horizon.py",
-        "verify/test_oracles_near_limits.py",
-        "verify/test_reexamination.py",
-        "verify/test_settle_campaign.py",
-        "verify/test_reliability_cli.py",
-        "verify/test_reliability_fuzz.py",
-        "verify/test_report.py",
-        "verify/test_robust_campaign.py",
-        "verify/test_robust_oracles.py",
-        "verify/test_robot_certify.py",
-        "verify/test_signals.py",
-    }
-)
 TESTS = Path(__file__).resolve().parent
 
 settings.register_profile(
@@ -68,8 +36,40 @@ def pytest_configure(config):
     )
 
 
+#: Seconds of test time above which a module not marked ``slow`` is named in the summary.
+UNMARKED_BUDGET = 10.0
+
+
+def unmarked_slow_modules(
+    durations: dict[str, float], marked: set[str], budget: float = UNMARKED_BUDGET
+) -> list[tuple[str, float]]:
+    """The modules not in ``marked`` whose summed test durations exceed ``budget``, slowest
+    first: the ones that belong to the ``slow`` selection but do not say so."""
+    late = [(module, seconds) for module, seconds in durations.items() if module not in marked]
+    return sorted(
+        ((module, seconds) for module, seconds in late if seconds > budget),
+        key=lambda item: -item[1],
+    )
+
+
+_durations: dict[str, float] = {}
+_marked: set[str] = set()
+
+
 def pytest_collection_modifyitems(config, items):
-    for item in items:
-        module = Path(item.path).resolve()
-        if module.is_relative_to(TESTS) and module.relative_to(TESTS).as_posix() in SLOW_MODULES:
-            item.add_marker(pytest.mark.slow)
+    _marked.update(item.nodeid.split("::")[0] for item in items if item.get_closest_marker("slow"))
+
+
+def pytest_runtest_logreport(report):
+    module = report.nodeid.split("::")[0]
+    _durations[module] = _durations.get(module, 0.0) + report.duration
+
+
+def pytest_terminal_summary(terminalreporter):
+    late = unmarked_slow_modules(_durations, _marked)
+    if late:
+        terminalreporter.section("modules not marked slow that ran long")
+        for module, seconds in late:
+            terminalreporter.write_line(
+                f"{module}: {seconds:.1f} s; mark it `pytestmark = pytest.mark.slow`"
+            )

@@ -1,10 +1,31 @@
-"""The ``slow`` selection of ``tests/conftest.py`` names files that exist."""
+"""The ``slow`` selection: modules mark themselves, and a long unmarked module is named."""
 
 from __future__ import annotations
 
-from tests.conftest import SLOW_MODULES, TESTS
+import ast
+
+from tests.conftest import TESTS, unmarked_slow_modules
 
 
-def test_every_slow_module_exists():
-    missing = sorted(m for m in SLOW_MODULES if not (TESTS / m).is_file())
-    assert not missing, f"SLOW_MODULES names files that are gone: {missing}"
+def _marks_itself_slow(path) -> bool:
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(target, ast.Name) and target.id == "pytestmark" for target in node.targets
+        ):
+            return "slow" in ast.unparse(node.value)
+    return False
+
+
+def test_the_solver_and_campaign_modules_mark_themselves_slow():
+    marked = {path.relative_to(TESTS).as_posix() for path in TESTS.rglob("test_*.py")}
+    marked = {name for name in marked if _marks_itself_slow(TESTS / name)}
+    for expected in ("verify/test_campaign.py", "verify/test_oracles.py", "verify/test_report.py"):
+        assert expected in marked
+    assert "core/test_limits.py" not in marked
+
+
+def test_a_long_unmarked_module_is_named_and_a_marked_one_is_not():
+    durations = {"tests/a.py": 30.0, "tests/b.py": 2.0, "tests/c.py": 50.0, "tests/d.py": 12.0}
+    late = unmarked_slow_modules(durations, marked={"tests/c.py"}, budget=10.0)
+    assert late == [("tests/a.py", 30.0), ("tests/d.py", 12.0)]
+    assert unmarked_slow_modules(durations, marked=set(durations), budget=10.0) == []

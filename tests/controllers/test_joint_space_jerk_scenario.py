@@ -21,6 +21,8 @@ from controllers.scenarios.joint_space_jerk import (
     random_run,
 )
 
+pytestmark = pytest.mark.slow
+
 TOLERANCE = 1e-9
 FOUR = (
     "max_position_violation",

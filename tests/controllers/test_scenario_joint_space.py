@@ -16,6 +16,8 @@ from controllers.simulation import AccelerationErrors
 from core import ErrorBounds
 from tests.controllers.summary_table import assert_printed, rows_of
 
+pytestmark = pytest.mark.slow
+
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
 
 

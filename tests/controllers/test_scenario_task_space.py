@@ -19,6 +19,8 @@ from controllers.scenarios.metrics import (
 from tests.controllers.summary_table import assert_printed, rows_of
 from verify.paper_claims import AT_REST_SPEED
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def output(tmp_path_factory):

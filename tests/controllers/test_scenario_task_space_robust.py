@@ -9,6 +9,8 @@ from controllers.scenarios.task_space import ELBOW
 from controllers.scenarios.task_space_measurement import measure
 from controllers.scenarios.task_space_simulation import simulate
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def scenario(tmp_path_factory):

@@ -4,8 +4,12 @@ the ``core`` logger, and a second process loads them from the disk cache silentl
 import subprocess
 import sys
 
+import pytest
+
 from core import warm
 from core.kernel import batch, jerk_batch, jit, parallel
+
+pytestmark = pytest.mark.slow
 
 _CALL = """
 import numpy as np, core

@@ -21,6 +21,8 @@ from verify.campaign.config import MAX_SAMPLES
 from verify.output import OutputLock
 from verify.store import STORE_NAME
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture
 def campaign(tmp_path) -> Path:

@@ -24,6 +24,8 @@ from verify.parameter_sets import parse_parameter_sets
 from verify.states import campaign_states
 from verify.store import STORE_NAME, CampaignStore, row_digest
 
+pytestmark = pytest.mark.slow
+
 SAMPLES = 12
 
 

@@ -15,6 +15,8 @@ import verify.oracles
 from tests.verify.conftest import FIG3_TOML, double_factory
 from verify import cli
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 
 TINY = (

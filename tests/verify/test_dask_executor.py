@@ -42,6 +42,8 @@ from verify.parameter_set import ParameterSet
 from verify.sampler import sample_states
 from verify.store import STORE_NAME, CampaignStore
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 SMALL = ParameterSet("small", -1.0, 1.0, 3.0, 10.0, 0.05)

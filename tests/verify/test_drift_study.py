@@ -20,6 +20,8 @@ from verify.artifacts.drift_study import DriftStudy
 from verify.commands import main
 from verify.studies import drift
 
+pytestmark = pytest.mark.slow
+
 SMALL = SearchBudget(points=300, starts=1, evaluations=120)
 
 

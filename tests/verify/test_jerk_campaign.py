@@ -17,6 +17,8 @@ from verify.paper_claims import FIG3
 from verify.parameter_sets import parameter_sets_to_toml
 from verify.store import row_digest
 
+pytestmark = pytest.mark.slow
+
 
 def certify(root, sets, samples: int) -> tuple[int, object, str, str]:
     """``certify --samples samples`` of ``sets`` into ``root / "out"``: exit code, output

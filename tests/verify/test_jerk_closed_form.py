@@ -12,6 +12,8 @@ from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
 from verify.jerk_viability_set import closed_form
 from verify.oracles import OK, build_oracle
 
+pytestmark = pytest.mark.slow
+
 FIG4_JERK = fig4_jerk_parameter_set()
 PANDA_2 = next(p for p in franka_parameter_sets() if p.name == "panda_joint2_jerk")
 

@@ -19,6 +19,8 @@ from verify.artifacts.certificate import Certificate
 from verify.output import LOCK_NAME, LockError, OutputLock, check_out_dir
 from verify.store import STORE_NAME
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

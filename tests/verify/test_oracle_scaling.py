@@ -14,6 +14,8 @@ from verify.oracles import OK, build_oracle
 from verify.oracles.units import SI, StepUnits, program_units
 from verify.parameter_set import ConfigError, ParameterSet
 
+pytestmark = pytest.mark.slow
+
 #: The extreme set of the report: q range 1e-4, dq_max 1e3, ddq_max 1e6, dt 1e-6 (N* = 1002).
 EXTREME = ParameterSet("extreme", -5e-5, 5e-5, 1e3, 1e6, 1e-6)
 #: Two of its stratified states (sampler seed 0, 12 states) where the SOCP in SI units

@@ -12,6 +12,8 @@ import core
 from verify.oracles import INFEASIBLE, OK, ORACLES, build_oracle
 from verify.parameter_set import ParameterSet
 
+pytestmark = pytest.mark.slow
+
 PARAMS = {
     "fig3": ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1),
     "fig4": ParameterSet("fig4", -2.0, 2.0, 2.0, 12.0, 0.01),

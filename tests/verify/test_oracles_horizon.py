@@ -18,6 +18,8 @@ from verify.oracles.horizon_problem import (
 )
 from verify.parameter_set import ParameterSet
 
+pytestmark = pytest.mark.slow
+
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 
 

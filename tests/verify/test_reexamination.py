@@ -28,6 +28,8 @@ from verify.parameter_sets import default_parameter_sets
 from verify.states import JERK_STATE_STEPS
 from verify.store import STORE_NAME, CampaignStore, ResultRow
 
+pytestmark = pytest.mark.slow
+
 PANDA_5 = next(p for p in franka_parameter_sets() if p.name == "panda_joint5_jerk")
 FIG4_JERK = fig4_jerk_parameter_set()
 #: State 0 of ``panda_joint5_jerk`` at ``--samples 40 --seed 11`` (jerk boundary, 6.5e-6 rad

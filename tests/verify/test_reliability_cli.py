@@ -24,6 +24,8 @@ from verify import cli
 from verify.artifacts.certificate import Certificate
 from verify.store import SCHEMA_VERSION, STORE_NAME
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

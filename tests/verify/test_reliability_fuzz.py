@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -22,6 +23,8 @@ from verify.campaign.rows import closed_form
 from verify.parameter_set import FIELDS, ConfigError
 from verify.parameter_sets import load_parameter_sets
 from verify.sampler import sample_states
+
+pytestmark = pytest.mark.slow
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),

@@ -29,6 +29,8 @@ from verify.report.browser import MAX_HEIGHT, tile_paths
 from verify.report.build import build_report
 from verify.studies import conservativeness, horizon, robustness_cost, survival
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 VIOLATES = ParameterSet("violates_11", -0.05, 0.05, 0.5, 10.0, 0.1)
 

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.verify.test_robot_sets import URDF
 from verify import cli
+
+pytestmark = pytest.mark.slow
 
 
 def test_urdf_joints_certify_resume_and_audit(tmp_path, capsys):

@@ -37,6 +37,8 @@ from verify.sampler import sample_states
 from verify.states import states_per_set
 from verify.store import STORE_NAME, row_digest
 
+pytestmark = pytest.mark.slow
+
 TABLE = """
 [[parameter_sets]]
 name = "r"

@@ -26,6 +26,8 @@ from verify.oracles.robust_socp import RobustSocpHorizonOracle
 from verify.parameter_set import ParameterSet
 from verify.parameter_sets import robust_parameter_sets
 
+pytestmark = pytest.mark.slow
+
 FIG4 = ParameterSet("fig4", -2.0, 2.0, 2.0, 12.0, 0.01)
 ERRORS = {
     "E5": StateErrors(ddq=0.6),

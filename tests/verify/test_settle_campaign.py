@@ -15,6 +15,8 @@ from verify import cli, viability_set
 from verify.parameter_sets import parameter_sets_to_toml
 from verify.settle_sets import settle_parameter_sets
 
+pytestmark = pytest.mark.slow
+
 FIG4_SETTLE = settle_parameter_sets()[0]
 
 

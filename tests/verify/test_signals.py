@@ -25,6 +25,8 @@ from verify.oracles.ipopt import IpoptHorizonOracle
 from verify.output import LOCK_NAME
 from verify.parameter_set import ParameterSet
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 
 #: The Fig. 3 joint at dt = 1 ms: N* = 202 steps, about a quarter of a second of Ipopt per
