@@ -1,8 +1,14 @@
 """Exact joint acceleration bounds for discrete-time control (Del Prete, RA-L 2018).
 
-This namespace is what a controller author needs: the limits, Algorithm 3 and its
-calculator, viability and condition (11), the robust bounds (docs/robust_bounds.md), the
-baselines, the jerk-limited bounds (docs/jerk_bounds.md), Algorithm 4 and the errors.
+This namespace is what a controller author needs, grouped by model in ``__all__``: the
+shared pieces (the limits, the result type, Algorithm 4), the nominal model (Algorithm 3,
+viability and condition (11), the baselines), the robust bounds (docs/robust_bounds.md), the
+jerk-limited bounds (docs/jerk_bounds.md) and the errors. Every model has the same shape
+(:mod:`core.models` lists them): ``x_acc_bounds(*state, limits, dt, ...)``,
+``x_acc_bounds_with_info`` (an :class:`AccBounds`), ``XAccBoundsCalculator(limits, dt, ...)``
+called with the state (``out=``, ``.with_info``), a viability predicate and a discretization
+condition. A model refuses limits it cannot honour (:class:`InvalidLimitsError`): only the
+jerk-limited bounds take a finite ``dddq_max``.
 The individual equations and algorithms the bounds are assembled from live in
 :mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
 (last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
@@ -12,7 +18,6 @@ stays light.
 """
 
 from .acceleration_bounds import (
-    AccBounds,
     AccBoundsCalculator,
     Constraint,
     acc_bounds,
@@ -20,6 +25,7 @@ from .acceleration_bounds import (
     resolve_empty_intervals,
 )
 from .baselines import braking_distance_acc_bounds, naive_acc_bounds
+from .calculator import AccBounds
 from .exceptions import (
     BoundsError,
     ConditionWarning,
@@ -61,40 +67,49 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module 'core' has no attribute {name!r}")
 
 
-__all__ = [
-    "AccBounds",
+# Shared by every model: the limits, the result type, Algorithm 4 (bounds from torques).
+__all__ = ["AccBounds", "JointLimits", "acc_bounds_from_torque"]
+# The nominal model: Algorithm 3, eq. (10), condition (11), and the heuristics it replaces.
+__all__ += [
     "AccBoundsCalculator",
+    "Constraint",
+    "acc_bounds",
+    "acc_bounds_with_info",
+    "braking_distance_acc_bounds",
+    "is_viable",
+    "naive_acc_bounds",
+    "resolve_empty_intervals",
+    "satisfies_discretization_condition",
+]
+# The robust bounds (acceleration and estimation errors).
+__all__ += [
+    "ErrorBounds",
+    "RobustAccBounds",
+    "RobustAccBoundsCalculator",
+    "in_robust_invariant_set",
+    "is_robust_viable",
+    "robust_acc_bounds",
+    "robust_acc_bounds_with_info",
+    "satisfies_robust_discretization_condition",
+]
+# The jerk-limited bounds (state ``q, dq, ddq_prev``).
+__all__ += [
+    "JerkAccBounds",
+    "JerkAccBoundsCalculator",
+    "JerkConstraint",
+    "is_jerk_viable",
+    "jerk_acc_bounds",
+    "jerk_acc_bounds_with_info",
+    "satisfies_jerk_discretization_condition",
+]
+# The errors and the warning.
+__all__ += [
     "BoundsError",
     "ConditionWarning",
-    "Constraint",
     "EmptyRobustKernelError",
-    "ErrorBounds",
     "InvalidErrorBoundsError",
     "InvalidLimitsError",
     "InvalidOutputError",
     "InvalidStateError",
     "InvalidTimeStepError",
-    "JerkAccBounds",
-    "JerkAccBoundsCalculator",
-    "JerkConstraint",
-    "JointLimits",
-    "RobustAccBounds",
-    "RobustAccBoundsCalculator",
-    "acc_bounds",
-    "acc_bounds_from_torque",
-    "acc_bounds_with_info",
-    "braking_distance_acc_bounds",
-    "in_robust_invariant_set",
-    "is_jerk_viable",
-    "is_robust_viable",
-    "is_viable",
-    "jerk_acc_bounds",
-    "jerk_acc_bounds_with_info",
-    "naive_acc_bounds",
-    "resolve_empty_intervals",
-    "robust_acc_bounds",
-    "robust_acc_bounds_with_info",
-    "satisfies_discretization_condition",
-    "satisfies_jerk_discretization_condition",
-    "satisfies_robust_discretization_condition",
 ]

@@ -22,21 +22,20 @@ where ``clip`` projects onto ``[ddq_min, ddq_max]``. The acceleration limit alwa
 acceleration limit by the limit the joint is heading to, both projections are the same
 acceleration limit and ``a*`` is full braking away from that limit; on the boundary of
 ``Vc`` it is the exact one-point interval. :func:`acc_bounds_with_info` reports per joint
-where the policy was applied (``AccBounds.repaired``). The output is finite for every
+where the policy was applied (``AccBounds.repaired``, and ``AccBounds.conflict`` where both
+sides bind). The output is finite for every
 finite input. The rule needs nothing but ``(lb, ub)``, so controllers apply the same one to
 heuristics that return incompatible bounds.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import IntEnum
-from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
-from .calculator import BoundsCalculator
+from .calculator import AccBounds, BoundsCalculator, calculator_cache
 from .inputs import drivers, flat
 from .kernel.layout import ALGORITHM_3, SETTLE
 from .limits import FloatArray, JointLimits, check_settle, check_time_step, refuse_jerk_limits
@@ -51,37 +50,6 @@ class Constraint(IntEnum):
     VELOCITY = 1
     VIABILITY = 2
     ACCELERATION = 3
-
-
-@dataclass(frozen=True)
-class AccBounds:
-    """Algorithm 3 with its intermediate results.
-
-    Attributes:
-        lb: Final lower bounds, shape ``(*batch, n)``; always finite, ``lb <= ub``.
-        ub: Final upper bounds.
-        lower: Per-constraint lower bounds, shape ``(4, *batch, n)``, indexed by
-            :class:`Constraint`; entries may be infinite for states outside ``F``.
-        upper: Per-constraint upper bounds, same layout.
-        repaired: Where the computed interval was empty and the policy of this module
-            replaced it by one point.
-    """
-
-    lb: FloatArray
-    ub: FloatArray
-    lower: FloatArray
-    upper: FloatArray
-    repaired: npt.NDArray[np.bool_]
-
-    @property
-    def active_lower(self) -> npt.NDArray[np.intp]:
-        """Index (:class:`Constraint`) of the constraint that sets ``lb``."""
-        return np.argmax(self.lower, axis=0)
-
-    @property
-    def active_upper(self) -> npt.NDArray[np.intp]:
-        """Index (:class:`Constraint`) of the constraint that sets ``ub``."""
-        return np.argmin(self.upper, axis=0)
 
 
 def resolve_empty_intervals(
@@ -108,13 +76,14 @@ def resolve_empty_intervals(
     return out_lb, out_ub, empty
 
 
-class AccBoundsCalculator(BoundsCalculator):
+class AccBoundsCalculator(BoundsCalculator[AccBounds]):
     """Algorithm 3 for fixed limits and time step: the controller's entry point.
 
-    ``AccBoundsCalculator(limits, dt)(q, dq)`` equals ``acc_bounds(q, dq, limits, dt)``.
-    Building it prepares the limit table of the compiled kernel (and compiles the kernel,
-    or loads it from the disk cache, on the first use in a process); a call for one 7-joint
-    state then costs about a microsecond. ``calculator(q, dq, out=(lb, ub))`` writes into
+    ``AccBoundsCalculator(limits, dt)(q, dq)`` equals ``acc_bounds(q, dq, limits, dt)`` and
+    ``with_info(q, dq)`` equals ``acc_bounds_with_info`` (an :class:`AccBounds`, rows indexed
+    by :class:`Constraint`). Building it prepares the limit table of the compiled kernel (and
+    compiles the kernel, or loads it from the disk cache, on the first use in a process).
+    ``calculator(q, dq, out=(lb, ub))`` writes into
     preallocated arrays and allocates nothing. Batches of at least ``PARALLEL_MIN_SIZE``
     joint-states (:mod:`core.kernel.batch`) are split over threads; results do not depend
     on the number of threads. The call and its ``out=`` and ``repaired=`` rules are those of
@@ -135,6 +104,8 @@ class AccBoundsCalculator(BoundsCalculator):
             ignore the jerk limit on purpose. The function forms raise the same.
     """
 
+    RESULT = AccBounds
+
     def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
         dt = check_time_step(dt)
         refuse_jerk_limits(limits, "Algorithm 3 (core.acc_bounds, core.AccBoundsCalculator)")
@@ -144,15 +115,8 @@ class AccBoundsCalculator(BoundsCalculator):
         condition = "condition (11) (satisfies_discretization_condition)"
         self.warn_outside_condition(condition, satisfies_discretization_condition, limits, dt)
 
-    def with_info(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> AccBounds:
-        """Algorithm 3 with per-constraint bounds and the repair mask, see :class:`AccBounds`."""
-        terms = self.terms(q, dq)
-        return AccBounds(terms.lb, terms.ub, terms.lower, terms.upper, terms.repaired)
 
-
-@lru_cache(maxsize=32)
-def _calculator(limits: JointLimits, dt: float, settle: bool) -> AccBoundsCalculator:
-    return AccBoundsCalculator(limits, dt, settle=settle)
+_calculator = calculator_cache(AccBoundsCalculator)
 
 
 def acc_bounds(
@@ -181,7 +145,7 @@ def acc_bounds(
             :class:`~core.exceptions.InvalidLimitsError` (``field="dddq_max"``) for limits
             with a finite jerk limit (see :class:`AccBoundsCalculator`).
     """
-    return _calculator(limits, check_time_step(dt), check_settle(settle))(q, dq)
+    return _calculator(limits, check_time_step(dt), settle=check_settle(settle))(q, dq)
 
 
 def acc_bounds_with_info(
@@ -192,8 +156,10 @@ def acc_bounds_with_info(
     *,
     settle: bool = False,
 ) -> AccBounds:
-    """:func:`acc_bounds` with the per-constraint bounds and where the empty-set policy fired.
+    """:func:`acc_bounds` with the per-constraint bounds, the repairs and the conflicts
+    (:class:`AccBounds`, rows indexed by :class:`Constraint`).
 
     With ``settle=True`` the ``VIABILITY`` row holds the settling bound.
     """
-    return _calculator(limits, check_time_step(dt), check_settle(settle)).with_info(q, dq)
+    calculator = _calculator(limits, check_time_step(dt), settle=check_settle(settle))
+    return calculator.with_info(q, dq)

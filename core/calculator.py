@@ -1,12 +1,15 @@
 """One skeleton for every calculator of the package: limits and time step fixed, a table of
-the compiled kernel, state arrays in, ``(lb, ub)`` out.
+the compiled kernel, state arrays in, ``(lb, ub)`` out; and the one result type family.
 
 A calculator (:class:`core.AccBoundsCalculator` for Algorithm 3,
 :class:`core.RobustAccBoundsCalculator` for the robust bounds,
-:class:`core.JerkAccBoundsCalculator` for the jerk-limited bounds) is built once, for fixed
-limits, time step and model parameters, and called at every control step with the state:
-the arrays named by its ``STATE`` (``q, dq``; the jerk-limited one adds the previous
-acceleration ``ddq_prev``). :class:`BoundsCalculator` holds what they share:
+:class:`core.JerkAccBoundsCalculator` for the jerk-limited bounds; the models are listed in
+:mod:`core.models`) is built once, for fixed limits, time step and model parameters, and
+called at every control step with the state: the arrays named by its ``STATE`` (``q, dq``;
+the jerk-limited one adds the previous acceleration ``ddq_prev``). Each model's function
+forms (``x_acc_bounds(*state, limits, dt, ...)`` and ``x_acc_bounds_with_info``) call the
+calculator :func:`calculator_cache` keeps for their arguments. :class:`BoundsCalculator`
+holds what the calculators share:
 
 * the kernel's table and method (:mod:`core.kernel.layout`) and its entry points
   (:class:`KernelEntries`), so a calculator is its table plus a docstring;
@@ -29,8 +32,10 @@ acceleration ``ddq_prev``). :class:`BoundsCalculator` holds what they share:
   by one point (the state was outside the viability kernel, or on its boundary), at the
   cost of a flag per joint on the short path, instead of the per-constraint bounds of
   ``with_info``;
-* the per-constraint bounds (:meth:`BoundsCalculator.terms`) that each calculator's
-  ``with_info`` wraps in its result type;
+* ``with_info(*state)``: the bounds with the per-constraint bounds, the repairs and the
+  conflicts (:meth:`BoundsCalculator.terms`), in the model's result type ``RESULT``, an
+  :class:`AccBounds` (the same fields for every model; the rows of ``lower`` and ``upper``
+  are indexed by the model's constraints);
 * the warning of limits outside the condition of the calculator's model
   (:meth:`BoundsCalculator.warn_outside_condition`, :class:`~core.exceptions.ConditionWarning`),
   once per calculator built.
@@ -41,7 +46,8 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from functools import lru_cache
+from typing import Any, ClassVar, Generic, NamedTuple, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +60,48 @@ from .limits import FloatArray, JointLimits
 Mask = npt.NDArray[np.bool_]
 Outputs = tuple[FloatArray, FloatArray]
 _empty = np.empty
+
+
+@dataclass(frozen=True)
+class AccBounds:
+    """The bounds of a model with their intermediate results (what ``with_info`` returns).
+
+    Attributes:
+        lb: Final lower bounds, shape ``(*batch, n)``; always finite, ``lb <= ub``.
+        ub: Final upper bounds.
+        lower: Per-constraint lower bounds, shape ``(rows, *batch, n)``, one row per
+            constraint of the model (:class:`core.Constraint` for Algorithm 3 and the robust
+            bounds, :class:`core.JerkConstraint` for the jerk-limited bounds); entries may be
+            infinite for states outside ``F``.
+        upper: Per-constraint upper bounds, same layout.
+        repaired: Where the computed interval was empty and the model's empty-interval
+            policy replaced it by one point.
+        conflict: Where it was repaired with both sides binding (the lower bound above
+            ``ddq_min`` and the upper one below ``ddq_max``; for the jerk-limited bounds,
+            inside a non-empty jerk window): the only repairs that are not full braking
+            away from one limit.
+    """
+
+    lb: FloatArray
+    ub: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    repaired: Mask
+    conflict: Mask
+
+    @property
+    def active_lower(self) -> npt.NDArray[np.intp]:
+        """Row (the model's constraint) that sets ``lb``."""
+        return np.argmax(self.lower, axis=0)
+
+    @property
+    def active_upper(self) -> npt.NDArray[np.intp]:
+        """Row (the model's constraint) that sets ``ub``."""
+        return np.argmin(self.upper, axis=0)
+
+
+#: The result type of a calculator.
+ResultT = TypeVar("ResultT", bound=AccBounds)
 
 
 @dataclass(frozen=True)
@@ -105,7 +153,7 @@ class KernelTerms(NamedTuple):
     conflict: Mask
 
 
-class BoundsCalculator:
+class BoundsCalculator(Generic[ResultT]):
     """The shared part of the calculators (module docstring).
 
     Args:
@@ -120,6 +168,8 @@ class BoundsCalculator:
     STATE: ClassVar[tuple[str, ...]] = ("q", "dq")
     #: Rows of the per-constraint bounds (one per constraint) the terms entry writes.
     TERM_ROWS: ClassVar[int] = 4
+    #: The type :meth:`with_info` returns.
+    RESULT: type[ResultT]
 
     def __init__(
         self,
@@ -155,8 +205,8 @@ class BoundsCalculator:
         ``more`` holds the state arrays after ``dq`` (the jerk-limited calculator's
         ``ddq_prev``). With ``out=(lb, ub)`` the bounds are written there and ``out`` is
         returned; with ``repaired=mask`` the repairs of the empty-interval policy are
-        written into ``mask``. ``q`` and ``dq`` are named rather than taken as ``*state``:
-        packing and unpacking the arrays would cost 0.1 us, a tenth of the call.
+        written into ``mask``. ``q`` and ``dq`` are named rather than taken as ``*state`` so
+        that the single-state call packs no tuple.
         """
         if out is None:
             lb, ub = _empty(self._n), _empty(self._n)
@@ -220,6 +270,10 @@ class BoundsCalculator:
                 stacklevel=3,
             )
 
+    def with_info(self, q: npt.ArrayLike, dq: npt.ArrayLike, *more: npt.ArrayLike) -> ResultT:
+        """The bounds with the per-constraint bounds, repairs and conflicts, as ``RESULT``."""
+        return self.RESULT(*self.terms(q, dq, *more))
+
     def terms(self, *state: npt.ArrayLike) -> KernelTerms:
         """The bounds with the per-constraint bounds, repairs and conflicts."""
         self._check_state_count(state)
@@ -243,3 +297,13 @@ class BoundsCalculator:
             raise TypeError(
                 f"{type(self).__name__} takes the state ({names}), got {len(state)} arrays"
             )
+
+
+CalculatorT = TypeVar("CalculatorT", bound=BoundsCalculator[Any])
+
+
+def calculator_cache(calculator: type[CalculatorT]) -> Callable[..., CalculatorT]:
+    """``calculator(limits, dt, *parameters, **options)``, built once for each distinct
+    arguments (limits and errors compare by value) among the last 32: the calculators of a
+    model's function forms."""
+    return lru_cache(maxsize=32)(calculator)

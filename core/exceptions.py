@@ -62,7 +62,7 @@ class InvalidStateError(InputFieldError):
 
 class InvalidTimeStepError(InvalidStateError):
     """The time step (``field`` ``"dt"``) is not a finite positive real scalar. A subclass
-    of :class:`InvalidStateError`, which it was raised as before it had its own type."""
+    of :class:`InvalidStateError`, so that code catching a bad state catches it too."""
 
 
 class InvalidErrorBoundsError(InputFieldError):

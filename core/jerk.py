@@ -36,22 +36,21 @@ the jerk window within the acceleration limits: the command always respects the 
 acceleration limits, and where one side binds it is the strongest braking the jerk limit
 allows (the end of the window). ``ddq_prev`` beyond an acceleration limit by more than ``s``
 leaves no command in both; that limit is then returned. ``JerkAccBounds.repaired`` flags
-these states, and :func:`is_jerk_viable` is its negation.
+these states (``conflict`` those where both sides bind inside a non-empty window), and
+:func:`is_jerk_viable` is its negation.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
-from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
-from .acceleration_bounds import AccBounds
-from .calculator import BoundsCalculator, KernelEntries
+from .calculator import AccBounds, BoundsCalculator, KernelEntries, calculator_cache
 from .jerk_condition import satisfies_jerk_discretization_condition
-from .jerk_units import jerk_kernel_table
+from .jerk_table import jerk_kernel_table
 from .kernel.layout import JERK_LIMITED, JERK_SETTLE
 from .limits import FloatArray, JointLimits, check_settle, check_time_step
 
@@ -91,6 +90,9 @@ class JerkAccBounds(AccBounds):
             infinite window.
         upper: Per-constraint upper bounds, same layout.
         repaired: Where the interval was empty and the module's policy applied.
+        conflict: Where it was repaired with both sides binding inside a non-empty jerk
+            window (each side's kinematic bound tighter than the window within the
+            acceleration limits).
 
     :class:`~core.AccBounds` with five rows instead of four; ``active_lower`` and
     ``active_upper`` index :class:`JerkConstraint`.
@@ -109,11 +111,12 @@ def jerk_entries() -> KernelEntries:
     )
 
 
-class JerkAccBoundsCalculator(BoundsCalculator):
+class JerkAccBoundsCalculator(BoundsCalculator[JerkAccBounds]):
     """The jerk-limited bounds for fixed limits and time step: the controller's entry point.
 
     ``JerkAccBoundsCalculator(limits, dt)(q, dq, ddq_prev)`` equals
-    ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)``; ``calc`` is the same call. It is a
+    ``jerk_acc_bounds(q, dq, ddq_prev, limits, dt)`` and ``with_info(q, dq, ddq_prev)``
+    equals ``jerk_acc_bounds_with_info`` (a :class:`JerkAccBounds`). It is a
     calculator of :mod:`core.calculator` with the state ``(q, dq, ddq_prev)``: one state of
     float64 arrays takes the short path, ``out=(lb, ub)`` writes into the caller's arrays or
     raises :class:`~core.exceptions.InvalidOutputError` (they must not share memory with
@@ -126,6 +129,7 @@ class JerkAccBoundsCalculator(BoundsCalculator):
 
     STATE = ("q", "dq", "ddq_prev")
     TERM_ROWS = len(JerkConstraint)
+    RESULT = JerkAccBounds
 
     def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
         dt = check_time_step(dt)
@@ -137,19 +141,8 @@ class JerkAccBoundsCalculator(BoundsCalculator):
         satisfies = satisfies_jerk_discretization_condition
         self.warn_outside_condition(condition, satisfies, limits, dt)
 
-    calc = BoundsCalculator.__call__
 
-    def with_info(
-        self, q: npt.ArrayLike, dq: npt.ArrayLike, ddq_prev: npt.ArrayLike
-    ) -> JerkAccBounds:
-        """The bounds with per-constraint bounds and the repair mask, see :class:`JerkAccBounds`."""
-        terms = self.terms(q, dq, ddq_prev)
-        return JerkAccBounds(terms.lb, terms.ub, terms.lower, terms.upper, terms.repaired)
-
-
-@lru_cache(maxsize=32)
-def _calculator(limits: JointLimits, dt: float, settle: bool) -> JerkAccBoundsCalculator:
-    return JerkAccBoundsCalculator(limits, dt, settle=settle)
+_calculator = calculator_cache(JerkAccBoundsCalculator)
 
 
 def jerk_acc_bounds(
@@ -176,10 +169,10 @@ def jerk_acc_bounds(
 
     Raises:
         ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, or limits
-            outside the kernel's domain (:mod:`core.jerk_units`).
+            outside the kernel's domain (:mod:`core.jerk_table`).
         TypeError: ``settle`` not a boolean.
     """
-    return _calculator(limits, check_time_step(dt), check_settle(settle))(q, dq, ddq_prev)
+    return _calculator(limits, check_time_step(dt), settle=check_settle(settle))(q, dq, ddq_prev)
 
 
 def jerk_acc_bounds_with_info(
@@ -191,11 +184,12 @@ def jerk_acc_bounds_with_info(
     *,
     settle: bool = False,
 ) -> JerkAccBounds:
-    """:func:`jerk_acc_bounds` with the per-constraint bounds and the repair mask.
+    """:func:`jerk_acc_bounds` with the per-constraint bounds, the repairs and the conflicts
+    (:class:`JerkAccBounds`).
 
     With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound.
     """
-    calculator = _calculator(limits, check_time_step(dt), check_settle(settle))
+    calculator = _calculator(limits, check_time_step(dt), settle=check_settle(settle))
     return calculator.with_info(q, dq, ddq_prev)
 
 

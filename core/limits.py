@@ -13,6 +13,7 @@ drops it on purpose.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from functools import cached_property
 
@@ -54,20 +55,34 @@ def real_array(name: str, value: object, error: type[InputFieldError]) -> FloatA
     raise error(f"{name} must be real numbers, got {what}{shown}", field=name)
 
 
-def _as_joint_vector(name: str, value: npt.ArrayLike) -> FloatArray:
-    """Return ``value`` as a read-only 1-D float array (scalars become length 1)."""
-    array = np.array(real_array(name, value, InvalidLimitsError))
+def joint_vector(
+    name: str,
+    value: npt.ArrayLike,
+    error: type[InputFieldError] = InvalidLimitsError,
+    *,
+    admits: Callable[[FloatArray], npt.NDArray[np.bool_]] = np.isfinite,
+    refusal: str = "is not finite ({value})",
+) -> FloatArray:
+    """``value`` as a read-only 1-D float64 array (a scalar becomes length 1), one entry per
+    joint, or ``error`` naming ``name``.
+
+    ``value`` must be real numbers (:func:`real_array`) of at most one dimension, with every
+    entry admitted by ``admits`` (by default: finite); the first entry refused raises
+    ``error`` with the message ``f"{name}[{joint}] "`` followed by ``refusal`` (formatted
+    with ``value``), the joint and the value. The fields of :class:`JointLimits` (jerk limit
+    included) and of :class:`core.ErrorBounds` are read by it.
+    """
+    array = np.atleast_1d(np.array(real_array(name, value, error)))
     if array.ndim > 1:
-        raise InvalidLimitsError(
-            f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name
-        )
-    array = np.atleast_1d(array)
-    bad = np.flatnonzero(~np.isfinite(array))
+        raise error(f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name)
+    bad = np.flatnonzero(~admits(array))
     if bad.size:
-        j = bad[0]
-        raise InvalidLimitsError(
-            f"{name}[{j}] is not finite ({array[j]})", field=name, joint=j, value=array[j]
+        j = int(bad[0])
+        refused = array[j]
+        raise error(
+            f"{name}[{j}] {refusal.format(value=refused)}", field=name, joint=j, value=refused
         )
+    array.setflags(write=False)
     return array
 
 
@@ -98,25 +113,15 @@ class ValueEquality:
         return hash(self._value_key)
 
 
-def _as_jerk_vector(value: npt.ArrayLike | None) -> FloatArray:
-    """``dddq_max`` as a 1-D float array: ``None`` is ``inf`` (unlimited), NaN is rejected."""
-    if value is None:
-        return np.array([np.inf])
-    array = np.atleast_1d(np.array(real_array("dddq_max", value, InvalidLimitsError)))
-    if array.ndim > 1:
-        raise InvalidLimitsError(
-            f"dddq_max must be a scalar or a 1-D array, got shape {array.shape}",
-            field="dddq_max",
-        )
-    bad = np.flatnonzero(np.isnan(array))
-    if bad.size:
-        raise InvalidLimitsError(
-            f"dddq_max[{bad[0]}] is NaN (use inf or None for unlimited)",
-            field="dddq_max",
-            joint=int(bad[0]),
-            value=float(array[bad[0]]),
-        )
-    return array
+#: ``dddq_max=None``: no jerk limit at any joint.
+_UNLIMITED = np.array([np.inf])
+_UNLIMITED.setflags(write=False)
+_NAN_JERK = "is NaN (use inf or None for unlimited)"
+
+
+def _not_nan(array: FloatArray) -> npt.NDArray[np.bool_]:
+    """A jerk limit may be infinite (unlimited), never NaN."""
+    return ~np.isnan(array)
 
 
 @dataclass(frozen=True, eq=False, init=False)
@@ -156,12 +161,16 @@ class JointLimits(ValueEquality):
         dddq_max: npt.ArrayLike | None = None,
     ) -> None:
         raw = {"q_min": q_min, "q_max": q_max, "dq_max": dq_max, "ddq_max": ddq_max}
-        fields = {name: _as_joint_vector(name, value) for name, value in raw.items()}
+        fields = {name: joint_vector(name, value) for name, value in raw.items()}
         if ddq_min is None:
             fields["ddq_min"] = -fields["ddq_max"]
         else:
-            fields["ddq_min"] = _as_joint_vector("ddq_min", ddq_min)
-        fields["dddq_max"] = _as_jerk_vector(dddq_max)
+            fields["ddq_min"] = joint_vector("ddq_min", ddq_min)
+        fields["dddq_max"] = (
+            _UNLIMITED
+            if dddq_max is None
+            else joint_vector("dddq_max", dddq_max, admits=_not_nan, refusal=_NAN_JERK)
+        )
         sizes = {array.size for array in fields.values()} - {1}
         if len(sizes) > 1:
             shapes = {name: array.shape for name, array in fields.items()}

@@ -18,21 +18,19 @@ errors zero this is Algorithm 3, bit for bit. The arithmetic is the compiled ker
 the joint loop of Algorithm 3 with the one-side bounds of :mod:`core.kernel.robust`. Empty
 intervals follow the policy of :func:`core.resolve_empty_intervals`; where only one side is
 violated the policy is full braking away from that limit, which keeps the true state in
-``K_E``; :class:`RobustAccBounds` tells the repairs where both sides bind (``conflict``),
-the only ones without that guarantee.
+``K_E``; the result of ``with_info`` tells the repairs where both sides bind
+(``conflict``), the only ones without that guarantee.
 """
 
 from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
-from .acceleration_bounds import AccBounds
-from .calculator import BoundsCalculator
+from .calculator import AccBounds, BoundsCalculator, calculator_cache
 from .kernel.layout import ACC_ERROR, DQ_ERROR, ROBUST
 from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
 from .robust_model import ErrorBounds
@@ -42,15 +40,9 @@ from .units import FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
 
 @dataclass(frozen=True)
 class RobustAccBounds(AccBounds):
-    """The robust bounds with their intermediate results (layout of :class:`AccBounds`).
-
-    Attributes:
-        conflict: Where the interval was repaired with both sides binding (the lower bound
-            above ``ddq_min`` and the upper one below ``ddq_max``): the only repairs that
-            are not full braking away from one limit, where safety is not guaranteed.
-    """
-
-    conflict: npt.NDArray[np.bool_]
+    """The robust bounds with their intermediate results: the fields of :class:`AccBounds`,
+    rows indexed by :class:`core.Constraint`. ``conflict`` marks the repairs where safety is
+    not guaranteed (both sides bind)."""
 
 
 def _to_kernel_units(error: FloatArray, factor: FloatArray) -> FloatArray:
@@ -80,11 +72,12 @@ def robust_table(table: FloatArray, errors: ErrorBounds) -> FloatArray:
     return np.ascontiguousarray(np.concatenate([table, np.stack(rows)]), dtype=np.float64)
 
 
-class RobustAccBoundsCalculator(BoundsCalculator):
+class RobustAccBoundsCalculator(BoundsCalculator[RobustAccBounds]):
     """Robust bounds for fixed limits, time step and errors: the controller's entry point.
 
     ``RobustAccBoundsCalculator(limits, dt, errors)(q_hat, dq_hat)`` equals
-    ``robust_acc_bounds(q_hat, dq_hat, limits, dt, errors)``. Building it checks that the
+    ``robust_acc_bounds(q_hat, dq_hat, limits, dt, errors)`` and ``with_info(q_hat, dq_hat)``
+    equals ``robust_acc_bounds_with_info`` (a :class:`RobustAccBounds`). Building it checks that the
     robust kernel is not empty and prepares the table of the compiled kernel
     (:func:`robust_table`); the call, ``out=(lb, ub)`` and the threads for large batches
     are those of every calculator (:mod:`core.calculator`), as for
@@ -101,6 +94,8 @@ class RobustAccBoundsCalculator(BoundsCalculator):
         InvalidLimitsError: ``field="dddq_max"`` for limits with a finite jerk limit, which
             the robust bounds would ignore (:func:`core.limits.refuse_jerk_limits`).
     """
+
+    RESULT = RobustAccBounds
 
     def __init__(self, limits: JointLimits, dt: float, errors: ErrorBounds) -> None:
         dt = check_time_step(dt)
@@ -131,15 +126,8 @@ class RobustAccBoundsCalculator(BoundsCalculator):
         other._table, other.errors = table, errors
         return other
 
-    def with_info(self, q_hat: npt.ArrayLike, dq_hat: npt.ArrayLike) -> RobustAccBounds:
-        """The robust bounds with per-constraint bounds, repairs and conflicts."""
-        t = self.terms(q_hat, dq_hat)
-        return RobustAccBounds(t.lb, t.ub, t.lower, t.upper, t.repaired, t.conflict)
 
-
-@lru_cache(maxsize=32)
-def _calculator(limits: JointLimits, dt: float, errors: ErrorBounds) -> RobustAccBoundsCalculator:
-    return RobustAccBoundsCalculator(limits, dt, errors)
+_calculator = calculator_cache(RobustAccBoundsCalculator)
 
 
 def robust_acc_bounds(

@@ -15,27 +15,12 @@ import numpy as np
 import numpy.typing as npt
 
 from .exceptions import InvalidErrorBoundsError
-from .limits import FloatArray, ValueEquality, real_array
+from .limits import FloatArray, ValueEquality, joint_vector
 
 
-def _as_error_vector(name: str, value: npt.ArrayLike) -> FloatArray:
-    array = np.array(real_array(name, value, InvalidErrorBoundsError))
-    if array.ndim > 1:
-        raise InvalidErrorBoundsError(
-            f"{name} must be a scalar or a 1-D array, got shape {array.shape}", field=name
-        )
-    array = np.atleast_1d(array)
-    bad = np.flatnonzero(~(np.isfinite(array) & (array >= 0.0)))
-    if bad.size:
-        j = bad[0]
-        raise InvalidErrorBoundsError(
-            f"{name}[{j}] must be finite and non-negative, got {array[j]}",
-            field=name,
-            joint=j,
-            value=array[j],
-        )
-    array.setflags(write=False)
-    return array
+def _non_negative(array: FloatArray) -> npt.NDArray[np.bool_]:
+    """An error bound is finite and non-negative."""
+    return np.isfinite(array) & (array >= 0.0)
 
 
 @dataclass(frozen=True, eq=False, init=False)
@@ -59,7 +44,14 @@ class ErrorBounds(ValueEquality):
         self, ddq: npt.ArrayLike = 0.0, q: npt.ArrayLike = 0.0, dq: npt.ArrayLike = 0.0
     ) -> None:
         for name, value in (("ddq", ddq), ("q", q), ("dq", dq)):
-            object.__setattr__(self, name, _as_error_vector(name, value))
+            error = joint_vector(
+                name,
+                value,
+                InvalidErrorBoundsError,
+                admits=_non_negative,
+                refusal="must be finite and non-negative, got {value}",
+            )
+            object.__setattr__(self, name, error)
 
     def per_joint(self, n_joints: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(E, eq, edq)``, each of shape ``(n_joints,)``; raises if a length does not match."""

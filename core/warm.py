@@ -1,11 +1,11 @@
 """Compile the kernel ahead of the first control step: every entry point, once per machine.
 
 A process that finds no machine code for the package's sources in numba's disk cache
-compiles each entry point on its first call (:class:`core.kernel.jit.Entry`): a few seconds
-each, the first step of a controller started on a fresh machine. :func:`warm_up` does it
-ahead of time, in the process that will control (so the step itself loads nothing) or once
-at deployment (``python -m core.warm``, which fills the cache that later processes load in
-milliseconds; ``NUMBA_CACHE_DIR`` moves it).
+compiles each entry point on its first call (:class:`core.kernel.jit.Entry`), on the first
+step of a controller started on a fresh machine (docs/results.md measures it).
+:func:`warm_up` does it ahead of time, in the process that will control (so the step itself
+loads nothing) or once at deployment (``python -m core.warm``, which fills the cache that
+later processes load from; ``NUMBA_CACHE_DIR`` moves it).
 """
 
 from __future__ import annotations

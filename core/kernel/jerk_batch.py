@@ -3,13 +3,12 @@ or without the per-constraint bounds.
 
 They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the state
 ``(q, dq, ddq_prev)`` as flat contiguous float64 arrays (state ``s``, joint ``j`` at index
-``s n + j``), the table of :func:`core.jerk_units.jerk_kernel_table`, then the outputs; each
+``s n + j``), the table of :func:`core.jerk_table.jerk_kernel_table`, then the outputs; each
 returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
 The methods are ``JERK_LIMITED`` (the exact bounds) and ``JERK_SETTLE`` (the settling
 bounds); the compiled entries are the calculator's entries themselves (no threaded variant
-to choose). Batches run on one thread: split over two, they were no
-faster on the 2-core development machine (48.4 ns against 51.5 ns per joint-state), and
-compiling the threaded loop took two minutes more on a clean cache.
+to choose). Batches run on one thread: a threaded loop is not faster on two cores and
+compiles much longer (docs/results.md, "Kernel design measurements").
 """
 
 from __future__ import annotations

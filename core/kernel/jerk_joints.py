@@ -1,7 +1,7 @@
 """One joint of the jerk-limited bounds: both sides, the interval, the loops over a range of
 states (the entry points are :mod:`core.kernel.jerk_batch`).
 
-The limits of joint ``j`` are column ``j`` of :func:`core.jerk_units.jerk_kernel_table`: the
+The limits of joint ``j`` are column ``j`` of :func:`core.jerk_table.jerk_kernel_table`: the
 table of Algorithm 3 (:mod:`core.units`) with the jerk step ``s = dddq_max dt`` and the
 acceleration factor appended. A side is evaluated in kernel units; the ramp computations of
 :mod:`core.kernel.jerk_sides` are in ramp units (``s``, ``s dt``, ``s dt^2``), converted here.
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from ..jerk_units import JERK_STEP, TO_ACCELERATION
+from ..jerk_table import JERK_STEP, TO_ACCELERATION
 from ..units import DQ_MAX, DT, FROM_ACCELERATION
 from .jerk_settle import settling_ramp_bound
 from .jerk_sides import peak_position_bound, peak_velocity_bound

@@ -25,8 +25,8 @@ The stop of a command is in closed form once it holds ``-b`` (:func:`held_length
 a bracketed root search on ``c`` for shorter ones; the bound is a bracketed root search on
 ``a``. Each search has a fixed maximum number of steps: the work per side is bounded
 independently of the length of the stop. The two searching functions are compiled once and
-called (:func:`core.kernel.jit.shared`), not inlined into every entry point of the jerk loop:
-inlined, a cold first call compiled for minutes.
+called (:func:`core.kernel.jit.shared`), not inlined into every entry point of the jerk loop,
+which keeps the compilation of a cold first call short.
 """
 
 from __future__ import annotations

@@ -141,7 +141,7 @@ class Entry:
         """The numba dispatcher, compiled (or loaded from the cache) on first access.
 
         A compilation (no machine code for this package's sources in the cache) is announced
-        first by one line on the ``core`` logger: it takes seconds, a cache load milliseconds.
+        first by one line on the ``core`` logger.
         """
         if not self.is_cached():
             LOG.warning(

@@ -8,9 +8,9 @@ are compiled for) share memory exactly when their byte ranges intersect.
 Each single-state entry (:func:`core.kernel.batch.fill_state`,
 :func:`core.kernel.jerk_batch.fill_jerk_state`) writes its checks out itself, the sizes and
 then :func:`overlap` pair by pair, and returns ``NOT_ONE_STATE`` or ``OVERLAP``
-(:mod:`core.kernel.layout`) before writing anything. A helper taking the arrays and
-returning the code, however small, compiled to a call that cost 0.09 us of a 0.55 us entry:
-a tenth of the controller's call.
+(:mod:`core.kernel.layout`) before writing anything: a helper taking the arrays and
+returning the code compiles to a call, which the single-state path does not pay
+(docs/realtime.md).
 """
 
 from __future__ import annotations

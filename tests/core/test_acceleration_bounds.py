@@ -7,11 +7,11 @@ import math
 import core_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 
 from core import (
     AccBoundsCalculator,
     Constraint,
-    JointLimits,
     acc_bounds,
     acc_bounds_with_info,
     resolve_empty_intervals,
@@ -21,16 +21,6 @@ from core.paper import (
     acc_bounds_from_vel_limits,
     acc_bounds_from_viability,
 )
-
-
-def limits_of(*joints: ref.Joint) -> JointLimits:
-    return JointLimits(
-        [j.q_min for j in joints],
-        [j.q_max for j in joints],
-        [j.dq_max for j in joints],
-        [j.ddq_max for j in joints],
-        [j.ddq_min for j in joints],
-    )
 
 
 def bounds_at(joint: ref.Joint, dt: float, q: float, dq: float):
@@ -420,20 +410,16 @@ def test_each_constraint_index_holds_that_constraint_of_algorithm_3():
 THREE = [FIG3, FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
 
 
-def test_batch_axes_equal_per_state_results():
+def test_joints_are_independent():
+    """Each joint's bounds in a batch of three joints are those of the joint alone (one-joint
+    limits); the batch against single states is the contract of test_model_contract.py."""
     limits = limits_of(*THREE)
     q, dq = ref.random_states(np.random.default_rng(11), (5, 3), THREE)
     lb, ub = acc_bounds(q, dq, limits, DT4)
-    assert lb.shape == ub.shape == (5, 3, 3)
-    info = acc_bounds_with_info(q, dq, limits, DT4)
-    assert info.lower.shape == (4, 5, 3, 3) and info.repaired.shape == (5, 3, 3)
-    assert info.repaired.any() and not info.repaired.all()
+    assert not (lb == ub).all()
     for i in range(5):
         for k in range(3):
-            one_lb, one_ub = acc_bounds(q[i, k], dq[i, k], limits, DT4)
-            np.testing.assert_array_equal(lb[i, k], one_lb)
-            np.testing.assert_array_equal(ub[i, k], one_ub)
-            for j in range(3):  # and joint by joint, with one-joint limits
+            for j in range(3):
                 s_lb, s_ub = acc_bounds([q[i, k, j]], [dq[i, k, j]], limits_of(THREE[j]), DT4)
                 assert (s_lb[0], s_ub[0]) == (lb[i, k, j], ub[i, k, j])
 

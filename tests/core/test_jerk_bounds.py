@@ -5,6 +5,7 @@ from __future__ import annotations
 import jerk_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,12 +20,6 @@ SETS = {
     "fig4": (ref.JerkJoint(-2.0, 2.0, 2.0, 12.0, -12.0, 400.0), 0.01),
     "slow_ramp": (ref.JerkJoint(-1.0, 1.0, 3.0, 10.0, -5.0, 20.0), 0.01),
 }
-
-
-def limits_of(joint: ref.JerkJoint) -> JointLimits:
-    return JointLimits(
-        joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min, joint.dddq_max
-    )
 
 
 def scale(joint: ref.JerkJoint) -> float:
@@ -106,7 +101,7 @@ def test_closed_loop_with_adversarial_commands_violates_nothing(name):
             if not core.is_jerk_viable(x, v, prev, limits, dt)[0]:
                 moved = np.array([x, v]) + np.array([[-1.0], [1.0]]) * shift
                 assert core.is_jerk_viable(moved[:, :1], moved[:, 1:], prev, limits, dt).any()
-            lb, ub = calculator.calc(np.array([x]), np.array([v]), np.array([prev]))
+            lb, ub = calculator(np.array([x]), np.array([v]), np.array([prev]))
             a = float(rng.choice([lb[0], ub[0], rng.uniform(lb[0], ub[0])]))
             commands.append(a)
             x, v, prev = x + v * dt + 0.5 * a * dt * dt, v + a * dt, a
@@ -208,7 +203,7 @@ def test_calculator_writes_into_out_and_broadcasts():
     calculator = core.JerkAccBoundsCalculator(limits, 1e-3)
     q, dq, ddq = np.zeros((4, 3)), np.linspace(-1.0, 1.0, 12).reshape(4, 3), np.zeros(3)
     lb, ub = np.empty((4, 3)), np.empty((4, 3))
-    result = calculator.calc(q, dq, ddq, out=(lb, ub))
+    result = calculator(q, dq, ddq, out=(lb, ub))
     assert result[0] is lb and result[1] is ub
     expected = core.jerk_acc_bounds(q, dq, np.broadcast_to(ddq, (4, 3)), limits, 1e-3)
     np.testing.assert_array_equal(lb, expected[0])
@@ -216,6 +211,35 @@ def test_calculator_writes_into_out_and_broadcasts():
     info = calculator.with_info(q, dq, ddq)
     assert info.lower.shape == info.upper.shape == (len(JerkConstraint), 4, 3)
     np.testing.assert_array_equal(info.upper[JerkConstraint.WINDOW, :, 2], np.inf)
+
+
+def test_conflicts_are_the_repairs_where_both_sides_bind():
+    """A conflict (``JerkAccBounds.conflict``) is a repair where each side's kinematic bound
+    (position, peak velocity, peak position) is strictly tighter than the window within the
+    acceleration limits, read off the per-constraint rows."""
+    limits = JointLimits(
+        [-1.0, -0.5, -2.0],
+        [1.0, 0.8, 0.5],
+        [2.0, 1.5, 3.0],
+        [10.0, 8.0, 6.0],
+        [-10.0, -12.0, -2.0],
+        dddq_max=[5000.0, 300.0, np.inf],
+    )
+    rng = np.random.default_rng(3)
+    span = limits.q_max - limits.q_min
+    q = limits.q_min - 0.1 * span + 1.2 * span * rng.random((20000, 3))
+    dq = limits.dq_max * rng.uniform(-1.2, 1.2, (20000, 3))
+    acc_span = limits.ddq_max - limits.ddq_min
+    ddq = limits.ddq_min + acc_span * rng.uniform(-0.1, 1.1, (20000, 3))
+    info = core.jerk_acc_bounds_with_info(q, dq, ddq, limits, 1e-3)
+    kinematic = slice(JerkConstraint.POSITION, None)
+    box = slice(JerkConstraint.WINDOW, JerkConstraint.POSITION)
+    low_binds = info.lower[kinematic].max(axis=0) > info.lower[box].max(axis=0)
+    high_binds = info.upper[kinematic].min(axis=0) < info.upper[box].min(axis=0)
+    window_empty = info.lower[box].max(axis=0) > info.upper[box].min(axis=0)
+    expected = info.repaired & low_binds & high_binds & ~window_empty
+    np.testing.assert_array_equal(info.conflict, expected)
+    assert info.conflict.any() and (info.repaired & ~info.conflict).any()
 
 
 def test_bad_input_raises_naming_field_and_joint():
@@ -235,7 +259,7 @@ def test_bad_input_raises_naming_field_and_joint():
     with pytest.raises(InvalidStateError, match="dt"):
         core.jerk_acc_bounds(0.0, 0.0, 0.0, limits, 0.0)
     with pytest.raises(core.InvalidOutputError, match="out lb must be a float64 array of shape"):
-        core.JerkAccBoundsCalculator(limits, 1e-3).calc(
+        core.JerkAccBoundsCalculator(limits, 1e-3)(
             [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], out=(np.empty(3), np.empty(3))
         )
     with pytest.raises(InvalidLimitsError, match=r"dddq_max\[0\].*outside the jerk kernel"):

@@ -12,9 +12,9 @@ import math
 import jerk_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 
 import core
-from core import JointLimits
 
 #: ``(joint, dt)``: FR3-like joints at 1 kHz with ramps of 4, 10 and 20 steps, and a small
 #: asymmetric joint (ramp of about 5 steps at 100 Hz).
@@ -31,17 +31,6 @@ SETS = {
 #: from ``dq_max`` about 15: the settling layer at the boundary, a few ramp units wide, is a
 #: larger part of those states (measured 0.978; 0.984 where both intervals are non-empty).
 MEAN_WIDTH_RATIO = {"fr3": 0.99, "fr3_ramp10": 0.99, "fr3_ramp20": 0.99, "small": 0.97}
-
-
-def limits_of(*joints: ref.JerkJoint) -> JointLimits:
-    return JointLimits(
-        [j.q_min for j in joints],
-        [j.q_max for j in joints],
-        [j.dq_max for j in joints],
-        [j.ddq_max for j in joints],
-        [j.ddq_min for j in joints],
-        [j.dddq_max for j in joints],
-    )
 
 
 def scale(joint: ref.JerkJoint) -> float:
@@ -135,9 +124,7 @@ def simulate(calculator, joint, dt, target, steps, start):
     commands, states = [], []
     for _ in range(steps):
         lb, ub, repaired = np.empty(1), np.empty(1), np.zeros(1, dtype=bool)
-        calculator.calc(
-            np.array([x]), np.array([v]), np.array([prev]), out=(lb, ub), repaired=repaired
-        )
+        calculator(np.array([x]), np.array([v]), np.array([prev]), out=(lb, ub), repaired=repaired)
         assert not repaired[0], (x, v, prev)
         a = float(np.clip(400.0 * (target - x) - 40.0 * v, lb[0], ub[0]))
         commands.append(a)

@@ -8,22 +8,13 @@ import core_reference as ref
 import numba
 import numpy as np
 import pytest
+from core_support import limits_of
 
-from core import AccBoundsCalculator, BoundsError, JointLimits, acc_bounds, acc_bounds_with_info
+from core import AccBoundsCalculator, BoundsError, acc_bounds, acc_bounds_with_info
 from core.kernel import batch, jit, parallel, sides
 
 JOINTS = [ref.FIG3, ref.FIG4, ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)]
 DT = 0.01
-
-
-def limits_of(joints) -> JointLimits:
-    return JointLimits(
-        [j.q_min for j in joints],
-        [j.q_max for j in joints],
-        [j.dq_max for j in joints],
-        [j.ddq_max for j in joints],
-        [j.ddq_min for j in joints],
-    )
 
 
 def large_batch(seed=0):
@@ -39,7 +30,7 @@ def in_chunks(function, q, dq, size=997):
 
 
 def test_parallel_path_equals_small_batches():
-    limits = limits_of(JOINTS)
+    limits = limits_of(*JOINTS)
     calculator = AccBoundsCalculator(limits, DT)
     q, dq = large_batch()
     lb, ub = calculator(q, dq)
@@ -63,7 +54,7 @@ def test_parallel_path_equals_small_batches():
 
 
 def test_results_do_not_depend_on_the_number_of_threads():
-    calculator = AccBoundsCalculator(limits_of(JOINTS), DT)
+    calculator = AccBoundsCalculator(limits_of(*JOINTS), DT)
     q, dq = large_batch(seed=1)
     results = []
     previous = numba.get_num_threads()
@@ -80,7 +71,7 @@ def test_results_do_not_depend_on_the_number_of_threads():
 
 
 def test_non_finite_state_in_a_large_batch_is_reported():
-    calculator = AccBoundsCalculator(limits_of(JOINTS), DT)
+    calculator = AccBoundsCalculator(limits_of(*JOINTS), DT)
     q, dq = large_batch()
     dq[-5, 2] = np.nan
     with pytest.raises(BoundsError, match="dq is not finite at joint 2"):
@@ -90,7 +81,7 @@ def test_non_finite_state_in_a_large_batch_is_reported():
 
 
 def test_out_form_writes_into_the_given_arrays():
-    limits = limits_of(JOINTS)
+    limits = limits_of(*JOINTS)
     calculator = AccBoundsCalculator(limits, DT)
     q, dq = ref.random_states(np.random.default_rng(2), (20,), JOINTS)
     lb, ub = np.empty(3), np.empty(3)
@@ -116,7 +107,7 @@ def test_out_form_writes_into_the_given_arrays():
     ],
 )
 def test_out_arrays_of_the_wrong_kind_raise(out):
-    calculator = AccBoundsCalculator(limits_of(JOINTS), DT)
+    calculator = AccBoundsCalculator(limits_of(*JOINTS), DT)
     with pytest.raises(BoundsError, match="out"):
         calculator(np.zeros(3), np.zeros(3), out=out)
 
@@ -124,7 +115,7 @@ def test_out_arrays_of_the_wrong_kind_raise(out):
 def test_each_entry_point_has_one_compiled_signature():
     # Inputs of every kind (ints, lists, scalars, read-only, non-contiguous, float32, batch
     # shapes) are normalised before the kernel: nothing compiles a second specialisation.
-    limits = limits_of(JOINTS)
+    limits = limits_of(*JOINTS)
     calculator = AccBoundsCalculator(limits, DT)
     q, dq = ref.random_states(np.random.default_rng(3), (4, 6), JOINTS)
     frozen = q[0, 0].copy()
@@ -150,7 +141,7 @@ def test_joint_bounds_are_the_two_mirrored_sides():
     # The kernel's joint loop is the two sides of core.kernel.sides, mirrored by hand here.
     joint = ref.Joint(-1.0, 0.5, 3.0, 20.0, -5.0)
     q, dq = ref.random_states(np.random.default_rng(4), (200,), [joint])
-    info = acc_bounds_with_info(q, dq, limits_of([joint]), DT)
+    info = acc_bounds_with_info(q, dq, limits_of(joint), DT)
     for i in range(200):
         x, v = float(q[i, 0]), float(dq[i, 0])
         upper = sides.side_bounds(joint.q_max - x, v, -joint.ddq_min, DT, joint.dq_max)

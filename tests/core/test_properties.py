@@ -10,10 +10,11 @@ import math
 import core_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
-from core import AccBoundsCalculator, Constraint, JointLimits, acc_bounds, acc_bounds_with_info
+from core import AccBoundsCalculator, Constraint, JointLimits, acc_bounds_with_info
 
 EPS = np.finfo(float).eps
 
@@ -121,10 +122,6 @@ def relaxed_step(joint, dt, q, dq):
     """Problem (12) relaxed by 1e-9 of the limits, for the rounding of lb and ub."""
     tol_q = 1e-9 * (joint.q_max - joint.q_min)
     return ref.ExactStep(joint, dt, q, dq, tol_q=tol_q, tol_v=1e-9 * joint.dq_max)
-
-
-def limits_of(joint: ref.Joint) -> JointLimits:
-    return JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min)
 
 
 def solve(joint, dt, q, dq):
@@ -356,20 +353,6 @@ def test_closed_loop_never_leaves_the_limits(seed, log_dt):
 # --------------------------------------------------------------------------------------------
 # Batches equal single states
 # --------------------------------------------------------------------------------------------
-
-
-@settings(max_examples=50)
-@given(joints(), st.lists(st.tuples(unit(), unit()), min_size=1, max_size=20))
-def test_batch_equals_single_states(joint_dt, fractions):
-    joint, dt = joint_dt
-    limits = limits_of(joint)
-    span = joint.q_max - joint.q_min
-    q = np.array([joint.q_min - 0.1 * span + 1.2 * span * a for a, _ in fractions])
-    dq = np.array([joint.dq_max * (2.4 * b - 1.2) for _, b in fractions])
-    lb, ub = acc_bounds(q[:, None], dq[:, None], limits, dt)
-    for i in range(q.size):
-        one_lb, one_ub = acc_bounds(q[i : i + 1], dq[i : i + 1], limits, dt)
-        assert (lb[i, 0], ub[i, 0]) == (one_lb[0], one_ub[0])
 
 
 # --------------------------------------------------------------------------------------------

@@ -14,6 +14,7 @@ import core_reference as ref
 import numba
 import numpy as np
 import pytest
+from core_support import limits_of
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -43,10 +44,6 @@ def exponent(lo, hi):
 
 def unit():
     return st.floats(0.0, 1.0, allow_nan=False, allow_infinity=False)
-
-
-def limits_of(joint: ref.Joint) -> JointLimits:
-    return JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min)
 
 
 @st.composite
@@ -150,21 +147,6 @@ def test_the_calculator_writes_into_preallocated_arrays():
     assert np.array_equal(out[0], expected[0]) and np.array_equal(out[1], expected[1])
     with pytest.raises(BoundsError):
         calculator(q, dq, out=(np.empty(3), np.empty(3)))
-
-
-def test_batches_broadcast_like_single_states():
-    limits = JointLimits([-1.0, -2.0, 0.0], [1.0, 2.0, 0.5], [2.0, 3.0, 1.0], [10.0, 20.0, 5.0])
-    errors = ErrorBounds([1.0, 2.0, 0.5], 1e-3, [0.01, 0.02, 0.0])
-    rng = np.random.default_rng(5)
-    q = rng.uniform(-1.0, 1.0, (4, 5, 3))
-    dq = rng.uniform(-2.0, 2.0, (5, 3))
-    lb, ub = robust_acc_bounds(q, dq, limits, 0.01, errors)
-    assert lb.shape == ub.shape == (4, 5, 3) and np.all(np.isfinite(lb)) and np.all(lb <= ub)
-    calculator = RobustAccBoundsCalculator(limits, 0.01, errors)
-    for i in range(4):
-        for j in range(5):
-            one = calculator(q[i, j], dq[j])
-            assert np.array_equal(one[0], lb[i, j]) and np.array_equal(one[1], ub[i, j])
 
 
 # --------------------------------------------------------------------------------------------

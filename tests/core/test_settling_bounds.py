@@ -9,16 +9,13 @@ step) instead of inverting the closed form as the kernel does, and bisects for t
 import core_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 
-from core import AccBoundsCalculator, JointLimits, acc_bounds, acc_bounds_with_info
+from core import AccBoundsCalculator, acc_bounds, acc_bounds_with_info
 
 SETS = {name: ref.PARAMETER_SETS[name] for name in ("fig3", "fig4", "asymmetric", "limits_1e4")}
 SETS["asymmetric_reversed"] = ref.PARAMETER_SETS["asymmetric_reversed"]
 SETS["fig1_dt_0.05"] = ref.PARAMETER_SETS["fig1_dt_0.05"]
-
-
-def limits_of(joint):
-    return JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min)
 
 
 def reference_interval(joint, dt, q, dq):
@@ -215,23 +212,6 @@ def test_settle_false_is_algorithm_3_bit_for_bit():
     calc = AccBoundsCalculator(limits, dt, settle=False)(q, dq)
     for x, y, z in zip(plain, off, calc, strict=True):
         assert np.array_equal(x, y) and np.array_equal(x, z)
-
-
-def test_batches_out_and_extreme_states():
-    joint, dt = SETS["fig4"]
-    limits = limits_of(joint)
-    rng = np.random.default_rng(2)
-    q, dq = ref.random_states(rng, (300,), [joint])
-    q[:5, 0] = [1e300, -1e300, 0.0, joint.q_max, joint.q_min]
-    dq[:5, 0] = [0.0, 1e300, -1e300, 1e-300, -1e-300]
-    calculator = AccBoundsCalculator(limits, dt, settle=True)
-    lb, ub = calculator(q, dq)
-    assert np.all(np.isfinite(lb)) and np.all(np.isfinite(ub)) and np.all(lb <= ub)
-    out = (np.empty_like(q), np.empty_like(q))
-    calculator(q, dq, out=out)
-    assert np.array_equal(out[0], lb) and np.array_equal(out[1], ub)
-    one = [calculator(q[i : i + 1], dq[i : i + 1]) for i in range(q.size)]
-    assert np.array_equal(np.concatenate([o[0] for o in one]), lb)
 
 
 def test_settle_must_be_a_boolean():

@@ -6,6 +6,7 @@ from fractions import Fraction
 import core_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 
 from core import JointLimits, is_viable, satisfies_discretization_condition
 from core.paper import (
@@ -17,16 +18,6 @@ from core.paper import (
 
 FIG3 = ref.FIG3
 LIMITS3 = JointLimits(-0.5, 0.5, 2.0, 10.0)
-
-
-def limits_of(*joints):
-    return JointLimits(
-        [j.q_min for j in joints],
-        [j.q_max for j in joints],
-        [j.dq_max for j in joints],
-        [j.ddq_max for j in joints],
-        [j.ddq_min for j in joints],
-    )
 
 
 # --------------------------------------------------------------------------------------------

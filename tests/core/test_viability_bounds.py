@@ -6,15 +6,11 @@ import math
 import core_reference as ref
 import numpy as np
 import pytest
+from core_support import limits_of
 
-from core import JointLimits
 from core.paper import acc_bounds_from_viability
 
 FIG3, DT = ref.FIG3, 0.1
-
-
-def limits_of(joint):
-    return JointLimits(joint.q_min, joint.q_max, joint.dq_max, joint.ddq_max, joint.ddq_min)
 
 
 def core_viability_bounds(q, dq, joint=FIG3, dt=DT):

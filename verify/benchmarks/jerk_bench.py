@@ -55,9 +55,9 @@ from verify.benchmarks.jerk_bench import DT, fr3_limits
 from core import JerkAccBoundsCalculator
 q, dq, ddq = (np.array(x) for x in json.loads(sys.argv[1]))
 calculator = JerkAccBoundsCalculator(fr3_limits(), DT)
-lb, ub = calculator.calc(q, dq, ddq)
+lb, ub = calculator(q, dq, ddq)
 number = int(sys.argv[2])
-samples = timeit.repeat(lambda: calculator.calc(q, dq, ddq), number=number, repeat=5)
+samples = timeit.repeat(lambda: calculator(q, dq, ddq), number=number, repeat=5)
 print(json.dumps({"lb": lb.tolist(), "ub": ub.tolist(), "samples": [s / number for s in samples]}))
 """
 
@@ -102,7 +102,7 @@ def jerk_single_call(quick: bool = False) -> Entry:
     limits = fr3_limits()
     q, dq, ddq = fr3_state(np.random.default_rng(1))
     calculator = JerkAccBoundsCalculator(limits, DT)
-    lb, ub = calculator.calc(q, dq, ddq)
+    lb, ub = calculator(q, dq, ddq)
     interpreted = interpreted_kernel(q, dq, ddq, 20 if quick else 200)
     if not (
         np.allclose(interpreted["lb"], lb, rtol=0, atol=1e-12)
@@ -114,7 +114,7 @@ def jerk_single_call(quick: bool = False) -> Entry:
     if np.shape(ranges) != (7, 2):
         raise AssertionError(f"klimits returned ranges of shape {np.shape(ranges)}")
     out = (np.empty(7), np.empty(7))
-    timing = measure(lambda: calculator.calc(q, dq, ddq, out=out))
+    timing = measure(lambda: calculator(q, dq, ddq, out=out))
     klimits_timing = measure(lambda: klimits(q, dq, ddq))
     nominal = AccBoundsCalculator(limits.without_jerk_limits(), DT)
     nominal_timing = measure(lambda: nominal(q, dq, out=out))
@@ -122,7 +122,7 @@ def jerk_single_call(quick: bool = False) -> Entry:
     return Entry(
         "jerk_single_call",
         "jerk-limited bounds for one 7-joint FR3 state at 1 kHz "
-        "(JerkAccBoundsCalculator.calc with out=, compiled kernel)",
+        "(JerkAccBoundsCalculator called with out=, compiled kernel)",
         timing,
         1,
         "call",
@@ -149,11 +149,11 @@ def jerk_batch(quick: bool = False) -> Entry:
     q, dq, ddq = fr3_state(np.random.default_rng(2), (n_states,))
     calculator = JerkAccBoundsCalculator(limits, DT)
     nominal = AccBoundsCalculator(limits.without_jerk_limits(), DT)
-    timing = measure(lambda: calculator.calc(q, dq, ddq), repeats=5)
+    timing = measure(lambda: calculator(q, dq, ddq), repeats=5)
     nominal_timing = measure(lambda: nominal(q, dq), repeats=5)
     return Entry(
         "jerk_batch",
-        f"jerk-limited bounds on {n_states} states x 7 joints (JerkAccBoundsCalculator.calc, "
+        f"jerk-limited bounds on {n_states} states x 7 joints (JerkAccBoundsCalculator, "
         "compiled kernel, one thread)",
         timing,
         q.size,

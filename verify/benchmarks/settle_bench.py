@@ -62,8 +62,8 @@ def jerk_settle_single_call(quick: bool = False) -> Entry:
     return _beside_exact(
         "jerk_settle_single_call",
         "jerk-limited settling bounds for one 7-joint FR3 state at 1 kHz "
-        "(JerkAccBoundsCalculator(settle=True).calc with out=)",
+        "(JerkAccBoundsCalculator(settle=True) called with out=)",
         "the exact jerk-limited bounds, same state, same call",
-        lambda: settle.calc(q, dq, ddq, out=out),
-        lambda: exact.calc(q, dq, ddq, out=out),
+        lambda: settle(q, dq, ddq, out=out),
+        lambda: exact(q, dq, ddq, out=out),
     )
