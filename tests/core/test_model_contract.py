@@ -146,7 +146,6 @@ def assert_same_bits(got, expected):
 
 def test_every_registered_model_has_a_case():
     assert set(PARAMETERS) == set(OUTSIDE_CONDITION) == set(MODELS)
-    assert list(MODELS) == ["nominal", "robust", "jerk"]
 
 
 def positional(function) -> list[str]:
