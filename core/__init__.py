@@ -17,16 +17,9 @@ is the only one that needs pinocchio. Both are imported lazily so that ``import 
 stays light.
 """
 
-from .acceleration_bounds import (
-    AccBoundsCalculator,
-    Constraint,
-    acc_bounds,
-    acc_bounds_with_info,
-    resolve_empty_intervals,
-)
-from .baselines import braking_distance_acc_bounds, naive_acc_bounds
-from .calculator import AccBounds
-from .exceptions import (
+from core.baselines import braking_distance_acc_bounds, naive_acc_bounds
+from core.calculator import AccBounds
+from core.exceptions import (
     BoundsError,
     ConditionWarning,
     EmptyRobustKernelError,
@@ -36,7 +29,7 @@ from .exceptions import (
     InvalidStateError,
     InvalidTimeStepError,
 )
-from .jerk import (
+from core.jerk.bounds import (
     JerkAccBounds,
     JerkAccBoundsCalculator,
     JerkConstraint,
@@ -45,23 +38,30 @@ from .jerk import (
     jerk_acc_bounds_with_info,
     satisfies_jerk_discretization_condition,
 )
-from .limits import JointLimits
-from .robust import (
+from core.limits import JointLimits
+from core.nominal.acceleration_bounds import (
+    AccBoundsCalculator,
+    Constraint,
+    acc_bounds,
+    acc_bounds_with_info,
+    resolve_empty_intervals,
+)
+from core.nominal.viability import is_viable, satisfies_discretization_condition
+from core.robust.bounds import (
     RobustAccBounds,
     RobustAccBoundsCalculator,
     is_robust_viable,
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
-from .robust_invariant_set import in_robust_invariant_set
-from .robust_model import ErrorBounds
-from .robust_viability import satisfies_robust_discretization_condition
-from .viability import is_viable, satisfies_discretization_condition
+from core.robust.errors import ErrorBounds
+from core.robust.invariant_set import in_robust_invariant_set
+from core.robust.viability import satisfies_robust_discretization_condition
 
 
 def __getattr__(name: str) -> object:
     if name == "acc_bounds_from_torque":
-        from .torque import acc_bounds_from_torque
+        from core.torque import acc_bounds_from_torque
 
         return acc_bounds_from_torque
     raise AttributeError(f"module 'core' has no attribute {name!r}")

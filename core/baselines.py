@@ -13,10 +13,10 @@ from functools import lru_cache
 
 import numpy.typing as npt
 
-from .calculator import BoundsCalculator
-from .kernel.layout import BRAKING_DISTANCE, NAIVE
-from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
-from .units import kernel_table
+from core.calculator import BoundsCalculator
+from core.kernel.layout import BRAKING_DISTANCE, NAIVE
+from core.limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
+from core.units import kernel_table
 
 #: The heuristic of each method, as the refusal of jerk limits names it.
 _NAMES = {

@@ -52,10 +52,10 @@ from typing import Any, ClassVar, Generic, NamedTuple, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import ConditionWarning
-from .inputs import drivers, flat, kernel_states, output_pair, raise_non_finite, repair_mask
-from .kernel.layout import DONE
-from .limits import FloatArray, JointLimits
+from core.exceptions import ConditionWarning
+from core.inputs import drivers, flat, kernel_states, output_pair, raise_non_finite, repair_mask
+from core.kernel.layout import DONE
+from core.limits import FloatArray, JointLimits
 
 Mask = npt.NDArray[np.bool_]
 Outputs = tuple[FloatArray, FloatArray]

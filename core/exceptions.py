@@ -85,11 +85,11 @@ class ConditionWarning(UserWarning):
 
 class EmptyRobustKernelError(BoundsError):
     """No measured state of a joint admits a robust acceleration (the robust kernel
-    ``K_E`` of :mod:`core.robust_viability` leaves no room for the errors).
+    ``K_E`` of :mod:`core.robust.viability` leaves no room for the errors).
 
     Attributes:
         joint: The first joint refused.
-        reason: Why, one key of :func:`core.robust_viability.empty_kernel_reasons`.
+        reason: Why, one key of :func:`core.robust.viability.empty_kernel_reasons`.
         ddq: The joint's acceleration error bound ``E`` (named as in
             :class:`~core.ErrorBounds`).
         q: Its position estimation error bound ``eq``.

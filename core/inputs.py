@@ -14,15 +14,15 @@ from types import ModuleType
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import InvalidOutputError, InvalidStateError
-from .limits import FloatArray, broadcast_state_shape, check_finite, real_array
+from core.exceptions import InvalidOutputError, InvalidStateError
+from core.limits import FloatArray, broadcast_state_shape, check_finite, real_array
 
 Mask = npt.NDArray[np.bool_]
 
 
 def drivers() -> ModuleType:
     """:mod:`core.kernel.batch`, imported (with numba) on first use, not with :mod:`core`."""
-    from .kernel import batch
+    from core.kernel import batch
 
     return batch
 

@@ -4,7 +4,7 @@ A :class:`JointLimits` holds, per joint, ``q_min <= q <= q_max``, ``|dq| <= dq_m
 ``ddq_min <= ddq <= ddq_max``. The paper uses symmetric acceleration limits
 (``ddq_min = -ddq_max``); asymmetric ones are supported throughout the core and reduce
 exactly to the paper when they are symmetric. An optional jerk limit ``dddq_max`` bounds the
-change of the commanded acceleration per step (the jerk-limited bounds of :mod:`core.jerk`);
+change of the commanded acceleration per step (the jerk-limited bounds of :mod:`core.jerk.bounds`);
 it is infinite (unlimited) by default. Only the jerk-limited bounds honour it: Algorithm 3, the
 robust bounds, the heuristics and eq. (10) (:func:`core.is_viable`) refuse a finite one
 (:func:`refuse_jerk_limits`) rather than ignore it; :meth:`JointLimits.without_jerk_limits`
@@ -20,7 +20,12 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import InputFieldError, InvalidLimitsError, InvalidStateError, InvalidTimeStepError
+from core.exceptions import (
+    InputFieldError,
+    InvalidLimitsError,
+    InvalidStateError,
+    InvalidTimeStepError,
+)
 
 #: The arrays of the core: float64, any shape.
 FloatArray = npt.NDArray[np.float64]
@@ -135,7 +140,7 @@ class JointLimits(ValueEquality):
         ddq_max: Upper acceleration limits [rad/s^2], ``ddq_max > 0``.
         ddq_min: Lower acceleration limits [rad/s^2], ``ddq_min < 0``; ``-ddq_max`` by default.
         dddq_max: Jerk limits [rad/s^3], ``dddq_max > 0``; ``inf`` where unlimited (the default,
-            ``None``), see :mod:`core.jerk`.
+            ``None``), see :mod:`core.jerk.bounds`.
 
     The constructor takes scalars or sequences (anything ``numpy.asarray`` takes); scalars
     broadcast to the number of joints implied by the longest argument. The attributes are
@@ -252,7 +257,7 @@ class JointLimits(ValueEquality):
         }
 
 
-#: What honours a jerk limit: the jerk-limited bounds (:mod:`core.jerk`).
+#: What honours a jerk limit: the jerk-limited bounds (:mod:`core.jerk.bounds`).
 JERK_LIMITED_BOUNDS = "core.jerk_acc_bounds or core.JerkAccBoundsCalculator"
 
 

@@ -23,7 +23,7 @@ model has the same shape, which :class:`BoundsModel` names:
 
 :data:`MODELS` lists them; tests/core/test_model_contract.py runs one contract suite over
 every model it lists and checks that each provides all of the above. A new model adds its
-modules and one entry here (docs/design.md, "Adding a bounds model").
+modules and one entry here (docs/adding_a_model.md).
 """
 
 from __future__ import annotations
@@ -33,14 +33,8 @@ from dataclasses import dataclass
 from enum import IntEnum
 from typing import Any
 
-from .acceleration_bounds import (
-    AccBoundsCalculator,
-    Constraint,
-    acc_bounds,
-    acc_bounds_with_info,
-)
-from .calculator import AccBounds, BoundsCalculator
-from .jerk import (
+from core.calculator import AccBounds, BoundsCalculator
+from core.jerk.bounds import (
     JerkAccBounds,
     JerkAccBoundsCalculator,
     JerkConstraint,
@@ -49,15 +43,21 @@ from .jerk import (
     jerk_acc_bounds_with_info,
     satisfies_jerk_discretization_condition,
 )
-from .robust import (
+from core.nominal.acceleration_bounds import (
+    AccBoundsCalculator,
+    Constraint,
+    acc_bounds,
+    acc_bounds_with_info,
+)
+from core.nominal.viability import is_viable, satisfies_discretization_condition
+from core.robust.bounds import (
     RobustAccBounds,
     RobustAccBoundsCalculator,
     is_robust_viable,
     robust_acc_bounds,
     robust_acc_bounds_with_info,
 )
-from .robust_viability import satisfies_robust_discretization_condition
-from .viability import is_viable, satisfies_discretization_condition
+from core.robust.viability import satisfies_robust_discretization_condition
 
 #: The fields of :class:`~core.JointLimits` every model honours.
 KINEMATIC_LIMITS = ("q_min", "q_max", "dq_max", "ddq_max", "ddq_min")

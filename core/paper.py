@@ -6,13 +6,13 @@ constraint's bounds (Algorithm 1, eq. (23), Algorithm 2), the viability curves (
 the braking drop behind condition (11) and its remedy, and the regions of Fig. 3.
 """
 
-from .constraint_bounds import (
+from core.nominal.constraint_bounds import (
     acc_bounds_from_pos_limits,
     acc_bounds_from_vel_limits,
     acc_bounds_from_viability,
 )
-from .regions import Region, lower_bound_region, upper_bound_region
-from .viability import (
+from core.nominal.regions import Region, lower_bound_region, upper_bound_region
+from core.nominal.viability import (
     braking_drop,
     limits_satisfying_discretization_condition,
     max_viable_velocity,

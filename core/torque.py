@@ -40,8 +40,8 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from .exceptions import BoundsError, InvalidLimitsError
-from .limits import FloatArray
+from core.exceptions import BoundsError, InvalidLimitsError
+from core.limits import FloatArray
 
 #: Samples per chunk: the unit of work of a worker process and of the vectorised bookkeeping.
 CHUNK_SIZE = 16384

@@ -33,8 +33,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .exceptions import InvalidLimitsError
-from .limits import JointLimits
+from core.exceptions import InvalidLimitsError
+from core.limits import JointLimits
 
 #: Rows of the kernel's table (one column per joint): the limits and ``dt`` in kernel
 #: units, and the factors from the caller's units to the kernel's and back.

@@ -15,7 +15,8 @@ import time
 
 def entries() -> list:
     """Every entry point of the kernel (:class:`core.kernel.jit.Entry`), in module order."""
-    from .kernel import batch, jerk_batch, jit, parallel
+    from core.jerk.kernel import batch as jerk_batch
+    from core.kernel import batch, jit, parallel
 
     modules = (batch, parallel, jerk_batch)
     return [value for m in modules for value in vars(m).values() if isinstance(value, jit.Entry)]

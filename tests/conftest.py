@@ -8,7 +8,9 @@ A module whose tests run numerical oracles, campaigns, Dask clusters, subprocess
 scenarios or the report's stages marks itself ``pytestmark = pytest.mark.slow``. ``make check``
 runs the others (``pytest -m "not slow"``), ``make test`` all of them. So that a slow module
 that forgets its mark does not join ``make check`` unnoticed, a run's summary names every
-unmarked module whose tests took longer than :data:`UNMARKED_BUDGET` seconds together.
+unmarked module whose tests, its slowest one left out, took longer than
+:data:`UNMARKED_BUDGET` seconds together (the slowest may be the one that compiles the
+kernel on a cold numba cache, which says nothing about the module).
 """
 
 import os
@@ -36,23 +38,26 @@ def pytest_configure(config):
     )
 
 
-#: Seconds of test time above which a module not marked ``slow`` is named in the summary.
+#: Seconds of test time (a module's slowest test left out) above which a module not marked
+#: ``slow`` is named in the summary.
 UNMARKED_BUDGET = 10.0
 
 
 def unmarked_slow_modules(
-    durations: dict[str, float], marked: set[str], budget: float = UNMARKED_BUDGET
+    durations: dict[str, list[float]], marked: set[str], budget: float = UNMARKED_BUDGET
 ) -> list[tuple[str, float]]:
-    """The modules not in ``marked`` whose summed test durations exceed ``budget``, slowest
-    first: the ones that belong to the ``slow`` selection but do not say so."""
-    late = [(module, seconds) for module, seconds in durations.items() if module not in marked]
-    return sorted(
-        ((module, seconds) for module, seconds in late if seconds > budget),
-        key=lambda item: -item[1],
-    )
+    """The modules not in ``marked`` whose test durations, the slowest left out, sum to more
+    than ``budget``, slowest first: the ones that belong to the ``slow`` selection but do not
+    say so."""
+    late = [
+        (module, sum(seconds) - max(seconds))
+        for module, seconds in durations.items()
+        if module not in marked and seconds
+    ]
+    return sorted(((m, s) for m, s in late if s > budget), key=lambda item: -item[1])
 
 
-_durations: dict[str, float] = {}
+_durations: dict[str, dict[str, float]] = {}
 _marked: set[str] = set()
 
 
@@ -61,12 +66,13 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_runtest_logreport(report):
-    module = report.nodeid.split("::")[0]
-    _durations[module] = _durations.get(module, 0.0) + report.duration
+    tests = _durations.setdefault(report.nodeid.split("::")[0], {})
+    tests[report.nodeid] = tests.get(report.nodeid, 0.0) + report.duration
 
 
 def pytest_terminal_summary(terminalreporter):
-    late = unmarked_slow_modules(_durations, _marked)
+    durations = {module: list(tests.values()) for module, tests in _durations.items()}
+    late = unmarked_slow_modules(durations, _marked)
     if late:
         terminalreporter.section("modules not marked slow that ran long")
         for module, seconds in late:

@@ -24,8 +24,13 @@ def test_the_solver_and_campaign_modules_mark_themselves_slow():
     assert "core/test_limits.py" not in marked
 
 
-def test_a_long_unmarked_module_is_named_and_a_marked_one_is_not():
-    durations = {"tests/a.py": 30.0, "tests/b.py": 2.0, "tests/c.py": 50.0, "tests/d.py": 12.0}
+def test_a_long_unmarked_module_is_named_and_its_slowest_test_is_left_out():
+    durations = {
+        "tests/a.py": [9.0, 9.0, 12.0],  # 18 s without its slowest test
+        "tests/b.py": [40.0, 0.1],  # one slow first call (compilation): 0.1 s
+        "tests/c.py": [30.0, 30.0],  # marked
+        "tests/d.py": [6.0, 5.0, 5.5],  # 10.5 s
+    }
     late = unmarked_slow_modules(durations, marked={"tests/c.py"}, budget=10.0)
-    assert late == [("tests/a.py", 30.0), ("tests/d.py", 12.0)]
+    assert late == [("tests/a.py", 18.0), ("tests/d.py", 10.5)]
     assert unmarked_slow_modules(durations, marked=set(durations), budget=10.0) == []

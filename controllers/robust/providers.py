@@ -42,7 +42,7 @@ import numpy as np
 import core
 from core import EmptyRobustKernelError, JointLimits
 from core.limits import check_state
-from core.robust_viability import check_robust_kernel
+from core.robust.viability import check_robust_kernel
 
 from ..bounds import AccelerationBounds, RawBounds
 from ..nominal.providers import Viability

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .jit import kernel
+from core.kernel.jit import kernel
 
 
 @kernel

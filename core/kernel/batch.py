@@ -15,11 +15,11 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .jit import BOUNDS, MASK, STATES, TERMS, entry
-from .layout import NOT_ONE_STATE, OVERLAP
-from .outputs import overlap
-from .ranges import bounds_range, flagged_range, terms_range
-from .sides import resolve_empty_intervals
+from core.kernel.jit import BOUNDS, MASK, STATES, TERMS, entry
+from core.kernel.layout import NOT_ONE_STATE, OVERLAP
+from core.kernel.outputs import overlap
+from core.kernel.ranges import bounds_range, flagged_range, terms_range
+from core.kernel.sides import resolve_empty_intervals
 
 FloatArray = npt.NDArray[np.float64]
 Mask = npt.NDArray[np.bool_]
@@ -88,7 +88,7 @@ def bounds(
     """Fill ``lb`` and ``ub`` by ``method``; the index of a non-finite state, or ``DONE``."""
     if q.size < PARALLEL_MIN_SIZE:
         return int(fill_bounds(method, q, dq, table, lb, ub))
-    from .parallel import fill_bounds_parallel
+    from core.kernel.parallel import fill_bounds_parallel
 
     return int(fill_bounds_parallel(method, q, dq, table, lb, ub))
 
@@ -108,6 +108,6 @@ def bounds_with_terms(
     """``method`` with the per-constraint bounds ``(4, m n)``, the repairs and the conflicts."""
     if q.size < PARALLEL_MIN_SIZE:
         return int(fill_terms(method, q, dq, table, lb, ub, lower, upper, repaired, conflict))
-    from .parallel import fill_terms_parallel
+    from core.kernel.parallel import fill_terms_parallel
 
     return int(fill_terms_parallel(method, q, dq, table, lb, ub, lower, upper, repaired, conflict))

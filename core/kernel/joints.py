@@ -10,7 +10,18 @@ from __future__ import annotations
 
 import math
 
-from ..units import (
+from core.kernel.baselines import braking_distance_bound, naive_bound
+from core.kernel.jit import kernel
+from core.kernel.layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST, SETTLE
+from core.kernel.sides import (
+    interval_from_sides,
+    interval_position_bound,
+    settling_side_bounds,
+    side_bounds,
+    tightest,
+)
+from core.robust.kernel import robust_side_bounds
+from core.units import (
     DDQ_MAX,
     DDQ_MIN,
     DQ_MAX,
@@ -21,17 +32,6 @@ from ..units import (
     STATE_BOUND,
     TO_POSITION,
     TO_VELOCITY,
-)
-from .baselines import braking_distance_bound, naive_bound
-from .jit import kernel
-from .layout import ACC_ERROR, BRAKING_DISTANCE, DQ_ERROR, NAIVE, Q_ERROR, ROBUST, SETTLE
-from .robust import robust_side_bounds
-from .sides import (
-    interval_from_sides,
-    interval_position_bound,
-    settling_side_bounds,
-    side_bounds,
-    tightest,
 )
 
 
@@ -85,7 +85,7 @@ def joint_sides(method, q, dq, table, j):
     Returns ``(up, lo, acc_up, acc_lo)``: each side's ``(position, velocity, viability)``
     bounds (:func:`core.kernel.sides.side_bounds`, with the settling bound for ``SETTLE``
     (:func:`core.kernel.sides.settling_side_bounds`), or their robust form
-    :func:`core.kernel.robust.robust_side_bounds` with the error rows of the table), its
+    :func:`core.robust.kernel.robust_side_bounds` with the error rows of the table), its
     acceleration limit, and the position bound each side's interval takes: Algorithm 1's
     row with the allowances for rounding of :func:`core.kernel.sides.interval_position_bound`
     (the robust bounds take the row).

@@ -1,8 +1,8 @@
 """What the Python side and the compiled side of the kernel agree on, without numba.
 
 * The methods of the joint loop (:func:`core.kernel.joints.joint_bounds`): Algorithm 3, the
-  robust bounds (:mod:`core.robust`) and the two heuristics of :mod:`core.baselines`; and
-  the jerk-limited bounds' own (:mod:`core.jerk`), exact and settling.
+  robust bounds (:mod:`core.robust.bounds`) and the two heuristics of :mod:`core.baselines`; and
+  the jerk-limited bounds' own (:mod:`core.jerk.bounds`), exact and settling.
 * The rows the robust bounds add to the table of :func:`core.units.kernel_table`.
 * The codes the entry points return: the flat index of the first non-finite state (``>= 0``),
   or one of the negative codes below.
@@ -15,7 +15,7 @@ from __future__ import annotations
 #: Methods of the joint loop.
 ALGORITHM_3, NAIVE, BRAKING_DISTANCE, ROBUST = range(4)
 
-#: The exact method of the jerk-limited loop (:mod:`core.kernel.jerk_batch`).
+#: The exact method of the jerk-limited loop (:mod:`core.jerk.kernel.batch`).
 JERK_LIMITED = 4
 
 #: Algorithm 3 with the settling bound in place of Algorithm 2 (docs/settling_bounds.md).

@@ -6,7 +6,7 @@ before it is read (or another bound). Contiguous arrays (the only kind the entry
 are compiled for) share memory exactly when their byte ranges intersect.
 
 Each single-state entry (:func:`core.kernel.batch.fill_state`,
-:func:`core.kernel.jerk_batch.fill_jerk_state`) writes its checks out itself, the sizes and
+:func:`core.jerk.kernel.batch.fill_jerk_state`) writes its checks out itself, the sizes and
 then :func:`overlap` pair by pair, and returns ``NOT_ONE_STATE`` or ``OVERLAP``
 (:mod:`core.kernel.layout`) before writing anything: a helper taking the arrays and
 returning the code compiles to a call, which the single-state path does not pay
@@ -15,7 +15,7 @@ returning the code compiles to a call, which the single-state path does not pay
 
 from __future__ import annotations
 
-from .jit import kernel
+from core.kernel.jit import kernel
 
 
 @kernel

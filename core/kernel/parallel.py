@@ -11,9 +11,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .jit import BOUNDS, TERMS, kernel, parallel_entry
-from .layout import DONE
-from .ranges import bounds_range, first_non_finite, terms_range
+from core.kernel.jit import BOUNDS, TERMS, kernel, parallel_entry
+from core.kernel.layout import DONE
+from core.kernel.ranges import bounds_range, first_non_finite, terms_range
 
 #: Joint-states per task.
 CHUNK_SIZE = 1 << 13

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import math
 
-from .jit import kernel
-from .joints import joint_bounds, joint_interval, joint_terms
-from .layout import DONE
+from core.kernel.jit import kernel
+from core.kernel.joints import joint_bounds, joint_interval, joint_terms
+from core.kernel.layout import DONE
 
 
 @kernel

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .jit import kernel
+from core.kernel.jit import kernel
 
 #: Kernel units (positions in ``P``, with the range and ``dt`` in ``[0.5, 1)``): a position
 #: this far beyond a limit, or beyond the stop of the strongest braking, is the rounding of a
@@ -227,7 +227,7 @@ def resolve_empty_intervals(lb, ub, ddq_min, ddq_max):
     one point (:func:`core.resolve_empty_intervals` elementwise).
 
     Where ``lb <= ub`` fails, both ends become ``(clip(lb) + clip(ub)) / 2``, ``clip`` the
-    projection onto ``[ddq_min, ddq_max]`` (see :mod:`core.acceleration_bounds`).
+    projection onto ``[ddq_min, ddq_max]`` (see :mod:`core.nominal.acceleration_bounds`).
     """
     if lb <= ub:
         return lb, ub, False

@@ -23,7 +23,7 @@ from core import (
     naive_acc_bounds,
     robust_acc_bounds,
 )
-from core.robust_viability import check_robust_kernel
+from core.robust.viability import check_robust_kernel
 
 #: Every family of the joint-space and task-space controllers.
 METHODS = families(JOINT_STATE)

@@ -1,6 +1,6 @@
-"""Algorithm 3 (core.acceleration_bounds) against hand-derived values, a brute-force solver of
-problem (12), and a transcription of the paper's algorithms; edge states, the empty-interval
-policy and broadcasting."""
+"""Algorithm 3 (core.nominal.acceleration_bounds) against hand-derived values, a brute-force
+solver of problem (12), and a transcription of the paper's algorithms; edge states, the
+empty-interval policy and broadcasting."""
 
 import math
 

@@ -103,7 +103,9 @@ def test_limits_and_errors_are_equal_by_value():
 
 
 def test_caches_hit_for_equal_limits_and_errors():
-    from core import acceleration_bounds, robust, units
+    from core import units
+    from core.nominal import acceleration_bounds
+    from core.robust import bounds as robust
 
     q, dq = states((2,), seed=7)
     core.acc_bounds(q, dq, limits_copy(), DT)

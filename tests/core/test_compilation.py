@@ -7,7 +7,8 @@ import sys
 import pytest
 
 from core import warm
-from core.kernel import batch, jerk_batch, jit, parallel
+from core.jerk.kernel import batch as jerk_batch
+from core.kernel import batch, jit, parallel
 
 pytestmark = pytest.mark.slow
 

@@ -7,7 +7,7 @@ import pytest
 
 import core
 from core import ErrorBounds, JointLimits
-from core.robust_viability import empty_kernel_reasons
+from core.robust.viability import empty_kernel_reasons
 
 LIMITS = JointLimits([-1.0, -1.0], [1.0, 1.0], 2.0, 10.0)
 

@@ -1,4 +1,4 @@
-"""The jerk-limited bounds (core.jerk) against the independent references of jerk_reference.py."""
+"""The jerk-limited bounds (core.jerk.bounds) against the references of jerk_reference.py."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The closed-form jerk condition (core.jerk_condition) against the per-step implementation it
+"""The closed-form jerk condition (core.jerk.condition) against the per-step implementation it
 replaced, kept here as the reference: the profile built step by step and its peak found by
 bisection on the summed velocity."""
 
@@ -12,7 +12,7 @@ import pytest
 
 import core
 from core import JointLimits
-from core.jerk_condition import recovery
+from core.jerk.condition import recovery
 
 
 def reference_profile(brake: float, step: float, n_peak: int, peak: float) -> list[float]:

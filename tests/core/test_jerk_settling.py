@@ -1,4 +1,4 @@
-"""The jerk-limited settling bounds (``settle=True`` of core.jerk) against independent references.
+"""The jerk-limited settling bounds (``settle=True`` of core.jerk.bounds) against references.
 
 The references are in jerk_reference.py (a cone program of the upper side that ends at rest
 without reversing, and the closed-loop checker); the stop family's sums are checked against
@@ -49,7 +49,7 @@ def near_limit_states(rng: np.random.Generator, joint: ref.JerkJoint, size: int)
 
 def test_stop_sums_match_the_stop_built_step_by_step():
     """The closed forms of the family ``a_k = max(a - k, -b, k - c)`` (ramp units)."""
-    from core.kernel.jerk_settle import stop_sums
+    from core.jerk.kernel.settle import stop_sums
 
     rng = np.random.default_rng(3)
     for _ in range(2000):
@@ -67,7 +67,7 @@ def test_stop_sums_match_the_stop_built_step_by_step():
 
 def test_the_stop_displacement_is_non_decreasing_in_the_command():
     """Monotonicity of ``X(a)``, which makes the settling commands an interval."""
-    from core.kernel.jerk_settle import stop_displacement_of
+    from core.jerk.kernel.settle import stop_displacement_of
 
     rng = np.random.default_rng(4)
     for _ in range(200):

@@ -1,4 +1,4 @@
-"""The regions of Fig. 3 (core.regions): which constraint sets the upper bound at each state."""
+"""The regions of Fig. 3 (core.nominal.regions): the constraint that sets the upper bound."""
 
 import core_reference as ref
 import numpy as np

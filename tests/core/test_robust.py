@@ -1,4 +1,4 @@
-"""Robust bounds (core.robust): reduction, nesting, closed-loop safety, tightness, validation.
+"""Robust bounds (core.robust.bounds): reduction, nesting, closed-loop safety, tightness, checks.
 
 The references are independent of the code under test: an exact continuous-time simulator
 of a step with a time-varying acceleration error (piecewise linear, so the position is a
@@ -33,7 +33,7 @@ from core import (
     satisfies_discretization_condition,
     satisfies_robust_discretization_condition,
 )
-from core.robust_viability import empty_kernel_reasons
+from core.robust.viability import empty_kernel_reasons
 
 EPS = np.finfo(float).eps
 

@@ -16,8 +16,8 @@ from core import (
     robust_acc_bounds_with_info,
     satisfies_robust_discretization_condition,
 )
-from core.robust_invariant_set import in_robust_invariant_set
-from core.robust_viability import (
+from core.robust.invariant_set import in_robust_invariant_set
+from core.robust.viability import (
     empty_kernel_reasons,
     next_state_extents,
     robust_witness,

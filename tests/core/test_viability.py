@@ -1,4 +1,4 @@
-"""The viability kernel (core.viability): eqs. (8)-(10), condition (11) and its remedy."""
+"""The viability kernel (core.nominal.viability): eqs. (8)-(10), condition (11) and its remedy."""
 
 import math
 from fractions import Fraction

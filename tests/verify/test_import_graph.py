@@ -148,7 +148,7 @@ ALLOWED_CORE_INTERNALS = {
     ("controllers.registry", "core.limits"),
     ("controllers.robust.providers", "core.limits"),
     # the robust provider asks core which joint's robust kernel is empty, and why
-    ("controllers.robust.providers", "core.robust_viability"),
+    ("controllers.robust.providers", "core.robust.viability"),
     ("controllers.simulation", "core.limits"),
 }
 

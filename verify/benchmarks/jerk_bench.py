@@ -1,4 +1,4 @@
-"""Benchmarks of the jerk-limited bounds (core.jerk): one 7-joint call and a large batch.
+"""Benchmarks of the jerk-limited bounds (core.jerk.bounds): one 7-joint call and a large batch.
 
 ``jerk_single_call`` times one call of :class:`core.JerkAccBoundsCalculator` for a 7-joint
 state with FR3's published limits at 1 kHz, beside, in the same run and for the same state,

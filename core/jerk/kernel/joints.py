@@ -1,16 +1,16 @@
 """One joint of the jerk-limited bounds: both sides, the interval, the loops over a range of
-states (the entry points are :mod:`core.kernel.jerk_batch`).
+states (the entry points are :mod:`core.jerk.kernel.batch`).
 
-The limits of joint ``j`` are column ``j`` of :func:`core.jerk_table.jerk_kernel_table`: the
+The limits of joint ``j`` are column ``j`` of :func:`core.jerk.table.jerk_kernel_table`: the
 table of Algorithm 3 (:mod:`core.units`) with the jerk step ``s = dddq_max dt`` and the
 acceleration factor appended. A side is evaluated in kernel units; the ramp computations of
-:mod:`core.kernel.jerk_sides` are in ramp units (``s``, ``s dt``, ``s dt^2``), converted here.
+:mod:`core.jerk.kernel.sides` are in ramp units (``s``, ``s dt``, ``s dt^2``), converted here.
 Where ``s >= ddq_max - ddq_min`` (``inf`` included) greedy braking reaches the acceleration
 limit in one step, the constraints are Algorithm 3's own functions and, with ``s = inf``, the
 bounds are Algorithm 3's, bit for bit.
 
 Two methods (:mod:`core.kernel.layout`): ``JERK_LIMITED``, the exact bounds, and
-``JERK_SETTLE``, the settling bounds (:mod:`core.kernel.jerk_settle`), whose peak-position
+``JERK_SETTLE``, the settling bounds (:mod:`core.jerk.kernel.settle`), whose peak-position
 row also holds the settling bound (with a one-step ramp, the nominal one of
 :func:`core.kernel.sides.settling_bound`, so that with ``s = inf`` they are
 ``acc_bounds(..., settle=True)``'s bit for bit).
@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import math
 
-from ..jerk_table import JERK_STEP, TO_ACCELERATION
-from ..units import DQ_MAX, DT, FROM_ACCELERATION
-from .jerk_settle import settling_ramp_bound
-from .jerk_sides import peak_position_bound, peak_velocity_bound
-from .jit import kernel, shared
-from .joints import clamp, toward_lower, toward_upper
-from .layout import DONE, JERK_SETTLE
-from .sides import (
+from core.jerk.kernel.settle import settling_ramp_bound
+from core.jerk.kernel.sides import peak_position_bound, peak_velocity_bound
+from core.jerk.table import JERK_STEP, TO_ACCELERATION
+from core.kernel.jit import kernel, shared
+from core.kernel.joints import clamp, toward_lower, toward_upper
+from core.kernel.layout import DONE, JERK_SETTLE
+from core.kernel.sides import (
     ROUNDING,
     at_rest_on_limit,
     interval_position_bound,
@@ -38,6 +37,7 @@ from .sides import (
     velocity_bound,
     viability_bound,
 )
+from core.units import DQ_MAX, DT, FROM_ACCELERATION
 
 #: Ramp-unit velocities are clamped to this (see :func:`ramp_side`).
 RAMP_VELOCITY_BOUND = 2.0**100
@@ -57,7 +57,7 @@ def ramp_side(d, v, peak_v, a_prev, brake, acc, dt, dq_max, s, settle):
     the largest apex any clamped state reaches, beyond which the whole window is admissible.
     The peak position of greedy braking is that of velocity ``peak_v`` (``v`` but at rest on
     the limit, see :func:`jerk_side`). With ``settle`` it is also limited by the settling bound
-    (:func:`core.kernel.jerk_settle.settling_ramp_bound`, the distance clamped to
+    (:func:`core.jerk.kernel.settle.settling_ramp_bound`, the distance clamped to
     :data:`RAMP_DISTANCE_BOUND`), with a slack of ``ROUNDING`` in position for the window's
     lowest command: on the boundary stop while it brakes the interval is that one point,
     which the rounding of the last step must not empty.
@@ -168,7 +168,7 @@ def jerk_joint_terms(method, q, dq, ddq_prev, table, j, lower, upper, i):
     """``(lb, ub, repaired, conflict)`` of joint ``j``, writing the per-constraint bounds into
     column ``i``.
 
-    Rows in the order of :class:`core.jerk.JerkConstraint`: window, acceleration, position,
+    Rows in the order of :class:`core.jerk.bounds.JerkConstraint`: window, acceleration, position,
     peak velocity, peak position.
     """
     up, lo, acc_up, acc_lo, a_prev = jerk_joint_sides(method, q, dq, ddq_prev, table, j)

@@ -1,6 +1,6 @@
 """The jerk analogue of condition (11): room to come to rest after the greedy stop.
 
-The per-side bounds of :mod:`core.jerk` let greedy braking reach the limit with zero
+The per-side bounds of :mod:`core.jerk.bounds` let greedy braking reach the limit with zero
 velocity while braking at up to ``|ddq_min|``. From there the joint must come to rest
 (``dq = 0`` and ``ddq = 0``) with jerk-limited steps, which takes it back from the limit:
 this *recovery* must fit in the range ``q_max - q_min`` and its reverse speed in ``dq_max``
@@ -22,8 +22,8 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .limits import JointLimits, check_time_step
-from .viability import satisfies_discretization_condition
+from core.limits import JointLimits, check_time_step
+from core.nominal.viability import satisfies_discretization_condition
 
 #: Bound on the correcting moves of a rounded root (one or two suffice; more only where the
 #: ramp is so long that consecutive step counts are no longer distinct floats).

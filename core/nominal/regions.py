@@ -14,9 +14,9 @@ from enum import IntEnum
 import numpy as np
 import numpy.typing as npt
 
-from .acceleration_bounds import Constraint, acc_bounds_with_info
-from .limits import JointLimits
-from .viability import is_viable
+from core.limits import JointLimits
+from core.nominal.acceleration_bounds import Constraint, acc_bounds_with_info
+from core.nominal.viability import is_viable
 
 
 class Region(IntEnum):

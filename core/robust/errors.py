@@ -4,7 +4,7 @@ Per joint, the acceleration applied over a step is the command plus ``e(t)`` wit
 ``|e(t)| <= ddq`` at every instant (tracking or model error, or the drift of the forward
 dynamics while a torque is held), and the measured state ``(q_hat, dq_hat)`` is within
 ``q`` and ``dq`` of the true one. :class:`ErrorBounds` holds these three magnitudes;
-:mod:`core.robust` turns them into acceleration bounds.
+:mod:`core.robust.bounds` turns them into acceleration bounds.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import InvalidErrorBoundsError
-from .limits import FloatArray, ValueEquality, joint_vector
+from core.exceptions import InvalidErrorBoundsError
+from core.limits import FloatArray, ValueEquality, joint_vector
 
 
 def _non_negative(array: FloatArray) -> npt.NDArray[np.bool_]:

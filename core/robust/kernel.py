@@ -3,7 +3,7 @@
 For the side of one limit, in the frame of :mod:`core.kernel` (``d`` the distance to the
 limit, ``v`` the velocity toward it), the worst measured state is ``(d - eq, v + edq)``, the
 worst error ``+E`` adds to the command, and braking away from the limit is reduced by ``E``
-(see :mod:`core.robust`). Each robust one-side bound is therefore the nominal one of
+(see :mod:`core.robust.bounds`). Each robust one-side bound is therefore the nominal one of
 :mod:`core.kernel.sides` at the shifted state and braking, minus ``E``; the acceleration
 limit of the command is unchanged. The joint loop (:mod:`core.kernel.joints`) evaluates it
 in the kernel's units, with the errors in rows ``ACC_ERROR``, ``Q_ERROR``, ``DQ_ERROR`` of
@@ -13,8 +13,8 @@ guarantees.
 
 from __future__ import annotations
 
-from .jit import kernel
-from .sides import side_bounds
+from core.kernel.jit import kernel
+from core.kernel.sides import side_bounds
 
 
 @kernel

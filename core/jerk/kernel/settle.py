@@ -1,6 +1,6 @@
 """The jerk-limited settling bound, one side, in ramp units (docs/settling_bounds_jerk.md).
 
-The state and units are those of :mod:`core.kernel.jerk_sides` (distance ``d``, velocity
+The state and units are those of :mod:`core.jerk.kernel.sides` (distance ``d``, velocity
 ``v`` toward the limit, braking capability ``b``, accelerations in ``s = dddq_max dt``). A
 command ``a`` settles toward the limit iff a continuation ends *at rest at a sample without
 reversing*: ``v_n = 0``, ``a_{n-1}`` in ``[-1, 0]`` (so the command 0 is jerk-admissible
@@ -19,7 +19,7 @@ and the velocity is unimodal, so they never reverse. Their final velocity
 closed forms in ``(a, c)`` (:func:`stop_sums`). Where ``v + S(a, |a|) < 0`` no stop of the
 family exists (the velocity never becomes positive under the lowest continuation, or it
 must reverse): the side then imposes only the exact constraints of
-:mod:`core.kernel.jerk_sides`.
+:mod:`core.jerk.kernel.sides`.
 
 The stop of a command is in closed form once it holds ``-b`` (:func:`held_length`), and by
 a bracketed root search on ``c`` for shorter ones; the bound is a bracketed root search on
@@ -35,8 +35,8 @@ import math
 
 import numpy as np
 
-from .jerk_sides import peak_velocity_bound
-from .jit import kernel, shared
+from core.jerk.kernel.sides import peak_velocity_bound
+from core.kernel.jit import kernel, shared
 
 #: Iterations of a root search: every third one halves the bracket, so the bracket is
 #: within :data:`WIDTH` of its first width before this count.
@@ -137,7 +137,7 @@ def held_sum(c, b):
 def held_length(w, b):
     """The ``c`` with ``w(c) = w`` (``w > 0``; the smallest where ``w`` is flat).
 
-    For ``c <= b``, ``w = P(c)``: :func:`core.kernel.jerk_sides.peak_velocity_bound`
+    For ``c <= b``, ``w = P(c)``: :func:`core.jerk.kernel.sides.peak_velocity_bound`
     inverts it. Beyond, with ``c = b + m + t`` (``m`` an integer, ``t`` in ``[0, 1)``),
     ``w = b (m + 1) + P(b - 1 + t)``: ``m + 1 = floor((w - P(b - 1)) / b)``, corrected by a
     move at most each way, then ``b - 1 + t`` inverts ``P`` at the remainder.

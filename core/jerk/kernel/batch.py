@@ -1,9 +1,9 @@
-"""The entry points of the jerk-limited bounds (:mod:`core.jerk`): one state, a batch, with
+"""The entry points of the jerk-limited bounds (:mod:`core.jerk.bounds`): one state, a batch, with
 or without the per-constraint bounds.
 
 They follow :class:`core.calculator.KernelEntries`: ``method`` first, then the state
 ``(q, dq, ddq_prev)`` as flat contiguous float64 arrays (state ``s``, joint ``j`` at index
-``s n + j``), the table of :func:`core.jerk_table.jerk_kernel_table`, then the outputs; each
+``s n + j``), the table of :func:`core.jerk.table.jerk_kernel_table`, then the outputs; each
 returns the flat index of the first non-finite state or a code of :mod:`core.kernel.layout`.
 The methods are ``JERK_LIMITED`` (the exact bounds) and ``JERK_SETTLE`` (the settling
 bounds); the compiled entries are the calculator's entries themselves (no threaded variant
@@ -13,10 +13,10 @@ compiles much longer (docs/results.md, "Kernel design measurements").
 
 from __future__ import annotations
 
-from .jerk_joints import jerk_bounds_range, jerk_flagged_range, jerk_terms_range
-from .jit import MASK, STATES, TABLE, entry
-from .layout import NOT_ONE_STATE, OVERLAP
-from .outputs import overlap
+from core.jerk.kernel.joints import jerk_bounds_range, jerk_flagged_range, jerk_terms_range
+from core.kernel.jit import MASK, STATES, TABLE, entry
+from core.kernel.layout import NOT_ONE_STATE, OVERLAP
+from core.kernel.outputs import overlap
 
 #: Signature of the bounds entries: ``(method, q, dq, ddq_prev, table, lb, ub) -> code``.
 JERK_BOUNDS = f"int64(int64, {STATES}, {STATES}, {STATES}, {TABLE}, {STATES}, {STATES})"

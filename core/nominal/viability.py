@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .limits import FloatArray, JointLimits, check_state, check_time_step, refuse_jerk_limits
+from core.limits import FloatArray, JointLimits, check_state, check_time_step, refuse_jerk_limits
 
 
 def max_viable_velocity(q: npt.ArrayLike, limits: JointLimits) -> FloatArray:

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy.typing as npt
 
-from .acceleration_bounds import Constraint, acc_bounds_with_info
-from .limits import FloatArray, JointLimits
+from core.limits import FloatArray, JointLimits
+from core.nominal.acceleration_bounds import Constraint, acc_bounds_with_info
 
 
 def _constraint(

@@ -7,7 +7,7 @@ and ``TO_ACCELERATION`` the factor from the caller's accelerations to kernel uni
 
 Domain, beyond that of :mod:`core.units`, for joints with a finite jerk limit whose ramp is
 longer than one step (``s < ddq_max - ddq_min``), so that the ramp arithmetic of
-:mod:`core.kernel.jerk_sides` stays in range:
+:mod:`core.jerk.kernel.sides` stays in range:
 
 * ``(ddq_max - ddq_min) / s <= 2^20`` (at most about a million steps of ramp);
 * ``dq_max / (s dt) <= 2^60``;
@@ -22,9 +22,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from .exceptions import InvalidLimitsError
-from .limits import JointLimits
-from .units import DDQ_MAX, DDQ_MIN, DQ_MAX, DT, FROM_ACCELERATION, kernel_table
+from core.exceptions import InvalidLimitsError
+from core.limits import JointLimits
+from core.units import DDQ_MAX, DDQ_MIN, DQ_MAX, DT, FROM_ACCELERATION, kernel_table
 
 #: Rows appended to :func:`core.units.kernel_table`.
 JERK_STEP, TO_ACCELERATION = 9, 10

@@ -16,7 +16,7 @@ Every function here works in *ramp units*: accelerations in units of ``s``, velo
 * ``x_k = k v + a k^2 / 2 - k (k - 1) (2 k - 1) / 12`` (sampled displacement),
 
 and every formula is a polynomial in small integers. The callers keep the arguments in
-the ranges documented in :mod:`core.jerk` (ramp lengths below ``2^21``, velocities below
+the ranges documented in :mod:`core.jerk.bounds` (ramp lengths below ``2^21``, velocities below
 ``2^62``), where nothing overflows.
 """
 
@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .jit import kernel
+from core.kernel.jit import kernel
 
 
 @kernel

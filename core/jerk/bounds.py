@@ -13,7 +13,7 @@ step is bounded, ``|a_k - a_{k-1}| <= s = dddq_max dt``. The state of a joint is
 
 and it lies in the jerk window ``[ddq_prev - s, ddq_prev + s]`` (``WINDOW``) and the
 acceleration limits (``ACCELERATION``). The lower side is the mirror. Each bound is found in
-O(1) per joint and side (:mod:`core.kernel.jerk_sides`). Under
+O(1) per joint and side (:mod:`core.jerk.kernel.sides`). Under
 :func:`satisfies_jerk_discretization_condition` the intersection of the two sides is the
 exact interval (docs/jerk_bounds.md says what is proved).
 
@@ -48,11 +48,11 @@ from enum import IntEnum
 import numpy as np
 import numpy.typing as npt
 
-from .calculator import AccBounds, BoundsCalculator, KernelEntries, calculator_cache
-from .jerk_condition import satisfies_jerk_discretization_condition
-from .jerk_table import jerk_kernel_table
-from .kernel.layout import JERK_LIMITED, JERK_SETTLE
-from .limits import FloatArray, JointLimits, check_settle, check_time_step
+from core.calculator import AccBounds, BoundsCalculator, KernelEntries, calculator_cache
+from core.jerk.condition import satisfies_jerk_discretization_condition
+from core.jerk.table import jerk_kernel_table
+from core.kernel.layout import JERK_LIMITED, JERK_SETTLE
+from core.limits import FloatArray, JointLimits, check_settle, check_time_step
 
 __all__ = [
     "JerkAccBounds",
@@ -100,8 +100,8 @@ class JerkAccBounds(AccBounds):
 
 
 def jerk_entries() -> KernelEntries:
-    """The entries of :mod:`core.kernel.jerk_batch`, imported (with numba) on first use."""
-    from .kernel import jerk_batch
+    """The entries of :mod:`core.jerk.kernel.batch`, imported (with numba) on first use."""
+    from core.jerk.kernel import batch as jerk_batch
 
     return KernelEntries(
         jerk_batch.fill_jerk_state,
@@ -121,10 +121,10 @@ class JerkAccBoundsCalculator(BoundsCalculator[JerkAccBounds]):
     float64 arrays takes the short path, ``out=(lb, ub)`` writes into the caller's arrays or
     raises :class:`~core.exceptions.InvalidOutputError` (they must not share memory with
     ``q``, ``dq``, ``ddq_prev`` or each other), ``repaired=mask`` writes the repairs; batches
-    run on one thread (:mod:`core.kernel.jerk_batch`). Limits that fail the jerk condition
+    run on one thread (:mod:`core.jerk.kernel.batch`). Limits that fail the jerk condition
     (:func:`satisfies_jerk_discretization_condition`) give a
     :class:`~core.exceptions.ConditionWarning` naming the joints. ``settle=True`` gives the
-    settling bounds (see :mod:`core.jerk`).
+    settling bounds (see :mod:`core.jerk.bounds`).
     """
 
     STATE = ("q", "dq", "ddq_prev")
@@ -161,7 +161,7 @@ def jerk_acc_bounds(
         ddq_prev: The previous command (the acceleration held over the last step).
         limits: The joint limits, with ``dddq_max`` (``inf``: Algorithm 3).
         dt: Control time step.
-        settle: The settling bounds (see :mod:`core.jerk`) instead of the exact ones.
+        settle: The settling bounds (see :mod:`core.jerk.bounds`) instead of the exact ones.
 
     Returns:
         ``(lb, ub)``: finite, ``lb <= ub``, inside the jerk window and the acceleration
@@ -169,7 +169,7 @@ def jerk_acc_bounds(
 
     Raises:
         ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, or limits
-            outside the kernel's domain (:mod:`core.jerk_table`).
+            outside the kernel's domain (:mod:`core.jerk.table`).
         TypeError: ``settle`` not a boolean.
     """
     return _calculator(limits, check_time_step(dt), settle=check_settle(settle))(q, dq, ddq_prev)

@@ -8,14 +8,14 @@ velocity (23), the next state's viability (24)) is monotone: it only gets harder
 velocity at every instant at once (both are integrals of ``e`` with non-negative
 weights). So the worst case of the upper side is the single corner ``(q_hat + eq,
 dq_hat + edq)`` driven by ``a + E``, the lower side is its mirror, and the next state must
-lie in the robust kernel ``K_E`` (:mod:`core.robust_viability`), whose braking is
+lie in the robust kernel ``K_E`` (:mod:`core.robust.viability`), whose braking is
 ``|ddq_min| - E`` toward ``q_max``. In the side frame of :mod:`core.kernel`:
 
     bound = min(Alg. 1 (19)-(20), eq. (23), Alg. 2 with brake - E)(d - eq, v + edq) - E,
 
 then ``min(bound, acc)``: the command itself respects ``[ddq_min, ddq_max]``. With all
 errors zero this is Algorithm 3, bit for bit. The arithmetic is the compiled kernel of
-the joint loop of Algorithm 3 with the one-side bounds of :mod:`core.kernel.robust`. Empty
+the joint loop of Algorithm 3 with the one-side bounds of :mod:`core.robust.kernel`. Empty
 intervals follow the policy of :func:`core.resolve_empty_intervals`; where only one side is
 violated the policy is full braking away from that limit, which keeps the true state in
 ``K_E``; the result of ``with_info`` tells the repairs where both sides bind
@@ -30,12 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .calculator import AccBounds, BoundsCalculator, calculator_cache
-from .kernel.layout import ACC_ERROR, DQ_ERROR, ROBUST
-from .limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
-from .robust_model import ErrorBounds
-from .robust_viability import check_robust_kernel, satisfies_robust_discretization_condition
-from .units import FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
+from core.calculator import AccBounds, BoundsCalculator, calculator_cache
+from core.kernel.layout import ACC_ERROR, DQ_ERROR, ROBUST
+from core.limits import FloatArray, JointLimits, check_time_step, refuse_jerk_limits
+from core.robust.errors import ErrorBounds
+from core.robust.viability import check_robust_kernel, satisfies_robust_discretization_condition
+from core.units import FROM_ACCELERATION, TO_POSITION, TO_VELOCITY, kernel_table
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ class RobustAccBoundsCalculator(BoundsCalculator[RobustAccBounds]):
 
     Raises:
         EmptyRobustKernelError: where no measured state admits a robust interval
-            (:func:`core.robust_viability.empty_kernel_reasons`).
+            (:func:`core.robust.viability.empty_kernel_reasons`).
         InvalidLimitsError: ``field="dddq_max"`` for limits with a finite jerk limit, which
             the robust bounds would ignore (:func:`core.limits.refuse_jerk_limits`).
     """

@@ -35,12 +35,12 @@ from enum import IntEnum
 import numpy as np
 import numpy.typing as npt
 
-from .calculator import AccBounds, BoundsCalculator, calculator_cache
-from .inputs import drivers, flat
-from .kernel.layout import ALGORITHM_3, SETTLE
-from .limits import FloatArray, JointLimits, check_settle, check_time_step, refuse_jerk_limits
-from .units import kernel_table
-from .viability import satisfies_discretization_condition
+from core.calculator import AccBounds, BoundsCalculator, calculator_cache
+from core.inputs import drivers, flat
+from core.kernel.layout import ALGORITHM_3, SETTLE
+from core.limits import FloatArray, JointLimits, check_settle, check_time_step, refuse_jerk_limits
+from core.nominal.viability import satisfies_discretization_condition
+from core.units import kernel_table
 
 
 class Constraint(IntEnum):

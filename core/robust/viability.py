@@ -7,7 +7,7 @@ moving toward ``q_min`` on ``beta_down = ddq_max - E``. The robust kernel is the
 
     K_E = {(q, dq) in F : -sqrt(2 beta_down (q - q_min)) <= dq <= sqrt(2 beta_up (q_max - q))}.
 
-The robust bounds of :mod:`core.robust` keep the true state in ``K_E`` for every state in
+The robust bounds of :mod:`core.robust.bounds` keep the true state in ``K_E`` for every state in
 the estimation box ``[q_hat -+ eq] x [dq_hat -+ edq]``. They are empty at every state
 exactly for the parameters :func:`empty_kernel_reasons` lists.
 """
@@ -17,10 +17,10 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import EmptyRobustKernelError
-from .limits import FloatArray, JointLimits, check_time_step
-from .robust_model import ErrorBounds
-from .viability import satisfies_discretization_condition
+from core.exceptions import EmptyRobustKernelError
+from core.limits import FloatArray, JointLimits, check_time_step
+from core.nominal.viability import satisfies_discretization_condition
+from core.robust.errors import ErrorBounds
 
 
 def robust_braking(limits: JointLimits, errors: ErrorBounds) -> tuple[FloatArray, FloatArray]:

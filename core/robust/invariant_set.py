@@ -1,8 +1,8 @@
 """The set the robust guarantee holds on: the robust kernel ``K_E`` cut by the reachable set.
 
-The robust bounds (:mod:`core.robust`) look at every true state consistent with the
+The robust bounds (:mod:`core.robust.bounds`) look at every true state consistent with the
 measurement, the whole estimation box ``[q_hat -+ eq] x [dq_hat -+ edq]``. ``K_E``
-(:mod:`core.robust_viability`) alone does not exclude a conflict: a joint just inside
+(:mod:`core.robust.viability`) alone does not exclude a conflict: a joint just inside
 ``q_min`` that moves away from it fast is in ``K_E``, but its box reaches below ``q_min``,
 where the lower bound (19)-(20) asks for an unbounded acceleration, while the upper one
 binds on the velocity limit (23).
@@ -31,9 +31,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .limits import FloatArray, JointLimits, check_state
-from .robust_model import ErrorBounds
-from .robust_viability import robust_braking
+from core.limits import FloatArray, JointLimits, check_state
+from core.robust.errors import ErrorBounds
+from core.robust.viability import robust_braking
 
 
 def reach_accelerations(limits: JointLimits, errors: ErrorBounds) -> tuple[FloatArray, FloatArray]:
