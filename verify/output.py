@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from verify.artifacts.registry import ArtifactSpec
-from verify.parameter_set import ConfigError
+from verify.sets.definition import ConfigError
 
 LOCK_NAME = "verify.lock"
 

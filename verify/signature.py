@@ -32,7 +32,7 @@ from pathlib import Path
 
 from verify.artifacts import registry
 from verify.output import write_file
-from verify.parameter_set import ConfigError
+from verify.sets.definition import ConfigError
 
 KEY_ENV = "VIABILITY_BOUNDS_KEY"
 KEY_FILE_ENV = "VIABILITY_BOUNDS_KEY_FILE"

@@ -7,10 +7,10 @@ Tables:
   under ``schema_version``; ``--resume`` refuses a store whose configuration differs, and a
   store without its configuration is never resumed.
 * ``results``: one row per (parameter set, state index, oracle) -- the primary key, so no
-  row is ever duplicated -- with the state, its stratum and Fig. 3 region, the closed-form
-  bounds, the oracle's inner and outer bounds, the errors, the status, the solve time and a
-  SHA-256 ``digest`` of the row (every column but the solve time), checked whenever rows are
-  read: a row edited outside the campaign is refused, naming it.
+  row is ever duplicated -- with the state (its values by name, a JSON object), its stratum
+  and Fig. 3 region, the closed-form bounds, the oracle's inner and outer bounds, the errors,
+  the status, the solve time and a SHA-256 ``digest`` of the row (every column but the solve
+  time), checked whenever rows are read: a row edited outside the campaign is refused, naming it.
 * ``tasks``: the tasks whose rows are all written (a task's rows and its ``tasks`` row are
   committed in the same transaction, so a killed run never leaves a task half recorded). A
   task marked done whose rows are missing is not complete (:meth:`CampaignStore.complete_tasks`).
@@ -36,13 +36,13 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from verify.artifacts import registry
-from verify.parameter_set import ConfigError
+from verify.sets.definition import ConfigError
 
 STORE_NAME = registry.STORE.file
 #: The files SQLite keeps beside the store (rollback journal, write-ahead log and its index).
 STORE_SUFFIXES = ("-journal", "-wal", "-shm")
 #: ``PRAGMA user_version`` of the current schema; raise it whenever a table changes.
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 #: ``PRAGMA application_id`` of a campaign store (the bytes ``"VbCs"``).
 APPLICATION_ID = int.from_bytes(b"VbCs", "big")
 #: The first 16 bytes of every SQLite 3 database file.
@@ -60,8 +60,7 @@ CREATE TABLE IF NOT EXISTS results (
     state_index INTEGER NOT NULL,
     oracle TEXT NOT NULL,
     task_id TEXT NOT NULL,
-    q REAL NOT NULL,
-    dq REAL NOT NULL,
+    state TEXT NOT NULL,
     stratum TEXT NOT NULL,
     region INTEGER NOT NULL,
     viable INTEGER NOT NULL,
@@ -77,7 +76,6 @@ CREATE TABLE IF NOT EXISTS results (
     err_ub REAL,
     status TEXT NOT NULL,
     solve_time REAL NOT NULL,
-    ddq_prev REAL NOT NULL,
     reexamined TEXT NOT NULL,
     digest TEXT NOT NULL,
     PRIMARY KEY (parameter_set, state_index, oracle)
@@ -108,12 +106,13 @@ class ResultRow:
     ``lb, ub`` are the oracle's inner (or only) bounds, ``lb_outer, ub_outer`` its outer ones
     (``nan`` when it has none); ``err_lb = |cf_lb - lb|`` and ``err_ub = |cf_ub - ub|`` are
     ``nan`` unless the oracle solved (status ``ok``). ``nan`` is stored as SQL ``NULL``.
-    ``viable`` is :func:`verify.viability_set.is_viable` (``Vc``, or the robust kernel of a robust
+    ``viable`` is :func:`verify.sets.viability.is_viable` (``Vc``, or the robust kernel of a robust
     set), ``repaired`` whether the closed form's empty-interval
     policy fired, ``margin`` the signed distance to the boundary of ``Vc``
-    (:func:`verify.viability_set.viability_margin`). ``ddq_prev`` is the previous command of a jerk
-    set's state (0.0 for a set without a jerk limit); for a jerk set ``viable``, ``margin``
-    and the closed form are :mod:`verify.jerk_viability_set`'s. ``reexamined`` is the proof
+    (:func:`verify.sets.viability.viability_margin`). ``state`` holds the state's values by
+    name (the set's model's :attr:`~verify.models.base.BoundsModel.state_names`, in that
+    order), stored as a JSON object; ``viable``, ``margin`` and the closed form are the
+    model's (:meth:`~verify.models.base.BoundsModel.closed_form`). ``reexamined`` is the proof
     that settled an out-of-tolerance answer (:mod:`verify.campaign.reexamine`), ``""`` if none.
     """
 
@@ -121,8 +120,7 @@ class ResultRow:
     state_index: int
     oracle: str
     task_id: str
-    q: float
-    dq: float
+    state: dict[str, float]
     stratum: str
     region: int
     viable: bool
@@ -138,7 +136,6 @@ class ResultRow:
     err_ub: float
     status: str
     solve_time: float
-    ddq_prev: float = 0.0
     #: How an out-of-tolerance answer was re-examined and settled (``""``: it was not),
     #: :mod:`verify.campaign.reexamine`.
     reexamined: str = ""
@@ -152,6 +149,8 @@ _DIGESTED = tuple(COLUMNS.index(c) for c in DIGEST_COLUMNS)
 
 
 def _to_sql(value):
+    if isinstance(value, dict):  # the state's named values
+        return json.dumps(value)
     if isinstance(value, float) and not math.isfinite(value):
         return None if math.isnan(value) else value
     if isinstance(value, bool):
@@ -182,6 +181,7 @@ def _from_sql(values: tuple) -> ResultRow:
     for name in _NULLABLE:
         if data[name] is None:
             data[name] = math.nan
+    data["state"] = json.loads(data["state"])
     data["viable"] = bool(data["viable"])
     data["repaired"] = bool(data["repaired"])
     return ResultRow(**data)

@@ -17,7 +17,7 @@ from controllers.scenarios.metrics import (
     methods_from_dict,
 )
 from tests.controllers.summary_table import assert_printed, rows_of
-from verify.paper_claims import AT_REST_SPEED
+from verify.claims.paper import AT_REST_SPEED
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ from tests.verify.conftest import FIG3_TOML
 from verify import cli
 from verify.campaign.rows import closed_form
 from verify.campaign.runner import certificate_from_store
-from verify.parameter_sets import parse_parameter_sets
-from verify.states import campaign_states
+from verify.sampling.budget import campaign_states
+from verify.sets.config_file import parse_parameter_sets
 from verify.store import STORE_NAME, CampaignStore, row_digest
 
 SAMPLES = 12

@@ -27,9 +27,9 @@ from verify.campaign import (
     run_task,
 )
 from verify.executors import ExecutorError, LocalExecutor, SerialExecutor, make_executor
-from verify.parameter_set import ParameterSet
-from verify.parameter_sets import violating_parameter_set
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.config_file import violating_parameter_set
+from verify.sets.definition import ParameterSet
 from verify.store import STORE_NAME, CampaignStore
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -154,7 +154,7 @@ def test_resume_after_interrupt_equals_uninterrupted_run(tmp_path):
 
 def test_resume_refuses_other_configuration(tmp_path):
     run(tmp_path, config())
-    from verify.parameter_set import ConfigError
+    from verify.sets.definition import ConfigError
 
     with pytest.raises(ConfigError, match="seed: stored 0, requested 1"):
         run(tmp_path, config(seed=1), resume=True)
@@ -171,7 +171,7 @@ def test_killed_subprocess_resumes(tmp_path):
         sys.modules["doubles"] = doubles
         spec.loader.exec_module(doubles)
         from verify.campaign import CampaignConfig, run_campaign
-        from verify.parameter_set import ParameterSet
+        from verify.sets.definition import ParameterSet
         cfg = CampaignConfig(
             parameter_sets=(ParameterSet(*{tuple(FIG3.to_dict().values())!r}),),
             samples=40, oracles=("slow",), chunk_size=2)

@@ -13,7 +13,7 @@ from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.certificate.aggregate import build_certificate
 from verify.certificate.rules import evaluate_pair
 from verify.certificate.summary import format_summary
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 GOOD = ParameterSet("good", -0.5, 0.5, 2.0, 10.0, 0.1)
 BAD = ParameterSet("bad", -0.05, 0.05, 0.5, 10.0, 0.1)

@@ -22,8 +22,8 @@ from verify.artifacts.certificate import Certificate
 from verify.artifacts.claims import ClaimsJudgement
 from verify.commands import build_parser, main
 from verify.output import LOCK_NAME, OutputFileError, OutputLock
-from verify.parameter_set import ConfigError
-from verify.parameter_sets import load_parameter_sets
+from verify.sets.config_file import load_parameter_sets
+from verify.sets.definition import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 

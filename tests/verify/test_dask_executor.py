@@ -38,8 +38,8 @@ from verify.campaign import (
 )
 from verify.executors import ExecutorError, SerialExecutor, dask_cluster
 from verify.executors.dask_cluster import DaskExecutor
-from verify.parameter_set import ParameterSet
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.definition import ParameterSet
 from verify.store import STORE_NAME, CampaignStore
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -8,7 +8,7 @@ import numpy as np
 
 from controllers.bounds import ERROR_NAMES
 from core import ErrorBounds
-from verify.parameter_set import ERROR_FIELDS, ParameterSet, StateErrors
+from verify.sets.definition import ERROR_FIELDS, ParameterSet, StateErrors
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -36,7 +36,7 @@ def test_each_config_key_reaches_its_error_bound():
 
 def test_only_the_parameter_set_reads_its_config_keys():
     """Code reads the errors of a set by the core names (``StateErrors.of``, ``errors``), so a
-    config key appears as an attribute nowhere but in :mod:`verify.parameter_set` and in the
+    config key appears as an attribute nowhere but in :mod:`verify.sets.definition` and in the
     certificate's record of a set (:mod:`verify.artifacts.certificate`), which carries the
     same keys and names the set's condition from them."""
     readers = set()
@@ -45,4 +45,4 @@ def test_only_the_parameter_set_reads_its_config_keys():
             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
                 if isinstance(node, ast.Attribute) and node.attr in ERROR_FIELDS:
                     readers.add(path.relative_to(ROOT).as_posix())
-    assert readers == {"verify/parameter_set.py", "verify/artifacts/certificate.py"}
+    assert readers == {"verify/sets/definition.py", "verify/artifacts/certificate.py"}

@@ -5,13 +5,14 @@ enough evidence" on a thin sample, and a counterexample decides however thin."""
 from __future__ import annotations
 
 from tests.verify.certificate_rows import row
-from verify import jerk_claims, paper_claims
 from verify.artifacts.certificate import MIN_COMPARED
 from verify.certificate.aggregate import build_certificate
 from verify.certificate.summary import format_summary
+from verify.claims import paper as paper_claims
 from verify.formatting import UNDECIDED
-from verify.jerk_sets import jerk_violating_parameter_set
-from verify.parameter_set import ParameterSet
+from verify.models.jerk_limited import claims as jerk_claims
+from verify.models.jerk_limited.sets import jerk_violating_parameter_set
+from verify.sets.definition import ParameterSet
 
 GOOD = ParameterSet("good", -0.5, 0.5, 2.0, 10.0, 0.1)
 BAD = ParameterSet("bad", -0.05, 0.05, 0.5, 10.0, 0.1)

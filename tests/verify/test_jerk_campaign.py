@@ -12,9 +12,9 @@ import sqlite3
 import pytest
 
 from verify import cli
-from verify.jerk_sets import fig4_jerk_parameter_set, jerk_violating_parameter_set
-from verify.paper_claims import FIG3
-from verify.parameter_sets import parameter_sets_to_toml
+from verify.claims.paper import FIG3
+from verify.models.jerk_limited.sets import fig4_jerk_parameter_set, jerk_violating_parameter_set
+from verify.sets.config_file import parameter_sets_to_toml
 from verify.store import row_digest
 
 

@@ -7,9 +7,9 @@ import functools
 import numpy as np
 import pytest
 
-from verify.jerk_sampler import sample_jerk_states
-from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
-from verify.jerk_viability_set import closed_form
+from verify.models.jerk_limited.sampler import sample_jerk_states
+from verify.models.jerk_limited.sets import fig4_jerk_parameter_set, franka_parameter_sets
+from verify.models.jerk_limited.viability_set import closed_form
 from verify.oracles import OK, build_oracle
 
 FIG4_JERK = fig4_jerk_parameter_set()

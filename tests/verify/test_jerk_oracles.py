@@ -13,16 +13,16 @@ import numpy as np
 import pytest
 
 from core import acc_bounds
-from verify.jerk_sets import (
+from verify.models.jerk_limited.greedy import GreedyBrakingOracle, braking_steps, greedy_interval
+from verify.models.jerk_limited.ipopt import JerkIpoptHorizonOracle
+from verify.models.jerk_limited.sets import (
     fig4_jerk_parameter_set,
     franka_parameter_sets,
     jerk_violating_parameter_set,
 )
+from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 from verify.oracles import INFEASIBLE, OK, build_oracle
-from verify.oracles.jerk_greedy import GreedyBrakingOracle, braking_steps, greedy_interval
-from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
-from verify.oracles.jerk_socp import JerkSocpHorizonOracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 FIG4_JERK = fig4_jerk_parameter_set()
 FR3_1 = next(p for p in franka_parameter_sets() if p.name == "fr3_joint1_jerk")

@@ -3,9 +3,9 @@
 import pytest
 
 from controllers.franka_limits import FR3, PANDA
-from verify.jerk_sets import jerk_parameter_sets
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import load_parameter_sets, parameter_sets_to_toml
+from verify.models.jerk_limited.sets import jerk_parameter_sets
+from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
+from verify.sets.definition import ConfigError, ParameterSet
 
 TABLE = """
 [[parameter_sets]]

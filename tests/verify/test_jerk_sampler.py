@@ -4,15 +4,15 @@ outside states checked against the horizon program (not the greedy classifier it
 import numpy as np
 import pytest
 
-from verify.jerk_sampler import JERK_STRATA, boundary_velocity, sample_jerk_states
-from verify.jerk_sets import fig4_jerk_parameter_set
+from verify.claims.paper import FIG3
+from verify.models.jerk_limited.greedy import CONSTRAINTS, greedy_interval
+from verify.models.jerk_limited.ipopt import JerkIpoptHorizonOracle
+from verify.models.jerk_limited.sampler import JERK_STRATA, boundary_velocity, sample_jerk_states
+from verify.models.jerk_limited.sets import fig4_jerk_parameter_set
+from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 from verify.oracles import INFEASIBLE, OK
-from verify.oracles.jerk_greedy import CONSTRAINTS, greedy_interval
-from verify.oracles.jerk_ipopt import JerkIpoptHorizonOracle
-from verify.oracles.jerk_socp import JerkSocpHorizonOracle
-from verify.paper_claims import FIG3
-from verify.parameter_set import ParameterSet
-from verify.states import states_per_set
+from verify.sampling.budget import states_per_set
+from verify.sets.definition import ParameterSet
 
 FIG4_JERK = fig4_jerk_parameter_set()
 

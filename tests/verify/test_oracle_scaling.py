@@ -1,4 +1,4 @@
-"""The oracles at the supported extremes (verify.oracles.units), the robust sets the horizon
+"""The oracles at the supported extremes (verify.oracles.step_units), the robust sets the horizon
 programs cannot answer (refused at load), and the retry that rescues Ipopt's rare stall."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import pytest
 import core
 from verify.campaign import CampaignConfig
 from verify.oracles import OK, build_oracle
-from verify.oracles.units import SI, StepUnits, program_units
-from verify.parameter_set import ConfigError, ParameterSet
+from verify.oracles.step_units import SI, StepUnits, program_units
+from verify.sets.definition import ConfigError, ParameterSet
 
 #: The extreme set of the report: q range 1e-4, dq_max 1e3, ddq_max 1e6, dt 1e-6 (N* = 1002).
 EXTREME = ParameterSet("extreme", -5e-5, 5e-5, 1e3, 1e6, 1e-6)
@@ -62,9 +62,9 @@ def test_the_built_in_magnitudes_keep_si_units():
     """Where the solver settings were tuned and measured, the programs are unchanged; the
     jerk NLP (1 kHz sets, outside those magnitudes) stays in SI units, where its tolerance
     was derived and measured, and the jerk SOCP is in step units, where its position rows
-    are met to ~1e-15 rad instead of ~1e-11 (verify.oracles.jerk_socp)."""
-    from verify.oracles.jerk_horizon import JerkHorizonMixin
-    from verify.parameter_sets import default_parameter_sets
+    are met to ~1e-15 rad instead of ~1e-11 (verify.models.jerk_limited.socp)."""
+    from verify.models.jerk_limited.horizon import JerkHorizonMixin
+    from verify.sets.config_file import default_parameter_sets
 
     for p in default_parameter_sets():
         if not p.jerk and not p.settle:  # the 1 kHz settle set is outside them too

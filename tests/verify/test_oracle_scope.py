@@ -18,8 +18,8 @@ from tests.verify.conftest import FIG3_TOML, DoubleOracle
 from verify import cli, oracles
 from verify.campaign import CampaignConfig, run_campaign
 from verify.certificate.summary import format_summary
-from verify.parameter_set import ConfigError, ParameterSet
 from verify.report.sections.certification import detail_table, oracle_table
+from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import CampaignStore
 
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
@@ -60,7 +60,7 @@ def test_the_built_in_oracles_judge_the_jerk_settle_sets_without_dense():
     """The real jerk settle sets with the default oracles: dense does not apply, ipopt and
     socp do."""
     from verify.campaign import DEFAULT_ORACLES
-    from verify.settle_sets import jerk_settle_parameter_sets
+    from verify.models.settle.sets import jerk_settle_parameter_sets
 
     sets = tuple(jerk_settle_parameter_sets())
     config = CampaignConfig(parameter_sets=sets, samples=30, oracles=DEFAULT_ORACLES)

@@ -10,7 +10,7 @@ import pytest
 
 import core
 from verify.oracles import INFEASIBLE, OK, ORACLES, build_oracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 PARAMS = {
     "fig3": ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1),

@@ -9,7 +9,7 @@ import pytest
 
 import core
 from verify.oracles import INFEASIBLE, build_oracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)  # N* = 4
 #: dq_max < ddq_max dt: violates (11), so V is smaller than Vc.

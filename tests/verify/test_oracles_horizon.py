@@ -16,7 +16,7 @@ from verify.oracles.horizon_problem import (
     recursion_residuals,
     to_frame,
 )
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 FIG3 = ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
 

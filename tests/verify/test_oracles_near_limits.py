@@ -15,9 +15,9 @@ import pytest
 import core
 from verify.oracles import OK, build_oracle
 from verify.oracles.horizon_problem import recursion_residuals, to_frame
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
-#: The default campaign's Baxter sets, with the URDF limits (see verify.parameter_sets).
+#: The default campaign's Baxter sets, with the URDF limits (see verify.sets.config_file).
 S0 = ParameterSet("baxter_right_s0_dt0.01", -1.70167993878, 1.70167993878, 1.5, 12.0, 0.01)
 W0 = ParameterSet("baxter_right_w0_dt0.01", -3.059, 3.059, 4.0, 12.0, 0.01)
 E0 = ParameterSet("baxter_right_e0_dt0.02", -3.05417993878, 3.05417993878, 1.5, 12.0, 0.02)

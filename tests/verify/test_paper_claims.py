@@ -1,4 +1,4 @@
-"""verify.paper_claims: the reference parameters agree with the scenarios, and each rule judges
+"""verify.claims.paper: the reference parameters agree with the scenarios, and each rule judges
 hand-made measurements the way the paper's statement reads."""
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ import pytest
 from controllers.scenarios import joint_space, task_space
 from controllers.scenarios.metrics import AccelerationErrorMetrics
 from tests.controllers.metrics_examples import joint_space_metrics, task_space_metrics
-from verify import paper_claims
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.scenarios import (
     AccelerationErrorRun,
@@ -19,6 +18,7 @@ from verify.artifacts.scenarios import (
     JointSpaceResults,
     TaskSpaceResults,
 )
+from verify.claims import paper as paper_claims
 
 
 def test_reference_parameters_are_the_ones_the_scenarios_use():

@@ -1,17 +1,17 @@
-"""Parameter sets from TOML and the built-in defaults (verify.parameter_sets)."""
+"""Parameter sets from TOML and the built-in defaults (verify.sets.config_file)."""
 
 from __future__ import annotations
 
 import pytest
 
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import (
+from verify.models.settle.sets import jerk_settle_parameter_sets, settle_parameter_sets
+from verify.sets.config_file import (
     BAXTER_DDQ_MAX,
     default_parameter_sets,
     load_parameter_sets,
     parameter_sets_to_toml,
 )
-from verify.settle_sets import jerk_settle_parameter_sets, settle_parameter_sets
+from verify.sets.definition import ConfigError, ParameterSet
 
 GOOD = """
 [[parameter_sets]]

@@ -15,18 +15,18 @@ from hypothesis import strategies as st
 
 import core
 from tests.verify.conftest import DoubleOracle
-from verify import paper_claims
 from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form, result_rows
 from verify.campaign.worker import Solve, TaskResult
 from verify.certificate.aggregate import build_certificate
+from verify.claims import paper as paper_claims
 from verify.oracles.horizon_problem import first_step_bounds, frame_limits, from_frame, to_frame
-from verify.parameter_set import ParameterSet
-from verify.parameter_sets import parameter_sets_to_toml, parse_parameter_sets
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.config_file import parameter_sets_to_toml, parse_parameter_sets
+from verify.sets.definition import ParameterSet
+from verify.sets.viability import viability_margin
 from verify.store import CampaignStore, ResultRow
-from verify.viability_set import viability_margin
 
 SETS = {"fig3": paper_claims.FIG3, "fig4": paper_claims.FIG4}
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)

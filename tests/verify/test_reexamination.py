@@ -1,7 +1,7 @@
 """Re-examination of out-of-tolerance rows: exact endpoint checks of the jerk closed form.
 
 The references are independent of the code under test: the greedy-braking oracle's interval
-(a float simulation with bisection, ``verify.oracles.jerk_greedy``), hand sequences, and the
+(a float simulation with bisection, ``verify.models.jerk_limited.greedy``), hand sequences, and the
 state where the jerk SOCP in SI units was off by 3.66e-5 rad/s^2 (Panda joint 5, seed 11).
 """
 
@@ -19,13 +19,18 @@ from verify.artifacts.certificate import MIN_COMPARED
 from verify.campaign import CampaignConfig, run_campaign
 from verify.campaign.reexamine import endpoint_proof, reexamine
 from verify.certificate.rules import OUT_OF_TOLERANCE, REEXAMINED, classify, evaluate_pair
-from verify.jerk_sampler import sample_jerk_states
-from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
+from verify.models.jerk_limited.endpoint import (
+    ExactJoint,
+    admissible,
+    beyond_upper_end,
+    broken_limit,
+)
+from verify.models.jerk_limited.greedy import GreedyBrakingOracle
+from verify.models.jerk_limited.sampler import sample_jerk_states
+from verify.models.jerk_limited.sets import fig4_jerk_parameter_set, franka_parameter_sets
 from verify.oracles import OK
-from verify.oracles.jerk_endpoint import ExactJoint, admissible, beyond_upper_end, broken_limit
-from verify.oracles.jerk_greedy import GreedyBrakingOracle
-from verify.parameter_sets import default_parameter_sets
-from verify.states import JERK_STATE_STEPS
+from verify.sampling.budget import JERK_STATE_STEPS
+from verify.sets.config_file import default_parameter_sets
 from verify.store import STORE_NAME, CampaignStore, ResultRow
 
 PANDA_5 = next(p for p in franka_parameter_sets() if p.name == "panda_joint5_jerk")
@@ -52,7 +57,7 @@ def test_the_state_is_the_campaigns():
 
 def test_jerk_socp_on_the_formerly_failing_state(greedy_interval):
     """Regression: in SI units the SOCP's lower end was 3.66e-5 below greedy braking's."""
-    from verify.oracles.jerk_socp import JerkSocpHorizonOracle
+    from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 
     socp = JerkSocpHorizonOracle(PANDA_5)
     r = socp.solve(*STATE)

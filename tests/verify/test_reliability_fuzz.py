@@ -19,9 +19,9 @@ from hypothesis import strategies as st
 from tests.verify.conftest import FIG3_TOML
 from verify import cli
 from verify.campaign.rows import closed_form
-from verify.parameter_set import FIELDS, ConfigError
-from verify.parameter_sets import load_parameter_sets
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.config_file import load_parameter_sets
+from verify.sets.definition import FIELDS, ConfigError
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),

@@ -21,12 +21,13 @@ import numpy as np
 import pytest
 
 from tests.verify.conftest import socp_factory
-from verify import jerk_claims, paper_claims
 from verify.artifacts.certificate import Certificate
+from verify.claims import paper as paper_claims
 from verify.commands import main
-from verify.parameter_set import ParameterSet
+from verify.models.jerk_limited import claims as jerk_claims
 from verify.report.browser import MAX_HEIGHT, tile_paths
 from verify.report.build import build_report
+from verify.sets.definition import ParameterSet
 from verify.studies import conservativeness, horizon, robustness_cost, survival
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -17,10 +17,10 @@ from verify.artifacts.base import MalformedArtifactError, parse_json
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig, run_campaign
 from verify.commands import main
-from verify.parameter_set import ParameterSet
 from verify.report.build import build_report
 from verify.report.document import Section, Table, to_markdown
 from verify.report.files import MANIFEST, figure_name
+from verify.sets.definition import ParameterSet
 
 HUGE = "9" * 400
 #: Two sets violating (11) whose names differ only in punctuation, and one holding markup.

@@ -1,4 +1,4 @@
-"""A robot's joints as parameter sets: ``certify --urdf`` and ``--robot`` (verify.robot_sets)."""
+"""A robot's joints as parameter sets: ``certify --urdf`` and ``--robot`` (verify.sets.robot)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import pytest
 
 from controllers.robot import arm_joint_names, arm_limits, baxter_arm, example_robot_urdf
 from verify.commands import build_parser, main
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import baxter_parameter_sets
-from verify.robot_sets import from_args, per_joint_value, read_urdf
+from verify.sets.config_file import baxter_parameter_sets
+from verify.sets.definition import ConfigError, ParameterSet
+from verify.sets.robot import from_args, per_joint_value, read_urdf
 
 #: Four joints: two with limits (a revolute and a prismatic one), a continuous one and a
 #: revolute one without a velocity limit.

@@ -1,9 +1,9 @@
 """Robust parameter sets in a campaign: config keys, the kernel, sampler, certificate, audit.
 
 The closed form of a robust set is :func:`core.robust_acc_bounds` and its kernel the robust
-one in measured coordinates (:mod:`verify.viability_set`); the references here are written from
+one in measured coordinates (:mod:`verify.sets.viability`); the references here are written from
 eqs. (8)-(9) with the braking ``ddq_max - E`` and the four corners of the estimation box,
-not taken from :mod:`verify.viability_set`.
+not taken from :mod:`verify.sets.viability`.
 """
 
 from __future__ import annotations
@@ -17,24 +17,25 @@ import numpy as np
 import pytest
 
 import core
-from verify import cli, viability_set
+from verify import cli
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
+from verify.claims.paper import FIG4
+from verify.models.robust.dense import RobustDenseTimeOracle
+from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
-from verify.oracles.robust_dense import RobustDenseTimeOracle
-from verify.oracles.robust_socp import RobustSocpHorizonOracle
 from verify.oracles.socp import SocpHorizonOracle
-from verify.paper_claims import FIG4
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import (
+from verify.sampling.budget import states_per_set
+from verify.sampling.strata import sample_states
+from verify.sets import viability as viability_set
+from verify.sets.config_file import (
     FIG5_ELBOW_DDQ_MAX,
     FIG5_ELBOW_DRIFT,
     load_parameter_sets,
     parameter_sets_to_toml,
     robust_parameter_sets,
 )
-from verify.sampler import sample_states
-from verify.states import states_per_set
+from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, row_digest
 
 TABLE = """

@@ -11,20 +11,20 @@ import numpy as np
 import pytest
 
 from core import ErrorBounds, robust_acc_bounds
-from verify.oracles import OK, build_oracle
-from verify.oracles.horizon_problem import frame_limits
-from verify.oracles.robust_dense import RobustDenseTimeOracle, error_profiles
-from verify.oracles.robust_horizon import (
+from verify.models.robust.dense import RobustDenseTimeOracle, error_profiles
+from verify.models.robust.horizon import (
     NO_ERRORS,
     StateErrors,
     cycling_box_scope,
     deadbeat_scope,
     robust_stopping_steps,
 )
-from verify.oracles.robust_ipopt import RobustIpoptHorizonOracle
-from verify.oracles.robust_socp import RobustSocpHorizonOracle
-from verify.parameter_set import ParameterSet
-from verify.parameter_sets import robust_parameter_sets
+from verify.models.robust.ipopt import RobustIpoptHorizonOracle
+from verify.models.robust.socp import RobustSocpHorizonOracle
+from verify.oracles import OK, build_oracle
+from verify.oracles.horizon_problem import frame_limits
+from verify.sets.config_file import robust_parameter_sets
+from verify.sets.definition import ParameterSet
 
 FIG4 = ParameterSet("fig4", -2.0, 2.0, 2.0, 12.0, 0.01)
 ERRORS = {

@@ -10,9 +10,9 @@ import pytest
 
 import core
 from tests.controllers.metrics_examples import error_metrics
-from verify import paper_claims
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import AccelerationErrorRun, JointSpaceResults
+from verify.claims import paper as paper_claims
 from verify.report.document import Table
 from verify.report.inputs import ReportInputs
 from verify.report.sections import robustness

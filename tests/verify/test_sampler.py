@@ -1,4 +1,4 @@
-"""Stratified state sampling (verify.sampler)."""
+"""Stratified state sampling (verify.sampling.strata)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,7 @@ import pytest
 import core
 import core.paper
 from core import Constraint
-from verify.parameter_set import ParameterSet
-from verify.parameter_sets import paper_parameter_sets, violating_parameter_set
-from verify.sampler import (
+from verify.sampling.strata import (
     STRATA,
     STRATUM_WEIGHTS,
     allocate,
@@ -18,6 +16,8 @@ from verify.sampler import (
     sample_states,
     set_seed,
 )
+from verify.sets.config_file import paper_parameter_sets, violating_parameter_set
+from verify.sets.definition import ParameterSet
 
 FIG3, FIG4 = (p for p in paper_parameter_sets() if p.name in ("fig3", "fig4"))
 BAXTER = ParameterSet("baxter_like", -3.059, 3.059, 4.0, 12.0, 0.02)

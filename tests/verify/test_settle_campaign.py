@@ -11,9 +11,10 @@ import json
 import pytest
 
 import core
-from verify import cli, viability_set
-from verify.parameter_sets import parameter_sets_to_toml
-from verify.settle_sets import settle_parameter_sets
+from verify import cli
+from verify.models.settle.sets import settle_parameter_sets
+from verify.sets import viability as viability_set
+from verify.sets.config_file import parameter_sets_to_toml
 
 FIG4_SETTLE = settle_parameter_sets()[0]
 

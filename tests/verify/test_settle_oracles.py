@@ -11,10 +11,10 @@ import core
 import core.calculator
 from verify.campaign.rows import closed_form
 from verify.certificate.settle_check import settle_check
+from verify.models.settle.dense import shortest_stop
+from verify.models.settle.sets import settle_parameter_sets
 from verify.oracles import INFEASIBLE, build_oracle
-from verify.oracles.settle_dense import shortest_stop
-from verify.settle_sets import settle_parameter_sets
-from verify.states import campaign_states
+from verify.sampling.budget import campaign_states
 from verify.store import ResultRow
 
 FIG4_SETTLE = settle_parameter_sets()[0]
@@ -132,9 +132,9 @@ def test_the_jerk_settle_programs_keep_the_jerk_window():
     """On a jerk set, the settling programs are the jerk programs with velocities of one
     sign: after the command -10 rad/s^2 (jerk step 5 rad/s^2 at 10 ms), a_0 is within
     [-15, -5] and the acceleration limit; far from the limits that is the whole interval."""
-    from verify.jerk_sets import fig4_jerk_parameter_set
-    from verify.oracles.settle_ipopt import SettleJerkIpoptHorizonOracle
-    from verify.oracles.settle_socp import SettleJerkSocpHorizonOracle
+    from verify.models.jerk_limited.sets import fig4_jerk_parameter_set
+    from verify.models.settle.ipopt import SettleJerkIpoptHorizonOracle
+    from verify.models.settle.socp import SettleJerkSocpHorizonOracle
 
     params = fig4_jerk_parameter_set()
     for cls in (SettleJerkIpoptHorizonOracle, SettleJerkSocpHorizonOracle):

@@ -2,9 +2,9 @@
 
 import pytest
 
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import load_parameter_sets, parameter_sets_to_toml
-from verify.settle_sets import settle_parameter_sets
+from verify.models.settle.sets import settle_parameter_sets
+from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
+from verify.sets.definition import ConfigError, ParameterSet
 
 TABLE = """
 [[parameter_sets]]

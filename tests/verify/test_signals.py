@@ -17,13 +17,14 @@ import pytest
 
 from tests.verify.conftest import DoubleOracle
 from tests.verify.test_lock import wait_for
-from verify import interrupt, paper_claims
+from verify import interrupt
 from verify.artifacts.certificate import Certificate
 from verify.campaign import CampaignConfig, run_campaign
+from verify.claims import paper as paper_claims
 from verify.commands import COMMANDS, main
 from verify.oracles.ipopt import IpoptHorizonOracle
 from verify.output import LOCK_NAME
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 ROOT = Path(__file__).resolve().parents[2]
 

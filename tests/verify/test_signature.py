@@ -12,9 +12,10 @@ from pathlib import Path
 import pytest
 
 from tests.verify.conftest import FIG3_TOML, double_factory, forge
-from verify import cli, paper_claims, signature
+from verify import cli, signature
 from verify.campaign import CampaignConfig, run_campaign
-from verify.parameter_set import ConfigError
+from verify.claims import paper as paper_claims
+from verify.sets.definition import ConfigError
 from verify.store import STORE_NAME, StoreError
 
 KEY = "correct horse battery staple"

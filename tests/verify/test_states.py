@@ -1,12 +1,11 @@
-"""How many states a campaign draws per set (verify.states): the floor, the printed line, and
-the ``--samples`` that gives a set a number of states."""
+"""How many states a campaign draws per set (verify.sampling.budget): the floor, the printed
+line, and the ``--samples`` that gives a set a number of states."""
 
 from __future__ import annotations
 
 import pytest
 
-from verify.parameter_set import ParameterSet
-from verify.states import (
+from verify.sampling.budget import (
     JERK_STATE_STEPS,
     MIN_SET_STATES,
     ROBUST_STATE_DIVISOR,
@@ -14,6 +13,7 @@ from verify.states import (
     samples_for,
     states_per_set,
 )
+from verify.sets.definition import ParameterSet
 
 NOMINAL = ParameterSet("nominal", -0.5, 0.5, 2.0, 10.0, 0.1)
 ROBUST = ParameterSet("robust", -2.0, 2.0, 2.0, 12.0, 0.01, accel_error=0.6)

@@ -10,9 +10,9 @@ from fractions import Fraction
 
 import pytest
 
-from verify.oracles.robust_dense import RobustDenseTimeOracle
-from verify.oracles.robust_horizon import robust_braking, robust_stopping_steps
-from verify.parameter_set import ParameterSet, StateErrors, full_braking_steps, stopping_horizon
+from verify.models.robust.dense import RobustDenseTimeOracle
+from verify.models.robust.horizon import robust_braking, robust_stopping_steps
+from verify.sets.definition import ParameterSet, StateErrors, full_braking_steps, stopping_horizon
 
 #: ``(dq_max, b, dt)`` as decimals; the first three quotients are integers in exact arithmetic
 #: that floating point puts an ulp above, the others are not integers.

@@ -7,7 +7,7 @@ import sqlite3
 
 import pytest
 
-from verify.parameter_set import ConfigError
+from verify.sets.definition import ConfigError
 from verify.store import (
     APPLICATION_ID,
     SCHEMA_VERSION,

@@ -10,8 +10,8 @@ import pytest
 from core import braking_distance_acc_bounds, naive_acc_bounds
 from core.paper import upper_bound_region
 from tests.core import reference as ref
-from verify import paper_claims
 from verify.artifacts.horizon_study import HorizonSolve, HorizonStudy
+from verify.claims import paper as paper_claims
 from verify.report.sections.horizon import _ranges, first_converged
 from verify.status import INFEASIBLE, OK
 from verify.store import ResultRow

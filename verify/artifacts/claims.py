@@ -21,7 +21,7 @@ class ClaimVerdict:
 
 @dataclass(frozen=True)
 class ClaimsJudgement(Artifact):
-    """The verdicts of :data:`verify.paper_claims.CLAIMS` on the artifacts of one run."""
+    """The verdicts of :data:`verify.claims.paper.CLAIMS` on the artifacts of one run."""
 
     SPEC = registry.CLAIMS
 

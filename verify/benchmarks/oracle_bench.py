@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from verify.oracles import build_oracle
-from verify.parameter_sets import paper_parameter_sets
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.config_file import paper_parameter_sets
 
 from .entries import Entry
 from .timing import Timing, measure

@@ -13,21 +13,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, split_applicable
-from verify.oracles.robust_horizon import inner_scope
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.sampler import SAMPLER_VERSION
+from verify.sampling.strata import SAMPLER_VERSION
+from verify.sets.definition import ConfigError, ParameterSet
 
 #: The oracles of a default campaign (names of ``verify.oracles.ORACLES``).
 DEFAULT_ORACLES = ("ipopt", "socp", "dense")
 #: Horizon outside condition (11), in multiples of ``N*``: ``N*`` is only guaranteed to be
 #: long enough to stop under (11), so sets violating it get a longer inner horizon.
 HORIZON_FACTOR_OUTSIDE_11 = 4
-#: Horizon of a robust set under its (11), in multiples of its ``N*`` (robust braking):
-#: the inner (tube) program needs room to brake and settle into its cycling box. At ``N*``
-#: it left a gap of 0.22 rad/s^2 below the outer value (which the closed form and the dense
-#: oracle matched to 2e-10) at (-1.779, -1.998) of the Fig. 4 joint with E = 20 % of
-#: ddq_max; at ``2 N*`` the bracket closed there to 1e-11 (docs/robust_oracles.md).
-ROBUST_HORIZON_FACTOR = 2
 #: States per task.
 DEFAULT_CHUNK_SIZE = 20
 #: The longest stopping horizon ``N*`` a campaign with horizon oracles accepts: they solve
@@ -54,7 +47,7 @@ class CampaignConfig:
         chunk_size: States per task.
         horizon_factor: Horizon of the horizon oracles outside (11), in multiples of ``N*``.
         boundary_slack: States whose viability margin
-            (:func:`verify.viability_set.viability_margin`, in units of ``dq_max``) is below
+            (:func:`verify.sets.viability.viability_margin`, in units of ``dq_max``) is below
             this, and whose interval is (nearly) one point, are *borderline*: an oracle may
             call them feasible or infeasible without failing, see
             :func:`verify.certificate.rules.is_borderline`.
@@ -101,10 +94,10 @@ class CampaignConfig:
                     f"parameter set {p.name!r}: N* = {p.stopping_steps} steps to stop, "
                     f"more than the horizon oracles' {MAX_STOPPING_STEPS}; raise dt or ddq_max"
                 )
-            reason = inner_scope(p) if p.robust else None
+            reason = p.model.horizon_scope(p)
             if reason is not None:  # every inner answer would be "outside scope"
                 raise ConfigError(
-                    f"parameter set {p.name!r}: the robust inner horizon program cannot "
+                    f"parameter set {p.name!r}: the {p.model.name} inner horizon program cannot "
                     f"answer it ({reason.removeprefix('outside scope: ')}); lower "
                     "accel_error or leave out the horizon oracles (--oracles dense)"
                 )
@@ -121,16 +114,15 @@ class CampaignConfig:
         """Options of ``oracle`` on ``params``: the horizon for horizon oracles, then extras.
 
         Under (11) the horizon is ``N* = params.stopping_steps`` (the inner value is exact
-        from there on, see ``docs/design.md``), ``ROBUST_HORIZON_FACTOR * N*`` for a robust
-        set; outside (11) ``horizon_factor * N*``.
+        from there on, see ``docs/design.md``) times the model's
+        :attr:`~verify.models.base.BoundsModel.horizon_factor`; outside (11)
+        ``horizon_factor * N*``.
         """
         options = {}
         if oracle in HORIZON_ORACLES:
             n_star = params.stopping_steps
-            if not params.condition_11:
-                factor = self.horizon_factor
-            else:
-                factor = ROBUST_HORIZON_FACTOR if params.robust else 1
+            outside = not params.condition_11
+            factor = self.horizon_factor if outside else params.model.horizon_factor
             options[HORIZON_OPTION] = factor * n_star
         options.update(self.oracle_options.get(oracle, {}))
         return options

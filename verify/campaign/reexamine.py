@@ -3,21 +3,23 @@
 A row whose oracle solved a viable state (status ``ok``) but is off the closed form by more
 than its tolerance, at a state where every other oracle of the campaign agrees with the
 closed form within its own tolerance, says more about that oracle than about the closed
-form (the jerk SOCP in SI units was off by up to 7.3e-5 rad/s^2 at 1 kHz,
-``docs/jerk_oracles.md``). Before it counts as out of tolerance it is re-examined: for a jerk
-or a nominal set the closed form's disputed endpoint ``e`` is checked directly, exactly
-(:mod:`verify.oracles.jerk_endpoint`), with the oracle's tolerance ``tol``: the command
+form (``docs/jerk_oracles.md`` has a jerk SOCP in SI units off by that much). Before it
+counts as out of tolerance it is re-examined where the set's model has exact endpoint
+checks (:meth:`verify.models.base.BoundsModel.endpoint_checks`; the nominal and jerk
+models: :mod:`verify.models.jerk_limited.endpoint`): the closed form's disputed endpoint ``e`` is
+checked directly, exactly, with the oracle's tolerance ``tol``: the command
 ``e + tol`` (``e - tol`` for the lower end) is proven inadmissible, and one command between
 ``e`` and ``e - tol`` (``e + tol``), inside the closed form's interval, is proven admissible
 by a continuation checked against every limit (a settle set: the same for the settling
-problem, :mod:`verify.oracles.settle_endpoint`). Together they put the true end, of the
+problem, :mod:`verify.models.settle.endpoint`). Together they put the true end, of the
 infinite problem, within ``tol`` of ``e``: the oracle's answer is its own error, whichever
 way it is off.
 
 A row so proven keeps the oracle's numbers and gets ``reexamined = "endpoint: ..."``
 (what was proven, per side), which the certificate counts as agreeing (``reexamined``);
-a row without a proof (a closed form really off, a robust set, whose error model the exact
-check does not carry, a jerk settle set) stays out of tolerance. The proof is a function of
+a row without a proof (a closed form really off, a set of a model without exact checks: the
+robust one, whose error model the exact check does not carry, the jerk settling one) stays
+out of tolerance. The proof is a function of
 the stored row and the tolerance, recomputed whenever the rows are joined with the closed form
 (:mod:`verify.campaign.rows`), so it never refers to another closed form than the one the
 certificate shows.
@@ -26,13 +28,12 @@ certificate shows.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from fractions import Fraction
 
-from verify.oracles import OK, settle_endpoint
-from verify.oracles.jerk_endpoint import admissible, beyond_upper_end
-from verify.parameter_set import ParameterSet
+from verify.oracles import OK
+from verify.sets.definition import ParameterSet
 from verify.store import ResultRow
 
 #: The prefix of a re-examined row's ``reexamined`` field: the method that settled it.
@@ -52,31 +53,24 @@ def _disputed(row: ResultRow, peers: Sequence[ResultRow], tolerances: dict[str, 
     return bool(others) and all(_within(p, tolerances.get(p.oracle, math.nan)) for p in others)
 
 
-def _exact_checks(
-    params: ParameterSet, row: ResultRow
-) -> tuple[Callable[..., str | None], Callable[..., str | None], tuple]:
-    """The exact checks of the set's problem (beyond the upper end, admissible) and the row's
-    state as they take it: the settling problem's at ``(q, dq)`` for a settle set, (4)'s or
-    the jerk-limited one's at ``(q, dq, ddq_prev)`` otherwise."""
-    if params.settle:
-        return settle_endpoint.beyond_upper_end, settle_endpoint.admissible, (row.q, row.dq)
-    return beyond_upper_end, admissible, (row.q, row.dq, row.ddq_prev)
-
-
 def side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> str | None:
     """The proof that the closed form's ``side`` end ``e`` is within ``tol`` of the true one:
     the command ``tol`` beyond ``e`` inadmissible, and one between ``e`` and ``tol`` inside it
-    (within the closed form's interval) admissible; ``None`` if either fails. A settle set's
-    ends are those of the settling problem (:mod:`verify.oracles.settle_endpoint`)."""
-    beyond, shown, state = _exact_checks(params, row)
+    (within the closed form's interval) admissible, by the exact checks of the set's model;
+    ``None`` if either fails or the model has none."""
+    model = params.model
+    checks = model.endpoint_checks()
+    if checks is None:
+        return None
+    state = model.state_of(row.state)
     t, lb, ub = Fraction(tol), Fraction(row.cf_lb), Fraction(row.cf_ub)
     if side == "ub":
         outside, inside = ub + t, (max(ub - t, lb) + ub) / 2
-        why = beyond(params, *state, outside)
+        why = checks.beyond(params, state, outside)
     else:
         outside, inside = lb - t, (lb + min(lb + t, ub)) / 2
-        why = beyond(params, *state, -outside, mirrored=True)
-    how = why and shown(params, *state, inside)
+        why = checks.beyond(params, state, -outside, mirrored=True)
+    how = why and checks.admissible(params, state, inside)
     if not how:
         return None
     return f"{side}: {float(outside)!r} inadmissible, {why}; {float(inside)!r} admissible, {how}"
@@ -85,7 +79,7 @@ def side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> s
 def endpoint_proof(params: ParameterSet, row: ResultRow, tol: float) -> str:
     """``"endpoint: ..."`` when each end the oracle disputes is proven within ``tol``, else
     ``""`` (see the module docstring)."""
-    if params.robust or (params.settle and params.jerk):
+    if params.model.endpoint_checks() is None:
         return ""
     proofs = []
     for side, err in (("lb", row.err_lb), ("ub", row.err_ub)):

@@ -18,68 +18,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
-from verify import viability_set
 from verify.campaign.reexamine import reexamine
 from verify.campaign.worker import Solve, TaskResult
+from verify.models.base import ClosedForm
 from verify.oracles import OK
-from verify.sampler import StateSample
+from verify.sampling.strata import StateSample
 from verify.store import NAMED_ROWS, ResultRow, StoreError
 
 
-@dataclass(frozen=True)
-class ClosedForm:
-    """The closed form on the states of one set, with what the certificate needs to know.
-
-    Algorithm 3, or :func:`core.robust_acc_bounds` for a robust set, or the settling bounds
-    (``settle=True``) for a settle set; ``viable`` is the
-    kernel of :mod:`verify.viability_set`; ``repaired``: where the closed form found the interval
-    empty and its policy returned one point (:attr:`core.AccBounds.repaired`).
-    """
-
-    lb: np.ndarray
-    ub: np.ndarray
-    viable: np.ndarray
-    repaired: np.ndarray
-    margin: np.ndarray
-
-
 def closed_form(sample: StateSample) -> ClosedForm:
-    """The closed form, the kernel and the viability margin at every state of ``sample``.
-
-    Algorithm 3 and ``Vc`` for a nominal set, the robust bounds and the robust kernel in
-    measured coordinates for a robust one (:mod:`verify.viability_set`).
-    """
-    p = sample.params
-    if p.jerk:
-        return _jerk_closed_form(sample)
-    info = viability_set.closed_form_info(sample.q, sample.dq, p)
-    return ClosedForm(
-        info.lb[:, 0],
-        info.ub[:, 0],
-        viability_set.is_viable(sample.q, sample.dq, p),
-        info.repaired[:, 0],
-        viability_set.viability_margin(sample.q, sample.dq, p),
-    )
-
-
-def _jerk_closed_form(sample: StateSample) -> ClosedForm:
-    """:mod:`verify.jerk_viability_set` at the states ``(q, dq, ddq_prev)`` of a jerk set."""
-    from verify import jerk_viability_set
-
-    a = _ddq_prev(sample)
-    cf = jerk_viability_set.closed_form(sample.q, sample.dq, a, sample.params)
-    margin = jerk_viability_set.viability_margin(sample.q, sample.dq, a, sample.params)
-    return ClosedForm(cf.lb, cf.ub, cf.viable, cf.repaired, margin)
-
-
-def _ddq_prev(sample: StateSample) -> np.ndarray:
-    """The previous commands of the states (zeros for a set without a jerk limit)."""
-    return np.zeros(len(sample)) if sample.ddq_prev is None else sample.ddq_prev
+    """The closed form, the kernel and the viability margin at every state of ``sample``:
+    its model's (:meth:`verify.models.base.BoundsModel.closed_form`)."""
+    return sample.params.model.closed_form(sample.params, sample.values)
 
 
 def result_rows(
@@ -95,7 +48,6 @@ def result_rows(
     if tolerances is None:
         tolerances = {oracle: value for oracle, value, _ in result.tolerances}
     rows = []
-    ddq_prev = _ddq_prev(sample)
     for s in result.solves:
         i = s.state_index
         ok = s.status == OK
@@ -105,9 +57,7 @@ def result_rows(
                 state_index=i,
                 oracle=s.oracle,
                 task_id=task_id,
-                q=float(sample.q[i]),
-                dq=float(sample.dq[i]),
-                ddq_prev=float(ddq_prev[i]),
+                state=dict(zip(sample.values, sample.state(i), strict=True)),
                 stratum=sample.stratum[i],
                 region=int(sample.region[i]),
                 viable=bool(cf.viable[i]),
@@ -132,9 +82,7 @@ def _state_matches(row: ResultRow, sample: StateSample) -> bool:
     i = row.state_index
     return (
         0 <= i < len(sample)
-        and row.q == float(sample.q[i])
-        and row.dq == float(sample.dq[i])
-        and row.ddq_prev == float(_ddq_prev(sample)[i])
+        and row.state == dict(zip(sample.values, sample.state(i), strict=True))
         and row.stratum == sample.stratum[i]
         and row.region == int(sample.region[i])
     )

@@ -1,6 +1,6 @@
 """The campaign runner: sample states, run the tasks on an executor, store the rows, certify.
 
-The data flow: parameter sets -> :mod:`verify.sampler` -> states -> closed form and oracle
+The data flow: parameter sets -> :mod:`verify.sampling.strata` -> states -> closed form and oracle
 bounds (:mod:`verify.campaign.worker`) -> SQLite rows (:mod:`verify.store`) ->
 ``certificate.json`` (:mod:`verify.certificate`). Tasks run on an
 :class:`~verify.executors.base.Executor` and their results are committed to the store in
@@ -31,9 +31,9 @@ from verify.certificate.provenance import provenance
 from verify.executors.base import Executor, SerialExecutor
 from verify.oracles import ORACLES
 from verify.output import OutputLock, make_out_dir
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.sampler import StateSample
-from verify.states import campaign_states
+from verify.sampling.budget import campaign_states
+from verify.sampling.strata import StateSample
+from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, CampaignStore, ResultRow, StoreError
 
 #: Commit to the store at least this often [s] (and at the end).

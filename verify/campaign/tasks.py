@@ -12,8 +12,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from verify.campaign.config import CampaignConfig
-from verify.parameter_set import ParameterSet
-from verify.sampler import StateSample
+from verify.sampling.strata import StateSample
+from verify.sets.definition import ParameterSet
 
 #: ``factory(name, params, **options) -> Oracle``: how a worker builds an oracle.
 OracleFactory = Callable[..., object]
@@ -30,11 +30,10 @@ class Task:
     params: ParameterSet
     oracles: tuple[tuple[str, tuple[tuple[str, object], ...]], ...]
     indices: tuple[int, ...]
-    q: tuple[float, ...]
-    dq: tuple[float, ...]
+    #: The values of each state (the model's :attr:`~verify.models.base.BoundsModel.state_names`
+    #: order), one tuple per index.
+    states: tuple[tuple[float, ...], ...]
     factory: OracleFactory | None = None
-    #: The previous commands of a jerk set's states (``None``: no jerk limit).
-    ddq_prev: tuple[float, ...] | None = None
 
 
 def oracle_entries(config: CampaignConfig, params: ParameterSet) -> tuple:
@@ -59,10 +58,8 @@ def state_task(
         params,
         oracles,
         tuple(indices),
-        tuple(float(sample.q[i]) for i in indices),
-        tuple(float(sample.dq[i]) for i in indices),
+        tuple(sample.state(i) for i in indices),
         factory,
-        None if sample.ddq_prev is None else tuple(float(sample.ddq_prev[i]) for i in indices),
     )
 
 

@@ -105,12 +105,11 @@ def run_task(task: Task) -> TaskResult:
                 for i in task.indices
             )
             continue
-        previous = task.ddq_prev or (None,) * len(task.indices)
-        for i, q, dq, a in zip(task.indices, task.q, task.dq, previous, strict=True):
+        for i, state in zip(task.indices, task.states, strict=True):
             interrupt.check()  # a signal a library swallowed (in-process runs)
             start = time.perf_counter()
             try:
-                r = oracle.solve(q, dq) if a is None else oracle.solve(q, dq, a)
+                r = oracle.solve(*state)
                 lb, ub = float(r.lb), float(r.ub)
                 lb_outer, ub_outer = float(r.lb_outer), float(r.ub_outer)
                 status = str(r.status)

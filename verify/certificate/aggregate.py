@@ -31,7 +31,7 @@ from verify.certificate.rules import (
 )
 from verify.certificate.settle_check import settle_check
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS, split_applicable
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 from verify.store import ResultRow
 
 
@@ -161,7 +161,7 @@ def build_certificate(
         ]
         details.extend(pairs)
         settled = None
-        if params.settle:
+        if params.model.settling:
             settled = settle_check(
                 params, [r for o in oracles for r in by_pair.get((params.name, o), [])]
             )
@@ -177,8 +177,14 @@ def build_certificate(
         for name, count in counts.items():
             regions[name] = regions.get(name, 0) + count
     fig3: dict[str, int] = {}
-    # A jerk set's region is its binding constraint (verify.jerk_sampler), not a Fig. 3 one.
-    seen = {(p.name, i) for p in parameter_sets if p.jerk for i in range(_n_states(p, strata))}
+    # A state's region is a Fig. 3 one only where the model says so (the jerk model's is its
+    # binding constraint, verify.models.jerk_limited.sampler).
+    seen = {
+        (p.name, i)
+        for p in parameter_sets
+        if not p.model.fig3_regions
+        for i in range(_n_states(p, strata))
+    }
     for row in rows:
         key = (row.parameter_set, row.state_index)
         if key not in seen:

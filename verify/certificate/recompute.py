@@ -28,8 +28,8 @@ from pathlib import Path
 
 from verify.campaign.config import MAX_SAMPLES, CampaignConfig
 from verify.oracles import ORACLES
-from verify.parameter_set import ConfigError, ParameterSet, finite_float
-from verify.parameter_sets import parse_parameter_sets
+from verify.sets.config_file import parse_parameter_sets
+from verify.sets.definition import ConfigError, ParameterSet, finite_float
 from verify.store import StoreError, config_differences
 
 #: Disagreements a check line names before it abbreviates.

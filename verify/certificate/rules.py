@@ -2,19 +2,11 @@
 
 Definitions (also written into the certificate under ``definitions``):
 
-* A row is one (parameter set, state, oracle). The closed form is Algorithm 3
-  (:func:`core.acc_bounds`), ``viable`` is :func:`core.is_viable` (``Vc``, eq. (10)). For a
-  robust set (nonzero error bounds) the closed form is :func:`core.robust_acc_bounds`, the
-  oracles are the robust ones, ``viable`` means the state's estimation box lies in the
-  robust kernel and "(11)" below is the robust condition
-  (:func:`core.satisfies_robust_discretization_condition`); see :mod:`verify.viability_set`. For a
-  jerk set (``jerk_max``) the states are ``(q, dq, ddq_prev)``, the closed form is
-  :func:`core.jerk_acc_bounds`, ``viable`` is :func:`core.is_jerk_viable`, the margin is the
-  greedy kernel's (:mod:`verify.jerk_viability_set`), the oracles are the jerk ones and "(11)" is
-  :func:`core.satisfies_jerk_discretization_condition` (``docs/jerk_oracles.md``). For a
-  settle set (``settle``) the closed form is the settling bounds (``core.acc_bounds(...,
-  settle=True)``), the oracles are the settle ones, ``viable`` is still ``Vc`` (where the
-  settling interval is empty the closed form's policy fires: *agreed empty*), and the set's
+* A row is one (parameter set, state, oracle). The closed form, ``viable`` (the state lies
+  in the kernel), the margin and "(11)" below are those of the set's bounds model
+  (:mod:`verify.models`): for a nominal set Algorithm 3 (:func:`core.acc_bounds`), ``Vc``
+  (eq. (10)) and condition (11); each other model's are described by its entry in
+  ``definitions`` (:attr:`verify.models.base.BoundsModel.definition`). A settling model's
   closed form is checked besides (:mod:`verify.certificate.settle_check`,
   ``docs/settling_oracles.md``).
 * **Compared** rows: the state is viable and the oracle solved it (status ``ok``). Only they
@@ -82,25 +74,14 @@ from verify.artifacts.certificate import (
     ReexaminedRecord,
     StateRecord,
 )
+from verify.models import MODELS
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
-from verify.parameter_set import ParameterSet
-from verify.states import MIN_SET_STATES, samples_for
+from verify.sampling.budget import MIN_SET_STATES, samples_for
+from verify.sets.definition import ParameterSet
 from verify.store import ResultRow
 
 DEFINITIONS = {
-    "robust_sets": "sets with a nonzero accel_error, position_error or velocity_error: closed "
-    "form core.robust_acc_bounds, the robust variant of each oracle, viable = the estimation "
-    "box lies in the robust kernel (Vc with braking ddq_max - E), and condition_11 is "
-    "core.satisfies_robust_discretization_condition",
-    "jerk_sets": "sets with a jerk_max: states (q, dq, ddq_prev), closed form "
-    "core.jerk_acc_bounds, viable = core.is_jerk_viable, margin from greedy braking "
-    "(verify.jerk_viability_set), the jerk variant of each oracle, and condition_11 is "
-    "core.satisfies_jerk_discretization_condition",
-    "settle_sets": "sets with settle = true: closed form the settling bounds "
-    "core.acc_bounds(..., settle=True) (jerk: core.jerk_acc_bounds(..., settle=True)), the "
-    "settle variant of each oracle (a stop at rest at a sample without reversing), viable = Vc "
-    "as for the nominal sets, and settle_check: every end proven exactly within its margin "
-    "and the interval inside the exact one (verify.certificate.settle_check)",
+    **{m.definition[0]: m.definition[1] for m in MODELS.values() if m.definition},
     "compared": "viable state (core.is_viable) that the oracle solved (status ok); only these "
     "enter max_abs_err_lb/ub = max |closed form - oracle| (inner value for horizon oracles)",
     "agreed_infeasible": "state outside Vc that the oracle calls infeasible (expected)",
@@ -153,8 +134,8 @@ def finite_max(values: Iterable[float | None]) -> float | None:
 def _state(row: ResultRow) -> StateRecord:
     return StateRecord(
         state_index=row.state_index,
-        q=row.q,
-        dq=row.dq,
+        q=row.state["q"],
+        dq=row.state["dq"],
         stratum=row.stratum,
         closed_form=[row.cf_lb, row.cf_ub],
         oracle=[row.lb, row.ub],

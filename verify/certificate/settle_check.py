@@ -1,39 +1,38 @@
 """The checks of a settle set's closed form that the oracles' rows do not make.
 
-The oracles (:data:`verify.oracles.SETTLE_ORACLES`) compute the settling interval on their
-own, and the rows compare it with the closed form. Two more checks read the closed form's
-interval at every stored state that is viable and whose settling interval is not empty (the
-core's empty-interval policy did not fire), from the stored states and the current code, so
-``audit`` recomputes them with the certificate:
+The oracles of a settling model (:mod:`verify.models.settle.model`) compute the settling
+interval on their own, and the rows compare it with the closed form. Two more checks read
+the closed form's interval at every stored state that is viable and whose settling
+interval is not empty (the core's empty-interval policy did not fire), from the stored
+states and the current code, so ``audit`` recomputes them with the certificate:
 
 * **endpoints, exactly** (:func:`verify.campaign.reexamine.side_proof` with
-  :mod:`verify.oracles.settle_endpoint`): the command :data:`ENDPOINT_MARGIN` (relative to
+  :mod:`verify.models.settle.endpoint`): the command :data:`ENDPOINT_MARGIN` (relative to
   the acceleration range ``2 ddq_max``) beyond each end is proven inadmissible for the
   settling problem, and one at most that far inside it admissible by a continuation checked
   against every limit, in rationals. A bound that admits commands which cannot come to rest
   at a sample without reversing (Algorithm 3's interval passed off as the settling one, at
   the boundary of the kernel) fails the second half.
 * **inclusion**: the settling interval lies inside the exact interval of the same state,
-  Algorithm 3's (``core.acc_bounds``; a jerk set's ``core.jerk_acc_bounds``), beyond
+  (:meth:`verify.models.base.BoundsModel.exact_interval`: Algorithm 3's, a jerk set's
+  ``core.jerk_acc_bounds``), beyond
   :data:`INCLUSION_TOLERANCE` relative to ``2 ddq_max``: a stop at a sample without
   reversing is one of the continuations of (4).
 
-A jerk settle set gets the inclusion check only (no exact settling continuation with jerk is
-written: :mod:`verify.oracles.settle_endpoint`). The check passes on at least
+A set of a model without exact endpoint checks (the jerk settling model: no exact settling
+continuation with jerk is written) gets the inclusion check only. The check passes on at least
 :data:`~verify.artifacts.certificate.MIN_COMPARED` checked states with no failure.
 """
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
-import core
 from verify.artifacts.certificate import MIN_COMPARED, SettleCheck
 from verify.campaign.reexamine import side_proof
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 from verify.store import ResultRow
 
 #: The margin of the endpoint proofs, relative to the acceleration range ``2 ddq_max``.
@@ -43,13 +42,18 @@ INCLUSION_TOLERANCE = 1e-9
 
 
 def _exact_interval(params: ParameterSet, rows: Sequence[ResultRow]):
-    """The exact interval (settle=False) at the rows' states: Algorithm 3, or the jerk bounds."""
-    q, dq, a = (np.array([getattr(r, f) for r in rows])[:, None] for f in ("q", "dq", "ddq_prev"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", core.ConditionWarning)
-        if params.jerk:
-            return core.jerk_acc_bounds(q, dq, a, params.jerk_limits, params.dt)
-        return core.acc_bounds(q, dq, params.limits, params.dt)
+    """The exact interval at the rows' states
+    (:meth:`verify.models.base.BoundsModel.exact_interval`)."""
+    model = params.model
+    values = {n: np.array([r.state[n] for r in rows]) for n in model.state_names}
+    interval = model.exact_interval(params, values)
+    if interval is None:
+        raise ValueError(f"parameter set {params.name!r}: its model has no exact interval")
+    return interval
+
+
+def _named(row: ResultRow) -> str:
+    return ", ".join(f"{name}={value!r}" for name, value in row.state.items())
 
 
 def settle_check(params: ParameterSet, rows: Sequence[ResultRow]) -> SettleCheck:
@@ -71,7 +75,7 @@ def settle_check(params: ParameterSet, rows: Sequence[ResultRow]) -> SettleCheck
             if gap > allowed:
                 inclusion_failures += 1
                 failures.append(f"state {row.state_index}: outside the exact interval by {gap:.3g}")
-    for row in checked if not params.jerk else []:
+    for row in checked if params.model.endpoint_checks() is not None else []:
         sides = [side_proof(params, row, side, margin) for side in ("lb", "ub")]
         if all(sides):
             proven += 1
@@ -79,7 +83,7 @@ def settle_check(params: ParameterSet, rows: Sequence[ResultRow]) -> SettleCheck
             endpoint_failures += 1
             side = "lb" if sides[0] is None else "ub"
             failures.append(
-                f"state {row.state_index} (q={row.q!r}, dq={row.dq!r}): the {side} end "
+                f"state {row.state_index} ({_named(row)}): the {side} end "
                 f"[{row.cf_lb!r}, {row.cf_ub!r}] is not within {margin:.3g} of the settling "
                 "problem's"
             )

@@ -83,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     from verify.artifacts.base import ArtifactError
     from verify.executors.base import ExecutorError
     from verify.output import make_out_dir
-    from verify.parameter_set import ConfigError
+    from verify.sets.definition import ConfigError
 
     try:
         args = build_parser().parse_args(argv)

@@ -80,7 +80,7 @@ def _campaign(store):
     (:func:`verify.certificate.recompute.rule_config`), its samples and closed forms."""
     from verify.campaign.rows import closed_form
     from verify.certificate.recompute import rule_config
-    from verify.states import campaign_states
+    from verify.sampling.budget import campaign_states
     from verify.store import StoreError
 
     config = store.config()

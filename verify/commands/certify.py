@@ -12,7 +12,7 @@ the environment (:mod:`verify.signature`) it signs the store and the certificate
 ``--resume`` refuses a store the key does not vouch for.
 ``--quick`` only lowers the number of states per set (same code path): too few for any pair
 to pass (``verify.artifacts.certificate.MIN_COMPARED``), so a quick run is never certified. The
-first line printed states how many states each set gets and why (:mod:`verify.states`).
+first line printed states how many states each set gets and why (:mod:`verify.sampling.budget`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from verify import interrupt
 from verify.commands.options import INTERRUPTED, count, seed
 
 #: ``--samples`` of the default run and of --quick (``docs/results.md`` has the measured run
-#: times; :mod:`verify.states` the states per set it gives).
+#: times; :mod:`verify.sampling.budget` the states per set it gives).
 DEFAULT_SAMPLES = 200
 QUICK_SAMPLES = 6
 #: ``--out`` is created by the campaign, after the configuration is validated.
@@ -33,7 +33,7 @@ MAKES_OUT_DIR = True
 
 
 def add_arguments(parser) -> None:
-    from verify import robot_sets
+    from verify.sets import robot as robot_sets
 
     parser.add_argument(
         "--config",
@@ -94,9 +94,9 @@ def build_config(args):
     """The :class:`~verify.campaign.CampaignConfig` of the command line."""
     from verify.campaign import DEFAULT_CHUNK_SIZE, DEFAULT_ORACLES, CampaignConfig
     from verify.oracles import ORACLES
-    from verify.parameter_set import ConfigError
-    from verify.parameter_sets import default_parameter_sets, load_parameter_sets
-    from verify.robot_sets import from_args
+    from verify.sets.config_file import default_parameter_sets, load_parameter_sets
+    from verify.sets.definition import ConfigError
+    from verify.sets.robot import from_args
 
     if args.config and (args.urdf or args.robot):
         raise ConfigError("--config: not with --urdf or --robot (give one source of sets)")
@@ -163,8 +163,8 @@ def run(args) -> int:
     from verify.certificate.summary import format_summary
     from verify.executors import make_executor
     from verify.output import check_out_dir
+    from verify.sampling.budget import describe_states
     from verify.signature import load_key
-    from verify.states import describe_states
 
     config = build_config(args)
     key = load_key()

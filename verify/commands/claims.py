@@ -25,7 +25,6 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from verify import jerk_claims, paper_claims
     from verify.artifacts.base import Artifact, ArtifactError, MalformedArtifactError
     from verify.artifacts.bench import BenchResults
     from verify.artifacts.certificate import Certificate
@@ -36,6 +35,8 @@ def run(args) -> int:
         JointSpaceResults,
         TaskSpaceResults,
     )
+    from verify.claims import paper as paper_claims
+    from verify.models.jerk_limited import claims as jerk_claims
     from verify.output import check_inputs
 
     def read(cls):

@@ -17,7 +17,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar
 
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 from verify.status import INFEASIBLE, OK
 
 __all__ = ["INFEASIBLE", "OK", "Oracle", "OracleResult", "Tolerance"]
@@ -48,9 +48,14 @@ class Tolerance:
 
 
 class Oracle(ABC):
-    """Numerical ground truth for one parameter set."""
+    """Numerical ground truth for one parameter set, at states of its model.
+
+    ``state_names`` are the values of one state, in the order :meth:`solve` takes them: the
+    :attr:`verify.models.base.BoundsModel.state_names` of the model the oracle belongs to.
+    """
 
     name: ClassVar[str]
+    state_names: ClassVar[tuple[str, ...]] = ("q", "dq")
 
     def __init__(self, params: ParameterSet) -> None:
         self.params = params
@@ -60,5 +65,16 @@ class Oracle(ABC):
         """Tolerance on the bounds for this parameter set and the oracle's settings."""
 
     @abstractmethod
-    def solve(self, q: float, dq: float) -> OracleResult:
-        """Bounds at ``(q, dq)``; solver failures are reported in ``status``, never raised."""
+    def solve(self, *state: float) -> OracleResult:
+        """Bounds at the state (its values in :attr:`state_names` order); solver failures
+        are reported in ``status``, never raised."""
+
+    def state_values(self, state: tuple[float, ...]) -> tuple[float, ...]:
+        """``state`` as floats, refused (``TypeError``) unless it has one value per name of
+        :attr:`state_names`."""
+        if len(state) != len(self.state_names):
+            raise TypeError(
+                f"{type(self).__name__}.solve takes the state {self.state_names}, got "
+                f"{len(state)} value(s)"
+            )
+        return tuple(float(x) for x in state)

@@ -55,7 +55,7 @@ import numpy as np
 
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon_problem import in_feasible_set
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 #: Default number of position samples per step: ``delta ~ 7.5e-7 ddq_max``.
 N_SAMPLES = 12_000
@@ -167,7 +167,8 @@ class DenseTimeOracle(Oracle):
             lb = ub = 0.5 * (lb + ub)
         return float(lb), float(ub), OK
 
-    def solve(self, q: float, dq: float) -> OracleResult:
+    def solve(self, *state: float) -> OracleResult:
         start = time.perf_counter()
+        q, dq = self.state_values(state)
         lb, ub, status = self._interval(q, dq)
         return OracleResult(lb, ub, status=status, solve_time=time.perf_counter() - start)

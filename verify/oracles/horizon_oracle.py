@@ -12,7 +12,7 @@ Solver settings are two class attributes a subclass sets: :attr:`HorizonOracle.D
 (the back end's settings) and :attr:`HorizonOracle.RETRY_OPTIONS` (overrides of them tried,
 in order, after an attempt neither optimal nor infeasible); :meth:`HorizonOracle.option_sets`
 merges them. A program with other numerics (the robust programs of
-:mod:`verify.oracles.robust_horizon`) tunes both in its subclass, not the retry loop.
+:mod:`verify.models.robust.horizon`) tunes both in its subclass, not the retry loop.
 The state a program starts from is :meth:`HorizonOracle.start`: the nominal one is the
 state itself in the near-limit frame with the exact step-0 interval of ``a_0``.
 """
@@ -36,8 +36,8 @@ from verify.oracles.horizon_problem import (
     in_feasible_set,
     to_frame,
 )
-from verify.oracles.units import StepUnits, program_units
-from verify.parameter_set import ParameterSet
+from verify.oracles.step_units import StepUnits, program_units
+from verify.sets.definition import ParameterSet
 
 #: The senses of the optimisation of ``a_0``.
 SENSES = ("max", "min")
@@ -78,7 +78,7 @@ class HorizonOracle(Oracle):
 
     def program_units(self) -> StepUnits:
         """The units of the programs: step units outside the magnitudes the solvers'
-        settings were tuned on, SI inside (:func:`verify.oracles.units.program_units`). A
+        settings were tuned on, SI inside (:func:`verify.oracles.step_units.program_units`). A
         back end writes its programs with :attr:`program_limits` and :attr:`program_dt`,
         converts the state and step-0 interval in :meth:`prepare` and the optimal ``a_0``
         back in :meth:`attempt` (by :attr:`units`)."""
@@ -145,8 +145,11 @@ class HorizonOracle(Oracle):
         a0 = first_step_bounds(q0, dq0, self.limits, self.params.dt)
         return (q0, dq0, mirrored, a0) if a0[0] <= a0[1] else None
 
-    def solve(self, q: float, dq: float) -> OracleResult:
+    def solve(self, *state: float) -> OracleResult:
         start = time.perf_counter()
+        state_values = self.state_values(state)
+        q, dq = state_values[0], state_values[1]
+        self.take_state(state_values)
         status, mirrored = INFEASIBLE, False
         begin = self.start(q, dq)
         if begin is not None:
@@ -155,6 +158,9 @@ class HorizonOracle(Oracle):
             self.prepare(q0, dq0, a0)
         values, status = self.solve_variants(status)
         return horizon_result(values, status, mirrored, start)
+
+    def take_state(self, values: tuple[float, ...]) -> None:
+        """Record the values of the state beyond ``(q, dq)`` before the solve (none here)."""
 
     def solve_variants(self, status: str) -> tuple[dict[tuple[str, str], float], str]:
         """The optimal ``a_0`` of each ``(variant, sense)`` at the prepared state, and the

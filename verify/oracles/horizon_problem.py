@@ -73,7 +73,7 @@ import time
 
 from core import JointLimits
 from verify.oracles.base import INFEASIBLE, OK, OracleResult
-from verify.parameter_set import ParameterSet, one_joint_limits
+from verify.sets.definition import ParameterSet, one_joint_limits
 
 #: The two variants of the truncated problem (``docs/design.md``, "bracketing (4)"), in the order
 #: the oracles solve them.

@@ -54,7 +54,7 @@ from verify.oracles.horizon_problem import (
     position_margins,
     recursion_residuals,
 )
-from verify.oracles.units import units_note
+from verify.oracles.step_units import units_note
 
 #: Ipopt settings: quiet, tight enough for :meth:`IpoptHorizonOracle.tolerance`, monotone
 #: barrier (the adaptive one failed more often on these degenerate problems) and
@@ -171,7 +171,7 @@ class IpoptHorizonOracle(HorizonOracle):
 
     def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
         """Constraints ``(g, lower, upper)`` on the accelerations ``a`` that a subclass adds
-        to ``variant`` (the jerk limit of :mod:`verify.oracles.jerk_ipopt`); none here."""
+        to ``variant`` (the jerk limit of :mod:`verify.models.jerk_limited.ipopt`); none here."""
         return []
 
     def tolerance(self) -> Tolerance:

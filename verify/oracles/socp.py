@@ -45,7 +45,7 @@ from verify.oracles.horizon_problem import (
     position_margins,
     recursion_residuals,
 )
-from verify.oracles.units import units_note
+from verify.oracles.step_units import units_note
 
 #: Clarabel settings (see the module docstring for the tuning).
 CLARABEL_OPTIONS = {

@@ -29,9 +29,9 @@ from core import (
     is_viable,
     naive_acc_bounds,
 )
-from verify import paper_claims
 from verify.artifacts.conservativeness import ConservativenessStudy, MethodConservativeness
-from verify.parameter_set import ParameterSet
+from verify.claims import paper as paper_claims
+from verify.sets.definition import ParameterSet
 from verify.store import CampaignStore
 
 #: Methods compared with the exact interval: (name, function, time-step multiple).
@@ -119,7 +119,9 @@ def certification_states(store: Path) -> dict[str, tuple[np.ndarray, np.ndarray]
     states = {}
     with CampaignStore(store) as campaign:
         for params in SETS:
-            rows = {r.state_index: (r.q, r.dq) for r in campaign.rows(params.name)}
+            rows = {
+                r.state_index: (r.state["q"], r.state["dq"]) for r in campaign.rows(params.name)
+            }
             if rows:
                 q, dq = zip(*(rows[i] for i in sorted(rows)), strict=True)
                 states[params.name] = (np.array(q), np.array(dq))

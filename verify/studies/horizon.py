@@ -18,11 +18,11 @@ import numpy as np
 
 from core import acc_bounds
 from core.paper import Region
-from verify import paper_claims
 from verify.artifacts.horizon_study import HorizonSet, HorizonSolve, HorizonState, HorizonStudy
+from verify.claims import paper as paper_claims
 from verify.oracles import build_oracle
 from verify.oracles.base import Oracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 from verify.studies.regions import region_map
 
 #: The regions whose representative state is studied, with the bound active there.

@@ -23,7 +23,7 @@ import numpy as np
 from verify.artifacts.certificate import Certificate
 from verify.artifacts.outside_11 import Counterexample, Outside11Set, Outside11Study
 from verify.oracles import HORIZON_ORACLES, INFEASIBLE, OK
-from verify.parameter_set import one_joint_limits
+from verify.sets.definition import one_joint_limits
 from verify.store import CampaignStore, ResultRow
 from verify.studies.regions import viability_branches
 
@@ -51,8 +51,8 @@ def counterexamples(rows: Sequence[ResultRow]) -> tuple[list[Counterexample], li
             continue
         found = Counterexample(
             oracle=r.oracle,
-            q=r.q,
-            dq=r.dq,
+            q=r.state["q"],
+            dq=r.state["dq"],
             stratum=r.stratum,
             cf_lb=r.cf_lb,
             cf_ub=r.cf_ub,
@@ -76,7 +76,7 @@ def run_outside_11_study(certificate: Certificate, store: Path) -> Outside11Stud
             if p.condition_11:
                 continue
             rows = campaign.rows(p.name)
-            states = {r.state_index: (r.q, r.dq) for r in rows}
+            states = {r.state_index: (r.state["q"], r.state["dq"]) for r in rows}
             unsavable, excess = counterexamples(rows)
             boundary_q = np.linspace(p.q_min, p.q_max, BOUNDARY_POINTS)
             limits = one_joint_limits(p.q_min, p.q_max, p.dq_max, p.ddq_max)

@@ -7,7 +7,7 @@ kernel beside ``Vc``, computed by ``core`` (``python -m verify study regions``).
 * Fig. 3: which term of Algorithm 3 sets the upper bound (:func:`core.paper.upper_bound_region`)
   on a grid of the state box;
 * the robust kernel ``K_E``: ``Vc`` with the braking ``ddq_max - E``
-  (:func:`verify.viability_set.braking_limits`) for a few errors ``E``.
+  (:func:`verify.sets.viability.braking_limits`) for a few errors ``E``.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import numpy as np
 
 from core import JointLimits
 from core.paper import Region, max_viable_velocity, min_viable_velocity, upper_bound_region
-from verify import paper_claims
 from verify.artifacts.regions import (
     Branches,
     HeuristicCurve,
@@ -32,8 +31,9 @@ from verify.artifacts.regions import (
     RobustKernels,
     StateSpace,
 )
-from verify.parameter_set import ParameterSet
-from verify.viability_set import braking_limits
+from verify.claims import paper as paper_claims
+from verify.sets.definition import ParameterSet
+from verify.sets.viability import braking_limits
 
 #: The label of each region, as drawn and tabulated.
 REGION_LABELS = {

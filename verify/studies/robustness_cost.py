@@ -1,6 +1,6 @@
 """What the robust bounds cost: the share of Algorithm 3's interval given up, per error ``E``.
 
-On the stratified states of the Fig. 4 joint (:func:`verify.sampler.sample_states`) that lie
+On the stratified states of the Fig. 4 joint (:func:`verify.sampling.strata.sample_states`) that lie
 in ``Vc`` (eq. (10)), for each ``E`` of :data:`FRACTIONS` (times ``ddq_max``) the robust
 interval of :func:`core.robust_acc_bounds` (acceleration error ``E``, no state error) is
 compared with Algorithm 3's ``A = [lb, ub]``, beside the heuristic "tighten each bound by
@@ -19,10 +19,10 @@ import math
 import numpy as np
 
 import core
-from verify import paper_claims
 from verify.artifacts.robustness import CostAtError, RobustnessCost, ShareGivenUp
-from verify.parameter_set import ParameterSet
-from verify.sampler import sample_states
+from verify.claims import paper as paper_claims
+from verify.sampling.strata import sample_states
+from verify.sets.definition import ParameterSet
 
 #: ``E`` as fractions of ``ddq_max``.
 FRACTIONS = (0.0, 0.01, 0.02, 0.05, 0.10, 0.20, 0.30)

@@ -23,8 +23,8 @@ import time
 from controllers.scenarios.joint_space import METHODS as FIG4_METHODS
 from controllers.scenarios.joint_space import JointSpaceScenario, fig4_scenario
 from controllers.simulation import AccelerationErrors, trajectory_metrics
-from verify import paper_claims
 from verify.artifacts.robustness import MethodSurvival, SurvivalStudy, SurvivalTrial
+from verify.claims import paper as paper_claims
 
 #: The methods compared: the Fig. 4 scenario's (the paper's baselines, Algorithm 3 with the
 #: larger-dt trick; not the braking heuristic), the

@@ -5,10 +5,14 @@ from __future__ import annotations
 from verify.artifacts import registry
 from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict
 from verify.formatting import ABSENT, num, yes_no
+from verify.models import MODELS
 
 from ..document import Section, Table
 from ..inputs import missing
 from .context import Context
+
+#: ``(key, unit)`` of the model parameters the parameter-set table shows, over every model.
+MODEL_COLUMNS = tuple(dict.fromkeys(c for m in MODELS.values() for c in m.table_columns))
 
 
 def _verdict(entry: PairVerdict) -> str:
@@ -151,7 +155,10 @@ def parameter_set_table(cert: Certificate) -> Table:
                 num(p.dq_max),
                 num(p.ddq_max),
                 num(p.dt),
-                ABSENT if p.jerk_max is None else num(p.jerk_max),
+                *(
+                    ABSENT if getattr(p, key) is None else num(getattr(p, key))
+                    for key, _ in MODEL_COLUMNS
+                ),
                 yes_no(p.condition_11),
                 num(p.stopping_steps),
                 ", ".join(f"{k} {v}" for k, v in horizon.items() if v is not None) or ABSENT,
@@ -167,7 +174,7 @@ def parameter_set_table(cert: Certificate) -> Table:
             "dq_max [rad/s]",
             "ddq_max [rad/s^2]",
             "dt [s]",
-            "jerk_max [rad/s^3]",
+            *(f"{key} [{unit}]" for key, unit in MODEL_COLUMNS),
             "condition",
             "N*",
             "horizon N",
@@ -180,9 +187,9 @@ def parameter_set_table(cert: Certificate) -> Table:
         "outside (11) the closed form agrees with the inner horizon oracle on every state; "
         f"true on fewer than {MIN_COMPARED} compared states it decides nothing. A robust set "
         "has the robust condition in place of (11) and half the states, a set with a jerk "
-        "limit has states (q, dq, ddq_prev), the jerk oracles, the jerk condition of the "
-        "closed form in place of (11) (docs/jerk_oracles.md) and samples x 10 / N* states "
-        "(verify/states.py: the floor every set gets).",
+        "limit has states (q, dq, the previous command), the jerk oracles, the jerk condition "
+        "of the closed form in place of (11) (docs/jerk_oracles.md) and samples x 10 / N* states "
+        "(verify/sampling/budget.py: the floor every set gets).",
     )
 
 
