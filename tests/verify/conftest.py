@@ -63,7 +63,8 @@ class DoubleOracle(Oracle):
     def tolerance(self):
         return Tolerance(1e-9, f"test double ({self.mode})")
 
-    def solve(self, q, dq):
+    def solve(self, *state):
+        q, dq = state
         if self.delay:
             time.sleep(self.delay)
         p = self.params

@@ -21,9 +21,9 @@ DELAY = 0.05
 class SlowDenseOracle(DenseTimeOracle):
     """:class:`DenseTimeOracle`, ``DELAY`` seconds slower per state."""
 
-    def solve(self, q, dq):
+    def solve(self, *state):
         time.sleep(DELAY)
-        return super().solve(q, dq)
+        return super().solve(*state)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ settle sets, the real case, need the jerk settling bounds of ``core``).
 from __future__ import annotations
 
 import json
-from itertools import product
+from collections.abc import Mapping
 from types import SimpleNamespace
+from typing import ClassVar
 
 import pytest
 
@@ -18,6 +19,9 @@ from tests.verify.conftest import FIG3_TOML, DoubleOracle
 from verify import cli, oracles
 from verify.campaign import CampaignConfig, run_campaign
 from verify.certificate.summary import format_summary
+from verify.models import MODELS
+from verify.models.nominal.model import NominalModel
+from verify.oracles import ORACLES
 from verify.report.sections.certification import detail_table, oracle_table
 from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import CampaignStore
@@ -28,17 +32,15 @@ ALL = ("ipopt", "socp", "dense")
 WHY = "no variant of this kind, made by the test"
 
 
-def test_an_oracle_applies_exactly_where_its_registry_has_a_variant():
-    """The registries are the single source: ``not_applicable`` is ``None`` exactly where
+def test_an_oracle_applies_exactly_where_its_model_has_a_variant():
+    """The models are the single source: ``not_applicable`` is ``None`` exactly where
     ``oracle_class`` builds a class, and a one-line reason where it refuses."""
-    for robust, jerk, settle in product((False, True), repeat=3):
-        if robust and (jerk or settle):
-            continue  # no robust jerk or settle sets
-        kind = SimpleNamespace(robust=robust, jerk=jerk, settle=settle)
+    for model in MODELS.values():
+        kind = SimpleNamespace(model=model)
         for name in oracles.ORACLES:
             why = oracles.not_applicable(name, kind)
             try:
-                oracles.oracle_class(name, robust, jerk, settle)
+                oracles.oracle_class(name, model)
             except KeyError as error:
                 assert why is not None and "\n" not in why
                 assert why in str(error)
@@ -47,7 +49,7 @@ def test_an_oracle_applies_exactly_where_its_registry_has_a_variant():
 
 
 def test_dense_does_not_apply_to_a_jerk_settle_set_and_says_why():
-    jerk_settle = SimpleNamespace(robust=False, jerk=True, settle=True)
+    jerk_settle = SimpleNamespace(model=MODELS["jerk settle"])
     why = oracles.not_applicable("dense", jerk_settle)
     assert why is not None and "greedy braking" in why and "settling problem" in why
     assert oracles.not_applicable("ipopt", jerk_settle) is None
@@ -72,12 +74,22 @@ def test_the_built_in_oracles_judge_the_jerk_settle_sets_without_dense():
 
 @pytest.fixture
 def small_lacks_ipopt(monkeypatch):
-    """The set ``small`` is of a kind whose registry has no ``ipopt``."""
-    kind = oracles.set_kind
-    monkeypatch.setattr(oracles, "set_kind", lambda p: "scoped" if p.name == "small" else kind(p))
-    registry = {k: v for k, v in oracles.ORACLES.items() if k != "ipopt"}
-    monkeypatch.setitem(oracles.REGISTRIES, "scoped", registry)
-    monkeypatch.setitem(oracles.NOT_APPLICABLE, "scoped", {"ipopt": WHY})
+    """The set ``small`` is of a registered model that has no ``ipopt``."""
+    nominal = MODELS["nominal"]
+    applies = nominal.applies
+    monkeypatch.setattr(nominal, "applies", lambda p: applies(p) and p.name != "small")
+    monkeypatch.setitem(MODELS, "scoped", ScopedModel())
+
+
+class ScopedModel(NominalModel):
+    """The nominal model of the set ``small`` only, without ``ipopt``."""
+
+    name = "scoped"
+    oracles: ClassVar[Mapping[str, str]] = {k: v for k, v in ORACLES.items() if k != "ipopt"}
+    not_applicable: ClassVar[Mapping[str, str]] = {"ipopt": WHY}
+
+    def applies(self, params):
+        return params.name == "small"
 
 
 def scoped_factory(name, params, **options):
@@ -152,11 +164,12 @@ def test_a_set_with_fewer_than_two_applicable_oracles_is_refused(small_lacks_ipo
 def test_audit_rebuilds_a_campaign_with_an_oracle_that_does_not_apply(
     tmp_path, monkeypatch, capsys
 ):
-    """Real oracles: the nominal registry without ``ipopt``; certify with all three, then
+    """Real oracles: the nominal model without ``ipopt``; certify with all three, then
     ``audit --all`` re-solves every row and rebuilds the same certificate and verdicts."""
+    nominal = MODELS["nominal"]
     registry = {k: v for k, v in oracles.ORACLES.items() if k != "ipopt"}
-    monkeypatch.setitem(oracles.REGISTRIES, "nominal", registry)
-    monkeypatch.setitem(oracles.NOT_APPLICABLE, "nominal", {"ipopt": WHY})
+    monkeypatch.setattr(nominal, "oracles", registry)
+    monkeypatch.setattr(nominal, "not_applicable", {"ipopt": WHY})
     config, out = tmp_path / "fig3.toml", tmp_path / "run"
     config.write_text(FIG3_TOML)
     argv = ["certify", "--out", str(out), "--config", str(config), "--samples", "20"]

@@ -26,10 +26,10 @@ from verify.models.jerk_limited.endpoint import (
     broken_limit,
 )
 from verify.models.jerk_limited.greedy import GreedyBrakingOracle
+from verify.models.jerk_limited.model import JERK_STATE_STEPS
 from verify.models.jerk_limited.sampler import sample_jerk_states
 from verify.models.jerk_limited.sets import fig4_jerk_parameter_set, franka_parameter_sets
 from verify.oracles import OK
-from verify.sampling.budget import JERK_STATE_STEPS
 from verify.sets.config_file import default_parameter_sets
 from verify.store import STORE_NAME, CampaignStore, ResultRow
 
@@ -113,9 +113,7 @@ def _row(oracle: str, cf: tuple[float, float], answer: tuple[float, float]) -> R
         state_index=0,
         oracle=oracle,
         task_id="t",
-        q=STATE[0],
-        dq=STATE[1],
-        ddq_prev=STATE[2],
+        state=dict(zip(("q", "dq", "ddq_prev"), STATE, strict=True)),
         stratum="jerk_boundary",
         region=0,
         viable=True,
@@ -201,8 +199,8 @@ class ShiftedGreedy(GreedyBrakingOracle):
         super().__init__(params)
         self.shift = shift
 
-    def solve(self, q, dq, ddq_prev=0.0):
-        r = super().solve(q, dq, ddq_prev)
+    def solve(self, *state):
+        r = super().solve(*state)
         return dataclasses.replace(r, lb=r.lb + self.shift) if r.status == OK else r
 
 
@@ -241,7 +239,7 @@ NOMINAL_STATE = (1.95, 1.0)
 def _nominal_row(oracle: str, cf: tuple[float, float], answer: tuple[float, float]) -> ResultRow:
     row = _row(oracle, cf, answer)
     return dataclasses.replace(
-        row, parameter_set=FIG4.name, q=NOMINAL_STATE[0], dq=NOMINAL_STATE[1], ddq_prev=0.0
+        row, parameter_set=FIG4.name, state=dict(zip(("q", "dq"), NOMINAL_STATE, strict=True))
     )
 
 

@@ -79,8 +79,7 @@ def rows_of(sample, cf, lb=None, ub=None):
             state_index=i,
             oracle="dense",
             task_id="t",
-            q=float(sample.q[i]),
-            dq=float(sample.dq[i]),
+            state={"q": float(sample.q[i]), "dq": float(sample.dq[i])},
             stratum=sample.stratum[i],
             region=0,
             viable=bool(cf.viable[i]),
@@ -147,12 +146,12 @@ def test_the_jerk_settle_programs_keep_the_jerk_window():
 def test_the_settle_registry():
     from verify.oracles import oracle_class
 
-    assert oracle_class("socp", settle=True).name == "settle_socp"
-    assert oracle_class("ipopt", jerk=True, settle=True).name == "settle_jerk_ipopt"
+    assert oracle_class("socp", "settle").name == "settle_socp"
+    assert oracle_class("ipopt", "jerk settle").name == "settle_jerk_ipopt"
     with pytest.raises(KeyError, match="does not apply to jerk settle sets: no sampled problem"):
-        oracle_class("dense", jerk=True, settle=True)
+        oracle_class("dense", "jerk settle")
     with pytest.raises(KeyError, match="unknown oracle"):
-        oracle_class("bogus", settle=True)
+        oracle_class("bogus", "settle")
 
 
 def test_the_certificate_line_says_when_no_end_is_proven_exactly():

@@ -251,7 +251,7 @@ class SwallowingOracle(DoubleOracle):
 
     swallowed = 0
 
-    def solve(self, q, dq):
+    def solve(self, *state):
         if not SwallowingOracle.swallowed:
             SwallowingOracle.swallowed = 1
             try:
@@ -259,7 +259,7 @@ class SwallowingOracle(DoubleOracle):
                 time.sleep(5)
             except KeyboardInterrupt:
                 pass
-        return super().solve(q, dq)
+        return super().solve(*state)
 
 
 def swallowing_factory(name, params, **options):

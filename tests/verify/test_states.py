@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import pytest
 
+from verify.models.jerk_limited.model import JERK_STATE_STEPS
+from verify.models.robust.model import ROBUST_STATE_DIVISOR
 from verify.sampling.budget import (
-    JERK_STATE_STEPS,
     MIN_SET_STATES,
-    ROBUST_STATE_DIVISOR,
     describe_states,
     samples_for,
     states_per_set,

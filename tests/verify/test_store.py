@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import sqlite3
 
@@ -27,8 +28,7 @@ def row(index: int, oracle: str = "a", task: str = "s#0000", lb: float = -1.0, *
         state_index=index,
         oracle=oracle,
         task_id=task,
-        q=0.1 * index,
-        dq=0.0,
+        state={"q": 0.1 * index, "dq": 0.0},
         stratum="corner",
         region=4,
         viable=True,
@@ -69,7 +69,8 @@ def test_no_duplicated_rows(tmp_path):
         assert store.completed_tasks() == {"s#0000", "s#0001"}
     with pytest.raises(sqlite3.IntegrityError):
         connection = sqlite3.connect(tmp_path / STORE_NAME)
-        values = (*(getattr(row(0), c) for c in ResultRow.__dataclass_fields__), "digest")
+        fields = (getattr(row(0), c) for c in ResultRow.__dataclass_fields__)
+        values = (*(json.dumps(v) if isinstance(v, dict) else v for v in fields), "digest")
         connection.execute(f"INSERT INTO results VALUES ({', '.join('?' * len(values))})", values)
 
 
@@ -121,6 +122,29 @@ def test_schema_version_and_application_id(tmp_path):
         assert connection.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
         meta = dict(connection.execute("SELECT key, value FROM meta"))
     assert meta["schema_version"] == str(SCHEMA_VERSION)
+
+
+def test_a_store_of_the_fixed_state_columns_is_refused_naming_both_versions(tmp_path):
+    """A store of schema 4 (the state as the columns q, dq, ddq_prev) is refused, the
+    message naming the version found and the version this code reads."""
+    CampaignStore.open(tmp_path, CONFIG, resume=False).close()
+    with sqlite3.connect(tmp_path / STORE_NAME) as connection:
+        connection.execute("PRAGMA user_version = 4")
+    with pytest.raises(
+        StoreError, match=f"store schema version 4, this code reads {SCHEMA_VERSION}"
+    ):
+        CampaignStore.open(tmp_path, CONFIG, resume=True)
+    assert SCHEMA_VERSION == 5
+
+
+def test_rows_keep_the_state_by_name(tmp_path):
+    """A row's state is stored as its named values and read back exactly, whatever names
+    the model's state has."""
+    state = {"q": 0.1, "dq": -0.0, "ddq_prev": 1e-300}
+    with CampaignStore.open(tmp_path, CONFIG, resume=False) as store:
+        store.write_tasks([("s#0000", "s", [row(0, state=state)])])
+        (back,) = store.rows("s")
+    assert back.state == state and list(back.state) == ["q", "dq", "ddq_prev"]
 
 
 def test_complete_tasks_needs_every_row(tmp_path):
