@@ -132,6 +132,11 @@ class SettleCheck:
     first_failure: str | None = field(default=None, metadata=OMIT_NONE)
 
 
+#: ``(key, unit)`` of the fields of :class:`ParameterSetVerdict` that one bounds model's sets
+#: carry (``None`` on the others), shown as columns of the report's parameter-set table.
+MODEL_COLUMNS = (("jerk_max", "rad/s^3"),)
+
+
 @dataclass(frozen=True)
 class ParameterSetVerdict:
     """One parameter set: its limits, its error bounds (all 0 for a nominal set), condition

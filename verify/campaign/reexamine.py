@@ -30,7 +30,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import replace
-from fractions import Fraction
 
 from verify.oracles import OK
 from verify.sets.definition import ParameterSet
@@ -54,26 +53,13 @@ def _disputed(row: ResultRow, peers: Sequence[ResultRow], tolerances: dict[str, 
 
 
 def side_proof(params: ParameterSet, row: ResultRow, side: str, tol: float) -> str | None:
-    """The proof that the closed form's ``side`` end ``e`` is within ``tol`` of the true one:
-    the command ``tol`` beyond ``e`` inadmissible, and one between ``e`` and ``tol`` inside it
-    (within the closed form's interval) admissible, by the exact checks of the set's model;
-    ``None`` if either fails or the model has none."""
+    """:meth:`verify.models.base.EndpointChecks.side_proof` of the set's model at the row's
+    state and closed form; ``None`` when the model has no exact checks."""
     model = params.model
     checks = model.endpoint_checks()
     if checks is None:
         return None
-    state = model.state_of(row.state)
-    t, lb, ub = Fraction(tol), Fraction(row.cf_lb), Fraction(row.cf_ub)
-    if side == "ub":
-        outside, inside = ub + t, (max(ub - t, lb) + ub) / 2
-        why = checks.beyond(params, state, outside)
-    else:
-        outside, inside = lb - t, (lb + min(lb + t, ub)) / 2
-        why = checks.beyond(params, state, -outside, mirrored=True)
-    how = why and checks.admissible(params, state, inside)
-    if not how:
-        return None
-    return f"{side}: {float(outside)!r} inadmissible, {why}; {float(inside)!r} admissible, {how}"
+    return checks.side_proof(params, model.state_of(row.state), (row.cf_lb, row.cf_ub), side, tol)
 
 
 def endpoint_proof(params: ParameterSet, row: ResultRow, tol: float) -> str:

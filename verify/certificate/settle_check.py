@@ -6,7 +6,7 @@ the closed form's interval at every stored state that is viable and whose settli
 interval is not empty (the core's empty-interval policy did not fire), from the stored
 states and the current code, so ``audit`` recomputes them with the certificate:
 
-* **endpoints, exactly** (:func:`verify.campaign.reexamine.side_proof` with
+* **endpoints, exactly** (:meth:`verify.models.base.EndpointChecks.side_proof` with
   :mod:`verify.models.settle.endpoint`): the command :data:`ENDPOINT_MARGIN` (relative to
   the acceleration range ``2 ddq_max``) beyond each end is proven inadmissible for the
   settling problem, and one at most that far inside it admissible by a continuation checked
@@ -31,7 +31,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from verify.artifacts.certificate import MIN_COMPARED, SettleCheck
-from verify.campaign.reexamine import side_proof
 from verify.sets.definition import ParameterSet
 from verify.store import ResultRow
 
@@ -75,8 +74,13 @@ def settle_check(params: ParameterSet, rows: Sequence[ResultRow]) -> SettleCheck
             if gap > allowed:
                 inclusion_failures += 1
                 failures.append(f"state {row.state_index}: outside the exact interval by {gap:.3g}")
-    for row in checked if params.model.endpoint_checks() is not None else []:
-        sides = [side_proof(params, row, side, margin) for side in ("lb", "ub")]
+    model = params.model
+    checks = model.endpoint_checks()
+    for row in checked:
+        if checks is None:
+            break
+        state, interval = model.state_of(row.state), (row.cf_lb, row.cf_ub)
+        sides = [checks.side_proof(params, state, interval, s, margin) for s in ("lb", "ub")]
         if all(sides):
             proven += 1
         else:

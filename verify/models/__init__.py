@@ -9,16 +9,12 @@ model per base model (``settle``, ``jerk settle``: :mod:`verify.models.settle.mo
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
 from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.model import RobustModel
 from verify.models.settle.model import JerkSettleModel, SettleModel
-
-if TYPE_CHECKING:
-    from verify.sets.definition import ParameterSet
+from verify.sets.definition import ParameterSet, install_model_registry
 
 #: Every registered model, by name, in the order the certificate and the report list them.
 MODELS: dict[str, BoundsModel] = {
@@ -38,6 +34,9 @@ def model_of(params: ParameterSet) -> BoundsModel:
         names = [m.name for m in found]
         raise ValueError(f"parameter set {params.name!r}: {len(found)} models apply: {names}")
     return found[0]
+
+
+install_model_registry(model_of)
 
 
 __all__ = ["MODELS", "BoundsModel", "ClosedForm", "EndpointChecks", "StateShare", "model_of"]

@@ -68,6 +68,32 @@ class EndpointChecks:
     beyond: BeyondCheck
     admissible: AdmissibleCheck
 
+    def side_proof(
+        self,
+        params: ParameterSet,
+        state: tuple[float, ...],
+        interval: tuple[float, float],
+        side: str,
+        tol: float,
+    ) -> str | None:
+        """The proof that the closed form's ``side`` end ``e`` of ``interval`` is within
+        ``tol`` of the true one: the command ``tol`` beyond ``e`` inadmissible, and one
+        between ``e`` and ``tol`` inside it (within the interval) admissible; ``None`` if
+        either fails."""
+        t, lb, ub = Fraction(tol), Fraction(interval[0]), Fraction(interval[1])
+        if side == "ub":
+            outside, inside = ub + t, (max(ub - t, lb) + ub) / 2
+            why = self.beyond(params, state, outside)
+        else:
+            outside, inside = lb - t, (lb + min(lb + t, ub)) / 2
+            why = self.beyond(params, state, -outside, mirrored=True)
+        how = why and self.admissible(params, state, inside)
+        if not how:
+            return None
+        return (
+            f"{side}: {float(outside)!r} inadmissible, {why}; {float(inside)!r} admissible, {how}"
+        )
+
 
 class BoundsModel(ABC):
     """One bounds model, as the campaign, the store, the certificate and the report see it.
@@ -78,7 +104,6 @@ class BoundsModel(ABC):
             ``solve(*state)`` takes them and a store row records them.
         parameter_keys: The optional ``[[parameter_sets]]`` keys the model reads beyond the
             six every set has (the certificate's ``parameter_sets`` entries carry them).
-        table_columns: ``(key, unit)`` of the keys the report's parameter-set table shows.
         oracles: Oracle name -> ``"module:Class"`` of the model's variant of that method.
         not_applicable: Oracle name -> why the model has no variant of it (one line).
         horizon_factor: The horizon oracles' ``N`` over the stopping horizon ``N*`` on a set
@@ -96,7 +121,6 @@ class BoundsModel(ABC):
     name: ClassVar[str]
     state_names: ClassVar[tuple[str, ...]]
     parameter_keys: ClassVar[tuple[str, ...]] = ()
-    table_columns: ClassVar[tuple[tuple[str, str], ...]] = ()
     oracles: ClassVar[Mapping[str, str]]
     not_applicable: ClassVar[Mapping[str, str]] = {}
     horizon_factor: ClassVar[int] = 1
@@ -156,7 +180,6 @@ PROTOCOL: Sequence[str] = (
     "name",
     "state_names",
     "parameter_keys",
-    "table_columns",
     "oracles",
     "not_applicable",
     "horizon_factor",

@@ -18,19 +18,14 @@ import importlib
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
+from verify.oracles.base import INFEASIBLE, METHODS, OK, Oracle, OracleResult, Tolerance
 from verify.sets.definition import ParameterSet
 
 if TYPE_CHECKING:
     from verify.models.base import BoundsModel
 
-#: The oracle names (methods) a campaign may ask for, each with its nominal variant
-#: (``"module:Class"``, :class:`verify.models.nominal.model.NominalModel`).
-ORACLES = {
-    "ipopt": "verify.oracles.ipopt:IpoptHorizonOracle",
-    "socp": "verify.oracles.socp:SocpHorizonOracle",
-    "dense": "verify.oracles.dense_time:DenseTimeOracle",
-}
+#: The oracle names (methods) a campaign may ask for, each with its nominal variant.
+ORACLES = METHODS
 #: The oracles that solve the truncated problem (4) (subclasses of
 #: :class:`verify.oracles.horizon_oracle.HorizonOracle`): they take the horizon ``n_steps`` and
 #: return inner and outer values.
@@ -77,15 +72,20 @@ def oracle_class(name: str, model: str | BoundsModel = "nominal") -> type[Oracle
     the known, a name the model has no variant of ``KeyError`` saying why."""
     if name not in ORACLES:
         raise KeyError(f"unknown oracle {name!r}; known: {sorted(ORACLES)}")
-    from verify.models import MODELS
-
-    found = MODELS[model] if isinstance(model, str) else model
+    found = model if not isinstance(model, str) else _registered(model)
     if name not in found.oracles:
         raise KeyError(
             f"oracle {name!r} does not apply to {found.name} sets: {_reason(name, found)}"
         )
     module, cls = found.oracles[name].split(":")
     return getattr(importlib.import_module(module), cls)
+
+
+def _registered(name: str) -> BoundsModel:
+    """The registered model ``name`` (:data:`verify.models.MODELS`)."""
+    from verify.models import MODELS
+
+    return MODELS[name]
 
 
 def build_oracle(name: str, params: ParameterSet, **options) -> Oracle:

@@ -20,7 +20,15 @@ from typing import ClassVar
 from verify.sets.definition import ParameterSet
 from verify.status import INFEASIBLE, OK
 
-__all__ = ["INFEASIBLE", "OK", "Oracle", "OracleResult", "Tolerance"]
+__all__ = ["INFEASIBLE", "METHODS", "OK", "Oracle", "OracleResult", "Tolerance"]
+
+#: The oracle names (methods) a campaign may ask for, each with its nominal variant
+#: (``"module:Class"``, the oracles of :class:`verify.models.nominal.model.NominalModel`).
+METHODS = {
+    "ipopt": "verify.oracles.ipopt:IpoptHorizonOracle",
+    "socp": "verify.oracles.socp:SocpHorizonOracle",
+    "dense": "verify.oracles.dense_time:DenseTimeOracle",
+}
 
 
 @dataclass(frozen=True)

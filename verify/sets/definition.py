@@ -32,8 +32,9 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
@@ -48,8 +49,16 @@ from core import (
 )
 from verify.formatting import shortened
 
-if TYPE_CHECKING:
-    from verify.models.base import BoundsModel
+#: ``model_of(params)``: the bounds model of a set, installed by :mod:`verify.models` (which
+#: builds on this module, so this module does not import it; ``import verify`` installs it).
+_model_of: Callable[[ParameterSet], Any] | None = None
+
+
+def install_model_registry(model_of: Callable[[ParameterSet], Any]) -> None:
+    """Make ``model_of`` the function :attr:`ParameterSet.model` asks (:mod:`verify.models`)."""
+    global _model_of
+    _model_of = model_of
+
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
 #: The optional error bounds of a robust set (default 0.0, finite, >= 0): each config key
@@ -336,11 +345,11 @@ class ParameterSet:
         )
 
     @property
-    def model(self) -> BoundsModel:
-        """The bounds model of the set (:func:`verify.models.model_of`)."""
-        from verify.models import model_of
-
-        return model_of(self)
+    def model(self) -> Any:
+        """The set's :class:`verify.models.base.BoundsModel` (:func:`verify.models.model_of`)."""
+        if _model_of is None:
+            raise RuntimeError("no registry of bounds models: import verify.models first")
+        return _model_of(self)
 
     @property
     def condition_11(self) -> bool:

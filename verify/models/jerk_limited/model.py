@@ -48,7 +48,6 @@ class JerkModel(BoundsModel):
     name = "jerk"
     state_names: ClassVar[tuple[str, ...]] = JERK_STATE_NAMES
     parameter_keys: ClassVar[tuple[str, ...]] = (JERK_FIELD,)
-    table_columns = ((JERK_FIELD, "rad/s^3"),)
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.jerk_limited.ipopt:JerkIpoptHorizonOracle",
         "socp": "verify.models.jerk_limited.socp:JerkSocpHorizonOracle",

@@ -13,7 +13,7 @@ import numpy as np
 from core import satisfies_discretization_condition
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
 from verify.models.jerk_limited import endpoint
-from verify.oracles import ORACLES
+from verify.oracles.base import METHODS
 from verify.sampling.strata import StateSample, sample_states
 from verify.sets import viability
 from verify.sets.definition import ParameterSet, stopping_horizon
@@ -41,7 +41,7 @@ class NominalModel(BoundsModel):
 
     name = "nominal"
     state_names = ("q", "dq")
-    oracles: ClassVar[Mapping[str, str]] = ORACLES
+    oracles: ClassVar[Mapping[str, str]] = METHODS
     share = NOMINAL_SHARE
 
     def applies(self, params: ParameterSet) -> bool:

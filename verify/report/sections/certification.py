@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict
+from verify.artifacts.certificate import MIN_COMPARED, MODEL_COLUMNS, Certificate, PairVerdict
 from verify.formatting import ABSENT, num, yes_no
-from verify.models import MODELS
 
 from ..document import Section, Table
 from ..inputs import missing
 from .context import Context
-
-#: ``(key, unit)`` of the model parameters the parameter-set table shows, over every model.
-MODEL_COLUMNS = tuple(dict.fromkeys(c for m in MODELS.values() for c in m.table_columns))
 
 
 def _verdict(entry: PairVerdict) -> str:
