@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.bounds import ERROR_NAMES
 from core import ErrorBounds
 from verify.sets.definition import ERROR_FIELDS, ParameterSet, StateErrors
 
@@ -20,9 +19,13 @@ def names(cls) -> tuple[str, ...]:
     return tuple(field.name for field in dataclasses.fields(cls))
 
 
-def test_core_oracles_and_controllers_use_the_same_names():
-    assert names(ErrorBounds) == names(StateErrors) == ERROR_NAMES == ("ddq", "q", "dq")
-    assert tuple(ERROR_FIELDS.values()) == ERROR_NAMES
+def test_verify_names_the_errors_as_core_does():
+    """``StateErrors`` and the config-key map are written apart from ``core.ErrorBounds``: each
+    must name the three errors as core does, in core's order (``E, eq, edq``: docs/errors.md)."""
+    assert names(ErrorBounds) == ("ddq", "q", "dq")
+    assert names(StateErrors) == names(ErrorBounds)
+    assert tuple(ERROR_FIELDS.values()) == names(ErrorBounds)
+    assert list(ERROR_FIELDS) == ["accel_error", "position_error", "velocity_error"]
 
 
 def test_each_config_key_reaches_its_error_bound():
