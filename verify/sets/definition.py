@@ -24,8 +24,12 @@ A nominal or jerk set may be a *settle set*, :data:`SETTLE_FIELD` ``settle = Tru
 under test are the settling bounds (``core.acc_bounds(..., settle=True)``, for a jerk set
 ``core.jerk_acc_bounds(..., settle=True)``), the commands from which the joint can still come
 to rest inside its limits with a stop that ends at rest at a sample without reversing; its
-oracles are those of :data:`verify.oracles.SETTLE_ORACLES` (``docs/settling_oracles.md``).
+oracles are the settle ones (``docs/settling_oracles.md``).
 Settling bounds with error bounds are refused (no robust settling bounds exist).
+
+The fields are the union of the keys of the bounds models (:mod:`verify.models`): which
+model a set is of, and so its closed form, sampler, oracles, condition (:attr:`condition_11`)
+and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`.
 """
 
 from __future__ import annotations

@@ -10,9 +10,8 @@ admissible). Linear rows in rad/s^2, met to Ipopt's constraint violation; the je
 sampled Fig. 4, Panda and FR3 jerk states it changed no status and no value against the
 nominal 1e-10 (Ipopt's final iterates met it already). The braking start is greedy braking
 (:meth:`JerkIpoptHorizonOracle.braking_command`: the nominal braking command moved at most
-``J dt`` per step), which meets the jerk rows; against the nominal start (which breaks them)
-it halved Ipopt's time on sampled FR3 joint 1 and Panda joint 4 states (3.2 s against 6.2 s,
-1.7 s against 3.5 s for 8 states) with the same statuses.
+``J dt`` per step), which meets the jerk rows, unlike the nominal start (its measured
+effect: ``docs/results.md``, "Oracle settings").
 """
 
 from __future__ import annotations

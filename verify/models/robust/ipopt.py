@@ -7,10 +7,9 @@ certified step and side in the concave, position-unit form of
 ``y + z - (x^2 + (y - z)^2) / (y + z) >= 0``, where ``y = c0`` is a margin held ``>= 0`` by
 variable bounds). The feedback program's coefficients are sums over many variables, which
 it lifts into variables of their own (:meth:`CasadiBuilder.lift`): on them directly each
-cone's Hessian was dense in all of them, and a state of the Fig. 5 elbow (``N = 18``) took
-2-53 s (up to 500 iterations at 70 ms, the sparse factorisation dominating), lifted
-0.4-1.1 s. The tube programs' coefficients are a few variables each; lifted, they failed
-more often (5 of 800 Fig. 4 states against 1), so they are not.
+cone's Hessian would be dense in all of them. The tube programs' coefficients are a few
+variables each and are not lifted (the measurements behind both choices:
+``docs/results.md``, "Oracle settings").
 The Ipopt settings and tolerance argument are the nominal
 :class:`~verify.oracles.ipopt.IpoptHorizonOracle`'s, its retries with one more
 (:data:`ROBUST_RETRY_OPTIONS`); the start is one neutral point per variant (commands 0,
