@@ -4,8 +4,9 @@ Each is a set of the main campaign with ``settle = True`` (:mod:`verify.sets.def
 named ``..._settle``: its bounds under test are ``core.acc_bounds(..., settle=True)`` (the
 jerk settle sets of :func:`jerk_settle_parameter_sets`: ``core.jerk_acc_bounds(...,
 settle=True)``), checked against the settling programs of ``docs/settling_oracles.md``. The
-dense oracle does not apply to the jerk settle sets (:attr:`verify.models.settle.model.JerkSettleModel.not_applicable`):
-``ipopt`` and ``socp`` judge them.
+dense oracle does not apply to the jerk settle sets
+(:attr:`verify.models.settle.model.JerkSettleModel.not_applicable`): ``ipopt`` and ``socp``
+judge them.
 """
 
 from __future__ import annotations
