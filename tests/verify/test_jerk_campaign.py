@@ -76,14 +76,17 @@ def test_jerk_sets_are_certified_or_measured(campaign):
 def test_store_holds_the_previous_command(campaign):
     out = campaign[1]
     with sqlite3.connect(out / "campaign.sqlite") as db:
-        jerk = db.execute(
-            "SELECT COUNT(*), MAX(ABS(ddq_prev)) FROM results WHERE parameter_set = 'fig4_jerk'"
-        ).fetchone()
-        plain = db.execute(
-            "SELECT MAX(ABS(ddq_prev)) FROM results WHERE parameter_set = 'fig3'"
-        ).fetchone()
-    assert jerk[0] > 0 and 0.0 < jerk[1] <= 12.0
-    assert plain[0] == 0.0
+        jerk = [
+            json.loads(s)
+            for (s,) in db.execute("SELECT state FROM results WHERE parameter_set = 'fig4_jerk'")
+        ]
+        plain = [
+            json.loads(s)
+            for (s,) in db.execute("SELECT state FROM results WHERE parameter_set = 'fig3'")
+        ]
+    assert jerk and all(list(s) == ["q", "dq", "ddq_prev"] for s in jerk)
+    assert 0.0 < max(abs(s["ddq_prev"]) for s in jerk) <= 12.0
+    assert plain and all(list(s) == ["q", "dq"] for s in plain)
 
 
 def test_audit_agrees(campaign, capsys):
@@ -103,7 +106,9 @@ def test_a_forged_previous_command_is_refused(campaign, tmp_path, capsys):
         names = [c[1] for c in db.execute("PRAGMA table_info(results)")][:-1]
         key = ("fig4_jerk", 0, "socp")
         where = "parameter_set = ? AND state_index = ? AND oracle = ?"
-        db.execute(f"UPDATE results SET ddq_prev = ddq_prev + 1.0 WHERE {where}", key)
+        (state,) = db.execute(f"SELECT state FROM results WHERE {where}", key).fetchone()
+        forged = {**json.loads(state), "ddq_prev": json.loads(state)["ddq_prev"] + 1.0}
+        db.execute(f"UPDATE results SET state = ? WHERE {where}", (json.dumps(forged), *key))
         row = db.execute(f"SELECT {', '.join(names)} FROM results WHERE {where}", key).fetchone()
         db.execute(f"UPDATE results SET digest = ? WHERE {where}", (row_digest(row), *key))
     assert cli.main(["audit", "--out", str(copy), "--no-progress"]) != 0
