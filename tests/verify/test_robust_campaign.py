@@ -229,9 +229,10 @@ def test_small_robust_campaign_is_certified(robust_campaign):
 def test_stored_closed_form_is_the_robust_one(robust_campaign):
     _, out = robust_campaign
     with sqlite3.connect(out / STORE_NAME) as connection:
-        rows = connection.execute(
-            "SELECT q, dq, cf_lb, cf_ub FROM results WHERE oracle = 'dense'"
+        stored = connection.execute(
+            "SELECT state, cf_lb, cf_ub FROM results WHERE oracle = 'dense'"
         ).fetchall()
+    rows = [(json.loads(s)["q"], json.loads(s)["dq"], lb, ub) for s, lb, ub in stored]
     q, dq, lb, ub = (np.array(column, dtype=float) for column in zip(*rows, strict=True))
     robust = core.robust_acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors)
     nominal = core.acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt)
