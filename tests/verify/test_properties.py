@@ -104,8 +104,8 @@ def test_sampler_through_the_store_round_trip(tmp_path_factory, name, n, seed):
         store.write_tasks([(rows[0].task_id, name, rows)])
         back = store.rows(name)
     assert len(back) == len(rows) and all(_same(a, b) for a, b in zip(rows, back, strict=True))
-    np.testing.assert_array_equal([r.q for r in back], sample.q)
-    np.testing.assert_array_equal([r.dq for r in back], sample.dq)
+    np.testing.assert_array_equal([r.state["q"] for r in back], sample.q)
+    np.testing.assert_array_equal([r.state["dq"] for r in back], sample.dq)
     assert tuple(r.stratum for r in back) == sample.stratum
 
 
@@ -141,7 +141,7 @@ def test_certificate_json_round_trip(name, n, seed, biased):
     if is_biased:
         assert pair.out_of_tolerance == 1 and pair.max_abs_err_ub == pytest.approx(1e-3)
         assert not pair.passed and not cert.certified
-        assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].q
+        assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].state["q"]
     else:
         # Everything agrees; it passes (and certifies) on enough compared states only.
         compared = sum(1 for r in rows if r.viable and r.status == "ok")
