@@ -4,5 +4,3 @@ and the report, as stages that each write one artifact (``docs/design.md``).
 Entry point: ``python -m verify COMMAND`` or ``viability-bounds COMMAND``
 (:mod:`verify.commands`).
 """
-
-from verify import models as _models  # noqa: F401 - installs the registry of bounds models

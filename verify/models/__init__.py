@@ -14,7 +14,7 @@ from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.model import RobustModel
 from verify.models.settle.model import JerkSettleModel, SettleModel
-from verify.sets.definition import ParameterSet, install_model_registry
+from verify.sets.definition import ParameterSet
 
 #: Every registered model, by name, in the order the certificate and the report list them.
 MODELS: dict[str, BoundsModel] = {
@@ -34,9 +34,6 @@ def model_of(params: ParameterSet) -> BoundsModel:
         names = [m.name for m in found]
         raise ValueError(f"parameter set {params.name!r}: {len(found)} models apply: {names}")
     return found[0]
-
-
-install_model_registry(model_of)
 
 
 __all__ = ["MODELS", "BoundsModel", "ClosedForm", "EndpointChecks", "StateShare", "model_of"]

@@ -34,9 +34,9 @@ and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`.
 
 from __future__ import annotations
 
+import importlib
 import math
 import warnings
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -53,15 +53,10 @@ from core import (
 )
 from verify.formatting import shortened
 
-#: ``model_of(params)``: the bounds model of a set, installed by :mod:`verify.models` (which
-#: builds on this module, so this module does not import it; ``import verify`` installs it).
-_model_of: Callable[[ParameterSet], Any] | None = None
-
-
-def install_model_registry(model_of: Callable[[ParameterSet], Any]) -> None:
-    """Make ``model_of`` the function :attr:`ParameterSet.model` asks (:mod:`verify.models`)."""
-    global _model_of
-    _model_of = model_of
+#: The module of the registry of bounds models (``model_of``), imported by name on first
+#: use as the oracles' ``"module:Class"`` entries are: it builds on this module, so this
+#: module cannot import it.
+MODEL_REGISTRY = "verify.models"
 
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
@@ -351,9 +346,7 @@ class ParameterSet:
     @property
     def model(self) -> Any:
         """The set's :class:`verify.models.base.BoundsModel` (:func:`verify.models.model_of`)."""
-        if _model_of is None:
-            raise RuntimeError("no registry of bounds models: import verify.models first")
-        return _model_of(self)
+        return importlib.import_module(MODEL_REGISTRY).model_of(self)
 
     @property
     def condition_11(self) -> bool:
