@@ -254,9 +254,10 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
     (copy / STORE_NAME).write_bytes((out / STORE_NAME).read_bytes())
     (copy / "certificate.json").write_bytes((out / "certificate.json").read_bytes())
     with sqlite3.connect(copy / STORE_NAME) as connection:
-        states = connection.execute(
-            "SELECT state_index, q, dq, cf_ub FROM results WHERE oracle = 'dense'"
+        stored = connection.execute(
+            "SELECT state_index, state, cf_ub FROM results WHERE oracle = 'dense'"
         ).fetchall()
+        states = [(i, json.loads(s)["q"], json.loads(s)["dq"], ub) for i, s, ub in stored]
         nominal = {
             i: float(core.acc_bounds([[q]], [[dq]], BOTH.limits, BOTH.dt)[1][0, 0])
             for i, q, dq, _ in states
