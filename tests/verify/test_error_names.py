@@ -6,9 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.robust.providers import ERROR_NAMES
 from core import ErrorBounds
-from verify.parameter_set import ERROR_FIELDS, ParameterSet, StateErrors
+from verify.sets.definition import ERROR_FIELDS, ParameterSet, StateErrors
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -20,9 +19,13 @@ def names(cls) -> tuple[str, ...]:
     return tuple(field.name for field in dataclasses.fields(cls))
 
 
-def test_core_oracles_and_controllers_use_the_same_names():
-    assert names(ErrorBounds) == names(StateErrors) == ERROR_NAMES == ("ddq", "q", "dq")
-    assert tuple(ERROR_FIELDS.values()) == ERROR_NAMES
+def test_verify_names_the_errors_as_core_does():
+    """``StateErrors`` and the config-key map are written apart from ``core.ErrorBounds``: each
+    must name the three errors as core does, in core's order (``E, eq, edq``: docs/errors.md)."""
+    assert names(ErrorBounds) == ("ddq", "q", "dq")
+    assert names(StateErrors) == names(ErrorBounds)
+    assert tuple(ERROR_FIELDS.values()) == names(ErrorBounds)
+    assert list(ERROR_FIELDS) == ["accel_error", "position_error", "velocity_error"]
 
 
 def test_each_config_key_reaches_its_error_bound():
@@ -36,7 +39,7 @@ def test_each_config_key_reaches_its_error_bound():
 
 def test_only_the_parameter_set_reads_its_config_keys():
     """Code reads the errors of a set by the core names (``StateErrors.of``, ``errors``), so a
-    config key appears as an attribute nowhere but in :mod:`verify.parameter_set` and in the
+    config key appears as an attribute nowhere but in :mod:`verify.sets.definition` and in the
     certificate's record of a set (:mod:`verify.artifacts.certificate`), which carries the
     same keys and names the set's condition from them."""
     readers = set()
@@ -45,4 +48,4 @@ def test_only_the_parameter_set_reads_its_config_keys():
             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
                 if isinstance(node, ast.Attribute) and node.attr in ERROR_FIELDS:
                     readers.add(path.relative_to(ROOT).as_posix())
-    assert readers == {"verify/parameter_set.py", "verify/artifacts/certificate.py"}
+    assert readers == {"verify/sets/definition.py", "verify/artifacts/certificate.py"}

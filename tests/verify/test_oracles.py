@@ -10,7 +10,7 @@ import pytest
 
 import core
 from verify.oracles import INFEASIBLE, OK, ORACLES, build_oracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 pytestmark = pytest.mark.slow
 

@@ -9,7 +9,7 @@ import pytest
 
 import core
 from verify.oracles import INFEASIBLE, build_oracle
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 pytestmark = pytest.mark.slow
 

@@ -16,7 +16,7 @@ from verify.oracles.horizon_problem import (
     recursion_residuals,
     to_frame,
 )
-from verify.parameter_set import ParameterSet
+from verify.sets.definition import ParameterSet
 
 pytestmark = pytest.mark.slow
 

@@ -15,18 +15,18 @@ from hypothesis import strategies as st
 
 import core
 from tests.verify.conftest import DoubleOracle
-from verify import paper_claims
 from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form, result_rows
 from verify.campaign.worker import Solve, TaskResult
 from verify.certificate.aggregate import build_certificate
+from verify.claims import paper as paper_claims
 from verify.oracles.horizon_problem import first_step_bounds, frame_limits, from_frame, to_frame
-from verify.parameter_set import ParameterSet
-from verify.parameter_sets import parameter_sets_to_toml, parse_parameter_sets
-from verify.sampler import sample_states
+from verify.sampling.strata import sample_states
+from verify.sets.config_file import parameter_sets_to_toml, parse_parameter_sets
+from verify.sets.definition import ParameterSet
+from verify.sets.viability import viability_margin
 from verify.store import CampaignStore, ResultRow
-from verify.viability_set import viability_margin
 
 SETS = {"fig3": paper_claims.FIG3, "fig4": paper_claims.FIG4}
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -104,8 +104,8 @@ def test_sampler_through_the_store_round_trip(tmp_path_factory, name, n, seed):
         store.write_tasks([(rows[0].task_id, name, rows)])
         back = store.rows(name)
     assert len(back) == len(rows) and all(_same(a, b) for a, b in zip(rows, back, strict=True))
-    np.testing.assert_array_equal([r.q for r in back], sample.q)
-    np.testing.assert_array_equal([r.dq for r in back], sample.dq)
+    np.testing.assert_array_equal([r.state["q"] for r in back], sample.q)
+    np.testing.assert_array_equal([r.state["dq"] for r in back], sample.dq)
     assert tuple(r.stratum for r in back) == sample.stratum
 
 
@@ -141,7 +141,7 @@ def test_certificate_json_round_trip(name, n, seed, biased):
     if is_biased:
         assert pair.out_of_tolerance == 1 and pair.max_abs_err_ub == pytest.approx(1e-3)
         assert not pair.passed and not cert.certified
-        assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].q
+        assert pair.worst_ub is not None and pair.worst_ub.q == rows[biased].state["q"]
     else:
         # Everything agrees; it passes (and certifies) on enough compared states only.
         compared = sum(1 for r in rows if r.viable and r.status == "ok")

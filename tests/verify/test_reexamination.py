@@ -1,7 +1,7 @@
 """Re-examination of out-of-tolerance rows: exact endpoint checks of the jerk closed form.
 
 The references are independent of the code under test: the greedy-braking oracle's interval
-(a float simulation with bisection, ``verify.oracles.jerk_greedy``), hand sequences, and the
+(a float simulation with bisection, ``verify.models.jerk_limited.greedy``), hand sequences, and the
 state where the jerk SOCP in SI units was off by 3.66e-5 rad/s^2 (Panda joint 5, seed 11).
 """
 
@@ -19,13 +19,18 @@ from verify.artifacts.certificate import MIN_COMPARED
 from verify.campaign import CampaignConfig, run_campaign
 from verify.campaign.reexamine import endpoint_proof, reexamine
 from verify.certificate.rules import OUT_OF_TOLERANCE, REEXAMINED, classify, evaluate_pair
-from verify.jerk_sampler import sample_jerk_states
-from verify.jerk_sets import fig4_jerk_parameter_set, franka_parameter_sets
+from verify.models.jerk_limited.endpoint import (
+    ExactJoint,
+    admissible,
+    beyond_upper_end,
+    broken_limit,
+)
+from verify.models.jerk_limited.greedy import GreedyBrakingOracle
+from verify.models.jerk_limited.model import JERK_STATE_STEPS
+from verify.models.jerk_limited.sampler import sample_jerk_states
+from verify.models.jerk_limited.sets import fig4_jerk_parameter_set, franka_parameter_sets
 from verify.oracles import OK
-from verify.oracles.jerk_endpoint import ExactJoint, admissible, beyond_upper_end, broken_limit
-from verify.oracles.jerk_greedy import GreedyBrakingOracle
-from verify.parameter_sets import default_parameter_sets
-from verify.states import JERK_STATE_STEPS
+from verify.sets.config_file import default_parameter_sets
 from verify.store import STORE_NAME, CampaignStore, ResultRow
 
 pytestmark = pytest.mark.slow
@@ -54,7 +59,7 @@ def test_the_state_is_the_campaigns():
 
 def test_jerk_socp_on_the_formerly_failing_state(greedy_interval):
     """Regression: in SI units the SOCP's lower end was 3.66e-5 below greedy braking's."""
-    from verify.oracles.jerk_socp import JerkSocpHorizonOracle
+    from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 
     socp = JerkSocpHorizonOracle(PANDA_5)
     r = socp.solve(*STATE)
@@ -110,9 +115,7 @@ def _row(oracle: str, cf: tuple[float, float], answer: tuple[float, float]) -> R
         state_index=0,
         oracle=oracle,
         task_id="t",
-        q=STATE[0],
-        dq=STATE[1],
-        ddq_prev=STATE[2],
+        state=dict(zip(("q", "dq", "ddq_prev"), STATE, strict=True)),
         stratum="jerk_boundary",
         region=0,
         viable=True,
@@ -198,8 +201,8 @@ class ShiftedGreedy(GreedyBrakingOracle):
         super().__init__(params)
         self.shift = shift
 
-    def solve(self, q, dq, ddq_prev=0.0):
-        r = super().solve(q, dq, ddq_prev)
+    def solve(self, *state):
+        r = super().solve(*state)
         return dataclasses.replace(r, lb=r.lb + self.shift) if r.status == OK else r
 
 
@@ -238,7 +241,7 @@ NOMINAL_STATE = (1.95, 1.0)
 def _nominal_row(oracle: str, cf: tuple[float, float], answer: tuple[float, float]) -> ResultRow:
     row = _row(oracle, cf, answer)
     return dataclasses.replace(
-        row, parameter_set=FIG4.name, q=NOMINAL_STATE[0], dq=NOMINAL_STATE[1], ddq_prev=0.0
+        row, parameter_set=FIG4.name, state=dict(zip(("q", "dq"), NOMINAL_STATE, strict=True))
     )
 
 

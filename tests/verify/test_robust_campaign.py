@@ -1,9 +1,9 @@
 """Robust parameter sets in a campaign: config keys, the kernel, sampler, certificate, audit.
 
 The closed form of a robust set is :func:`core.robust_acc_bounds` and its kernel the robust
-one in measured coordinates (:mod:`verify.viability_set`); the references here are written from
+one in measured coordinates (:mod:`verify.sets.viability`); the references here are written from
 eqs. (8)-(9) with the braking ``ddq_max - E`` and the four corners of the estimation box,
-not taken from :mod:`verify.viability_set`.
+not taken from :mod:`verify.sets.viability`.
 """
 
 from __future__ import annotations
@@ -17,24 +17,25 @@ import numpy as np
 import pytest
 
 import core
-from verify import cli, viability_set
+from verify import cli
 from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
+from verify.claims.paper import FIG4
+from verify.models.robust.dense import RobustDenseTimeOracle
+from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
-from verify.oracles.robust_dense import RobustDenseTimeOracle
-from verify.oracles.robust_socp import RobustSocpHorizonOracle
 from verify.oracles.socp import SocpHorizonOracle
-from verify.paper_claims import FIG4
-from verify.parameter_set import ConfigError, ParameterSet
-from verify.parameter_sets import (
+from verify.sampling.budget import states_per_set
+from verify.sampling.strata import sample_states
+from verify.sets import viability as viability_set
+from verify.sets.config_file import (
     FIG5_ELBOW_DDQ_MAX,
     FIG5_ELBOW_DRIFT,
     load_parameter_sets,
     parameter_sets_to_toml,
     robust_parameter_sets,
 )
-from verify.sampler import sample_states
-from verify.states import states_per_set
+from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, row_digest
 
 pytestmark = pytest.mark.slow
@@ -230,9 +231,10 @@ def test_small_robust_campaign_is_certified(robust_campaign):
 def test_stored_closed_form_is_the_robust_one(robust_campaign):
     _, out = robust_campaign
     with sqlite3.connect(out / STORE_NAME) as connection:
-        rows = connection.execute(
-            "SELECT q, dq, cf_lb, cf_ub FROM results WHERE oracle = 'dense'"
+        stored = connection.execute(
+            "SELECT state, cf_lb, cf_ub FROM results WHERE oracle = 'dense'"
         ).fetchall()
+    rows = [(json.loads(s)["q"], json.loads(s)["dq"], lb, ub) for s, lb, ub in stored]
     q, dq, lb, ub = (np.array(column, dtype=float) for column in zip(*rows, strict=True))
     robust = core.robust_acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors)
     nominal = core.acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt)
@@ -254,9 +256,10 @@ def test_audit_of_a_robust_set(robust_campaign, capsys, tmp_path):
     (copy / STORE_NAME).write_bytes((out / STORE_NAME).read_bytes())
     (copy / "certificate.json").write_bytes((out / "certificate.json").read_bytes())
     with sqlite3.connect(copy / STORE_NAME) as connection:
-        states = connection.execute(
-            "SELECT state_index, q, dq, cf_ub FROM results WHERE oracle = 'dense'"
+        stored = connection.execute(
+            "SELECT state_index, state, cf_ub FROM results WHERE oracle = 'dense'"
         ).fetchall()
+        states = [(i, json.loads(s)["q"], json.loads(s)["dq"], ub) for i, s, ub in stored]
         nominal = {
             i: float(core.acc_bounds([[q]], [[dq]], BOTH.limits, BOTH.dt)[1][0, 0])
             for i, q, dq, _ in states

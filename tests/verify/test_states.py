@@ -1,19 +1,19 @@
-"""How many states a campaign draws per set (verify.states): the floor, the printed line, and
-the ``--samples`` that gives a set a number of states."""
+"""How many states a campaign draws per set (verify.sampling.budget): the floor, the printed
+line, and the ``--samples`` that gives a set a number of states."""
 
 from __future__ import annotations
 
 import pytest
 
-from verify.parameter_set import ParameterSet
-from verify.states import (
-    JERK_STATE_STEPS,
+from verify.models.jerk_limited.model import JERK_STATE_STEPS
+from verify.models.robust.model import ROBUST_STATE_DIVISOR
+from verify.sampling.budget import (
     MIN_SET_STATES,
-    ROBUST_STATE_DIVISOR,
     describe_states,
     samples_for,
     states_per_set,
 )
+from verify.sets.definition import ParameterSet
 
 NOMINAL = ParameterSet("nominal", -0.5, 0.5, 2.0, 10.0, 0.1)
 ROBUST = ParameterSet("robust", -2.0, 2.0, 2.0, 12.0, 0.01, accel_error=0.6)

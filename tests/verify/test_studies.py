@@ -10,8 +10,8 @@ import pytest
 from core import braking_distance_acc_bounds, naive_acc_bounds
 from core.paper import upper_bound_region
 from tests.core import reference as ref
-from verify import paper_claims
 from verify.artifacts.horizon_study import HorizonSolve, HorizonStudy
+from verify.claims import paper as paper_claims
 from verify.report.sections.horizon import _ranges, first_converged
 from verify.status import INFEASIBLE, OK
 from verify.store import ResultRow
@@ -111,8 +111,7 @@ def _row(i, oracle, status, cf, inner=(math.nan, math.nan), outer=(math.nan, mat
         state_index=i,
         oracle=oracle,
         task_id="violates_11#0000",
-        q=0.01 * i,
-        dq=0.0,
+        state={"q": 0.01 * i, "dq": 0.0},
         stratum="vc_boundary",
         region=4,
         viable=True,
