@@ -8,7 +8,6 @@ interface checks), and the methods compared on it.
   ``limitRate`` (jerk, then acceleration, then velocity clamped);
 * :mod:`controllers.jerk.providers`: the methods at the state ``(q, dq, ddq_prev)``, the
   providers of the jerk-limited families of :mod:`controllers.registry`;
-* :mod:`controllers.jerk.peers`: the optional peers klimits and Ruckig;
 * :mod:`controllers.jerk.controller`: the PD (32) tracked through QP (31) within a method's
   bounds, remembering the previous acceleration;
 * :mod:`controllers.jerk.metrics`: violations (position in continuous time, velocity,

@@ -35,7 +35,7 @@ registry (:mod:`controllers.registry`) names them, by family:
   come to rest (``dq = 0``, ``|ddq| <= dddq_max dt``) inside the limits, so that a saturated
   joint settles at its limit.
 
-klimits and Ruckig are optional peers (the ``peers`` extra, :mod:`controllers.jerk.peers`).
+klimits and Ruckig are optional peers (the ``peers`` extra, :mod:`controllers.peers`).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ from core import JointLimits
 
 from ..bounds import time_step_multiple
 from ..nominal.providers import Viability
-from .peers import import_peer
+from ..peers import import_peer
 from .rate_limiter import limit_rate, passed_unchanged
 from .window import clip_to_window, jerk_limit, jerk_window
 

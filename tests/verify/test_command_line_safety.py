@@ -338,7 +338,7 @@ def test_a_missing_peer_is_one_line_naming_the_extra(monkeypatch, tmp_path, caps
 
 
 def test_the_peers_extra_pins_the_peers_and_dev_includes_it():
-    from controllers.jerk.peers import PEERS
+    from controllers.peers import PEERS
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     extras = project["optional-dependencies"]

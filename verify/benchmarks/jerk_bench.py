@@ -78,7 +78,7 @@ def interpreted_kernel(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, number: i
 
 def klimits_call(limits: JointLimits):
     """klimits 1.1.3 set up as its own example does, for the same limits and time step."""
-    from controllers.jerk.peers import import_peer
+    from controllers.peers import import_peer
 
     limitation = import_peer("klimits").PosVelJerkLimitation(
         time_step=DT,

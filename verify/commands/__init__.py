@@ -78,7 +78,7 @@ def _one_line(error: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` and run the command; returns its exit code (never raises for a usage,
     configuration, store or I/O error, nor for Ctrl-C or SIGTERM: :mod:`verify.interrupt`)."""
-    from controllers.jerk.peers import MissingPeerError
+    from controllers.peers import MissingPeerError
     from core import BoundsError
     from verify.artifacts.base import ArtifactError
     from verify.executors.base import ExecutorError

@@ -1,14 +1,14 @@
 """``python -m verify bench``: performance figures, each beside a baseline timed in the same run.
 
 The jerk-limited bounds are timed beside klimits, an optional peer: without it the command
-exits 2 at once, naming the extra that installs it (:mod:`controllers.jerk.peers`).
+exits 2 at once, naming the extra that installs it (:mod:`controllers.peers`).
 """
 
 from __future__ import annotations
 
 from verify.commands.options import add_qp_argument
 
-#: The optional peers timed beside the jerk-limited bounds (:mod:`controllers.jerk.peers`).
+#: The optional peers timed beside the jerk-limited bounds (:mod:`controllers.peers`).
 PEERS = ("klimits",)
 #: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
 STOPS_AT_ONCE = True
@@ -20,7 +20,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from controllers.jerk import peers
+    from controllers import peers
     from controllers.qp import qp_path
     from verify.artifacts.bench import BenchResults
     from verify.benchmarks.suite import format_table, run_benchmarks

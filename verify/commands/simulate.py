@@ -5,7 +5,7 @@ Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
 (``joint_space.json``, ``task_space.json`` or ``joint_space_jerk.json``) and trajectories
 (``.npz``), both written atomically. Exits 1 when a method raised (it is recorded in the
 artifact), 2 at once when an optional peer the scenario compares (klimits, Ruckig) is not
-installed (the message names the extra, :mod:`controllers.jerk.peers`), 0 otherwise.
+installed (the message names the extra, :mod:`controllers.peers`), 0 otherwise.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import io
 from verify.commands.options import add_qp_argument
 
 #: scenario -> (module of controllers.scenarios, artifact class in verify.artifacts.scenarios,
-#: the optional peers it runs: :mod:`controllers.jerk.peers`)
+#: the optional peers it runs: :mod:`controllers.peers`)
 SCENARIOS = {
     "joint-space": ("controllers.scenarios.joint_space", "JointSpaceResults", ()),
     "task-space": ("controllers.scenarios.task_space", "TaskSpaceResults", ()),
@@ -42,7 +42,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from controllers.jerk import peers
+    from controllers import peers
     from controllers.qp import qp_path
     from verify.artifacts import scenarios
     from verify.output import write_file

@@ -1,4 +1,5 @@
-"""The optional peers of the jerk comparison, klimits and Ruckig: the ``peers`` extra.
+"""The optional peer libraries the scenarios compare with (klimits and Ruckig, beside the
+jerk-limited bounds): the ``peers`` extra.
 
 The ``klimits`` and ``ruckig`` methods (:mod:`controllers.jerk.providers`) and the klimits
 benchmark import them through :func:`import_peer`; a command that needs them checks first
