@@ -40,7 +40,7 @@ def pytest_configure(config):
 
 #: Seconds of test time (a module's slowest test left out) above which a module not marked
 #: ``slow`` is named in the summary.
-UNMARKED_BUDGET = 10.0
+UNMARKED_BUDGET = 20.0
 
 
 def unmarked_slow_modules(
