@@ -7,7 +7,9 @@ from pathlib import Path
 import numpy as np
 
 from core import ErrorBounds
-from verify.sets.definition import ERROR_FIELDS, ParameterSet, StateErrors
+from verify.models.robust.keys import ERROR_FIELDS, StateErrors
+from verify.sets.definition import ParameterSet
+from verify.models.robust.keys import error_bounds, error_values
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -31,9 +33,9 @@ def test_verify_names_the_errors_as_core_does():
 def test_each_config_key_reaches_its_error_bound():
     params = ParameterSet("p", -1.0, 1.0, 1.0, 10.0, 0.01, **VALUES)
     expected = {"ddq": 0.5, "q": 1e-3, "dq": 2e-2}  # E, eq, edq: docs/errors.md
-    assert params.error_values == expected
+    assert error_values(params) == expected
     for name, value in expected.items():
-        np.testing.assert_array_equal(getattr(params.errors, name), [value])
+        np.testing.assert_array_equal(getattr(error_bounds(params), name), [value])
     assert StateErrors.of(params) == StateErrors(**expected)
 
 

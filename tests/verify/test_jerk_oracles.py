@@ -23,6 +23,7 @@ from verify.models.jerk_limited.sets import (
 from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 from verify.oracles import INFEASIBLE, OK, build_oracle
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import jerk_step
 
 FIG4_JERK = fig4_jerk_parameter_set()
 FR3_1 = next(p for p in franka_parameter_sets() if p.name == "fr3_joint1_jerk")
@@ -166,4 +167,4 @@ def test_jerk_oracles_refuse_a_set_without_jerk_limit():
     for cls in (GreedyBrakingOracle, JerkSocpHorizonOracle):
         with pytest.raises(ValueError, match="no jerk limit"):
             cls(plain)
-    assert math.isinf(plain.jerk_step)
+    assert math.isinf(jerk_step(plain))

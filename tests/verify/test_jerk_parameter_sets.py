@@ -6,6 +6,7 @@ from controllers.franka_limits import FR3, PANDA
 from verify.models.jerk_limited.sets import jerk_parameter_sets
 from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
 from verify.sets.definition import ConfigError, ParameterSet
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 TABLE = """
 [[parameter_sets]]
@@ -26,9 +27,9 @@ def load(tmp_path, extra: str):
 
 def test_jerk_max_is_read(tmp_path):
     (params,) = load(tmp_path, "jerk_max = 5000\n")
-    assert params.jerk_max == 5000.0 and params.jerk and params.jerk_step == pytest.approx(5.0)
+    assert params.jerk_max == 5000.0 and has_jerk(params) and jerk_step(params) == pytest.approx(5.0)
     (plain,) = load(tmp_path, "")
-    assert plain.jerk_max is None and not plain.jerk
+    assert plain.jerk_max is None and not has_jerk(plain)
     assert "jerk_max" not in plain.to_dict() and params.to_dict()["jerk_max"] == 5000.0
 
 
@@ -95,5 +96,5 @@ def test_builtin_jerk_sets_carry_the_published_limits():
     # The recovery displacement ddq_max^3 / J^2 exceeds the range: outside the condition.
     assert out.ddq_max**3 / out.jerk_max**2 > out.q_max - out.q_min
     # Every Franka joint: J dt is the per-step change the interface checks (Panda 3.75 .. 10).
-    assert {p.jerk_step for p in sets.values() if p.name.startswith("fr3")} == {5.0}
+    assert {jerk_step(p) for p in sets.values() if p.name.startswith("fr3")} == {5.0}
     assert len(PANDA.q_min) == len(FR3.q_min) == 7

@@ -13,6 +13,7 @@ from verify.campaign import CampaignConfig
 from verify.oracles import OK, build_oracle
 from verify.oracles.step_units import SI, StepUnits, program_units
 from verify.sets.definition import ConfigError, ParameterSet
+from verify.models.jerk_limited.keys import has_jerk
 
 pytestmark = pytest.mark.slow
 
@@ -69,9 +70,9 @@ def test_the_built_in_magnitudes_keep_si_units():
     from verify.sets.config_file import default_parameter_sets
 
     for p in default_parameter_sets():
-        if not p.jerk and not p.settle:  # the 1 kHz settle set is outside them too
+        if not has_jerk(p) and not p.settle:  # the 1 kHz settle set is outside them too
             assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
-    assert any(p.jerk for p in default_parameter_sets())
+    assert any(has_jerk(p) for p in default_parameter_sets())
     assert JerkHorizonMixin.program_units(None) == SI  # type: ignore[arg-type]
     fig4_jerk = next(p for p in default_parameter_sets() if p.name == "fig4_jerk")
     # dt = 0.01 s and ddq_max T^2 = 12 * 2^-14 s^2, each rounded to a power of two

@@ -12,6 +12,8 @@ from verify.sets.config_file import (
     parameter_sets_to_toml,
 )
 from verify.sets.definition import ConfigError, ParameterSet
+from verify.models.robust.keys import is_robust
+from verify.models.jerk_limited.keys import has_jerk, jerk_limits
 
 GOOD = """
 [[parameter_sets]]
@@ -124,8 +126,8 @@ def test_defaults():
     assert (s1.q_min, s1.q_max, s1.dq_max) == (-2.147, 1.047, 1.5)
     violating = [p.name for p in sets if not p.condition_11]
     assert violating == ["violates_11", "violates_jerk"]
-    assert len([p for p in sets if p.jerk and not p.settle]) == 16
-    robust = {p.name: p for p in sets if p.robust}
+    assert len([p for p in sets if has_jerk(p) and not p.settle]) == 16
+    robust = {p.name: p for p in sets if is_robust(p)}
     assert sorted(robust) == sorted(
         ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
     )
@@ -212,7 +214,7 @@ def test_api_names_and_old_names_give_the_same_sets(tmp_path, capsys):
         assert word in err
     jerk = load_parameter_sets(write(tmp_path, table(dddq_max=5000)))
     assert jerk == load_parameter_sets(write(tmp_path, table(jerk_max=5000)))
-    assert jerk[0].jerk_limits.dddq_max[0] == 5000.0
+    assert jerk_limits(jerk[0]).dddq_max[0] == 5000.0
     assert "'jerk_max'" in capsys.readouterr().err
 
 

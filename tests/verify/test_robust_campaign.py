@@ -37,6 +37,7 @@ from verify.sets.config_file import (
 )
 from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, row_digest
+from verify.models.robust.keys import is_robust
 
 pytestmark = pytest.mark.slow
 
@@ -62,14 +63,14 @@ def load(tmp_path, extra: str) -> ParameterSet:
 def test_error_keys_default_to_zero(tmp_path):
     params = load(tmp_path, "")
     assert (params.accel_error, params.position_error, params.velocity_error) == (0.0, 0.0, 0.0)
-    assert not params.robust
+    assert not is_robust(params)
     assert params.condition_11 == bool(core.satisfies_discretization_condition(FIG4.limits, 0.01))
 
 
 def test_error_keys_are_read(tmp_path):
     params = load(tmp_path, "accel_error = 0.6\nposition_error = 1e-3\nvelocity_error = 1\n")
     assert (params.accel_error, params.position_error, params.velocity_error) == (0.6, 1e-3, 1.0)
-    assert params.robust
+    assert is_robust(params)
     expected = core.satisfies_robust_discretization_condition(
         params.limits, params.dt, core.ErrorBounds(ddq=0.6, q=1e-3, dq=1.0)
     )
@@ -109,7 +110,7 @@ def test_robust_sets_round_trip_through_toml(tmp_path):
     path = tmp_path / "robust.toml"
     path.write_text(parameter_sets_to_toml(sets))
     assert load_parameter_sets(path) == sets
-    assert all(p.robust and p.condition_11 for p in sets)
+    assert all(is_robust(p) and p.condition_11 for p in sets)
 
 
 def test_outside_the_robust_condition_is_not_claimed():

@@ -5,6 +5,8 @@ import pytest
 from verify.models.settle.sets import settle_parameter_sets
 from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
 from verify.sets.definition import ConfigError, ParameterSet
+from verify.models.robust.keys import is_robust
+from verify.models.jerk_limited.keys import has_jerk
 
 TABLE = """
 [[parameter_sets]]
@@ -25,7 +27,7 @@ def load(tmp_path, extra: str):
 
 def test_the_settle_key_round_trips(tmp_path):
     (params,) = load(tmp_path, "settle = true\n")
-    assert params.settle and not params.robust and not params.jerk
+    assert params.settle and not is_robust(params) and not has_jerk(params)
     assert params.to_dict()["settle"] is True
     text = parameter_sets_to_toml([params])
     assert "settle = true" in text
@@ -65,4 +67,4 @@ def test_the_built_in_settle_sets():
     )
     assert (panda.q_max, panda.dq_max, panda.ddq_max, panda.dt) == (2.8973, 2.61, 20.0, 0.001)
     assert all(p.settle and p.name.endswith("_settle") and p.condition_11 for p in sets.values())
-    assert not any(p.jerk for p in sets.values())
+    assert not any(has_jerk(p) for p in sets.values())

@@ -12,7 +12,9 @@ import pytest
 
 from verify.models.robust.dense import RobustDenseTimeOracle
 from verify.models.robust.horizon import robust_braking, robust_stopping_steps
-from verify.sets.definition import ParameterSet, StateErrors, full_braking_steps, stopping_horizon
+from verify.models.robust.keys import StateErrors
+from verify.sets.definition import ParameterSet, full_braking_steps, stopping_horizon
+from verify.models.robust import keys
 
 #: ``(dq_max, b, dt)`` as decimals; the first three quotients are integers in exact arithmetic
 #: that floating point puts an ulp above, the others are not integers.
@@ -50,7 +52,7 @@ def test_a_robust_set_and_the_robust_oracles_share_one_horizon(accel_error, brak
     errors = StateErrors(ddq=float(accel_error))
     expected = exact_steps("2", braking, "0.01") + 2
     assert robust.stopping_steps == robust_stopping_steps(nominal, errors) == expected
-    assert robust.braking == robust_braking(nominal, errors) == pytest.approx(float(braking))
+    assert keys.braking(robust) == robust_braking(nominal, errors) == pytest.approx(float(braking))
 
 
 @pytest.mark.parametrize("accel_error", [12.0, 13.0])

@@ -14,13 +14,25 @@ from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.model import RobustModel
 from verify.models.settle.model import JerkSettleModel, SettleModel
-from verify.sets.definition import ParameterSet
+from verify.sets.definition import ParameterKey, ParameterSet
 
 #: Every registered model, by name, in the order the certificate and the report list them.
 MODELS: dict[str, BoundsModel] = {
     m.name: m
     for m in (NominalModel(), RobustModel(), JerkModel(), SettleModel(), JerkSettleModel())
 }
+
+
+#: Every key a registered model declares, by name, in the order of :data:`MODELS` (the order
+#: of a set's :meth:`~verify.sets.definition.ParameterSet.to_dict` and certificate entry).
+KEYS: dict[str, ParameterKey] = {
+    key.name: key for model in MODELS.values() for key in model.parameter_keys
+}
+
+
+def parameter_keys() -> dict[str, ParameterKey]:
+    """:data:`KEYS`: the optional ``[[parameter_sets]]`` keys of the registered models."""
+    return KEYS
 
 
 def model_of(params: ParameterSet) -> BoundsModel:
@@ -32,8 +44,17 @@ def model_of(params: ParameterSet) -> BoundsModel:
     found = [m for m in MODELS.values() if m.applies(params)]
     if len(found) != 1:
         names = [m.name for m in found]
-        raise ValueError(f"parameter set {params.name!r}: {len(found)} models apply: {names}")
+        raise ValueError(
+            f"parameter set {params.name!r}: {len(found)} models apply to the keys "
+            f"{sorted(params.options)}: {names}"
+        )
     return found[0]
 
 
-__all__ = ["MODELS", "BoundsModel", "ClosedForm", "EndpointChecks", "StateShare", "model_of"]
+__all__ = [
+    "KEYS",
+    "MODELS",
+"BoundsModel", "ClosedForm", "EndpointChecks", "StateShare",
+    "model_of",
+    "parameter_keys",
+]

@@ -20,7 +20,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from verify.sampling.strata import StateSample
-    from verify.sets.definition import ParameterSet
+    from verify.sets.definition import ParameterKey, ParameterSet
 
 #: ``beyond(params, state, e, mirrored=False)``: why the command ``e`` beyond the upper end
 #: (the lower end, ``mirrored``, with ``e`` negated) is inadmissible at ``state``, ``None``
@@ -103,7 +103,9 @@ class BoundsModel(ABC):
         state_names: The values that make up one state, in the order an oracle's
             ``solve(*state)`` takes them and a store row records them.
         parameter_keys: The optional ``[[parameter_sets]]`` keys the model reads beyond the
-            six every set has (the certificate's ``parameter_sets`` entries carry them).
+            six every set has, each declared with its default, validation, exclusions and
+            report unit (the certificate's ``parameter_sets`` entries carry them); a key two
+            models read is the same declaration in both.
         oracles: Oracle name -> ``"module:Class"`` of the model's variant of that method.
         not_applicable: Oracle name -> why the model has no variant of it (one line).
         horizon_factor: The horizon oracles' ``N`` over the stopping horizon ``N*`` on a set
@@ -120,7 +122,7 @@ class BoundsModel(ABC):
 
     name: ClassVar[str]
     state_names: ClassVar[tuple[str, ...]]
-    parameter_keys: ClassVar[tuple[str, ...]] = ()
+    parameter_keys: ClassVar[tuple[ParameterKey, ...]] = ()
     oracles: ClassVar[Mapping[str, str]]
     not_applicable: ClassVar[Mapping[str, str]] = {}
     horizon_factor: ClassVar[int] = 1
@@ -151,6 +153,10 @@ class BoundsModel(ABC):
     def condition(self, params: ParameterSet) -> bool:
         """Whether the set satisfies the model's condition (11), under which the closed
         form is claimed exact."""
+
+    def check(self, params: ParameterSet) -> None:
+        """Refuse a set of the model that its keys' validation alone cannot
+        (:class:`~verify.sets.definition.ConfigError`); nothing by default."""
 
     def endpoint_checks(self) -> EndpointChecks | None:
         """The exact endpoint checks of the model's problem, ``None`` where there are none
@@ -192,6 +198,7 @@ PROTOCOL: Sequence[str] = (
     "closed_form",
     "stopping_steps",
     "condition",
+    "check",
     "endpoint_checks",
     "horizon_scope",
     "exact_interval",

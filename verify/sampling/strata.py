@@ -49,7 +49,9 @@ import numpy as np
 
 from core import Constraint
 from verify.sets import viability as viability_set
-from verify.sets.definition import ParameterSet, StateErrors
+from verify.sets.definition import ParameterSet
+from verify.models.robust.keys import StateErrors, braking
+from verify.models.jerk_limited.keys import has_jerk
 
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
 #: strata, those listed first get one each.
@@ -288,7 +290,7 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
         if kind == 0:
             q = rng.uniform(q_lo, q_hi)
             room = (q_hi - q) if sign > 0 else (q - q_lo)
-            dq = sign * (float(np.sqrt(2.0 * p.braking * (room + margin))) - edq)
+            dq = sign * (float(np.sqrt(2.0 * braking(p) * (room + margin))) - edq)
             if abs(dq) > cap:
                 dq = sign * (cap + margin / p.dt)
         elif kind == 1:
@@ -367,7 +369,7 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     Fewer than ``n`` states are returned only if every stratum is exhausted, which takes
     limits for which almost no state is viable.
     """
-    if params.jerk:
+    if has_jerk(params):
         raise ValueError(
             f"parameter set {params.name!r} has a jerk limit: its states are "
             "verify.models.jerk_limited.sampler.sample_jerk_states's"

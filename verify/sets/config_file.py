@@ -64,15 +64,10 @@ from pathlib import Path
 
 from verify.claims import paper as paper_claims
 from verify.formatting import shortened
-from verify.sets.definition import (
-    ERROR_FIELDS,
-    FIELDS,
-    JERK_FIELD,
-    SETTLE_FIELD,
-    ConfigError,
-    ParameterSet,
-    finite_float,
-)
+from verify.models.jerk_limited.keys import JERK_FIELD
+from verify.models.robust.keys import ERROR_FIELDS
+from verify.models.settle.keys import SETTLE_FIELD, settles
+from verify.sets.definition import FIELDS, ConfigError, ParameterSet, finite_float
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -101,7 +96,7 @@ OPTIONAL_KEYS = {**API_KEYS, **{old: API_KEYS[new] for old, new in DEPRECATED_KE
 DDQ_MIN_KEY = "ddq_min"
 #: The optional list of joint names of a per-joint table.
 JOINTS_KEY = "joints"
-#: The optional flag of a settle set, a boolean (:data:`~verify.sets.definition.SETTLE_FIELD`).
+#: The optional flag of a settle set, a boolean (:data:`verify.models.settle.keys.SETTLE_FIELD`).
 SETTLE_KEY = SETTLE_FIELD
 
 
@@ -486,7 +481,7 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
             value = getattr(params, field)
             if value:
                 lines.append(f"{key} = {value!r}")
-        if params.settle:
+        if settles(params):
             lines.append(f"{SETTLE_KEY} = true")
         lines.append("")
     return "\n".join(lines)

@@ -1,35 +1,14 @@
 """One-joint parameter sets: the unit a certification campaign samples and checks.
 
-A parameter set is the six fields of a config file's ``[[parameter_sets]]`` table (whose
-keys for the optional fields below are the API's names, ``ddq_error``, ``q_error``,
-``dq_error``, ``dddq_max``: :mod:`verify.sets.config_file`; the fields, the stored
-configuration and the certificate keep the names below):
+A parameter set is the six fields every config file's ``[[parameter_sets]]`` table holds,
 ``q_min, q_max, dq_max, ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in
-the paper), and optionally the three error bounds of the robust bounds (:data:`ERROR_FIELDS`,
-default 0): ``accel_error`` (``E``, rad/s^2, on the applied acceleration at every instant of
-a step), ``position_error`` and ``velocity_error`` (on the measured state). A set with any
-nonzero error is *robust*: its closed form is :func:`core.robust_acc_bounds`, its condition
-(11) the robust one (:func:`core.satisfies_robust_discretization_condition`) and its oracles
-the robust ones (:func:`verify.oracles.build_oracle`). A robust set whose robust kernel is
-empty is refused (:class:`ConfigError`).
-
-A set may also carry a jerk limit, :data:`JERK_FIELD` ``jerk_max`` (``J``, rad/s^3, > 0; absent
-or ``None``: unlimited). A *jerk set* constrains successive commands by
-``|a_k - a_{k-1}| <= J dt``; its states are ``(q, dq, ddq_prev)``, its horizon oracles are those
-of :mod:`verify.models.jerk_limited.horizon` and its stopping horizon is
-:attr:`ParameterSet.stopping_steps` (``docs/jerk_oracles.md``). Jerk and
-error bounds together are refused: no program here covers both.
-
-A nominal or jerk set may be a *settle set*, :data:`SETTLE_FIELD` ``settle = True``: its bounds
-under test are the settling bounds (``core.acc_bounds(..., settle=True)``, for a jerk set
-``core.jerk_acc_bounds(..., settle=True)``), the commands from which the joint can still come
-to rest inside its limits with a stop that ends at rest at a sample without reversing; its
-oracles are the settle ones (``docs/settling_oracles.md``).
-Settling bounds with error bounds are refused (no robust settling bounds exist).
-
-The fields are the union of the keys of the bounds models (:mod:`verify.models`): which
+the paper), and the optional keys of the bounds models (:attr:`ParameterSet.options`). Each
+model declares its keys (:class:`ParameterKey`, :attr:`verify.models.base.BoundsModel.parameter_keys`:
+name, default, validation, exclusions, unit); the registry (:func:`verify.models.parameter_keys`)
+refuses a key no model declares and a combination of keys no single model applies to. Which
 model a set is of, and so its closed form, sampler, oracles, condition (:attr:`condition_11`)
-and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`.
+and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`; what a key means is the
+declaring model's (``verify/models/<model>/keys.py``).
 """
 
 from __future__ import annotations
@@ -37,37 +16,22 @@ from __future__ import annotations
 import importlib
 import math
 import warnings
-from dataclasses import asdict, dataclass, fields
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from core import (
-    BoundsError,
-    ConditionWarning,
-    ErrorBounds,
-    InvalidLimitsError,
-    JointLimits,
-    RobustAccBoundsCalculator,
-    acc_bounds,
-)
+from core import ConditionWarning, InvalidLimitsError, JointLimits, acc_bounds
 from verify.formatting import shortened
 
-#: The module of the registry of bounds models (``model_of``), imported by name on first
-#: use as the oracles' ``"module:Class"`` entries are: it builds on this module, so this
-#: module cannot import it.
+#: The module of the registry of bounds models (``model_of``, ``parameter_keys``), imported
+#: by name on first use as the oracles' ``"module:Class"`` entries are: it builds on this
+#: module, so this module cannot import it.
 MODEL_REGISTRY = "verify.models"
 
 
 FIELDS = ("name", "q_min", "q_max", "dq_max", "ddq_max", "dt")
-#: The optional error bounds of a robust set (default 0.0, finite, >= 0): each config key
-#: and the :class:`core.ErrorBounds` field it is (``E``, ``eq``, ``edq``). The one place the
-#: two names meet; iterating gives the config keys.
-ERROR_FIELDS = {"accel_error": "ddq", "position_error": "q", "velocity_error": "dq"}
-#: The optional jerk limit of a jerk set (rad/s^3; ``None`` = unlimited).
-JERK_FIELD = "jerk_max"
-#: The optional flag of a settle set (``True``: the settling bounds are under test).
-SETTLE_FIELD = "settle"
 #: The supported magnitudes (SI units: rad, rad/s, rad/s^2, s), far beyond any joint: inside
 #: them every derived quantity of the campaign (one step's travel ``ddq_max dt^2``, braking
 #: distances ``dq_max^2 / ddq_max``, the sampler's offsets of at least 1e-4 rad beyond a
@@ -75,9 +39,6 @@ SETTLE_FIELD = "settle"
 MAX_ABS_POSITION = 1e6
 RATE_RANGE = (1e-6, 1e6)  # dq_max and ddq_max
 DT_RANGE = (1e-6, 10.0)
-#: ``jerk_max`` [rad/s^3]: the jerk sampler's recovery distance ``ddq_max^3 / J^2`` and the
-#: stopping steps ``ddq_max / (J dt)`` stay finite inside it (Franka's arms: 5000 to 10000).
-JERK_RANGE = (1e-6, 1e12)
 #: The smallest ``dq_max / (ddq_max dt)`` accepted: below it one step's velocity change
 #: dwarfs the velocity limit, and the sampler's states just beyond it round onto it.
 MIN_STOPPING_STEPS = 1e-6
@@ -95,10 +56,10 @@ def finite_float(value: object) -> float | None:
     return number if math.isfinite(number) else None
 
 
-def braking_capability(ddq_max: float, accel_error: float) -> float:
+def braking_capability(ddq_max: float, error: float) -> float:
     """``b = ddq_max - E``: the deceleration a full-braking command guarantees against every
     error ``|e(t)| <= E``, the braking of (8)-(9) in the robust kernel (``E = 0``: ``ddq_max``)."""
-    return ddq_max - accel_error
+    return ddq_max - error
 
 
 def full_braking_steps(dq_max: float, braking: float, dt: float) -> int:
@@ -124,38 +85,52 @@ class ConfigError(ValueError):
 
 
 @dataclass(frozen=True)
-class StateErrors:
-    """Error bounds of one joint, named as the fields of :class:`core.ErrorBounds`.
+class ParameterKey:
+    """One optional ``[[parameter_sets]]`` key of a bounds model, declared by the model.
 
-    ``ddq`` (``E``) bounds ``|e(t)|`` (rad/s^2) inside every step; ``q`` and ``dq``
-    (``eq``, ``edq``) are the half-widths of the state box around the measured state at
-    step 0.
+    ``parse(value, where)`` returns the normalised value or raises :class:`ConfigError`
+    (``where`` names the set and the key); a value equal to ``default`` is the key's absence.
+    ``always``: the key is in every set's :meth:`ParameterSet.to_dict` (and certificate
+    entry), with ``default`` where absent; otherwise only in the sets that carry it.
+    ``excludes``: keys it cannot be combined with (no model applies to both), refused with
+    ``"<where> <exclusion>"``. ``unit``: the unit of its column in the report's parameter-set
+    table, ``None`` for no column.
     """
 
-    ddq: float = 0.0
-    q: float = 0.0
-    dq: float = 0.0
-
-    def __post_init__(self) -> None:
-        for field in (f.name for f in fields(self)):
-            value = float(getattr(self, field))
-            if not math.isfinite(value) or value < 0.0:
-                raise ValueError(f"StateErrors.{field} must be finite and >= 0, got {value}")
-            object.__setattr__(self, field, value)
-
-    @property
-    def zero(self) -> bool:
-        return self.ddq == self.q == self.dq == 0.0
-
-    @classmethod
-    def of(cls, params: ParameterSet) -> StateErrors:
-        """The errors a parameter set carries (its config keys mapped by :data:`ERROR_FIELDS`)."""
-        return cls(**params.error_values)
+    name: str
+    default: Any
+    parse: Callable[[object, str], Any]
+    always: bool = False
+    excludes: tuple[str, ...] = ()
+    exclusion: str = ""
+    unit: str | None = None
 
 
-@dataclass(frozen=True)
+def non_negative_number(value: object, where: str) -> float:
+    """``value`` as a finite float ``>= 0`` (:func:`finite_float`), else :class:`ConfigError`."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{where} must be a number")
+    number = finite_float(value)
+    if number is None:
+        raise ConfigError(f"{where} must be finite in a float, got {shortened(repr(value))}")
+    if number < 0:
+        raise ConfigError(f"{where} must be >= 0")
+    return number
+
+
+def _registry() -> Any:
+    return importlib.import_module(MODEL_REGISTRY)
+
+
+@dataclass(frozen=True, init=False)
 class ParameterSet:
-    """Limits of one joint, the control time step and the error bounds (robust sets)."""
+    """Limits of one joint, the control time step and the models' optional keys.
+
+    ``ParameterSet(name, q_min, q_max, dq_max, ddq_max, dt, **keys)``: ``keys`` (or a
+    mapping ``options``) are the keys the models declare; :attr:`options` holds those whose
+    value is not the key's default, and each reads as an attribute (its default where
+    absent), so :func:`dataclasses.replace` sets or clears one by name.
+    """
 
     name: str
     q_min: float
@@ -163,11 +138,30 @@ class ParameterSet:
     dq_max: float
     ddq_max: float
     dt: float
-    accel_error: float = 0.0
-    position_error: float = 0.0
-    velocity_error: float = 0.0
-    jerk_max: float | None = None
-    settle: bool = False
+    options: Mapping[str, Any] = field(default_factory=dict, hash=False)
+
+    def __init__(
+        self,
+        name: str,
+        q_min: float,
+        q_max: float,
+        dq_max: float,
+        ddq_max: float,
+        dt: float,
+        options: Mapping[str, Any] | None = None,
+        **keys: Any,
+    ) -> None:
+        for key, value in zip(FIELDS, (name, q_min, q_max, dq_max, ddq_max, dt), strict=True):
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "options", {**(options or {}), **keys})
+        self.__post_init__()
+
+    def __getattr__(self, key: str) -> Any:
+        """A model's key (:class:`ParameterKey`): its value, the default where absent."""
+        declared = _registry().parameter_keys() if not key.startswith("_") else {}
+        if key not in declared:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {key!r}")
+        return self.__dict__.get("options", {}).get(key, declared[key].default)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -177,75 +171,52 @@ class ParameterSet:
                 f"parameter set name {self.name!r} holds a control character; use printable "
                 "characters only"
             )
-        for field in (*FIELDS[1:], *ERROR_FIELDS):
-            value = getattr(self, field)
+        for key in FIELDS[1:]:
+            value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"parameter set {self.name!r}: {field} must be a number")
+                raise ConfigError(f"parameter set {self.name!r}: {key} must be a number")
             number = finite_float(value)
             if number is None:
                 raise ConfigError(
-                    f"parameter set {self.name!r}: {field} must be finite in a float, got "
+                    f"parameter set {self.name!r}: {key} must be finite in a float, got "
                     f"{shortened(repr(value))}"
                 )
-            if field in ERROR_FIELDS and number < 0:
-                raise ConfigError(f"parameter set {self.name!r}: {field} must be >= 0")
-            object.__setattr__(self, field, number)
+            object.__setattr__(self, key, number)
+        object.__setattr__(self, "options", self._checked_options())
         if self.dt <= 0.0:
             raise ConfigError(f"parameter set {self.name!r}: dt must be positive")
-        self._check_jerk()
-        self._check_settle()
         try:
             self.limits  # noqa: B018 - validates the limits
         except InvalidLimitsError as error:
             raise ConfigError(f"parameter set {self.name!r}: {error}") from None
         self._check_scale()
-        if self.robust:
-            self._check_robust_kernel()
-
-    def _check_jerk(self) -> None:
-        """``jerk_max``: ``None`` or a number in :data:`JERK_RANGE`, and not with errors."""
-        value = self.jerk_max
-        if value is None:
-            return
-        where = f"parameter set {self.name!r}: {JERK_FIELD}"
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{where} must be a number, got {type(value).__name__} {value!r}")
-        number = finite_float(value)
-        low, high = JERK_RANGE
-        if number is None or not low <= number <= high:
-            raise ConfigError(
-                f"{where} = {shortened(repr(value))} is outside the supported range "
-                f"[{low:g}, {high:g}]; rescale the units"
-            )
-        if self.robust:
-            raise ConfigError(f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}")
-        object.__setattr__(self, "jerk_max", number)
-
-    def _check_settle(self) -> None:
-        """``settle``: a bool; not with error bounds."""
-        where = f"parameter set {self.name!r}: {SETTLE_FIELD}"
-        if not isinstance(self.settle, bool):
-            raise ConfigError(f"{where} must be true or false, got {self.settle!r}")
-        if not self.settle:
-            return
-        if self.robust:
-            raise ConfigError(
-                f"{where} cannot be combined with error bounds {list(ERROR_FIELDS)}: there "
-                "are no robust settling bounds to certify"
-            )
-
-    def _check_robust_kernel(self) -> None:
-        """Refuse errors for which no measured state has a robust interval (core says why).
-
-        A set outside its condition is a valid set (:attr:`condition_11` says so and the
-        certificate judges it), so the :class:`core.ConditionWarning` is silenced here and in
-        :meth:`_check_scale`."""
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ConditionWarning)
-                RobustAccBoundsCalculator(self.limits, self.dt, self.errors)
-        except BoundsError as error:
-            raise ConfigError(f"parameter set {self.name!r}: {error}") from None
+            model = self.model
+        except ValueError as error:
+            raise ConfigError(str(error)) from None
+        model.check(self)
+
+    def _checked_options(self) -> dict[str, Any]:
+        """The models' keys normalised, the defaults dropped, in the registry's order;
+        refuses a key no model declares and the combinations the keys exclude."""
+        declared = _registry().parameter_keys()
+        unknown = [key for key in self.options if key not in declared]
+        if unknown:
+            raise ConfigError(
+                f"parameter set {self.name!r}: unknown key {unknown[0]!r}; the known keys "
+                f"are {[*FIELDS, *declared]}"
+            )
+        options = {}
+        for key, spec in declared.items():
+            if key in self.options and self.options[key] is not spec.default:
+                value = spec.parse(self.options[key], f"parameter set {self.name!r}: {key}")
+                if value != spec.default:
+                    options[key] = value
+        for key in options:
+            spec = declared[key]
+            if any(other in options for other in spec.excludes):
+                raise ConfigError(f"parameter set {self.name!r}: {key} {spec.exclusion}")
+        return options
 
     def _check_scale(self) -> None:
         """Refuse limits outside the supported magnitudes (:data:`MAX_ABS_POSITION`,
@@ -259,11 +230,11 @@ class ParameterSet:
             "ddq_max": RATE_RANGE,
             "dt": DT_RANGE,
         }
-        for field, (low, high) in ranges.items():
-            value = getattr(self, field)
+        for key, (low, high) in ranges.items():
+            value = getattr(self, key)
             if not low <= value <= high:
                 raise ConfigError(
-                    f"{where}: field {field!r} = {value:g} is outside the supported range "
+                    f"{where}: field {key!r} = {value:g} is outside the supported range "
                     f"[{low:g}, {high:g}]; rescale the units"
                 )
         steps = self.dq_max / (self.ddq_max * self.dt)
@@ -288,45 +259,20 @@ class ParameterSet:
                 "rescale the units"
             )
 
+    def model_keys(self) -> dict[str, Any]:
+        """The models' keys as :meth:`to_dict` and the certificate carry them: every key
+        declared ``always`` (its default where absent) and the others the set carries."""
+        declared = _registry().parameter_keys()
+        return {
+            key: self.options.get(key, spec.default)
+            for key, spec in declared.items()
+            if spec.always or key in self.options
+        }
+
     def to_dict(self) -> dict:
-        """The fields as a config file's ``[[parameter_sets]]`` table holds them: the nine
-        of every set, ``jerk_max`` for a jerk set only and ``settle`` for a settle set only."""
-        data = asdict(self)
-        if self.jerk_max is None:
-            del data[JERK_FIELD]
-        if not self.settle:
-            del data[SETTLE_FIELD]
-        return data
-
-    @property
-    def error_values(self) -> dict[str, float]:
-        """The error bounds by their :class:`core.ErrorBounds` names (``ddq``, ``q``, ``dq``)."""
-        return {name: getattr(self, key) for key, name in ERROR_FIELDS.items()}
-
-    @property
-    def errors(self) -> ErrorBounds:
-        """The error bounds as a one-joint :class:`core.ErrorBounds`."""
-        return ErrorBounds(**{name: np.array([v]) for name, v in self.error_values.items()})
-
-    @property
-    def robust(self) -> bool:
-        """Whether any error bound is nonzero (the robust bounds apply)."""
-        return any(getattr(self, field) != 0.0 for field in ERROR_FIELDS)
-
-    @property
-    def jerk(self) -> bool:
-        """Whether the set has a jerk limit (its states are ``(q, dq, ddq_prev)``)."""
-        return self.jerk_max is not None
-
-    @property
-    def jerk_step(self) -> float:
-        """``J dt``: the largest change of the command from one step to the next (inf if none)."""
-        return math.inf if self.jerk_max is None else self.jerk_max * self.dt
-
-    @property
-    def braking(self) -> float:
-        """:func:`braking_capability` ``ddq_max - E`` of the set's ``accel_error``."""
-        return braking_capability(self.ddq_max, self.accel_error)
+        """The set as a config file's ``[[parameter_sets]]`` table holds it: the six fields
+        and :meth:`model_keys`."""
+        return {**{key: getattr(self, key) for key in FIELDS}, **self.model_keys()}
 
     @property
     def limits(self) -> JointLimits:
@@ -334,19 +280,9 @@ class ParameterSet:
         return one_joint_limits(self.q_min, self.q_max, self.dq_max, self.ddq_max)
 
     @property
-    def jerk_limits(self) -> JointLimits:
-        """The one-joint :class:`core.JointLimits` with the jerk limit ``dddq_max``."""
-        if self.jerk_max is None:
-            raise ValueError(f"parameter set {self.name!r} has no jerk limit")
-        limits = self.limits
-        return JointLimits(
-            limits.q_min, limits.q_max, limits.dq_max, limits.ddq_max, dddq_max=self.jerk_max
-        )
-
-    @property
     def model(self) -> Any:
         """The set's :class:`verify.models.base.BoundsModel` (:func:`verify.models.model_of`)."""
-        return importlib.import_module(MODEL_REGISTRY).model_of(self)
+        return _registry().model_of(self)
 
     @property
     def condition_11(self) -> bool:

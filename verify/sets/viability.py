@@ -26,12 +26,13 @@ import numpy as np
 
 import core
 import core.paper
-from verify.sets.definition import ParameterSet, StateErrors, one_joint_limits
+from verify.sets.definition import ParameterSet, one_joint_limits
+from verify.models.robust.keys import StateErrors, braking, error_bounds, is_robust
 
 
 def braking_limits(params: ParameterSet) -> core.JointLimits:
     """The one-joint limits with ``ddq_max - E``: their ``Vc`` is the robust kernel ``K_E``."""
-    return one_joint_limits(params.q_min, params.q_max, params.dq_max, params.braking)
+    return one_joint_limits(params.q_min, params.q_max, params.dq_max, braking(params))
 
 
 def measured_box(params: ParameterSet) -> tuple[float, float, float]:
@@ -70,12 +71,12 @@ def side_margins(q, dq, params: ParameterSet):
 def _braking_speed(margin: np.ndarray, params: ParameterSet) -> np.ndarray:
     """``sqrt(2 b m)`` of (8)-(9) with ``b = ddq_max - E`` (``nan`` for ``m < 0``)."""
     with np.errstate(invalid="ignore"):
-        return np.sqrt(2.0 * params.braking * margin)
+        return np.sqrt(2.0 * braking(params) * margin)
 
 
 def upper_edge(q, params: ParameterSet) -> np.ndarray:
     """Largest viable measured velocity at measured ``q`` by (8): the upper corner's limit."""
-    if not params.robust:
+    if not is_robust(params):
         return core.paper.max_viable_velocity(np.asarray(q, dtype=float), params.limits)
     m_up, _, _, _ = side_margins(q, 0.0, params)
     return _braking_speed(m_up, params) - StateErrors.of(params).dq
@@ -83,7 +84,7 @@ def upper_edge(q, params: ParameterSet) -> np.ndarray:
 
 def lower_edge(q, params: ParameterSet) -> np.ndarray:
     """Smallest viable measured velocity at measured ``q`` by (9): the lower corner's limit."""
-    if not params.robust:
+    if not is_robust(params):
         return core.paper.min_viable_velocity(np.asarray(q, dtype=float), params.limits)
     _, _, m_lo, _ = side_margins(q, 0.0, params)
     return StateErrors.of(params).dq - _braking_speed(m_lo, params)
@@ -92,7 +93,7 @@ def lower_edge(q, params: ParameterSet) -> np.ndarray:
 def is_viable(q, dq, params: ParameterSet) -> np.ndarray:
     """``core.is_viable`` (``Vc``), or for a robust set both corners of the box in ``K_E``."""
     q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
-    if not params.robust:
+    if not is_robust(params):
         return core.is_viable(q[:, None], dq[:, None], params.limits)[:, 0]
     m_up, v_up, m_lo, v_lo = side_margins(q, dq, params)
     cap = params.dq_max
@@ -111,7 +112,7 @@ def viability_margin(q, dq, params: ParameterSet) -> np.ndarray:
     """
     q = np.asarray(q, dtype=float)
     dq = np.asarray(dq, dtype=float)
-    if not params.robust:
+    if not is_robust(params):
         terms = np.stack(
             [
                 upper_edge(q, params) - dq,
@@ -148,8 +149,8 @@ def closed_form_info(q, dq, params: ParameterSet) -> core.AccBounds:
     q, dq = np.asarray(q, dtype=float)[:, None], np.asarray(dq, dtype=float)[:, None]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", core.ConditionWarning)
-        if params.robust:
-            return core.robust_acc_bounds_with_info(q, dq, params.limits, params.dt, params.errors)
+        if is_robust(params):
+            return core.robust_acc_bounds_with_info(q, dq, params.limits, params.dt, error_bounds(params))
         return core.acc_bounds_with_info(q, dq, params.limits, params.dt, settle=params.settle)
 
 
@@ -163,7 +164,7 @@ def upper_bound_region(q, dq, params: ParameterSet) -> np.ndarray:
     q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
     if not q.size:
         return np.empty(0, dtype=int)
-    if not params.robust:
+    if not is_robust(params):
         region = core.paper.upper_bound_region(q[:, None], dq[:, None], params.limits, params.dt)
         return np.asarray(region[:, 0], dtype=int)
     errors = StateErrors.of(params)

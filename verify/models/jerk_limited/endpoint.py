@@ -36,6 +36,7 @@ from fractions import Fraction
 
 from verify.models.jerk_limited.greedy import braking_steps
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: Steps a continuation may take, in units of
 #: :func:`~verify.models.jerk_limited.greedy.braking_steps`.
@@ -58,7 +59,7 @@ class ExactJoint:
     def of(cls, params: ParameterSet, mirrored: bool = False) -> ExactJoint:
         """The joint of ``params`` (a jerk set, or a nominal one: module docstring)."""
         q_min, q_max = Fraction(params.q_min), Fraction(params.q_max)
-        step = Fraction(params.jerk_step) if params.jerk else 2 * Fraction(params.ddq_max)
+        step = Fraction(jerk_step(params)) if has_jerk(params) else 2 * Fraction(params.ddq_max)
         if mirrored:
             q_min, q_max = -q_max, -q_min
         return cls(

@@ -52,6 +52,7 @@ from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon_problem import first_step_bounds, in_feasible_set
 from verify.sets.definition import ParameterSet, full_braking_steps, one_joint_limits
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``;
 #: 9 costs the fewest candidate evaluations to a bracket of 1e-11 among 9, 17, 33 and 65).
@@ -75,7 +76,7 @@ def braking_steps(params: ParameterSet) -> int:
     ``-ddq_max``, then at most ``ceil(dq_max / (ddq_max dt))`` of full braking from at most
     ``dq_max``, plus 2. A run whose velocity exceeds ``dq_max`` fails its velocity test
     whether it stopped or not."""
-    ramp = math.ceil(2.0 * params.ddq_max / params.jerk_step - 1e-12)
+    ramp = math.ceil(2.0 * params.ddq_max / jerk_step(params) - 1e-12)
     brake = full_braking_steps(params.dq_max, params.ddq_max, params.dt)
     return ramp + brake + 2
 
@@ -91,7 +92,7 @@ def greedy_peaks(p0, v0, a0, params: ParameterSet) -> tuple[np.ndarray, np.ndarr
     h, n = params.dt, braking_steps(params)
     p0, v0, a0 = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (p0, v0, a0)))
     k = np.arange(n)
-    a = np.maximum(a0[..., None] - k * params.jerk_step, -params.ddq_max)
+    a = np.maximum(a0[..., None] - k * jerk_step(params), -params.ddq_max)
     v = v0[..., None] + np.cumsum(h * a, axis=-1)  # dq_1 .. dq_n
     v_start = np.concatenate([v0[..., None], v[..., :-1]], axis=-1)  # dq_0 .. dq_{n-1}
     p_end = p0[..., None] + np.cumsum(h * v_start + 0.5 * h * h * a, axis=-1)  # p_1 .. p_n
@@ -163,8 +164,8 @@ def upper_side(p0, v0, a_prev, params: ParameterSet, tol: float | None = None) -
             for p, v in zip(p0.ravel(), v0.ravel(), strict=True)
         ]
     ).reshape(p0.shape)
-    window_hi = a_prev + params.jerk_step
-    lo = np.maximum(a_prev - params.jerk_step, -params.ddq_max)
+    window_hi = a_prev + jerk_step(params)
+    lo = np.maximum(a_prev - jerk_step(params), -params.ddq_max)
     hi = np.minimum(window_hi, params.ddq_max)
 
     def search(index: int):
@@ -203,7 +204,7 @@ def greedy_interval(
 ) -> GreedyInterval:
     """:class:`GreedyInterval` at the states ``(q, dq, ddq_prev)`` (arrays, broadcasting),
     each bound bracketed within ``tol`` (default ``BISECTION_TOL ddq_max``)."""
-    if not params.jerk:
+    if not has_jerk(params):
         raise ValueError(f"parameter set {params.name!r} has no jerk limit")
     q, dq, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (q, dq, ddq_prev)))
     upper = upper_side(q - params.q_max, dq, a, params, tol)
@@ -218,7 +219,7 @@ class GreedyBrakingOracle(Oracle):
     state_names: ClassVar[tuple[str, ...]] = JERK_STATE_NAMES
 
     def __init__(self, params: ParameterSet) -> None:
-        if not params.jerk:
+        if not has_jerk(params):
             raise ValueError(f"parameter set {params.name!r} has no jerk limit")
         super().__init__(params)
 

@@ -36,6 +36,7 @@ from typing import Any, ClassVar
 from verify.oracles.base import Tolerance
 from verify.oracles.step_units import SI, StepUnits
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: The values of a jerk set's state, in the order the jerk oracles' ``solve`` takes them.
 JERK_STATE_NAMES = ("q", "dq", "ddq_prev")
@@ -66,7 +67,7 @@ def horizon_tolerance(
 
 def jerk_window(a_prev: float, params: ParameterSet) -> tuple[float, float]:
     """``[a_prev - J dt, a_prev + J dt]``: the commands one step may follow ``a_prev`` with."""
-    return a_prev - params.jerk_step, a_prev + params.jerk_step
+    return a_prev - jerk_step(params), a_prev + jerk_step(params)
 
 
 def jerk_residuals(a):
@@ -92,7 +93,7 @@ class JerkHorizonMixin:
         n_steps: int | None = None,
         solver_options: dict[str, Any] | None = None,
     ) -> None:
-        if not params.jerk:
+        if not has_jerk(params):
             raise ValueError(f"parameter set {params.name!r} has no jerk limit")
         self._ddq_prev = self._frame_ddq_prev = 0.0
         super().__init__(params, n_steps, solver_options)  # type: ignore[call-arg]

@@ -24,6 +24,7 @@ import casadi as ca
 from verify.models.jerk_limited.horizon import JerkHorizonMixin, horizon_tolerance, jerk_residuals
 from verify.oracles.base import Tolerance
 from verify.oracles.ipopt import COMPL_INF_TOL, IPOPT_OPTIONS, IpoptHorizonOracle
+from verify.models.jerk_limited.keys import jerk_step
 
 #: Ipopt position residual of the jerk programs [rad] (module docstring).
 JERK_CONSTR_VIOL_TOL = 1e-12
@@ -38,7 +39,7 @@ class JerkIpoptHorizonOracle(JerkHorizonMixin, IpoptHorizonOracle):
     DEFAULT_OPTIONS = JERK_IPOPT_OPTIONS
 
     def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
-        step = self.params.jerk_step
+        step = jerk_step(self.params)
         rows = [(ca.vertcat(jerk_residuals(a)), -step, step)] if self.n_steps > 1 else []
         if variant == "inner":
             rows.append((a[self.n_steps - 1], -step, step))
@@ -59,5 +60,5 @@ class JerkIpoptHorizonOracle(JerkHorizonMixin, IpoptHorizonOracle):
         the frame's ``a_prev`` at step 0): greedy braking, feasible for the jerk rows."""
         target = super().braking_command(dq, previous)
         last = self._frame_ddq_prev if math.isnan(previous) else previous
-        step = self.params.jerk_step
+        step = jerk_step(self.params)
         return min(max(target, last - step), last + step)

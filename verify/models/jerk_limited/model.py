@@ -20,7 +20,9 @@ from verify.models.jerk_limited import endpoint, viability_set
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
 from verify.models.jerk_limited.sampler import sample_jerk_states
 from verify.sampling.strata import StateSample
-from verify.sets.definition import JERK_FIELD, ParameterSet, full_braking_steps
+from verify.models.jerk_limited.keys import JERK_KEY, has_jerk, jerk_limits, jerk_step
+from verify.models.settle.keys import settles
+from verify.sets.definition import ParameterKey, ParameterSet, full_braking_steps
 
 #: A jerk set's states per campaign sample and horizon step (:mod:`verify.sampling.budget`).
 JERK_STATE_STEPS = 10
@@ -47,7 +49,7 @@ class JerkModel(BoundsModel):
 
     name = "jerk"
     state_names: ClassVar[tuple[str, ...]] = JERK_STATE_NAMES
-    parameter_keys: ClassVar[tuple[str, ...]] = (JERK_FIELD,)
+    parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (JERK_KEY,)
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.jerk_limited.ipopt:JerkIpoptHorizonOracle",
         "socp": "verify.models.jerk_limited.socp:JerkSocpHorizonOracle",
@@ -65,7 +67,7 @@ class JerkModel(BoundsModel):
     )
 
     def applies(self, params: ParameterSet) -> bool:
-        return params.jerk and not params.settle
+        return has_jerk(params) and not settles(params)
 
     def sample(self, params: ParameterSet, n: int, seed: int) -> StateSample:
         return sample_jerk_states(params, n, seed)
@@ -82,11 +84,11 @@ class JerkModel(BoundsModel):
         """``ceil(dq_max / (ddq_max dt)) + 5 ceil(ddq_max / (J dt)) + 4``: greedy braking,
         then coming to rest with zero acceleration (:mod:`verify.models.jerk_limited.horizon`)."""
         brake = full_braking_steps(params.dq_max, params.ddq_max, params.dt)
-        return brake + 5 * math.ceil(params.ddq_max / params.jerk_step - 1e-12) + 4
+        return brake + 5 * math.ceil(params.ddq_max / jerk_step(params) - 1e-12) + 4
 
     def condition(self, params: ParameterSet) -> bool:
         """:func:`core.satisfies_jerk_discretization_condition`."""
-        return bool(satisfies_jerk_discretization_condition(params.jerk_limits, params.dt)[0])
+        return bool(satisfies_jerk_discretization_condition(jerk_limits(params), params.dt)[0])
 
     def endpoint_checks(self) -> EndpointChecks | None:
         """The exact checks of :mod:`verify.models.jerk_limited.endpoint`."""

@@ -35,6 +35,7 @@ from verify.models.jerk_limited.greedy import CONSTRAINTS, greedy_interval, gree
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
 from verify.sampling.strata import StateSample, allocate_capped, set_seed
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: Stratum -> relative share of a jerk set's states.
 JERK_STRATUM_WEIGHTS: dict[str, float] = {
@@ -110,7 +111,7 @@ def boundary_velocity(params: ParameterSet, q, a) -> np.ndarray:
     """``dq*``: the largest ``dq`` whose upper side holds at the lowest command after ``a``
     (the jerk kernel's upper boundary at ``(q, a)``; ``-inf`` if none in ``[-dq_max, dq_max]``)."""
     q, a = np.asarray(q, dtype=float), np.asarray(a, dtype=float)
-    lowest = np.maximum(a - params.jerk_step, -params.ddq_max)
+    lowest = np.maximum(a - jerk_step(params), -params.ddq_max)
     out = np.empty(q.shape)
     for start in range(0, q.size, CHUNK):
         s = slice(start, start + CHUNK)
@@ -139,7 +140,7 @@ def _boundary_states(params: ParameterSet, rng: np.random.Generator, n: int, off
 
 def sample_jerk_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     """``n`` states of a jerk set, stratified as in the module docstring; deterministic."""
-    if not params.jerk:
+    if not has_jerk(params):
         raise ValueError(f"parameter set {params.name!r} has no jerk limit")
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")

@@ -33,6 +33,7 @@ from verify.models.jerk_limited.horizon import JerkHorizonMixin, horizon_toleran
 from verify.oracles.base import Tolerance
 from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
 from verify.oracles.step_units import StepUnits
+from verify.models.jerk_limited.keys import jerk_step
 
 #: Over the nominal settings: tighter tolerances, more regularisation and iterations
 #: (module docstring).
@@ -70,7 +71,7 @@ class JerkSocpHorizonOracle(JerkHorizonMixin, SocpHorizonOracle):
     def _build(self, variant: str, sense) -> cp.Problem:
         nominal = super()._build(variant, sense)
         a = next(v for v in nominal.variables() if v.name() == "a")
-        step = self.params.jerk_step / self.units.acceleration  # exact: a power of two
+        step = jerk_step(self.params) / self.units.acceleration  # exact: a power of two
         constraints = [cp.abs(jerk_residuals(a)) <= step] if self.n_steps > 1 else []
         if variant == "inner":
             constraints.append(cp.abs(a[self.n_steps - 1]) <= step)

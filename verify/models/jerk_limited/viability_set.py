@@ -20,6 +20,7 @@ import numpy as np
 import core
 from verify.models.jerk_limited.sampler import boundary_velocity
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import jerk_limits
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", core.ConditionWarning)
         settle = {"settle": True} if params.settle else {}
-        info = core.jerk_acc_bounds_with_info(q, dq, a, params.jerk_limits, params.dt, **settle)
+        info = core.jerk_acc_bounds_with_info(q, dq, a, jerk_limits(params), params.dt, **settle)
     return JerkClosedForm(info.lb[:, 0], info.ub[:, 0], np.asarray(info.repaired[:, 0], bool))
 
 

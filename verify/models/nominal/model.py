@@ -45,7 +45,7 @@ class NominalModel(BoundsModel):
     share = NOMINAL_SHARE
 
     def applies(self, params: ParameterSet) -> bool:
-        return not (params.robust or params.jerk or params.settle)
+        return not params.options
 
     def sample(self, params: ParameterSet, n: int, seed: int) -> StateSample:
         return sample_states(params, n, seed)
@@ -64,8 +64,8 @@ class NominalModel(BoundsModel):
         )
 
     def stopping_steps(self, params: ParameterSet) -> int:
-        """:func:`verify.sets.definition.stopping_horizon` with the braking ``ddq_max - E``."""
-        return stopping_horizon(params.dq_max, params.braking, params.dt)
+        """:func:`verify.sets.definition.stopping_horizon`, braking with ``ddq_max``."""
+        return stopping_horizon(params.dq_max, params.ddq_max, params.dt)
 
     def condition(self, params: ParameterSet) -> bool:
         """Condition (11): :func:`core.satisfies_discretization_condition`."""

@@ -46,7 +46,8 @@ from verify.oracles.dense_time import (
     DenseTimeOracle,
     braking_speed,
 )
-from verify.sets.definition import ParameterSet, StateErrors
+from verify.models.robust.keys import StateErrors
+from verify.sets.definition import ParameterSet
 
 
 @dataclass(frozen=True)

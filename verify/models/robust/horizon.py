@@ -86,7 +86,8 @@ from verify.oracles.horizon_problem import (
     to_frame,
 )
 from verify.oracles.step_units import StepUnits
-from verify.sets.definition import ParameterSet, StateErrors, braking_capability, stopping_horizon
+from verify.models.robust.keys import StateErrors
+from verify.sets.definition import ParameterSet, braking_capability, stopping_horizon
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon_problem`.
 UPPER, LOWER = "upper", "lower"

@@ -8,11 +8,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import ClassVar
 
-from core import satisfies_robust_discretization_condition
+import warnings
+
+from core import (
+    BoundsError,
+    ConditionWarning,
+    RobustAccBoundsCalculator,
+    satisfies_robust_discretization_condition,
+)
 from verify.models.base import StateShare
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.horizon import inner_scope
-from verify.sets.definition import ERROR_FIELDS, ParameterSet
+from verify.models.robust.keys import ERROR_KEYS, braking, error_bounds, is_robust
+from verify.sets.definition import ConfigError, ParameterKey, ParameterSet, stopping_horizon
 
 #: A robust set's states are the campaign's ``samples`` divided by this
 #: (:mod:`verify.sampling.budget`).
@@ -29,7 +37,7 @@ class RobustModel(NominalModel):
     """The robust bounds on a set with nonzero error bounds."""
 
     name = "robust"
-    parameter_keys: ClassVar[tuple[str, ...]] = tuple(ERROR_FIELDS)
+    parameter_keys: ClassVar[tuple[ParameterKey, ...]] = ERROR_KEYS
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.robust.ipopt:RobustIpoptHorizonOracle",
         "socp": "verify.models.robust.socp:RobustSocpHorizonOracle",
@@ -50,12 +58,30 @@ class RobustModel(NominalModel):
     )
 
     def applies(self, params: ParameterSet) -> bool:
-        return params.robust
+        return is_robust(params)
+
+    def stopping_steps(self, params: ParameterSet) -> int:
+        """:func:`verify.sets.definition.stopping_horizon` with the braking ``ddq_max - E``."""
+        return stopping_horizon(params.dq_max, braking(params), params.dt)
+
+    def check(self, params: ParameterSet) -> None:
+        """Refuse errors for which no measured state has a robust interval (core says why).
+
+        A set outside its condition is a valid set (:attr:`condition_11` says so and the
+        certificate judges it), so the :class:`core.ConditionWarning` is silenced."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConditionWarning)
+                RobustAccBoundsCalculator(params.limits, params.dt, error_bounds(params))
+        except BoundsError as error:
+            raise ConfigError(f"parameter set {params.name!r}: {error}") from None
 
     def condition(self, params: ParameterSet) -> bool:
         """The robust condition :func:`core.satisfies_robust_discretization_condition`."""
         return bool(
-            satisfies_robust_discretization_condition(params.limits, params.dt, params.errors)[0]
+            satisfies_robust_discretization_condition(
+                params.limits, params.dt, error_bounds(params)
+            )[0]
         )
 
     def endpoint_checks(self):

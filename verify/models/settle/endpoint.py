@@ -27,10 +27,11 @@ from fractions import Fraction
 
 from verify.models.jerk_limited.endpoint import ExactJoint, broken_limit, step_extremes
 from verify.sets.definition import ParameterSet
+from verify.models.jerk_limited.keys import has_jerk
 
 
 def _joint(params: ParameterSet, mirrored: bool = False) -> ExactJoint:
-    if params.jerk:
+    if has_jerk(params):
         raise ValueError(f"parameter set {params.name!r}: no exact settling check with jerk")
     return ExactJoint.of(params, mirrored)
 

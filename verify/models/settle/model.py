@@ -23,7 +23,9 @@ from verify.models.base import EndpointChecks
 from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.settle import endpoint
-from verify.sets.definition import SETTLE_FIELD, ParameterSet
+from verify.models.jerk_limited.keys import has_jerk, jerk_limits
+from verify.models.settle.keys import SETTLE_KEY, settles
+from verify.sets.definition import ParameterKey, ParameterSet
 
 
 def _beyond(params: ParameterSet, state, e, mirrored: bool = False) -> str | None:
@@ -41,7 +43,7 @@ class SettleModel(NominalModel):
 
     name = "settle"
     settling = True
-    parameter_keys: ClassVar[tuple[str, ...]] = (SETTLE_FIELD,)
+    parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (SETTLE_KEY,)
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.settle.ipopt:SettleIpoptHorizonOracle",
         "socp": "verify.models.settle.socp:SettleSocpHorizonOracle",
@@ -57,7 +59,7 @@ class SettleModel(NominalModel):
     )
 
     def applies(self, params: ParameterSet) -> bool:
-        return params.settle and not params.jerk
+        return settles(params) and not has_jerk(params)
 
     def endpoint_checks(self) -> EndpointChecks | None:
         """The exact checks of the settling problem (:mod:`verify.models.settle.endpoint`)."""
@@ -81,7 +83,7 @@ class JerkSettleModel(JerkModel):
 
     name = "jerk settle"
     settling = True
-    parameter_keys: ClassVar[tuple[str, ...]] = (*JerkModel.parameter_keys, SETTLE_FIELD)
+    parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (*JerkModel.parameter_keys, SETTLE_KEY)
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.settle.ipopt:SettleJerkIpoptHorizonOracle",
         "socp": "verify.models.settle.socp:SettleJerkSocpHorizonOracle",
@@ -93,7 +95,7 @@ class JerkSettleModel(JerkModel):
     definition: ClassVar[tuple[str, str] | None] = None
 
     def applies(self, params: ParameterSet) -> bool:
-        return params.settle and params.jerk
+        return settles(params) and has_jerk(params)
 
     def endpoint_checks(self) -> EndpointChecks | None:
         return None
@@ -103,4 +105,4 @@ class JerkSettleModel(JerkModel):
         q, dq, a = (np.asarray(values[n], dtype=float)[:, None] for n in self.state_names)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", core.ConditionWarning)
-            return core.jerk_acc_bounds(q, dq, a, params.jerk_limits, params.dt)
+            return core.jerk_acc_bounds(q, dq, a, jerk_limits(params), params.dt)
