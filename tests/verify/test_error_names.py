@@ -7,9 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from core import ErrorBounds
-from verify.models.robust.keys import ERROR_FIELDS, StateErrors
+from verify.models.robust.keys import ERROR_FIELDS, StateErrors, error_bounds, error_values
 from verify.sets.definition import ParameterSet
-from verify.models.robust.keys import error_bounds, error_values
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -15,6 +15,7 @@ import pytest
 from core import acc_bounds
 from verify.models.jerk_limited.greedy import GreedyBrakingOracle, braking_steps, greedy_interval
 from verify.models.jerk_limited.ipopt import JerkIpoptHorizonOracle
+from verify.models.jerk_limited.keys import jerk_step
 from verify.models.jerk_limited.sets import (
     fig4_jerk_parameter_set,
     franka_parameter_sets,
@@ -23,7 +24,6 @@ from verify.models.jerk_limited.sets import (
 from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
 from verify.oracles import INFEASIBLE, OK, build_oracle
 from verify.sets.definition import ParameterSet
-from verify.models.jerk_limited.keys import jerk_step
 
 FIG4_JERK = fig4_jerk_parameter_set()
 FR3_1 = next(p for p in franka_parameter_sets() if p.name == "fr3_joint1_jerk")

@@ -3,10 +3,10 @@
 import pytest
 
 from controllers.franka_limits import FR3, PANDA
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 from verify.models.jerk_limited.sets import jerk_parameter_sets
 from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
 from verify.sets.definition import ConfigError, ParameterSet
-from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 TABLE = """
 [[parameter_sets]]
@@ -27,7 +27,9 @@ def load(tmp_path, extra: str):
 
 def test_jerk_max_is_read(tmp_path):
     (params,) = load(tmp_path, "jerk_max = 5000\n")
-    assert params.jerk_max == 5000.0 and has_jerk(params) and jerk_step(params) == pytest.approx(5.0)
+    assert (
+        params.jerk_max == 5000.0 and has_jerk(params) and jerk_step(params) == pytest.approx(5.0)
+    )
     (plain,) = load(tmp_path, "")
     assert plain.jerk_max is None and not has_jerk(plain)
     assert "jerk_max" not in plain.to_dict() and params.to_dict()["jerk_max"] == 5000.0

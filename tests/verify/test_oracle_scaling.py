@@ -10,10 +10,10 @@ import pytest
 
 import core
 from verify.campaign import CampaignConfig
+from verify.models.jerk_limited.keys import has_jerk
 from verify.oracles import OK, build_oracle
 from verify.oracles.step_units import SI, StepUnits, program_units
 from verify.sets.definition import ConfigError, ParameterSet
-from verify.models.jerk_limited.keys import has_jerk
 
 pytestmark = pytest.mark.slow
 

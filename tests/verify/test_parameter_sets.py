@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from verify.models.jerk_limited.keys import has_jerk, jerk_limits
+from verify.models.robust.keys import is_robust
 from verify.models.settle.sets import jerk_settle_parameter_sets, settle_parameter_sets
 from verify.sets.config_file import (
     BAXTER_DDQ_MAX,
@@ -12,8 +14,6 @@ from verify.sets.config_file import (
     parameter_sets_to_toml,
 )
 from verify.sets.definition import ConfigError, ParameterSet
-from verify.models.robust.keys import is_robust
-from verify.models.jerk_limited.keys import has_jerk, jerk_limits
 
 GOOD = """
 [[parameter_sets]]

@@ -22,6 +22,7 @@ from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
 from verify.claims.paper import FIG4
 from verify.models.robust.dense import RobustDenseTimeOracle
+from verify.models.robust.keys import is_robust
 from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
 from verify.oracles.socp import SocpHorizonOracle
@@ -37,7 +38,6 @@ from verify.sets.config_file import (
 )
 from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, row_digest
-from verify.models.robust.keys import is_robust
 
 pytestmark = pytest.mark.slow
 

@@ -2,11 +2,11 @@
 
 import pytest
 
+from verify.models.jerk_limited.keys import has_jerk
+from verify.models.robust.keys import is_robust
 from verify.models.settle.sets import settle_parameter_sets
 from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
 from verify.sets.definition import ConfigError, ParameterSet
-from verify.models.robust.keys import is_robust
-from verify.models.jerk_limited.keys import has_jerk
 
 TABLE = """
 [[parameter_sets]]

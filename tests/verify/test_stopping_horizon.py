@@ -10,11 +10,11 @@ from fractions import Fraction
 
 import pytest
 
+from verify.models.robust import keys
 from verify.models.robust.dense import RobustDenseTimeOracle
 from verify.models.robust.horizon import robust_braking, robust_stopping_steps
 from verify.models.robust.keys import StateErrors
 from verify.sets.definition import ParameterSet, full_braking_steps, stopping_horizon
-from verify.models.robust import keys
 
 #: ``(dq_max, b, dt)`` as decimals; the first three quotients are integers in exact arithmetic
 #: that floating point puts an ulp above, the others are not integers.

@@ -23,6 +23,9 @@ from verify.formatting import shortened
 
 #: Field metadata: the key is omitted from the JSON while the value is ``None``.
 OMIT_NONE = {"omit_none": True}
+#: Field metadata of a ``dict`` field: its items are keys of the enclosing JSON object (in
+#: the field's place), and reading takes every key that is not another field's.
+FLATTEN = {"flatten": True}
 #: The key under which every artifact stores its schema version.
 SCHEMA_KEY = "schema_version"
 
@@ -73,6 +76,9 @@ def to_plain(value: Any) -> Any:
         for f in dataclasses.fields(value):
             item = getattr(value, f.name)
             if item is None and f.metadata.get("omit_none"):
+                continue
+            if f.metadata.get("flatten"):
+                out.update(to_plain(item))
                 continue
             out[f.name] = to_plain(item)
         return out
@@ -146,10 +152,13 @@ def dataclass_from_plain(cls: type, data: Any, where: str) -> Any:
     data = _expect(dict, data)
     hints = typing.get_type_hints(cls)
     values = {}
+    named = {f.name for f in dataclasses.fields(cls)}
     for f in dataclasses.fields(cls):
         if not f.init:
             continue
-        if f.name in data:
+        if f.metadata.get("flatten"):
+            values[f.name] = {k: v for k, v in data.items() if k not in named}
+        elif f.name in data:
             values[f.name] = from_plain(hints[f.name], data[f.name], f"{where}.{f.name}")
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise MalformedArtifactError(f"{where}: missing key {f.name!r}")

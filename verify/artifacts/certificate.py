@@ -7,10 +7,13 @@ which the certificate also carries under ``definitions``.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
+from typing import Any
 
 from verify.artifacts import registry
-from verify.artifacts.base import OMIT_NONE, Artifact
+from verify.artifacts.base import FLATTEN, OMIT_NONE, Artifact
+from verify.sets.definition import MODEL_REGISTRY
 
 #: The fewest compared states on which a (set, oracle) pair passes and a set's ``exact`` is
 #: decided (the rule of :mod:`verify.certificate.rules`; agreement on a handful of states is
@@ -132,15 +135,10 @@ class SettleCheck:
     first_failure: str | None = field(default=None, metadata=OMIT_NONE)
 
 
-#: ``(key, unit)`` of the fields of :class:`ParameterSetVerdict` that one bounds model's sets
-#: carry (``None`` on the others), shown as columns of the report's parameter-set table.
-MODEL_COLUMNS = (("jerk_max", "rad/s^3"),)
-
-
 @dataclass(frozen=True)
 class ParameterSetVerdict:
-    """One parameter set: its limits, its error bounds (all 0 for a nominal set), condition
-    (11) (the robust condition for a robust set) and the measured verdict ``exact``."""
+    """One parameter set: its limits, its models' keys (:attr:`model_keys`), condition (11)
+    (the condition of its model) and the measured verdict ``exact``."""
 
     name: str
     q_min: float
@@ -148,9 +146,9 @@ class ParameterSetVerdict:
     dq_max: float
     ddq_max: float
     dt: float
-    accel_error: float
-    position_error: float
-    velocity_error: float
+    #: The keys of the bounds models, as the set carries them
+    #: (:meth:`verify.sets.definition.ParameterSet.certificate_keys`): keys of the entry.
+    model_keys: dict[str, Any] = field(metadata=FLATTEN)
     condition_11: bool
     exact: bool
     #: The compared states ``exact`` rests on (the fewest over the oracles it reads).
@@ -160,10 +158,8 @@ class ParameterSetVerdict:
     passed: dict[str, bool]
     n_states: int
     regions: dict[str, int]
-    jerk_max: float | None = None
     outside_11: Outside11 | None = field(default=None, metadata=OMIT_NONE)
-    #: A settle set (the settling bounds under test), and the checks of its closed form.
-    settle: bool | None = field(default=None, metadata=OMIT_NONE)
+    #: The checks of a settle set's closed form (the settling bounds under test).
     settle_check: SettleCheck | None = field(default=None, metadata=OMIT_NONE)
     #: The campaign's oracles that do not apply to the set, each with the reason
     #: (:func:`verify.oracles.not_applicable`): not run, not in ``passed`` nor ``exact``.
@@ -177,12 +173,14 @@ class ParameterSetVerdict:
 
     @property
     def condition(self) -> str:
-        """The name of the set's condition ``condition_11`` stands for: (11) for a nominal
-        set, the robust condition for a robust set, the jerk condition for a jerk set."""
-        if self.jerk_max is not None:
-            return "the jerk condition"
-        if self.accel_error or self.position_error or self.velocity_error:
-            return "the robust condition"
+        """The name of the set's condition ``condition_11`` stands for: the ``condition`` of
+        the first key the set carries with a value other than its default that declares one
+        (:class:`verify.sets.definition.ParameterKey`), (11) for none."""
+        declared = importlib.import_module(MODEL_REGISTRY).parameter_keys()
+        for key, value in self.model_keys.items():
+            spec = declared.get(key)
+            if spec is not None and spec.condition and value not in (None, spec.default):
+                return spec.condition
         return "(11)"
 
 

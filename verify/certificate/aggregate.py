@@ -31,7 +31,7 @@ from verify.certificate.rules import (
 )
 from verify.certificate.settle_check import settle_check
 from verify.oracles import HORIZON_OPTION, HORIZON_ORACLES, HORIZON_TWINS, split_applicable
-from verify.sets.definition import ParameterSet
+from verify.sets.definition import FIELDS, ParameterSet
 from verify.store import ResultRow
 
 
@@ -52,7 +52,8 @@ def _set_verdict(
     if settled is not None:  # a settle set: its closed form's own checks too
         exact = exact and settled.endpoint_failures == settled.inclusion_failures == 0
     return ParameterSetVerdict(
-        **params.to_dict(),
+        **{key: getattr(params, key) for key in FIELDS},
+        model_keys=params.certificate_keys(),
         condition_11=params.condition_11,
         exact=exact,
         exact_support=min((e.n_compared for e in read), default=0),

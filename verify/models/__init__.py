@@ -54,7 +54,10 @@ def model_of(params: ParameterSet) -> BoundsModel:
 __all__ = [
     "KEYS",
     "MODELS",
-"BoundsModel", "ClosedForm", "EndpointChecks", "StateShare",
+    "BoundsModel",
+    "ClosedForm",
+    "EndpointChecks",
+    "StateShare",
     "model_of",
     "parameter_keys",
 ]

@@ -157,6 +157,7 @@ class BoundsModel(ABC):
     def check(self, params: ParameterSet) -> None:
         """Refuse a set of the model that its keys' validation alone cannot
         (:class:`~verify.sets.definition.ConfigError`); nothing by default."""
+        return None
 
     def endpoint_checks(self) -> EndpointChecks | None:
         """The exact endpoint checks of the model's problem, ``None`` where there are none

@@ -48,10 +48,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import Constraint
+from verify.models.jerk_limited.keys import has_jerk
+from verify.models.robust.keys import StateErrors, braking
 from verify.sets import viability as viability_set
 from verify.sets.definition import ParameterSet
-from verify.models.robust.keys import StateErrors, braking
-from verify.models.jerk_limited.keys import has_jerk
 
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
 #: strata, those listed first get one each.

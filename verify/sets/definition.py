@@ -3,9 +3,9 @@
 A parameter set is the six fields every config file's ``[[parameter_sets]]`` table holds,
 ``q_min, q_max, dq_max, ddq_max, dt`` and a ``name`` (symmetric acceleration limits, as in
 the paper), and the optional keys of the bounds models (:attr:`ParameterSet.options`). Each
-model declares its keys (:class:`ParameterKey`, :attr:`verify.models.base.BoundsModel.parameter_keys`:
-name, default, validation, exclusions, unit); the registry (:func:`verify.models.parameter_keys`)
-refuses a key no model declares and a combination of keys no single model applies to. Which
+model declares its keys (:class:`ParameterKey`,
+:attr:`verify.models.base.BoundsModel.parameter_keys`: name, default, validation, exclusions,
+unit); the registry (:func:`verify.models.parameter_keys`) refuses a key no model declares and a combination of keys no single model applies to. Which
 model a set is of, and so its closed form, sampler, oracles, condition (:attr:`condition_11`)
 and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`; what a key means is the
 declaring model's (``verify/models/<model>/keys.py``).
@@ -90,8 +90,9 @@ class ParameterKey:
 
     ``parse(value, where)`` returns the normalised value or raises :class:`ConfigError`
     (``where`` names the set and the key); a value equal to ``default`` is the key's absence.
-    ``always``: the key is in every set's :meth:`ParameterSet.to_dict` (and certificate
-    entry), with ``default`` where absent; otherwise only in the sets that carry it.
+    ``always``: the key is in every set's :meth:`ParameterSet.to_dict` and certificate entry,
+    with ``default`` where absent; otherwise only in the sets that carry it, except that a
+    ``listed`` key is in every certificate entry (``null`` where absent).
     ``excludes``: keys it cannot be combined with (no model applies to both), refused with
     ``"<where> <exclusion>"``. ``unit``: the unit of its column in the report's parameter-set
     table, ``None`` for no column.
@@ -103,7 +104,11 @@ class ParameterKey:
     always: bool = False
     excludes: tuple[str, ...] = ()
     exclusion: str = ""
+    listed: bool = False
     unit: str | None = None
+    #: The name of the condition (11) of the model the key selects, as the certificate
+    #: names it (:attr:`verify.artifacts.certificate.ParameterSetVerdict.condition`).
+    condition: str | None = None
 
 
 def non_negative_number(value: object, where: str) -> float:
@@ -268,6 +273,13 @@ class ParameterSet:
             for key, spec in declared.items()
             if spec.always or key in self.options
         }
+
+    def certificate_keys(self) -> dict[str, Any]:
+        """The models' keys as the set's certificate entry carries them: :meth:`model_keys`
+        and every ``listed`` key (``None`` where absent)."""
+        declared = _registry().parameter_keys()
+        listed = {key: None for key, spec in declared.items() if spec.listed}
+        return {**listed, **self.model_keys()}
 
     def to_dict(self) -> dict:
         """The set as a config file's ``[[parameter_sets]]`` table holds it: the six fields

@@ -7,7 +7,7 @@ kernel beside ``Vc``, computed by ``core`` (``python -m verify study regions``).
 * Fig. 3: which term of Algorithm 3 sets the upper bound (:func:`core.paper.upper_bound_region`)
   on a grid of the state box;
 * the robust kernel ``K_E``: ``Vc`` with the braking ``ddq_max - E``
-  (:func:`verify.sets.viability.braking_limits`) for a few errors ``E``.
+  (:func:`verify.models.robust.kernel.braking_limits`) for a few errors ``E``.
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ from verify.artifacts.regions import (
     StateSpace,
 )
 from verify.claims import paper as paper_claims
+from verify.models.robust.kernel import braking_limits
 from verify.sets.definition import ParameterSet
-from verify.sets.viability import braking_limits
 
 #: The label of each region, as drawn and tabulated.
 REGION_LABELS = {

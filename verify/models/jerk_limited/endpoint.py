@@ -35,8 +35,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from verify.models.jerk_limited.greedy import braking_steps
-from verify.sets.definition import ParameterSet
 from verify.models.jerk_limited.keys import has_jerk, jerk_step
+from verify.sets.definition import ParameterSet
 
 #: Steps a continuation may take, in units of
 #: :func:`~verify.models.jerk_limited.greedy.braking_steps`.

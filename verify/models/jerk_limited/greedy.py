@@ -49,10 +49,10 @@ from typing import ClassVar
 import numpy as np
 
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.oracles.horizon_problem import first_step_bounds, in_feasible_set
 from verify.sets.definition import ParameterSet, full_braking_steps, one_joint_limits
-from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: Candidates of ``a_0`` per multisection round (each round narrows a bracket by ``GRID - 1``;
 #: 9 costs the fewest candidate evaluations to a bracket of 1e-11 among 9, 17, 33 and 65).

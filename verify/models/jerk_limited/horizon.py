@@ -33,10 +33,10 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 from verify.oracles.base import Tolerance
 from verify.oracles.step_units import SI, StepUnits
 from verify.sets.definition import ParameterSet
-from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: The values of a jerk set's state, in the order the jerk oracles' ``solve`` takes them.
 JERK_STATE_NAMES = ("q", "dq", "ddq_prev")

@@ -22,9 +22,9 @@ from typing import Any
 import casadi as ca
 
 from verify.models.jerk_limited.horizon import JerkHorizonMixin, horizon_tolerance, jerk_residuals
+from verify.models.jerk_limited.keys import jerk_step
 from verify.oracles.base import Tolerance
 from verify.oracles.ipopt import COMPL_INF_TOL, IPOPT_OPTIONS, IpoptHorizonOracle
-from verify.models.jerk_limited.keys import jerk_step
 
 #: Ipopt position residual of the jerk programs [rad] (module docstring).
 JERK_CONSTR_VIOL_TOL = 1e-12

@@ -36,14 +36,17 @@ def parse_jerk(value: object, where: str) -> float:
     return number
 
 
-#: The key as the jerk model declares it: only in a jerk set's entry, a column of the report.
+#: The key as the jerk model declares it: in every certificate entry (``null`` but in a jerk
+#: set's), a column of the report.
 JERK_KEY = ParameterKey(
     JERK_FIELD,
     None,
     parse_jerk,
     excludes=tuple(ERROR_FIELDS),
     exclusion=WITH_ERRORS,
+    listed=True,
     unit="rad/s^3",
+    condition="the jerk condition",
 )
 
 

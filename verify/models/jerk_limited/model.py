@@ -18,10 +18,10 @@ from core import satisfies_jerk_discretization_condition
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
 from verify.models.jerk_limited import endpoint, viability_set
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
-from verify.models.jerk_limited.sampler import sample_jerk_states
-from verify.sampling.strata import StateSample
 from verify.models.jerk_limited.keys import JERK_KEY, has_jerk, jerk_limits, jerk_step
+from verify.models.jerk_limited.sampler import sample_jerk_states
 from verify.models.settle.keys import settles
+from verify.sampling.strata import StateSample
 from verify.sets.definition import ParameterKey, ParameterSet, full_braking_steps
 
 #: A jerk set's states per campaign sample and horizon step (:mod:`verify.sampling.budget`).

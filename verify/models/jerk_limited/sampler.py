@@ -33,9 +33,9 @@ import numpy as np
 
 from verify.models.jerk_limited.greedy import CONSTRAINTS, greedy_interval, greedy_peaks, supremum
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 from verify.sampling.strata import StateSample, allocate_capped, set_seed
 from verify.sets.definition import ParameterSet
-from verify.models.jerk_limited.keys import has_jerk, jerk_step
 
 #: Stratum -> relative share of a jerk set's states.
 JERK_STRATUM_WEIGHTS: dict[str, float] = {

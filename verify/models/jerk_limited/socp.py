@@ -30,10 +30,10 @@ from __future__ import annotations
 import cvxpy as cp
 
 from verify.models.jerk_limited.horizon import JerkHorizonMixin, horizon_tolerance, jerk_residuals
+from verify.models.jerk_limited.keys import jerk_step
 from verify.oracles.base import Tolerance
 from verify.oracles.socp import CLARABEL_OPTIONS, SocpHorizonOracle
 from verify.oracles.step_units import StepUnits
-from verify.models.jerk_limited.keys import jerk_step
 
 #: Over the nominal settings: tighter tolerances, more regularisation and iterations
 #: (module docstring).

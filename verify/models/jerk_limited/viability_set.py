@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 import core
+from verify.models.jerk_limited.keys import jerk_limits
 from verify.models.jerk_limited.sampler import boundary_velocity
 from verify.sets.definition import ParameterSet
-from verify.models.jerk_limited.keys import jerk_limits
 
 
 @dataclass(frozen=True)

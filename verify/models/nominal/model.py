@@ -13,6 +13,7 @@ import numpy as np
 from core import satisfies_discretization_condition
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
 from verify.models.jerk_limited import endpoint
+from verify.models.nominal.kernel import NominalKernel
 from verify.oracles.base import METHODS
 from verify.sampling.strata import StateSample, sample_states
 from verify.sets import viability
@@ -42,6 +43,8 @@ class NominalModel(BoundsModel):
     name = "nominal"
     state_names = ("q", "dq")
     oracles: ClassVar[Mapping[str, str]] = METHODS
+    #: The kernel and closed form at the states (:mod:`verify.sets.viability`).
+    kernel: ClassVar[NominalKernel] = NominalKernel()
     share = NOMINAL_SHARE
 
     def applies(self, params: ParameterSet) -> bool:

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from verify.models.robust.horizon import robust_braking
+from verify.models.robust.keys import StateErrors
 from verify.oracles.base import Tolerance
 from verify.oracles.dense_time import (
     BISECTION_TOL,
@@ -46,7 +47,6 @@ from verify.oracles.dense_time import (
     DenseTimeOracle,
     braking_speed,
 )
-from verify.models.robust.keys import StateErrors
 from verify.sets.definition import ParameterSet
 
 

@@ -76,6 +76,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from core import JointLimits
+from verify.models.robust.keys import StateErrors
 from verify.oracles.base import Tolerance
 from verify.oracles.horizon_problem import (
     first_step_bounds,
@@ -86,7 +87,6 @@ from verify.oracles.horizon_problem import (
     to_frame,
 )
 from verify.oracles.step_units import StepUnits
-from verify.models.robust.keys import StateErrors
 from verify.sets.definition import ParameterSet, braking_capability, stopping_horizon
 
 #: Sides of the problem, as in :mod:`verify.oracles.horizon_problem`.

@@ -28,7 +28,8 @@ from verify.sets.definition import (
 ERROR_FIELDS = {"accel_error": "ddq", "position_error": "q", "velocity_error": "dq"}
 #: The keys as the robust model declares them: in every set's entry, 0 where absent.
 ERROR_KEYS = tuple(
-    ParameterKey(key, 0.0, non_negative_number, always=True) for key in ERROR_FIELDS
+    ParameterKey(key, 0.0, non_negative_number, always=True, condition="the robust condition")
+    for key in ERROR_FIELDS
 )
 #: The end of the refusal of a key that no model applies to together with error bounds.
 WITH_ERRORS = f"cannot be combined with error bounds {list(ERROR_FIELDS)}"

@@ -5,10 +5,9 @@ condition :func:`core.satisfies_robust_discretization_condition`."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from typing import ClassVar
-
-import warnings
 
 from core import (
     BoundsError,
@@ -17,8 +16,10 @@ from core import (
     satisfies_robust_discretization_condition,
 )
 from verify.models.base import StateShare
+from verify.models.nominal.kernel import NominalKernel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.horizon import inner_scope
+from verify.models.robust.kernel import RobustKernel
 from verify.models.robust.keys import ERROR_KEYS, braking, error_bounds, is_robust
 from verify.sets.definition import ConfigError, ParameterKey, ParameterSet, stopping_horizon
 
@@ -44,6 +45,7 @@ class RobustModel(NominalModel):
         "dense": "verify.models.robust.dense:RobustDenseTimeOracle",
     }
     horizon_factor = ROBUST_HORIZON_FACTOR
+    kernel: ClassVar[NominalKernel] = RobustKernel()
     share = StateShare(
         "robust",
         f"--samples / {ROBUST_STATE_DIVISOR}",

@@ -26,8 +26,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 from verify.models.jerk_limited.endpoint import ExactJoint, broken_limit, step_extremes
-from verify.sets.definition import ParameterSet
 from verify.models.jerk_limited.keys import has_jerk
+from verify.sets.definition import ParameterSet
 
 
 def _joint(params: ParameterSet, mirrored: bool = False) -> ExactJoint:

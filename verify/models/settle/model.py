@@ -20,10 +20,11 @@ import numpy as np
 
 import core
 from verify.models.base import EndpointChecks
+from verify.models.jerk_limited.keys import has_jerk, jerk_limits
 from verify.models.jerk_limited.model import JerkModel
+from verify.models.nominal.kernel import NominalKernel
 from verify.models.nominal.model import NominalModel
 from verify.models.settle import endpoint
-from verify.models.jerk_limited.keys import has_jerk, jerk_limits
 from verify.models.settle.keys import SETTLE_KEY, settles
 from verify.sets.definition import ParameterKey, ParameterSet
 
@@ -38,12 +39,22 @@ def _admissible(params: ParameterSet, state, e) -> str | None:
     return endpoint.admissible(params, q, dq, e)
 
 
+class SettleKernel(NominalKernel):
+    """``Vc``, as for the nominal sets, and the settling bounds."""
+
+    def bounds_with_info(self, q, dq, params: ParameterSet) -> core.AccBounds:
+        """``core.acc_bounds_with_info(..., settle=True)`` (the ``VIABILITY`` row the
+        settling bound)."""
+        return core.acc_bounds_with_info(q, dq, params.limits, params.dt, settle=True)
+
+
 class SettleModel(NominalModel):
     """The settling bounds of the nominal model (a set with ``settle = true``)."""
 
     name = "settle"
     settling = True
     parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (SETTLE_KEY,)
+    kernel: ClassVar[NominalKernel] = SettleKernel()
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.settle.ipopt:SettleIpoptHorizonOracle",
         "socp": "verify.models.settle.socp:SettleSocpHorizonOracle",

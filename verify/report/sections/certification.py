@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import MIN_COMPARED, MODEL_COLUMNS, Certificate, PairVerdict
+from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict
 from verify.formatting import ABSENT, num, yes_no
+from verify.models import KEYS
 
 from ..document import Section, Table
 from ..inputs import missing
@@ -141,6 +142,7 @@ def detail_table(cert: Certificate) -> Table:
 def parameter_set_table(cert: Certificate) -> Table:
     """One row per parameter set: limits, its condition, N*, the measured verdict ``exact``
     and the compared states it rests on."""
+    columns = {key: spec.unit for key, spec in KEYS.items() if spec.unit}
     rows = []
     for p in cert.parameter_sets:
         horizon = {k: v.get("n_steps") for k, v in p.oracle_options.items() if v}
@@ -152,8 +154,8 @@ def parameter_set_table(cert: Certificate) -> Table:
                 num(p.ddq_max),
                 num(p.dt),
                 *(
-                    ABSENT if getattr(p, key) is None else num(getattr(p, key))
-                    for key, _ in MODEL_COLUMNS
+                    ABSENT if p.model_keys.get(key) is None else num(p.model_keys[key])
+                    for key in columns
                 ),
                 yes_no(p.condition_11),
                 num(p.stopping_steps),
@@ -170,7 +172,7 @@ def parameter_set_table(cert: Certificate) -> Table:
             "dq_max [rad/s]",
             "ddq_max [rad/s^2]",
             "dt [s]",
-            *(f"{key} [{unit}]" for key, unit in MODEL_COLUMNS),
+            *(f"{key} [{unit}]" for key, unit in columns.items()),
             "condition",
             "N*",
             "horizon N",
