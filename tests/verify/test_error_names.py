@@ -38,15 +38,14 @@ def test_each_config_key_reaches_its_error_bound():
     assert StateErrors.of(params) == StateErrors(**expected)
 
 
-def test_only_the_parameter_set_reads_its_config_keys():
-    """Code reads the errors of a set by the core names (``StateErrors.of``, ``errors``), so a
-    config key appears as an attribute nowhere but in :mod:`verify.sets.definition` and in the
-    certificate's record of a set (:mod:`verify.artifacts.certificate`), which carries the
-    same keys and names the set's condition from them."""
+def test_no_module_reads_an_error_key_as_an_attribute():
+    """Code reads the errors of a set by the core names (``StateErrors.of``, ``error_bounds``
+    of :mod:`verify.models.robust.keys`, which maps the keys through ``ERROR_FIELDS``), so no
+    module of the packages reads a config key as an attribute."""
     readers = set()
     for package in ("verify", "controllers"):
         for path in (ROOT / package).rglob("*.py"):
             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
                 if isinstance(node, ast.Attribute) and node.attr in ERROR_FIELDS:
                     readers.add(path.relative_to(ROOT).as_posix())
-    assert readers == {"verify/sets/definition.py", "verify/artifacts/certificate.py"}
+    assert readers == set()

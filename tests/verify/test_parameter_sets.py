@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from verify.models.jerk_limited.keys import has_jerk, jerk_limits
-from verify.models.robust.keys import is_robust
+from verify.models.robust.keys import error_bounds, is_robust
 from verify.models.settle.sets import jerk_settle_parameter_sets, settle_parameter_sets
 from verify.sets.config_file import (
     BAXTER_DDQ_MAX,
@@ -206,8 +206,8 @@ def test_api_names_and_old_names_give_the_same_sets(tmp_path, capsys):
     assert capsys.readouterr().err == ""
     old = table(accel_error=0.6, position_error=1e-3, velocity_error=1e-2)
     assert load_parameter_sets(write(tmp_path, old + old.replace('"x"', '"y"')))[0] == new[0]
-    assert new[0].errors.ddq[0] == 0.6 and new[0].errors.q[0] == 1e-3
-    assert new[0].errors.dq[0] == 1e-2
+    errors = error_bounds(new[0])
+    assert errors.ddq[0] == 0.6 and errors.q[0] == 1e-3 and errors.dq[0] == 1e-2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "deprecated" in err
     for word in ("accel_error", "ddq_error", "q_error", "dq_error", "core.ErrorBounds"):

@@ -22,7 +22,7 @@ from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
 from verify.claims.paper import FIG4
 from verify.models.robust.dense import RobustDenseTimeOracle
-from verify.models.robust.keys import is_robust
+from verify.models.robust.keys import error_bounds, is_robust
 from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
 from verify.oracles.socp import SocpHorizonOracle
@@ -190,7 +190,7 @@ def test_sampler_maps_the_strata_to_the_robust_kernel():
     assert (BOTH.q_max - high) - 1e-3 >= 0.0 > (BOTH.q_max - math.nextafter(high, 3.0)) - 1e-3
     assert (low - BOTH.q_min) - 1e-3 >= 0.0 > (math.nextafter(low, -3.0) - BOTH.q_min) - 1e-3
     lb, ub = core.robust_acc_bounds(
-        sample.q[:, None], sample.dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors
+        sample.q[:, None], sample.dq[:, None], BOTH.limits, BOTH.dt, error_bounds(BOTH)
     )
     np.testing.assert_array_equal(cf.lb, lb[:, 0])
     np.testing.assert_array_equal(cf.ub, ub[:, 0])
@@ -237,7 +237,9 @@ def test_stored_closed_form_is_the_robust_one(robust_campaign):
         ).fetchall()
     rows = [(json.loads(s)["q"], json.loads(s)["dq"], lb, ub) for s, lb, ub in stored]
     q, dq, lb, ub = (np.array(column, dtype=float) for column in zip(*rows, strict=True))
-    robust = core.robust_acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors)
+    robust = core.robust_acc_bounds(
+        q[:, None], dq[:, None], BOTH.limits, BOTH.dt, error_bounds(BOTH)
+    )
     nominal = core.acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt)
     np.testing.assert_array_equal(lb, robust[0][:, 0])
     np.testing.assert_array_equal(ub, robust[1][:, 0])

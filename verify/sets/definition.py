@@ -5,10 +5,11 @@ A parameter set is the six fields every config file's ``[[parameter_sets]]`` tab
 the paper), and the optional keys of the bounds models (:attr:`ParameterSet.options`). Each
 model declares its keys (:class:`ParameterKey`,
 :attr:`verify.models.base.BoundsModel.parameter_keys`: name, default, validation, exclusions,
-unit); the registry (:func:`verify.models.parameter_keys`) refuses a key no model declares and a combination of keys no single model applies to. Which
-model a set is of, and so its closed form, sampler, oracles, condition (:attr:`condition_11`)
-and horizon (:attr:`stopping_steps`), is :attr:`ParameterSet.model`; what a key means is the
-declaring model's (``verify/models/<model>/keys.py``).
+unit); the registry (:func:`verify.models.parameter_keys`) refuses a key no model declares
+and a combination of keys no single model applies to. Which model a set is of, and so its
+closed form, sampler, oracles, condition (:attr:`condition_11`) and horizon
+(:attr:`stopping_steps`), is :attr:`ParameterSet.model`; what a key means is the declaring
+model's (``verify/models/<model>/keys.py``).
 """
 
 from __future__ import annotations
