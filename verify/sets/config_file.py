@@ -59,7 +59,6 @@ from __future__ import annotations
 
 import sys
 import tomllib
-from dataclasses import replace
 from pathlib import Path
 
 from verify.claims import paper as paper_claims
@@ -422,12 +421,11 @@ def robust_parameter_sets() -> list[ParameterSet]:
     :data:`FIG5_ELBOW_DDQ_MAX`) with its torque drift :data:`FIG5_ELBOW_DRIFT`."""
     fig4, (eq, edq) = paper_claims.FIG4, FIG4_STATE_NOISE
     errors = {percent: fig4.ddq_max * percent / 100 for percent in FIG4_ERROR_PERCENT}
-    sets = [replace(fig4, name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
-    sets.append(replace(fig4, name="fig4_noise", position_error=eq, velocity_error=edq))
+    sets = [fig4.replace(name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
+    sets.append(fig4.replace(name="fig4_noise", position_error=eq, velocity_error=edq))
     worst = max(FIG4_ERROR_PERCENT)
     sets.append(
-        replace(
-            fig4,
+        fig4.replace(
             name=f"fig4_E{worst}_noise",
             accel_error=errors[worst],
             position_error=eq,
@@ -438,8 +436,7 @@ def robust_parameter_sets() -> list[ParameterSet]:
         p for p in baxter_parameter_sets(time_steps=(0.01,)) if p.name.startswith("baxter_right_e1")
     )
     sets.append(
-        replace(
-            elbow,
+        elbow.replace(
             name="fig5_elbow_drift",
             ddq_max=FIG5_ELBOW_DDQ_MAX,
             accel_error=FIG5_ELBOW_DRIFT,

@@ -14,6 +14,7 @@ model's (``verify/models/<model>/keys.py``).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 import warnings
@@ -264,6 +265,11 @@ class ParameterSet:
                 f"{where}: Algorithm 3 is not finite at the corners of the state box; "
                 "rescale the units"
             )
+
+    def replace(self, **changes: Any) -> ParameterSet:
+        """The set with ``changes`` to its fields or its models' keys (a key set to its
+        default is cleared), validated as a new set."""
+        return dataclasses.replace(self, **changes)
 
     def model_keys(self) -> dict[str, Any]:
         """The models' keys as :meth:`to_dict` and the certificate carry them: every key

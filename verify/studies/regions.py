@@ -12,7 +12,6 @@ kernel beside ``Vc``, computed by ``core`` (``python -m verify study regions``).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -152,11 +151,7 @@ def robust_kernels(params: ParameterSet = paper_claims.FIG4) -> RobustKernels:
         np.linspace(params.q_max - KERNEL_ZOOM, params.q_max, KERNEL_POINTS[1]),
     )
     braking = [
-        braking_limits(
-            dataclasses.replace(
-                params, name=f"{params.name}_robust", accel_error=f * params.ddq_max
-            )
-        )
+        braking_limits(params.replace(name=f"{params.name}_robust", accel_error=f * params.ddq_max))
         for f in KERNEL_FRACTIONS
     ]
     panels = [

@@ -7,8 +7,6 @@ are :mod:`controllers.franka_limits`.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from verify.claims import paper as paper_claims
 from verify.sets.definition import ParameterSet
 
@@ -44,7 +42,7 @@ def franka_parameter_sets() -> list[ParameterSet]:
 
 def fig4_jerk_parameter_set() -> ParameterSet:
     """The Fig. 4 joint (:data:`verify.claims.paper.FIG4`) with :data:`FIG4_JERK_MAX`."""
-    return replace(paper_claims.FIG4, name="fig4_jerk", jerk_max=FIG4_JERK_MAX)
+    return paper_claims.FIG4.replace(name="fig4_jerk", jerk_max=FIG4_JERK_MAX)
 
 
 def jerk_violating_parameter_set() -> ParameterSet:

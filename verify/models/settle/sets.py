@@ -11,8 +11,6 @@ judge them.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from verify.claims import paper as paper_claims
 from verify.sets.definition import ParameterSet
 
@@ -28,7 +26,7 @@ def settle_name(params: ParameterSet) -> str:
 
 def settled(params: ParameterSet) -> ParameterSet:
     """``params`` as a settle set, named by :func:`settle_name`."""
-    return replace(params, name=settle_name(params), settle=True)
+    return params.replace(name=settle_name(params), settle=True)
 
 
 def panda_parameter_set(joint: int = PANDA_SETTLE_JOINT) -> ParameterSet:
