@@ -106,8 +106,10 @@ def test_per_joint_options_reach_each_joint(urdf, tmp_path, capsys):
     notes: list[str] = []
     sets = sets_of(*argv, "--ddq-error", "0.5", "--q-error=1e-3,0", "--dq-error", "0", notes=notes)
     assert sets == [
-        ParameterSet("tiny_hinge", -1.25, 2.5, 1.75, 10.0, 0.01, 0.5, 1e-3, 0.0),
-        ParameterSet("tiny_slide", 0.0, 0.25, 0.5, 20.0, 0.01, 0.5, 0.0, 0.0),
+        ParameterSet(
+            "tiny_hinge", -1.25, 2.5, 1.75, 10.0, 0.01, accel_error=0.5, position_error=1e-3
+        ),
+        ParameterSet("tiny_slide", 0.0, 0.25, 0.5, 20.0, 0.01, accel_error=0.5),
     ]
     assert len(notes) == 2 and "spin" in notes[0] and "stuck" in notes[1]
     jerk = sets_of(*argv[:4], "--ddq-max", "10", "--dddq-max", "5000", "--joints", "slide")

@@ -135,6 +135,18 @@ class SettleCheck:
     first_failure: str | None = field(default=None, metadata=OMIT_NONE)
 
 
+def _declared_keys() -> dict[str, Any]:
+    """The models' keys (:func:`verify.models.parameter_keys`), the registry imported by name
+    on first use (it builds on the campaign's modules, which this module must not import)."""
+    return importlib.import_module(MODEL_REGISTRY).parameter_keys()
+
+
+def model_columns() -> dict[str, str]:
+    """``key -> unit`` of the models' keys shown as columns of the report's parameter-set
+    table (:attr:`verify.sets.definition.ParameterKey.unit`)."""
+    return {key: spec.unit for key, spec in _declared_keys().items() if spec.unit}
+
+
 @dataclass(frozen=True)
 class ParameterSetVerdict:
     """One parameter set: its limits, its models' keys (:attr:`model_keys`), condition (11)
@@ -176,7 +188,7 @@ class ParameterSetVerdict:
         """The name of the set's condition ``condition_11`` stands for: the ``condition`` of
         the first key the set carries with a value other than its default that declares one
         (:class:`verify.sets.definition.ParameterKey`), (11) for none."""
-        declared = importlib.import_module(MODEL_REGISTRY).parameter_keys()
+        declared = _declared_keys()
         for key, value in self.model_keys.items():
             spec = declared.get(key)
             if spec is not None and spec.condition and value not in (None, spec.default):

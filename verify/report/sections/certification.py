@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict
+from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict, model_columns
 from verify.formatting import ABSENT, num, yes_no
-from verify.models import KEYS
 
 from ..document import Section, Table
 from ..inputs import missing
@@ -142,7 +141,7 @@ def detail_table(cert: Certificate) -> Table:
 def parameter_set_table(cert: Certificate) -> Table:
     """One row per parameter set: limits, its condition, N*, the measured verdict ``exact``
     and the compared states it rests on."""
-    columns = {key: spec.unit for key, spec in KEYS.items() if spec.unit}
+    columns = model_columns()
     rows = []
     for p in cert.parameter_sets:
         horizon = {k: v.get("n_steps") for k, v in p.oracle_options.items() if v}
