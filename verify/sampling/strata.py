@@ -48,11 +48,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from core import Constraint
-from verify.models.jerk_limited.keys import has_jerk
-from verify.models.robust.keys import StateErrors, braking
 from verify.sets import viability as viability_set
 from verify.sets.definition import ParameterSet
 
+#: The values of one state this sampler draws (the nominal and robust models' states).
+STATE_NAMES = ("q", "dq")
 #: Stratum name -> relative share of the states of a parameter set. With fewer states than
 #: strata, those listed first get one each.
 STRATUM_WEIGHTS: dict[str, float] = {
@@ -280,7 +280,7 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
     """
     p = params
     q_lo, q_hi, cap = viability_set.measured_box(p)
-    edq = StateErrors.of(p).dq
+    edq = viability_set.state_errors(p).dq
     scale = min(p.ddq_max * p.dt**2, q_hi - q_lo)
     qs, dqs = [], []
     for i in range(n):
@@ -290,7 +290,7 @@ def _outside_states(params: ParameterSet, rng: np.random.Generator, n: int):
         if kind == 0:
             q = rng.uniform(q_lo, q_hi)
             room = (q_hi - q) if sign > 0 else (q - q_lo)
-            dq = sign * (float(np.sqrt(2.0 * braking(p) * (room + margin))) - edq)
+            dq = sign * (float(np.sqrt(2.0 * viability_set.braking(p) * (room + margin))) - edq)
             if abs(dq) > cap:
                 dq = sign * (cap + margin / p.dt)
         elif kind == 1:
@@ -369,10 +369,11 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     Fewer than ``n`` states are returned only if every stratum is exhausted, which takes
     limits for which almost no state is viable.
     """
-    if has_jerk(params):
+    model = params.model
+    if model.state_names != STATE_NAMES:
         raise ValueError(
-            f"parameter set {params.name!r} has a jerk limit: its states are "
-            "verify.models.jerk_limited.sampler.sample_jerk_states's"
+            f"parameter set {params.name!r} is a {model.name} set: its states are "
+            f"{model.state_names}, sampled by its model (verify.models.base.BoundsModel.sample)"
         )
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")
@@ -387,7 +388,7 @@ def sample_states(params: ParameterSet, n: int, seed: int = 0) -> StateSample:
     corner_q, corner_dq = pools["corner"]
     # Exact corners first: the measured states whose box touches (q_max, 0) and (q_min, 0).
     q_lo, q_hi, _ = viability_set.measured_box(params)
-    edq = StateErrors.of(params).dq
+    edq = viability_set.state_errors(params).dq
     pools["corner"] = (
         np.concatenate([[q_hi, q_lo], corner_q]),
         np.concatenate([[-edq, edq], corner_dq]),

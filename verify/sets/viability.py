@@ -19,11 +19,11 @@ zero every function here is its nominal counterpart.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 import core
-from verify.models.robust.keys import StateErrors
 from verify.sets.definition import ParameterSet
 
 
@@ -35,7 +35,7 @@ def measured_box(params: ParameterSet) -> tuple[float, float, float]:
     ``dq_cap + edq <= dq_max``): ``q_max - eq`` rounded can put the corner an ulp beyond the
     limit.
     """
-    errors = StateErrors.of(params)
+    errors = state_errors(params)
     eq, edq = errors.q, errors.dq
     q_hi, q_lo, cap = params.q_max - eq, params.q_min + eq, params.dq_max - edq
     while (params.q_max - q_hi) - eq < 0.0:
@@ -45,6 +45,18 @@ def measured_box(params: ParameterSet) -> tuple[float, float, float]:
     while cap + edq > params.dq_max:
         cap = math.nextafter(cap, -math.inf)
     return q_lo, q_hi, cap
+
+
+def state_errors(params: ParameterSet) -> Any:
+    """The set's error bounds as :class:`verify.models.robust.keys.StateErrors` (all 0 but
+    for a robust set), of the set's model."""
+    return params.model.kernel.state_errors(params)
+
+
+def braking(params: ParameterSet) -> float:
+    """The deceleration full braking guarantees (``ddq_max``, robust: ``ddq_max - E``), of
+    the set's model."""
+    return params.model.kernel.braking(params)
 
 
 def upper_edge(q, params: ParameterSet) -> np.ndarray:

@@ -10,11 +10,23 @@ import numpy as np
 
 import core
 import core.paper
+from verify.models.robust.keys import StateErrors
 from verify.sets.definition import ParameterSet
+
+#: The errors of a set without error bounds.
+NO_ERRORS = StateErrors()
 
 
 class NominalKernel:
     """``Vc`` of a set's one-joint limits (:mod:`core.paper`) and Algorithm 3."""
+
+    def state_errors(self, params: ParameterSet) -> StateErrors:
+        """No error bounds: the states are the true ones."""
+        return NO_ERRORS
+
+    def braking(self, params: ParameterSet) -> float:
+        """``ddq_max``: the deceleration of full braking."""
+        return params.ddq_max
 
     def upper_edge(self, q, params: ParameterSet) -> np.ndarray:
         """Largest viable velocity at ``q`` by (8)."""

@@ -15,7 +15,7 @@ from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateSha
 from verify.models.jerk_limited import endpoint
 from verify.models.nominal.kernel import NominalKernel
 from verify.oracles.base import METHODS
-from verify.sampling.strata import StateSample, sample_states
+from verify.sampling.strata import STATE_NAMES, StateSample, sample_states
 from verify.sets import viability
 from verify.sets.definition import ParameterSet, stopping_horizon
 
@@ -41,7 +41,7 @@ class NominalModel(BoundsModel):
     """Algorithm 3 on a set without error bounds, jerk limit or settling."""
 
     name = "nominal"
-    state_names = ("q", "dq")
+    state_names = STATE_NAMES
     oracles: ClassVar[Mapping[str, str]] = METHODS
     #: The kernel and closed form at the states (:mod:`verify.sets.viability`).
     kernel: ClassVar[NominalKernel] = NominalKernel()

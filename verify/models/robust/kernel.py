@@ -46,6 +46,14 @@ def _braking_speed(margin: np.ndarray, params: ParameterSet) -> np.ndarray:
 class RobustKernel(NominalKernel):
     """``K_E`` at measured states and the robust bounds."""
 
+    def state_errors(self, params: ParameterSet) -> StateErrors:
+        """The set's error bounds (:meth:`StateErrors.of`)."""
+        return StateErrors.of(params)
+
+    def braking(self, params: ParameterSet) -> float:
+        """``ddq_max - E`` (:func:`verify.models.robust.keys.braking`)."""
+        return braking(params)
+
     def upper_edge(self, q, params: ParameterSet) -> np.ndarray:
         """Largest viable measured velocity at measured ``q`` by (8): the upper corner's limit."""
         m_up, _, _, _ = side_margins(q, 0.0, params)
