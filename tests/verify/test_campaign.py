@@ -175,7 +175,7 @@ def test_killed_subprocess_resumes(tmp_path):
         from verify.campaign import CampaignConfig, run_campaign
         from verify.sets.definition import ParameterSet
         cfg = CampaignConfig(
-            parameter_sets=(ParameterSet(*{tuple(FIG3.to_dict().values())!r}),),
+            parameter_sets=(ParameterSet(**{FIG3.to_dict()!r}),),
             samples=40, oracles=("slow",), chunk_size=2)
         run_campaign(cfg, {str(out)!r}, oracle_factory=doubles.double_factory, progress=False,
                      commit_seconds=0.0)
