@@ -99,7 +99,7 @@ class CampaignConfig:
                 raise ConfigError(
                     f"parameter set {p.name!r}: the {p.model.name} inner horizon program cannot "
                     f"answer it ({reason.removeprefix('outside scope: ')}); lower "
-                    "accel_error or leave out the horizon oracles (--oracles dense)"
+                    f"{' or '.join(p.options)} or leave out the horizon oracles (--oracles dense)"
                 )
 
     def applicable(self, params: ParameterSet) -> tuple[str, ...]:
