@@ -4,7 +4,7 @@ The model of ``docs/jerk_oracles.md``: the command ``a_k`` is held over step ``k
 (5) in continuous time, velocities at the samples), ``|a_k| <= ddq_max``,
 ``|a_k - a_{k-1}| <= J dt`` with ``a_{-1} = ddq_prev``. Every number below is the exact
 rational value of a float (the limits, ``dt``, the jerk step ``J dt`` as
-:attr:`~verify.sets.definition.ParameterSet.jerk_step`, the state, the commands) in
+:func:`~verify.models.jerk_limited.keys.jerk_step`, the state, the commands) in
 :class:`fractions.Fraction`, so a check is a proof, not a measurement with a tolerance:
 
 * :func:`beyond_upper_end`: ``a_0`` is inadmissible. It is outside the jerk window or the
