@@ -23,18 +23,19 @@ from verify.campaign.rows import closed_form
 from verify.claims.paper import FIG4
 from verify.models.robust.dense import RobustDenseTimeOracle
 from verify.models.robust.keys import error_bounds, is_robust
-from verify.models.robust.sets import (
-    FIG5_ELBOW_DDQ_MAX,
-    FIG5_ELBOW_DRIFT,
-    robust_parameter_sets,
-)
 from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
 from verify.oracles.socp import SocpHorizonOracle
 from verify.sampling.budget import states_per_set
 from verify.sampling.strata import sample_states
 from verify.sets import viability as viability_set
-from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
+from verify.sets.config_file import (
+    FIG5_ELBOW_DDQ_MAX,
+    FIG5_ELBOW_DRIFT,
+    load_parameter_sets,
+    parameter_sets_to_toml,
+    robust_parameter_sets,
+)
 from verify.sets.definition import ConfigError, ParameterSet
 from verify.store import STORE_NAME, row_digest
 

@@ -20,10 +20,10 @@ from verify.models.robust.horizon import (
     robust_stopping_steps,
 )
 from verify.models.robust.ipopt import RobustIpoptHorizonOracle
-from verify.models.robust.sets import robust_parameter_sets
 from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import OK, build_oracle
 from verify.oracles.horizon_problem import frame_limits
+from verify.sets.config_file import robust_parameter_sets
 from verify.sets.definition import ParameterSet
 
 pytestmark = pytest.mark.slow
