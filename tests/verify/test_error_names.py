@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from core import ErrorBounds
-from verify.sets.definition import ERROR_FIELDS, ParameterSet, StateErrors
+from verify.models.robust.keys import ERROR_FIELDS, StateErrors, error_bounds, error_values
+from verify.sets.definition import ParameterSet
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -31,21 +32,20 @@ def test_verify_names_the_errors_as_core_does():
 def test_each_config_key_reaches_its_error_bound():
     params = ParameterSet("p", -1.0, 1.0, 1.0, 10.0, 0.01, **VALUES)
     expected = {"ddq": 0.5, "q": 1e-3, "dq": 2e-2}  # E, eq, edq: docs/errors.md
-    assert params.error_values == expected
+    assert error_values(params) == expected
     for name, value in expected.items():
-        np.testing.assert_array_equal(getattr(params.errors, name), [value])
+        np.testing.assert_array_equal(getattr(error_bounds(params), name), [value])
     assert StateErrors.of(params) == StateErrors(**expected)
 
 
-def test_only_the_parameter_set_reads_its_config_keys():
-    """Code reads the errors of a set by the core names (``StateErrors.of``, ``errors``), so a
-    config key appears as an attribute nowhere but in :mod:`verify.sets.definition` and in the
-    certificate's record of a set (:mod:`verify.artifacts.certificate`), which carries the
-    same keys and names the set's condition from them."""
+def test_no_module_reads_an_error_key_as_an_attribute():
+    """Code reads the errors of a set by the core names (``StateErrors.of``, ``error_bounds``
+    of :mod:`verify.models.robust.keys`, which maps the keys through ``ERROR_FIELDS``), so no
+    module of the packages reads a config key as an attribute."""
     readers = set()
     for package in ("verify", "controllers"):
         for path in (ROOT / package).rglob("*.py"):
             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
                 if isinstance(node, ast.Attribute) and node.attr in ERROR_FIELDS:
                     readers.add(path.relative_to(ROOT).as_posix())
-    assert readers == {"verify/sets/definition.py", "verify/artifacts/certificate.py"}
+    assert readers == set()

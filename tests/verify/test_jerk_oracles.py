@@ -15,6 +15,7 @@ import pytest
 from core import acc_bounds
 from verify.models.jerk_limited.greedy import GreedyBrakingOracle, braking_steps, greedy_interval
 from verify.models.jerk_limited.ipopt import JerkIpoptHorizonOracle
+from verify.models.jerk_limited.keys import jerk_step
 from verify.models.jerk_limited.sets import (
     fig4_jerk_parameter_set,
     franka_parameter_sets,
@@ -166,4 +167,4 @@ def test_jerk_oracles_refuse_a_set_without_jerk_limit():
     for cls in (GreedyBrakingOracle, JerkSocpHorizonOracle):
         with pytest.raises(ValueError, match="no jerk limit"):
             cls(plain)
-    assert math.isinf(plain.jerk_step)
+    assert math.isinf(jerk_step(plain))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from verify.models.jerk_limited.keys import has_jerk, jerk_limits
+from verify.models.robust.keys import error_bounds, is_robust
 from verify.models.settle.sets import jerk_settle_parameter_sets, settle_parameter_sets
 from verify.sets.config_file import (
     BAXTER_DDQ_MAX,
@@ -124,8 +126,8 @@ def test_defaults():
     assert (s1.q_min, s1.q_max, s1.dq_max) == (-2.147, 1.047, 1.5)
     violating = [p.name for p in sets if not p.condition_11]
     assert violating == ["violates_11", "violates_jerk"]
-    assert len([p for p in sets if p.jerk and not p.settle]) == 16
-    robust = {p.name: p for p in sets if p.robust}
+    assert len([p for p in sets if has_jerk(p) and not p.settle]) == 16
+    robust = {p.name: p for p in sets if is_robust(p)}
     assert sorted(robust) == sorted(
         ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
     )
@@ -204,15 +206,15 @@ def test_api_names_and_old_names_give_the_same_sets(tmp_path, capsys):
     assert capsys.readouterr().err == ""
     old = table(accel_error=0.6, position_error=1e-3, velocity_error=1e-2)
     assert load_parameter_sets(write(tmp_path, old + old.replace('"x"', '"y"')))[0] == new[0]
-    assert new[0].errors.ddq[0] == 0.6 and new[0].errors.q[0] == 1e-3
-    assert new[0].errors.dq[0] == 1e-2
+    errors = error_bounds(new[0])
+    assert errors.ddq[0] == 0.6 and errors.q[0] == 1e-3 and errors.dq[0] == 1e-2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "deprecated" in err
     for word in ("accel_error", "ddq_error", "q_error", "dq_error", "core.ErrorBounds"):
         assert word in err
     jerk = load_parameter_sets(write(tmp_path, table(dddq_max=5000)))
     assert jerk == load_parameter_sets(write(tmp_path, table(jerk_max=5000)))
-    assert jerk[0].jerk_limits.dddq_max[0] == 5000.0
+    assert jerk_limits(jerk[0]).dddq_max[0] == 5000.0
     assert "'jerk_max'" in capsys.readouterr().err
 
 

@@ -22,6 +22,7 @@ from verify.campaign import CampaignConfig
 from verify.campaign.rows import closed_form
 from verify.claims.paper import FIG4
 from verify.models.robust.dense import RobustDenseTimeOracle
+from verify.models.robust.keys import error_bounds, is_robust
 from verify.models.robust.socp import RobustSocpHorizonOracle
 from verify.oracles import build_oracle
 from verify.oracles.socp import SocpHorizonOracle
@@ -62,14 +63,14 @@ def load(tmp_path, extra: str) -> ParameterSet:
 def test_error_keys_default_to_zero(tmp_path):
     params = load(tmp_path, "")
     assert (params.accel_error, params.position_error, params.velocity_error) == (0.0, 0.0, 0.0)
-    assert not params.robust
+    assert not is_robust(params)
     assert params.condition_11 == bool(core.satisfies_discretization_condition(FIG4.limits, 0.01))
 
 
 def test_error_keys_are_read(tmp_path):
     params = load(tmp_path, "accel_error = 0.6\nposition_error = 1e-3\nvelocity_error = 1\n")
     assert (params.accel_error, params.position_error, params.velocity_error) == (0.6, 1e-3, 1.0)
-    assert params.robust
+    assert is_robust(params)
     expected = core.satisfies_robust_discretization_condition(
         params.limits, params.dt, core.ErrorBounds(ddq=0.6, q=1e-3, dq=1.0)
     )
@@ -109,7 +110,7 @@ def test_robust_sets_round_trip_through_toml(tmp_path):
     path = tmp_path / "robust.toml"
     path.write_text(parameter_sets_to_toml(sets))
     assert load_parameter_sets(path) == sets
-    assert all(p.robust and p.condition_11 for p in sets)
+    assert all(is_robust(p) and p.condition_11 for p in sets)
 
 
 def test_outside_the_robust_condition_is_not_claimed():
@@ -189,7 +190,7 @@ def test_sampler_maps_the_strata_to_the_robust_kernel():
     assert (BOTH.q_max - high) - 1e-3 >= 0.0 > (BOTH.q_max - math.nextafter(high, 3.0)) - 1e-3
     assert (low - BOTH.q_min) - 1e-3 >= 0.0 > (math.nextafter(low, -3.0) - BOTH.q_min) - 1e-3
     lb, ub = core.robust_acc_bounds(
-        sample.q[:, None], sample.dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors
+        sample.q[:, None], sample.dq[:, None], BOTH.limits, BOTH.dt, error_bounds(BOTH)
     )
     np.testing.assert_array_equal(cf.lb, lb[:, 0])
     np.testing.assert_array_equal(cf.ub, ub[:, 0])
@@ -236,7 +237,9 @@ def test_stored_closed_form_is_the_robust_one(robust_campaign):
         ).fetchall()
     rows = [(json.loads(s)["q"], json.loads(s)["dq"], lb, ub) for s, lb, ub in stored]
     q, dq, lb, ub = (np.array(column, dtype=float) for column in zip(*rows, strict=True))
-    robust = core.robust_acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt, BOTH.errors)
+    robust = core.robust_acc_bounds(
+        q[:, None], dq[:, None], BOTH.limits, BOTH.dt, error_bounds(BOTH)
+    )
     nominal = core.acc_bounds(q[:, None], dq[:, None], BOTH.limits, BOTH.dt)
     np.testing.assert_array_equal(lb, robust[0][:, 0])
     np.testing.assert_array_equal(ub, robust[1][:, 0])

@@ -59,20 +59,14 @@ from __future__ import annotations
 
 import sys
 import tomllib
-from dataclasses import replace
 from pathlib import Path
 
 from verify.claims import paper as paper_claims
 from verify.formatting import shortened
-from verify.sets.definition import (
-    ERROR_FIELDS,
-    FIELDS,
-    JERK_FIELD,
-    SETTLE_FIELD,
-    ConfigError,
-    ParameterSet,
-    finite_float,
-)
+from verify.models.jerk_limited.keys import JERK_FIELD
+from verify.models.robust.keys import ERROR_FIELDS
+from verify.models.settle.keys import SETTLE_FIELD, settles
+from verify.sets.definition import FIELDS, ConfigError, ParameterSet, finite_float
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
 #: uses ddq_max = 12 rad/s^2 for the first joint; the URDF has no acceleration limits).
@@ -101,7 +95,7 @@ OPTIONAL_KEYS = {**API_KEYS, **{old: API_KEYS[new] for old, new in DEPRECATED_KE
 DDQ_MIN_KEY = "ddq_min"
 #: The optional list of joint names of a per-joint table.
 JOINTS_KEY = "joints"
-#: The optional flag of a settle set, a boolean (:data:`~verify.sets.definition.SETTLE_FIELD`).
+#: The optional flag of a settle set, a boolean (:data:`verify.models.settle.keys.SETTLE_FIELD`).
 SETTLE_KEY = SETTLE_FIELD
 
 
@@ -427,12 +421,11 @@ def robust_parameter_sets() -> list[ParameterSet]:
     :data:`FIG5_ELBOW_DDQ_MAX`) with its torque drift :data:`FIG5_ELBOW_DRIFT`."""
     fig4, (eq, edq) = paper_claims.FIG4, FIG4_STATE_NOISE
     errors = {percent: fig4.ddq_max * percent / 100 for percent in FIG4_ERROR_PERCENT}
-    sets = [replace(fig4, name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
-    sets.append(replace(fig4, name="fig4_noise", position_error=eq, velocity_error=edq))
+    sets = [fig4.replace(name=f"fig4_E{p}", accel_error=e) for p, e in errors.items()]
+    sets.append(fig4.replace(name="fig4_noise", position_error=eq, velocity_error=edq))
     worst = max(FIG4_ERROR_PERCENT)
     sets.append(
-        replace(
-            fig4,
+        fig4.replace(
             name=f"fig4_E{worst}_noise",
             accel_error=errors[worst],
             position_error=eq,
@@ -443,8 +436,7 @@ def robust_parameter_sets() -> list[ParameterSet]:
         p for p in baxter_parameter_sets(time_steps=(0.01,)) if p.name.startswith("baxter_right_e1")
     )
     sets.append(
-        replace(
-            elbow,
+        elbow.replace(
             name="fig5_elbow_drift",
             ddq_max=FIG5_ELBOW_DDQ_MAX,
             accel_error=FIG5_ELBOW_DRIFT,
@@ -486,7 +478,7 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
             value = getattr(params, field)
             if value:
                 lines.append(f"{key} = {value!r}")
-        if params.settle:
+        if settles(params):
             lines.append(f"{SETTLE_KEY} = true")
         lines.append("")
     return "\n".join(lines)

@@ -4,7 +4,7 @@ The model of ``docs/jerk_oracles.md``: the command ``a_k`` is held over step ``k
 (5) in continuous time, velocities at the samples), ``|a_k| <= ddq_max``,
 ``|a_k - a_{k-1}| <= J dt`` with ``a_{-1} = ddq_prev``. Every number below is the exact
 rational value of a float (the limits, ``dt``, the jerk step ``J dt`` as
-:attr:`~verify.sets.definition.ParameterSet.jerk_step`, the state, the commands) in
+:func:`~verify.models.jerk_limited.keys.jerk_step`, the state, the commands) in
 :class:`fractions.Fraction`, so a check is a proof, not a measurement with a tolerance:
 
 * :func:`beyond_upper_end`: ``a_0`` is inadmissible. It is outside the jerk window or the
@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from verify.models.jerk_limited.greedy import braking_steps
+from verify.models.jerk_limited.keys import has_jerk, jerk_step
 from verify.sets.definition import ParameterSet
 
 #: Steps a continuation may take, in units of
@@ -58,7 +59,7 @@ class ExactJoint:
     def of(cls, params: ParameterSet, mirrored: bool = False) -> ExactJoint:
         """The joint of ``params`` (a jerk set, or a nominal one: module docstring)."""
         q_min, q_max = Fraction(params.q_min), Fraction(params.q_max)
-        step = Fraction(params.jerk_step) if params.jerk else 2 * Fraction(params.ddq_max)
+        step = Fraction(jerk_step(params)) if has_jerk(params) else 2 * Fraction(params.ddq_max)
         if mirrored:
             q_min, q_max = -q_max, -q_min
         return cls(

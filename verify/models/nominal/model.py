@@ -13,8 +13,9 @@ import numpy as np
 from core import satisfies_discretization_condition
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
 from verify.models.jerk_limited import endpoint
+from verify.models.nominal.kernel import NominalKernel
 from verify.oracles.base import METHODS
-from verify.sampling.strata import StateSample, sample_states
+from verify.sampling.strata import STATE_NAMES, StateSample, sample_states
 from verify.sets import viability
 from verify.sets.definition import ParameterSet, stopping_horizon
 
@@ -40,12 +41,14 @@ class NominalModel(BoundsModel):
     """Algorithm 3 on a set without error bounds, jerk limit or settling."""
 
     name = "nominal"
-    state_names = ("q", "dq")
+    state_names = STATE_NAMES
     oracles: ClassVar[Mapping[str, str]] = METHODS
+    #: The kernel and closed form at the states (:mod:`verify.sets.viability`).
+    kernel: ClassVar[NominalKernel] = NominalKernel()
     share = NOMINAL_SHARE
 
     def applies(self, params: ParameterSet) -> bool:
-        return not (params.robust or params.jerk or params.settle)
+        return not params.options
 
     def sample(self, params: ParameterSet, n: int, seed: int) -> StateSample:
         return sample_states(params, n, seed)
@@ -64,8 +67,8 @@ class NominalModel(BoundsModel):
         )
 
     def stopping_steps(self, params: ParameterSet) -> int:
-        """:func:`verify.sets.definition.stopping_horizon` with the braking ``ddq_max - E``."""
-        return stopping_horizon(params.dq_max, params.braking, params.dt)
+        """:func:`verify.sets.definition.stopping_horizon`, braking with ``ddq_max``."""
+        return stopping_horizon(params.dq_max, params.ddq_max, params.dt)
 
     def condition(self, params: ParameterSet) -> bool:
         """Condition (11): :func:`core.satisfies_discretization_condition`."""

@@ -26,11 +26,12 @@ from __future__ import annotations
 from fractions import Fraction
 
 from verify.models.jerk_limited.endpoint import ExactJoint, broken_limit, step_extremes
+from verify.models.jerk_limited.keys import has_jerk
 from verify.sets.definition import ParameterSet
 
 
 def _joint(params: ParameterSet, mirrored: bool = False) -> ExactJoint:
-    if params.jerk:
+    if has_jerk(params):
         raise ValueError(f"parameter set {params.name!r}: no exact settling check with jerk")
     return ExactJoint.of(params, mirrored)
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from verify.artifacts import registry
-from verify.artifacts.certificate import MIN_COMPARED, MODEL_COLUMNS, Certificate, PairVerdict
+from verify.artifacts.certificate import MIN_COMPARED, Certificate, PairVerdict, model_columns
 from verify.formatting import ABSENT, num, yes_no
 
 from ..document import Section, Table
@@ -141,6 +141,7 @@ def detail_table(cert: Certificate) -> Table:
 def parameter_set_table(cert: Certificate) -> Table:
     """One row per parameter set: limits, its condition, N*, the measured verdict ``exact``
     and the compared states it rests on."""
+    columns = model_columns()
     rows = []
     for p in cert.parameter_sets:
         horizon = {k: v.get("n_steps") for k, v in p.oracle_options.items() if v}
@@ -152,8 +153,8 @@ def parameter_set_table(cert: Certificate) -> Table:
                 num(p.ddq_max),
                 num(p.dt),
                 *(
-                    ABSENT if getattr(p, key) is None else num(getattr(p, key))
-                    for key, _ in MODEL_COLUMNS
+                    ABSENT if p.model_keys.get(key) is None else num(p.model_keys[key])
+                    for key in columns
                 ),
                 yes_no(p.condition_11),
                 num(p.stopping_steps),
@@ -170,7 +171,7 @@ def parameter_set_table(cert: Certificate) -> Table:
             "dq_max [rad/s]",
             "ddq_max [rad/s^2]",
             "dt [s]",
-            *(f"{key} [{unit}]" for key, unit in MODEL_COLUMNS),
+            *(f"{key} [{unit}]" for key, unit in columns.items()),
             "condition",
             "N*",
             "horizon N",
