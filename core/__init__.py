@@ -3,12 +3,14 @@
 This namespace is what a controller author needs, grouped by model in ``__all__``: the
 shared pieces (the limits, the result type, Algorithm 4), the nominal model (Algorithm 3,
 viability and condition (11), the baselines), the robust bounds (docs/robust_bounds.md), the
-jerk-limited bounds (docs/jerk_bounds.md) and the errors. Every model has the same shape
+jerk-limited bounds (docs/jerk_bounds.md), the velocity bounds of a velocity-commanded joint
+(docs/velocity_bounds.md) and the errors. Every model has the same shape
 (:mod:`core.models` lists them): ``x_acc_bounds(*state, limits, dt, ...)``,
 ``x_acc_bounds_with_info`` (an :class:`AccBounds`), ``XAccBoundsCalculator(limits, dt, ...)``
 called with the state (``out=``, ``.with_info``), a viability predicate and a discretization
-condition. A model refuses limits it cannot honour (:class:`InvalidLimitsError`): only the
-jerk-limited bounds take a finite ``dddq_max``.
+condition (the velocity bounds, of the next velocity command, are ``velocity_bounds`` and
+``VelocityBoundsCalculator``). A model refuses limits it cannot honour
+(:class:`InvalidLimitsError`): only the jerk-limited bounds take a finite ``dddq_max``.
 The individual equations and algorithms the bounds are assembled from live in
 :mod:`core.paper`. Every function broadcasts over leading batch axes and the joint axis
 (last). The arithmetic is a compiled scalar kernel (:mod:`core.kernel`, numba), imported
@@ -57,6 +59,13 @@ from core.robust.bounds import (
 from core.robust.errors import ErrorBounds
 from core.robust.invariant_set import in_robust_invariant_set
 from core.robust.viability import satisfies_robust_discretization_condition
+from core.velocity.bounds import (
+    VelocityBounds,
+    VelocityBoundsCalculator,
+    velocity_bounds,
+    velocity_bounds_with_info,
+)
+from core.velocity.viability import is_velocity_viable, satisfies_velocity_discretization_condition
 
 
 def __getattr__(name: str) -> object:
@@ -101,6 +110,16 @@ __all__ += [
     "jerk_acc_bounds",
     "jerk_acc_bounds_with_info",
     "satisfies_jerk_discretization_condition",
+]
+# The velocity bounds (state ``q, dq_prev``: the next velocity command of a joint integrated
+# as ``q + dt v``).
+__all__ += [
+    "VelocityBounds",
+    "VelocityBoundsCalculator",
+    "is_velocity_viable",
+    "satisfies_velocity_discretization_condition",
+    "velocity_bounds",
+    "velocity_bounds_with_info",
 ]
 # The errors and the warning.
 __all__ += [

@@ -2,12 +2,14 @@
 
 A bounds model is an interval of admissible accelerations for a state of each joint under
 some limits and time step: Algorithm 3 (``nominal``), the robust bounds (``robust``,
-docs/robust_bounds.md) and the jerk-limited bounds (``jerk``, docs/jerk_bounds.md). Every
-model has the same shape, which :class:`BoundsModel` names:
+docs/robust_bounds.md), the jerk-limited bounds (``jerk``, docs/jerk_bounds.md) and, one
+derivative lower, the interval of velocity commands of a velocity-commanded joint
+(``velocity``, docs/velocity_bounds.md). Every model has the same shape, which
+:class:`BoundsModel` names:
 
 * the state, the arrays each call takes first (``q, dq``; the jerk-limited bounds add the
-  previous command ``ddq_prev``), and the model's parameters, which follow ``limits, dt``
-  (the robust bounds' ``errors``);
+  previous command ``ddq_prev``; the velocity bounds take ``q, dq_prev``, the last command),
+  and the model's parameters, which follow ``limits, dt`` (the robust bounds' ``errors``);
 * the fields of :class:`~core.JointLimits` it honours: given a finite limit it does not
   honour (a jerk limit to Algorithm 3), it raises :class:`~core.InvalidLimitsError` naming
   the field;
@@ -19,7 +21,9 @@ model has the same shape, which :class:`BoundsModel` names:
 * the viability predicate ``is_viable(*state, limits, dt, *parameters)`` and the
   discretization condition ``satisfies_condition(limits, dt, *parameters)`` (per joint)
   under which the bounds are exact;
-* whether the trio takes ``settle=`` (the settling bounds, docs/settling_bounds.md).
+* whether the trio takes ``settle=`` (the settling bounds, docs/settling_bounds.md);
+* the command the bounds bound: the acceleration, or the velocity (the velocity model's
+  names drop the ``acc_``: ``velocity_bounds``, ``VelocityBoundsCalculator``).
 
 :data:`MODELS` lists them; tests/core/test_model_contract.py runs one contract suite over
 every model it lists and checks that each provides all of the above. A new model adds its
@@ -58,6 +62,16 @@ from core.robust.bounds import (
     robust_acc_bounds_with_info,
 )
 from core.robust.viability import satisfies_robust_discretization_condition
+from core.velocity.bounds import (
+    VelocityBounds,
+    VelocityBoundsCalculator,
+    velocity_bounds,
+    velocity_bounds_with_info,
+)
+from core.velocity.viability import (
+    is_velocity_viable,
+    satisfies_velocity_discretization_condition,
+)
 
 #: The fields of :class:`~core.JointLimits` every model honours.
 KINEMATIC_LIMITS = ("q_min", "q_max", "dq_max", "ddq_max", "ddq_min")
@@ -82,6 +96,7 @@ class BoundsModel:
         is_viable: ``is_viable(*state, limits, dt, *parameters)``, per joint.
         satisfies_condition: ``satisfies_condition(limits, dt, *parameters)``, per joint.
         settle: Whether the trio takes ``settle=`` (the settling bounds).
+        command: What the bounds bound: ``"acceleration"`` or ``"velocity"``.
     """
 
     name: str
@@ -96,6 +111,7 @@ class BoundsModel:
     is_viable: Callable[..., Any]
     satisfies_condition: Callable[..., Any]
     settle: bool
+    command: str = "acceleration"
 
 
 NOMINAL = BoundsModel(
@@ -143,5 +159,23 @@ JERK = BoundsModel(
     settle=True,
 )
 
+VELOCITY = BoundsModel(
+    name="velocity",
+    state=("q", "dq_prev"),
+    parameters=(),
+    honours=KINEMATIC_LIMITS,
+    calculator=VelocityBoundsCalculator,
+    bounds=velocity_bounds,
+    bounds_with_info=velocity_bounds_with_info,
+    result=VelocityBounds,
+    constraint=Constraint,
+    is_viable=is_velocity_viable,
+    satisfies_condition=satisfies_velocity_discretization_condition,
+    settle=False,
+    command="velocity",
+)
+
 #: Every bounds model, by name.
-MODELS: Mapping[str, BoundsModel] = {model.name: model for model in (NOMINAL, ROBUST, JERK)}
+MODELS: Mapping[str, BoundsModel] = {
+    model.name: model for model in (NOMINAL, ROBUST, JERK, VELOCITY)
+}

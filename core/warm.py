@@ -17,8 +17,9 @@ def entries() -> list:
     """Every entry point of the kernel (:class:`core.kernel.jit.Entry`), in module order."""
     from core.jerk.kernel import batch as jerk_batch
     from core.kernel import batch, jit, parallel
+    from core.velocity import kernel as velocity_kernel
 
-    modules = (batch, parallel, jerk_batch)
+    modules = (batch, parallel, jerk_batch, velocity_kernel)
     return [value for m in modules for value in vars(m).values() if isinstance(value, jit.Entry)]
 
 

@@ -24,6 +24,9 @@ SETTLE = 5
 #: The jerk-limited loop with the settling bound (docs/settling_bounds_jerk.md).
 JERK_SETTLE = 6
 
+#: The one method of the velocity bounds' loop (:mod:`core.velocity.kernel`).
+VELOCITY = 7
+
 #: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11
 
