@@ -49,12 +49,13 @@ DT = 1e-3
 ERRORS = ErrorBounds(ddq=0.5, q=1e-4, dq=1e-3)
 
 #: Each model's parameters, by name, as its calculator and functions take them after dt.
-PARAMETERS = {"nominal": {}, "robust": {"errors": ERRORS}, "jerk": {}}
+PARAMETERS = {"nominal": {}, "robust": {"errors": ERRORS}, "jerk": {}, "velocity": {}}
 
 #: Per model, limits outside its condition and the failing joint (1): ``(limits, dt)``.
 #: Nominal: dq_max = 0.1 < dt ddq_max = 0.12 at 10 ms. Robust: inside (11) at 10 ms (0.14 >
 #: 0.12), but a braking step of (12 + 0.5) dt plus the velocity errors exceeds dq_max. Jerk:
-#: q in [-0.5, -0.4932], dq_max 0.072, 9 / -4, J 300, at 2 ms.
+#: q in [-0.5, -0.4932], dq_max 0.072, 9 / -4, J 300, at 2 ms. Velocity: None, the bounds
+#: are exact for every limits (its condition holds everywhere).
 OUTSIDE_CONDITION = {
     "nominal": (JointLimits([-1.0, -1.0], [1.0, 1.0], [2.0, 0.1], 12.0), 0.01),
     "robust": (JointLimits([-1.0, -1.0], [1.0, 1.0], [2.0, 0.14], 12.0), 0.01),
@@ -64,6 +65,7 @@ OUTSIDE_CONDITION = {
         ),
         2e-3,
     ),
+    "velocity": None,
 }
 
 
@@ -165,7 +167,9 @@ def test_a_registered_model_provides_everything_the_protocol_names(name):
     for field in dataclasses.fields(BoundsModel):
         assert getattr(model, field.name) is not None, field.name
     # The state and the parameters.
-    assert model.state[:2] == ("q", "dq") and len(model.state) == len(set(model.state))
+    second = "dq" if model.command == "acceleration" else "dq_prev"  # velocity: the last command
+    assert model.state[:2] == ("q", second) and len(model.state) == len(set(model.state))
+    assert model.command in ("acceleration", "velocity")
     assert set(model.parameters) == set(PARAMETERS[name])
     # The limits it honours.
     limit_fields = {f.name for f in dataclasses.fields(JointLimits)}
@@ -199,14 +203,17 @@ def test_a_registered_model_provides_everything_the_protocol_names(name):
 
 def test_the_function_names_follow_one_pattern():
     """``x_acc_bounds``, ``x_acc_bounds_with_info``, ``XAccBoundsCalculator``, ``XAccBounds``,
-    ``is_x_viable``, ``satisfies_x_discretization_condition`` (``x`` empty for Algorithm 3)."""
+    ``is_x_viable``, ``satisfies_x_discretization_condition`` (``x`` empty for Algorithm 3;
+    ``acc`` dropped where the bounds bound the velocity: ``velocity_bounds``)."""
     for model in MODELS.values():
         prefix = "" if model.name == "nominal" else model.name
         title = prefix.title()
-        assert model.bounds.__name__ == f"{prefix}_acc_bounds".lstrip("_")
+        stem = "acc_" if model.command == "acceleration" else ""
+        assert model.bounds.__name__ == f"{prefix}_{stem}bounds".lstrip("_")
         assert model.bounds_with_info.__name__ == f"{model.bounds.__name__}_with_info"
-        assert model.calculator.__name__ == f"{title}AccBoundsCalculator"
-        assert model.result.__name__ == f"{title}AccBounds"
+        stem = stem[:-1].title()
+        assert model.calculator.__name__ == f"{title}{stem}BoundsCalculator"
+        assert model.result.__name__ == f"{title}{stem}Bounds"
         assert model.is_viable.__name__ == f"is_{prefix}_viable".replace("__", "_")
         condition = f"satisfies_{prefix}_discretization_condition".replace("__", "_")
         assert model.satisfies_condition.__name__ == condition
@@ -298,9 +305,19 @@ def test_the_bounds_are_finite_with_lb_below_ub_even_far_outside_the_limits(case
         x[:5, 0] = extreme
         x[5:10, 0] = extreme[::-1]
     state[0][10:12, 1] = [LIMITS.q_max[1], LIMITS.q_min[1]]
+    limits = case.limits
     for lb, ub in (calculator(*state), case.bounds(*state)):
         assert np.isfinite(lb).all() and np.isfinite(ub).all() and (lb <= ub).all()
-        assert (lb >= case.limits.ddq_min).all() and (ub <= case.limits.ddq_max).all()
+        if case.model.command == "acceleration":
+            assert (lb >= limits.ddq_min).all() and (ub <= limits.ddq_max).all()
+            continue
+        # Velocity commands: inside the command-change window of the previous command (the
+        # states of moderate size; the kernel clamps those beyond 2^510 of its units).
+        last = state[1]
+        moderate = np.abs(last) < 1e6
+        slack = 1e-12 * (1.0 + np.abs(last))
+        assert (lb >= last + limits.ddq_min * DT - slack)[moderate].all()
+        assert (ub <= last + limits.ddq_max * DT + slack)[moderate].all()
 
 
 # --------------------------------------------------------------------------------------------
@@ -583,7 +600,19 @@ def test_the_condition_holds_per_joint_on_the_limits_of_the_suite(case):
 
 def test_a_calculator_outside_its_condition_warns_naming_the_joints(case):
     """Each model's own condition decides, and only the failing joint (1) is named; the
-    robust case's limits are inside (11), so the robust condition itself decides."""
+    robust case's limits are inside (11), so the robust condition itself decides. A model
+    exact without a condition (``None``: the velocity bounds) holds it for every limits and
+    time step and never warns."""
+    if OUTSIDE_CONDITION[case.model.name] is None:
+        rng = np.random.default_rng(4)
+        for dt in (1e-4, 1e-3, 0.02, 1.0):
+            span = rng.uniform(1e-3, 5.0, 4)
+            limits = JointLimits(-span, span, rng.uniform(1e-3, 10.0, 4), rng.uniform(1e-2, 1e3, 4))
+            assert case.model.satisfies_condition(limits, dt, *case.parameters).all()
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", ConditionWarning)
+                case.calculator(limits, dt)
+        return
     limits, dt = OUTSIDE_CONDITION[case.model.name]
     satisfied = case.model.satisfies_condition(limits, dt, *case.parameters)
     assert satisfied.tolist() == [True, False]
