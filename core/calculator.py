@@ -3,10 +3,12 @@ the compiled kernel, state arrays in, ``(lb, ub)`` out; and the one result type 
 
 A calculator (:class:`core.AccBoundsCalculator` for Algorithm 3,
 :class:`core.RobustAccBoundsCalculator` for the robust bounds,
-:class:`core.JerkAccBoundsCalculator` for the jerk-limited bounds; the models are listed in
+:class:`core.JerkAccBoundsCalculator` for the jerk-limited bounds,
+:class:`core.VelocityBoundsCalculator` for the velocity bounds; the models are listed in
 :mod:`core.models`) is built once, for fixed limits, time step and model parameters, and
 called at every control step with the state: the arrays named by its ``STATE`` (``q, dq``;
-the jerk-limited one adds the previous acceleration ``ddq_prev``). Each model's function
+the jerk-limited one adds the previous acceleration ``ddq_prev``; the velocity one takes
+``q, dq_prev``, the last velocity command). Each model's function
 forms (``x_acc_bounds(*state, limits, dt, ...)`` and ``x_acc_bounds_with_info``) call the
 calculator :func:`calculator_cache` keeps for their arguments. :class:`BoundsCalculator`
 holds what the calculators share:
@@ -70,8 +72,9 @@ class AccBounds:
         lb: Final lower bounds, shape ``(*batch, n)``; always finite, ``lb <= ub``.
         ub: Final upper bounds.
         lower: Per-constraint lower bounds, shape ``(rows, *batch, n)``, one row per
-            constraint of the model (:class:`core.Constraint` for Algorithm 3 and the robust
-            bounds, :class:`core.JerkConstraint` for the jerk-limited bounds); entries may be
+            constraint of the model (:class:`core.Constraint` for Algorithm 3, the robust
+            bounds and the velocity bounds, :class:`core.JerkConstraint` for the jerk-limited
+            bounds); entries may be
             infinite for states outside ``F``.
         upper: Per-constraint upper bounds, same layout.
         repaired: Where the computed interval was empty and the model's empty-interval

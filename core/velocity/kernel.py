@@ -13,8 +13,7 @@ table's ``TO_VELOCITY`` row (a power of two: exact).
 
 The entry points follow :class:`core.calculator.KernelEntries` with the state ``(q, dq_prev)``
 and the signatures of :mod:`core.kernel.batch`; ``method`` is ``VELOCITY``
-(:mod:`core.kernel.layout`), the model's one method. Batches run on one thread (one square
-root per joint and side: the loop is memory-bound).
+(:mod:`core.kernel.layout`), the model's one method. Batches run on one thread.
 """
 
 from __future__ import annotations
