@@ -58,8 +58,7 @@ def kernel_states(
             break
     else:  # the controller's case: one state, already in the kernel's form
         return arrays, one_state
-    q, dq, *more = arrays
-    shape = broadcast_state_shape(q, dq, n_joints, **dict(zip(names[2:], more, strict=True)))
+    shape = broadcast_state_shape(n_joints, **dict(zip(names, arrays, strict=True)))
     return [_kernel_array(array, shape) for array in arrays], shape
 
 
@@ -69,8 +68,7 @@ def raise_non_finite(
     """Raise the :class:`~core.exceptions.InvalidStateError` of
     :func:`core.limits.check_finite` for the kernel's flat arrays, once it reported a
     non-finite state."""
-    q, dq, *more = (array.reshape(shape) for array in arrays)
-    check_finite(q, dq, **dict(zip(names[2:], more, strict=True)))
+    check_finite(**{name: array.reshape(shape) for name, array in zip(names, arrays, strict=True)})
 
 
 def output_pair(

@@ -324,22 +324,19 @@ def check_state(
     """
     q_array = real_array("q", q, InvalidStateError)
     dq_array = real_array("dq", dq, InvalidStateError)
-    shape = broadcast_state_shape(q_array, dq_array, limits.n_joints)
-    check_finite(q_array, dq_array)
+    shape = broadcast_state_shape(limits.n_joints, q=q_array, dq=dq_array)
+    check_finite(q=q_array, dq=dq_array)
     return np.broadcast_to(q_array, shape), np.broadcast_to(dq_array, shape)
 
 
-def broadcast_state_shape(
-    q: np.ndarray, dq: np.ndarray, n_joints: int, **more: np.ndarray
-) -> tuple[int, ...]:
-    """The common shape of ``q``, ``dq`` (and the named ``more`` state arrays) and the joint
-    axis, or :class:`InvalidStateError`.
+def broadcast_state_shape(n_joints: int, **arrays: np.ndarray) -> tuple[int, ...]:
+    """The common shape of the state ``arrays`` (``q=..., dq=...``, by the names the errors
+    give them) and the joint axis, or :class:`InvalidStateError`.
 
     The last axis of each array is the joint axis: of length ``n_joints``, or absent (a
     scalar applies to every joint). A last axis of 1 for several joints is refused rather
     than broadcast (a ``(n, 1)`` column would give an ``(n, n)`` result).
     """
-    arrays = {"q": q, "dq": dq, **more}
     shape: tuple[int, ...] = (n_joints,)
     for field, array in arrays.items():
         if n_joints > 1 and array.ndim and array.shape[-1] == 1:
@@ -358,13 +355,14 @@ def broadcast_state_shape(
     return shape
 
 
-def check_finite(q: np.ndarray, dq: np.ndarray, **more: np.ndarray) -> None:
-    """Raise :class:`InvalidStateError` naming the field, joint and index of a non-finite value.
+def check_finite(**arrays: np.ndarray) -> None:
+    """Raise :class:`InvalidStateError` naming the field (the keyword of its array in
+    ``arrays``), joint and index of a non-finite value.
 
     Called by :func:`check_state`, and with the kernel's flat arrays reshaped when the
     kernel reports a non-finite state.
     """
-    for name, array in {"q": q, "dq": dq, **more}.items():
+    for name, array in arrays.items():
         finite = np.isfinite(array)
         if not finite.all():
             index = np.argwhere(~finite)[0]
