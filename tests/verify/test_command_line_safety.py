@@ -342,7 +342,7 @@ def test_the_peers_extra_pins_the_peers_and_dev_includes_it():
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     extras = project["optional-dependencies"]
-    assert sorted(pin.split("==")[0] for pin in extras["peers"]) == sorted(PEERS)
+    assert sorted(pin.split("==")[0] for pin in extras["peers"]) == sorted(PEERS.values())
     assert all("==" in pin for pin in extras["peers"])
     assert set(extras["peers"]) <= set(extras["dev"])
     readme = (ROOT / "README.md").read_text()
