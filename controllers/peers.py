@@ -50,15 +50,16 @@ def import_peer(module: str) -> ModuleType:
 
 
 def peer_class(module: str, name: str) -> type:
-    """The class ``name`` of the peer ``module``, to derive from; without the peer, a stand-in
-    base whose construction raises :class:`MissingPeerError` naming ``module``."""
+    """The class ``name`` of the peer's ``module``, to derive from; without the peer, a
+    stand-in base whose construction raises :class:`MissingPeerError` naming the peer (the
+    top-level package of ``module``)."""
     try:
         found: type = getattr(importlib.import_module(module), name)
     except ImportError:
 
         class Missing:
             def __new__(cls, *args: object, **kwargs: object) -> NoReturn:
-                raise _missing(module)
+                raise _missing(module.partition(".")[0])
 
         Missing.__name__ = Missing.__qualname__ = f"Missing{name}"
         return Missing

@@ -59,13 +59,13 @@ class MinkViabilityLimit(LastCommand, Limit):
         mujoco = import_peer("mujoco")
         from mink.exceptions import LimitDefinitionError
 
-        bounded = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        bounded = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         per_joint = []
         for limits in (velocities, accelerations):
             values = np.full(model.njnt, np.inf)
             for name, value in limits.items():
                 joint = model.joint(name).id
-                if model.jnt_type[joint] not in bounded:
+                if int(model.jnt_type[joint]) not in bounded:
                     raise LimitDefinitionError(
                         f"joint {name} is not a hinge or slide joint: it passes through"
                     )

@@ -80,7 +80,16 @@ class PinkViabilityLimit(LastCommand, Limit):
             names.extend([name] * joint.nv)
         self.model = model
         #: The bounds of the selected coordinates.
-        self.bounds = TangentBounds(model.nv, *columns.values(), names=names)
+        self.bounds = TangentBounds(
+            model.nv,
+            columns["dof"],
+            columns["q"],
+            columns["lo"],
+            columns["hi"],
+            columns["v"],
+            columns["a"],
+            names=names,
+        )
         #: The tangent indices of the bounded coordinates.
         self.indices = self.bounds.dof
 
