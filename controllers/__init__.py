@@ -16,6 +16,8 @@ The public API, for building a controller of one's own:
   :func:`trajectory_metrics` (violations in continuous time), :class:`TorqueSimulator` and
   :func:`rollout` (torque held, forward dynamics);
 * Algorithm 4 on a model, cached on disk: :func:`cached_torque_acc_bounds`.
+* differential inverse kinematics: the exact velocity bounds as one pink limit and one mink
+  limit, :mod:`controllers.ik` (``from controllers.ik import PinkViabilityLimit``).
 
 The Fig. 4 and Fig. 5 scenarios are in :mod:`controllers.scenarios`.
 """
