@@ -48,17 +48,17 @@ def _panda_limits():
     )
 
 
-@pytest.mark.parametrize("dt", [1e-3, 1e-2])
-def test_the_rows_are_dt_times_the_velocity_bounds(dt):
-    q_all, v_all = _states(40, seed=int(1 / dt))
+def test_the_rows_are_dt_times_the_velocity_bounds():
     for limit in _panda_limits():
-        for q, v_prev in zip(q_all, v_all, strict=True):
-            limit.set_last_integration(v_prev, dt)
-            found = limit.compute_qp_inequalities(SimpleNamespace(q=q), dt)
-            G, h = found if isinstance(found, tuple) else (found.G, found.h)
-            lb, ub = core.velocity_bounds(q, v_prev, PANDA_LIMITS, dt)
-            np.testing.assert_array_equal(G, np.vstack([np.eye(7), -np.eye(7)]))
-            np.testing.assert_array_equal(h, np.concatenate([dt * ub, -dt * lb]))
+        for dt in (1e-3, 1e-2, 1e-3):  # one limit, its calculator rebuilt when dt changes
+            q_all, v_all = _states(40, seed=int(1 / dt))
+            for q, v_prev in zip(q_all, v_all, strict=True):
+                limit.set_last_integration(v_prev, dt)
+                found = limit.compute_qp_inequalities(SimpleNamespace(q=q), dt)
+                G, h = found if isinstance(found, tuple) else (found.G, found.h)
+                lb, ub = core.velocity_bounds(q, v_prev, PANDA_LIMITS, dt)
+                np.testing.assert_array_equal(G, np.vstack([np.eye(7), -np.eye(7)]))
+                np.testing.assert_array_equal(h, np.concatenate([dt * ub, -dt * lb]))
 
 
 # -- joints without limits -----------------------------------------------------------------
