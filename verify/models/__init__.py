@@ -14,12 +14,20 @@ from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.model import RobustModel
 from verify.models.settle.model import JerkSettleModel, SettleModel
+from verify.models.velocity.model import VelocityModel
 from verify.sets.definition import ParameterKey, ParameterSet
 
 #: Every registered model, by name, in the order the certificate and the report list them.
 MODELS: dict[str, BoundsModel] = {
     m.name: m
-    for m in (NominalModel(), RobustModel(), JerkModel(), SettleModel(), JerkSettleModel())
+    for m in (
+        NominalModel(),
+        RobustModel(),
+        JerkModel(),
+        SettleModel(),
+        JerkSettleModel(),
+        VelocityModel(),
+    )
 }
 
 
