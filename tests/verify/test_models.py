@@ -32,9 +32,8 @@ def test_a_registered_model_provides_the_protocol(name):
     for member in PROTOCOL:
         assert hasattr(model, member), member
     assert not inspect.isabstract(type(model))
-    assert model.state_names[:2] == ("q", "dq") and len(set(model.state_names)) == len(
-        model.state_names
-    )
+    assert model.state_names[0] == "q" and model.state_names[1] in ("dq", "dq_prev")
+    assert len(set(model.state_names)) == len(model.state_names)
     assert isinstance(model.share, StateShare) and model.horizon_factor >= 1
     # Each oracle of the model is a method the campaign knows, its class importable, and it
     # takes the model's state; each method it lacks has a one-line reason.

@@ -27,6 +27,7 @@ class StateRecord:
 
     state_index: int
     q: float
+    #: The state's velocity (for a velocity set's state ``(q, dq_prev)``, the last command).
     dq: float
     stratum: str
     closed_form: list[float | None]

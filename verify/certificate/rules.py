@@ -132,10 +132,12 @@ def finite_max(values: Iterable[float | None]) -> float | None:
 
 
 def _state(row: ResultRow) -> StateRecord:
+    """The row as quoted: ``q`` and the velocity of its state, ``dq`` (``dq_prev``, the last
+    command, for a velocity set's state)."""
     return StateRecord(
         state_index=row.state_index,
         q=row.state["q"],
-        dq=row.state["dq"],
+        dq=row.state["dq"] if "dq" in row.state else row.state["dq_prev"],
         stratum=row.stratum,
         closed_form=[row.cf_lb, row.cf_ub],
         oracle=[row.lb, row.ub],

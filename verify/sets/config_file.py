@@ -28,8 +28,17 @@ the flag of a settle set (:mod:`verify.sets.definition`: the settling bounds
 
     settle = true
 
-and ``ddq_min``, accepted only as ``-ddq_max``: the oracles, the sampler and the stopping
-horizon assume symmetric acceleration limits, so an asymmetric set is refused. The old
+the commanded quantity of a velocity-commanded joint (``command``, default
+``"acceleration"``, the paper's joint; :mod:`verify.models.velocity.keys`): the velocity
+command is held over each step, ``q_{k+1} = q_k + dt v_k``, and ``ddq_max`` (and
+``ddq_min``) bound its change per step over ``dt``::
+
+    command = "velocity"
+    ddq_min = -4.0      # rad/s^2, optional (default -ddq_max)
+
+and ``ddq_min``, accepted only as ``-ddq_max`` outside velocity sets: the acceleration
+oracles, the sampler and the stopping horizon assume symmetric acceleration limits, so an
+asymmetric set is refused there. The old
 names ``accel_error``, ``position_error``, ``velocity_error`` and ``jerk_max`` are still read,
 with a warning on stderr naming the new ones (:func:`load_parameter_sets`).
 
@@ -51,8 +60,9 @@ Every problem raises :class:`~verify.sets.definition.ConfigError` naming the fil
 (index and name) and the field. Without a file, :func:`default_parameter_sets` gives the
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
 set that violates condition (11), the robust sets, the jerk sets of
-:func:`verify.models.jerk_limited.sets.jerk_parameter_sets` and the settle sets of
-:func:`verify.models.settle.sets.settle_parameter_sets`.
+:func:`verify.models.jerk_limited.sets.jerk_parameter_sets`, the settle sets of
+:func:`verify.models.settle.sets.settle_parameter_sets` and the velocity sets of
+:func:`verify.models.velocity.sets.velocity_parameter_sets`.
 """
 
 from __future__ import annotations
@@ -66,6 +76,7 @@ from verify.formatting import shortened
 from verify.models.jerk_limited.keys import JERK_FIELD
 from verify.models.robust.keys import ERROR_FIELDS
 from verify.models.settle.keys import SETTLE_FIELD, settles
+from verify.models.velocity.keys import COMMAND_FIELD, DDQ_MIN_FIELD, VELOCITY
 from verify.sets.definition import FIELDS, ConfigError, ParameterSet, finite_float
 
 #: Acceleration limit of the Baxter sets [rad/s^2]: the paper's Fig. 4 value (Section V-A
@@ -97,6 +108,8 @@ DDQ_MIN_KEY = "ddq_min"
 JOINTS_KEY = "joints"
 #: The optional flag of a settle set, a boolean (:data:`verify.models.settle.keys.SETTLE_FIELD`).
 SETTLE_KEY = SETTLE_FIELD
+#: The optional commanded quantity, a string (:data:`verify.models.velocity.keys.COMMAND_FIELD`).
+COMMAND_KEY = COMMAND_FIELD
 
 
 def _where(path, index: int | None, table) -> str:
@@ -204,12 +217,14 @@ def _check_table(path, index: int | None, table) -> ParameterSet:
     for key in (k for k in optional if OPTIONAL_KEYS.get(k) in ERROR_FIELDS):
         if table[key] < 0:
             raise ConfigError(f"{where}: field {key!r} must be >= 0, got {table[key]}")
-    if DDQ_MIN_KEY in table and table[DDQ_MIN_KEY] != -table["ddq_max"]:
+    velocity = table.get(COMMAND_KEY) == VELOCITY
+    if DDQ_MIN_KEY in table and not velocity and table[DDQ_MIN_KEY] != -table["ddq_max"]:
         raise ConfigError(
             f"{where}: {DDQ_MIN_KEY} = {table[DDQ_MIN_KEY]} differs from -ddq_max = "
             f"{-table['ddq_max']}: certify checks symmetric acceleration limits only (the "
             "oracles' near-limit frame, the sampler and the stopping horizon assume "
-            "ddq_min = -ddq_max); leave ddq_min out or set it to -ddq_max"
+            "ddq_min = -ddq_max); leave ddq_min out or set it to -ddq_max, or certify a "
+            f"velocity-commanded joint ({COMMAND_KEY} = {VELOCITY!r})"
         )
     values = {field: table[field] for field in FIELDS}
     values.update({OPTIONAL_KEYS[key]: table[key] for key in optional if key != DDQ_MIN_KEY})
@@ -220,6 +235,10 @@ def _check_table(path, index: int | None, table) -> ParameterSet:
                 f"{shortened(repr(table[SETTLE_KEY]))}"
             )
         values[SETTLE_FIELD] = table[SETTLE_KEY]
+    if COMMAND_KEY in table:
+        values[COMMAND_FIELD] = table[COMMAND_KEY]
+    if velocity and DDQ_MIN_KEY in table:
+        values[DDQ_MIN_FIELD] = table[DDQ_MIN_KEY]
     try:
         return ParameterSet(**values)
     except ConfigError as error:  # anything ParameterSet checks beyond the above
@@ -232,12 +251,12 @@ def _check_keys(path, index: int | None, table) -> None:
     where = _where(path, index, table)
     if not isinstance(table, dict):
         raise ConfigError(f"{where}: expected a table, got {type(table).__name__}")
-    extra = {DDQ_MIN_KEY, JOINTS_KEY, SETTLE_KEY}
+    extra = {DDQ_MIN_KEY, JOINTS_KEY, SETTLE_KEY, COMMAND_KEY}
     unknown = sorted(set(table) - set(FIELDS) - set(OPTIONAL_KEYS) - extra)
     if unknown:
         raise ConfigError(
             f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
-            f"and optionally {[*API_KEYS, SETTLE_KEY, DDQ_MIN_KEY, JOINTS_KEY]}"
+            f"and optionally {[*API_KEYS, SETTLE_KEY, COMMAND_KEY, DDQ_MIN_KEY, JOINTS_KEY]}"
         )
     for old, new in DEPRECATED_KEYS.items():
         if old in table and new in table:
@@ -448,11 +467,12 @@ def robust_parameter_sets() -> list[ParameterSet]:
 def default_parameter_sets() -> list[ParameterSet]:
     """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11), the
     5 robust sets of :func:`robust_parameter_sets`, the 16 jerk sets of
-    :func:`verify.models.jerk_limited.sets.jerk_parameter_sets` (one outside the jerk condition)
-    and the
-    settle sets of :func:`verify.models.settle.sets.settle_parameter_sets`."""
+    :func:`verify.models.jerk_limited.sets.jerk_parameter_sets` (one outside the jerk condition),
+    the settle sets of :func:`verify.models.settle.sets.settle_parameter_sets` and the 27
+    velocity sets of :func:`verify.models.velocity.sets.velocity_parameter_sets`."""
     from verify.models.jerk_limited.sets import jerk_parameter_sets
     from verify.models.settle import sets as settle_sets
+    from verify.models.velocity.sets import velocity_parameter_sets
 
     sets = [
         *paper_parameter_sets(),
@@ -462,6 +482,7 @@ def default_parameter_sets() -> list[ParameterSet]:
         *jerk_parameter_sets(),
         *settle_sets.settle_parameter_sets(),
         *settle_sets.jerk_settle_parameter_sets(),
+        *velocity_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 
@@ -480,5 +501,9 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
                 lines.append(f"{key} = {value!r}")
         if settles(params):
             lines.append(f"{SETTLE_KEY} = true")
+        if COMMAND_FIELD in params.options:
+            lines.append(f'{COMMAND_KEY} = "{params.options[COMMAND_FIELD]}"')
+        if DDQ_MIN_FIELD in params.options:
+            lines.append(f"{DDQ_MIN_KEY} = {params.options[DDQ_MIN_FIELD]!r}")
         lines.append("")
     return "\n".join(lines)

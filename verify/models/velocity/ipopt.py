@@ -11,13 +11,15 @@ variable set, another constraint matrix, another solver (a primal-dual interior-
 method with a filter line search, not a conic one) and another infeasibility detection
 (Ipopt's restoration phase), so an error in either program's construction shows as a
 disagreement. The state enters only the constraint and variable bounds: one ``nlpsol``
-serves every state and sense. The start is rest at the state (``p = 0``), inside the bounds
-of every state in ``[q_min, q_max]``.
+serves every state and sense. The start is the braking start (:func:`braking_start`): the
+command moved from ``w_prev`` to 0 as fast as the limits allow, which meets every row but
+the positions' (from a state that no command saves, those too). An answer is Ipopt's
+``Solve_Succeeded`` whose rows pass the check of :mod:`verify.models.velocity.horizon`; the
+duality gap is at most the sum of the complementarity products, ``(3 N + 1)`` rows at
+``compl_inf_tol`` each.
 """
 
 from __future__ import annotations
-
-import math
 
 import casadi as ca
 import numpy as np
@@ -25,25 +27,27 @@ import numpy as np
 from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle
 from verify.oracles.base import INFEASIBLE, OK
 
-#: Ipopt's settings: tight tolerances on the unscaled problem, no bound relaxation, the
-#: linear program's constant derivatives declared. The retry adds the adaptive barrier.
+#: Ipopt's settings: complementarity and constraint violation 1e-12 on the unscaled
+#: problem, overall and dual tolerance 1e-9, the adaptive barrier, no bound relaxation, the
+#: linear program's constant derivatives declared (measured: ``docs/velocity_oracles.md``).
+#: The retry is the monotone barrier at an overall tolerance of 1e-12.
 VELOCITY_IPOPT_OPTIONS: dict[str, int | float | str] = {
     "print_level": 0,
     "sb": "yes",
-    "tol": 1e-12,
+    "tol": 1e-9,
+    "dual_inf_tol": 1e-9,
     "constr_viol_tol": 1e-12,
     "compl_inf_tol": 1e-12,
-    "dual_inf_tol": 1e-10,
     "acceptable_iter": 0,
     "bound_relax_factor": 0.0,
     "nlp_scaling_method": "none",
-    "mu_strategy": "monotone",
-    "max_iter": 500,
+    "mu_strategy": "adaptive",
+    "max_iter": 300,
     "hessian_constant": "yes",
     "jac_c_constant": "yes",
     "jac_d_constant": "yes",
 }
-VELOCITY_IPOPT_RETRY = {"mu_strategy": "adaptive"}
+VELOCITY_IPOPT_RETRY = {"mu_strategy": "monotone", "tol": 1e-12, "dual_inf_tol": 1e-10}
 
 
 class VelocityIpoptOracle(VelocityHorizonOracle):
@@ -51,7 +55,7 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
 
     name = "velocity_ipopt"
     SOLVER = "Ipopt (tol, constraint violation and complementarity 1e-12)"
-    GAP = 1e-11
+    GAP = 0.0  # set per horizon in tolerance(): (3 N + 1) compl_inf_tol
 
     def build(self) -> None:
         n = self.n_steps
@@ -79,6 +83,10 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
             )
         ]
 
+    def tolerance(self):
+        self.GAP = (3 * self.n_steps + 1) * float(VELOCITY_IPOPT_OPTIONS["compl_inf_tol"])
+        return super().tolerance()
+
     def bounds(self, s: ScaledState) -> dict[str, np.ndarray]:
         """The variable and constraint bounds of the state ``s``: positions within the room
         to the limits; ``|w_k| <= 1``; ``p_1 - w_prev`` (the change at step 0) and the
@@ -96,7 +104,9 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
     def attempt(self, s: ScaledState, sense: str, index: int):
         solver = self._solvers[index]
         try:
-            sol = solver(x0=np.zeros(self.n_steps), p=1.0 if sense == "max" else -1.0, **self.bounds(s))
+            sol = solver(
+                x0=braking_start(s, self.n_steps), p=1.0 if sense == "max" else -1.0, **self.bounds(s)
+            )
         except RuntimeError as error:  # CasADi raises on evaluation errors only
             return None, str(error)
         status = solver.stats()["return_status"]
@@ -105,4 +115,16 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
             return np.diff(positions), OK
         if status == "Infeasible_Problem_Detected":
             return None, INFEASIBLE
-        return None, status if status else f"no status ({math.nan})"
+        return None, status
+
+
+def braking_start(s: ScaledState, n_steps: int) -> np.ndarray:
+    """The positions of the commands that move ``w_prev`` into ``[-1, 1]`` and then to 0 by
+    the largest steps ``d`` down and ``u`` up (at rest from some step on)."""
+    w, last = np.empty(n_steps), s.w_prev
+    for k in range(n_steps):
+        last = min(max(0.0, last - s.d), last + s.u, 1.0) if last > 0 else max(
+            min(0.0, last + s.u), last - s.d, -1.0
+        )
+        w[k] = last
+    return np.cumsum(w)
