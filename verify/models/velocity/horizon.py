@@ -34,10 +34,13 @@ from __future__ import annotations
 
 import math
 import time
+from abc import abstractmethod
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from verify import interrupt
 from verify.models.velocity.keys import command_steps, ddq_min, is_velocity_set
 from verify.oracles.base import INFEASIBLE, OK, Oracle, OracleResult, Tolerance
 from verify.sets.definition import ParameterSet, full_braking_steps
@@ -112,9 +115,9 @@ def residual(w: np.ndarray, s: ScaledState) -> float:
     return max(worst, 0.0)
 
 
-def tolerance(params: ParameterSet, n_steps: int, solver: str, gap: float) -> Tolerance:
+def tolerance(params: ParameterSet, n_steps: int, solver: str, gap: str) -> Tolerance:
     """:data:`TOLERANCE` ``dq_max``, with the argument of the module docstring at the
-    oracle's accepted residual and the duality gap ``gap`` of ``solver``."""
+    oracle's accepted residual; ``gap`` says what bounds the solver's duality gap."""
     eps = accepted_residual(n_steps)
     return Tolerance(
         TOLERANCE * params.dq_max,
@@ -123,14 +126,14 @@ def tolerance(params: ParameterSet, n_steps: int, solver: str, gap: float) -> To
         "for the limits relaxed by eps, whose upper end exceeds the true one by at most "
         f"eps (1 + N / 2) dq_max = {eps * (1 + n_steps / 2) * params.dq_max:.3g} rad/s "
         f"(N = {n_steps}: the braking ramp min_j R / (j + 1) + h j / 2 grows by eps (1 + "
-        f"j / 2), j <= N); the duality gap, at most {gap:g} dq_max, bounds the other side. "
-        f"Tolerance {TOLERANCE:g} dq_max = {TOLERANCE * params.dq_max:.3g} rad/s.",
+        f"j / 2), j <= N); {gap}. Tolerance {TOLERANCE:g} dq_max = "
+        f"{TOLERANCE * params.dq_max:.3g} rad/s.",
     )
 
 
 class VelocityHorizonOracle(Oracle):
     """The truncated problem with rest at ``N`` (module docstring), solved by a back end:
-    :meth:`build` once, :meth:`attempt` per solve and sense.
+    :meth:`build` once, :meth:`attempt` per solve, sense and settings.
 
     Args:
         params: A velocity set.
@@ -138,11 +141,9 @@ class VelocityHorizonOracle(Oracle):
     """
 
     state_names = VELOCITY_STATE_NAMES
-    #: The solver's duality gap at its settings, in units of ``dq_max`` (of the objective).
-    GAP: float
-    #: The number of settings :meth:`attempt` tries, in order, until one answer is optimal
-    #: within :func:`accepted_residual` or infeasible.
-    N_ATTEMPTS: int = 2
+    #: The number of settings :meth:`attempt` takes, tried in order until an answer passes
+    #: :func:`residual` within :func:`accepted_residual` or the program is infeasible.
+    N_ATTEMPTS: ClassVar[int] = 2
 
     def __init__(self, params: ParameterSet, n_steps: int | None = None) -> None:
         if not is_velocity_set(params):
@@ -153,48 +154,54 @@ class VelocityHorizonOracle(Oracle):
             raise ValueError(f"the horizon needs at least one step, got n_steps={n_steps}")
         self.build()
 
+    @abstractmethod
     def build(self) -> None:
         """Compile the programs (called once, by the constructor)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def attempt(self, s: ScaledState, sense: str, index: int) -> tuple[np.ndarray | None, str]:
         """The commands ``w`` of one solve (``sense`` of ``w_0``) with the settings
-        ``index``: ``(w, OK)``, ``(None, INFEASIBLE)`` or ``(None, the failure)``."""
-        raise NotImplementedError
-
-    def tolerance(self) -> Tolerance:
-        return tolerance(self.params, self.n_steps, self.SOLVER, self.GAP)
-
-    SOLVER: str = ""
+        ``index``: ``(w, OK)``, ``(None, INFEASIBLE)`` or ``(None, the failure)``; solver
+        errors are returned, not raised."""
 
     def _solve_sense(self, s: ScaledState, sense: str) -> tuple[float, str]:
+        """The optimal ``v_0`` of ``sense`` [rad/s] from the first attempt that passes the
+        residual check or proves infeasibility, else every attempt's failure."""
         failures = []
+        limit = accepted_residual(self.n_steps)
         for index in range(self.N_ATTEMPTS):
             w, status = self.attempt(s, sense, index)
+            interrupt.check()  # CasADi aborts a solve on Ctrl-C but swallows the exception
             if status == INFEASIBLE:
                 return math.nan, INFEASIBLE
             if w is not None:
                 eps = residual(w, s)
-                if eps <= accepted_residual(self.n_steps):
+                if eps <= limit:
                     return float(w[0]) * self.params.dq_max, OK
-                status = f"residual {eps:.3g} above {accepted_residual(self.n_steps):.3g}"
+                status = f"residual {eps:.3g} above {limit:.3g}"
             failures.append(status)
         return math.nan, f"{self.name} {sense}: {'; retried: '.join(failures)}"
 
     def solve(self, *state: float) -> OracleResult:
+        """Both ends at ``(q, dq_prev)``; a position outside ``[q_min, q_max]`` is infeasible
+        without a solve (the kernel holds ``q`` inside the limits), and an infeasible or
+        failed first solve ends the state."""
         start = time.perf_counter()
         q, dq_prev = self.state_values(state)
+        values: dict[str, float] = {}
+        status = OK
         if not self.params.q_min <= q <= self.params.q_max:
-            return OracleResult(math.nan, math.nan, status=INFEASIBLE, solve_time=0.0)
-        s = scaled_state(self.params, self.n_steps, q, dq_prev)
-        values, status = {}, OK
-        for sense in SENSES:
-            values[sense], status = self._solve_sense(s, sense)
-            if status != OK:
-                break
+            status = INFEASIBLE
+        else:
+            s = scaled_state(self.params, self.n_steps, q, dq_prev)
+            for sense in SENSES:
+                values[sense], status = self._solve_sense(s, sense)
+                if status != OK:
+                    break
+        ok = status == OK
         return OracleResult(
-            lb=values.get("min", math.nan) if status == OK else math.nan,
-            ub=values.get("max", math.nan) if status == OK else math.nan,
+            lb=values["min"] if ok else math.nan,
+            ub=values["max"] if ok else math.nan,
             status=status,
             solve_time=time.perf_counter() - start,
         )

@@ -21,17 +21,19 @@ duality gap is at most the sum of the complementarity products, ``(3 N + 1)`` ro
 
 from __future__ import annotations
 
+from typing import Any
+
 import casadi as ca
 import numpy as np
 
-from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle
-from verify.oracles.base import INFEASIBLE, OK
+from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle, tolerance
+from verify.oracles.base import INFEASIBLE, OK, Tolerance
 
 #: Ipopt's settings: complementarity and constraint violation 1e-12 on the unscaled
 #: problem, overall and dual tolerance 1e-9, the adaptive barrier, no bound relaxation, the
 #: linear program's constant derivatives declared (measured: ``docs/velocity_oracles.md``).
 #: The retry is the monotone barrier at an overall tolerance of 1e-12.
-VELOCITY_IPOPT_OPTIONS: dict[str, int | float | str] = {
+VELOCITY_IPOPT_OPTIONS: dict[str, Any] = {
     "print_level": 0,
     "sb": "yes",
     "tol": 1e-9,
@@ -54,8 +56,6 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
     """The truncated velocity problem by Ipopt, positions as variables (module docstring)."""
 
     name = "velocity_ipopt"
-    SOLVER = "Ipopt (tol, constraint violation and complementarity 1e-12)"
-    GAP = 0.0  # set per horizon in tolerance(): (3 N + 1) compl_inf_tol
 
     def build(self) -> None:
         n = self.n_steps
@@ -83,9 +83,17 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
             )
         ]
 
-    def tolerance(self):
-        self.GAP = (3 * self.n_steps + 1) * float(VELOCITY_IPOPT_OPTIONS["compl_inf_tol"])
-        return super().tolerance()
+    def tolerance(self) -> Tolerance:
+        rows = 3 * self.n_steps + 1
+        return tolerance(
+            self.params,
+            self.n_steps,
+            "Ipopt at a complementarity and constraint violation of 1e-12 (unscaled)",
+            f"on the other side the duality gap of the linear program at Ipopt's point is the "
+            f"sum of its complementarity products, {rows} rows at 1e-12 each: "
+            f"{rows * 1e-12:.2g} dq_max, with the dual infeasibility at 1e-9 (measured "
+            "against the LP and the closed form: docs/velocity_oracles.md)",
+        )
 
     def bounds(self, s: ScaledState) -> dict[str, np.ndarray]:
         """The variable and constraint bounds of the state ``s``: positions within the room
@@ -105,7 +113,9 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
         solver = self._solvers[index]
         try:
             sol = solver(
-                x0=braking_start(s, self.n_steps), p=1.0 if sense == "max" else -1.0, **self.bounds(s)
+                x0=braking_start(s, self.n_steps),
+                p=1.0 if sense == "max" else -1.0,
+                **self.bounds(s),
             )
         except RuntimeError as error:  # CasADi raises on evaluation errors only
             return None, str(error)
@@ -123,8 +133,10 @@ def braking_start(s: ScaledState, n_steps: int) -> np.ndarray:
     the largest steps ``d`` down and ``u`` up (at rest from some step on)."""
     w, last = np.empty(n_steps), s.w_prev
     for k in range(n_steps):
-        last = min(max(0.0, last - s.d), last + s.u, 1.0) if last > 0 else max(
-            min(0.0, last + s.u), last - s.d, -1.0
+        last = (
+            min(max(0.0, last - s.d), last + s.u, 1.0)
+            if last > 0
+            else max(min(0.0, last + s.u), last - s.d, -1.0)
         )
         w[k] = last
     return np.cumsum(w)

@@ -36,9 +36,7 @@ WITH_OTHER_MODELS = (
 def parse_command(value: object, where: str) -> str:
     """``value`` if it is one of :data:`COMMANDS`, else :class:`ConfigError`."""
     if not isinstance(value, str) or value not in COMMANDS:
-        raise ConfigError(
-            f"{where} must be one of {list(COMMANDS)}, got {shortened(repr(value))}"
-        )
+        raise ConfigError(f"{where} must be one of {list(COMMANDS)}, got {shortened(repr(value))}")
     return value
 
 

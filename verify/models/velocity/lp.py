@@ -15,11 +15,11 @@ import warnings
 import cvxpy as cp
 import numpy as np
 
+from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle, tolerance
 from verify.models.velocity.keys import command_steps
-from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle
-from verify.oracles.base import INFEASIBLE, OK
+from verify.oracles.base import INFEASIBLE, OK, Tolerance
 
-#: Clarabel's settings (:data:`VelocityLpOracle.GAP` is their duality gap) and the retry.
+#: Clarabel's settings and the retry (more regularisation, shorter steps).
 LP_CLARABEL_OPTIONS = {
     "tol_gap_abs": 1e-11,
     "tol_gap_rel": 1e-11,
@@ -33,8 +33,6 @@ class VelocityLpOracle(VelocityHorizonOracle):
     """The truncated velocity problem by Clarabel (see the module docstring)."""
 
     name = "velocity_socp"
-    SOLVER = "Clarabel (gap and feasibility tolerances 1e-11)"
-    GAP = 2e-11
 
     def build(self) -> None:
         n = self.n_steps
@@ -64,6 +62,15 @@ class VelocityLpOracle(VelocityHorizonOracle):
         }
         for problem in self._problems.values():
             assert problem.is_dcp(dpp=True), "the velocity program must be DPP"  # type: ignore[call-arg]
+
+    def tolerance(self) -> Tolerance:
+        return tolerance(
+            self.params,
+            self.n_steps,
+            "Clarabel at gap and feasibility tolerances of 1e-11",
+            "on the other side Clarabel stops at a duality gap of tol_gap_abs + tol_gap_rel "
+            "|w_0| <= 2e-11 dq_max (the objective is w_0, in units of dq_max)",
+        )
 
     def attempt(self, s: ScaledState, sense: str, index: int):
         self.w_prev.value, self.up.value, self.down.value = s.w_prev, s.up, s.down

@@ -51,7 +51,8 @@ class VelocityModel(BoundsModel):
         "step): the horizon programs are the whole problem",
     }
     share = VELOCITY_SHARE
-    #: A velocity set's region is the row of its upper bound (:mod:`verify.models.velocity.sampler`).
+    #: A velocity set's region is the row of its upper bound
+    #: (:mod:`verify.models.velocity.sampler`).
     fig3_regions = False
     definition: ClassVar[tuple[str, str] | None] = (
         "velocity_sets",

@@ -92,7 +92,7 @@ def _random(params: ParameterSet, rng, kind: str):
     v = rng.uniform(-p.dq_max, p.dq_max, n)
     if kind == "interior":
         return rng.uniform(p.q_min, p.q_max, n), v
-    reach = min(span, p.dt * ramp_travel(p.dq_max, min(h_d, h_u)) + p.dq_max * p.dt)
+    reach = min(span, p.dt * float(ramp_travel(p.dq_max, min(h_d, h_u))) + p.dq_max * p.dt)
     near = 10.0 ** rng.uniform(np.log10(1e-9 * span), np.log10(reach), n)
     if kind in ("near_q_max", "near_q_min"):
         q = p.q_max - near
@@ -151,14 +151,18 @@ def sample_velocity_states(params: ParameterSet, n: int, seed: int = 0) -> State
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")
     want = max(n, 1)
-    seeds = dict(zip(VELOCITY_STRATA, set_seed(seed, params.name).spawn(len(VELOCITY_STRATA))))
+    spawned = set_seed(seed, params.name).spawn(len(VELOCITY_STRATA))
+    seeds = dict(zip(VELOCITY_STRATA, spawned, strict=True))
     pools: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for lower, side in ((False, "ub"), (True, "lb")):
         rng = np.random.default_rng(seeds[f"boundary_{side}"])
         half = (want + 1) // 2
         on = _boundary(params, rng, half, 0.0, lower)
         inside = _boundary(params, rng, want - half, -INSIDE_OFFSET, lower)
-        pools[f"boundary_{side}"] = tuple(np.concatenate(x) for x in zip(on, inside))
+        pools[f"boundary_{side}"] = (
+            np.concatenate([on[0], inside[0]]),
+            np.concatenate([on[1], inside[1]]),
+        )
         rng = np.random.default_rng(seeds[f"outside_{side}"])
         pools[f"outside_{side}"] = _boundary(params, rng, want, OUTSIDE_OFFSET, lower)
     for kind in ("near_q_max", "near_q_min", "velocity_limit", "command_jump", "interior"):

@@ -34,10 +34,14 @@ def robot_velocity_sets(
 ) -> list[ParameterSet]:
     """One velocity set per joint and rate of :data:`RATES`, ``<robot>_<joint>_velocity_<rate>``
     (``limits``: ``q_min, q_max, dq_max, ddq_max`` per joint)."""
+    q_min, q_max, dq_max, ddq_max = limits
     return [
         ParameterSet(
             f"{robot}_{joint}_velocity_{_rate(hz)}",
-            *(float(values[j]) for values in limits),
+            q_min=float(q_min[j]),
+            q_max=float(q_max[j]),
+            dq_max=float(dq_max[j]),
+            ddq_max=float(ddq_max[j]),
             dt=1.0 / hz,
             command=VELOCITY,
         )
