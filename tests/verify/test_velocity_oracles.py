@@ -106,8 +106,13 @@ def test_at_rest_at_a_limit_the_interval_is_the_way_back():
     for cls in ORACLES:
         r = cls(params).solve(params.q_max, 0.0)
         # from q_max at rest: no positive command; the lowest is the command change
-        assert r.ok and abs(r.ub) <= 1e-9 and r.lb == pytest.approx(
-            -min(velocity_limits(params).ddq_min[0] * -params.dt, params.dq_max), abs=1e-9
+        assert (
+            r.ok
+            and abs(r.ub) <= 1e-9
+            and r.lb
+            == pytest.approx(
+                -min(velocity_limits(params).ddq_min[0] * -params.dt, params.dq_max), abs=1e-9
+            )
         )
         r = cls(params).solve(params.q_min, 0.0)
         assert r.ok and abs(r.lb) <= 1e-9 and r.ub == pytest.approx(min(h_u, params.dq_max))
