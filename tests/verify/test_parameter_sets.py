@@ -113,7 +113,8 @@ def test_defaults():
     sets = default_parameter_sets()
     names = [p.name for p in sets]
     settle = len(settle_parameter_sets()) + len(jerk_settle_parameter_sets())
-    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + settle
+    velocity = 27  # the Panda's 7 and the UR5's 6 joints at two rates, one asymmetric
+    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + settle + velocity
     by_name = {p.name: p for p in sets}
     assert by_name["fig3"] == ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
     assert by_name["fig1"] == ParameterSet("fig1", -1.0, 1.0, 5.0, 15.0, 0.01)
