@@ -67,10 +67,12 @@ def test_the_built_in_magnitudes_keep_si_units():
     was derived and measured, and the jerk SOCP is in step units, where its position rows
     are met to ~1e-15 rad instead of ~1e-11 (verify.models.jerk_limited.socp)."""
     from verify.models.jerk_limited.horizon import JerkHorizonMixin
+    from verify.models.velocity.keys import is_velocity_set
     from verify.sets.config_file import default_parameter_sets
 
     for p in default_parameter_sets():
-        if not has_jerk(p) and not p.settle:  # the 1 kHz settle set is outside them too
+        # the 1 kHz settle set is outside them too; the velocity programs have their own units
+        if not has_jerk(p) and not p.settle and not is_velocity_set(p):
             assert program_units(p.q_max - p.q_min, p.dq_max, p.ddq_max, p.dt) == SI, p.name
     assert any(has_jerk(p) for p in default_parameter_sets())
     assert JerkHorizonMixin.program_units(None) == SI  # type: ignore[arg-type]
