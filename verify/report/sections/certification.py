@@ -185,8 +185,10 @@ def parameter_set_table(cert: Certificate) -> Table:
         f"true on fewer than {MIN_COMPARED} compared states it decides nothing. A robust set "
         "has the robust condition in place of (11) and half the states, a set with a jerk "
         "limit has states (q, dq, the previous command), the jerk oracles, the jerk condition "
-        "of the closed form in place of (11) (docs/jerk_oracles.md) and samples x 10 / N* states "
-        "(verify/sampling/budget.py: the floor every set gets).",
+        "of the closed form in place of (11) (docs/jerk_oracles.md) and samples x 10 / N* states, "
+        "a velocity set (command = velocity) states (q, the last velocity command), the "
+        "velocity programs, no condition (exact for every set: docs/velocity_oracles.md) and "
+        "samples / 10 states (verify/sampling/budget.py: the floor every set gets).",
     )
 
 
