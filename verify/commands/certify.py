@@ -47,7 +47,7 @@ def add_arguments(parser) -> None:
         type=count,
         default=None,
         help="states per parameter set up to 20; beyond, a nominal set gets N, a robust set "
-        "N / 2, a jerk set N x 10 / N*, a velocity set N / 10, each at least 20 (the first "
+        "N / 2, a velocity set N / 10, a jerk set N x 10 / N*, each at least 20 (the first "
         f"line printed says what each set gets; default {DEFAULT_SAMPLES}, {QUICK_SAMPLES} "
         "with --quick)",
     )

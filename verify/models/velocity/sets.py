@@ -4,12 +4,15 @@ one set with asymmetric limits on the command change.
 * Panda: Franka's published position, velocity and acceleration limits
   (:data:`controllers.franka_limits.PANDA`); the acceleration limits bound the change of the
   velocity command per step over ``dt``.
-* UR5: positions and velocities from example-robot-data's ``ur5_robot.urdf``
-  (:func:`verify.sets.robot.read_urdf`); a URDF has no acceleration limits, so every joint
-  gets :data:`UR5_DDQ_MAX`, the acceleration limit of Universal Robots' MoveIt configuration.
+* UR5: positions and velocities from example-robot-data's ``ur5_robot.urdf`` (read by
+  pinocchio, as ``certify --robot ur5`` reads them); a URDF has no acceleration limits, so
+  every joint gets :data:`UR5_DDQ_MAX`, the acceleration limit of Universal Robots' MoveIt
+  configuration.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from verify.models.velocity.keys import VELOCITY
 from verify.sets.definition import ParameterSet
@@ -30,7 +33,7 @@ def _rate(hz: int) -> str:
 def robot_velocity_sets(
     robot: str,
     joints: tuple[str, ...],
-    limits: tuple[tuple[float, ...], ...],
+    limits: tuple,
 ) -> list[ParameterSet]:
     """One velocity set per joint and rate of :data:`RATES`, ``<robot>_<joint>_velocity_<rate>``
     (``limits``: ``q_min, q_max, dq_max, ddq_max`` per joint)."""
@@ -61,13 +64,18 @@ def panda_velocity_sets() -> list[ParameterSet]:
 
 
 def ur5_velocity_sets() -> list[ParameterSet]:
-    """The UR5's 6 joints: the URDF's positions and velocities, :data:`UR5_DDQ_MAX`."""
-    from controllers.robot import example_robot_urdf
-    from verify.sets.robot import read_urdf
+    """The UR5's 6 joints: the URDF's positions and velocities
+    (:func:`controllers.robot.arm_limits`), :data:`UR5_DDQ_MAX`."""
+    import pinocchio as pin
 
-    urdf = read_urdf(example_robot_urdf("ur5"))
-    ddq = (UR5_DDQ_MAX,) * len(urdf.names)
-    return robot_velocity_sets("ur5", urdf.names, (urdf.q_min, urdf.q_max, urdf.dq_max, ddq))
+    from controllers.robot import arm_limits, example_robot_urdf
+
+    model = pin.buildModelFromUrdf(str(example_robot_urdf("ur5")))
+    assert model.nq == model.nv == model.njoints - 1, "every UR5 joint is one revolute"
+    limits = arm_limits(model, np.full(model.nv, UR5_DDQ_MAX))
+    return robot_velocity_sets(
+        "ur5", tuple(model.names[1:]), (limits.q_min, limits.q_max, limits.dq_max, limits.ddq_max)
+    )
 
 
 def asymmetric_velocity_set() -> ParameterSet:
