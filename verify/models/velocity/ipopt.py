@@ -129,8 +129,8 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
 
 
 def braking_start(s: ScaledState, n_steps: int) -> np.ndarray:
-    """The positions of the commands that move ``w_prev`` into ``[-1, 1]`` and then to 0 by
-    the largest steps ``d`` down and ``u`` up (at rest from some step on)."""
+    """The positions of the commands that move from ``w_prev`` towards 0 by the largest
+    steps, ``d`` down and ``u`` up, clipped to ``[-1, 1]`` (at rest from some step on)."""
     w, last = np.empty(n_steps), s.w_prev
     for k in range(n_steps):
         last = (

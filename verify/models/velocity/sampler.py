@@ -11,11 +11,11 @@ placed by the braking ramps of :mod:`verify.models.velocity.viability_set`:
   lowered), which every oracle must call infeasible;
 * ``near_q_max``, ``near_q_min``: viable states within a braking distance of a limit
   (distance log-uniform from ``1e-9`` of the range up to the longest ramp's travel);
-* ``velocity_limit``: ``|dq_prev|`` within a step's change of ``dq_max``, where the velocity
-  row bounds the command, away from the limits;
-* ``command_jump``: ``dq_prev`` up to ``3 (h_d + h_u)`` beyond ``dq_max`` (a previous command
-  of another controller) or reversing towards the nearer limit, viable ones only: the
-  command-change row binds;
+* ``velocity_limit``: ``|dq_prev|`` within a step's change of ``dq_max`` (an eighth exactly
+  at it), where the velocity row can bound the command, viable ones;
+* ``command_jump``: near a limit, ``dq_prev`` up to ``3 (h_d + h_u)`` beyond ``dq_max`` (a
+  previous command of another controller) or at the velocity limit away from it, viable
+  ones whose command-change row sets a side;
 * ``interior``: uniform in the box ``[q_min, q_max] x [-dq_max, dq_max]``, viable ones;
 * ``unsaveable``: states that no command saves: heading into a limit too fast to brake
   (``dq_prev`` between ``1e-3 dq_max`` and ``dq_max`` beyond the boundary) and positions up to
