@@ -160,7 +160,7 @@ def test_fig1_curves_are_where_each_method_stops_admitting_an_acceleration(regio
     np.testing.assert_allclose(data.viability.lower, ref.min_viable_velocity(q, joint))
     functions = {"braking": braking_distance_acc_bounds, "naive": naive_acc_bounds}
     inner = slice(10, -10)  # away from the position limits
-    for h in data.heuristics:
+    for h in (h for h in data.heuristics if h.method != "decre"):
         function = functions[h.method.split("_")[0]]
         for v, sign in ((np.array(h.velocity.upper), 1.0), (np.array(h.velocity.lower), -1.0)):
             capped = np.abs(v) >= params.dq_max
@@ -169,6 +169,32 @@ def test_fig1_curves_are_where_each_method_stops_admitting_an_acceleration(regio
             assert np.all((below[0] <= below[1])[inner, 0]), h.method
             assert np.all((above[0] > above[1])[inner, 0] | capped[inner]), h.method
             assert not capped[inner].all(), h.method
+
+
+def _ramp_peak(q: float, v: float, drop: float, dt: float) -> float:
+    """The highest position of the velocity ramp ``v, v - drop, ...`` held over steps of
+    ``dt`` from ``q`` (stepped one sample at a time)."""
+    while v > 0.0:
+        q += dt * v
+        v -= drop
+    return q
+
+
+def test_fig1_decre_curve_is_the_fastest_ramp_that_stops_before_the_limit(regions_study):
+    """[6] as reconstructed: from each point of the curve, braking the held velocity by
+    ``ddq_max dt`` per step stops at ``q_max``; 1e-6 rad/s faster it passes it. The curve lies
+    below the viability boundary (8) (velocity held, not accelerating within the step)."""
+    data = regions_study.state_space
+    params = paper_claims.FIG1
+    (curve,) = (h for h in data.heuristics if h.method == "decre")
+    q = np.array(data.q)
+    drop = params.ddq_max * curve.step
+    for qi, v in zip(q[1:-1:8], np.array(curve.velocity.upper)[1:-1:8], strict=True):
+        if v >= params.dq_max:
+            continue
+        assert _ramp_peak(qi, v, drop, curve.step) <= params.q_max + 1e-12
+        assert _ramp_peak(qi, v + 1e-6, drop, curve.step) > params.q_max
+    assert np.all(np.array(curve.velocity.upper) <= np.array(data.viability.upper) + 1e-12)
 
 
 def test_fig3_grid_is_indexed_velocity_first(regions_study):

@@ -33,7 +33,9 @@ class JointParameters:
 @dataclass(frozen=True)
 class HeuristicCurve:
     """The largest velocity at which a heuristic bounds method with step ``step`` still
-    admits an acceleration (``method`` is ``braking`` or ``naive``/``naive_x<k>``)."""
+    admits an acceleration (``method`` is ``braking`` or ``naive``/``naive_x<k>``), or the
+    velocity limit of Decre et al. [6] (``decre``, reconstructed from the paper's description;
+    a bound for velocity control, drawn in the same state space)."""
 
     method: str
     step: float

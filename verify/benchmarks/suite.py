@@ -15,6 +15,7 @@ from . import (
     robust_bench,
     settle_bench,
     torque_bench,
+    velocity_bench,
 )
 from .entries import Entry
 from .timing import LoadMeter, machine
@@ -28,6 +29,7 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     jerk_bench.jerk_single_call,
     settle_bench.jerk_settle_single_call,
     jerk_bench.jerk_batch,
+    velocity_bench.velocity_single_call,
     first_call.core_first_call,
     first_call.robust_first_call,
     first_call.jerk_first_call,

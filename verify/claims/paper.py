@@ -25,6 +25,7 @@ from verify.artifacts import registry
 from verify.artifacts.bench import BenchResults
 from verify.artifacts.certificate import MIN_COMPARED, Certificate
 from verify.artifacts.claims import ClaimVerdict
+from verify.artifacts.regions import StateSpace
 from verify.artifacts.scenarios import (
     JointSpaceJerkResults,
     JointSpaceResults,
@@ -78,7 +79,8 @@ VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_accelerat
 
 @dataclass
 class Evidence:
-    """The artifacts of one run (``None`` where absent) and the Fig. 3 region shares."""
+    """The artifacts of one run (``None`` where absent), the Fig. 3 region shares and the
+    Fig. 1 curves."""
 
     certificate: Certificate | None = None
     joint_space: JointSpaceResults | None = None
@@ -87,6 +89,7 @@ class Evidence:
     joint_space_trajectories: dict[str, np.ndarray] | None = None
     joint_space_jerk: JointSpaceJerkResults | None = None
     fig3_shares: dict[str, float] = field(default_factory=dict)
+    state_space: StateSpace | None = None
 
 
 #: What a judge returns: this project's measurement and the verdict (bool, text or None),
@@ -499,11 +502,30 @@ def _efficient(e: Evidence) -> Judgement:
 
 
 def _figure_1(e: Evidence) -> Judgement:
+    """[6] as reconstructed (:func:`verify.studies.regions.decre_velocity_limit`) against the
+    viability boundary (8)-(9): how far below it lies, and the steepest change between two
+    neighbouring points of the curve (a jump would show as a slope far above ``1 / dt``, the
+    steepest a ramp's bound can change)."""
+    data = e.state_space
+    curve = None if data is None else next(
+        (h for h in data.heuristics if h.method == "decre"), None
+    )
+    if data is None or curve is None:
+        return None
+    q = np.asarray(data.q)
+    upper, exact = np.asarray(curve.velocity.upper), np.asarray(data.viability.upper)
+    gap = exact - upper
+    slope = np.max(np.abs(np.diff(upper)) / np.diff(q))
+    conservative = bool(np.all(gap >= -1e-12))
     return (
-        "[5] and [6] are not implemented here; Fig. 1 shows the viability boundary (8)-(9), "
-        "the implicit position-acceleration boundary, eq. (2) at 1x-20x dt and the "
-        "braking-distance heuristic instead",
-        "not measured",
+        f"[6] reconstructed (velocity held over each step of {curve.step:g} s): "
+        f"{'below' if conservative else 'not everywhere below'} (8) by up to "
+        f"{np.max(gap):.3g} rad/s, so conservative for acceleration control; continuous "
+        f"(steepest slope {slope:.3g} 1/s against 1/dt = {1 / curve.step:.3g}), so the "
+        "discontinuity the paper draws is not reproduced by the description it gives. "
+        "[5] is not reconstructed: the paper describes it only as less conservative than "
+        "[6] and continuous, not precisely enough to draw",
+        "conservative: reproduced; discontinuity: not reproduced" if conservative else False,
     )
 
 
@@ -519,7 +541,7 @@ CLAIMS: tuple[Claim, ...] = (
         "Fig. 1",
         "the bounds of [5] (Rubrecht) and [6] (Decre) are conservative; [6] is discontinuous",
         "qualitative",
-        "-",
+        "regions.json",
         _figure_1,
     ),
     Claim(

@@ -73,6 +73,7 @@ def run(args) -> int:
     regions = read(RegionsStudy)
     if regions is not None:
         evidence.fig3_shares = regions.regions.shares()
+        evidence.state_space = regions.state_space
     verdicts = paper_claims.judge_claims(evidence)
     verdicts += [claim.verdict(evidence) for claim in jerk_claims.CLAIMS]
     judgement = ClaimsJudgement(verdicts, evidence.fig3_shares)

@@ -22,6 +22,11 @@ REGION_COLORS = {
     "ACCELERATION": "#ffffbf",
     "VIABILITY": "#d7191c",
 }
+#: The legend of Fig. 1's curves other than eq. (2)'s.
+HEURISTIC_LABELS = {
+    "braking": "braking distance",
+    "decre": "Decre et al. [6] (reconstructed)",
+}
 ROBUST_KERNEL_COLORS = ("#d62728", "#9467bd", "#8c564b")
 
 
@@ -48,8 +53,10 @@ def figure_1(data: StateSpace, path: Path) -> None:
     _plot_branches(ax, q, data.viability, "viability (8)-(9)", color="#1f77b4", lw=2)
     _plot_branches(ax, q, data.implicit, "implicit position-acceleration", color="#2ca02c", lw=1.5)
     for h in data.heuristics:
-        what = "braking distance" if h.method == "braking" else "eq. (2)"
+        what = HEURISTIC_LABELS.get(h.method, "eq. (2)")
         style = {"color": method_color(h.method), "lw": 1}
+        if h.method == "decre":
+            style |= {"lw": 1.5, "linestyle": ":"}
         _plot_branches(ax, q, h.velocity, f"{what}, step {h.step:g} s", **style)
     ax.set_ylim(-1.1 * joint.dq_max, 1.1 * joint.dq_max)
     ax.set_xlabel("q [rad]")

@@ -20,6 +20,7 @@ METHOD_COLORS = {
     "viability_x20": "#9467bd",
     "viability_settle": "#e6550d",
     "braking": "#7f7f7f",
+    "decre": "#000000",
     "tightened_viability": "#e7ba52",
     "robust_viability": "#a50f15",
     "robust_viability_x2": "#54278f",

@@ -3,7 +3,8 @@ kernel beside ``Vc``, computed by ``core`` (``python -m verify study regions``).
 
 * Fig. 1: the viability boundary (8)-(9), the implicit position-acceleration boundary
   ``sqrt(2 ddq_max (q - q_min))`` and the largest velocity at which eq. (2) (steps 1x-20x
-  ``dt``) and the braking-distance heuristic still admit an acceleration;
+  ``dt``) and the braking-distance heuristic still admit an acceleration, and the velocity
+  limit of Decre et al. [6] as the paper describes it (:func:`decre_velocity_limit`);
 * Fig. 3: which term of Algorithm 3 sets the upper bound (:func:`core.paper.upper_bound_region`)
   on a grid of the state box;
 * the robust kernel ``K_E``: ``Vc`` with the braking ``ddq_max - E``
@@ -16,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from core import JointLimits
+from core import Constraint, JointLimits, velocity_bounds_with_info
 from core.paper import Region, max_viable_velocity, min_viable_velocity, upper_bound_region
 from verify.artifacts.regions import (
     Branches,
@@ -87,6 +88,21 @@ def braking_velocity_limit(q: np.ndarray, limits: JointLimits, dt: float) -> np.
     return np.minimum(braking, naive_velocity_limit(q, limits, dt))
 
 
+def decre_velocity_limit(q: np.ndarray, limits: JointLimits, dt: float) -> np.ndarray:
+    """The velocity limit of Decre et al. [6], reconstructed from the paper's description.
+
+    The paper (Section I) says [6] computes the future positions under maximum deceleration
+    with the velocity held constant over each step, and keeps every one inside the position
+    limit: a bound on the pseudo-acceleration ``(dq_{i+1} - dq_i) / dt``. That is the braking
+    ramp of the velocity-commanded model (docs/velocity_bounds.md): the largest velocity
+    whose ramp ``dq, dq - ddq_max dt, ...`` stays below ``q_max`` is the ``VIABILITY`` row of
+    :func:`core.velocity_bounds_with_info` (it does not depend on the previous command),
+    capped by the velocity limit.
+    """
+    info = velocity_bounds_with_info(q, np.zeros_like(q), limits, dt)
+    return np.minimum(info.upper[Constraint.VIABILITY], limits.dq_max)
+
+
 def _branches(upper: np.ndarray, lower: np.ndarray) -> Branches:
     return Branches(upper=upper.tolist(), lower=lower.tolist())
 
@@ -114,7 +130,8 @@ def state_space(params: ParameterSet = paper_claims.FIG1) -> StateSpace:
     q = np.linspace(params.q_min, params.q_max, CURVE_POINTS)
     implicit = np.sqrt(2.0 * params.ddq_max * (q - params.q_min))
     heuristics = [
-        HeuristicCurve("braking", dt, velocity_branches(braking_velocity_limit, q, limits, dt))
+        HeuristicCurve("braking", dt, velocity_branches(braking_velocity_limit, q, limits, dt)),
+        HeuristicCurve("decre", dt, velocity_branches(decre_velocity_limit, q, limits, dt)),
     ]
     for factor in NAIVE_STEP_FACTORS:
         method = "naive" if factor == 1 else f"naive_x{factor}"
