@@ -503,7 +503,7 @@ def _efficient(e: Evidence) -> Judgement:
 
 def _figure_1(e: Evidence) -> Judgement:
     """[6] as reconstructed (:func:`verify.studies.regions.decre_velocity_limit`) against the
-    viability boundary (8)-(9): how far below it lies, and the steepest change between two
+    viability boundary (8) capped by the velocity limit: how far below it lies, and the steepest change between two
     neighbouring points of the curve (a jump would show as a slope far above ``1 / dt``, the
     steepest a ramp's bound can change)."""
     data = e.state_space
@@ -513,8 +513,8 @@ def _figure_1(e: Evidence) -> Judgement:
     if data is None or curve is None:
         return None
     q = np.asarray(data.q)
-    upper, exact = np.asarray(curve.velocity.upper), np.asarray(data.viability.upper)
-    gap = exact - upper
+    upper = np.asarray(curve.velocity.upper)
+    gap = np.minimum(data.viability.upper, data.joint.dq_max) - upper
     slope = np.max(np.abs(np.diff(upper)) / np.diff(q))
     conservative = bool(np.all(gap >= -1e-12))
     return (
