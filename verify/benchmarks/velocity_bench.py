@@ -25,8 +25,9 @@ DT = 1e-3
 def panda_velocity_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """A state inside the limits, as a velocity-commanded loop sees it at almost every step:
     the position and the last velocity command."""
-    q = PANDA.q_min + (PANDA.q_max - PANDA.q_min) * rng.uniform(0.1, 0.9, 7)
-    return q, PANDA.dq_max * rng.uniform(-0.5, 0.5, 7)
+    lo, hi = np.array(PANDA.q_min), np.array(PANDA.q_max)
+    q = lo + (hi - lo) * rng.uniform(0.1, 0.9, 7)
+    return q, np.array(PANDA.dq_max) * rng.uniform(-0.5, 0.5, 7)
 
 
 def pink_limits_call(q: np.ndarray, v_prev: np.ndarray):
