@@ -503,12 +503,12 @@ def _efficient(e: Evidence) -> Judgement:
 
 def _figure_1(e: Evidence) -> Judgement:
     """[6] as reconstructed (:func:`verify.studies.regions.decre_velocity_limit`) against the
-    viability boundary (8) capped by the velocity limit: how far below it lies, and the steepest change between two
-    neighbouring points of the curve (a jump would show as a slope far above ``1 / dt``, the
-    steepest a ramp's bound can change)."""
+    viability boundary (8) capped by the velocity limit: how far below it lies, and the
+    steepest change between two neighbouring points of the curve (a jump would show as a
+    slope far above ``1 / dt``, the steepest a ramp's bound can change)."""
     data = e.state_space
-    curve = None if data is None else next(
-        (h for h in data.heuristics if h.method == "decre"), None
+    curve = (
+        None if data is None else next((h for h in data.heuristics if h.method == "decre"), None)
     )
     if data is None or curve is None:
         return None

@@ -20,7 +20,8 @@ def section(ctx: Context) -> Section:
     p = regions.state_space.joint
     return section.add(
         f"q_max = -q_min = {p.q_max:g} rad, dq_max = {p.dq_max:g} rad/s, "
-        f"ddq_max = {p.ddq_max:g} rad/s^2, computed by `core`, with step {p.dt:g} s (the paper's Fig. 1 has no time step). "
+        f"ddq_max = {p.ddq_max:g} rad/s^2, computed by `core`, with step {p.dt:g} s (the "
+        "paper's Fig. 1 has no time step). "
         "The curve of Decre et al. [6] is reconstructed from the paper's description (the "
         "future positions under maximum deceleration with the velocity held over each step, "
         "a pseudo-acceleration bound): it is the braking-ramp bound of the velocity-commanded "
