@@ -239,3 +239,37 @@ def test_fig5_robust_rule_without_the_nominal_runs_is_not_measured():
     assert robust_verdicts(evidence)[1] == "not measured"
     judged = [v for v in paper_claims.judge_claims(evidence) if v.where.startswith("VI")][1]
     assert "never reaches its limit" in judged.ours
+
+
+def _with_decre(study, velocity):
+    """The Fig. 1 curves of ``study`` with [6]'s upper branch replaced by ``velocity``."""
+    curves = [
+        dataclasses.replace(h, velocity=dataclasses.replace(h.velocity, upper=list(velocity)))
+        if h.method == "decre"
+        else h
+        for h in study.heuristics
+    ]
+    return dataclasses.replace(study, heuristics=curves)
+
+
+def test_fig1_judges_the_reconstruction_of_6_by_its_curve():
+    """[6]'s curve below (8) is conservative; one lifted above (8) is not; a jump in it shows
+    as a slope far above 1/dt; without the curve the claim is not measured."""
+    from verify.studies.regions import state_space
+
+    study = state_space()
+    (decre,) = (h for h in study.heuristics if h.method == "decre")
+    ours, verdict = paper_claims._figure_1(paper_claims.Evidence(state_space=study))
+    assert verdict == "conservative: reproduced; discontinuity: not reproduced"
+    assert "continuous" in ours
+    lifted = np.array(decre.velocity.upper) + 0.5
+    assert (
+        paper_claims._figure_1(paper_claims.Evidence(state_space=_with_decre(study, lifted)))[1]
+        is False
+    )
+    jump = np.array(decre.velocity.upper)
+    jump[len(jump) // 2 :] -= 1.0
+    ours, _ = paper_claims._figure_1(paper_claims.Evidence(state_space=_with_decre(study, jump)))
+    slope = float(ours.split("steepest slope ")[1].split()[0])
+    assert slope > 2 / decre.step  # the reconstruction itself: below 1 / dt
+    assert paper_claims._figure_1(paper_claims.Evidence()) is None
