@@ -2,7 +2,8 @@
 
 A scenario (Fig. 4, :mod:`controllers.scenarios.joint_space`; Fig. 5,
 :mod:`controllers.scenarios.task_space`; the jerk-limited Panda and Fig. 4 with a jerk limit,
-:mod:`controllers.scenarios.joint_space_jerk`) runs every bounds method and records, per method,
+:mod:`controllers.scenarios.joint_space_jerk`; differential IK on a velocity-commanded Panda,
+:mod:`controllers.scenarios.ik`) runs every bounds method and records, per method,
 one frozen dataclass of this module: the measurements of a run that completed, or a
 :class:`MethodError` for a method that raised (the scenario's ``ok`` is then false). Their
 JSON form (:meth:`Metrics.to_dict`, :func:`method_from_dict`) is the per-method entry of the
@@ -533,3 +534,95 @@ class Fig4JerkMetrics(JerkMetrics):
     def __post_init__(self) -> None:
         super().__post_init__()
         object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))
+
+
+# -- Differential IK on a velocity-commanded Panda ---------------------------------------------
+
+
+@dataclass(frozen=True)
+class IKRunMetrics(Metrics):
+    """One run of a differential-IK method (:mod:`controllers.scenarios.ik`): the command
+    ``v_k`` held over step ``k``, ``q_{k+1} = q_k + dt v_k``, so the samples bound the
+    position; accelerations are the command changes ``(v_k - v_{k-1}) / dt``.
+
+    Attributes:
+        dt: Control period [s].
+        steps: Steps simulated.
+        qp_failures: Steps where the QP had no solution (the previous configuration is held,
+            zero velocity).
+        first_failure_step: The first of them (``None``: none).
+        max_position_violation: Worst excursion beyond ``[q_min, q_max]`` [rad].
+        max_velocity_violation: Worst ``|v| - dq_max`` [rad/s].
+        max_acceleration_violation: Worst excursion of ``(v_k - v_{k-1}) / dt`` beyond the
+            acceleration limits [rad/s^2].
+        max_acceleration_ratio: Largest ``|v_k - v_{k-1}| / (dt ddq_max)``: the command change
+            in multiples of the acceleration limit.
+        chattering: Joint-steps where the acceleration changes sign while the joint is within
+            :data:`~controllers.scenarios.ik_measure.CHATTER_DISTANCE` of a position limit.
+        tracking_error: ``reach``: mean distance of the end effector to its target [m];
+            ``limits``: RMS of ``q - clip(q_ref)`` over joints and steps [rad].
+        step_time_median_ms: Median wall time of one IK step (limits, QP build and solve) [ms].
+        step_time_p90_ms: Its 90th percentile [ms].
+    """
+
+    dt: float
+    steps: int
+    qp_failures: int
+    first_failure_step: int | None
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    max_acceleration_ratio: float
+    chattering: int
+    tracking_error: float
+    step_time_median_ms: float
+    step_time_p90_ms: float
+
+
+@dataclass(frozen=True)
+class IKMetrics(Metrics):
+    """One method of the differential-IK scenario: the library and QP solver it runs on, the
+    worst over its runs, and each run by name (``f"{task}_{rate}"``).
+
+    Attributes:
+        library: ``pink`` or ``mink``.
+        qp_solver: The QP solver (through qpsolvers).
+        qp_failures: Steps without a QP solution, summed over the runs.
+        max_position_violation: Worst over the runs [rad].
+        max_velocity_violation: Worst over the runs [rad/s].
+        max_acceleration_violation: Worst over the runs [rad/s^2].
+        max_acceleration_ratio: Worst over the runs.
+        chattering: Summed over the runs.
+        runs: :class:`IKRunMetrics` of each run.
+    """
+
+    library: str
+    qp_solver: str
+    qp_failures: int
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    max_acceleration_ratio: float
+    chattering: int
+    runs: dict[str, IKRunMetrics]
+
+    def __post_init__(self) -> None:
+        runs = {name: nested(IKRunMetrics, run) for name, run in self.runs.items()}
+        object.__setattr__(self, "runs", runs)
+
+    @classmethod
+    def pooled(cls, library: str, qp_solver: str, runs: dict[str, IKRunMetrics]) -> Self:
+        """The method's metrics from its runs: failures and chattering summed, violations
+        the worst."""
+        values = runs.values()
+        return cls(
+            library=library,
+            qp_solver=qp_solver,
+            qp_failures=sum(r.qp_failures for r in values),
+            max_position_violation=max(r.max_position_violation for r in values),
+            max_velocity_violation=max(r.max_velocity_violation for r in values),
+            max_acceleration_violation=max(r.max_acceleration_violation for r in values),
+            max_acceleration_ratio=max(r.max_acceleration_ratio for r in values),
+            chattering=sum(r.chattering for r in values),
+            runs=runs,
+        )
