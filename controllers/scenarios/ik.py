@@ -7,7 +7,7 @@ QP and commands the velocity ``v_k``, held over the step: ``q_{k+1} = q_k + dt v
 (:mod:`controllers.scenarios.ik_measure`; on a QP failure the configuration is held with zero
 velocity). Tasks, each at every rate of :data:`RATES` for :data:`STEPS` steps:
 
-* ``reach``: from the ready posture :data:`Q_READY`, the position of the last link
+* ``reach``: from the ready posture :data:`Q_READY`, the position of the tool frame
   (:data:`~controllers.scenarios.ik_steps.EE_FRAME`) driven to targets out of reach
   (:data:`REACH_TARGETS`), moved every :data:`TARGET_PERIOD` steps;
 * ``limits``: every joint starts :data:`PATH_START` inside one limit (the upper one for
@@ -37,6 +37,7 @@ first (:func:`require_peers`): a missing one is one line naming the methods that
 from __future__ import annotations
 
 import importlib.metadata
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import cache
@@ -136,16 +137,17 @@ def _pink_exact(ik: IKLimits) -> list:
 def _mink_defaults(ik: IKLimits) -> list:
     import mink
 
-    return [mink.ConfigurationLimit(ik.model), mink.VelocityLimit(ik.model, ik.by_name(ik.limits.dq_max))]
+    return [
+        mink.ConfigurationLimit(ik.model),
+        mink.VelocityLimit(ik.model, ik.by_name(ik.limits.dq_max)),
+    ]
 
 
 def _mink_exact(ik: IKLimits) -> list:
     from controllers.ik import MinkViabilityLimit
 
     return [
-        MinkViabilityLimit(
-            ik.model, ik.by_name(ik.limits.dq_max), ik.by_name(ik.limits.ddq_max)
-        )
+        MinkViabilityLimit(ik.model, ik.by_name(ik.limits.dq_max), ik.by_name(ik.limits.ddq_max))
     ]
 
 
@@ -194,7 +196,7 @@ def require_peers(methods: Iterable[str] = METHODS) -> None:
 @cache
 def _models() -> dict[str, Any]:
     """The Panda for each library: pinocchio's (pink) and MuJoCo's (mink)."""
-    from controllers.ik import panda_mujoco
+    from ..ik.robot_models import panda_mujoco
 
     return {"pink": panda_arm(), "mink": panda_mujoco()}
 
@@ -287,7 +289,9 @@ def evaluate(
     measured: dict[str, IKRunMetrics] = {}
     for run in scenario_runs:
         step = STEP_CLASSES[method.library](ik.model, run.task, method.limits(ik), method.solver)
-        record = simulate_ik(step, run.q0, run.targets, run.dt)
+        with warnings.catch_warnings():  # qpsolvers' conversions, the solver's failures
+            warnings.simplefilter("ignore")
+            record = simulate_ik(step, run.q0, run.targets, run.dt)
         arrays.update({f"{run.name}/{name}/{f}": v for f, v in record.arrays().items()})
         measured[run.name] = ik_run_metrics(record, limits, run.dt, tracking(run, record))
     return IKMetrics.pooled(method.library, method.solver, measured)
@@ -339,7 +343,8 @@ def run(quick: bool = False, methods: Iterable[str] = tuple(METHODS)) -> Scenari
             "methods": {n: METHODS[n].library for n in methods},
             "qp_solvers": {lib: solver for lib, (solver, _) in LIBRARIES.items()},
             "versions": {
-                d: _version(d) for d in ("pin-pink", "mink", "mujoco", "qpsolvers", "clarabel", "daqp")
+                d: _version(d)
+                for d in ("pin-pink", "mink", "mujoco", "qpsolvers", "clarabel", "daqp")
             },
         },
     }

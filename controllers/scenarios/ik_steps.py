@@ -18,9 +18,11 @@ from typing import Any
 
 import numpy as np
 
-#: The frame whose position the ``reach`` task drives: the last arm link's origin (a body of
-#: the MuJoCo model too, where the fixed hand and flange are merged into it).
-EE_FRAME = "panda_link7"
+from ..ik.robot_models import TOOL_FRAME
+
+#: The frame whose position the ``reach`` task drives: the tool frame, a frame of the
+#: pinocchio model and a body of the MuJoCo model.
+EE_FRAME = TOOL_FRAME
 #: The tasks: the end-effector position, or the joint posture.
 TASKS = ("reach", "limits")
 #: Tikhonov damping of both libraries' QPs (their default).

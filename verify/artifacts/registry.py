@@ -34,6 +34,8 @@ JOINT_SPACE_JERK = ArtifactSpec("joint_space_jerk.json", ("simulate", "joint-spa
 JOINT_SPACE_JERK_TRAJECTORIES = ArtifactSpec(
     "joint_space_jerk_trajectories.npz", ("simulate", "joint-space-jerk")
 )
+IK = ArtifactSpec("ik.json", ("simulate", "ik"))
+IK_TRAJECTORIES = ArtifactSpec("ik_trajectories.npz", ("simulate", "ik"))
 BENCHMARKS = ArtifactSpec("benchmarks.json", ("bench",))
 HORIZON_STUDY = ArtifactSpec("horizon_study.json", ("study", "horizon"))
 REGIONS = ArtifactSpec("regions.json", ("study", "regions"))
@@ -75,6 +77,8 @@ ALL: tuple[ArtifactSpec, ...] = (
     TASK_SPACE_TRAJECTORIES,
     JOINT_SPACE_JERK,
     JOINT_SPACE_JERK_TRAJECTORIES,
+    IK,
+    IK_TRAJECTORIES,
     BENCHMARKS,
     CLAIMS,
     REPORT_HTML,

@@ -1,5 +1,5 @@
-"""``joint_space.json``, ``task_space.json`` and ``joint_space_jerk.json``: what a simulated
-scenario measured.
+"""``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json`` and ``ik.json``: what a
+simulated scenario measured.
 
 ``methods`` maps each bounds method to its metrics (violations in continuous time, impact
 velocity, ...; ``{"error": ...}`` when the method raised), the contract of
@@ -17,6 +17,7 @@ from typing import Any, ClassVar, Generic, Self, TypeVar
 from controllers.scenarios.metrics import (
     AccelerationErrorRun,
     Fig4JerkMetrics,
+    IKMetrics,
     JerkScenarioMetrics,
     JointSpaceMetrics,
     MethodError,
@@ -41,6 +42,7 @@ __all__ = [
     "Algorithm4Run",
     "Fig4JerkRun",
     "HeldTorqueDriftEstimate",
+    "IKResults",
     "JointSpaceJerkResults",
     "JointSpaceResults",
     "ScenarioResults",
@@ -211,3 +213,16 @@ class JointSpaceJerkResults(ScenarioResults[JerkScenarioMetrics]):
     SCHEMA_VERSION = 2
 
     fig4_jerk: Fig4JerkRun | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class IKResults(ScenarioResults[IKMetrics]):
+    """Differential IK of a velocity-commanded Panda (:mod:`controllers.scenarios.ik`): per
+    method its library and QP solver, the worst over its runs and each run's
+    :class:`~controllers.scenarios.metrics.IKRunMetrics` (QP failures, violations of the
+    position, velocity and acceleration limits, chattering, tracking, step time)."""
+
+    METRICS = (IKMetrics,)
+    SPEC = registry.IK
+    TRAJECTORIES = registry.IK_TRAJECTORIES
+    SCHEMA_VERSION = 1

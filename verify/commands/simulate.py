@@ -1,10 +1,11 @@
-"""``python -m verify simulate {joint-space,task-space,joint-space-jerk}``: the Fig. 4 and
-Fig. 5 scenarios, and the jerk-limited Panda.
+"""``python -m verify simulate {joint-space,task-space,joint-space-jerk,ik}``: the Fig. 4 and
+Fig. 5 scenarios, the jerk-limited Panda, and differential IK on a velocity-commanded Panda.
 
 Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
-(``joint_space.json``, ``task_space.json`` or ``joint_space_jerk.json``) and trajectories
-(``.npz``), both written atomically. Exits 1 when a method raised (it is recorded in the
-artifact), 2 at once when an optional peer the scenario compares (klimits, Ruckig) is not
+(``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json`` or ``ik.json``) and
+trajectories (``.npz``), both written atomically. Exits 1 when a method raised (it is recorded
+in the artifact), 2 at once when an optional peer the scenario compares (klimits, Ruckig;
+pink, mink, MuJoCo and their QP solvers, which the IK scenario checks per method) is not
 installed (the message names the extra, :mod:`controllers.peers`), 0 otherwise.
 """
 
@@ -25,6 +26,8 @@ SCENARIOS = {
         "JointSpaceJerkResults",
         ("klimits", "ruckig"),
     ),
+    # its peers are checked per method by the scenario (controllers.scenarios.ik.require_peers)
+    "ik": ("controllers.scenarios.ik", "IKResults", ()),
 }
 #: The scenarios, as ``simulate`` takes them.
 CHOICES = tuple(SCENARIOS)
