@@ -40,7 +40,7 @@ import importlib.metadata
 import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, partial
 from typing import Any
 
 import numpy as np
@@ -361,15 +361,12 @@ def format_summary(summary: dict) -> str:
     lines = [f"Differential IK, Panda ({'quick' if summary['quick'] else 'full'})"]
     for run_name in summary["parameters"]["runs"]:
         lines += [f"run {run_name}", header]
-        lines += method_lines(
-            methods,
-            20,
-            lambda m: _run_row(m.runs[run_name]),
-        )
+        lines += method_lines(methods, 20, partial(_run_row, run_name))
     return "\n".join(lines)
 
 
-def _run_row(r: IKRunMetrics) -> str:
+def _run_row(run_name: str, m: IKMetrics) -> str:
+    r = m.runs[run_name]
     return (
         f"{r.qp_failures:>8d}{format_number(r.first_failure_step, 'd'):>7}"
         f"{r.max_position_violation:>10.3g}{r.max_velocity_violation:>10.3g}"

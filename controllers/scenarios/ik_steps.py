@@ -99,6 +99,7 @@ class MinkStep(IKStep):
         import mink
 
         configuration = mink.Configuration(self.model)
+        task: mink.Task
         if self.task == "reach":
             task = mink.FrameTask(EE_FRAME, "body", position_cost=1.0, orientation_cost=0.0)
         else:
