@@ -25,7 +25,12 @@ from verify.artifacts.outside_11 import Outside11Study
 from verify.artifacts.regions import RegionsStudy
 from verify.artifacts.registry import ArtifactSpec
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
-from verify.artifacts.scenarios import JointSpaceJerkResults, JointSpaceResults, TaskSpaceResults
+from verify.artifacts.scenarios import (
+    IKResults,
+    JointSpaceJerkResults,
+    JointSpaceResults,
+    TaskSpaceResults,
+)
 
 
 @dataclass
@@ -46,6 +51,7 @@ class ReportInputs:
     joint_space: JointSpaceResults | None = None
     task_space: TaskSpaceResults | None = None
     joint_space_jerk: JointSpaceJerkResults | None = None
+    ik: IKResults | None = None
     benchmarks: BenchResults | None = None
     claims: ClaimsJudgement | None = None
     problems: dict[str, str] = field(default_factory=dict)
