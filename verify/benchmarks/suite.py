@@ -10,6 +10,7 @@ from . import (
     controller_bench,
     core_bench,
     first_call,
+    ik_bench,
     jerk_bench,
     oracle_bench,
     robust_bench,
@@ -36,6 +37,7 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     oracle_bench.oracle_socp,
     controller_bench.controller_step,
     controller_bench.task_space_step,
+    ik_bench.ik_step,
 ]
 
 #: Scaling curves (plotted by the report).

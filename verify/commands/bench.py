@@ -1,15 +1,17 @@
 """``python -m verify bench``: performance figures, each beside a baseline timed in the same run.
 
-The jerk-limited bounds are timed beside klimits, an optional peer: without it the command
-exits 2 at once, naming the extra that installs it (:mod:`controllers.peers`).
+The jerk-limited bounds are timed beside klimits, and the differential-IK step in pink
+(Clarabel through qpsolvers): optional peers, without which the command exits 2 at once,
+naming the extra that installs them (:mod:`controllers.peers`).
 """
 
 from __future__ import annotations
 
 from verify.commands.options import add_qp_argument
 
-#: The optional peers timed beside the jerk-limited bounds (:mod:`controllers.peers`).
-PEERS = ("klimits",)
+#: The optional peers timed (:mod:`controllers.peers`): klimits beside the jerk-limited bounds,
+#: pink and qpsolvers for the IK step.
+PEERS = ("klimits", "pink", "qpsolvers")
 #: No store to keep consistent: a signal ends the command at once (:mod:`verify.interrupt`).
 STOPS_AT_ONCE = True
 
