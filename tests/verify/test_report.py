@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from controllers.scenarios import ik as ik_scenario
 from tests.verify.conftest import socp_factory
 from verify.artifacts.certificate import Certificate
 from verify.claims import paper as paper_claims
@@ -92,6 +93,7 @@ def run_stages(out: Path, monkeypatch) -> None:
     monkeypatch.setattr(survival, "QUICK_GRID", (0.0, 0.05))
     monkeypatch.setattr(survival, "QUICK_SEEDS", (0,))
     monkeypatch.setattr(survival, "QUICK_BISECTION_STEPS", 0)
+    monkeypatch.setattr(ik_scenario, "QUICK_STEPS", 100)
     for argv in (
         ["study", "regions"],
         ["study", "horizon", "--quick"],
@@ -102,6 +104,7 @@ def run_stages(out: Path, monkeypatch) -> None:
         ["simulate", "joint-space", "--quick"],
         ["simulate", "task-space", "--quick"],
         ["simulate", "joint-space-jerk", "--quick"],
+        ["simulate", "ik", "--quick"],
         ["bench", "--quick"],
         ["claims"],
     ):
