@@ -98,8 +98,8 @@ LIBRARIES = {
 
 @dataclass(frozen=True)
 class IKLimits:
-    """What a method's limits are built from: the library's model, the Panda's limits, the
-    acceleration limits per joint and the joint names."""
+    """What a method's limits are built from: the library's model, the Panda's limits
+    (positions and velocities from the model, Franka's accelerations) and the joint names."""
 
     model: Any
     limits: JointLimits
