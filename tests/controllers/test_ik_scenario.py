@@ -40,8 +40,9 @@ def test_the_exact_limit_in_mink_never_fails_nor_violates(output):
 
 
 def test_the_exact_limit_in_pink_never_fails_and_keeps_to_the_exact_interval(output):
-    """Every command of pink_exact is in ``core.velocity_bounds`` at its state, up to the
-    QP solver's feasibility tolerance on the displacement."""
+    """Every command of pink_exact is in the exact interval at its state
+    (``core.VelocityBoundsCalculator``), up to the QP solver's feasibility tolerance on the
+    displacement."""
     entry = IKMetrics.from_dict(output.summary["methods"]["pink_exact"])
     limits = ik.panda_ik_limits()
     for name, run in entry.runs.items():
@@ -49,8 +50,13 @@ def test_the_exact_limit_in_pink_never_fails_and_keeps_to_the_exact_interval(out
         q = output.arrays[f"{name}/pink_exact/q"]
         v = output.arrays[f"{name}/pink_exact/v"]
         v_prev = np.vstack([np.zeros((1, v.shape[1])), v[:-1]])
-        lb, ub = core.velocity_bounds(q[:-1], v_prev, limits, run.dt)
-        assert run.dt * np.max(np.maximum(v - ub, lb - v)) <= CLARABEL_FEASIBILITY, name
+        calculator = core.VelocityBoundsCalculator(limits, run.dt)
+        for k in range(v.shape[0]):
+            lb, ub = calculator(q[k], v_prev[k])
+            assert run.dt * np.max(np.maximum(v[k] - ub, lb - v[k])) <= CLARABEL_FEASIBILITY, (
+                name,
+                k,
+            )
 
 
 def test_the_metrics_of_a_hand_made_run():
