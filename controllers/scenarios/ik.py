@@ -15,7 +15,8 @@ velocity). Tasks, each at every rate of :data:`RATES` for :data:`STEPS` steps:
   a sine from :data:`PATH_START` inside to ``PATH_AMPLITUDE - PATH_START`` beyond it, period
   :data:`PATH_PERIOD` steps: a path into the limits, again and again.
 
-Methods (:data:`METHODS`; pink's QPs by Clarabel, mink's by daqp, through qpsolvers):
+Methods (:data:`~controllers.scenarios.ik_methods.METHODS`; pink's QPs by Clarabel, mink's
+by daqp, through qpsolvers):
 
 * ``pink_defaults``: pink's ``ConfigurationLimit`` + ``VelocityLimit``;
 * ``pink_acceleration``: the same + pink's ``AccelerationLimit`` (its braking distance),
@@ -31,27 +32,27 @@ Methods (:data:`METHODS`; pink's QPs by Clarabel, mink's by daqp, through qpsolv
 Per method and run :class:`~controllers.scenarios.metrics.IKRunMetrics`, per method their
 pool :class:`~controllers.scenarios.metrics.IKMetrics`. ``quick``: :data:`QUICK_STEPS` steps
 per run, the same code path. The peers (pink, mink, MuJoCo, the QP solvers) are checked
-first (:func:`require_peers`): a missing one is one line naming the methods that need it.
+first (:func:`~controllers.scenarios.ik_methods.require_peers`): a missing one is one line
+naming the methods that need it.
 """
 
 from __future__ import annotations
 
 import importlib.metadata
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
-from functools import cache, partial
-from typing import Any
+from functools import partial
 
 import numpy as np
 
 from core import JointLimits
 
-from .. import peers
 from ..franka_limits import PANDA
 from ..panda import ARM_JOINTS, panda_arm
 from .ik_measure import IKRecord, ik_run_metrics, simulate_ik
-from .ik_steps import EE_FRAME, MinkStep, PinkStep
+from .ik_methods import LIBRARIES, METHODS, STEP_CLASSES, IKLimits, library_models, require_peers
+from .ik_steps import EE_FRAME
 from .metrics import (
     IKMetrics,
     IKRunMetrics,
@@ -88,117 +89,6 @@ TARGET_PERIOD = 500
 PATH_START = 0.2
 PATH_AMPLITUDE = 0.5
 PATH_PERIOD = 1000
-
-#: The QP solver of each library (the same for all its methods) and the peers it needs.
-LIBRARIES = {
-    "pink": ("clarabel", ("pink", "qpsolvers", "clarabel")),
-    "mink": ("daqp", ("mink", "mujoco", "qpsolvers", "daqp")),
-}
-
-
-@dataclass(frozen=True)
-class IKLimits:
-    """What a method's limits are built from: the library's model, the Panda's limits
-    (positions and velocities from the model, Franka's accelerations) and the joint names."""
-
-    model: Any
-    limits: JointLimits
-    names: tuple[str, ...]
-
-    def by_name(self, values: np.ndarray) -> dict[str, float]:
-        """``values`` per joint as mink's dicts by joint name."""
-        return {name: float(value) for name, value in zip(self.names, values, strict=True)}
-
-
-def _pink_defaults(ik: IKLimits) -> list:
-    from pink.limits import ConfigurationLimit, VelocityLimit
-
-    return [ConfigurationLimit(ik.model), VelocityLimit(ik.model)]
-
-
-def _pink_acceleration(ik: IKLimits) -> list:
-    from pink.limits import AccelerationLimit
-
-    return [*_pink_defaults(ik), AccelerationLimit(ik.model, ik.limits.ddq_max)]
-
-
-def _boxes(ik: IKLimits) -> list:
-    from .ik_boxes import DrakeBoxesLimit
-
-    return [DrakeBoxesLimit(ik.model, ik.limits.ddq_max)]
-
-
-def _pink_exact(ik: IKLimits) -> list:
-    from controllers.ik import PinkViabilityLimit
-
-    return [PinkViabilityLimit(ik.model, ik.limits.ddq_max)]
-
-
-def _mink_defaults(ik: IKLimits) -> list:
-    import mink
-
-    return [
-        mink.ConfigurationLimit(ik.model),
-        mink.VelocityLimit(ik.model, ik.by_name(ik.limits.dq_max)),
-    ]
-
-
-def _mink_exact(ik: IKLimits) -> list:
-    from controllers.ik import MinkViabilityLimit
-
-    return [
-        MinkViabilityLimit(ik.model, ik.by_name(ik.limits.dq_max), ik.by_name(ik.limits.ddq_max))
-    ]
-
-
-@dataclass(frozen=True)
-class Method:
-    """An IK method: its library (:data:`LIBRARIES`) and its limits' factory."""
-
-    library: str
-    limits: Callable[[IKLimits], list]
-
-    @property
-    def solver(self) -> str:
-        return LIBRARIES[self.library][0]
-
-
-#: Every method (module docstring), in report order.
-METHODS = {
-    "pink_defaults": Method("pink", _pink_defaults),
-    "pink_acceleration": Method("pink", _pink_acceleration),
-    "mink_defaults": Method("mink", _mink_defaults),
-    "boxes": Method("pink", _boxes),
-    "pink_exact": Method("pink", _pink_exact),
-    "mink_exact": Method("mink", _mink_exact),
-}
-STEP_CLASSES = {"pink": PinkStep, "mink": MinkStep}
-
-
-def require_peers(methods: Iterable[str] = METHODS) -> None:
-    """Import the peers of every method; :class:`controllers.peers.MissingPeerError` (one
-    line) names, per missing library, the methods that need it."""
-    missing: dict[str, list[str]] = {}
-    for name in methods:
-        for module in LIBRARIES[METHODS[name].library][1]:
-            try:
-                peers.import_peer(module)
-            except peers.MissingPeerError:
-                missing.setdefault(module, []).append(name)
-    if missing:
-        needs = "; ".join(f"{', '.join(names)} need {module}" for module, names in missing.items())
-        raise peers.MissingPeerError(
-            f"simulate ik: {needs}, which is not installed: install the peers with "
-            f"`{peers.INSTALL}`"
-        )
-
-
-@cache
-def _models() -> dict[str, Any]:
-    """The Panda for each library: pinocchio's (pink) and MuJoCo's (mink)."""
-    from ..ik.robot_models import panda_mujoco
-
-    return {"pink": panda_arm(), "mink": panda_mujoco()}
 
 
 def panda_ik_limits() -> JointLimits:
@@ -284,7 +174,7 @@ def evaluate(
     """Every run of method ``name``; its trajectories go into ``arrays`` as
     ``f"{run}/{method}/{field}"``."""
     method = METHODS[name]
-    ik = IKLimits(_models()[method.library], limits, ARM_JOINTS)
+    ik = IKLimits(library_models()[method.library], limits, ARM_JOINTS)
     tracking = Tracking(limits)
     measured: dict[str, IKRunMetrics] = {}
     for run in scenario_runs:
@@ -307,7 +197,8 @@ def _version(distribution: str) -> str | None:
 def run(quick: bool = False, methods: Iterable[str] = tuple(METHODS)) -> ScenarioOutput:
     """Run ``methods`` (every one by default) on every task and rate.
 
-    The peers are checked first (:func:`require_peers`). A method that raises is recorded
+    The peers are checked first
+    (:func:`~controllers.scenarios.ik_methods.require_peers`). A method that raises is recorded
     with its error (and ``ok`` becomes false); the others still run.
     """
     methods = tuple(methods)

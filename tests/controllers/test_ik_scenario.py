@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import core
+from controllers.panda import panda_arm
 from controllers.scenarios import ik
 from controllers.scenarios.ik_boxes import DrakeBoxesLimit
 from controllers.scenarios.ik_measure import IKRecord, ik_run_metrics
@@ -80,7 +81,7 @@ def test_the_metrics_of_a_hand_made_run():
 def _boxes_qp_found(q: np.ndarray, v_prev: np.ndarray, dt: float) -> bool:
     import qpsolvers
 
-    model = ik.panda_arm()
+    model = panda_arm()
     limit = DrakeBoxesLimit(model, ik.ACCELERATION_LIMIT)
     limit.set_last_integration(v_prev, dt)
     configuration = pink.Configuration(model, model.createData(), q)

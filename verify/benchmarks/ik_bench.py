@@ -17,6 +17,7 @@ import numpy as np
 
 from controllers.panda import panda_arm
 from controllers.scenarios import ik
+from controllers.scenarios.ik_methods import METHODS, IKLimits
 from controllers.scenarios.ik_steps import PinkStep
 
 from .entries import Entry
@@ -29,13 +30,13 @@ def ik_step(quick: bool = False) -> Entry:
     """One pink IK step with the exact limit against one with pink's three limits."""
     limits = ik.panda_ik_limits()
     model = panda_arm()
-    setup = ik.IKLimits(model, limits, ik.ARM_JOINTS)
+    setup = IKLimits(model, limits, ik.ARM_JOINTS)
     q = np.clip(ik.Q_READY + 0.1, limits.q_min, limits.q_max)
     v_prev = 0.2 * limits.dq_max
     target = ik.REACH_TARGETS[0]
     steps = {}
     for name in ("pink_exact", "pink_acceleration"):
-        method = ik.METHODS[name]
+        method = METHODS[name]
         step = PinkStep(model, "reach", method.limits(setup), method.solver)
         step.set_target(target)
         with warnings.catch_warnings():
