@@ -30,7 +30,7 @@ LABELS = {
     "pink_defaults": "pink: ConfigurationLimit + VelocityLimit",
     "pink_acceleration": "pink: + AccelerationLimit",
     "mink_defaults": "mink: ConfigurationLimit (gain 0.95) + VelocityLimit",
-    "boxes": "three boxes (Drake's DoDifferentialInverseKinematics formulation, re-implemented)",
+    "boxes": "three boxes, Drake's DoDifferentialInverseKinematics formulation re-implemented",
     "pink_exact": "pink: PinkViabilityLimit alone",
     "mink_exact": "mink: MinkViabilityLimit alone",
 }
