@@ -328,7 +328,12 @@ def test_a_key_file_is_read(tmp_path):
 
 @pytest.mark.parametrize(
     ("argv", "peer"),
-    [(["bench", "--quick"], "klimits"), (["simulate", "joint-space-jerk", "--quick"], "ruckig")],
+    [
+        (["bench", "--quick"], "klimits"),
+        (["bench", "--quick"], "pink"),
+        (["simulate", "joint-space-jerk", "--quick"], "ruckig"),
+        (["simulate", "ik", "--quick"], "pink"),
+    ],
 )
 def test_a_missing_peer_is_one_line_naming_the_extra(monkeypatch, tmp_path, capsys, argv, peer):
     monkeypatch.setitem(sys.modules, peer, None)  # makes `import peer` fail
