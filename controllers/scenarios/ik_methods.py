@@ -122,8 +122,7 @@ def require_peers(methods: Iterable[str] = METHODS) -> None:
     if missing:
         needs = "; ".join(f"{', '.join(names)} need {module}" for module, names in missing.items())
         raise peers.MissingPeerError(
-            f"simulate ik: {needs}, which is not installed: install the peers with "
-            f"`{peers.INSTALL}`"
+            f"the IK methods {needs}, not installed: install the peers with `{peers.INSTALL}`"
         )
 
 
