@@ -12,8 +12,8 @@ velocity). Tasks, each at every rate of :data:`RATES` for :data:`STEPS` steps:
   (:data:`REACH_TARGETS`), moved every :data:`TARGET_PERIOD` steps;
 * ``limits``: every joint starts :data:`PATH_START` inside one limit (the upper one for
   ``panda_joint1``, 3, 5, 7, the lower one for the others) and its posture reference follows
-  a sine from :data:`PATH_START` inside to ``PATH_AMPLITUDE - PATH_START`` beyond it, period
-  :data:`PATH_PERIOD` steps: a path into the limits, again and again.
+  a sine about the start of amplitude :data:`PATH_AMPLITUDE` (0.7 rad inside to 0.3 rad
+  beyond the limit), period :data:`PATH_PERIOD` steps: a path into the limits, again and again.
 
 Methods (:data:`~controllers.scenarios.ik_methods.METHODS`; pink's QPs by Clarabel, mink's
 by daqp, through qpsolvers):
