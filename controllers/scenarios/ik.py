@@ -51,7 +51,7 @@ from core import JointLimits
 from ..franka_limits import PANDA
 from ..panda import ARM_JOINTS, panda_arm
 from .ik_measure import IKRecord, ik_run_metrics, simulate_ik
-from .ik_methods import LIBRARIES, METHODS, STEP_CLASSES, IKLimits, library_models, require_peers
+from .ik_methods import LIBRARIES, METHODS, STEP_CLASSES, IKLimits, library_model, require_peers
 from .ik_steps import EE_FRAME
 from .metrics import (
     IKMetrics,
@@ -174,7 +174,7 @@ def evaluate(
     """Every run of method ``name``; its trajectories go into ``arrays`` as
     ``f"{run}/{method}/{field}"``."""
     method = METHODS[name]
-    ik = IKLimits(library_models()[method.library], limits, ARM_JOINTS)
+    ik = IKLimits(library_model(method.library), limits, ARM_JOINTS)
     tracking = Tracking(limits)
     measured: dict[str, IKRunMetrics] = {}
     for run in scenario_runs:

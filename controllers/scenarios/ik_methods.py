@@ -97,7 +97,7 @@ class Method:
         return LIBRARIES[self.library][0]
 
 
-#: Every method (module docstring), in report order.
+#: Every method (:mod:`controllers.scenarios.ik`), in report order.
 METHODS = {
     "pink_defaults": Method("pink", _pink_defaults),
     "pink_acceleration": Method("pink", _pink_acceleration),
@@ -127,8 +127,10 @@ def require_peers(methods: Iterable[str] = METHODS) -> None:
 
 
 @cache
-def library_models() -> dict[str, Any]:
-    """The Panda for each library: pinocchio's (pink) and MuJoCo's (mink)."""
-    from ..ik.robot_models import panda_mujoco
+def library_model(library: str) -> Any:
+    """The Panda for ``library``: pinocchio's for pink, MuJoCo's for mink."""
+    if library == "mink":
+        from ..ik.robot_models import panda_mujoco
 
-    return {"pink": panda_arm(), "mink": panda_mujoco()}
+        return panda_mujoco()
+    return panda_arm()
