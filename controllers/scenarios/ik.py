@@ -15,8 +15,8 @@ velocity). Tasks, each at every rate of :data:`RATES` for :data:`STEPS` steps:
   a sine about the start of amplitude :data:`PATH_AMPLITUDE` (0.7 rad inside to 0.3 rad
   beyond the limit), period :data:`PATH_PERIOD` steps: a path into the limits, again and again.
 
-Methods (:data:`~controllers.scenarios.ik_methods.METHODS`; pink's QPs by Clarabel, mink's
-by daqp, through qpsolvers):
+Methods (:data:`~controllers.scenarios.ik_methods.METHODS`; both libraries' QPs by daqp
+through qpsolvers, :data:`~controllers.scenarios.ik_steps.SOLVER_SETTINGS`):
 
 * ``pink_defaults``: pink's ``ConfigurationLimit`` + ``VelocityLimit``;
 * ``pink_acceleration``: the same + pink's ``AccelerationLimit`` (its braking distance),
@@ -234,8 +234,7 @@ def run(quick: bool = False, methods: Iterable[str] = tuple(METHODS)) -> Scenari
             "methods": {n: METHODS[n].library for n in methods},
             "qp_solvers": {lib: solver for lib, (solver, _) in LIBRARIES.items()},
             "versions": {
-                d: _version(d)
-                for d in ("pin-pink", "mink", "mujoco", "qpsolvers", "clarabel", "daqp")
+                d: _version(d) for d in ("pin-pink", "mink", "mujoco", "qpsolvers", "daqp")
             },
         },
     }

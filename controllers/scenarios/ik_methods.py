@@ -1,8 +1,8 @@
 """The differential-IK scenario's methods: each one's library, QP solver and limits.
 
-pink's methods run on pinocchio's Panda (:func:`controllers.panda.panda_arm`) with Clarabel,
-mink's on the MuJoCo Panda compiled from the same URDF
-(:func:`controllers.ik.robot_models.panda_mujoco`) with daqp, both through qpsolvers
+pink's methods run on pinocchio's Panda (:func:`controllers.panda.panda_arm`), mink's on the
+MuJoCo Panda compiled from the same URDF (:func:`controllers.ik.robot_models.panda_mujoco`),
+both with daqp through qpsolvers
 (:mod:`controllers.scenarios.ik_steps`). A method's limits are built per run from
 :class:`IKLimits`; the libraries are imported only there, after :func:`require_peers`
 checked them (:mod:`controllers.peers`).
@@ -25,7 +25,7 @@ from .ik_steps import MinkStep, PinkStep
 
 #: The QP solver of each library (the same for all its methods) and the peers it needs.
 LIBRARIES = {
-    "pink": ("clarabel", ("pink", "qpsolvers", "clarabel")),
+    "pink": ("daqp", ("pink", "qpsolvers", "daqp")),
     "mink": ("daqp", ("mink", "mujoco", "qpsolvers", "daqp")),
 }
 

@@ -27,6 +27,12 @@ EE_FRAME = TOOL_FRAME
 TASKS = ("reach", "limits")
 #: Tikhonov damping of both libraries' QPs (their default).
 DAMPING = 1e-12
+#: Settings of each QP solver (by qpsolvers name). daqp's primal tolerance: at its default
+#: 1e-6 on ``G dq <= h`` a displacement may pass a row by up to 1e-6 rad, a command change
+#: up to 1e-4 rad/s past its bound at 100 Hz. Measured on this scenario (docs/ik_scenario.md):
+#: 1e-8 still lets 7.4e-5 rad/s^2 through at 100 Hz, 1e-12 makes daqp fail on steps the
+#: exact limit leaves feasible, 1e-9 holds every row to 3e-10.
+SOLVER_SETTINGS: dict[str, dict[str, float]] = {"daqp": {"primal_tol": 1e-9}}
 
 
 def _with_last_integration(limits: list) -> list:
@@ -69,7 +75,8 @@ class IKStep:
         problem = self._build_ik(
             self._configuration, [self._task], dt, damping=DAMPING, limits=self.limits
         )
-        result = qpsolvers.solve_problem(problem, solver=self.solver)
+        settings = SOLVER_SETTINGS.get(self.solver, {})
+        result = qpsolvers.solve_problem(problem, solver=self.solver, **settings)
         if not result.found or result.x is None:
             return None
         return result.x / dt

@@ -6,7 +6,10 @@ import importlib
 import sys
 from types import SimpleNamespace
 
+import mink
+import mujoco
 import numpy as np
+import pink
 import pinocchio as pin
 import pytest
 
@@ -17,10 +20,6 @@ from controllers.ik import MinkViabilityLimit, PinkViabilityLimit
 from controllers.ik.robot_models import panda_mujoco
 from controllers.panda import ARM_JOINTS, panda_arm
 from controllers.peers import MissingPeerError
-
-pink = pytest.importorskip("pink")
-mink = pytest.importorskip("mink")
-mujoco = pytest.importorskip("mujoco")
 
 ACCELERATION = np.array(PANDA.ddq_max)
 PANDA_LIMITS = core.JointLimits(PANDA.q_min, PANDA.q_max, PANDA.dq_max, PANDA.ddq_max)

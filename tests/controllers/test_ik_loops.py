@@ -4,7 +4,9 @@ while it moves toward it; every QP is feasible and no position, velocity or comm
 limit is broken by more than 1e-9 (continuous time: the position is linear within a step, so
 the samples suffice)."""
 
+import mink
 import numpy as np
+import pink
 import pinocchio as pin
 import pytest
 
@@ -15,9 +17,6 @@ from controllers.panda import ARM_JOINTS, panda_arm
 
 #: qpsolvers converts pink's dense matrices for Clarabel, and says so every step.
 pytestmark = pytest.mark.filterwarnings("ignore:Converted matrix:UserWarning")
-
-pink = pytest.importorskip("pink")
-mink = pytest.importorskip("mink")
 
 DT, STEPS = 1e-3, 200
 #: Joint 4 starts 0.13 rad below its upper limit, moving toward it at 1.5 rad/s.

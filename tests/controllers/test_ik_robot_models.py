@@ -1,6 +1,7 @@
 """The Panda of the IK limits: the pinocchio model and the MuJoCo model compiled from the same
 URDF are the same arm (joints, order, ranges, kinematics)."""
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -9,8 +10,6 @@ from controllers.franka_limits import PANDA
 from controllers.ik.robot_models import TOOL_FRAME, panda_mujoco, urdf_without_meshes
 from controllers.panda import ARM_JOINTS, panda_arm
 from controllers.robot import installed_urdf
-
-mujoco = pytest.importorskip("mujoco")
 
 
 @pytest.fixture(scope="module")

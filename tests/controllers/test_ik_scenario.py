@@ -6,6 +6,7 @@ import sys
 import warnings
 
 import numpy as np
+import pink
 import pytest
 
 import core
@@ -13,16 +14,14 @@ from controllers.panda import panda_arm
 from controllers.scenarios import ik
 from controllers.scenarios.ik_boxes import DrakeBoxesLimit
 from controllers.scenarios.ik_measure import IKRecord, ik_run_metrics
+from controllers.scenarios.ik_steps import SOLVER_SETTINGS
 from controllers.scenarios.metrics import IKMetrics
 from verify.artifacts.scenarios import IKResults
 from verify.commands import main
 
-pink = pytest.importorskip("pink")
-pytest.importorskip("mink")
-
 TOLERANCE = 1e-9
-#: Clarabel's default feasibility tolerance, on the rows ``G dq <= h`` of pink's QP [rad].
-CLARABEL_FEASIBILITY = 1e-8
+#: daqp's primal tolerance in the scenario, on the rows ``G dq <= h`` (the displacement) [rad].
+PRIMAL_TOLERANCE = SOLVER_SETTINGS["daqp"]["primal_tol"]
 VIOLATIONS = ("max_position_violation", "max_velocity_violation", "max_acceleration_violation")
 
 
@@ -31,33 +30,26 @@ def output():
     return ik.run(quick=True, methods=("pink_exact", "mink_exact"))
 
 
-def test_the_exact_limit_in_mink_never_fails_nor_violates(output):
-    entry = IKMetrics.from_dict(output.summary["methods"]["mink_exact"])
+@pytest.mark.parametrize("method", ["pink_exact", "mink_exact"])
+def test_the_exact_limit_never_fails_violates_nor_leaves_the_exact_interval(output, method):
+    """0 QP failures, no violation above 1e-9 in the limit's units, and every command in the
+    exact interval at its state (``core.VelocityBoundsCalculator``) up to the solver's primal
+    tolerance on the displacement ``dt v``."""
+    entry = IKMetrics.from_dict(output.summary["methods"][method])
     assert set(entry.runs) == {f"{t}_{r}" for t in ("reach", "limits") for r in ik.RATES}
-    for run in entry.runs.values():
-        assert run.qp_failures == 0 and run.first_failure_step is None
-        for name in VIOLATIONS:
-            assert run.value(name) <= TOLERANCE, name
-
-
-def test_the_exact_limit_in_pink_never_fails_and_keeps_to_the_exact_interval(output):
-    """Every command of pink_exact is in the exact interval at its state
-    (``core.VelocityBoundsCalculator``), up to the QP solver's feasibility tolerance on the
-    displacement."""
-    entry = IKMetrics.from_dict(output.summary["methods"]["pink_exact"])
     limits = ik.panda_ik_limits()
     for name, run in entry.runs.items():
-        assert run.qp_failures == 0, name
-        q = output.arrays[f"{name}/pink_exact/q"]
-        v = output.arrays[f"{name}/pink_exact/v"]
+        assert run.qp_failures == 0 and run.first_failure_step is None, name
+        for violation in VIOLATIONS:
+            assert run.value(violation) <= TOLERANCE, (name, violation)
+        q = output.arrays[f"{name}/{method}/q"]
+        v = output.arrays[f"{name}/{method}/v"]
         v_prev = np.vstack([np.zeros((1, v.shape[1])), v[:-1]])
         calculator = core.VelocityBoundsCalculator(limits, run.dt)
         for k in range(v.shape[0]):
             lb, ub = calculator(q[k], v_prev[k])
-            assert run.dt * np.max(np.maximum(v[k] - ub, lb - v[k])) <= CLARABEL_FEASIBILITY, (
-                name,
-                k,
-            )
+            excess = run.dt * np.max(np.maximum(v[k] - ub, lb - v[k]))
+            assert excess <= PRIMAL_TOLERANCE, (name, k)
 
 
 def test_the_metrics_of_a_hand_made_run():

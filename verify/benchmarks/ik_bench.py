@@ -1,7 +1,7 @@
 """Benchmark of one differential-IK step in pink with the exact velocity bounds.
 
 ``ik_step`` times one pink IK step (:class:`controllers.scenarios.ik_steps.PinkStep`: the
-limits' rows, pink's ``build_ik`` and Clarabel through qpsolvers, as in ``simulate ik``) on
+limits' rows, pink's ``build_ik`` and daqp through qpsolvers, as in ``simulate ik``) on
 the Panda at 1 kHz with :class:`controllers.ik.PinkViabilityLimit` alone, beside the same step
 on the same state with pink's three limits (``ConfigurationLimit``, ``VelocityLimit``,
 ``AccelerationLimit``). The state: the ready posture shifted by 0.1 rad on every joint,
@@ -52,7 +52,7 @@ def ik_step(quick: bool = False) -> Entry:
         baseline = measure(lambda: steps["pink_acceleration"](q, v_prev, DT), repeats=repeats)
     return Entry(
         "ik_step",
-        "pink IK step on the Panda at 1 kHz (reach task, Clarabel) with PinkViabilityLimit alone",
+        "pink IK step on the Panda at 1 kHz (reach task, daqp) with PinkViabilityLimit alone",
         timing,
         1,
         "step",

@@ -87,8 +87,9 @@ def section(ctx: Context) -> Section:
         f"{versions.get('pin-pink')}, a MuJoCo model compiled from the same URDF without its "
         f"meshes for mink {versions.get('mink')}), position and velocity limits from the model, "
         "Franka's acceleration limits. Each step the method's QP gives a velocity command "
-        "held over the step, q_{k+1} = q_k + dt v_k; pink's QPs are solved by Clarabel "
-        f"{versions.get('clarabel')}, mink's by daqp {versions.get('daqp')}, through qpsolvers. "
+        "held over the step, q_{k+1} = q_k + dt v_k; both libraries' QPs are solved by daqp "
+        f"{versions.get('daqp')} through qpsolvers, its primal tolerance 1e-9 "
+        "(docs/ik_scenario.md says why). "
         f"Runs of {num(params.get('steps'))} steps"
         + (" (quick run)" if ik.quick else "")
         + ": `reach` drives the tool frame from the ready posture to targets out of reach, "
