@@ -32,7 +32,7 @@ DAMPING = 1e-12
 #: up to 1e-4 rad/s past its bound at 100 Hz. Measured on this scenario (docs/ik_scenario.md):
 #: 1e-8 still lets 7.4e-5 rad/s^2 through at 100 Hz, 1e-12 makes daqp fail on steps the
 #: exact limit leaves feasible, 1e-9 holds every row to 3e-10.
-SOLVER_SETTINGS: dict[str, dict[str, float]] = {"daqp": {"primal_tol": 1e-9}}
+SOLVER_SETTINGS: dict[str, dict[str, Any]] = {"daqp": {"primal_tol": 1e-9}}
 
 
 def _with_last_integration(limits: list) -> list:
