@@ -19,6 +19,9 @@ from scipy.optimize import linprog
 import core
 from core import Constraint, InvalidLimitsError, JointLimits
 
+#: A linear program per state and millions of closed-loop joint-steps: tens of seconds.
+pytestmark = pytest.mark.slow
+
 #: The reference's tolerance, in units of dq_max (the contract of the bounds).
 TOLERANCE = 1e-7
 
