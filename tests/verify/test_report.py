@@ -157,7 +157,7 @@ def test_every_referenced_image_exists(built):
     for src in parser.images:
         assert (out / src).is_file(), src
     markdown = (out / "report.md").read_text(encoding="utf-8")
-    md_images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
+    md_images = re.findall(r"!\[(?:\\.|[^\]\\])*\]\(([^)]+)\)", markdown)  # alt: escapes
     assert sorted(md_images) == sorted(parser.images)
     expected = {"fig1", "fig3", "fig4a", "fig4b", "fig4c", "fig4d", "fig5", "conservativeness"}
     expected |= {"robust_kernel", "fig4_errors", "fig5_robust", "robustness_cost"}
