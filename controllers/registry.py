@@ -96,6 +96,11 @@ FAMILIES: dict[str, Family] = {
         ),
         Family("rate_limiter", {JERK_STATE: RateLimiter}, multiples=False),
         Family("klimits", {JERK_STATE: KLimits}, multiples=False),
+        Family(
+            "klimits_hard_limits",
+            {JERK_STATE: partial(KLimits, soft_limits=False)},
+            multiples=False,
+        ),
         Family("ruckig", {JERK_STATE: Ruckig}, multiples=False),
         Family("jerk_viability", {JERK_STATE: JerkViability}),
         Family(

@@ -3,7 +3,8 @@
 At step ``k`` the controller computes the PD acceleration (32) toward the reference of that
 step and, for an :class:`~controllers.jerk.providers.IntervalMethod`, solves QP (31) within the
 method's interval at the state ``(q, dq, ddq_prev)``; a
-:class:`~controllers.jerk.providers.DirectMethod` computes the command itself. The previous
+:class:`~controllers.jerk.providers.DirectMethod` computes the command itself. A method
+without a position term tracks the reference clipped into the position limits. The previous
 acceleration is the controller's own last command (the robot holds it over the step), so
 the controller is stateful: one instance per run.
 """
@@ -44,14 +45,21 @@ class JerkJointSpaceController:
         self._direct = method if isinstance(method, DirectMethod) else None
         self.qp = None if self._bounded is None else JointSpaceQP(n)
         self.step_index = 0
+        #: Wall time of each step's interval alone (an interval method's), up to QP (31) [s].
+        self.bounds_seconds: list[float] = []
 
     def __call__(self, q, dq) -> ControlStep:
-        """One control step, timed from the method's bounds to the command."""
+        """One control step, timed from the PD acceleration (32) to the command; an interval
+    method's interval is also timed alone (:attr:`bounds_seconds`)."""
         q_ref = self.references[min(self.step_index, len(self.references) - 1)]
+        if not self.method.position_term:
+            q_ref = np.clip(q_ref, self.method.limits.q_min, self.method.limits.q_max)
         start = time.perf_counter()
         desired = desired_acceleration(q, dq, q_ref, self.kp, self.kd)
         if self._bounded is not None and self.qp is not None:
+            before = time.perf_counter()
             lb, ub, repaired = self._bounded.interval(q, dq, self.ddq_prev)
+            self.bounds_seconds.append(time.perf_counter() - before)
             solution = self.qp.solve(desired, lb, ub)
             seconds = time.perf_counter() - start
             ddq, status, failed = solution.ddq, solution.status, solution.solver_failed

@@ -19,7 +19,7 @@ all steps. The metrics are the typed :class:`~controllers.scenarios.metrics.Jerk
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -44,12 +44,14 @@ JERK_COUNT_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class JerkRun:
-    """One simulated run: the trajectory, the acceleration held before it and the reference
-    positions of each step, ``(N, n)``."""
+    """One simulated run: the trajectory, the acceleration held before it, the reference
+    positions of each step, ``(N, n)``, and the wall time of each step's interval alone [s]
+    (empty for a method that computes the command itself)."""
 
     trajectory: Trajectory
     ddq0: np.ndarray
     references: np.ndarray
+    bounds_time: np.ndarray = field(default_factory=lambda: np.empty(0))
 
 
 def jerk_violation(ddq, ddq0, dt: float, limits: JointLimits) -> np.ndarray:

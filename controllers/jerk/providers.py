@@ -13,15 +13,21 @@ registry (:mod:`controllers.registry`) names them, by family:
   intersected with the jerk window; where they are disjoint the jerk limit wins
   (:func:`controllers.jerk.window.clip_to_window`).
 * ``rate_limiter``: the PD acceleration through the libfranka-style rate limiter
-  (:class:`RateLimiter`, :mod:`controllers.jerk.rate_limiter`); no position limit.
+  (:class:`RateLimiter`, :mod:`controllers.jerk.rate_limiter`); no position limit, so its PD
+  tracks the reference clipped into the position limits.
 * ``klimits``: klimits 1.1.3's ``PosVelJerkLimitation`` range (Kiemel and Kroger, ICRA 2021;
-  :class:`KLimits`), configured as in the package's own trajectory-generation example, on one
-  thread (its default thread pool is slow on a shared machine). Its model interpolates the
-  acceleration linearly within a step; here, as a controller would use it, its range bounds
-  the acceleration command that the robot holds over the step.
+  :class:`KLimits`), configured as in the package's own trajectory-generation example
+  (``acceleration_after_max_vel_limit_factor=0.0001``, ``normalize_acc_range=False``) with
+  its ``soft_velocity_limits`` and ``soft_position_limits`` on, as its users run it (the
+  range derived from the velocity and position limits is moved into the jerk window, so the
+  jerk limit always holds), on one thread (its default thread pool is slow on a shared
+  machine). ``klimits_hard_limits``: the same with both off (the package's defaults). Its
+  model interpolates the acceleration linearly within a step; here, as a controller would
+  use it, its range bounds the acceleration command that the robot holds over the step (its
+  own plant: :mod:`controllers.jerk.linear_plant`).
 * ``ruckig``: Ruckig 0.19.4 (community) as an online trajectory generator (:class:`Ruckig`)
   toward the reference clipped into the position limits (a target beyond them is accepted
-  silently), with the velocity, acceleration and jerk limits and its
+  silently, and it has no position term), with the velocity, acceleration and jerk limits and its
   ``min_position``/``max_position`` set, fed the measured position and velocity and, as its
   current acceleration, its own acceleration at the end of its previous step (its
   trajectory's acceleration is continuous; the held command is not). The command is the mean
@@ -43,6 +49,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -68,12 +75,20 @@ class JerkMethod(ABC):
         limits: Joint limits, with ``dddq_max``.
         dt: Controller time step [s].
         multiple: ``k`` of ``_x<k>``: the bounds are computed with ``k dt``.
+        position_term: Whether the method keeps the position limits itself; one without
+            (the rate limiter, Ruckig's community version) is given the reference clipped
+            into them (:class:`~controllers.jerk.controller.JerkJointSpaceController`).
+        interpolates_acceleration: Whether the method's own model interpolates the
+            acceleration linearly within a step (klimits;
+            :mod:`controllers.jerk.linear_plant`) instead of holding it.
     """
 
     name: str
     limits: JointLimits
     dt: float
     multiple: int = 1
+    position_term: ClassVar[bool] = True
+    interpolates_acceleration: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
         self.dt = float(self.dt)
@@ -147,9 +162,12 @@ class JerkViability(IntervalMethod):
 
 
 class KLimits(IntervalMethod):
-    """klimits' ``PosVelJerkLimitation`` range (module docstring)."""
+    """klimits' ``PosVelJerkLimitation`` range (module docstring); ``soft_limits`` sets its
+    ``soft_velocity_limits`` and ``soft_position_limits``."""
 
-    def __init__(self, name, limits, dt, multiple=1) -> None:
+    interpolates_acceleration = True
+
+    def __init__(self, name, limits, dt, multiple=1, soft_limits=True) -> None:
         super().__init__(name, limits, dt, multiple)
         klimits = import_peer("klimits")
         jerk = jerk_limit(limits)
@@ -162,6 +180,8 @@ class KLimits(IntervalMethod):
             acceleration_after_max_vel_limit_factor=0.0001,
             normalize_acc_range=False,
             num_threads=1,
+            soft_velocity_limits=soft_limits,
+            soft_position_limits=soft_limits,
         )
         self._calls = 0
 
@@ -183,6 +203,8 @@ class KLimits(IntervalMethod):
 class RateLimiter(DirectMethod):
     """The libfranka-style rate limiter on the PD acceleration."""
 
+    position_term = False
+
     def interval(self, q, dq, ddq_prev) -> Interval:
         lb, ub = passed_unchanged(dq, ddq_prev, self.limits, self.dt)
         return lb, ub, lb > ub
@@ -193,6 +215,8 @@ class RateLimiter(DirectMethod):
 
 class Ruckig(DirectMethod):
     """Ruckig's online trajectory generation toward the clipped reference (module docstring)."""
+
+    position_term = False
 
     def __init__(self, name, limits, dt, multiple=1) -> None:
         super().__init__(name, limits, dt, multiple)
@@ -222,7 +246,7 @@ class Ruckig(DirectMethod):
         inp.current_velocity = np.asarray(dq, dtype=float).tolist()
         own = ddq_prev if self._acceleration is None else self._acceleration
         inp.current_acceleration = np.asarray(own, dtype=float).tolist()
-        inp.target_position = np.clip(q_ref, self.limits.q_min, self.limits.q_max).tolist()
+        inp.target_position = np.asarray(q_ref, dtype=float).tolist()
         result = self._otg.update(inp, self._output)
         if result not in (self._ruckig.Result.Working, self._ruckig.Result.Finished):
             raise RuntimeError(f"Ruckig failed: {result}")

@@ -16,10 +16,15 @@ interface checks ``|a_k - a_{k-1}| <= dddq_max dt``. Runs, each from a jerk-viab
   beyond that limit by up to :data:`REFERENCE_OFFSET` with probability :data:`PAST_SHARE`,
   uniform in its range otherwise; :data:`RANDOM_DURATION`, one run per seed of :data:`SEEDS`.
 
-Gains are the paper's (kp = 1000, kd = 2 sqrt(kp)). Per method the metrics of
-:mod:`controllers.jerk.metrics` over all runs and per run, and the share of the exact
+Gains are the paper's (kp = 1000, kd = 2 sqrt(kp)). Every method is given the same
+references; a method without a position term (the rate limiter, Ruckig) tracks them clipped
+into the position limits (:attr:`JerkScenarioMetrics.reference` says which). Per method the
+metrics of :mod:`controllers.jerk.metrics` over all runs and per run, the share of the exact
 interval it admits (:mod:`controllers.jerk.admitted`, over :data:`ADMITTED_STATES` states),
-together a :class:`~controllers.scenarios.metrics.JerkScenarioMetrics`.
+the median time of its interval alone beside that of the whole step (bounds and QP (31)),
+and for a method whose own model interpolates the acceleration linearly (klimits) the same
+runs on that plant (:mod:`controllers.jerk.linear_plant`), together a
+:class:`~controllers.scenarios.metrics.JerkScenarioMetrics`.
 
 ``fig4_jerk``: the Fig. 4 scenario (:mod:`controllers.scenarios.joint_space`) with a jerk
 limit :data:`FIG4_JERK_MAX` on every joint, Algorithm 3 against the exact jerk-limited
@@ -46,7 +51,9 @@ from core import JointLimits
 from ..franka_limits import CONTROL_PERIOD
 from ..jerk.admitted import SampledStates, admitted_share, sample_states
 from ..jerk.controller import JerkJointSpaceController
+from ..jerk.linear_plant import linear_plant_metrics, simulate_linear
 from ..jerk.metrics import JerkRun, jerk_metrics
+from ..jerk.providers import JerkMethod
 from ..jerk.window import jerk_limit, with_jerk_limit
 from ..panda import ARM_JOINTS, panda_arm, panda_limits
 from ..registry import jerk_method
@@ -72,6 +79,7 @@ METHODS = (
     "viability_x5_jerk_clip",
     "rate_limiter",
     "klimits",
+    "klimits_hard_limits",
     "ruckig",
     "jerk_viability",
     "jerk_viability_x2",
@@ -172,18 +180,25 @@ class JerkScenario:
     runs: tuple[RunSetup, ...]
     methods: tuple[str, ...] = METHODS
 
-    def simulate(self, method: str, setup: RunSetup) -> JerkRun:
-        """One run of the controller with ``method``'s bounds."""
-        controller = JerkJointSpaceController(
+    def controller(self, method: str, setup: RunSetup) -> JerkJointSpaceController:
+        """The controller of one run with ``method``'s bounds."""
+        return JerkJointSpaceController(
             jerk_method(method, self.limits, self.dt),
             setup.references,
             self.kp,
             self.kd,
             setup.ddq0,
         )
+
+    def simulate(self, method: str, setup: RunSetup) -> JerkRun:
+        """One run of the controller with ``method``'s bounds, the acceleration held over
+        each step."""
+        controller = self.controller(method, setup)
         n_steps = setup.references.shape[0]
         trajectory = simulate(controller, setup.q0, setup.dq0, self.dt, n_steps)
-        return JerkRun(trajectory, setup.ddq0, setup.references)
+        return JerkRun(
+            trajectory, setup.ddq0, setup.references, np.array(controller.bounds_seconds)
+        )
 
     def evaluate(self, method: str, states: SampledStates, arrays: dict) -> JerkScenarioMetrics:
         """Every run of ``method``: the time step of its bounds, its metrics over all runs and
@@ -197,6 +212,16 @@ class JerkScenario:
         admitted = admitted_share(probe, states)
         settled = runs[SETTLING_RUN]
         joints = range(self.limits.n_joints)
+        bounds_time = np.concatenate([run.bounds_time for run in runs.values()])
+        linear = None
+        if probe.interpolates_acceleration:
+            linear_runs = [
+                simulate_linear(
+                    self.controller(method, s), s.q0, s.dq0, s.ddq0, s.references, self.dt
+                )
+                for s in self.runs
+            ]
+            linear = linear_plant_metrics(linear_runs, self.limits)
         return JerkScenarioMetrics.extend(
             jerk_metrics(list(runs.values()), self.limits),
             bounds_dt=probe.bounds_dt,
@@ -205,6 +230,11 @@ class JerkScenario:
             admitted=admitted,
             runs={name: jerk_metrics([run], self.limits) for name, run in runs.items()},
             settling=trajectory_settling(settled.trajectory, self.limits, joints, settled.ddq0),
+            reference=reference_given(probe),
+            bounds_time_median_ms=(
+                1e3 * float(np.median(bounds_time)) if bounds_time.size else None
+            ),
+            linear_plant=linear,
         )
 
     def parameters(self) -> dict:
@@ -222,6 +252,17 @@ class JerkScenario:
             },
             "methods": list(self.methods),
         }
+
+
+#: What a method tracks (:attr:`JerkScenarioMetrics.reference`), by whether it has a
+#: position term.
+REFERENCE_AS_GIVEN = "as given"
+REFERENCE_CLIPPED = "clipped into the position limits (no position term)"
+
+
+def reference_given(method: JerkMethod) -> str:
+    """What ``method`` is given to track (:attr:`~JerkMethod.position_term`)."""
+    return REFERENCE_AS_GIVEN if method.position_term else REFERENCE_CLIPPED
 
 
 def _limits_json(limits: JointLimits) -> dict[str, list[float]]:
@@ -311,7 +352,7 @@ def format_summary(summary: dict) -> str:
     header = (
         f"{'method':<24}{'pos viol':>10}{'vel viol':>10}{'acc viol':>10}{'jerk viol':>11}"
         f"{'jerk steps':>11}{'unsafe cmds':>12}{'impact':>10}{'track':>8}{'admitted':>9}"
-        f"{'unsafe':>8}{'ms':>7}"
+        f"{'unsafe':>8}{'ms':>7}{'bounds ms':>10}"
     )
     lines = [f"Jerk-limited Panda, joint space ({'quick' if summary['quick'] else 'full'})", header]
     lines += method_lines(
@@ -324,8 +365,26 @@ def format_summary(summary: dict) -> str:
             f"{format_number(m.max_impact_velocity, '.3g'):>10}"
             f"{m.tracking_error_rms:>8.3f}{format_number(m.admitted_share, '.3f'):>9}"
             f"{format_number(m.unsafe_share, '.3f'):>8}{m.step_time_median_ms:>7.3f}"
+            f"{format_number(m.bounds_time_median_ms, '.3f'):>10}"
         ),
     )
+    methods = methods_from_dict(summary["methods"], JerkScenarioMetrics)
+    completed = {n: m for n, m in methods.items() if isinstance(m, JerkScenarioMetrics)}
+    clipped = [n for n, m in completed.items() if m.reference != REFERENCE_AS_GIVEN]
+    lines.append(f"reference clipped into the position limits: {', '.join(clipped) or 'none'}")
+    linear = {n: m.linear_plant for n, m in completed.items() if m.linear_plant is not None}
+    if linear:
+        lines.append("klimits' own plant, the acceleration linear within a step:")
+        lines += method_lines(
+            linear,
+            24,
+            lambda p: (
+                f"pos viol {p.max_position_violation:.3g}, vel viol "
+                f"{p.max_velocity_violation:.3g}, acc viol {p.max_acceleration_violation:.3g}, "
+                f"jerk viol {p.max_jerk_violation:.4g}, jerk steps {p.steps_over_jerk_limit}, "
+                f"track {p.tracking_error_rms:.3f}"
+            ),
+        )
     lines += settling_lines(
         methods_from_dict(summary["methods"], JerkScenarioMetrics), 24, "limits run"
     )

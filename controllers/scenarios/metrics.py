@@ -470,6 +470,30 @@ class JerkMetrics(Metrics):
 
 
 @dataclass(frozen=True)
+class PlantMetrics(Metrics):
+    """A method's runs on another plant than the held acceleration
+    (:mod:`controllers.jerk.linear_plant`), pooled over the runs.
+
+    Attributes:
+        plant: What the plant does within a step.
+        max_position_violation: Worst excursion beyond ``[q_min, q_max]``, continuous time [rad].
+        max_velocity_violation: Worst ``|dq| - dq_max``, continuous time [rad/s].
+        max_acceleration_violation: Worst excursion of a command beyond its limits [rad/s^2].
+        max_jerk_violation: Worst ``|a_k - a_{k-1}| / dt - dddq_max`` [rad/s^3].
+        steps_over_jerk_limit: Joint-steps over the jerk limit (beyond rounding).
+        tracking_error_rms: RMS of ``q - clip(q_ref)`` [rad].
+    """
+
+    plant: str
+    max_position_violation: float
+    max_velocity_violation: float
+    max_acceleration_violation: float
+    max_jerk_violation: float
+    steps_over_jerk_limit: int
+    tracking_error_rms: float
+
+
+@dataclass(frozen=True)
 class AdmittedShare(Metrics):
     """A method's interval against the exact jerk-limited one, over sampled jerk-viable states
     (:mod:`controllers.jerk.admitted`); per joint in lists.
@@ -501,6 +525,13 @@ class JerkScenarioMetrics(JerkMetrics):
         admitted: The whole comparison (``None`` likewise).
         runs: The metrics of each run by name.
         settling: Every joint's arrival and rest at its limit in the ``limits`` run.
+        reference: What the method was given to track: the reference as given, or clipped
+            into the position limits (a method without a position term).
+        bounds_time_median_ms: Median wall time of the method's interval alone, without QP
+            (31) [ms] (``None``: the method computes the command itself, and
+            :attr:`step_time_median_ms` is its own call).
+        linear_plant: The same runs on klimits' plant, the acceleration interpolated linearly
+            within a step (``None``: measured for the klimits methods only).
     """
 
     bounds_dt: float
@@ -509,11 +540,15 @@ class JerkScenarioMetrics(JerkMetrics):
     admitted: AdmittedShare | None
     runs: dict[str, JerkMetrics]
     settling: SettlingMetrics
+    reference: str
+    bounds_time_median_ms: float | None
+    linear_plant: PlantMetrics | None
 
     def __post_init__(self) -> None:
         super().__post_init__()
         object.__setattr__(self, "admitted", nested(AdmittedShare, self.admitted))
         object.__setattr__(self, "settling", nested(SettlingMetrics, self.settling))
+        object.__setattr__(self, "linear_plant", nested(PlantMetrics, self.linear_plant))
         runs = {name: nested(JerkMetrics, run) for name, run in self.runs.items()}
         object.__setattr__(self, "runs", runs)
 

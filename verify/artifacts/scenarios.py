@@ -209,8 +209,9 @@ class JointSpaceJerkResults(ScenarioResults[JerkScenarioMetrics]):
     SPEC = registry.JOINT_SPACE_JERK
     TRAJECTORIES = registry.JOINT_SPACE_JERK_TRAJECTORIES
     #: 2: every method's ``settling`` (the ``limits`` run, and the first joint of
-    #: ``fig4_jerk``).
-    SCHEMA_VERSION = 2
+    #: ``fig4_jerk``); 3: every method's ``reference``, ``bounds_time_median_ms`` and
+    #: ``linear_plant``.
+    SCHEMA_VERSION = 3
 
     fig4_jerk: Fig4JerkRun | None = field(default=None, metadata=OMIT_NONE)
 
