@@ -50,7 +50,7 @@ class JerkJointSpaceController:
 
     def __call__(self, q, dq) -> ControlStep:
         """One control step, timed from the PD acceleration (32) to the command; an interval
-    method's interval is also timed alone (:attr:`bounds_seconds`)."""
+        method's interval is also timed alone (:attr:`bounds_seconds`)."""
         q_ref = self.references[min(self.step_index, len(self.references) - 1)]
         if not self.method.position_term:
             q_ref = np.clip(q_ref, self.method.limits.q_min, self.method.limits.q_max)

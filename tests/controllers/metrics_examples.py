@@ -121,6 +121,16 @@ ADMITTED = {
     "per_joint_admitted_share": [0.997, 0.999],
     "per_joint_unsafe_share": [0.0, 0.0],
 }
+#: The same runs on klimits' plant (the acceleration linear within a step).
+LINEAR_PLANT = {
+    "plant": "linear acceleration within a step (klimits' model)",
+    "max_position_violation": 2e-8,
+    "max_velocity_violation": 0.0,
+    "max_acceleration_violation": 0.0,
+    "max_jerk_violation": 1.5e-6,
+    "steps_over_jerk_limit": 2,
+    "tracking_error_rms": 0.55,
+}
 #: One method of the scenario: pooled metrics, then its interval and each run.
 JERK_SCENARIO = {
     **JERK,
@@ -130,13 +140,19 @@ JERK_SCENARIO = {
     "admitted": ADMITTED,
     "runs": {"limits": JERK, "random_0": {**JERK, "unsafe_commands": 0}},
     "settling": SETTLING,
+    "reference": "as given",
+    "bounds_time_median_ms": 0.05,
+    "linear_plant": LINEAR_PLANT,
 }
-#: A method without an interval (it computes a trajectory).
+#: A method without an interval (it computes a trajectory) nor a position term.
 JERK_TRAJECTORY = {
     **JERK_SCENARIO,
     "admitted_share": None,
     "unsafe_share": None,
     "admitted": None,
+    "reference": "clipped into the position limits (no position term)",
+    "bounds_time_median_ms": None,
+    "linear_plant": None,
 }
 #: One method of Fig. 4 with a jerk limit.
 FIG4_JERK = {**JERK, "acceleration_jumps": 25, "settling": SETTLING}

@@ -45,17 +45,47 @@ def test_jerk_aware_intervals_lie_in_the_jerk_window(name, states):
     assert np.all(lb >= low) and np.all(ub <= high)
 
 
-def test_klimits_range_can_miss_the_jerk_window_where_a_jerk_feasible_command_exists():
+def test_klimits_without_its_soft_limits_can_miss_the_jerk_window_and_with_them_cannot():
     # Measured, not assumed: joint 3 near -dq_max, still accelerating toward it. The exact
-    # interval is non-empty inside the jerk window; klimits' range lies outside the window.
+    # interval is non-empty inside the jerk window; klimits' range with its soft limits off
+    # lies outside the window, with them on (its users' configuration) at its upper end.
     q, dq, ddq_prev = np.zeros(7), np.zeros(7), np.zeros(7)
     q[2], dq[2], ddq_prev[2] = LIMITS.q_min[2] + 2.2472, -2.1691, -9.2893
     assert core.is_jerk_viable(q, dq, ddq_prev, LIMITS, DT)[2]
-    lb = jerk_method("klimits", LIMITS, DT).interval(q, dq, ddq_prev)[0]
     low, high = jerk_window(ddq_prev, LIMITS, DT)
     exact_lb, exact_ub = core.jerk_acc_bounds(q, dq, ddq_prev, LIMITS, DT)
     assert low[2] <= exact_lb[2] <= exact_ub[2] <= high[2]
-    assert lb[2] > high[2]
+    hard_lb = jerk_method("klimits_hard_limits", LIMITS, DT).interval(q, dq, ddq_prev)[0]
+    assert hard_lb[2] > high[2]
+    soft_lb, soft_ub, _ = jerk_method("klimits", LIMITS, DT).interval(q, dq, ddq_prev)
+    assert soft_lb[2] == soft_ub[2] == high[2]
+
+
+def test_klimits_with_its_soft_limits_stays_in_the_jerk_window(states):
+    lb, ub, _ = jerk_method("klimits", LIMITS, DT).interval(states.q, states.dq, states.ddq_prev)
+    low, high = jerk_window(states.ddq_prev, LIMITS, DT)
+    assert np.all(lb <= ub)
+    assert np.all(lb >= low - 1e-12) and np.all(ub <= high + 1e-12)
+
+
+def test_a_method_without_a_position_term_tracks_the_reference_clipped_into_the_limits():
+    # The rate limiter's command is limit_rate of the PD (32) toward the clipped reference;
+    # an interval method's PD gets the reference as given.
+    from controllers.jerk.controller import JerkJointSpaceController
+    from controllers.jerk.rate_limiter import limit_rate
+
+    kp, kd = 1000.0, 2.0 * np.sqrt(1000.0)
+    q = LIMITS.q_max - 0.01
+    dq = np.full(7, 0.1)
+    beyond = LIMITS.q_max + 0.5
+    method = jerk_method("rate_limiter", LIMITS, DT)
+    assert not method.position_term
+    controller = JerkJointSpaceController(method, beyond[None], kp, kd, np.zeros(7))
+    expected = limit_rate(kp * (LIMITS.q_max - q) - kd * dq, dq, np.zeros(7), LIMITS, DT)
+    np.testing.assert_array_equal(controller(q, dq).ddq, expected)
+    raw = limit_rate(kp * (beyond - q) - kd * dq, dq, np.zeros(7), LIMITS, DT)
+    assert not np.array_equal(raw, expected)
+    assert jerk_method("jerk_viability", LIMITS, DT).position_term
 
 
 def test_algorithm_3_ignoring_jerk_admits_jumps_beyond_the_window(states):

@@ -22,6 +22,7 @@ from controllers.scenarios.metrics import (
     JointSpaceMetrics,
     MethodError,
     MetricsFormatError,
+    PlantMetrics,
     RobustTaskSpaceMetrics,
     SettlingJointMetrics,
     SettlingMetrics,
@@ -43,6 +44,7 @@ from tests.controllers.metrics_examples import (
     JERK_SCENARIO,
     JERK_TRAJECTORY,
     JOINT_SPACE,
+    LINEAR_PLANT,
     ROBUST,
     SETTLING,
     TASK_SPACE,
@@ -193,8 +195,12 @@ def test_extending_the_pooled_jerk_metrics_gives_the_scenario_entry():
         admitted=AdmittedShare.from_dict(ADMITTED),
         runs=runs,
         settling=SettlingMetrics.from_dict(SETTLING),
+        reference="as given",
+        bounds_time_median_ms=0.05,
+        linear_plant=PlantMetrics.from_dict(LINEAR_PLANT),
     )
     assert entry == JerkScenarioMetrics.from_dict(JERK_SCENARIO)
+    assert type(entry.linear_plant) is PlantMetrics
     fig4 = Fig4JerkMetrics.extend(pooled, acceleration_jumps=25, settling=SETTLING)
     assert fig4.to_dict() == FIG4_JERK
     assert type(fig4.settling) is SettlingMetrics

@@ -175,12 +175,18 @@ def test_the_jerk_section_shows_a_failed_method_and_leaves_it_out_of_the_shares(
     results = JointSpaceJerkResults.from_json(JERK_JSON)
     inputs = ReportInputs(out=tmp_path, joint_space_jerk=results)
     tables = _tables(jerk.section(Context(inputs, tmp_path, log=lambda m: None)))
-    methods, shares, per_joint, fig4_table = tables
+    methods, shares, per_joint, plants, fig4_table = tables
     assert [row[0] for row in methods.rows] == ["viability_jerk_clip", "ruckig", "klimits"]
     assert methods.rows[2][1] == "error: RuntimeError: boom"
     assert [row[0] for row in shares.rows] == ["viability_jerk_clip", "ruckig"]
     assert shares.rows[0][1] == "99.8 %" and shares.rows[1][1] == ABSENT
     assert per_joint.rows[0] == ["viability_jerk_clip", "0", "0.002"]
+    # the method measured on the linear-interpolation plant too shows both plants
+    assert [row[:2] for row in plants.rows] == [
+        ["viability_jerk_clip", jerk.HELD],
+        ["viability_jerk_clip", "linear acceleration within a step (klimits' model)"],
+    ]
+    assert [row[5] for row in plants.rows] == ["0", "1.50e-06"]
     columns = [key for _, key in jerk.FIG4_COLUMNS]
     jumps = {row[0]: row[1 + columns.index("acceleration_jumps")] for row in fig4_table.rows}
     assert jumps == {"viability": "25", "jerk_viability": "0"}

@@ -14,6 +14,7 @@ from .methods import SETTLING_COLUMNS, Settled, method_table
 
 COLUMNS = (
     ("bounds dt [s]", "bounds_dt"),
+    ("reference tracked", "reference"),
     ("max position violation [rad]", "max_position_violation"),
     ("max velocity violation [rad/s]", "max_velocity_violation"),
     ("max acceleration violation [rad/s^2]", "max_acceleration_violation"),
@@ -24,6 +25,7 @@ COLUMNS = (
     ("tracking error RMS [rad]", "tracking_error_rms"),
     ("joint-steps with an empty interval (repaired)", "repaired_bounds"),
     ("step time median [ms]", "step_time_median_ms"),
+    ("interval alone, median [ms]", "bounds_time_median_ms"),
     ("acceleration jumps (limits run)", Settled("acceleration_jumps")),
     *SETTLING_COLUMNS,
 )
@@ -41,6 +43,7 @@ DRAWN = (
     "viability_x2_jerk_clip",
     "rate_limiter",
     "klimits",
+    "klimits_hard_limits",
     "ruckig",
     "jerk_viability",
 )
@@ -67,6 +70,55 @@ def _share_table(jerk: JointSpaceJerkResults) -> Table:
         "Each method's interval against the exact jerk-limited one, over jerk-viable states "
         "drawn uniformly in the limit box (per joint; position, velocity and previous "
         f"acceleration); {ABSENT}: the method computes a trajectory, not an interval.",
+    )
+
+
+#: The plant the scenario simulates (the robot holds each command over its step).
+HELD = "held acceleration (what the robot executes)"
+PLANT_COLUMNS = (
+    "max_position_violation",
+    "max_velocity_violation",
+    "max_acceleration_violation",
+    "max_jerk_violation",
+    "steps_over_jerk_limit",
+    "tracking_error_rms",
+)
+
+
+def _plant_table(jerk: JointSpaceJerkResults) -> Table | None:
+    """The methods measured on klimits' own plant too, on both plants (``None``: none)."""
+    rows = []
+    for name in jerk.methods:
+        entry = jerk.completed(name)
+        if entry is None or entry.linear_plant is None:
+            continue
+        rows.append([name, HELD, *(num(entry.value(key)) for key in PLANT_COLUMNS)])
+        plant = entry.linear_plant
+        rows.append([name, plant.plant, *(num(plant.value(key)) for key in PLANT_COLUMNS)])
+    if not rows:
+        return None
+    return Table(
+        [
+            "method",
+            "plant",
+            "max position violation [rad]",
+            "max velocity violation [rad/s]",
+            "max acceleration violation [rad/s^2]",
+            "max jerk violation [rad/s^3]",
+            "joint-steps over the jerk limit",
+            "tracking error RMS [rad]",
+        ],
+        rows,
+        "klimits on both plants, the same runs and controller. klimits computes its range for"
+        " a model in which the acceleration moves linearly from the previous command to the "
+        "next within a step; the robot holds each command over its step instead, so the state"
+        " drifts from klimits' prediction, per step by (a_k - a_{k-1}) dt^2 / 3 in position "
+        "and (a_k - a_{k-1}) dt / 2 in velocity (up to dddq_max dt^3 / 3 and dddq_max dt^2 / "
+        "2), and klimits is asked for its range at states its model would not reach. With its"
+        " soft limits off (klimits_hard_limits) that range can leave the jerk window; with "
+        "them on (klimits, as its users run it) the range derived from the velocity and "
+        "position limits is moved into the jerk window, so the jerk limit holds on either "
+        "plant and the drift shows in the position and velocity instead.",
     )
 
 
@@ -101,7 +153,12 @@ def section(ctx: Context) -> Section:
         + "; `limits` drives every joint from rest toward a reference 0.5 rad past a limit; "
         "each random run starts every joint moving near a limit (a seeded jerk-viable state) "
         "and switches between seeded references, half of them past that limit. Metrics are "
-        "the worst over all runs; violations are in the limit's units and 0 when none."
+        "the worst over all runs; violations are in the limit's units and 0 when none. "
+        "Every method gets the same references; a method without a position term (the rate "
+        "limiter, Ruckig) tracks them clipped into the position limits (column `reference "
+        "tracked`). The step time is the whole step (for an interval method its interval and "
+        "QP (31), for the rate limiter and Ruckig their own call); `interval alone` times "
+        "an interval method's bounds (for klimits, its own call) without the QP."
     )
     traj = ctx.inputs.trajectories(registry.JOINT_SPACE_JERK_TRAJECTORIES)
     joint = _shown_joint(jerk)
@@ -157,6 +214,9 @@ def section(ctx: Context) -> Section:
         _share_table(jerk),
         _per_joint_table(jerk, names),
     )
+    plants = _plant_table(jerk)
+    if plants is not None:
+        section.add(plants)
     fig4 = jerk.fig4_jerk
     if fig4 is None:
         return section
