@@ -102,9 +102,10 @@ def test_algorithm_3_ignoring_jerk_keeps_the_position_but_not_the_jerk(scenario)
 
 
 def test_the_rate_limiter_drives_through_the_position_limit(scenario):
+    # Even toward the reference clipped into the limits: it has no position term.
     m = metrics(scenario, "rate_limiter", scenario.runs[0])
     assert m.max_jerk_violation <= TOLERANCE and m.max_velocity_violation == 0.0
-    assert m.max_position_violation > 0.1
+    assert m.max_position_violation > 0.01
 
 
 def test_fig4_with_a_jerk_limit_has_no_acceleration_jumps():

@@ -21,6 +21,7 @@ JERK_COLORS = {
     "viability_x5_jerk_clip": "#8c564b",
     "rate_limiter": "#7f7f7f",
     "klimits": "#bcbd22",
+    "klimits_hard_limits": "#dbdb8d",
     "ruckig": "#9467bd",
     "jerk_viability": "#2ca02c",
     "jerk_viability_x2": "#17becf",
