@@ -12,5 +12,7 @@ interface checks), and the methods compared on it.
   bounds, remembering the previous acceleration;
 * :mod:`controllers.jerk.metrics`: violations (position in continuous time, velocity,
   acceleration, jerk), impact velocity, tracking error, step time, per joint;
-* :mod:`controllers.jerk.admitted`: how much of the exact jerk-limited interval a method admits.
+* :mod:`controllers.jerk.admitted`: how much of the exact jerk-limited interval a method admits;
+* :mod:`controllers.jerk.linear_plant`: klimits' own plant, the acceleration linear within a
+  step, to measure klimits on the model its range is computed for.
 """
