@@ -260,7 +260,7 @@ def test_fig1_judges_the_reconstruction_of_6_by_its_curve():
     study = state_space()
     (decre,) = (h for h in study.heuristics if h.method == "decre")
     ours, verdict = paper_claims._figure_1(paper_claims.Evidence(state_space=study))
-    assert verdict == "conservative: reproduced; discontinuity: not reproduced"
+    assert verdict == "partly (conservative; no discontinuity)"
     assert "continuous" in ours
     lifted = np.array(decre.velocity.upper) + 0.5
     assert (

@@ -525,7 +525,7 @@ def _figure_1(e: Evidence) -> Judgement:
         "discontinuity the paper draws is not reproduced by the description it gives. "
         "[5] is not reconstructed: the paper describes it only as less conservative than "
         "[6] and continuous, not precisely enough to draw",
-        "conservative: reproduced; discontinuity: not reproduced" if conservative else False,
+        "partly (conservative; no discontinuity)" if conservative else False,
     )
 
 
