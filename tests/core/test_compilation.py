@@ -1,14 +1,16 @@
 """The kernel's compilation: a process compiles only the entry points it calls, says so on
 the ``core`` logger, and a second process loads them from the disk cache silently."""
 
+import importlib
+import pkgutil
 import subprocess
 import sys
 
 import pytest
 
+import core
 from core import warm
-from core.jerk.kernel import batch as jerk_batch
-from core.kernel import batch, jit, parallel
+from core.kernel import jit
 
 pytestmark = pytest.mark.slow
 
@@ -41,7 +43,11 @@ def test_a_call_compiles_only_its_entry_and_a_second_process_loads_it(tmp_path):
 
 
 def test_warm_up_lists_every_entry_point_of_the_kernel():
-    modules = (batch, parallel, jerk_batch)
+    """Every entry point defined anywhere in ``core`` (every module imported, whatever model
+    folder it is in) is one of ``warm.entries()``, and nothing else is."""
+    modules = [
+        importlib.import_module(info.name) for info in pkgutil.walk_packages(core.__path__, "core.")
+    ]
     decorated = {
         name for m in modules for name, value in vars(m).items() if isinstance(value, jit.Entry)
     }
