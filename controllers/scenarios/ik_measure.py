@@ -16,6 +16,7 @@ import numpy as np
 
 from core import JointLimits
 
+from ..simulation import acceleration_violation
 from .metrics import IKRunMetrics
 
 #: Chattering is counted within this distance of a position limit [rad].
@@ -87,7 +88,7 @@ def ik_run_metrics(
     a = accelerations(v, dt)
     position = np.maximum(q - limits.q_max, limits.q_min - q)
     velocity = np.abs(v) - limits.dq_max
-    acceleration = np.maximum(a - limits.ddq_max, limits.ddq_min - a)
+    acceleration = acceleration_violation(a, limits)
     ratio = np.where(a >= 0.0, a / limits.ddq_max, a / limits.ddq_min)
     failures = np.flatnonzero(record.failed)
     ms = 1e3 * record.seconds

@@ -104,6 +104,23 @@ ATTEMPTS: tuple[tuple[int, str], ...] = (
 SENSES = {"max": 1.0, "min": -1.0}
 
 
+def ipopt_nlpsol(name: str, nlp: dict, options: dict):
+    """CasADi's Ipopt ``nlpsol`` for ``nlp`` with the Ipopt ``options``, quiet: no timing
+    print, no exception on a failed solve (the status is read instead), no evaluation
+    warnings (a NaN in a trial point is Ipopt's to reject)."""
+    return ca.nlpsol(
+        name,
+        "ipopt",
+        nlp,
+        {
+            "ipopt": options,
+            "print_time": False,
+            "error_on_fail": False,
+            "show_eval_warnings": False,
+        },
+    )
+
+
 class IpoptHorizonOracle(HorizonOracle):
     """Truncated (4) by Ipopt through CasADi (see the module docstring)."""
 
@@ -146,17 +163,7 @@ class IpoptHorizonOracle(HorizonOracle):
             "f": -p[2] * a[0],
             "g": ca.vertcat(*(row[0] for row in rows)),
         }
-        solver = ca.nlpsol(
-            f"ipopt_{variant}",
-            "ipopt",
-            nlp,
-            {
-                "ipopt": options,
-                "print_time": False,
-                "error_on_fail": False,
-                "show_eval_warnings": False,
-            },
-        )
+        solver = ipopt_nlpsol(f"ipopt_{variant}", nlp, options)
         ddq_max, dq_max = float(limits.ddq_max[0]), float(limits.dq_max[0])
         dq_last = 0.0 if variant == "inner" else dq_max
         sizes = [n, n, n, n - 1, n - 1]

@@ -28,6 +28,7 @@ import numpy as np
 
 from verify.models.velocity.horizon import ScaledState, VelocityHorizonOracle, tolerance
 from verify.oracles.base import INFEASIBLE, OK, Tolerance
+from verify.oracles.ipopt import ipopt_nlpsol
 
 #: Ipopt's settings: complementarity and constraint violation 1e-12 on the unscaled
 #: problem, overall and dual tolerance 1e-9, the adaptive barrier, no bound relaxation, the
@@ -67,17 +68,7 @@ class VelocityIpoptOracle(VelocityHorizonOracle):
         g = ca.vertcat(first, p_all[1], second, first[n - 1])
         nlp = {"x": p, "p": sense, "f": -sense * p[0], "g": g}
         self._solvers = [
-            ca.nlpsol(
-                f"velocity_ipopt_{i}",
-                "ipopt",
-                nlp,
-                {
-                    "ipopt": options,
-                    "print_time": False,
-                    "error_on_fail": False,
-                    "show_eval_warnings": False,
-                },
-            )
+            ipopt_nlpsol(f"velocity_ipopt_{i}", nlp, options)
             for i, options in enumerate(
                 (VELOCITY_IPOPT_OPTIONS, {**VELOCITY_IPOPT_OPTIONS, **VELOCITY_IPOPT_RETRY})
             )
