@@ -21,6 +21,7 @@ stays light.
 
 from core.baselines import braking_distance_acc_bounds, naive_acc_bounds
 from core.calculator import AccBounds
+from core.envelope import VelocityEnvelope
 from core.exceptions import (
     BoundsError,
     ConditionWarning,
@@ -77,7 +78,7 @@ def __getattr__(name: str) -> object:
 
 
 # Shared by every model: the limits, the result type, Algorithm 4 (bounds from torques).
-__all__ = ["AccBounds", "JointLimits", "acc_bounds_from_torque"]
+__all__ = ["AccBounds", "JointLimits", "VelocityEnvelope", "acc_bounds_from_torque"]
 # The nominal model: Algorithm 3, eq. (10), condition (11), and the heuristics it replaces.
 __all__ += [
     "AccBoundsCalculator",

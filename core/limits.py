@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, fields
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +27,9 @@ from core.exceptions import (
     InvalidStateError,
     InvalidTimeStepError,
 )
+
+if TYPE_CHECKING:
+    from core.envelope import VelocityEnvelope
 
 #: The arrays of the core: float64, any shape.
 FloatArray = npt.NDArray[np.float64]
@@ -141,6 +145,9 @@ class JointLimits(ValueEquality):
         ddq_min: Lower acceleration limits [rad/s^2], ``ddq_min < 0``; ``-ddq_max`` by default.
         dddq_max: Jerk limits [rad/s^3], ``dddq_max > 0``; ``inf`` where unlimited (the default,
             ``None``), see :mod:`core.jerk.bounds`.
+        velocity_envelope: A position-dependent velocity limit
+            (:class:`core.envelope.VelocityEnvelope`, ``None``: none), keyword only; it
+            narrows the velocity box, and only the jerk-limited bounds honour it.
 
     The constructor takes scalars or sequences (anything ``numpy.asarray`` takes); scalars
     broadcast to the number of joints implied by the longest argument. The attributes are
@@ -155,6 +162,7 @@ class JointLimits(ValueEquality):
     ddq_max: FloatArray
     ddq_min: FloatArray
     dddq_max: FloatArray
+    velocity_envelope: VelocityEnvelope | None
 
     def __init__(
         self,
@@ -164,6 +172,8 @@ class JointLimits(ValueEquality):
         ddq_max: npt.ArrayLike,
         ddq_min: npt.ArrayLike | None = None,
         dddq_max: npt.ArrayLike | None = None,
+        *,
+        velocity_envelope: VelocityEnvelope | None = None,
     ) -> None:
         raw = {"q_min": q_min, "q_max": q_max, "dq_max": dq_max, "ddq_max": ddq_max}
         fields = {name: joint_vector(name, value) for name, value in raw.items()}
@@ -194,6 +204,12 @@ class JointLimits(ValueEquality):
         self._check("ddq_max", self.ddq_max > 0.0, "must be positive")
         self._check("ddq_min", self.ddq_min < 0.0, "must be negative")
         self._check("dddq_max", self.dddq_max > 0.0, "must be positive (inf: unlimited)")
+        if velocity_envelope is not None and velocity_envelope.n_joints not in (1, n):
+            raise InvalidLimitsError(
+                f"velocity_envelope has {velocity_envelope.n_joints} joints, the limits {n}",
+                field="velocity_envelope",
+            )
+        object.__setattr__(self, "velocity_envelope", velocity_envelope)
 
     def _check(self, name: str, ok: npt.NDArray[np.bool_], requirement: str) -> None:
         bad = np.flatnonzero(~ok)
@@ -226,12 +242,38 @@ class JointLimits(ValueEquality):
         self, ddq_max: npt.ArrayLike, ddq_min: npt.ArrayLike | None = None
     ) -> JointLimits:
         """Return a copy with other acceleration limits (the other limits unchanged)."""
-        return JointLimits(self.q_min, self.q_max, self.dq_max, ddq_max, ddq_min, self.dddq_max)
+        return JointLimits(
+            self.q_min,
+            self.q_max,
+            self.dq_max,
+            ddq_max,
+            ddq_min,
+            self.dddq_max,
+            velocity_envelope=self.velocity_envelope,
+        )
 
     def with_jerk_limits(self, dddq_max: npt.ArrayLike | None) -> JointLimits:
         """Return a copy with other jerk limits (``None``: unlimited)."""
         return JointLimits(
-            self.q_min, self.q_max, self.dq_max, self.ddq_max, self.ddq_min, dddq_max
+            self.q_min,
+            self.q_max,
+            self.dq_max,
+            self.ddq_max,
+            self.ddq_min,
+            dddq_max,
+            velocity_envelope=self.velocity_envelope,
+        )
+
+    def with_velocity_envelope(self, envelope: VelocityEnvelope | None) -> JointLimits:
+        """Return a copy with another velocity envelope (``None``: constant limits only)."""
+        return JointLimits(
+            self.q_min,
+            self.q_max,
+            self.dq_max,
+            self.ddq_max,
+            self.ddq_min,
+            self.dddq_max,
+            velocity_envelope=envelope,
         )
 
     def without_jerk_limits(self) -> JointLimits:
@@ -241,8 +283,15 @@ class JointLimits(ValueEquality):
 
     def mirrored(self) -> JointLimits:
         """Limits of the mirrored joint ``q -> -q``: position and acceleration boxes flip."""
+        envelope = self.velocity_envelope
         return JointLimits(
-            -self.q_max, -self.q_min, self.dq_max, -self.ddq_min, -self.ddq_max, self.dddq_max
+            -self.q_max,
+            -self.q_min,
+            self.dq_max,
+            -self.ddq_min,
+            -self.ddq_max,
+            self.dddq_max,
+            velocity_envelope=None if envelope is None else envelope.mirrored(),
         )
 
     def as_dict(self) -> dict[str, list[float]]:
@@ -254,6 +303,11 @@ class JointLimits(ValueEquality):
             "ddq_max": self.ddq_max.tolist(),
             "ddq_min": self.ddq_min.tolist(),
             **({"dddq_max": self.dddq_max.tolist()} if self.has_jerk_limits.any() else {}),
+            **(
+                {}
+                if self.velocity_envelope is None
+                else {"velocity_envelope": self.velocity_envelope.as_dict()}
+            ),
         }
 
 
@@ -268,6 +322,7 @@ def refuse_jerk_limits(limits: JointLimits, model: str, instead: str = JERK_LIMI
     break it. The message names the joints, what to use instead (``instead``: the
     jerk-limited bounds) and how to drop the jerk limit on purpose; ``joint`` and ``value``
     are those of the first joint."""
+    refuse_velocity_envelope(limits, model)
     jerk_limited = np.flatnonzero(limits.has_jerk_limits)
     if jerk_limited.size:
         j = int(jerk_limited[0])
@@ -279,6 +334,21 @@ def refuse_jerk_limits(limits: JointLimits, model: str, instead: str = JERK_LIMI
             field="dddq_max",
             joint=j,
             value=float(limits.dddq_max[j]),
+        )
+
+
+def refuse_velocity_envelope(
+    limits: JointLimits, model: str, instead: str = "core.jerk_acc_bounds"
+) -> None:
+    """Raise :class:`~core.exceptions.InvalidLimitsError` (``field="velocity_envelope"``) if
+    ``limits`` carries a velocity envelope: ``model`` cannot honour it (every model but the
+    jerk-limited bounds, ``instead``); ``limits.with_velocity_envelope(None)`` drops it on
+    purpose. :func:`refuse_jerk_limits` calls it first."""
+    if limits.velocity_envelope is not None:
+        raise InvalidLimitsError(
+            f"{model} cannot honour a velocity envelope: use {instead} to honour it, or pass "
+            "limits.with_velocity_envelope(None) to ignore it on purpose",
+            field="velocity_envelope",
         )
 
 

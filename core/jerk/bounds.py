@@ -52,7 +52,13 @@ from core.calculator import AccBounds, BoundsCalculator, KernelEntries, calculat
 from core.jerk.condition import satisfies_jerk_discretization_condition
 from core.jerk.table import jerk_kernel_table
 from core.kernel.layout import JERK_LIMITED, JERK_SETTLE
-from core.limits import FloatArray, JointLimits, check_settle, check_time_step
+from core.limits import (
+    FloatArray,
+    JointLimits,
+    check_settle,
+    check_time_step,
+    refuse_velocity_envelope,
+)
 
 __all__ = [
     "JerkAccBounds",
@@ -132,6 +138,9 @@ class JerkAccBoundsCalculator(BoundsCalculator[JerkAccBounds]):
     RESULT = JerkAccBounds
 
     def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
+        refuse_velocity_envelope(
+            limits, "JerkAccBoundsCalculator", "core.jerk_acc_bounds or its _with_info form"
+        )
         dt = check_time_step(dt)
         self.settle = check_settle(settle)
         table = jerk_kernel_table(limits, dt)
@@ -159,7 +168,8 @@ def jerk_acc_bounds(
     Args:
         q, dq: Joint positions and velocities, shape ``(*batch, n)`` or broadcastable.
         ddq_prev: The previous command (the acceleration held over the last step).
-        limits: The joint limits, with ``dddq_max`` (``inf``: Algorithm 3).
+        limits: The joint limits, with ``dddq_max`` (``inf``: Algorithm 3) and an optional
+            velocity envelope (:mod:`core.jerk.envelope_bounds`; refused with ``settle``).
         dt: Control time step.
         settle: The settling bounds (see :mod:`core.jerk.bounds`) instead of the exact ones.
 
@@ -172,6 +182,9 @@ def jerk_acc_bounds(
             outside the kernel's domain (:mod:`core.jerk.table`).
         TypeError: ``settle`` not a boolean.
     """
+    if limits.velocity_envelope is not None:
+        info = jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, dt, settle=settle)
+        return info.lb, info.ub
     return _calculator(limits, check_time_step(dt), settle=check_settle(settle))(q, dq, ddq_prev)
 
 
@@ -187,8 +200,16 @@ def jerk_acc_bounds_with_info(
     """:func:`jerk_acc_bounds` with the per-constraint bounds, the repairs and the conflicts
     (:class:`JerkAccBounds`).
 
-    With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound.
+    With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound. Limits with a
+    velocity envelope give :func:`core.jerk.envelope_bounds.envelope_jerk_bounds_with_info`
+    (the settling bounds refuse them).
     """
+    if limits.velocity_envelope is not None:
+        if check_settle(settle):
+            refuse_velocity_envelope(limits, "the settling jerk bounds (settle=True)")
+        from core.jerk.envelope_bounds import envelope_jerk_bounds_with_info
+
+        return envelope_jerk_bounds_with_info(q, dq, ddq_prev, limits, check_time_step(dt))
     calculator = _calculator(limits, check_time_step(dt), settle=check_settle(settle))
     return calculator.with_info(q, dq, ddq_prev)
 

@@ -1,0 +1,176 @@
+"""The jerk-limited bounds with a velocity envelope (core.jerk.envelope_bounds) against the
+step-by-step greedy simulation of verify.models.jerk_limited.envelope_greedy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import core
+from controllers.franka_limits import FR3, fr3_limits
+from core import InvalidLimitsError, JointLimits, VelocityEnvelope
+from verify.models.jerk_limited.envelope_greedy import EnvelopeJoint, greedy_envelope_interval
+
+DT = 1e-3
+
+
+def hidden_sets() -> list[JointLimits]:
+    """FR3-like limits with envelopes drawn around the FR3's (asymmetric accelerations)."""
+    rng = np.random.default_rng(20261225)
+    fr3 = fr3_limits()
+    e = fr3.velocity_envelope
+    assert e is not None
+    sets = []
+    for _ in range(3):
+        v_max = e.v_max * rng.uniform(0.7, 1.3, 7)
+        envelope = VelocityEnvelope(
+            v_max,
+            rng.uniform(0.05, 0.45, 7),
+            rng.uniform(2.0, 20.0, 7),
+            e.q_upper,
+            e.q_lower,
+            rng.uniform(0.0, 2e-3, 7),
+        )
+        ddq_max = rng.uniform(6.0, 14.0, 7)
+        sets.append(
+            JointLimits(
+                fr3.q_min,
+                fr3.q_max,
+                v_max * rng.uniform(0.9, 1.1, 7),
+                ddq_max,
+                -ddq_max * rng.uniform(0.7, 1.4, 7),
+                rng.uniform(2500.0, 8000.0, 7),
+                velocity_envelope=envelope,
+            )
+        )
+    return sets
+
+
+def reference_joint(limits: JointLimits, shape: tuple[int, ...]) -> EnvelopeJoint:
+    e = limits.velocity_envelope
+    assert e is not None
+    values = (
+        limits.q_min, limits.q_max, limits.dq_max, limits.ddq_max, limits.ddq_min,
+        limits.dddq_max, e.v_max, e.offset, e.decel, e.q_upper, e.q_lower, e.margin,
+    )  # fmt: skip
+    return EnvelopeJoint(*(np.broadcast_to(v, shape) for v in values))
+
+
+def envelope_states(limits: JointLimits, n: int, seed: int) -> tuple[np.ndarray, ...]:
+    """States near a limit with velocities near its envelope (inside and beyond it)."""
+    rng = np.random.default_rng(seed)
+    e = limits.velocity_envelope
+    assert e is not None
+    side = rng.choice([-1.0, 1.0], size=(n, 1))
+    dist = rng.uniform(0.0, 0.6, size=(n, 7)) ** 2
+    q = np.where(side > 0, limits.q_max - dist, limits.q_min + dist)
+    edge = np.where(side > 0, e.upper(q), -e.lower(q))
+    dq = side * (edge - rng.uniform(-0.02, 0.1, (n, 7)))
+    ddq_prev = rng.uniform(limits.ddq_min, limits.ddq_max, (n, 7))
+    return q, dq, ddq_prev
+
+
+@pytest.mark.parametrize("index", range(3))
+def test_bounds_equal_the_greedy_simulation_on_hidden_sets(index: int) -> None:
+    limits = hidden_sets()[index]
+    q, dq, ddq_prev = envelope_states(limits, 60, seed=index)
+    info = core.jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, DT)
+    lower, upper, saveable = greedy_envelope_interval(
+        q, dq, ddq_prev, reference_joint(limits, q.shape), DT
+    )
+    np.testing.assert_array_equal(info.repaired, ~saveable)
+    assert 0.2 < saveable.mean() < 0.95  # both kinds of states are drawn
+    scale = limits.ddq_max - limits.ddq_min
+    tol = 1e-6 * np.broadcast_to(scale, q.shape)[saveable]
+    assert np.all(np.abs(info.lb - lower)[saveable] <= tol)
+    assert np.all(np.abs(info.ub - upper)[saveable] <= tol)
+    # the envelope's square-root layer sets some of these bounds
+    constant = limits.with_velocity_envelope(None)
+    _, ub_constant = core.jerk_acc_bounds(q, dq, ddq_prev, constant, DT)
+    assert np.any((ub_constant - info.ub > 1e-6) & saveable)
+
+
+def test_wide_open_envelope_gives_the_jerk_bounds_bit_for_bit() -> None:
+    base = JointLimits(FR3.q_min, FR3.q_max, FR3.dq_max, FR3.ddq_max, dddq_max=FR3.dddq_max)
+    envelope = VelocityEnvelope(base.dq_max, 0.0, 1e12, base.q_max, base.q_min, 0.0)
+    limits = base.with_velocity_envelope(envelope)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(base.q_min, base.q_max, (400, 7))
+    q[:100] = base.q_max - rng.uniform(0.0, 0.05, (100, 7))
+    dq = rng.uniform(-1.2, 1.2, (400, 7)) * base.dq_max
+    ddq_prev = rng.uniform(-10.0, 10.0, (400, 7))
+    expected = core.jerk_acc_bounds_with_info(q, dq, ddq_prev, base, DT)
+    got = core.jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, DT)
+    np.testing.assert_array_equal(got.lb, expected.lb)
+    np.testing.assert_array_equal(got.ub, expected.ub)
+    np.testing.assert_array_equal(got.repaired, expected.repaired)
+
+
+def test_envelope_matches_libfranka_numbers() -> None:
+    e = fr3_limits().velocity_envelope
+    assert e is not None
+    # joint 2, 0.2 rad inside the README's position limit: sqrt(2 * 2.585 * 0.2081) - 0.2 - 1e-3
+    q = np.array(FR3.q_max) - 0.2
+    assert e.upper(q)[1] == pytest.approx(np.sqrt(2 * 2.585 * (1.7918 - 1.5837)) - 0.201)
+    assert e.upper(q)[1] == pytest.approx(0.836, abs=1e-3)
+    # far from the limits: V - margin; in the layer and beyond the limit: -margin
+    np.testing.assert_allclose(e.upper(np.array([0, 0, 0, -1.6, 0, 2.5, 0.0])), e.v_max - 1e-3)
+    np.testing.assert_allclose(e.upper(e.q_upper - 1e-4), -1e-3)
+    np.testing.assert_allclose(e.upper(e.q_upper + 0.1), -1e-3)
+    np.testing.assert_allclose(e.lower(e.q_lower), 1e-3)
+    np.testing.assert_allclose(e.lower(-q), -e.mirrored().upper(q))
+
+
+def test_models_that_ignore_the_envelope_refuse_it() -> None:
+    limits = fr3_limits()
+    q = np.array([0, 0, 0, -1.6, 0, 2.5, 0.0])
+    with pytest.raises(InvalidLimitsError) as err:
+        core.acc_bounds(q, np.zeros(7), limits.without_jerk_limits(), DT)
+    assert err.value.field == "velocity_envelope"
+    with pytest.raises(InvalidLimitsError):
+        core.JerkAccBoundsCalculator(limits, DT)
+    with pytest.raises(InvalidLimitsError):
+        core.jerk_acc_bounds(q, np.zeros(7), np.zeros(7), limits, DT, settle=True)
+    assert limits.mirrored().mirrored() == limits
+    assert limits != limits.with_velocity_envelope(None)
+
+
+def closed_loop(limits: JointLimits, bounds: JointLimits, target: np.ndarray) -> dict[str, float]:
+    """PD (kp 1000, kd 63) toward ``target`` at 1 kHz for 3 s, commands clipped into the
+    bounds computed for ``bounds``; the violations of ``limits`` (envelope at the samples,
+    position in continuous time, acceleration, jerk)."""
+    e = limits.velocity_envelope
+    assert e is not None
+    q = 0.5 * (limits.q_min + limits.q_max)
+    dq, a_prev = np.zeros(7), np.zeros(7)
+    worst = dict.fromkeys(("envelope", "position", "acceleration", "jerk"), 0.0)
+    for _ in range(3000):
+        lb, ub = core.jerk_acc_bounds(q, dq, a_prev, bounds, DT)
+        a = np.clip(1000.0 * (target - q) - 63.0 * dq, lb, ub)
+        q1, dq1 = q + dq * DT + 0.5 * a * DT**2, dq + a * DT
+        turning = (dq > 0) != (dq1 > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            apex = np.where(turning & (a != 0), q - dq * dq / (2 * a), q)
+        hi, lo = np.maximum.reduce([q, q1, apex]), np.minimum.reduce([q, q1, apex])
+        worst["position"] = max(
+            worst["position"], float(np.max(hi - limits.q_max)), float(np.max(limits.q_min - lo))
+        )
+        envelope = max(np.max(dq1 - e.upper(q1)), np.max(e.lower(q1) - dq1))
+        worst["envelope"] = max(worst["envelope"], float(envelope))
+        worst["acceleration"] = max(worst["acceleration"], float(np.max(np.abs(a) - 10.0)))
+        jerk = np.max(np.abs(a - a_prev) - limits.dddq_max * DT)
+        worst["jerk"] = max(worst["jerk"], float(jerk))
+        q, dq, a_prev = q1, dq1, a
+    return worst
+
+
+@pytest.mark.parametrize("toward", ["upper", "lower"])
+def test_closed_loop_never_leaves_the_envelope(toward: str) -> None:
+    limits = fr3_limits()
+    target = limits.q_max + 0.5 if toward == "upper" else limits.q_min - 0.5
+    worst = closed_loop(limits, limits, target)
+    print("envelope bounds", toward, worst)
+    assert all(value <= 1e-9 for value in worst.values())
+    constant = closed_loop(limits, limits.with_velocity_envelope(None), target)
+    print("constant-limit bounds", toward, constant)
+    assert constant["envelope"] > 0.1  # the constant limits leave the envelope
