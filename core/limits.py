@@ -8,7 +8,10 @@ change of the commanded acceleration per step (the jerk-limited bounds of :mod:`
 it is infinite (unlimited) by default. Only the jerk-limited bounds honour it: Algorithm 3, the
 robust bounds, the heuristics and eq. (10) (:func:`core.is_viable`) refuse a finite one
 (:func:`refuse_jerk_limits`) rather than ignore it; :meth:`JointLimits.without_jerk_limits`
-drops it on purpose.
+drops it on purpose. An optional velocity envelope (``velocity_envelope=``, a
+:class:`core.envelope.VelocityEnvelope`: velocity limits that depend on the position) is
+honoured by the jerk-limited bounds alone and refused by every other model the same way
+(:func:`refuse_velocity_envelope`).
 """
 
 from __future__ import annotations
@@ -321,7 +324,8 @@ def refuse_jerk_limits(limits: JointLimits, model: str, instead: str = JERK_LIMI
     core.AccBoundsCalculator)"``) cannot honour it, and bounds that silently ignored it would
     break it. The message names the joints, what to use instead (``instead``: the
     jerk-limited bounds) and how to drop the jerk limit on purpose; ``joint`` and ``value``
-    are those of the first joint."""
+    are those of the first joint. A velocity envelope is refused first
+    (:func:`refuse_velocity_envelope`): no model that refuses jerk limits honours it."""
     refuse_velocity_envelope(limits, model)
     jerk_limited = np.flatnonzero(limits.has_jerk_limits)
     if jerk_limited.size:
