@@ -9,7 +9,12 @@ import pytest
 import core
 from controllers.franka_limits import FR3, fr3_limits
 from core import InvalidLimitsError, JointLimits, VelocityEnvelope
-from verify.models.jerk_limited.envelope_greedy import EnvelopeJoint, greedy_envelope_interval
+from verify.models.jerk_limited.envelope_greedy import (
+    EnvelopeJoint,
+    greedy_envelope_interval,
+    horizon_steps,
+    upper_side_holds,
+)
 
 DT = 1e-3
 
@@ -174,3 +179,57 @@ def test_closed_loop_never_leaves_the_envelope(toward: str) -> None:
     constant = closed_loop(limits, limits.with_velocity_envelope(None), target)
     print("constant-limit bounds", toward, constant)
     assert constant["envelope"] > 0.1  # the constant limits leave the envelope
+
+
+def test_one_sided_sets_near_the_layer_are_intervals() -> None:
+    """Within ``3 h`` of ``q_upper`` (``h = offset^2 / (2 decel)``, the layer where ``upper`` is
+    clamped to ``-margin``) the commands whose simulated greedy braking keeps the upper side
+    form a prefix of the window: no admissible command above an inadmissible one."""
+    limits = fr3_limits()
+    e = limits.velocity_envelope
+    assert e is not None
+    rng = np.random.default_rng(7)
+    n = 40
+    q = limits.q_max - rng.uniform(0.0, 3.0, (n, 7)) * e.offset**2 / (2.0 * e.decel)
+    dq = e.upper(q) - rng.uniform(-0.01, 0.03, (n, 7))
+    a_prev = rng.uniform(-10.0, 10.0, (n, 7))
+    joint = reference_joint(limits, q.shape)
+    steps = horizon_steps(joint, dq, DT)
+    lo, hi = np.maximum(a_prev - 5.0, -10.0), np.minimum(a_prev + 5.0, 10.0)
+    holds = np.stack(
+        [
+            upper_side_holds(q, dq, lo + (hi - lo) * t, joint, DT, steps)
+            for t in np.linspace(0, 1, 41)
+        ]
+    )
+    assert holds.any() and not holds.all()
+    assert not np.any(np.diff(holds.astype(int), axis=0) > 0)
+
+
+@pytest.mark.parametrize("end", ["lb", "ub"])
+def test_applying_an_end_every_step_keeps_every_limit(end: str) -> None:
+    """From saveable FR3 states near the envelope, commanding ``lb`` (or ``ub``) at every
+    step for 1 s keeps the envelope and the position limits: the ends have continuations.
+    Repairs may occur where the interval has shrunk to one point (rounding ties)."""
+    limits = fr3_limits()
+    e = limits.velocity_envelope
+    assert e is not None
+    q, dq, a_prev = envelope_states(limits, 20, seed=11)
+    saveable = ~core.jerk_acc_bounds_with_info(q, dq, a_prev, limits, DT).repaired
+    worst = 0.0
+    for _ in range(1000):
+        lb, ub = core.jerk_acc_bounds(q, dq, a_prev, limits, DT)
+        a = ub if end == "ub" else lb
+        q1, dq1 = q + dq * DT + 0.5 * a * DT**2, dq + a * DT
+        violation = np.maximum.reduce(
+            [
+                dq1 - e.upper(q1),
+                e.lower(q1) - dq1,
+                np.maximum(q, q1) - limits.q_max,
+                limits.q_min - np.minimum(q, q1),
+            ]
+        )
+        worst = max(worst, float(np.max(violation[saveable])))
+        q, dq, a_prev = q1, dq1, a
+    assert saveable.sum() > 50
+    assert worst <= 1e-9
