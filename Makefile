@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MPLBACKEND := Agg
 
-.PHONY: verify test check bench style lint clean browser
+.PHONY: verify test check bench style lint warm clean browser
 
 # Re-install only when the pinned dependencies change: a second run installs nothing.
 $(STAMP): pyproject.toml
@@ -30,7 +30,13 @@ lint: style
 	$(BIN)/mypy core
 	$(BIN)/mypy verify controllers
 
-test: lint browser
+# The kernel compiles (numba's cache of a fresh clone is empty) beside the type checks, on the
+# other core, instead of inside the first tests that call it.
+warm: $(STAMP)
+	$(BIN)/python -m core.warm
+
+test: browser
+	$(MAKE) -j2 lint warm
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest
 
 check: style

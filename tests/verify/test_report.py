@@ -23,6 +23,7 @@ import pytest
 from controllers.scenarios import ik as ik_scenario
 from tests.verify.conftest import socp_factory
 from verify.artifacts.certificate import Certificate
+from verify.benchmarks import first_call, suite
 from verify.claims import paper as paper_claims
 from verify.commands import main
 from verify.models.jerk_limited import claims as jerk_claims
@@ -94,6 +95,10 @@ def run_stages(out: Path, monkeypatch) -> None:
     monkeypatch.setattr(survival, "QUICK_SEEDS", (0,))
     monkeypatch.setattr(survival, "QUICK_BISECTION_STEPS", 0)
     monkeypatch.setattr(ik_scenario, "QUICK_STEPS", 100)
+    # One first-call entry stands for the three (the same code, a calculator name apart): each
+    # compiles its kernels in a new process, the slowest part of the bench.
+    slow_entries = {first_call.robust_first_call, first_call.jerk_first_call}
+    monkeypatch.setattr(suite, "ENTRIES", [e for e in suite.ENTRIES if e not in slow_entries])
     for argv in (
         ["study", "regions"],
         ["study", "horizon", "--quick"],

@@ -68,13 +68,12 @@ def _run(model: str, cache_dir: str) -> dict:
 def first_call(name: str, quick: bool = False) -> Entry:
     """The entry ``name`` of :data:`CALCULATORS`: warm-cache first call, cold as baseline."""
     model, built = CALCULATORS[name]
-    cold = []
-    for _ in range(1 if quick else 2):
+    with tempfile.TemporaryDirectory() as cache_dir:
+        cold = [_run(model, cache_dir)]
+        warm = [_run(model, cache_dir) for _ in range(2 if quick else 5)]
+    if not quick:
         with tempfile.TemporaryDirectory() as cache_dir:
             cold.append(_run(model, cache_dir))
-    with tempfile.TemporaryDirectory() as cache_dir:
-        _run(model, cache_dir)
-        warm = [_run(model, cache_dir) for _ in range(2 if quick else 5)]
     return Entry(
         name,
         f"import core + {built} + first 7-joint call in a new process, kernel loaded from a "
