@@ -146,8 +146,9 @@ def long_config(tmp_path) -> Path:
 
 def test_certify_with_ipopt_alone_stops_at_ctrl_c_and_resumes(tmp_path, long_config):
     """The case of the report: the first Ctrl-C during an Ipopt solve used to be swallowed
-    (recorded as a solver failure, the run went on and exited 1). About 10 s uninterrupted."""
-    options = ("--samples", "60", "--chunk-size", "2", "--workers", "1")
+    (recorded as a solver failure, the run went on and exited 1). Twelve tasks: the signal
+    comes after the first."""
+    options = ("--samples", "24", "--chunk-size", "2", "--workers", "1")
     out = tmp_path / "out"
     process = subprocess.Popen(
         certify(out, long_config, *options),
