@@ -44,7 +44,15 @@ from core import JointLimits
 from core.limits import check_time_step, refuse_jerk_limits
 
 from .bounds import BoundsProvider, time_step_multiple
-from .jerk.providers import Algorithm3, JerkMethod, JerkViability, KLimits, RateLimiter, Ruckig
+from .jerk.providers import (
+    Algorithm3,
+    FrankaLimitRate,
+    JerkMethod,
+    JerkViability,
+    KLimits,
+    RateLimiter,
+    Ruckig,
+)
 from .nominal.providers import Viability, braking, naive, settling_viability
 from .robust.providers import RobustViability, TightenedViability
 
@@ -95,6 +103,7 @@ FAMILIES: dict[str, Family] = {
             suffix="_jerk_clip",
         ),
         Family("rate_limiter", {JERK_STATE: RateLimiter}, multiples=False),
+        Family("franka_limit_rate", {JERK_STATE: FrankaLimitRate}, multiples=False),
         Family("klimits", {JERK_STATE: KLimits}, multiples=False),
         Family(
             "klimits_hard_limits",
@@ -106,6 +115,11 @@ FAMILIES: dict[str, Family] = {
         Family(
             "jerk_viability_settle",
             {JERK_STATE: partial(JerkViability, settle=True)},
+            multiples=False,
+        ),
+        Family(
+            "jerk_viability_constant_velocity",
+            {JERK_STATE: partial(JerkViability, envelope=False)},
             multiples=False,
         ),
     )

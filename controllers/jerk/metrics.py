@@ -11,6 +11,11 @@ outside the exact jerk-limited interval there (:func:`core.jerk_acc_bounds`) by 
 :data:`controllers.jerk.admitted.UNSAFE_TOLERANCE`: after it a violation is unavoidable,
 whatever comes next, though it may show only steps later.
 
+For limits with a position-dependent velocity envelope (:class:`core.VelocityEnvelope`), the
+velocity at every sample after a command is also measured against it,
+``max(dq_k - upper(q_k), lower(q_k) - dq_k, 0)`` (:func:`envelope_metrics`, the typed
+:class:`~controllers.scenarios.metrics.EnvelopeMetrics`).
+
 Over several runs (:func:`jerk_metrics` of a list) the per-step values are pooled: worst
 violations and impact speeds over all runs, counts summed, tracking error and step times over
 all steps. The metrics are the typed :class:`~controllers.scenarios.metrics.JerkMetrics`.
@@ -26,7 +31,7 @@ import numpy as np
 import core
 from core import JointLimits
 
-from ..scenarios.metrics import JerkJointMetrics, JerkMetrics
+from ..scenarios.metrics import EnvelopeMetrics, JerkJointMetrics, JerkMetrics
 from ..simulation import (
     Trajectory,
     acceleration_violation,
@@ -40,6 +45,9 @@ from .window import jerk_limit
 #: A joint-step counts as over the jerk limit when it exceeds it by more than this [rad/s^3]
 #: (the scale of the rounding of ``(a_k - a_{k-1}) / dt`` at 1 kHz is 1e-12).
 JERK_COUNT_TOLERANCE = 1e-9
+#: A joint-step counts as outside the velocity envelope when beyond it by more than this
+#: [rad/s].
+ENVELOPE_COUNT_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -134,4 +142,25 @@ def jerk_metrics(runs: Sequence[JerkRun], limits: JointLimits) -> JerkMetrics:
         step_time_median_ms=1e3 * float(np.median(step_time)),
         step_time_p90_ms=1e3 * float(np.percentile(step_time, 90)),
         per_joint=per_joint,
+    )
+
+
+def envelope_violation(trajectory: Trajectory, envelope: core.VelocityEnvelope) -> np.ndarray:
+    """``max(dq_k - upper(q_k), lower(q_k) - dq_k, 0)`` at the samples after each command,
+    ``(N, n)``."""
+    q, dq = trajectory.q[1:], trajectory.dq[1:]
+    return np.maximum(np.maximum(dq - envelope.upper(q), envelope.lower(q) - dq), 0.0)
+
+
+def envelope_metrics(runs: Sequence[JerkRun], envelope: core.VelocityEnvelope) -> EnvelopeMetrics:
+    """The velocities of ``runs`` against ``envelope``, pooled (module docstring)."""
+    if not runs:
+        raise ValueError("envelope_metrics needs at least one run")
+    excess = np.vstack([envelope_violation(run.trajectory, envelope) for run in runs])
+    outside = np.count_nonzero(excess > ENVELOPE_COUNT_TOLERANCE, axis=0)
+    return EnvelopeMetrics(
+        max_envelope_violation=float(excess.max()),
+        steps_outside_envelope=int(outside.sum()),
+        per_joint_envelope_violation=excess.max(axis=0).tolist(),
+        per_joint_steps_outside_envelope=outside.tolist(),
     )

@@ -15,6 +15,13 @@ registry (:mod:`controllers.registry`) names them, by family:
 * ``rate_limiter``: the PD acceleration through the libfranka-style rate limiter
   (:class:`RateLimiter`, :mod:`controllers.jerk.rate_limiter`); no position limit, so its PD
   tracks the reference clipped into the position limits.
+* ``franka_limit_rate``: libfranka's ``franka::limitRate`` for joint velocities, re-implemented
+  from its documented algorithm (:class:`FrankaLimitRate`,
+  :func:`controllers.jerk.rate_limiter.limit_rate_velocity`): the PD acceleration becomes the
+  velocity command ``dq + desired dt``, limited in jerk and acceleration relative to the last
+  commanded velocity and acceleration, with the velocity limits of the limits' envelope at the
+  last commanded position (``[-dq_max, dq_max]`` without one); it tracks the reference
+  clipped into the position limits.
 * ``klimits``: klimits 1.1.3's ``PosVelJerkLimitation`` range (Kiemel and Kroger, ICRA 2021;
   :class:`KLimits`), configured as in the package's own trajectory-generation example
   (``acceleration_after_max_vel_limit_factor=0.0001``, ``normalize_acc_range=False``) with
@@ -35,7 +42,11 @@ registry (:mod:`controllers.registry`) names them, by family:
   samples are Ruckig's.
 * ``jerk_viability`` (``jerk_viability_x<k>``): the exact jerk-limited bounds
   (:class:`JerkViability`, :class:`core.JerkAccBoundsCalculator`), with ``k dt`` (for ``k >
-  1`` clipped to the jerk window of ``dt``; no guarantee is claimed for it).
+  1`` clipped to the jerk window of ``dt``; no guarantee is claimed for it); for limits with
+  a velocity envelope the function form :func:`core.jerk_acc_bounds_with_info`
+  (:func:`jerk_bounds_function`). ``jerk_viability_constant_velocity``: the same on the limits
+  without their envelope (``limits.with_velocity_envelope(None)``), the constant velocity
+  limits ``dq_max`` only.
 * ``jerk_viability_settle``: the jerk-limited settling bounds
   (``core.JerkAccBoundsCalculator(limits, dt, settle=True)``): those states that can still
   come to rest (``dq = 0``, ``|ddq| <= dddq_max dt``) inside the limits, so that a saturated
@@ -48,7 +59,9 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -59,7 +72,12 @@ from core import JointLimits
 from ..bounds import time_step_multiple
 from ..nominal.providers import Viability
 from ..peers import import_peer
-from .rate_limiter import limit_rate, passed_unchanged
+from .rate_limiter import (
+    limit_rate,
+    limit_rate_velocity,
+    passed_unchanged,
+    passed_unchanged_velocity,
+)
 from .window import clip_to_window, jerk_limit, jerk_window
 
 #: An interval of accelerations per joint and where a rule replaced an empty one.
@@ -146,16 +164,31 @@ class Algorithm3(IntervalMethod):
         return self.within_jerk_window(bounds.lb, bounds.ub, bounds.repaired, ddq_prev)
 
 
+def jerk_bounds_function(
+    limits: JointLimits, dt: float, settle: bool = False
+) -> Callable[..., core.JerkAccBounds]:
+    """The exact jerk-limited bounds at ``(q, dq, ddq_prev)`` with their information:
+    :class:`core.JerkAccBoundsCalculator` for constant velocity limits, the function form
+    :func:`core.jerk_acc_bounds_with_info` for limits with a velocity envelope (which the
+    calculator refuses; the settling bounds refuse it in either form)."""
+    if limits.velocity_envelope is None or settle:
+        return core.JerkAccBoundsCalculator(limits, dt, settle=settle).with_info
+    return partial(core.jerk_acc_bounds_with_info, limits=limits, dt=dt)
+
+
 class JerkViability(IntervalMethod):
     """The exact jerk-limited bounds with ``k dt``, clipped to the jerk window of ``dt``; with
-    ``settle``, the jerk-limited settling bounds."""
+    ``settle``, the jerk-limited settling bounds; with ``envelope=False``, on the limits
+    without their velocity envelope."""
 
-    def __init__(self, name, limits, dt, multiple=1, settle=False) -> None:
+    def __init__(self, name, limits, dt, multiple=1, settle=False, envelope=True) -> None:
+        if not envelope:
+            limits = limits.with_velocity_envelope(None)
         super().__init__(name, limits, dt, multiple)
-        self._calculator = core.JerkAccBoundsCalculator(limits, self.bounds_dt, settle=settle)
+        self._bounds = jerk_bounds_function(limits, self.bounds_dt, settle)
 
     def interval(self, q, dq, ddq_prev) -> Interval:
-        info = self._calculator.with_info(q, dq, ddq_prev)
+        info = self._bounds(q, dq, ddq_prev)
         if self.multiple == 1:
             return info.lb, info.ub, info.repaired
         return self.within_jerk_window(info.lb, info.ub, info.repaired, ddq_prev)
@@ -211,6 +244,32 @@ class RateLimiter(DirectMethod):
 
     def command(self, q, dq, ddq_prev, q_ref, desired) -> np.ndarray:
         return limit_rate(desired, dq, ddq_prev, self.limits, self.dt)
+
+
+class FrankaLimitRate(DirectMethod):
+    """libfranka's ``limitRate`` for joint velocities, re-implemented (module docstring)."""
+
+    position_term = False
+
+    def velocity_limits(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """The velocity limits at the last commanded position ``q``, ``(lower, upper)``."""
+        envelope = self.limits.velocity_envelope
+        if envelope is None:
+            return -self.limits.dq_max, self.limits.dq_max
+        return envelope.lower(q), envelope.upper(q)
+
+    def interval(self, q, dq, ddq_prev) -> Interval:
+        lb, ub = passed_unchanged_velocity(
+            dq, ddq_prev, *self.velocity_limits(q), self.limits, self.dt
+        )
+        return lb, ub, lb > ub
+
+    def command(self, q, dq, ddq_prev, q_ref, desired) -> np.ndarray:
+        dq = np.asarray(dq, dtype=float)
+        velocity = limit_rate_velocity(
+            dq + desired * self.dt, dq, ddq_prev, *self.velocity_limits(q), self.limits, self.dt
+        )
+        return (velocity - dq) / self.dt
 
 
 class Ruckig(DirectMethod):

@@ -20,6 +20,24 @@ the jerk limit holds because the velocity-dependent limits move by at most
 ``(J / ddq_max) |a| dt <= J dt`` per step, and step 3 changes nothing when
 ``J dt <= ddq_max`` (``dq + a_hi dt <= dq_max``), which holds for the Panda (``J dt /
 ddq_max = 0.5``).
+
+:func:`limit_rate_velocity` is libfranka's ``franka::limitRate`` for joint velocities
+(``rate_limiting.h``; ``Robot::control`` applies it to a joint velocity command when its
+``limit_rate`` argument is set), re-implemented from its documented algorithm, not from its
+code:
+
+* the commanded velocity ``v_c`` is differentiated against the last commanded velocity
+  ``v_last`` and acceleration ``a_last``, ``a_d = (v_c - v_last) / dt``;
+* step 1 above (the jerk);
+* step 2 above with the velocity limits ``[lower, upper]`` in place of ``[-dq_max,
+  dq_max]``: libfranka passes the position-dependent limits at the last commanded position
+  (``JointVelocityLimitsConfig::getUpperJointVelocityLimits`` /
+  ``getLowerJointVelocityLimits``, here :class:`core.VelocityEnvelope`). It clips to
+  ``a_hi`` first and then to ``a_lo``: where the last velocity lies above ``upper`` (the
+  limit fell as the position moved), ``a_hi < a_lo`` and ``a_lo`` wins, a command that may
+  leave the jerk window;
+* the velocity sent is ``v_last + a dt``: no clamp (step 3), and no position term but the
+  one the position-dependent velocity limits carry.
 """
 
 from __future__ import annotations
@@ -31,20 +49,30 @@ from core import JointLimits
 from .window import jerk_limit
 
 
-def velocity_margin_limits(dq, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
-    """Step 2's acceleration limits ``(a_lo, a_hi)`` at velocity ``dq`` (module docstring)."""
+def velocity_margin_limits(
+    dq, limits: JointLimits, lower=None, upper=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Step 2's acceleration limits ``(a_lo, a_hi)`` at velocity ``dq`` (module docstring),
+    for the velocity limits ``[lower, upper]`` (default ``[-dq_max, dq_max]``)."""
     dq = np.asarray(dq, dtype=float)
+    upper = limits.dq_max if upper is None else np.asarray(upper, dtype=float)
+    lower = -limits.dq_max if lower is None else np.asarray(lower, dtype=float)
     jerk = jerk_limit(limits)
-    a_hi = np.minimum(jerk / limits.ddq_max * (limits.dq_max - dq), limits.ddq_max)
-    a_lo = np.maximum(jerk / -limits.ddq_min * (-limits.dq_max - dq), limits.ddq_min)
+    a_hi = np.minimum(jerk / limits.ddq_max * (upper - dq), limits.ddq_max)
+    a_lo = np.maximum(jerk / -limits.ddq_min * (lower - dq), limits.ddq_min)
     return a_lo, a_hi
+
+
+def _jerk_step(desired, ddq_prev, limits: JointLimits, dt: float) -> np.ndarray:
+    """Step 1 (module docstring): ``desired`` moved into the jerk window of ``ddq_prev``."""
+    step = jerk_limit(limits) * dt
+    return ddq_prev + np.clip(desired - ddq_prev, -step, step)
 
 
 def limit_rate(desired, dq, ddq_prev, limits: JointLimits, dt: float) -> np.ndarray:
     """The rate-limited acceleration: jerk, acceleration, velocity (module docstring)."""
     desired, dq, ddq_prev = (np.asarray(x, dtype=float) for x in (desired, dq, ddq_prev))
-    step = jerk_limit(limits) * dt
-    a = ddq_prev + np.clip(desired - ddq_prev, -step, step)
+    a = _jerk_step(desired, ddq_prev, limits, dt)
     a_lo, a_hi = velocity_margin_limits(dq, limits)
     a = np.minimum(np.maximum(a, a_lo), a_hi)
     end = dq + a * dt
@@ -52,13 +80,43 @@ def limit_rate(desired, dq, ddq_prev, limits: JointLimits, dt: float) -> np.ndar
     return np.where(end == clamped, a, (clamped - dq) / dt)
 
 
+def limit_rate_velocity(
+    commanded, last_velocity, last_acceleration, lower, upper, limits: JointLimits, dt: float
+) -> np.ndarray:
+    """libfranka's ``limitRate`` for joint velocities (module docstring): the velocity sent
+    instead of ``commanded``, after ``last_velocity`` and ``last_acceleration``, within the
+    velocity limits ``[lower, upper]`` (at the last commanded position) and the acceleration
+    and jerk limits of ``limits``."""
+    commanded, last_velocity, last_acceleration = (
+        np.asarray(x, dtype=float) for x in (commanded, last_velocity, last_acceleration)
+    )
+    a = _jerk_step((commanded - last_velocity) / dt, last_acceleration, limits, dt)
+    a_lo, a_hi = velocity_margin_limits(last_velocity, limits, lower, upper)
+    # libfranka's order: the upper limit first, so that the lower one wins where they cross
+    # (a last velocity above ``upper``: ``a_hi`` below ``a_lo``)
+    return last_velocity + np.maximum(np.minimum(a, a_hi), a_lo) * dt
+
+
+def _passed_by_steps_1_2(dq, ddq_prev, limits: JointLimits, dt: float, lower=None, upper=None):
+    """The commands steps 1 and 2 leave unchanged, ``(lb, ub)``, for the velocity limits
+    ``[lower, upper]``."""
+    dq, ddq_prev = np.asarray(dq, dtype=float), np.asarray(ddq_prev, dtype=float)
+    step = jerk_limit(limits) * dt
+    a_lo, a_hi = velocity_margin_limits(dq, limits, lower, upper)
+    return np.maximum(ddq_prev - step, a_lo), np.minimum(ddq_prev + step, a_hi)
+
+
 def passed_unchanged(dq, ddq_prev, limits: JointLimits, dt: float):
     """The interval of commands the rate limiter passes unchanged, ``(lb, ub)``: the jerk
     window intersected with step 2's limits and the velocity clamp's ``[(-dq_max - dq) / dt,
     (dq_max - dq) / dt]``; ``lb > ub`` where it changes every command."""
-    dq, ddq_prev = np.asarray(dq, dtype=float), np.asarray(ddq_prev, dtype=float)
-    step = jerk_limit(limits) * dt
-    a_lo, a_hi = velocity_margin_limits(dq, limits)
-    lb = np.maximum.reduce([ddq_prev - step, a_lo, (-limits.dq_max - dq) / dt])
-    ub = np.minimum.reduce([ddq_prev + step, a_hi, (limits.dq_max - dq) / dt])
-    return lb, ub
+    dq = np.asarray(dq, dtype=float)
+    lb, ub = _passed_by_steps_1_2(dq, ddq_prev, limits, dt)
+    return np.maximum(lb, (-limits.dq_max - dq) / dt), np.minimum(ub, (limits.dq_max - dq) / dt)
+
+
+def passed_unchanged_velocity(dq, ddq_prev, lower, upper, limits: JointLimits, dt: float):
+    """The accelerations ``(v_c - dq) / dt`` that :func:`limit_rate_velocity` passes
+    unchanged at ``dq`` after ``ddq_prev``, ``(lb, ub)`` (steps 1 and 2 with ``[lower,
+    upper]``); ``lb > ub`` where it changes every command."""
+    return _passed_by_steps_1_2(dq, ddq_prev, limits, dt, lower, upper)

@@ -41,6 +41,7 @@ code path is the same.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -169,9 +170,14 @@ def random_run(limits: JointLimits, n_steps: int, dt: float, seed: int) -> RunSe
     return RunSetup(f"random_{seed}", q0, dq0, ddq0, references)
 
 
+#: The robot of :func:`panda_scenario`, as the artifact describes it.
+PANDA_ROBOT = "panda (example-robot-data), Franka's published limits"
+
+
 @dataclass(frozen=True)
 class JerkScenario:
-    """The Panda scenario: limits (with ``dddq_max``), time step, gains, runs, methods."""
+    """A jerk-limited scenario: limits (with ``dddq_max``), time step, gains, runs, methods,
+    and the robot's description and joint names (the Panda's by default)."""
 
     limits: JointLimits
     dt: float
@@ -179,6 +185,8 @@ class JerkScenario:
     kd: float
     runs: tuple[RunSetup, ...]
     methods: tuple[str, ...] = METHODS
+    robot: str = PANDA_ROBOT
+    joint_names: tuple[str, ...] = ARM_JOINTS
 
     def controller(self, method: str, setup: RunSetup) -> JerkJointSpaceController:
         """The controller of one run with ``method``'s bounds."""
@@ -201,13 +209,25 @@ class JerkScenario:
         )
 
     def evaluate(self, method: str, states: SampledStates, arrays: dict) -> JerkScenarioMetrics:
-        """Every run of ``method``: the time step of its bounds, its metrics over all runs and
-        per run, and its interval against the exact one; the trajectories of
-        :data:`STORED_RUNS` go into ``arrays`` as ``f"{run}/{method}/{field}"``."""
+        """Every run of ``method`` (:meth:`simulate_all`) measured (:meth:`measure`)."""
+        return self.measure(method, self.simulate_all(method, arrays), states)
+
+    def simulate_all(self, method: str, arrays: dict) -> dict[str, JerkRun]:
+        """Every run of ``method`` by name; the trajectories of :data:`STORED_RUNS` go into
+        ``arrays`` as ``f"{run}/{method}/{field}"``."""
         runs = {setup.name: self.simulate(method, setup) for setup in self.runs}
         for name in STORED_RUNS:
             fields = runs[name].trajectory.arrays()
             arrays.update({f"{name}/{method}/{f}": fields[f] for f in STORED_FIELDS})
+        return runs
+
+    def measure(
+        self, method: str, runs: dict[str, JerkRun], states: SampledStates
+    ) -> JerkScenarioMetrics:
+        """``method``'s runs measured: the time step of its bounds, its metrics over all runs
+        and per run, its interval against the exact one over ``states``, its settling, the
+        reference it tracks, the time of its interval alone, and its runs on klimits' plant
+        for a method whose model interpolates the acceleration."""
         probe = jerk_method(method, self.limits, self.dt)
         admitted = admitted_share(probe, states)
         settled = runs[SETTLING_RUN]
@@ -240,8 +260,8 @@ class JerkScenario:
     def parameters(self) -> dict:
         """JSON-ready description of the configuration."""
         return {
-            "robot": "panda (example-robot-data), Franka's published limits",
-            "joint_names": list(ARM_JOINTS),
+            "robot": self.robot,
+            "joint_names": list(self.joint_names),
             "dt": self.dt,
             "kp": self.kp,
             "kd": self.kd,
@@ -326,25 +346,45 @@ def run(quick: bool = False) -> ScenarioOutput:
     still run.
     """
     scenario = panda_scenario(quick)
+    summary, arrays = evaluate_methods(scenario, quick, JerkScenario.evaluate)
+    fig4 = fig4_jerk(quick, arrays)
+    summary = {
+        "ok": summary.pop("ok"),
+        "scenario": "joint-space acceleration control of a jerk-limited Panda at 1 kHz",
+        **summary,
+        "fig4_jerk": fig4,
+    }
+    return ScenarioOutput(summary, arrays)
+
+
+def evaluate_methods(
+    scenario: JerkScenario,
+    quick: bool,
+    evaluate: Callable[[JerkScenario, str, SampledStates, dict], JerkScenarioMetrics],
+) -> tuple[dict, dict[str, np.ndarray]]:
+    """Every method of ``scenario`` through ``evaluate`` (:meth:`JerkScenario.evaluate` or
+    an extension of it) over the sampled states of ``quick``: the summary's ``ok``,
+    ``quick``, ``methods`` and ``parameters``, and the stored trajectories.
+
+    A method that raises is recorded with its error (and ``ok`` becomes false); the others
+    still run.
+    """
     count = QUICK_ADMITTED_STATES if quick else ADMITTED_STATES
     states = sample_states(scenario.limits, scenario.dt, count, ADMITTED_SEED)
     methods: dict[str, JerkScenarioMetrics | MethodError] = {}
     arrays: dict[str, np.ndarray] = {}
     for method in scenario.methods:
         try:
-            methods[method] = scenario.evaluate(method, states, arrays)
+            methods[method] = evaluate(scenario, method, states, arrays)
         except Exception as error:  # recorded in the summary, not hidden: ok becomes false
             methods[method] = MethodError.from_exception(error)
-    fig4 = fig4_jerk(quick, arrays)
     summary = {
         "ok": none_failed(methods),
-        "scenario": "joint-space acceleration control of a jerk-limited Panda at 1 kHz",
         "quick": quick,
         "methods": methods_to_dict(methods),
         "parameters": {**scenario.parameters(), "admitted_states": count},
-        "fig4_jerk": fig4,
     }
-    return ScenarioOutput(summary, arrays)
+    return summary, arrays
 
 
 def format_summary(summary: dict) -> str:
@@ -368,23 +408,7 @@ def format_summary(summary: dict) -> str:
             f"{format_number(m.bounds_time_median_ms, '.3f'):>10}"
         ),
     )
-    methods = methods_from_dict(summary["methods"], JerkScenarioMetrics)
-    completed = {n: m for n, m in methods.items() if isinstance(m, JerkScenarioMetrics)}
-    clipped = [n for n, m in completed.items() if m.reference != REFERENCE_AS_GIVEN]
-    lines.append(f"reference clipped into the position limits: {', '.join(clipped) or 'none'}")
-    linear = {n: m.linear_plant for n, m in completed.items() if m.linear_plant is not None}
-    if linear:
-        lines.append("klimits' own plant, the acceleration linear within a step:")
-        lines += method_lines(
-            linear,
-            24,
-            lambda p: (
-                f"pos viol {p.max_position_violation:.3g}, vel viol "
-                f"{p.max_velocity_violation:.3g}, acc viol {p.max_acceleration_violation:.3g}, "
-                f"jerk viol {p.max_jerk_violation:.4g}, jerk steps {p.steps_over_jerk_limit}, "
-                f"track {p.tracking_error_rms:.3f}"
-            ),
-        )
+    lines += peer_lines(methods_from_dict(summary["methods"], JerkScenarioMetrics))
     lines += settling_lines(
         methods_from_dict(summary["methods"], JerkScenarioMetrics), 24, "limits run"
     )
@@ -400,3 +424,24 @@ def format_summary(summary: dict) -> str:
     )
     lines += settling_lines(methods_from_dict(fig4["methods"], Fig4JerkMetrics), 24, "first joint")
     return "\n".join(lines)
+
+
+def peer_lines(methods: Mapping[str, JerkScenarioMetrics | MethodError]) -> list[str]:
+    """The methods given the clipped reference, and the klimits methods on their own plant."""
+    completed = {n: m for n, m in methods.items() if isinstance(m, JerkScenarioMetrics)}
+    clipped = [n for n, m in completed.items() if m.reference != REFERENCE_AS_GIVEN]
+    lines = [f"reference clipped into the position limits: {', '.join(clipped) or 'none'}"]
+    linear = {n: m.linear_plant for n, m in completed.items() if m.linear_plant is not None}
+    if linear:
+        lines.append("klimits' own plant, the acceleration linear within a step:")
+        lines += method_lines(
+            linear,
+            24,
+            lambda p: (
+                f"pos viol {p.max_position_violation:.3g}, vel viol "
+                f"{p.max_velocity_violation:.3g}, acc viol {p.max_acceleration_violation:.3g}, "
+                f"jerk viol {p.max_jerk_violation:.4g}, jerk steps {p.steps_over_jerk_limit}, "
+                f"track {p.tracking_error_rms:.3f}"
+            ),
+        )
+    return lines

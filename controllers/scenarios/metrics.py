@@ -554,6 +554,53 @@ class JerkScenarioMetrics(JerkMetrics):
 
 
 @dataclass(frozen=True)
+class EnvelopeMetrics(Metrics):
+    """A method's velocities against a position-dependent velocity envelope
+    (:mod:`controllers.jerk.metrics`, :func:`~controllers.jerk.metrics.envelope_violation`):
+    at every sample after a command, ``max(dq_k - upper(q_k), lower(q_k) - dq_k, 0)``, pooled
+    over the runs.
+
+    Attributes:
+        max_envelope_violation: Worst excursion beyond the envelope [rad/s].
+        steps_outside_envelope: Joint-steps beyond it by more than the tolerance of
+            :data:`controllers.jerk.metrics.ENVELOPE_COUNT_TOLERANCE`.
+        per_joint_envelope_violation: The worst excursion per joint [rad/s].
+        per_joint_steps_outside_envelope: The joint-steps beyond it per joint.
+    """
+
+    max_envelope_violation: float
+    steps_outside_envelope: int
+    per_joint_envelope_violation: list[float]
+    per_joint_steps_outside_envelope: list[int]
+
+
+@dataclass(frozen=True)
+class FR3ScenarioMetrics(JerkScenarioMetrics):
+    """One method of the FR3 scenario (:mod:`controllers.scenarios.fr3`): the jerk scenario's
+    metrics, the velocity envelope's, and what the robot would report.
+
+    Attributes:
+        envelope: The velocities against the FR3's velocity envelope.
+        franka_errors: The libfranka errors (``franka::Errors`` flags) the robot would raise
+            for the limits this method's runs violated beyond the tolerance, in the order
+            position, velocity envelope, acceleration, jerk (empty: none).
+    """
+
+    envelope: EnvelopeMetrics
+    franka_errors: list[str]
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "envelope", nested(EnvelopeMetrics, self.envelope))
+
+    @classmethod
+    def from_scenario(cls, metrics: JerkScenarioMetrics, **added: Any) -> Self:
+        """``metrics`` with the fields ``cls`` adds to :class:`JerkScenarioMetrics`."""
+        names = JerkScenarioMetrics.field_names()
+        return cls(**{name: getattr(metrics, name) for name in names}, **added)
+
+
+@dataclass(frozen=True)
 class Fig4JerkMetrics(JerkMetrics):
     """One method of Fig. 4 rerun with a jerk limit.
 

@@ -34,6 +34,8 @@ JOINT_SPACE_JERK = ArtifactSpec("joint_space_jerk.json", ("simulate", "joint-spa
 JOINT_SPACE_JERK_TRAJECTORIES = ArtifactSpec(
     "joint_space_jerk_trajectories.npz", ("simulate", "joint-space-jerk")
 )
+FR3 = ArtifactSpec("fr3.json", ("simulate", "fr3"))
+FR3_TRAJECTORIES = ArtifactSpec("fr3_trajectories.npz", ("simulate", "fr3"))
 IK = ArtifactSpec("ik.json", ("simulate", "ik"))
 IK_TRAJECTORIES = ArtifactSpec("ik_trajectories.npz", ("simulate", "ik"))
 BENCHMARKS = ArtifactSpec("benchmarks.json", ("bench",))
@@ -77,6 +79,8 @@ ALL: tuple[ArtifactSpec, ...] = (
     TASK_SPACE_TRAJECTORIES,
     JOINT_SPACE_JERK,
     JOINT_SPACE_JERK_TRAJECTORIES,
+    FR3,
+    FR3_TRAJECTORIES,
     IK,
     IK_TRAJECTORIES,
     BENCHMARKS,

@@ -1,5 +1,5 @@
-"""``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json`` and ``ik.json``: what a
-simulated scenario measured.
+"""``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json``, ``fr3.json`` and
+``ik.json``: what a simulated scenario measured.
 
 ``methods`` maps each bounds method to its metrics (violations in continuous time, impact
 velocity, ...; ``{"error": ...}`` when the method raised), the contract of
@@ -17,6 +17,7 @@ from typing import Any, ClassVar, Generic, Self, TypeVar
 from controllers.scenarios.metrics import (
     AccelerationErrorRun,
     Fig4JerkMetrics,
+    FR3ScenarioMetrics,
     IKMetrics,
     JerkScenarioMetrics,
     JointSpaceMetrics,
@@ -40,6 +41,7 @@ __all__ = [
     "AccelerationErrorRun",
     "AccelerationHold",
     "Algorithm4Run",
+    "FR3Results",
     "Fig4JerkRun",
     "HeldTorqueDriftEstimate",
     "IKResults",
@@ -214,6 +216,23 @@ class JointSpaceJerkResults(ScenarioResults[JerkScenarioMetrics]):
     SCHEMA_VERSION = 3
 
     fig4_jerk: Fig4JerkRun | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class FR3Results(ScenarioResults[FR3ScenarioMetrics]):
+    """The FR3 at 1 kHz with its velocity envelope (:mod:`controllers.scenarios.fr3`): per
+    method the jerk scenario's metrics, the velocities against the envelope and the libfranka
+    errors the robot would raise; the envelope (lists per joint), the error of each violation
+    kind and the tolerance beyond which a violation counts."""
+
+    METRICS = (FR3ScenarioMetrics,)
+    SPEC = registry.FR3
+    TRAJECTORIES = registry.FR3_TRAJECTORIES
+    SCHEMA_VERSION = 1
+
+    velocity_envelope: dict[str, Any] = field(default_factory=dict)
+    franka_errors: dict[str, str] = field(default_factory=dict)
+    violation_tolerance: float = 0.0
 
 
 @dataclass(frozen=True)

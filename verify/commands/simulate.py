@@ -1,8 +1,10 @@
-"""``python -m verify simulate {joint-space,task-space,joint-space-jerk,ik}``: the Fig. 4 and
-Fig. 5 scenarios, the jerk-limited Panda, and differential IK on a velocity-commanded Panda.
+"""``python -m verify simulate {joint-space,task-space,joint-space-jerk,fr3,ik}``: the Fig. 4 and
+Fig. 5 scenarios, the jerk-limited Panda, the FR3 with its velocity envelope, and differential
+IK on a velocity-commanded Panda.
 
 Runs the scenario of :mod:`controllers.scenarios` and writes its artifact
-(``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json`` or ``ik.json``) and
+(``joint_space.json``, ``task_space.json``, ``joint_space_jerk.json``, ``fr3.json`` or
+``ik.json``) and
 trajectories (``.npz``), both written atomically. Exits 1 when a method raised (it is recorded
 in the artifact), 2 at once when an optional peer the scenario compares (klimits, Ruckig;
 pink, mink, MuJoCo and their QP solvers, which the IK scenario checks per method) is not
@@ -26,6 +28,7 @@ SCENARIOS = {
         "JointSpaceJerkResults",
         ("klimits", "ruckig"),
     ),
+    "fr3": ("controllers.scenarios.fr3", "FR3Results", ("klimits", "ruckig")),
     # its peers are checked per method by the scenario (controllers.scenarios.ik.require_peers)
     "ik": ("controllers.scenarios.ik", "IKResults", ()),
 }

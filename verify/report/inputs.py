@@ -26,6 +26,7 @@ from verify.artifacts.regions import RegionsStudy
 from verify.artifacts.registry import ArtifactSpec
 from verify.artifacts.robustness import RobustnessCost, SurvivalStudy
 from verify.artifacts.scenarios import (
+    FR3Results,
     IKResults,
     JointSpaceJerkResults,
     JointSpaceResults,
@@ -51,6 +52,7 @@ class ReportInputs:
     joint_space: JointSpaceResults | None = None
     task_space: TaskSpaceResults | None = None
     joint_space_jerk: JointSpaceJerkResults | None = None
+    fr3: FR3Results | None = None
     ik: IKResults | None = None
     benchmarks: BenchResults | None = None
     claims: ClaimsJudgement | None = None
