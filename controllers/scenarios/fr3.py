@@ -25,6 +25,10 @@ velocity limit); ``franka_limit_rate`` knows the envelope.
 
 from __future__ import annotations
 
+import numpy as np
+
+from core import JointLimits
+
 from ..franka_limits import fr3_limits
 from ..jerk.admitted import SampledStates
 from ..jerk.metrics import envelope_metrics
@@ -68,6 +72,8 @@ FRANKA_ERRORS = {
 }
 #: A violation beyond this, in the limit's units, counts as one the robot reports.
 VIOLATION_TOLERANCE = 1e-9
+#: Positions per joint at which the envelope is stored for the report's figure.
+ENVELOPE_SAMPLES = 801
 
 
 def fr3_scenario(quick: bool = False) -> JerkScenario:
@@ -110,11 +116,26 @@ def evaluate(
     )
 
 
+def envelope_curves(limits: JointLimits) -> dict[str, np.ndarray]:
+    """The envelope on :data:`ENVELOPE_SAMPLES` positions per joint across ``[q_lower,
+    q_upper]``: ``envelope/q``, ``envelope/upper``, ``envelope/lower``, each ``(samples, n)``."""
+    envelope = limits.velocity_envelope
+    assert envelope is not None
+    q = np.linspace(envelope.q_lower, envelope.q_upper, ENVELOPE_SAMPLES)
+    return {
+        "envelope/q": q,
+        "envelope/upper": envelope.upper(q),
+        "envelope/lower": envelope.lower(q),
+    }
+
+
 def run(quick: bool = False) -> ScenarioOutput:
     """Run every method of the FR3 scenario; a method that raises is recorded with its error
-    (and ``ok`` becomes false)."""
+    (and ``ok`` becomes false). The trajectories of the ``limits`` run and the envelope's
+    curves (:func:`envelope_curves`) go into the arrays."""
     scenario = fr3_scenario(quick)
     summary, arrays = jerk.evaluate_methods(scenario, quick, evaluate)
+    arrays.update(envelope_curves(scenario.limits))
     envelope = scenario.limits.velocity_envelope
     assert envelope is not None
     summary = {

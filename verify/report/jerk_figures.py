@@ -1,4 +1,5 @@
-"""The jerk-limited scenario's figures, drawn from ``joint_space_jerk_trajectories.npz``.
+"""The jerk-limited scenarios' figures, drawn from ``joint_space_jerk_trajectories.npz`` and
+``fr3_trajectories.npz``.
 
 Keys are ``f"{run}/{method}/{field}"`` (fields ``t, q, dq, ddq, lb, ub``). Positions are drawn
 in continuous time (each step's parabola), accelerations as held steps, and the jerk as the
@@ -26,6 +27,8 @@ JERK_COLORS = {
     "jerk_viability": "#2ca02c",
     "jerk_viability_x2": "#17becf",
     "jerk_viability_settle": "#e6550d",
+    "jerk_viability_constant_velocity": "#d62728",
+    "franka_limit_rate": "#1f77b4",
 }
 
 
@@ -153,5 +156,44 @@ def phase_figure(
         axis.grid(alpha=0.3)
     axes[0].set_title(title, fontsize=10)
     axes[0].legend(fontsize=7)
+    save(fig, path)
+    return [m for m in methods if m not in present]
+
+
+#: The envelope figure's margins around the runs drawn: position [rad], velocity [rad/s].
+ENVELOPE_PAD = (0.05, 0.3)
+
+
+def envelope_figure(
+    trajectories: dict, run: str, methods, joint: int, title: str, path: Path
+) -> list[str] | None:
+    """Velocity against position of ``joint`` at the samples, one line per method (the first
+    drawn on top and wider), with the velocity envelope (``envelope/q``, ``envelope/upper``,
+    ``envelope/lower`` of the arrays) dashed, the axes around the runs
+    (:data:`ENVELOPE_PAD`). Returns the methods without a trajectory, or ``None`` if none had
+    one or the envelope is absent (nothing drawn)."""
+    present = [m for m in methods if _series(trajectories, run, m, joint) is not None]
+    curves = [trajectories.get(f"envelope/{k}") for k in ("q", "upper", "lower")]
+    if not present or any(c is None for c in curves):
+        return None
+    q_env, upper, lower = (c[:, joint] for c in curves)
+    fig, axis = new_figure(width=7.5, height=4.5)
+    axis.plot(q_env, upper, **LIMIT_STYLE, label="envelope")
+    axis.plot(q_env, lower, **LIMIT_STYLE)
+    q_all, dq_all = [], []
+    for index, method in enumerate(present):  # the first method on top, wider
+        _, q, dq, _ = _series(trajectories, run, method, joint)
+        width = 2.5 if index == 0 else 1.0
+        axis.plot(q, dq, color=color(method), lw=width, label=method, zorder=len(present) - index)
+        q_all.append(q)
+        dq_all.append(dq)
+    q_cat, dq_cat = np.concatenate(q_all), np.concatenate(dq_all)
+    axis.set_xlim(q_cat.min() - ENVELOPE_PAD[0], q_cat.max() + ENVELOPE_PAD[0])
+    axis.set_ylim(dq_cat.min() - ENVELOPE_PAD[1], dq_cat.max() + ENVELOPE_PAD[1])
+    axis.set_xlabel("q [rad]")
+    axis.set_ylabel("dq [rad/s]")
+    axis.grid(alpha=0.3)
+    axis.set_title(title, fontsize=10)
+    axis.legend(fontsize=7)
     save(fig, path)
     return [m for m in methods if m not in present]

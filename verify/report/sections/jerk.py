@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from verify.artifacts import registry
-from verify.artifacts.scenarios import JointSpaceJerkResults
+from verify.artifacts.scenarios import JointSpaceJerkResults, ScenarioResults
 from verify.formatting import ABSENT, num, percent
 
 from .. import jerk_figures
@@ -85,7 +87,7 @@ PLANT_COLUMNS = (
 )
 
 
-def _plant_table(jerk: JointSpaceJerkResults) -> Table | None:
+def plant_table(jerk: ScenarioResults[Any]) -> Table | None:
     """The methods measured on klimits' own plant too, on both plants (``None``: none)."""
     rows = []
     for name in jerk.methods:
@@ -214,7 +216,7 @@ def section(ctx: Context) -> Section:
         _share_table(jerk),
         _per_joint_table(jerk, names),
     )
-    plants = _plant_table(jerk)
+    plants = plant_table(jerk)
     if plants is not None:
         section.add(plants)
     fig4 = jerk.fig4_jerk
