@@ -17,7 +17,13 @@ from controllers.registry import (
     parse_method,
     takes_error_model,
 )
-from controllers.scenarios import joint_space, joint_space_errors, joint_space_jerk, task_space
+from controllers.scenarios import (
+    fr3,
+    joint_space,
+    joint_space_errors,
+    joint_space_jerk,
+    task_space,
+)
 from core import JointLimits
 
 LIMITS = JointLimits([-2.0, -1.0], [2.0, 1.5], [2.0, 1.0], [12.0, 8.0])
@@ -34,6 +40,7 @@ SCENARIO_NAMES = sorted(
         *((name, JOINT_STATE) for name in task_space.ACCELERATION_HOLD_METHODS),
         *((name, JERK_STATE) for name in joint_space_jerk.METHODS),
         *((name, JERK_STATE) for name in joint_space_jerk.FIG4_METHODS),
+        *((name, JERK_STATE) for name in fr3.METHODS),
     }
 )
 

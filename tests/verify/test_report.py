@@ -104,6 +104,7 @@ def run_stages(out: Path, monkeypatch) -> None:
         ["simulate", "joint-space", "--quick"],
         ["simulate", "task-space", "--quick"],
         ["simulate", "joint-space-jerk", "--quick"],
+        ["simulate", "fr3", "--quick"],
         ["simulate", "ik", "--quick"],
         ["bench", "--quick"],
         ["claims"],
@@ -192,6 +193,13 @@ def test_tables_hold_one_row_per_method_and_parameter_set(built):
     assert [r[0] for r in rows] == list(jerk["methods"])
     rows = table_after(parser, ["method", *jerk["parameters"]["joint_names"]])
     assert [r[0] for r in rows] == list(jerk["methods"])
+    fr3 = json.loads((out / "fr3.json").read_text())
+    rows = table_after(parser, ["method", "reference tracked", "max position violation [rad]"])
+    assert [r[0] for r in rows] == list(fr3["methods"])
+    errors = [", ".join(m["franka_errors"]) or "none" for m in fr3["methods"].values()]
+    assert [r[11] for r in rows] == errors
+    rows = table_after(parser, ["method", *fr3["parameters"]["joint_names"]])
+    assert [r[0] for r in rows] == list(fr3["methods"])
     rows = table_after(parser, ["parameter set", "q range [rad]"])
     assert [r[0] for r in rows] == [p["name"] for p in certificate["parameter_sets"]]
     assert [r[-2:] for r in rows] == [

@@ -173,10 +173,10 @@ def envelope_figure(
     (:data:`ENVELOPE_PAD`). Returns the methods without a trajectory, or ``None`` if none had
     one or the envelope is absent (nothing drawn)."""
     present = [m for m in methods if _series(trajectories, run, m, joint) is not None]
-    curves = [trajectories.get(f"envelope/{k}") for k in ("q", "upper", "lower")]
-    if not present or any(c is None for c in curves):
+    keys = [f"envelope/{k}" for k in ("q", "upper", "lower")]
+    if not present or any(k not in trajectories for k in keys):
         return None
-    q_env, upper, lower = (c[:, joint] for c in curves)
+    q_env, upper, lower = (trajectories[k][:, joint] for k in keys)
     fig, axis = new_figure(width=7.5, height=4.5)
     axis.plot(q_env, upper, **LIMIT_STYLE, label="envelope")
     axis.plot(q_env, lower, **LIMIT_STYLE)
