@@ -22,17 +22,17 @@ the jerk limit holds because the velocity-dependent limits move by at most
 ddq_max = 0.5``).
 
 :func:`limit_rate_velocity` is libfranka's ``franka::limitRate`` for joint velocities
-(``rate_limiting.h``; ``Robot::control`` applies it to a joint velocity command when its
-``limit_rate`` argument is set), re-implemented from its documented algorithm, not from its
-code:
+(``rate_limiting.h``; the control loop applies it to a joint velocity command when
+``limit_rate`` is set, ``ControlLoop<JointVelocities>::convertMotion``), re-implemented from
+its documented algorithm, not from its code:
 
 * the commanded velocity ``v_c`` is differentiated against the last commanded velocity
   ``v_last`` and acceleration ``a_last``, ``a_d = (v_c - v_last) / dt``;
 * step 1 above (the jerk);
 * step 2 above with the velocity limits ``[lower, upper]`` in place of ``[-dq_max,
   dq_max]``: libfranka passes the position-dependent limits at the last commanded position
-  (``JointVelocityLimitsConfig::getUpperJointVelocityLimits`` /
-  ``getLowerJointVelocityLimits``, here :class:`core.VelocityEnvelope`). It clips to
+  ``q_d`` (``getUpperJointVelocityLimits`` / ``getLowerJointVelocityLimits``, from
+  ``JointVelocityLimitsConfig``; here :class:`core.VelocityEnvelope`). It clips to
   ``a_hi`` first and then to ``a_lo``: where the last velocity lies above ``upper`` (the
   limit fell as the position moved), ``a_hi < a_lo`` and ``a_lo`` wins, a command that may
   leave the jerk window;
