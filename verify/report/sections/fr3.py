@@ -14,7 +14,7 @@ from .jerk import plant_table
 
 #: The method whose envelope excess picks the joint drawn (the bounds without the envelope).
 CONSTANT = "jerk_viability_constant_velocity"
-#: The joint drawn when :data:`CONSTANT` did not run (FR3 joint 2, the smallest decel, 2.585 rad/s^2).
+#: The joint drawn when :data:`CONSTANT` did not run (FR3 joint 2, decel 2.585 rad/s^2, the least).
 DEFAULT_JOINT = 1
 #: Labels of the violation kinds of :attr:`FR3Results.franka_errors`.
 KINDS = {
