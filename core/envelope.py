@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from core.exceptions import InvalidLimitsError
-from core.limits import FloatArray, ValueEquality, joint_vector
+from core.vectors import FloatArray, ValueEquality, joint_vector
 
 __all__ = ["VelocityEnvelope"]
 

@@ -15,7 +15,8 @@ import numpy as np
 import numpy.typing as npt
 
 from core.exceptions import InvalidOutputError, InvalidStateError
-from core.limits import FloatArray, broadcast_state_shape, check_finite, real_array
+from core.limits import FloatArray, broadcast_state_shape, check_finite
+from core.vectors import real_array
 
 Mask = npt.NDArray[np.bool_]
 
@@ -47,7 +48,7 @@ def kernel_states(
 
     Each becomes a flat, contiguous, writable float64 array of the broadcast shape's size
     (copied only when it is not one already). The kernel checks finiteness; see
-    :func:`raise_non_finite`. Values that are not real numbers (:func:`core.limits.real_array`)
+    :func:`raise_non_finite`. Values that are not real numbers (:func:`core.vectors.real_array`)
     and shapes that do not broadcast with the joint axis raise
     :class:`~core.exceptions.InvalidStateError` naming the arrays (``names``).
     """

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from core.exceptions import InvalidErrorBoundsError
-from core.limits import FloatArray, ValueEquality, joint_vector
+from core.vectors import FloatArray, ValueEquality, joint_vector
 
 
 def _non_negative(array: FloatArray) -> npt.NDArray[np.bool_]:
