@@ -162,14 +162,16 @@ def phase_figure(
 
 #: The envelope figure's margins around the runs drawn: position [rad], velocity [rad/s].
 ENVELOPE_PAD = (0.05, 0.3)
+#: Line styles of the envelope figure's methods, in order: lines that coincide stay apart.
+PEER_LINES = ("-", "-", "--", "-.", ":")
 
 
 def envelope_figure(
     trajectories: dict, run: str, methods, joint: int, title: str, path: Path
 ) -> list[str] | None:
     """Velocity against position of ``joint`` at the samples, one line per method (the first
-    drawn on top and wider), with the velocity envelope (``envelope/q``, ``envelope/upper``,
-    ``envelope/lower`` of the arrays) dashed, the axes around the runs
+    wider, the others in :data:`PEER_LINES`), under the velocity envelope (``envelope/q``,
+    ``envelope/upper``, ``envelope/lower`` of the arrays, dashed), the axes around the runs
     (:data:`ENVELOPE_PAD`). Returns the methods without a trajectory, or ``None`` if none had
     one or the envelope is absent (nothing drawn)."""
     present = [m for m in methods if _series(trajectories, run, m, joint) is not None]
@@ -178,13 +180,16 @@ def envelope_figure(
         return None
     q_env, upper, lower = (trajectories[k][:, joint] for k in keys)
     fig, axis = new_figure(width=7.5, height=4.5)
-    axis.plot(q_env, upper, **LIMIT_STYLE, label="envelope")
-    axis.plot(q_env, lower, **LIMIT_STYLE)
+    on_top = len(present) + 1
+    axis.plot(q_env, upper, **LIMIT_STYLE, label="envelope", zorder=on_top)
+    axis.plot(q_env, lower, **LIMIT_STYLE, zorder=on_top)
+    on_top -= 1
     q_all, dq_all = [], []
-    for index, method in enumerate(present):  # the first method on top, wider
+    for index, method in enumerate(present):  # the first method wider, the others styled apart
         _, q, dq, _ = _series(trajectories, run, method, joint)
-        width = 2.5 if index == 0 else 1.0
-        axis.plot(q, dq, color=color(method), lw=width, label=method, zorder=len(present) - index)
+        width = 2.5 if index == 0 else 1.2
+        style = PEER_LINES[index % len(PEER_LINES)]
+        axis.plot(q, dq, style, color=color(method), lw=width, label=method, zorder=on_top - index)
         q_all.append(q)
         dq_all.append(dq)
     q_cat, dq_cat = np.concatenate(q_all), np.concatenate(dq_all)
