@@ -183,13 +183,14 @@ def envelope_figure(
     on_top = len(present) + 1
     axis.plot(q_env, upper, **LIMIT_STYLE, label="envelope", zorder=on_top)
     axis.plot(q_env, lower, **LIMIT_STYLE, zorder=on_top)
-    on_top -= 1
     q_all, dq_all = [], []
     for index, method in enumerate(present):  # the first method wider, the others styled apart
         _, q, dq, _ = _series(trajectories, run, method, joint)
         width = 2.5 if index == 0 else 1.2
         style = PEER_LINES[index % len(PEER_LINES)]
-        axis.plot(q, dq, style, color=color(method), lw=width, label=method, zorder=on_top - index)
+        axis.plot(
+            q, dq, style, color=color(method), lw=width, label=method, zorder=len(present) - index
+        )
         q_all.append(q)
         dq_all.append(dq)
     q_cat, dq_cat = np.concatenate(q_all), np.concatenate(dq_all)
