@@ -16,11 +16,10 @@ import time
 def entries() -> list:
     """Every entry point of the kernel (:class:`core.kernel.jit.Entry`), in module order."""
     from core.jerk.kernel import batch as jerk_batch
-    from core.jerk.kernel import envelope as jerk_envelope
     from core.kernel import batch, jit, parallel
     from core.velocity import kernel as velocity_kernel
 
-    modules = (batch, parallel, jerk_batch, jerk_envelope, velocity_kernel)
+    modules = (batch, parallel, jerk_batch, velocity_kernel)
     return [value for m in modules for value in vars(m).values() if isinstance(value, jit.Entry)]
 
 

@@ -19,6 +19,12 @@ exact interval (docs/jerk_bounds.md says what is proved).
 
 With ``dddq_max = inf`` the bounds are those of :func:`core.acc_bounds`, bit for bit.
 
+A velocity envelope (``JointLimits(..., velocity_envelope=)``, :mod:`core.envelope`) adds one
+constraint at the samples, ``lower(q_k) <= v_k <= upper(q_k)`` (docs/velocity_envelope.md):
+its ``min(V, .)`` layer narrows ``dq_max`` to ``V - margin`` and its square-root layer bounds
+the command on each side (:mod:`core.jerk.kernel.envelope`), in the ``PEAK_VELOCITY`` rows.
+The settling bounds refuse an envelope.
+
 ``settle=True`` gives the settling bounds (docs/settling_bounds_jerk.md): the commands from
 which the joint can still come to rest inside its limits with a stop that ends *at rest at
 a sample without reversing* (``dq = 0`` and ``|ddq| <= dddq_max dt``, so that the command 0
@@ -50,8 +56,8 @@ import numpy.typing as npt
 
 from core.calculator import AccBounds, BoundsCalculator, KernelEntries, calculator_cache
 from core.jerk.condition import satisfies_jerk_discretization_condition
-from core.jerk.table import jerk_kernel_table
-from core.kernel.layout import JERK_LIMITED, JERK_SETTLE
+from core.jerk.table import constant_velocity_limits, jerk_kernel_table
+from core.kernel.layout import JERK_ENVELOPE, JERK_LIMITED, JERK_SETTLE
 from core.limits import (
     FloatArray,
     JointLimits,
@@ -129,8 +135,10 @@ class JerkAccBoundsCalculator(BoundsCalculator[JerkAccBounds]):
     ``q``, ``dq``, ``ddq_prev`` or each other), ``repaired=mask`` writes the repairs; batches
     run on one thread (:mod:`core.jerk.kernel.batch`). Limits that fail the jerk condition
     (:func:`satisfies_jerk_discretization_condition`) give a
-    :class:`~core.exceptions.ConditionWarning` naming the joints. ``settle=True`` gives the
-    settling bounds (see :mod:`core.jerk.bounds`).
+    :class:`~core.exceptions.ConditionWarning` naming the joints (for limits with a velocity
+    envelope, those of :func:`~core.jerk.table.constant_velocity_limits`). ``settle=True``
+    gives the settling bounds (see :mod:`core.jerk.bounds`), which refuse a velocity envelope
+    (:class:`~core.exceptions.InvalidLimitsError`).
     """
 
     STATE = ("q", "dq", "ddq_prev")
@@ -138,17 +146,20 @@ class JerkAccBoundsCalculator(BoundsCalculator[JerkAccBounds]):
     RESULT = JerkAccBounds
 
     def __init__(self, limits: JointLimits, dt: float, *, settle: bool = False) -> None:
-        refuse_velocity_envelope(
-            limits, "JerkAccBoundsCalculator", "core.jerk_acc_bounds or its _with_info form"
-        )
         dt = check_time_step(dt)
         self.settle = check_settle(settle)
+        envelope = limits.velocity_envelope is not None
+        if self.settle:
+            refuse_velocity_envelope(
+                limits, "the settling jerk bounds (settle=True)", "the exact ones (settle=False)"
+            )
         table = jerk_kernel_table(limits, dt)
-        method = JERK_SETTLE if self.settle else JERK_LIMITED
+        method = JERK_SETTLE if self.settle else JERK_ENVELOPE if envelope else JERK_LIMITED
         super().__init__(limits, dt, table, method, jerk_entries())
         condition = "the jerk condition (satisfies_jerk_discretization_condition)"
         satisfies = satisfies_jerk_discretization_condition
-        self.warn_outside_condition(condition, satisfies, limits, dt)
+        constant = constant_velocity_limits(limits) if envelope else limits
+        self.warn_outside_condition(condition, satisfies, constant, dt)
 
 
 _calculator = calculator_cache(JerkAccBoundsCalculator)
@@ -169,7 +180,7 @@ def jerk_acc_bounds(
         q, dq: Joint positions and velocities, shape ``(*batch, n)`` or broadcastable.
         ddq_prev: The previous command (the acceleration held over the last step).
         limits: The joint limits, with ``dddq_max`` (``inf``: Algorithm 3) and an optional
-            velocity envelope (:mod:`core.jerk.envelope_bounds`; refused with ``settle``).
+            velocity envelope (refused with ``settle``).
         dt: Control time step.
         settle: The settling bounds (see :mod:`core.jerk.bounds`) instead of the exact ones.
 
@@ -178,13 +189,11 @@ def jerk_acc_bounds(
         limits; empty intervals follow the module's policy.
 
     Raises:
-        ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, or limits
-            outside the kernel's domain (:mod:`core.jerk.table`).
+        ValueError: non-finite state, shapes that do not broadcast, ``dt <= 0``, limits
+            outside the kernel's domain (:mod:`core.jerk.table`), or a velocity envelope with
+            ``settle`` (:class:`~core.exceptions.InvalidLimitsError`).
         TypeError: ``settle`` not a boolean.
     """
-    if limits.velocity_envelope is not None:
-        info = jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, dt, settle=settle)
-        return info.lb, info.ub
     return _calculator(limits, check_time_step(dt), settle=check_settle(settle))(q, dq, ddq_prev)
 
 
@@ -200,16 +209,9 @@ def jerk_acc_bounds_with_info(
     """:func:`jerk_acc_bounds` with the per-constraint bounds, the repairs and the conflicts
     (:class:`JerkAccBounds`).
 
-    With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound. Limits with a
-    velocity envelope give :func:`core.jerk.envelope_bounds.envelope_jerk_bounds_with_info`
-    (the settling bounds refuse them).
+    With ``settle=True`` the ``PEAK_POSITION`` row holds the settling bound; with a velocity
+    envelope the ``PEAK_VELOCITY`` rows hold its bounds too.
     """
-    if limits.velocity_envelope is not None:
-        if check_settle(settle):
-            refuse_velocity_envelope(limits, "the settling jerk bounds (settle=True)")
-        from core.jerk.envelope_bounds import envelope_jerk_bounds_with_info
-
-        return envelope_jerk_bounds_with_info(q, dq, ddq_prev, limits, check_time_step(dt))
     calculator = _calculator(limits, check_time_step(dt), settle=check_settle(settle))
     return calculator.with_info(q, dq, ddq_prev)
 

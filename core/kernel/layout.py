@@ -2,7 +2,8 @@
 
 * The methods of the joint loop (:func:`core.kernel.joints.joint_bounds`): Algorithm 3, the
   robust bounds (:mod:`core.robust.bounds`) and the two heuristics of :mod:`core.baselines`; and
-  the jerk-limited bounds' own (:mod:`core.jerk.bounds`), exact and settling.
+  the jerk-limited bounds' own (:mod:`core.jerk.bounds`), exact, settling and with a velocity
+  envelope.
 * The rows the robust bounds add to the table of :func:`core.units.kernel_table`.
 * The codes the entry points return: the flat index of the first non-finite state (``>= 0``),
   or one of the negative codes below.
@@ -26,6 +27,9 @@ JERK_SETTLE = 6
 
 #: The one method of the velocity bounds' loop (:mod:`core.velocity.kernel`).
 VELOCITY = 7
+
+#: The jerk-limited loop with a velocity envelope (docs/velocity_envelope.md).
+JERK_ENVELOPE = 8
 
 #: Rows of the robust table after the nine of the kernel's: ``E``, ``eq``, ``edq`` in its units.
 ACC_ERROR, Q_ERROR, DQ_ERROR = 9, 10, 11

@@ -1,5 +1,6 @@
-"""The jerk-limited bounds with a velocity envelope (core.jerk.envelope_bounds) against the
-step-by-step greedy simulation of verify.models.jerk_limited.envelope_greedy."""
+"""The jerk-limited bounds with a velocity envelope (core.jerk.kernel.envelope) against the
+step-by-step greedy simulation of verify.models.jerk_limited.envelope_greedy, and the
+envelope's bound on one side against a bisection of its own check."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 import core
 from controllers.franka_limits import FR3, fr3_limits
 from core import InvalidLimitsError, JointLimits, VelocityEnvelope
+from core.jerk.kernel.envelope import admits, envelope_upper
 from verify.models.jerk_limited.envelope_greedy import (
     EnvelopeJoint,
     greedy_envelope_interval,
@@ -132,10 +134,13 @@ def test_models_that_ignore_the_envelope_refuse_it() -> None:
     with pytest.raises(InvalidLimitsError) as err:
         core.acc_bounds(q, np.zeros(7), limits.without_jerk_limits(), DT)
     assert err.value.field == "velocity_envelope"
-    with pytest.raises(InvalidLimitsError):
-        core.JerkAccBoundsCalculator(limits, DT)
-    with pytest.raises(InvalidLimitsError):
-        core.jerk_acc_bounds(q, np.zeros(7), np.zeros(7), limits, DT, settle=True)
+    for call in (
+        lambda: core.JerkAccBoundsCalculator(limits, DT, settle=True),
+        lambda: core.jerk_acc_bounds(q, np.zeros(7), np.zeros(7), limits, DT, settle=True),
+    ):
+        with pytest.raises(InvalidLimitsError, match="settle") as err:
+            call()
+        assert err.value.field == "velocity_envelope"
     assert limits.mirrored().mirrored() == limits
     assert limits != limits.with_velocity_envelope(None)
 
@@ -233,3 +238,73 @@ def test_applying_an_end_every_step_keeps_every_limit(end: str) -> None:
         q, dq, a_prev = q1, dq1, a
     assert saveable.sum() > 50
     assert worst <= 1e-9
+
+
+def bisected_upper(args: tuple[float, ...], lo: float, hi: float) -> float:
+    """The largest command of ``[lo, hi]`` that ``admits`` accepts, by bisection to adjacent
+    floats (``+-inf`` as :func:`envelope_upper`)."""
+    if admits(*args[:2], hi, *args[2:]):
+        return np.inf
+    if not admits(*args[:2], lo, *args[2:]):
+        return -np.inf
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            return lo
+        if admits(*args[:2], mid, *args[2:]):
+            lo = mid
+        else:
+            hi = mid
+
+
+def test_the_root_iteration_equals_a_bisection_of_its_check() -> None:
+    """On FR3-like joints near the envelope (one side, physical units), the bound of the root
+    iteration is admitted by the check and equals the largest command a bisection of the same
+    check admits, to 2e-12 of the acceleration range (the check's own rounding near its
+    boundary)."""
+    limits = hidden_sets()[0]
+    e = limits.velocity_envelope
+    assert e is not None
+    q, dq, a_prev = envelope_states(limits, 100, seed=5)
+    side = np.sign(dq)
+    s = limits.dddq_max * DT
+    finite = 0
+    for index in np.ndindex(q.shape):
+        j = index[1]
+        up = side[index] > 0
+        acc, brake = (limits.ddq_max[j], -limits.ddq_min[j])[:: 1 if up else -1]
+        a = a_prev[index] * side[index]
+        lo, hi = max(a - s[j], -brake), min(a + s[j], acc)
+        d = e.q_upper[j] - q[index] if up else q[index] - e.q_lower[j]
+        c = e.offset[j] + e.margin[j]
+        args = (d, abs(dq[index]), s[j], brake, DT, c, e.decel[j], e.margin[j])
+        got = envelope_upper(*args[:2], lo, hi, *args[2:])
+        expected = bisected_upper(args, lo, hi)
+        if np.isfinite(expected):
+            finite += 1
+            assert admits(*args[:2], got, *args[2:])
+            assert abs(got - expected) <= 2e-12 * (acc + brake)
+        else:
+            assert got == expected
+    assert finite > 50
+
+
+def test_the_calculator_with_an_envelope_computes_the_same_bits_on_every_path() -> None:
+    """The calculator for limits with an envelope: one state (with and without
+    ``repaired=``), a batch, ``with_info`` and the function forms agree bit for bit."""
+    limits = fr3_limits()
+    q, dq, a_prev = envelope_states(limits, 30, seed=8)
+    calculator = core.JerkAccBoundsCalculator(limits, DT)
+    info = calculator.with_info(q, dq, a_prev)
+    lb, ub = calculator(q, dq, a_prev)
+    np.testing.assert_array_equal(lb, info.lb)
+    np.testing.assert_array_equal(ub, info.ub)
+    function = core.jerk_acc_bounds_with_info(q, dq, a_prev, limits, DT)
+    np.testing.assert_array_equal(function.upper, info.upper)
+    assert info.repaired.any() and not info.repaired.all()
+    for i in range(q.shape[0]):
+        out, mask = (np.empty(7), np.empty(7)), np.empty(7, dtype=bool)
+        calculator(q[i].copy(), dq[i].copy(), a_prev[i].copy(), out=out, repaired=mask)
+        np.testing.assert_array_equal(out[0], info.lb[i])
+        np.testing.assert_array_equal(out[1], info.ub[i])
+        np.testing.assert_array_equal(mask, info.repaired[i])

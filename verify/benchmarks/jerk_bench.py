@@ -1,13 +1,19 @@
-"""Benchmarks of the jerk-limited bounds (core.jerk.bounds): one 7-joint call and a large batch.
+"""Benchmarks of the jerk-limited bounds (core.jerk.bounds): one 7-joint call, a large batch,
+and one call with the FR3's velocity envelope.
 
 ``jerk_single_call`` times one call of :class:`core.JerkAccBoundsCalculator` for a 7-joint
 state with FR3's published limits at 1 kHz, beside, in the same run and for the same state,
 klimits 1.1.3's ``PosVelJerkLimitation.calculate_valid_acceleration_range`` (the peer that
 returns per-joint acceleration ranges for position, velocity, acceleration and jerk limits,
-for its own model), the same kernel run by the interpreter (``NUMBA_DISABLE_JIT=1``, a
-scalar Python transcription of every formula, in a subprocess) and Algorithm 3. The
-interpreted kernel must return the compiled one's bounds before anything is timed.
-``jerk_batch`` times 1e6 joint-states against Algorithm 3 on the same states.
+for its own model; its ``soft_velocity_limits`` and ``soft_position_limits`` on, as
+:class:`controllers.jerk.providers.KLimits` runs it), the same kernel run by the
+interpreter (``NUMBA_DISABLE_JIT=1``, a scalar Python transcription of every formula, in a
+subprocess) and Algorithm 3. The interpreted kernel must return the compiled one's bounds
+before anything is timed. ``jerk_batch`` times 1e6 joint-states against Algorithm 3 on the
+same states. ``envelope_single_call`` times the calculator for
+:func:`controllers.franka_limits.fr3_limits` (with libfranka's velocity envelope,
+docs/velocity_envelope.md) against the same calculator for those limits without the envelope,
+on the same state, and, as an extra, on a state near the envelope.
 """
 
 from __future__ import annotations
@@ -77,7 +83,9 @@ def interpreted_kernel(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, number: i
 
 
 def klimits_call(limits: JointLimits):
-    """klimits 1.1.3 set up as its own example does, for the same limits and time step."""
+    """klimits 1.1.3 set up as its own example does, with its soft position and velocity
+    limits on (as :class:`controllers.jerk.providers.KLimits` runs it), for the same limits and
+    time step."""
     from controllers.peers import import_peer
 
     limitation = import_peer("klimits").PosVelJerkLimitation(
@@ -89,6 +97,8 @@ def klimits_call(limits: JointLimits):
         acceleration_after_max_vel_limit_factor=0.0001,
         normalize_acc_range=False,
         num_threads=1,
+        soft_velocity_limits=True,
+        soft_position_limits=True,
     )
 
     def call(q, dq, ddq):
@@ -126,7 +136,8 @@ def jerk_single_call(quick: bool = False) -> Entry:
         timing,
         1,
         "call",
-        "klimits 1.1.3 calculate_valid_acceleration_range, same state and limits",
+        "klimits 1.1.3 calculate_valid_acceleration_range (soft position and velocity limits "
+        "on), same state and limits",
         klimits_timing,
         1,
         extra={
@@ -161,4 +172,49 @@ def jerk_batch(quick: bool = False) -> Entry:
         "Algorithm 3 on the same states (AccBoundsCalculator, all cores above its threshold)",
         nominal_timing,
         q.size,
+    )
+
+
+def near_envelope_state(limits: JointLimits) -> tuple[np.ndarray, ...]:
+    """Each joint 0.1 rad from its upper limit, 0.01 rad/s inside the envelope, the previous
+    command 0: the envelope's bound is searched on every joint's upper side."""
+    envelope = limits.velocity_envelope
+    assert envelope is not None
+    q = limits.q_max - 0.1
+    return q, envelope.upper(q) - 0.01, np.zeros(limits.n_joints)
+
+
+def envelope_single_call(quick: bool = False) -> Entry:
+    """One 7-joint FR3 state at 1 kHz with the velocity envelope, against the same limits
+    without it."""
+    from controllers.franka_limits import fr3_limits as fr3_envelope_limits
+
+    limits = fr3_envelope_limits()
+    q, dq, ddq = fr3_state(np.random.default_rng(1))
+    calculator = JerkAccBoundsCalculator(limits, DT)
+    constant = JerkAccBoundsCalculator(limits.with_velocity_envelope(None), DT)
+    out = (np.empty(7), np.empty(7))
+    timing = measure(lambda: calculator(q, dq, ddq, out=out))
+    constant_timing = measure(lambda: constant(q, dq, ddq, out=out))
+    near = near_envelope_state(limits)
+    near_timing = measure(lambda: calculator(*near, out=out))
+    near_constant = measure(lambda: constant(*near, out=out))
+    return Entry(
+        "envelope_single_call",
+        "jerk-limited bounds with the FR3's velocity envelope for one 7-joint state at 1 kHz "
+        "(JerkAccBoundsCalculator for controllers.franka_limits.fr3_limits(), out=)",
+        timing,
+        1,
+        "call",
+        "the same calculator for those limits without the envelope, same state",
+        constant_timing,
+        1,
+        extra={
+            "cost_vs_constant": timing.median / constant_timing.median,
+            "near_envelope": {
+                "median": near_timing.median,
+                "constant_median": near_constant.median,
+                "cost_vs_constant": near_timing.median / near_constant.median,
+            },
+        },
     )

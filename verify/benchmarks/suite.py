@@ -30,6 +30,7 @@ ENTRIES: list[Callable[[bool], Entry]] = [
     jerk_bench.jerk_single_call,
     settle_bench.jerk_settle_single_call,
     jerk_bench.jerk_batch,
+    jerk_bench.envelope_single_call,
     velocity_bench.velocity_single_call,
     first_call.core_first_call,
     first_call.robust_first_call,

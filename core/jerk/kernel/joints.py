@@ -9,23 +9,26 @@ Where ``s >= ddq_max - ddq_min`` (``inf`` included) greedy braking reaches the a
 limit in one step, the constraints are Algorithm 3's own functions and, with ``s = inf``, the
 bounds are Algorithm 3's, bit for bit.
 
-Two methods (:mod:`core.kernel.layout`): ``JERK_LIMITED``, the exact bounds, and
+Three methods (:mod:`core.kernel.layout`): ``JERK_LIMITED``, the exact bounds,
 ``JERK_SETTLE``, the settling bounds (:mod:`core.jerk.kernel.settle`), whose peak-position
 row also holds the settling bound (with a one-step ramp, the nominal one of
 :func:`core.kernel.sides.settling_bound`, so that with ``s = inf`` they are
-``acc_bounds(..., settle=True)``'s bit for bit).
+``acc_bounds(..., settle=True)``'s bit for bit), and ``JERK_ENVELOPE``, the exact bounds
+with a velocity envelope, whose bounds (:mod:`core.jerk.kernel.envelope`) join the
+peak-velocity rows before the interval is formed.
 """
 
 from __future__ import annotations
 
 import math
 
+from core.jerk.kernel.envelope import envelope_sides
 from core.jerk.kernel.settle import settling_ramp_bound
 from core.jerk.kernel.sides import peak_position_bound, peak_velocity_bound
 from core.jerk.table import JERK_STEP, TO_ACCELERATION
 from core.kernel.jit import kernel, shared
 from core.kernel.joints import clamp, toward_lower, toward_upper
-from core.kernel.layout import DONE, JERK_SETTLE
+from core.kernel.layout import DONE, JERK_ENVELOPE, JERK_SETTLE
 from core.kernel.sides import (
     ROUNDING,
     at_rest_on_limit,
@@ -120,6 +123,8 @@ def jerk_joint_sides(method, q, dq, ddq_prev, table, j):
     a_prev)``.
 
     The lower side is the mirror: ``q -> -q``, ``a_prev -> -a_prev``, the limits swapped.
+    ``JERK_ENVELOPE`` joins the envelope's bounds to the peak-velocity bounds
+    (:func:`core.jerk.kernel.envelope.envelope_sides`).
     """
     settle = method == JERK_SETTLE
     dt, dq_max, s = table[DT, j], table[DQ_MAX, j], table[JERK_STEP, j]
@@ -128,6 +133,10 @@ def jerk_joint_sides(method, q, dq, ddq_prev, table, j):
     d_lo, v_lo, brake_lo, acc_lo = toward_lower(q, dq, table, j)
     up = jerk_side(d_up, v_up, a_prev, brake_up, acc_up, dt, dq_max, s, settle)
     lo = jerk_side(d_lo, v_lo, -a_prev, brake_lo, acc_lo, dt, dq_max, s, settle)
+    if method == JERK_ENVELOPE:
+        up, lo = envelope_sides(
+            q, v_up, v_lo, up, lo, acc_up, acc_lo, brake_up, brake_lo, dt, s, table, j
+        )
     return up, lo, acc_up, acc_lo, a_prev
 
 
