@@ -18,7 +18,11 @@ end at a closed-form root. :func:`envelope_upper` starts at the top of the windo
 to the lowest such root among the violating candidates (or to the start of the ramp piece,
 at most three pieces in the window), until the command is admissible: the sequence
 decreases and every jump stays above the bound. Where rounding stalls it a short search
-down from the last inadmissible command ends it. docs/velocity_envelope.md, §3, derives it.
+down from the last inadmissible command ends it. A window whose strongest braking leaves the
+envelope by rounding only (admitted ``ROUNDING`` closer to ``q_upper``: a state on the
+boundary, where that command is the one admissible) gives that command, as the peak position
+does (:func:`core.jerk.kernel.sides.peak_position_bound`). docs/velocity_envelope.md, §3,
+derives it.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import numpy as np
 from core.jerk.table import ENV_C, ENV_DECEL, ENV_MARGIN, ENV_Q_LOWER, ENV_Q_UPPER
 from core.kernel.jit import kernel, shared
 from core.kernel.joints import clamp, to_kernel_units
+from core.kernel.sides import ROUNDING
 from core.units import TO_POSITION
 
 #: Root jumps before the search of :func:`search_down` takes over (measured: two or three
@@ -159,7 +164,7 @@ def search_down(d, v, lo, a, s, b, dt, c, decel, margin):
 @shared
 def envelope_upper(d, v, lo, hi, s, b, dt, c, decel, margin):
     """The largest command of ``[lo, hi]`` that :func:`admits`: ``+inf`` if all of it,
-    ``-inf`` if none of it.
+    ``-inf`` if none of it (``lo`` if it is admitted at the distance ``d + ROUNDING``).
 
     From ``a = hi``: the commands of ``a``'s ramp piece above the lowest threshold ``t`` of
     the violating samples (:func:`scan`) all violate, so the bound is at most
@@ -173,7 +178,7 @@ def envelope_upper(d, v, lo, hi, s, b, dt, c, decel, margin):
     if top == math.inf:
         return math.inf
     if not admits(d, v, lo, s, b, dt, c, decel, margin):
-        return -math.inf
+        return lo if admits(d + ROUNDING, v, lo, s, b, dt, c, decel, margin) else -math.inf
     a = hi
     for _ in range(ITERATIONS):
         start = piece_start(m, s, b)
