@@ -97,6 +97,21 @@ def test_bounds_equal_the_greedy_simulation_on_hidden_sets(index: int) -> None:
     assert np.any((ub_constant - info.ub > 1e-6) & saveable)
 
 
+def test_without_a_jerk_limit_the_bounds_equal_the_greedy_simulation() -> None:
+    """``dddq_max=None`` with an envelope (Algorithm 3's model: greedy braking is ``a_0``,
+    then ``ddq_min``): the same unsaveable states and bounds as the reference."""
+    limits = fr3_limits().with_jerk_limits(None)
+    q, dq, ddq_prev = envelope_states(fr3_limits(), 60, seed=4)
+    info = core.jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, DT)
+    lower, upper, saveable = greedy_envelope_interval(
+        q, dq, ddq_prev, reference_joint(limits, q.shape), DT
+    )
+    np.testing.assert_array_equal(info.repaired, ~saveable)
+    assert 0.2 < saveable.mean() < 0.95
+    assert np.all(np.abs(info.lb - lower)[saveable] <= 1e-6 * 20.0)
+    assert np.all(np.abs(info.ub - upper)[saveable] <= 1e-6 * 20.0)
+
+
 def test_wide_open_envelope_gives_the_jerk_bounds_bit_for_bit() -> None:
     base = JointLimits(FR3.q_min, FR3.q_max, FR3.dq_max, FR3.ddq_max, dddq_max=FR3.dddq_max)
     envelope = VelocityEnvelope(base.dq_max, 0.0, 1e12, base.q_max, base.q_min, 0.0)
