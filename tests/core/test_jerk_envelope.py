@@ -9,7 +9,7 @@ import pytest
 
 import core
 from controllers.franka_limits import FR3, fr3_limits
-from core import InvalidLimitsError, JointLimits, VelocityEnvelope
+from core import InvalidLimitsError, JerkConstraint, JointLimits, VelocityEnvelope
 from core.jerk.kernel.envelope import admits, envelope_upper
 from verify.models.jerk_limited.envelope_greedy import (
     EnvelopeJoint,
@@ -323,3 +323,45 @@ def test_the_calculator_with_an_envelope_computes_the_same_bits_on_every_path() 
         np.testing.assert_array_equal(out[0], info.lb[i])
         np.testing.assert_array_equal(out[1], info.ub[i])
         np.testing.assert_array_equal(mask, info.repaired[i])
+
+
+@pytest.mark.parametrize("index", range(4))
+def test_no_state_in_range_has_both_sides_binding(index: int) -> None:
+    """The theorem of docs/velocity_envelope.md section 2 on the FR3 and the hidden sets: its
+    conditions hold, and on states in and around the envelope, a side binds (its bound strictly
+    inside the window) only where (A) the velocity and (B) the position say it may, so no state
+    in range is a conflict."""
+    limits = [fr3_limits(), *hidden_sets()][index]
+    e = limits.velocity_envelope
+    assert e is not None
+    s, up, brake = limits.dddq_max * DT, limits.ddq_max, -limits.ddq_min
+    rho_up, rho_lo = DT * up * (up / s + 1.0), DT * brake * (brake / s + 1.0)
+    w = rho_up + rho_lo + e.margin
+    n = np.maximum(np.ceil((up + brake) / s), 1.0)
+    x_up, x_lo = w * (n * DT + w / (2.0 * brake)), w * (n * DT + w / (2.0 * up))
+    h = (w + e.offset + e.margin) ** 2 / (2.0 * e.decel)
+    top = np.minimum(limits.q_max, e.q_upper - h)
+    bottom = np.maximum(limits.q_min, e.q_lower + h)
+    assert np.all(w <= np.minimum(limits.dq_max, e.v_max - e.margin))
+    assert np.all(top - bottom >= x_up + x_lo)
+    q, dq, a_prev = envelope_states(limits, 400, seed=30 + index)
+    rng = np.random.default_rng(index)
+    q = np.concatenate([q, rng.uniform(limits.q_min, limits.q_max, (400, 7))])
+    dq = np.concatenate([dq, rng.uniform(-0.1, 0.1, (400, 7))])
+    a_prev = np.concatenate([a_prev, rng.uniform(limits.ddq_min, limits.ddq_max, (400, 7))])
+    info = core.jerk_acc_bounds_with_info(q, dq, a_prev, limits, DT)
+    window, acceleration = JerkConstraint.WINDOW, JerkConstraint.ACCELERATION
+    w_lo = np.maximum(info.lower[window], info.lower[acceleration])
+    w_hi = np.minimum(info.upper[window], info.upper[acceleration])
+    in_range = (q >= limits.q_min) & (q <= limits.q_max) & (w_lo <= w_hi)
+    upper_binds = in_range & (info.upper.min(axis=0) < w_hi)
+    lower_binds = in_range & (info.lower.max(axis=0) > w_lo)
+    assert upper_binds.sum() > 100 and lower_binds.sum() > 100
+    assert np.all(dq[lower_binds] <= np.broadcast_to(rho_lo + e.margin, q.shape)[lower_binds])
+    assert np.all(dq[upper_binds] >= -np.broadcast_to(rho_up + e.margin, q.shape)[upper_binds])
+    slow_up = upper_binds & (dq <= rho_lo + e.margin)
+    slow_lo = lower_binds & (dq >= -(rho_up + e.margin))
+    assert slow_up.sum() > 10 and slow_lo.sum() > 10
+    assert np.all(q[slow_up] > np.broadcast_to(top - x_up, q.shape)[slow_up])
+    assert np.all(q[slow_lo] < np.broadcast_to(bottom + x_lo, q.shape)[slow_lo])
+    assert not np.any(upper_binds & lower_binds)
