@@ -1,5 +1,6 @@
-"""The jerk-limited bounds with a velocity envelope (core.jerk.envelope_bounds) against the
-step-by-step greedy simulation of verify.models.jerk_limited.envelope_greedy."""
+"""The jerk-limited bounds with a velocity envelope (core.jerk.kernel.envelope) against the
+step-by-step greedy simulation of verify.models.jerk_limited.envelope_greedy, and the
+envelope's bound on one side against a bisection of its own check."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import pytest
 
 import core
 from controllers.franka_limits import FR3, fr3_limits
-from core import InvalidLimitsError, JointLimits, VelocityEnvelope
+from core import InvalidLimitsError, JerkConstraint, JointLimits, VelocityEnvelope
+from core.jerk.kernel.envelope import admits, envelope_upper
 from verify.models.jerk_limited.envelope_greedy import (
     EnvelopeJoint,
     greedy_envelope_interval,
@@ -95,6 +97,21 @@ def test_bounds_equal_the_greedy_simulation_on_hidden_sets(index: int) -> None:
     assert np.any((ub_constant - info.ub > 1e-6) & saveable)
 
 
+def test_without_a_jerk_limit_the_bounds_equal_the_greedy_simulation() -> None:
+    """``dddq_max=None`` with an envelope (Algorithm 3's model: greedy braking is ``a_0``,
+    then ``ddq_min``): the same unsaveable states and bounds as the reference."""
+    limits = fr3_limits().with_jerk_limits(None)
+    q, dq, ddq_prev = envelope_states(fr3_limits(), 60, seed=4)
+    info = core.jerk_acc_bounds_with_info(q, dq, ddq_prev, limits, DT)
+    lower, upper, saveable = greedy_envelope_interval(
+        q, dq, ddq_prev, reference_joint(limits, q.shape), DT
+    )
+    np.testing.assert_array_equal(info.repaired, ~saveable)
+    assert 0.2 < saveable.mean() < 0.95
+    assert np.all(np.abs(info.lb - lower)[saveable] <= 1e-6 * 20.0)
+    assert np.all(np.abs(info.ub - upper)[saveable] <= 1e-6 * 20.0)
+
+
 def test_wide_open_envelope_gives_the_jerk_bounds_bit_for_bit() -> None:
     base = JointLimits(FR3.q_min, FR3.q_max, FR3.dq_max, FR3.ddq_max, dddq_max=FR3.dddq_max)
     envelope = VelocityEnvelope(base.dq_max, 0.0, 1e12, base.q_max, base.q_min, 0.0)
@@ -132,10 +149,13 @@ def test_models_that_ignore_the_envelope_refuse_it() -> None:
     with pytest.raises(InvalidLimitsError) as err:
         core.acc_bounds(q, np.zeros(7), limits.without_jerk_limits(), DT)
     assert err.value.field == "velocity_envelope"
-    with pytest.raises(InvalidLimitsError):
-        core.JerkAccBoundsCalculator(limits, DT)
-    with pytest.raises(InvalidLimitsError):
-        core.jerk_acc_bounds(q, np.zeros(7), np.zeros(7), limits, DT, settle=True)
+    for call in (
+        lambda: core.JerkAccBoundsCalculator(limits, DT, settle=True),
+        lambda: core.jerk_acc_bounds(q, np.zeros(7), np.zeros(7), limits, DT, settle=True),
+    ):
+        with pytest.raises(InvalidLimitsError, match="settle") as err:
+            call()
+        assert err.value.field == "velocity_envelope"
     assert limits.mirrored().mirrored() == limits
     assert limits != limits.with_velocity_envelope(None)
 
@@ -233,3 +253,115 @@ def test_applying_an_end_every_step_keeps_every_limit(end: str) -> None:
         q, dq, a_prev = q1, dq1, a
     assert saveable.sum() > 50
     assert worst <= 1e-9
+
+
+def bisected_upper(args: tuple[float, ...], lo: float, hi: float) -> float:
+    """The largest command of ``[lo, hi]`` that ``admits`` accepts, by bisection to adjacent
+    floats (``+-inf`` as :func:`envelope_upper`)."""
+    if admits(*args[:2], hi, *args[2:]):
+        return np.inf
+    if not admits(*args[:2], lo, *args[2:]):
+        return -np.inf
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            return lo
+        if admits(*args[:2], mid, *args[2:]):
+            lo = mid
+        else:
+            hi = mid
+
+
+def test_the_root_iteration_equals_a_bisection_of_its_check() -> None:
+    """On FR3-like joints near the envelope (one side, physical units), the bound of the root
+    iteration is admitted by the check and equals the largest command a bisection of the same
+    check admits, to 2e-12 of the acceleration range (the check's own rounding near its
+    boundary)."""
+    limits = hidden_sets()[0]
+    e = limits.velocity_envelope
+    assert e is not None
+    q, dq, a_prev = envelope_states(limits, 100, seed=5)
+    side = np.sign(dq)
+    s = limits.dddq_max * DT
+    finite = 0
+    for index in np.ndindex(q.shape):
+        j = index[1]
+        up = side[index] > 0
+        acc, brake = (limits.ddq_max[j], -limits.ddq_min[j])[:: 1 if up else -1]
+        a = a_prev[index] * side[index]
+        lo, hi = max(a - s[j], -brake), min(a + s[j], acc)
+        d = e.q_upper[j] - q[index] if up else q[index] - e.q_lower[j]
+        c = e.offset[j] + e.margin[j]
+        args = (d, abs(dq[index]), s[j], brake, DT, c, e.decel[j], e.margin[j])
+        got = envelope_upper(*args[:2], lo, hi, *args[2:])
+        expected = bisected_upper(args, lo, hi)
+        if np.isfinite(expected):
+            finite += 1
+            assert admits(*args[:2], got, *args[2:])
+            assert abs(got - expected) <= 2e-12 * (acc + brake)
+        else:
+            assert got == expected
+    assert finite > 50
+
+
+def test_the_calculator_with_an_envelope_computes_the_same_bits_on_every_path() -> None:
+    """The calculator for limits with an envelope: one state (with and without
+    ``repaired=``), a batch, ``with_info`` and the function forms agree bit for bit."""
+    limits = fr3_limits()
+    q, dq, a_prev = envelope_states(limits, 30, seed=8)
+    calculator = core.JerkAccBoundsCalculator(limits, DT)
+    info = calculator.with_info(q, dq, a_prev)
+    lb, ub = calculator(q, dq, a_prev)
+    np.testing.assert_array_equal(lb, info.lb)
+    np.testing.assert_array_equal(ub, info.ub)
+    function = core.jerk_acc_bounds_with_info(q, dq, a_prev, limits, DT)
+    np.testing.assert_array_equal(function.upper, info.upper)
+    assert info.repaired.any() and not info.repaired.all()
+    for i in range(q.shape[0]):
+        out, mask = (np.empty(7), np.empty(7)), np.empty(7, dtype=bool)
+        calculator(q[i].copy(), dq[i].copy(), a_prev[i].copy(), out=out, repaired=mask)
+        np.testing.assert_array_equal(out[0], info.lb[i])
+        np.testing.assert_array_equal(out[1], info.ub[i])
+        np.testing.assert_array_equal(mask, info.repaired[i])
+
+
+@pytest.mark.parametrize("index", range(4))
+def test_no_state_in_range_has_both_sides_binding(index: int) -> None:
+    """The theorem of docs/velocity_envelope.md section 2 on the FR3 and the hidden sets: its
+    conditions hold, and on states in and around the envelope, a side binds (its bound strictly
+    inside the window) only where (A) the velocity and (B) the position say it may, so no state
+    in range is a conflict."""
+    limits = [fr3_limits(), *hidden_sets()][index]
+    e = limits.velocity_envelope
+    assert e is not None
+    s, up, brake = limits.dddq_max * DT, limits.ddq_max, -limits.ddq_min
+    rho_up, rho_lo = DT * up * (up / s + 1.0), DT * brake * (brake / s + 1.0)
+    w = rho_up + rho_lo + e.margin
+    n = np.maximum(np.ceil((up + brake) / s), 1.0)
+    x_up, x_lo = w * (n * DT + w / (2.0 * brake)), w * (n * DT + w / (2.0 * up))
+    h = (w + e.offset + e.margin) ** 2 / (2.0 * e.decel)
+    top = np.minimum(limits.q_max, e.q_upper - h)
+    bottom = np.maximum(limits.q_min, e.q_lower + h)
+    assert np.all(w <= np.minimum(limits.dq_max, e.v_max - e.margin))
+    assert np.all(top - bottom >= x_up + x_lo)
+    q, dq, a_prev = envelope_states(limits, 400, seed=30 + index)
+    rng = np.random.default_rng(index)
+    q = np.concatenate([q, rng.uniform(limits.q_min, limits.q_max, (400, 7))])
+    dq = np.concatenate([dq, rng.uniform(-0.1, 0.1, (400, 7))])
+    a_prev = np.concatenate([a_prev, rng.uniform(limits.ddq_min, limits.ddq_max, (400, 7))])
+    info = core.jerk_acc_bounds_with_info(q, dq, a_prev, limits, DT)
+    window, acceleration = JerkConstraint.WINDOW, JerkConstraint.ACCELERATION
+    w_lo = np.maximum(info.lower[window], info.lower[acceleration])
+    w_hi = np.minimum(info.upper[window], info.upper[acceleration])
+    in_range = (q >= limits.q_min) & (q <= limits.q_max) & (w_lo <= w_hi)
+    upper_binds = in_range & (info.upper.min(axis=0) < w_hi)
+    lower_binds = in_range & (info.lower.max(axis=0) > w_lo)
+    assert upper_binds.sum() > 100 and lower_binds.sum() > 100
+    assert np.all(dq[lower_binds] <= np.broadcast_to(rho_lo + e.margin, q.shape)[lower_binds])
+    assert np.all(dq[upper_binds] >= -np.broadcast_to(rho_up + e.margin, q.shape)[upper_binds])
+    slow_up = upper_binds & (dq <= rho_lo + e.margin)
+    slow_lo = lower_binds & (dq >= -(rho_up + e.margin))
+    assert slow_up.sum() > 10 and slow_lo.sum() > 10
+    assert np.all(q[slow_up] > np.broadcast_to(top - x_up, q.shape)[slow_up])
+    assert np.all(q[slow_lo] < np.broadcast_to(bottom + x_lo, q.shape)[slow_lo])
+    assert not np.any(upper_binds & lower_binds)
