@@ -42,9 +42,8 @@ registry (:mod:`controllers.registry`) names them, by family:
   samples are Ruckig's.
 * ``jerk_viability`` (``jerk_viability_x<k>``): the exact jerk-limited bounds
   (:class:`JerkViability`, :class:`core.JerkAccBoundsCalculator`), with ``k dt`` (for ``k >
-  1`` clipped to the jerk window of ``dt``; no guarantee is claimed for it); for limits with
-  a velocity envelope the function form :func:`core.jerk_acc_bounds_with_info`
-  (:func:`jerk_bounds_function`). ``jerk_viability_constant_velocity``: the same on the limits
+  1`` clipped to the jerk window of ``dt``; no guarantee is claimed for it), which honours
+  a velocity envelope of the limits. ``jerk_viability_constant_velocity``: the same on the limits
   without their envelope (``limits.with_velocity_envelope(None)``), the constant velocity
   limits ``dq_max`` only.
 * ``jerk_viability_settle``: the jerk-limited settling bounds
@@ -59,9 +58,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -164,18 +161,6 @@ class Algorithm3(IntervalMethod):
         return self.within_jerk_window(bounds.lb, bounds.ub, bounds.repaired, ddq_prev)
 
 
-def jerk_bounds_function(
-    limits: JointLimits, dt: float, settle: bool = False
-) -> Callable[..., core.JerkAccBounds]:
-    """The exact jerk-limited bounds at ``(q, dq, ddq_prev)`` with their information:
-    :class:`core.JerkAccBoundsCalculator` for constant velocity limits, the function form
-    :func:`core.jerk_acc_bounds_with_info` for limits with a velocity envelope (which the
-    calculator refuses; the settling bounds refuse it in either form)."""
-    if limits.velocity_envelope is None or settle:
-        return core.JerkAccBoundsCalculator(limits, dt, settle=settle).with_info
-    return partial(core.jerk_acc_bounds_with_info, limits=limits, dt=dt)
-
-
 class JerkViability(IntervalMethod):
     """The exact jerk-limited bounds with ``k dt``, clipped to the jerk window of ``dt``; with
     ``settle``, the jerk-limited settling bounds; with ``envelope=False``, on the limits
@@ -185,7 +170,7 @@ class JerkViability(IntervalMethod):
         if not envelope:
             limits = limits.with_velocity_envelope(None)
         super().__init__(name, limits, dt, multiple)
-        self._bounds = jerk_bounds_function(limits, self.bounds_dt, settle)
+        self._bounds = core.JerkAccBoundsCalculator(limits, self.bounds_dt, settle=settle).with_info
 
     def interval(self, q, dq, ddq_prev) -> Interval:
         info = self._bounds(q, dq, ddq_prev)
