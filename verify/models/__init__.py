@@ -10,6 +10,7 @@ model per base model (``settle``, ``jerk settle``: :mod:`verify.models.settle.mo
 from __future__ import annotations
 
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
+from verify.models.envelope.model import JerkEnvelopeModel
 from verify.models.jerk_limited.model import JerkModel
 from verify.models.nominal.model import NominalModel
 from verify.models.robust.model import RobustModel
@@ -27,6 +28,7 @@ MODELS: dict[str, BoundsModel] = {
         SettleModel(),
         JerkSettleModel(),
         VelocityModel(),
+        JerkEnvelopeModel(),
     )
 }
 

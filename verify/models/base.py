@@ -118,6 +118,10 @@ class BoundsModel(ABC):
         settling: Whether the bounds under test are settling bounds, an inner part of the
             exact interval :meth:`exact_interval`, checked besides the oracles by
             :mod:`verify.certificate.settle_check`.
+        sandwich: Whether the horizon oracles' inner and outer variants bracket more than
+            the horizon (a restriction and a relaxation of a non-convex constraint): an
+            inner value off the closed form that lies in the bracket is ``bracketed``, not
+            a failure (:mod:`verify.certificate.rules`).
     """
 
     name: ClassVar[str]
@@ -130,6 +134,7 @@ class BoundsModel(ABC):
     fig3_regions: ClassVar[bool] = True
     definition: ClassVar[tuple[str, str] | None] = None
     settling: ClassVar[bool] = False
+    sandwich: ClassVar[bool] = False
 
     @abstractmethod
     def applies(self, params: ParameterSet) -> bool:
@@ -194,6 +199,7 @@ PROTOCOL: Sequence[str] = (
     "fig3_regions",
     "definition",
     "settling",
+    "sandwich",
     "applies",
     "sample",
     "closed_form",

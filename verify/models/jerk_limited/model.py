@@ -16,6 +16,7 @@ import numpy as np
 
 from core import satisfies_jerk_discretization_condition
 from verify.models.base import BoundsModel, ClosedForm, EndpointChecks, StateShare
+from verify.models.envelope.keys import has_envelope
 from verify.models.jerk_limited import endpoint, viability_set
 from verify.models.jerk_limited.horizon import JERK_STATE_NAMES
 from verify.models.jerk_limited.keys import JERK_KEY, has_jerk, jerk_limits, jerk_step
@@ -67,7 +68,7 @@ class JerkModel(BoundsModel):
     )
 
     def applies(self, params: ParameterSet) -> bool:
-        return has_jerk(params) and not settles(params)
+        return has_jerk(params) and not settles(params) and not has_envelope(params)
 
     def sample(self, params: ParameterSet, n: int, seed: int) -> StateSample:
         return sample_jerk_states(params, n, seed)

@@ -36,8 +36,11 @@ class JerkClosedForm:
         return ~self.repaired
 
 
-def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
-    """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays); the
+def closed_form(
+    q, dq, ddq_prev, params: ParameterSet, limits: core.JointLimits | None = None
+) -> JerkClosedForm:
+    """:func:`core.jerk_acc_bounds_with_info` at the states (1-D arrays) on ``limits``
+    (default :func:`verify.models.jerk_limited.keys.jerk_limits` of the set); the
     :class:`core.ConditionWarning` of a set outside the jerk condition, measured there on
     purpose (:attr:`ParameterSet.condition_11`), is silenced. A settle set's are the jerk
     settling bounds (``settle=True``)."""
@@ -48,7 +51,8 @@ def closed_form(q, dq, ddq_prev, params: ParameterSet) -> JerkClosedForm:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", core.ConditionWarning)
         settle = {"settle": True} if params.settle else {}
-        info = core.jerk_acc_bounds_with_info(q, dq, a, jerk_limits(params), params.dt, **settle)
+        limits = jerk_limits(params) if limits is None else limits
+        info = core.jerk_acc_bounds_with_info(q, dq, a, limits, params.dt, **settle)
     return JerkClosedForm(info.lb[:, 0], info.ub[:, 0], np.asarray(info.repaired[:, 0], bool))
 
 

@@ -1,0 +1,110 @@
+"""Envelope horizon oracle: the jerk SOCP (Clarabel) with the velocity envelope at every sample.
+
+:class:`~verify.models.jerk_limited.socp.JerkSocpHorizonOracle` (step units, settings,
+retries, tolerance) plus, at the samples ``k = 1 .. N``, the envelope of
+:mod:`verify.models.envelope.program`: ``|v_k| <= V - margin``, and per side the branch cone
+(inner variant: the restriction) or the concave envelope of the clamped branch (outer
+variant: the relaxation). Each cone ``w^2 <= 2 decel rho`` is the rotated cone
+``||(2 w, x - y)||_2 <= x + y`` with ``x = rho / kappa`` and ``y = 2 decel kappa = V - margin +
+c``: balanced where the branch meets ``V`` (with ``x = rho``, ``y = 2 decel``, the factors
+differ by up to 1e6 in step units, and Clarabel ends "almost solved" at its tolerances of
+1e-11). The frame's rooms ``r0`` and the hull's
+``slope`` and ``r_t - r0`` are DPP parameters, set per state from its frame (mirrored or
+not), so the problems are compiled once.
+"""
+
+from __future__ import annotations
+
+import cvxpy as cp
+
+from verify.models.envelope import program
+from verify.models.envelope.keys import envelope
+from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
+from verify.oracles.base import INFEASIBLE, OK
+
+
+#: Further settings of the outer variant, tried after the jerk ones: the relaxation's hull
+#: cones end "almost solved" or in a numerical error at gaps of 1e-11 on some states (the
+#: dual stalls at a gap of ~3e-4 of the objective), and solve at 1e-9 or 1e-8. The outer
+#: value is only the bracket's far end (never compared), so its looser residual widens the
+#: bracket and weakens no compared value.
+OUTER_RETRY_OPTIONS = (
+    {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
+    {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8},
+)
+
+
+class EnvelopeSocpHorizonOracle(JerkSocpHorizonOracle):
+    """The jerk-limited truncated problem with the envelope, by Clarabel (module docstring)."""
+
+    name = "envelope_socp"
+
+    def build(self) -> None:
+        self.envelope = envelope(self.params)
+        self.side_params = {
+            side: {key: cp.Parameter(name=f"{key}_{side}") for key in ("r0", "slope", "t", "lift")}
+            for side in program.ENVELOPE_SIDES
+        }
+        super().build()
+
+    def _build(self, variant: str, sense) -> cp.Problem:
+        jerk = super()._build(variant, sense)
+        named = {v.name(): v for v in jerk.variables()}
+        q, dq = named["q"], named["dq"]
+        u, env = self.units, self.envelope
+        decel = float(env.decel[0]) / u.acceleration
+        c = program.branch_offset(env) / u.velocity
+        speed = program.envelope_speed(env) / u.velocity
+        constraints = [cp.abs(dq) <= speed]
+        # w^2 <= (rho / kappa) (2 decel kappa): both factors reach speed + c at the room where
+        # the branch meets V, so the cone is balanced where it can bind
+        y = speed + c
+        kappa = y / (2.0 * decel)
+        for side, sign in program.ENVELOPE_SIDES.items():
+            par = self.side_params[side]
+            room = par["r0"] - sign * q
+            w = cp.Variable(self.n_steps, nonneg=True, name=f"w_{side}")
+            if variant == "inner":  # the restriction: the branch, no clamp
+                rho, lift = room, 0.0
+            else:  # the relaxation: the concave envelope of the clamped branch
+                sigma = cp.Variable(self.n_steps, nonneg=True, name=f"sigma_{side}")
+                constraints += [sigma >= par["t"] + sign * q, sigma <= par["lift"]]
+                rho, lift = room + sigma, par["slope"] * sigma
+            constraints.append(w >= sign * dq + c + lift)
+            x = rho / kappa
+            constraints.append(cp.SOC(x + y, cp.vstack([2.0 * w, x - y]), axis=0))
+        problem = cp.Problem(jerk.objective, [*jerk.constraints, *constraints])
+        assert problem.is_dcp(dpp=True), "the envelope truncated problem must be DPP"  # type: ignore[call-arg]
+        return problem
+
+    def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
+        """The jerk attempts, and for the outer variant :data:`OUTER_RETRY_OPTIONS` after
+        them."""
+        value, status = super()._solve_one(variant, sense)
+        if variant == "inner" or status in (OK, INFEASIBLE):
+            return value, status
+        for options in OUTER_RETRY_OPTIONS:
+            value, again = self.attempt(variant, sense, {**self.solver_options, **options})
+            if again in (OK, INFEASIBLE):
+                return value, again
+            status += f"; retried: {again}"
+        return value, status
+
+    def start(self, q: float, dq: float):
+        """The jerk start, and the envelope's parameters of the state's frame."""
+        begin = super().start(q, dq)
+        if begin is not None:
+            self.set_frame(begin[2])
+        return begin
+
+    def set_frame(self, mirrored: bool) -> None:
+        """The rooms and hulls of the frame (:func:`verify.models.envelope.program.sides`), in
+        the units of the programs."""
+        u, span = self.units, self.params.q_max - self.params.q_min
+        for name, side in program.sides(self.params, self.envelope, mirrored).items():
+            h = program.hull(self.envelope, side.r_lo, span)
+            par = self.side_params[name]
+            par["r0"].value = side.r0 / u.position
+            par["slope"].value = h.slope * u.position / u.velocity
+            par["t"].value = (h.r_t - side.r0) / u.position
+            par["lift"].value = (h.r_t - side.r_lo) / u.position
