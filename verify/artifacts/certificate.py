@@ -96,6 +96,9 @@ class PairVerdict:
     no_horizon_can_save: int | None = field(default=None, metadata=OMIT_NONE)
     closed_form_empty_too: int | None = field(default=None, metadata=OMIT_NONE)
     outer_infeasible_too: int | None = field(default=None, metadata=OMIT_NONE)
+    #: Rows inside the bracket of a sandwich model's oracles (:mod:`verify.certificate.rules`).
+    bracketed: int | None = field(default=None, metadata=OMIT_NONE)
+    bracketed_states: list[StateRecord] | None = field(default=None, metadata=OMIT_NONE)
 
 
 @dataclass(frozen=True)

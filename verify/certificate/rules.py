@@ -37,6 +37,13 @@ Definitions (also written into the certificate under ``definitions``):
   empty or borderline). The program then has an answer at that state and it agrees; one
   solver failing to reach it is counted (``solver_failures``, ``covered_by_twin``, the
   states in ``covered_states``) but is no failure. If both fail, both count the failure.
+* **Bracketed** (``bracketed``, sets of a model whose horizon oracles bracket more than
+  the horizon, :attr:`verify.models.base.BoundsModel.sandwich`: the envelope's layer, a
+  restriction in the inner variant and a relaxation in the outer): a viable state whose
+  inner value is off the closed form (out of tolerance, or inner infeasible while the
+  closed form did not repair) but whose closed-form interval lies in the bracket, each end
+  between the inner and the outer value within the tolerance. Not a failure and not
+  evidence: kept out of ``max_abs_err_lb/ub``, listed in ``bracketed_states``.
 * A (set, oracle) pair **agrees** when its tolerance is finite, every state has a row,
   ``failures == 0`` and every compared row is within the tolerance. It **passes** when it
   agrees on at least :data:`MIN_COMPARED` compared states (``enough_evidence``; a
@@ -102,6 +109,11 @@ DEFINITIONS = {
     "solver of the same truncated (4), same horizon: ipopt <-> socp) gave an agreeing answer "
     "(compared within tolerance, agreed infeasible, agreed empty or borderline); counted in "
     "solver_failures, listed in covered_states, not failures",
+    "bracketed": "viable states of a set whose horizon oracles also bracket a non-convex "
+    "constraint (the velocity envelope's layer: restriction inner, relaxation outer) where "
+    "the inner value is off the closed form but each closed-form end lies between the inner "
+    "and the outer value within tolerance; not failures, not in max_abs_err_lb/ub, listed in "
+    "bracketed_states",
     "agrees": "finite tolerance, a row for every state, no failures, every compared row "
     "within tolerance",
     "enough_evidence": f"at least {MIN_COMPARED} compared or re-examined states (MIN_COMPARED)",
@@ -169,10 +181,12 @@ BORDERLINE_FEASIBLE = "borderline_feasible"
 FALSE_INFEASIBLE = "false_infeasible"
 FALSE_FEASIBLE = "false_feasible"
 SOLVER_FAILURE = "solver_failure"
+BRACKETED = "bracketed"
 #: The kinds that are an answer agreeing with the closed form.
 AGREEING = frozenset(
     {
         COMPARED,
+        BRACKETED,
         REEXAMINED,
         AGREED_INFEASIBLE,
         AGREED_EMPTY,
@@ -182,14 +196,28 @@ AGREEING = frozenset(
 )
 
 
+def in_bracket(row: ResultRow, tol: float) -> bool:
+    """Whether each closed-form end lies between the row's inner value (where the inner
+    problem was solved) and its outer value, within ``tol``."""
+    if not (math.isfinite(tol) and math.isfinite(row.lb_outer) and math.isfinite(row.ub_outer)):
+        return False
+    outer = row.lb_outer - tol <= row.cf_lb and row.cf_ub <= row.ub_outer + tol
+    if row.status != OK:
+        return outer
+    return outer and row.cf_lb <= row.lb + tol and row.ub - tol <= row.cf_ub
+
+
 def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: float) -> str:
     """The kind of one row: how its oracle's answer relates to the closed form."""
+    sandwich = params.model.sandwich
     if row.status == OK:
         if row.viable:
             within = math.isfinite(tol) and max(row.err_lb, row.err_ub) <= tol
             if within:
                 return COMPARED
-            return REEXAMINED if row.reexamined else OUT_OF_TOLERANCE
+            if row.reexamined:
+                return REEXAMINED
+            return BRACKETED if sandwich and in_bracket(row, tol) else OUT_OF_TOLERANCE
         return BORDERLINE_FEASIBLE if is_borderline(params, row, boundary_slack) else FALSE_FEASIBLE
     if row.status == INFEASIBLE:
         if not row.viable:
@@ -200,7 +228,7 @@ def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: f
             return AGREED_EMPTY
         if is_borderline(params, row, boundary_slack):
             return BORDERLINE_INFEASIBLE
-        return FALSE_INFEASIBLE
+        return BRACKETED if sandwich and in_bracket(row, tol) else FALSE_INFEASIBLE
     return SOLVER_FAILURE
 
 
@@ -302,6 +330,9 @@ def evaluate_pair(
                 if not (math.isfinite(r.lb_outer) or math.isfinite(r.ub_outer))
             ),
         }
+    if params.model.sandwich:
+        horizon["bracketed"] = len(of(BRACKETED))
+        horizon["bracketed_states"] = [_state(r) for r in of(BRACKETED)]
     agrees = math.isfinite(tol) and len(rows) == n_expected and not failed and not out_of_tolerance
     # The evidence: compared states, and states whose disputed endpoint was proven exactly.
     evidence = len(compared) + len(of(REEXAMINED))

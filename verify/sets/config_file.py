@@ -28,6 +28,16 @@ the flag of a settle set (:mod:`verify.sets.definition`: the settling bounds
 
     settle = true
 
+a velocity envelope of libfranka's form on a jerk set (:mod:`verify.models.envelope.keys`;
+``envelope_margin`` optional, default 1e-3)::
+
+    envelope_v_max = 2.62     # rad/s, V
+    envelope_offset = 0.3     # rad/s
+    envelope_decel = 6.0      # rad/s^2
+    envelope_q_upper = 2.7501 # rad
+    envelope_q_lower = -2.7501
+    envelope_margin = 1e-3    # rad/s
+
 the commanded quantity of a velocity-commanded joint (``command``, default
 ``"acceleration"``, the paper's joint; :mod:`verify.models.velocity.keys`): the velocity
 command is held over each step, ``q_{k+1} = q_k + dt v_k``, and ``ddq_max`` (and
@@ -61,8 +71,9 @@ Every problem raises :class:`~verify.sets.definition.ConfigError` naming the fil
 paper's sets (Figs. 1, 3, 4), the seven Baxter right-arm joints at two time steps and one
 set that violates condition (11), the robust sets, the jerk sets of
 :func:`verify.models.jerk_limited.sets.jerk_parameter_sets`, the settle sets of
-:func:`verify.models.settle.sets.settle_parameter_sets` and the velocity sets of
-:func:`verify.models.velocity.sets.velocity_parameter_sets`.
+:func:`verify.models.settle.sets.settle_parameter_sets`, the velocity sets of
+:func:`verify.models.velocity.sets.velocity_parameter_sets` and the envelope sets of
+:func:`verify.models.envelope.sets.envelope_parameter_sets`.
 """
 
 from __future__ import annotations
@@ -73,6 +84,7 @@ from pathlib import Path
 
 from verify.claims import paper as paper_claims
 from verify.formatting import shortened
+from verify.models.envelope.keys import ENVELOPE_FIELDS
 from verify.models.jerk_limited.keys import JERK_FIELD
 from verify.models.robust.keys import ERROR_FIELDS
 from verify.models.settle.keys import SETTLE_FIELD, settles
@@ -100,8 +112,14 @@ API_KEYS = {
 }
 #: The old names of those keys (the field names), still read with a deprecation note.
 DEPRECATED_KEYS = {field: key for key, field in API_KEYS.items()}
+#: The velocity envelope's keys (:mod:`verify.models.envelope.keys`), each its own field.
+ENVELOPE_KEYS = {key: key for key in ENVELOPE_FIELDS}
 #: Every optional key a set's table may hold, mapped to the field it fills.
-OPTIONAL_KEYS = {**API_KEYS, **{old: API_KEYS[new] for old, new in DEPRECATED_KEYS.items()}}
+OPTIONAL_KEYS = {
+    **API_KEYS,
+    **{old: API_KEYS[new] for old, new in DEPRECATED_KEYS.items()},
+    **ENVELOPE_KEYS,
+}
 #: ``core.JointLimits.ddq_min``: accepted when it is ``-ddq_max`` (the only case certified).
 DDQ_MIN_KEY = "ddq_min"
 #: The optional list of joint names of a per-joint table.
@@ -256,7 +274,8 @@ def _check_keys(path, index: int | None, table) -> None:
     if unknown:
         raise ConfigError(
             f"{where}: unknown key(s) {unknown}; a parameter set has exactly {list(FIELDS)} "
-            f"and optionally {[*API_KEYS, SETTLE_KEY, COMMAND_KEY, DDQ_MIN_KEY, JOINTS_KEY]}"
+            "and optionally "
+            f"{[*API_KEYS, *ENVELOPE_KEYS, SETTLE_KEY, COMMAND_KEY, DDQ_MIN_KEY, JOINTS_KEY]}"
         )
     for old, new in DEPRECATED_KEYS.items():
         if old in table and new in table:
@@ -468,8 +487,10 @@ def default_parameter_sets() -> list[ParameterSet]:
     """The built-in campaign: 3 paper sets, 14 Baxter sets, 1 set violating (11), the
     5 robust sets of :func:`robust_parameter_sets`, the 16 jerk sets of
     :func:`verify.models.jerk_limited.sets.jerk_parameter_sets` (one outside the jerk condition),
-    the settle sets of :func:`verify.models.settle.sets.settle_parameter_sets` and the 27
-    velocity sets of :func:`verify.models.velocity.sets.velocity_parameter_sets`."""
+    the settle sets of :func:`verify.models.settle.sets.settle_parameter_sets`, the 27
+    velocity sets of :func:`verify.models.velocity.sets.velocity_parameter_sets` and the 9
+    envelope sets of :func:`verify.models.envelope.sets.envelope_parameter_sets`."""
+    from verify.models.envelope.sets import envelope_parameter_sets
     from verify.models.jerk_limited.sets import jerk_parameter_sets
     from verify.models.settle import sets as settle_sets
     from verify.models.velocity.sets import velocity_parameter_sets
@@ -483,6 +504,7 @@ def default_parameter_sets() -> list[ParameterSet]:
         *settle_sets.settle_parameter_sets(),
         *settle_sets.jerk_settle_parameter_sets(),
         *velocity_parameter_sets(),
+        *envelope_parameter_sets(),
     ]
     return check_unique(sets, "built-in parameter sets")
 
@@ -499,6 +521,9 @@ def parameter_sets_to_toml(sets: list[ParameterSet]) -> str:
             value = getattr(params, field)
             if value:
                 lines.append(f"{key} = {value!r}")
+        for key in ENVELOPE_KEYS:
+            if key in params.options:
+                lines.append(f"{key} = {params.options[key]!r}")
         if settles(params):
             lines.append(f"{SETTLE_KEY} = true")
         if COMMAND_FIELD in params.options:

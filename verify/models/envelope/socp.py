@@ -19,18 +19,17 @@ import cvxpy as cp
 
 from verify.models.envelope import program
 from verify.models.envelope.keys import envelope
-from verify.models.jerk_limited.socp import JerkSocpHorizonOracle
+from verify.models.jerk_limited.socp import JERK_CLARABEL_OPTIONS, JerkSocpHorizonOracle
 from verify.oracles.base import INFEASIBLE, OK
 
 
-#: Further settings of the outer variant, tried after the jerk ones: the relaxation's hull
-#: cones end "almost solved" or in a numerical error at gaps of 1e-11 on some states (the
-#: dual stalls at a gap of ~3e-4 of the objective), and solve at 1e-9 or 1e-8. The outer
-#: value is only the bracket's far end (never compared), so its looser residual widens the
-#: bracket and weakens no compared value.
-OUTER_RETRY_OPTIONS = (
-    {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
-    {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8},
+#: Further settings, tried after the jerk ones: the envelope's cones end "almost solved" or
+#: in a numerical error at gaps of 1e-11 on some states (the dual stalls at a gap of ~3e-4
+#: of the objective in the outer variant), and solve at 1e-9 with the jerk regularisation
+#: or at Clarabel's own settings (1e-8). Measured in the campaign (docs/envelope_oracles.md).
+FALLBACK_OPTIONS: tuple[dict[str, float], ...] = (
+    {**JERK_CLARABEL_OPTIONS, "tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
+    {},
 )
 
 
@@ -78,13 +77,12 @@ class EnvelopeSocpHorizonOracle(JerkSocpHorizonOracle):
         return problem
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
-        """The jerk attempts, and for the outer variant :data:`OUTER_RETRY_OPTIONS` after
-        them."""
+        """The jerk attempts, then :data:`FALLBACK_OPTIONS`."""
         value, status = super()._solve_one(variant, sense)
-        if variant == "inner" or status in (OK, INFEASIBLE):
+        if status in (OK, INFEASIBLE):
             return value, status
-        for options in OUTER_RETRY_OPTIONS:
-            value, again = self.attempt(variant, sense, {**self.solver_options, **options})
+        for options in FALLBACK_OPTIONS:
+            value, again = self.attempt(variant, sense, options)
             if again in (OK, INFEASIBLE):
                 return value, again
             status += f"; retried: {again}"
