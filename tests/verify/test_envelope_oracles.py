@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import core
+from tests.verify import certificate_rows
 from verify.certificate.rules import in_bracket
 from verify.models.envelope.greedy import EnvelopeGreedyOracle, envelope_joint
 from verify.models.envelope.keys import envelope_limits
@@ -15,7 +16,6 @@ from verify.models.envelope.socp import EnvelopeSocpHorizonOracle
 from verify.models.jerk_limited.envelope_greedy import greedy_envelope_interval
 from verify.sets.config_file import load_parameter_sets, parameter_sets_to_toml
 from verify.sets.definition import ConfigError, ParameterSet
-from tests.verify import certificate_rows
 
 pytestmark = pytest.mark.slow
 
@@ -43,7 +43,9 @@ def test_greedy_oracle_matches_the_reference_and_core():
     tol = 1e-6 * 2.0 * params.ddq_max
     oracle = EnvelopeGreedyOracle(params)
     q, dq, a = (np.array([s[i] for s in [*STATES, LAYER_STATE]]) for i in range(3))
-    lower, upper, saveable = greedy_envelope_interval(q, dq, a, envelope_joint(params, q.size), params.dt)
+    lower, upper, saveable = greedy_envelope_interval(
+        q, dq, a, envelope_joint(params, q.size), params.dt
+    )
     lb, ub, repaired = _core(params, [*STATES, LAYER_STATE])
     assert not saveable[-2] and repaired[-2], "too fast on the envelope: unsaveable"
     for i, state in enumerate([*STATES, LAYER_STATE]):
@@ -70,7 +72,9 @@ def test_socp_inner_equals_core():
         # r_t = 4 h (0.031 rad) only: from twice that, the sandwich closes
         room = min(params.q_max - state[0], state[0] - params.q_min)
         if room > 0.062:
-            assert abs(result.lb_outer - result.lb) <= tol and abs(result.ub_outer - result.ub) <= tol
+            assert (
+                abs(result.lb_outer - result.lb) <= tol and abs(result.ub_outer - result.ub) <= tol
+            )
 
 
 def test_the_bracket_contains_the_bounds_in_the_layer():
@@ -100,8 +104,14 @@ def test_config_round_trip_and_refusals(tmp_path):
     with pytest.raises(ConfigError, match="needs"):
         base.replace(envelope_decel=None)
     with pytest.raises(ConfigError, match="jerk limit"):
-        ParameterSet("x", -1.0, 1.0, 2.0, 10.0, 0.001, **{
-            k: v for k, v in base.options.items() if k.startswith("envelope_")
-        })
+        ParameterSet(
+            "x",
+            -1.0,
+            1.0,
+            2.0,
+            10.0,
+            0.001,
+            **{k: v for k, v in base.options.items() if k.startswith("envelope_")},
+        )
     with pytest.raises(ConfigError, match="decel"):
         base.replace(envelope_decel=-1.0)

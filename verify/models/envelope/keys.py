@@ -80,10 +80,10 @@ def envelope(params: ParameterSet) -> VelocityEnvelope:
             f"parameter set {params.name!r}: a velocity envelope needs {list(REQUIRED_FIELDS)}; "
             f"missing {missing}"
         )
-    values = [params.options[name] for name in REQUIRED_FIELDS]
+    v_max, offset, decel, q_upper, q_lower = (params.options[name] for name in REQUIRED_FIELDS)
     margin = params.options.get(MARGIN_FIELD, LIBFRANKA_MARGIN)
     try:
-        return VelocityEnvelope(*values, margin=margin)
+        return VelocityEnvelope(v_max, offset, decel, q_upper, q_lower, margin)
     except ValueError as error:
         raise ConfigError(f"parameter set {params.name!r}: {error}") from None
 

@@ -14,10 +14,10 @@ import numpy as np
 from verify.models.base import ClosedForm, EndpointChecks
 from verify.models.envelope.greedy import boundary_velocity
 from verify.models.envelope.keys import ENVELOPE_KEYS, envelope_limits, has_envelope
+from verify.models.envelope.sampler import sample_envelope_states
 from verify.models.jerk_limited import viability_set
 from verify.models.jerk_limited.keys import JERK_KEY
 from verify.models.jerk_limited.model import JerkModel
-from verify.models.envelope.sampler import sample_envelope_states
 from verify.sampling.strata import StateSample
 from verify.sets.definition import ParameterKey, ParameterSet
 

@@ -79,7 +79,10 @@ def sides(params: ParameterSet, env: VelocityEnvelope, mirrored: bool) -> dict[s
         near, far = params.q_min - q_lower, q_upper - params.q_min
     else:
         near, far = q_upper - params.q_max, params.q_max - q_lower
-    return {"near": Side(ENVELOPE_SIDES["near"], near, near), "far": Side(ENVELOPE_SIDES["far"], far, far - span)}
+    return {
+        "near": Side(ENVELOPE_SIDES["near"], near, near),
+        "far": Side(ENVELOPE_SIDES["far"], far, far - span),
+    }
 
 
 def hull(env: VelocityEnvelope, r_lo: float, span: float) -> Hull:

@@ -98,7 +98,9 @@ def sample_envelope_states(params: ParameterSet, n: int, seed: int = 0) -> State
     if n < 0:
         raise ValueError(f"number of states must be >= 0, got {n}")
     shares = allocate(n, {**ENVELOPE_WEIGHTS, "jerk": JERK_WEIGHT})
-    near_seed, boundary_seed, outside_seed, layer_seed = set_seed(seed, f"{params.name}/envelope").spawn(4)
+    near_seed, boundary_seed, outside_seed, layer_seed = set_seed(
+        seed, f"{params.name}/envelope"
+    ).spawn(4)
     half = (shares["envelope_boundary"] + 1) // 2
     rng = np.random.default_rng(boundary_seed)
     on = _boundary(params, rng, half, 0.0)
@@ -123,4 +125,6 @@ def sample_envelope_states(params: ParameterSet, n: int, seed: int = 0) -> State
     regions.append(jerk.region)
     q, dq, a = (np.concatenate([p[i] for p in parts]) for i in range(3))
     values = dict(zip(JERK_STATE_NAMES, (q, dq, a), strict=True))
-    return StateSample(params, values, tuple(labels), np.concatenate(regions), strata=ENVELOPE_STRATA)
+    return StateSample(
+        params, values, tuple(labels), np.concatenate(regions), strata=ENVELOPE_STRATA
+    )

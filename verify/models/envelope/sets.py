@@ -49,11 +49,17 @@ def fr3_envelope_sets() -> list[ParameterSet]:
             dq_max=float(limits.dq_max[j]),
             ddq_max=float(limits.ddq_max[j]),
             dt=CONTROL_PERIOD,
-            jerk_max=float(limits.dddq_max[j]),
-            **envelope_keys(
-                env.v_max[j], env.offset[j], env.decel[j], env.q_upper[j], env.q_lower[j],
-                env.margin[j],
-            ),
+            options={
+                "jerk_max": float(limits.dddq_max[j]),
+                **envelope_keys(
+                    env.v_max[j],
+                    env.offset[j],
+                    env.decel[j],
+                    env.q_upper[j],
+                    env.q_lower[j],
+                    env.margin[j],
+                ),
+            },
         )
         for j in range(limits.n_joints)
     ]

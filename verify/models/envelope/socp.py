@@ -22,7 +22,6 @@ from verify.models.envelope.keys import envelope
 from verify.models.jerk_limited.socp import JERK_CLARABEL_OPTIONS, JerkSocpHorizonOracle
 from verify.oracles.base import INFEASIBLE, OK
 
-
 #: Further settings, tried after the jerk ones: the envelope's cones end "almost solved" or
 #: in a numerical error at gaps of 1e-11 on some states (the dual stalls at a gap of ~3e-4
 #: of the objective in the outer variant), and solve at 1e-9 with the jerk regularisation
