@@ -156,7 +156,7 @@ class IpoptHorizonOracle(HorizonOracle):
             x, y, _ = certificate(c0, c1, c2, mu, dt)
             cone = y + z[side] - (x * x + (y - z[side]) ** 2) / (y + z[side])
             rows += [(mu, 0.0, np.inf), (cone, 0.0, np.inf)]
-        rows += self.extra_rows(a, variant)
+        rows += self.extra_rows(a, q, dq, variant)
         nlp = {
             "x": ca.vertcat(a, q, dq, z["upper"], z["lower"]),
             "p": p,
@@ -176,9 +176,11 @@ class IpoptHorizonOracle(HorizonOracle):
         bounds["lbx"][3 * n - 1], bounds["ubx"][3 * n - 1] = -dq_last, dq_last
         return solver, bounds
 
-    def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
-        """Constraints ``(g, lower, upper)`` on the accelerations ``a`` that a subclass adds
-        to ``variant`` (the jerk limit of :mod:`verify.models.jerk_limited.ipopt`); none here."""
+    def extra_rows(self, a, q, dq, variant: str) -> list[tuple[Any, float, float]]:
+        """Constraints ``(g, lower, upper)`` on the accelerations ``a`` and the samples'
+        positions ``q`` and velocities ``dq`` (``k = 1 .. N``, frame, units of the programs)
+        that a subclass adds to ``variant`` (the jerk limit of
+        :mod:`verify.models.jerk_limited.ipopt`); none here."""
         return []
 
     def tolerance(self) -> Tolerance:

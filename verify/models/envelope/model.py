@@ -56,12 +56,9 @@ class JerkEnvelopeModel(JerkModel):
     name = "jerk envelope"
     parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (JERK_KEY, *ENVELOPE_KEYS)
     oracles: ClassVar[Mapping[str, str]] = {
+        "ipopt": "verify.models.envelope.ipopt:EnvelopeIpoptHorizonOracle",
         "socp": "verify.models.envelope.socp:EnvelopeSocpHorizonOracle",
         "dense": "verify.models.envelope.greedy:EnvelopeGreedyOracle",
-    }
-    not_applicable: ClassVar[Mapping[str, str]] = {
-        "ipopt": "no Ipopt program with the envelope's cones yet (the SOCP's twin is "
-        "missing: its solver failures are not covered)",
     }
     #: The inner and outer variants also bracket the envelope's layer (restriction and
     #: relaxation, :mod:`verify.models.envelope.program`): an inner value off the closed

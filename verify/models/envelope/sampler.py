@@ -8,8 +8,8 @@ The strata (:data:`ENVELOPE_STRATUM_WEIGHTS`), in the order the states are liste
   from ``h`` to half the range (``h = offset^2 / (2 decel)``, the layer's thickness);
 * ``envelope_boundary``: on the boundary of the envelope kernel, where the interval shrinks
   to one point, and ``1e-7 dq_max`` inside it: ``dq*`` of
-  :func:`verify.models.envelope.greedy.boundary_velocity` at random ``(q, ddq_prev)`` near
-  ``q_upper`` (half mirrored);
+  :func:`verify.models.envelope.greedy.boundary_velocity` at random ``ddq_prev`` and ``q`` at
+  a distance from ``q_upper`` log-uniform from ``h / 4`` to half the range (half mirrored);
 * ``envelope_outside``: ``1e-3 dq_max`` beyond that boundary (unsaveable);
 * ``layer``: ``q`` within ``3 h`` of ``q_upper`` (``q_lower``), where the clamp makes the
   envelope non-convex, ``dq`` from ``-0.05`` rad/s below ``-margin`` to ``upper(q) + 2
@@ -85,7 +85,9 @@ def _layer(params: ParameterSet, rng: np.random.Generator, n: int):
 def _boundary(params: ParameterSet, rng: np.random.Generator, n: int, offset: float):
     env = envelope(params)
     span = params.q_max - params.q_min
-    q = float(env.q_upper[0]) - 10.0 ** rng.uniform(np.log10(1e-6 * span), np.log10(0.5 * span), n)
+    h = float(env.offset[0] ** 2 / (2.0 * env.decel[0]))
+    low = max(h / 4.0, 1e-9 * span)
+    q = float(env.q_upper[0]) - 10.0 ** rng.uniform(np.log10(low), np.log10(0.5 * span), n)
     q = np.minimum(q, params.q_max)
     a = rng.uniform(-params.ddq_max, params.ddq_max, n)
     dq = boundary_velocity(params, q, a) + offset * params.dq_max

@@ -38,7 +38,7 @@ class JerkIpoptHorizonOracle(JerkHorizonMixin, IpoptHorizonOracle):
     name = "jerk_ipopt"
     DEFAULT_OPTIONS = JERK_IPOPT_OPTIONS
 
-    def extra_rows(self, a, variant: str) -> list[tuple[Any, float, float]]:
+    def extra_rows(self, a, q, dq, variant: str) -> list[tuple[Any, float, float]]:
         step = jerk_step(self.params)
         rows = [(ca.vertcat(jerk_residuals(a)), -step, step)] if self.n_steps > 1 else []
         if variant == "inner":
