@@ -10,6 +10,7 @@ import core
 from tests.verify import certificate_rows
 from verify.certificate.rules import in_bracket
 from verify.models.envelope.greedy import EnvelopeGreedyOracle, envelope_joint
+from verify.models.envelope.ipopt import EnvelopeIpoptHorizonOracle
 from verify.models.envelope.keys import envelope_limits
 from verify.models.envelope.sets import envelope_parameter_sets
 from verify.models.envelope.socp import EnvelopeSocpHorizonOracle
@@ -75,6 +76,21 @@ def test_socp_inner_equals_core():
             assert (
                 abs(result.lb_outer - result.lb) <= tol and abs(result.ub_outer - result.ub) <= tol
             )
+
+
+def test_ipopt_agrees_with_core_and_brackets_the_layer():
+    params = SETS["fr3_joint2_envelope"]
+    tol = 1e-6 * 2.0 * params.ddq_max
+    oracle = EnvelopeIpoptHorizonOracle(params)
+    states = [STATES[0], STATES[3], LAYER_STATE]
+    lb, ub, _ = _core(params, states)
+    for i, state in enumerate(states[:2]):
+        result = oracle.solve(*state)
+        assert result.ok, result.status
+        assert abs(result.lb - lb[i]) <= tol and abs(result.ub - ub[i]) <= tol
+    layer = oracle.solve(*LAYER_STATE)
+    assert layer.status == "infeasible"
+    assert layer.lb_outer - tol <= lb[2] and ub[2] <= layer.ub_outer + tol
 
 
 def test_the_bracket_contains_the_bounds_in_the_layer():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from verify.models.envelope.keys import has_envelope
 from verify.models.jerk_limited.keys import has_jerk, jerk_limits
 from verify.models.robust.keys import error_bounds, is_robust
 from verify.models.settle.sets import jerk_settle_parameter_sets, settle_parameter_sets
@@ -114,7 +115,8 @@ def test_defaults():
     names = [p.name for p in sets]
     settle = len(settle_parameter_sets()) + len(jerk_settle_parameter_sets())
     velocity = 27  # the Panda's 7 and the UR5's 6 joints at two rates, one asymmetric
-    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + settle + velocity
+    envelope = 9  # the FR3's 7 joints with its velocity envelope and 2 FR3-like joints
+    assert len(names) == len(set(names)) == 3 + 14 + 1 + 5 + 16 + settle + velocity + envelope
     by_name = {p.name: p for p in sets}
     assert by_name["fig3"] == ParameterSet("fig3", -0.5, 0.5, 2.0, 10.0, 0.1)
     assert by_name["fig1"] == ParameterSet("fig1", -1.0, 1.0, 5.0, 15.0, 0.01)
@@ -127,7 +129,8 @@ def test_defaults():
     assert (s1.q_min, s1.q_max, s1.dq_max) == (-2.147, 1.047, 1.5)
     violating = [p.name for p in sets if not p.condition_11]
     assert violating == ["violates_11", "violates_jerk"]
-    assert len([p for p in sets if has_jerk(p) and not p.settle]) == 16
+    assert len([p for p in sets if has_jerk(p) and not p.settle and not has_envelope(p)]) == 16
+    assert len([p for p in sets if has_envelope(p)]) == envelope
     robust = {p.name: p for p in sets if is_robust(p)}
     assert sorted(robust) == sorted(
         ["fig4_E5", "fig4_E20", "fig4_noise", "fig4_E20_noise", "fig5_elbow_drift"]
