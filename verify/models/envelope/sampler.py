@@ -3,9 +3,11 @@ the envelope, its kernel's boundary and its layer.
 
 The strata (:data:`ENVELOPE_STRATUM_WEIGHTS`), in the order the states are listed:
 
-* ``envelope``: ``dq`` within ``2 ddq_max dt`` below ``upper(q)`` (or above ``lower(q)``,
-  half of them mirrored), ``q`` at a distance from ``q_upper`` (``q_lower``) log-uniform
-  from ``h`` to half the range (``h = offset^2 / (2 decel)``, the layer's thickness);
+* ``envelope``: ``dq`` within ``2 ddq_max dt`` below ``upper(q)`` or below the envelope
+  kernel's boundary velocity where that is lower (the joint can still follow the envelope;
+  half of them mirrored to ``lower(q)``), ``q`` at a distance from ``q_upper`` (``q_lower``)
+  log-uniform from ``4 h`` (the relaxation's tangent point at a limit) to half the range
+  (``h = offset^2 / (2 decel)``, the layer's thickness);
 * ``envelope_boundary``: on the boundary of the envelope kernel, where the interval shrinks
   to one point, and ``1e-7 dq_max`` inside it: ``dq*`` of
   :func:`verify.models.envelope.greedy.boundary_velocity` at random ``ddq_prev`` and ``q`` at
@@ -35,10 +37,10 @@ from verify.sets.definition import ParameterSet
 
 #: Stratum -> relative share of an envelope set's states (the jerk strata share the rest).
 ENVELOPE_WEIGHTS: dict[str, float] = {
-    "envelope": 2.0,
-    "envelope_boundary": 2.0,
+    "envelope": 3.0,
+    "envelope_boundary": 1.5,
     "envelope_outside": 0.5,
-    "layer": 1.5,
+    "layer": 1.0,
 }
 #: The jerk strata's share, in the weights' units.
 JERK_WEIGHT = 2.0
@@ -65,11 +67,13 @@ def _near_envelope(params: ParameterSet, rng: np.random.Generator, n: int):
     env = envelope(params)
     h = float(env.offset[0] ** 2 / (2.0 * env.decel[0]))
     span = params.q_max - params.q_min
-    distance = 10.0 ** rng.uniform(np.log10(max(h, 1e-9 * span)), np.log10(0.5 * span), n)
-    q = float(env.q_upper[0]) - distance
-    dq = env.upper(q[:, None])[:, 0] - rng.uniform(0.0, 2.0 * params.ddq_max * params.dt, n)
+    distance = 10.0 ** rng.uniform(np.log10(max(4.0 * h, 1e-9 * span)), np.log10(0.5 * span), n)
+    q = np.minimum(float(env.q_upper[0]) - distance, params.q_max)
     a = rng.uniform(-params.ddq_max, params.ddq_max, n)
-    return _mirror(params, q, dq, a, rng.random(n) < 0.5)
+    top = np.minimum(env.upper(q[:, None])[:, 0], boundary_velocity(params, q, a))
+    dq = top - rng.uniform(0.0, 2.0 * params.ddq_max * params.dt, n)
+    keep = np.isfinite(dq)
+    return _mirror(params, q[keep], dq[keep], a[keep], rng.random(int(keep.sum())) < 0.5)
 
 
 def _layer(params: ParameterSet, rng: np.random.Generator, n: int):
