@@ -5,10 +5,13 @@ retries, tolerance) plus, at the samples ``k = 1 .. N``, the envelope of
 :mod:`verify.models.envelope.program`: ``|v_k| <= V - margin``, and per side the branch cone
 (inner variant: the restriction) or the concave envelope of the clamped branch (outer
 variant: the relaxation). Each cone ``w^2 <= 2 decel rho`` is the rotated cone
-``||(2 w, x - y)||_2 <= x + y`` with ``x = rho / kappa`` and ``y = 2 decel kappa = V - margin +
-c``: balanced where the branch meets ``V`` (with ``x = rho``, ``y = 2 decel``, the factors
-differ by up to 1e6 in step units, and Clarabel ends "almost solved" at its tolerances of
-1e-11). The frame's rooms ``r0`` and the hull's
+``||(2 w, x - y)||_2 <= x + y`` with ``x = min(rho / kappa, y)`` and ``y = 2 decel kappa = V -
+margin + c``: the room capped where the branch reaches ``V`` (beyond it ``|v| <= V - margin``
+implies the branch; the relaxation's tangent point lies below it), so both factors are at
+most ``y``. Uncapped, with ``x = rho`` and ``y = 2 decel``, the factors differed by up to
+1e6 in step units: Clarabel ended "almost solved" at its tolerances of 1e-11, and some
+"optimal" inner values were off by 3e-5 rad/s^2 (FR3-like joint, a state 0.57 rad from the
+limit). The frame's rooms ``r0`` and the hull's
 ``slope`` and ``r_t - r0`` are DPP parameters, set per state from its frame (mirrored or
 not), so the problems are compiled once.
 """
@@ -22,10 +25,13 @@ from verify.models.envelope.keys import envelope
 from verify.models.jerk_limited.socp import JERK_CLARABEL_OPTIONS, JerkSocpHorizonOracle
 from verify.oracles.base import INFEASIBLE, OK
 
-#: Further settings, tried after the jerk ones: the envelope's cones end "almost solved" or
-#: in a numerical error at gaps of 1e-11 on some states (the dual stalls at a gap of ~3e-4
-#: of the objective in the outer variant), and solve at 1e-9 with the jerk regularisation
-#: or at Clarabel's own settings (1e-8). Measured in the campaign (docs/envelope_oracles.md).
+#: Further settings of the outer variant, tried after the jerk ones: its hull cones end
+#: "almost solved" or in a numerical error at gaps of 1e-11 on some states, and a failed
+#: outer solve would end the state's solves before the inner one. They solve at 1e-9 with the
+#: jerk regularisation or at Clarabel's own settings (1e-8), less accurately: the outer value
+#: is only the bracket's far end, never compared, and the inner variant keeps the jerk
+#: settings (at these looser settings its values were off by up to 4e-4 rad/s^2 on boundary
+#: states where Ipopt, the greedy reference and the closed form agree).
 FALLBACK_OPTIONS: tuple[dict[str, float], ...] = (
     {**JERK_CLARABEL_OPTIONS, "tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
     {},
@@ -61,24 +67,25 @@ class EnvelopeSocpHorizonOracle(JerkSocpHorizonOracle):
         for side, sign in program.ENVELOPE_SIDES.items():
             par = self.side_params[side]
             room = par["r0"] - sign * q
-            w = cp.Variable(self.n_steps, nonneg=True, name=f"w_{side}")
+            w = cp.Variable(self.n_steps, name=f"w_{side}")
             if variant == "inner":  # the restriction: the branch, no clamp
                 rho, lift = room, 0.0
             else:  # the relaxation: the concave envelope of the clamped branch
                 sigma = cp.Variable(self.n_steps, nonneg=True, name=f"sigma_{side}")
                 constraints += [sigma >= par["t"] + sign * q, sigma <= par["lift"]]
                 rho, lift = room + sigma, par["slope"] * sigma
-            constraints.append(w >= sign * dq + c + lift)
-            x = rho / kappa
+            # the room capped where the branch reaches V (beyond, |v| <= V - margin implies it)
+            x = cp.Variable(self.n_steps, name=f"x_{side}")
+            constraints += [w >= sign * dq + c + lift, x <= rho / kappa, x <= y]
             constraints.append(cp.SOC(x + y, cp.vstack([2.0 * w, x - y]), axis=0))
         problem = cp.Problem(jerk.objective, [*jerk.constraints, *constraints])
         assert problem.is_dcp(dpp=True), "the envelope truncated problem must be DPP"  # type: ignore[call-arg]
         return problem
 
     def _solve_one(self, variant: str, sense: str) -> tuple[float, str]:
-        """The jerk attempts, then :data:`FALLBACK_OPTIONS`."""
+        """The jerk attempts, then, for the outer variant, :data:`FALLBACK_OPTIONS`."""
         value, status = super()._solve_one(variant, sense)
-        if status in (OK, INFEASIBLE):
+        if variant == "inner" or status in (OK, INFEASIBLE):
             return value, status
         for options in FALLBACK_OPTIONS:
             value, again = self.attempt(variant, sense, options)
