@@ -45,11 +45,14 @@ def test_an_inner_value_off_the_closed_form_is_bracketed_between_inner_and_outer
     # the closed form below the inner value: the restriction admits it, so no bracket holds
     below = row(0, cf=(-1.0, 0.8), oracle=(-1.0, 0.9), outer=(-1.0, 1.2))
     assert classify(ENVELOPE, below, TOL, 1e-6) == OUT_OF_TOLERANCE
-    assert classify(ENVELOPE, row(0), TOL, 1e-6) == COMPARED
+    assert classify(ENVELOPE, row(0, outer=(-1.0, 1.0)), TOL, 1e-6) == COMPARED
+    # within tolerance of the inner value, but the relaxation admits more: only a bracket
+    assert classify(ENVELOPE, row(0), TOL, 1e-6) == BRACKETED
+    assert classify(JERK, row(0), TOL, 1e-6) == COMPARED
 
 
 def test_the_verdict_counts_and_lists_bracketed_states_on_an_envelope_set():
-    rows = [row(i, name=ENVELOPE.name) for i in range(10)] + [
+    rows = [row(i, name=ENVELOPE.name, outer=(-1.0, 1.0)) for i in range(10)] + [
         dataclasses.replace(_infeasible((-5.6, 4.4)), state_index=10, parameter_set=ENVELOPE.name)
     ]
     verdict = evaluate_pair(ENVELOPE, "socp", rows, 11, (TOL, "t"), 1e-6, samples=200)

@@ -40,10 +40,12 @@ Definitions (also written into the certificate under ``definitions``):
 * **Bracketed** (``bracketed``, sets of a model whose horizon oracles bracket more than
   the horizon, :attr:`verify.models.base.BoundsModel.sandwich`: the envelope's layer, a
   restriction in the inner variant and a relaxation in the outer): a viable state whose
-  inner value is off the closed form (out of tolerance, or inner infeasible while the
-  closed form did not repair) but whose closed-form interval lies in the bracket, each end
-  between the inner and the outer value within the tolerance. Not a failure and not
-  evidence: kept out of ``max_abs_err_lb/ub``, listed in ``bracketed_states``.
+  closed-form interval lies in the bracket, each end between the inner and the outer value
+  within the tolerance, while the bracket is open (inner and outer differ by more than the
+  tolerance) or the inner value is off the closed form (out of tolerance, or inner
+  infeasible while the closed form did not repair). The truncated problem is bracketed, not
+  solved, there: not a failure and not evidence, kept out of ``max_abs_err_lb/ub``, listed
+  in ``bracketed_states``.
 * A (set, oracle) pair **agrees** when its tolerance is finite, every state has a row,
   ``failures == 0`` and every compared row is within the tolerance. It **passes** when it
   agrees on at least :data:`MIN_COMPARED` compared states (``enough_evidence``; a
@@ -111,9 +113,10 @@ DEFINITIONS = {
     "solver_failures, listed in covered_states, not failures",
     "bracketed": "viable states of a set whose horizon oracles also bracket a non-convex "
     "constraint (the velocity envelope's layer: restriction inner, relaxation outer) where "
-    "the inner value is off the closed form but each closed-form end lies between the inner "
-    "and the outer value within tolerance; not failures, not in max_abs_err_lb/ub, listed in "
-    "bracketed_states",
+    "each closed-form end lies between the inner and the outer value within tolerance while "
+    "the bracket is open (inner and outer differ by more than the tolerance) or the inner "
+    "value is off the closed form; not failures, not evidence, not in max_abs_err_lb/ub, "
+    "listed in bracketed_states",
     "agrees": "finite tolerance, a row for every state, no failures, every compared row "
     "within tolerance",
     "enough_evidence": f"at least {MIN_COMPARED} compared or re-examined states (MIN_COMPARED)",
@@ -207,6 +210,12 @@ def in_bracket(row: ResultRow, tol: float) -> bool:
     return outer and row.cf_lb <= row.lb + tol and row.ub - tol <= row.cf_ub
 
 
+def bracket_open(row: ResultRow, tol: float) -> bool:
+    """Whether the row's inner and outer values differ by more than ``tol`` on a side (the
+    truncated problem is then bracketed, not solved, at that state)."""
+    return row.ub_outer - row.ub > tol or row.lb - row.lb_outer > tol
+
+
 def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: float) -> str:
     """The kind of one row: how its oracle's answer relates to the closed form."""
     sandwich = params.model.sandwich
@@ -214,7 +223,7 @@ def classify(params: ParameterSet, row: ResultRow, tol: float, boundary_slack: f
         if row.viable:
             within = math.isfinite(tol) and max(row.err_lb, row.err_ub) <= tol
             if within:
-                return COMPARED
+                return BRACKETED if sandwich and bracket_open(row, tol) else COMPARED
             if row.reexamined:
                 return REEXAMINED
             return BRACKETED if sandwich and in_bracket(row, tol) else OUT_OF_TOLERANCE

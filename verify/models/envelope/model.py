@@ -57,8 +57,13 @@ class JerkEnvelopeModel(JerkModel):
     parameter_keys: ClassVar[tuple[ParameterKey, ...]] = (JERK_KEY, *ENVELOPE_KEYS)
     oracles: ClassVar[Mapping[str, str]] = {
         "ipopt": "verify.models.envelope.ipopt:EnvelopeIpoptHorizonOracle",
-        "socp": "verify.models.envelope.socp:EnvelopeSocpHorizonOracle",
         "dense": "verify.models.envelope.greedy:EnvelopeGreedyOracle",
+    }
+    not_applicable: ClassVar[Mapping[str, str]] = {
+        "socp": "Clarabel does not converge at the jerk SOCP's gaps of 1e-11 on about a third "
+        "of the envelope states (57 of 180 FR3 states) and at looser gaps its values are off "
+        "by up to 4e-4 rad/s^2; verify.models.envelope.socp is measured beside the campaign "
+        "(docs/envelope_oracles.md), not certified with",
     }
     #: The inner and outer variants also bracket the envelope's layer (restriction and
     #: relaxation, :mod:`verify.models.envelope.program`): an inner value off the closed
