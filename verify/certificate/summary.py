@@ -138,5 +138,16 @@ def format_summary(certificate: Certificate) -> str:
             for e in reexamined
             for r in e.reexamined_states
         ]
+    bracketed = [e for e in certificate.details if e.bracketed]
+    if bracketed:
+        lines.append(
+            "bracketed (each closed-form end between the restriction's and the relaxation's "
+            "value, the sandwich open; not evidence):"
+        )
+        lines += [
+            f"  {e.parameter_set}/{e.oracle}: {e.bracketed} state(s) "
+            + ", ".join(str(s.state_index) for s in e.bracketed_states or [])
+            for e in bracketed
+        ]
     lines.append(f"certified: {str(certificate.certified).lower()}")
     return "\n".join(lines)

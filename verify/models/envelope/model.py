@@ -60,10 +60,9 @@ class JerkEnvelopeModel(JerkModel):
         "dense": "verify.models.envelope.greedy:EnvelopeGreedyOracle",
     }
     not_applicable: ClassVar[Mapping[str, str]] = {
-        "socp": "Clarabel does not converge at the jerk SOCP's gaps of 1e-11 on about a third "
-        "of the envelope states (57 of 180 FR3 states) and at looser gaps its values are off "
-        "by up to 4e-4 rad/s^2; verify.models.envelope.socp is measured beside the campaign "
-        "(docs/envelope_oracles.md), not certified with",
+        "socp": "Clarabel does not converge at the jerk SOCP's gaps of 1e-11 on a third of "
+        "the envelope states and is inaccurate at looser ones (measured beside the campaign: "
+        "docs/envelope_oracles.md)",
     }
     #: The inner and outer variants also bracket the envelope's layer (restriction and
     #: relaxation, :mod:`verify.models.envelope.program`): an inner value off the closed
