@@ -101,12 +101,6 @@ def hull(env: VelocityEnvelope, r_lo: float, span: float) -> Hull:
     return Hull(u * u / (2.0 * decel), decel / u)
 
 
-def layer_reached(env: VelocityEnvelope, side: Side) -> bool:
-    """Whether the side's layer ``r < h`` lies within the frame's positions."""
-    offset, decel = float(env.offset[0]), float(env.decel[0])
-    return 2.0 * decel * side.r_lo < offset * offset
-
-
 def envelope_speed(env: VelocityEnvelope) -> float:
     """``V - margin``: the constant layer, a velocity limit at the samples."""
     return float(env.v_max[0] - env.margin[0])

@@ -9,11 +9,15 @@ variant: the relaxation). Each cone ``w^2 <= 2 decel rho`` is the rotated cone
 margin + c``: the room capped where the branch reaches ``V`` (beyond it ``|v| <= V - margin``
 implies the branch; the relaxation's tangent point lies below it), so both factors are at
 most ``y``. Uncapped, with ``x = rho`` and ``y = 2 decel``, the factors differed by up to
-1e6 in step units: Clarabel ended "almost solved" at its tolerances of 1e-11, and some
-"optimal" inner values were off by 3e-5 rad/s^2 (FR3-like joint, a state 0.57 rad from the
-limit). The frame's rooms ``r0`` and the hull's
-``slope`` and ``r_t - r0`` are DPP parameters, set per state from its frame (mirrored or
-not), so the problems are compiled once.
+1e6 in step units, and some "optimal" inner values were off by up to 4e-4 rad/s^2 at
+gaps of 1e-11 (FR3-like joints, states riding the envelope). The frame's rooms ``r0`` and
+the hull's ``slope`` and ``r_t - r0`` are DPP parameters, set per state from its frame
+(mirrored or not), so the problems are compiled once.
+
+Not an oracle of the campaign (the envelope model lists ``socp`` as not applicable): capped,
+Clarabel still ends "almost solved" at the jerk settings on about a third of the envelope
+states (docs/envelope_oracles.md, "SOCP"); where it solves it agrees with the closed form,
+which ``tests/verify/test_envelope_oracles.py`` checks.
 """
 
 from __future__ import annotations
