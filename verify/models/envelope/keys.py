@@ -7,8 +7,8 @@ q)))) - margin`` and its mirror ``lower(q)``, at every sample. The keys, one per
 
 * ``envelope_v_max`` (``V``, rad/s), ``envelope_offset`` (rad/s), ``envelope_decel``
   (rad/s^2), ``envelope_q_upper`` and ``envelope_q_lower`` (rad): all five or none;
-* ``envelope_margin`` (rad/s, optional: absent is libfranka's 1e-3,
-  :data:`core.envelope.LIBFRANKA_MARGIN`).
+* ``envelope_margin`` (rad/s, optional: absent is :class:`core.VelocityEnvelope`'s default,
+  libfranka's 1e-3).
 
 Each is a finite number; the set validates them as :class:`core.VelocityEnvelope` does.
 The keys are in an envelope set's certificate entry (not in the others').
@@ -17,7 +17,6 @@ The keys are in an envelope set's certificate entry (not in the others').
 from __future__ import annotations
 
 from core import JointLimits, VelocityEnvelope
-from core.envelope import LIBFRANKA_MARGIN
 from verify.formatting import shortened
 from verify.models.jerk_limited.keys import JERK_FIELD, has_jerk
 from verify.models.robust.keys import ERROR_FIELDS, WITH_ERRORS
@@ -34,7 +33,7 @@ REQUIRED_FIELDS = (
     "envelope_q_upper",
     "envelope_q_lower",
 )
-#: The key of the margin (absent: :data:`core.envelope.LIBFRANKA_MARGIN`).
+#: The key of the margin (absent: :class:`core.VelocityEnvelope`'s default).
 MARGIN_FIELD = "envelope_margin"
 #: Every envelope key.
 ENVELOPE_FIELDS = (*REQUIRED_FIELDS, MARGIN_FIELD)
@@ -81,9 +80,9 @@ def envelope(params: ParameterSet) -> VelocityEnvelope:
             f"missing {missing}"
         )
     v_max, offset, decel, q_upper, q_lower = (params.options[name] for name in REQUIRED_FIELDS)
-    margin = params.options.get(MARGIN_FIELD, LIBFRANKA_MARGIN)
+    margin = {"margin": params.options[MARGIN_FIELD]} if MARGIN_FIELD in params.options else {}
     try:
-        return VelocityEnvelope(v_max, offset, decel, q_upper, q_lower, margin)
+        return VelocityEnvelope(v_max, offset, decel, q_upper, q_lower, **margin)
     except ValueError as error:
         raise ConfigError(f"parameter set {params.name!r}: {error}") from None
 
