@@ -11,15 +11,18 @@ from typing import ClassVar
 
 import numpy as np
 
-from verify.models.base import ClosedForm, EndpointChecks
+from verify.models.base import ClosedForm, EndpointChecks, StateShare
 from verify.models.envelope.greedy import boundary_velocity
 from verify.models.envelope.keys import ENVELOPE_KEYS, envelope_limits, has_envelope
 from verify.models.envelope.sampler import sample_envelope_states
 from verify.models.jerk_limited import viability_set
 from verify.models.jerk_limited.keys import JERK_KEY
-from verify.models.jerk_limited.model import JerkModel
+from verify.models.jerk_limited.model import JERK_SHARE, JerkModel
 from verify.sampling.strata import StateSample
 from verify.sets.definition import ParameterKey, ParameterSet
+
+#: An envelope set's share of ``--samples``: a jerk set's, counted apart.
+ENVELOPE_SHARE = StateShare("envelope", JERK_SHARE.rule, JERK_SHARE.budget)
 
 
 def viability_margin(q, dq, ddq_prev, params: ParameterSet) -> np.ndarray:
@@ -59,6 +62,7 @@ class JerkEnvelopeModel(JerkModel):
         "ipopt": "verify.models.envelope.ipopt:EnvelopeIpoptHorizonOracle",
         "dense": "verify.models.envelope.greedy:EnvelopeGreedyOracle",
     }
+    share = ENVELOPE_SHARE
     not_applicable: ClassVar[Mapping[str, str]] = {
         "socp": "Clarabel does not converge at the jerk SOCP's gaps of 1e-11 on a third of "
         "the envelope states and is inaccurate at looser ones (measured beside the campaign: "
