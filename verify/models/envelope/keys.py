@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from core import JointLimits, VelocityEnvelope
 from verify.formatting import shortened
-from verify.models.jerk_limited.keys import JERK_FIELD, has_jerk
+from verify.models.jerk_limited.keys import JERK_FIELD, has_jerk, jerk_limits
 from verify.models.robust.keys import ERROR_FIELDS, WITH_ERRORS
 from verify.models.settle.keys import SETTLE_FIELD
 from verify.models.velocity.keys import COMMAND_FIELD
@@ -94,12 +94,4 @@ def envelope_limits(params: ParameterSet) -> JointLimits:
             f"parameter set {params.name!r}: a velocity envelope needs a jerk limit "
             f"({JERK_FIELD}): only the jerk-limited bounds honour it"
         )
-    limits = params.limits
-    return JointLimits(
-        limits.q_min,
-        limits.q_max,
-        limits.dq_max,
-        limits.ddq_max,
-        dddq_max=params.options[JERK_FIELD],
-        velocity_envelope=envelope(params),
-    )
+    return jerk_limits(params).with_velocity_envelope(envelope(params))
