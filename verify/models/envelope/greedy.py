@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -23,6 +24,7 @@ import numpy as np
 from verify.models.envelope.keys import envelope
 from verify.models.jerk_limited.envelope_greedy import (
     EnvelopeJoint,
+    greedy_envelope_interval,
     horizon_steps,
     upper_side_holds,
 )
@@ -80,15 +82,24 @@ def supremum(holds, lo: np.ndarray, hi: np.ndarray, width: float) -> np.ndarray:
     return a
 
 
+def _widened(joint: EnvelopeJoint) -> EnvelopeJoint:
+    """``joint`` with each item repeated for the ``GRID - 1`` candidates of a round."""
+    return EnvelopeJoint(*(_columns(getattr(joint, f)) for f in joint.__dataclass_fields__))
+
+
+def _columns(x: np.ndarray) -> np.ndarray:
+    """``x`` (per item) repeated for the ``GRID - 1`` candidates of a round, flat."""
+    return np.broadcast_to(x[:, None], (x.size, GRID - 1)).ravel()
+
+
 def _side_bound(q, dq, lo, hi, joint: EnvelopeJoint, dt: float, width: float) -> np.ndarray:
     """The largest ``a_0`` in ``[lo, hi]`` whose greedy braking keeps the upper side
-    (``-inf``: none, ``hi``: all)."""
+    (``-inf``: none, ``hi``: all), by :func:`supremum` to a bracket ``width``."""
     steps = horizon_steps(joint, dq, dt)
-    cols = lambda x: np.broadcast_to(x[:, None], (x.size, GRID - 1)).ravel()  # noqa: E731
-    wide = EnvelopeJoint(*(cols(getattr(joint, f)) for f in joint.__dataclass_fields__))
+    wide = _widened(joint)
 
     def holds(a0):
-        ok = upper_side_holds(cols(q), cols(dq), a0.ravel(), wide, dt, steps)
+        ok = upper_side_holds(_columns(q), _columns(dq), a0.ravel(), wide, dt, steps)
         return ok.reshape(a0.shape)
 
     all_ok = upper_side_holds(q, dq, hi, joint, dt, steps)
@@ -98,18 +109,12 @@ def _side_bound(q, dq, lo, hi, joint: EnvelopeJoint, dt: float, width: float) ->
 
 
 def greedy_bounds(q, dq, a_prev, params: ParameterSet):
-    """``(L, U, saveable)`` at 1-D arrays of states: the sides' bounds inside the jerk window
-    and the acceleration limits, and whether they leave a command."""
+    """``(L, U, saveable)`` at 1-D arrays of states:
+    :func:`~verify.models.jerk_limited.envelope_greedy.greedy_envelope_interval` with each
+    side found by multisection (:func:`_side_bound`, bracket :data:`BRACKET` of ``ddq_max``)."""
     q, dq, a_prev = (np.asarray(x, dtype=float) for x in (q, dq, a_prev))
-    joint, s, dt = envelope_joint(params, q.size), jerk_step(params), params.dt
-    lo = np.maximum(a_prev - s, -params.ddq_max)
-    hi = np.minimum(a_prev + s, params.ddq_max)
-    window = lo <= hi
-    lo, hi = np.where(window, lo, 0.0), np.where(window, hi, 0.0)
-    width = BRACKET * params.ddq_max
-    upper = _side_bound(q, dq, lo, hi, joint, dt, width)
-    lower = -_side_bound(-q, -dq, -hi, -lo, joint.mirrored(), dt, width)
-    return lower, upper, window & (lower <= upper)
+    side = partial(_side_bound, width=BRACKET * params.ddq_max)
+    return greedy_envelope_interval(q, dq, a_prev, envelope_joint(params, q.size), params.dt, side)
 
 
 def boundary_velocity(params: ParameterSet, q, a) -> np.ndarray:
@@ -122,11 +127,11 @@ def boundary_velocity(params: ParameterSet, q, a) -> np.ndarray:
     lowest = np.maximum(a - jerk_step(params), -params.ddq_max)
     top = np.full(q.size, params.dq_max)
     steps = horizon_steps(joint, top, dt)
-    cols = lambda x: np.broadcast_to(x[:, None], (x.size, GRID - 1)).ravel()  # noqa: E731
-    wide = EnvelopeJoint(*(cols(getattr(joint, f)) for f in joint.__dataclass_fields__))
+    wide = _widened(joint)
 
     def holds(v):
-        return upper_side_holds(cols(q), v.ravel(), cols(lowest), wide, dt, steps).reshape(v.shape)
+        ok = upper_side_holds(_columns(q), v.ravel(), _columns(lowest), wide, dt, steps)
+        return ok.reshape(v.shape)
 
     found = supremum(holds, -top, top, 1e-12 * params.dq_max)
     none = ~upper_side_holds(q, -top, lowest, joint, dt, steps)

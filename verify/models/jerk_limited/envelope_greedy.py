@@ -17,6 +17,7 @@ Plain numpy over a batch of items (one joint each); parameters are per item.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -118,15 +119,21 @@ def upper_bound(
 
 
 def greedy_envelope_interval(
-    q: np.ndarray, dq: np.ndarray, a_prev: np.ndarray, joint: EnvelopeJoint, dt: float
+    q: np.ndarray,
+    dq: np.ndarray,
+    a_prev: np.ndarray,
+    joint: EnvelopeJoint,
+    dt: float,
+    side: Callable[..., np.ndarray] = upper_bound,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(L, U, saveable)``: the two sides' bounds inside the jerk window and the acceleration
-    limits, and whether ``L <= U`` (a non-empty window in which both sides hold)."""
+    limits, and whether ``L <= U`` (a non-empty window in which both sides hold). ``side``
+    finds one side's bound, with the signature of :func:`upper_bound` (the default)."""
     s = joint.jerk * dt
     lo = np.maximum(a_prev - s, joint.ddq_min)
     hi = np.minimum(a_prev + s, joint.ddq_max)
     window = lo <= hi
     lo_w, hi_w = np.where(window, lo, 0.0), np.where(window, hi, 0.0)
-    upper = upper_bound(q, dq, lo_w, hi_w, joint, dt)
-    lower = -upper_bound(-q, -dq, -hi_w, -lo_w, joint.mirrored(), dt)
+    upper = side(q, dq, lo_w, hi_w, joint, dt)
+    lower = -side(-q, -dq, -hi_w, -lo_w, joint.mirrored(), dt)
     return lower, upper, window & (lower <= upper)
