@@ -10,7 +10,7 @@ from .. import jerk_figures
 from ..document import Section, Table
 from ..inputs import missing
 from .context import Context
-from .jerk import plant_table
+from .jerk import per_joint_table, plant_table
 
 #: The method whose envelope excess picks the joint drawn (the bounds without the envelope).
 CONSTANT = "jerk_viability_constant_velocity"
@@ -85,15 +85,6 @@ def _method_table(fr3: FR3Results) -> Table:
     )
 
 
-def _per_joint_table(fr3: FR3Results, names: list[str]) -> Table:
-    rows = []
-    for name in fr3.methods:
-        entry = fr3.completed(name)
-        if entry is not None:
-            rows.append([name, *(num(v) for v in entry.envelope.per_joint_envelope_violation)])
-    return Table(["method", *names], rows, "Worst velocity outside the envelope per joint [rad/s].")
-
-
 def _errors_table(fr3: FR3Results) -> Table:
     rows = [[KINDS.get(kind, kind), f"`{error}`"] for kind, error in fr3.franka_errors.items()]
     return Table(
@@ -155,7 +146,13 @@ def section(ctx: Context) -> Section:
                 "dashed.",
             )
         )
-    section.add(_method_table(fr3), _per_joint_table(fr3, names), _errors_table(fr3))
+    per_joint = per_joint_table(
+        fr3,
+        names,
+        lambda entry: entry.envelope.per_joint_envelope_violation,
+        "Worst velocity outside the envelope per joint [rad/s].",
+    )
+    section.add(_method_table(fr3), per_joint, _errors_table(fr3))
     plants = plant_table(fr3)
     if plants is not None:
         section.add(plants)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from verify.artifacts import registry
@@ -124,15 +125,19 @@ def plant_table(jerk: ScenarioResults[Any]) -> Table | None:
     )
 
 
-def _per_joint_table(jerk: JointSpaceJerkResults, names: list[str]) -> Table:
+def per_joint_table(
+    results: ScenarioResults[Any],
+    names: list[str],
+    values: Callable[[Any], Iterable[float]],
+    caption: str,
+) -> Table:
+    """One row per completed method of ``results``: ``values`` of its entry, one per joint."""
     rows = []
-    for name in jerk.methods:
-        entry = jerk.completed(name)
+    for name in results.methods:
+        entry = results.completed(name)
         if entry is not None:
-            rows.append([name, *(num(v) for v in entry.per_joint.position_violation)])
-    return Table(
-        ["method", *names], rows, "Worst position violation per joint [rad], continuous time."
-    )
+            rows.append([name, *(num(v) for v in values(entry))])
+    return Table(["method", *names], rows, caption)
 
 
 def section(ctx: Context) -> Section:
@@ -214,7 +219,12 @@ def section(ctx: Context) -> Section:
             "(negative: inside).",
         ),
         _share_table(jerk),
-        _per_joint_table(jerk, names),
+        per_joint_table(
+            jerk,
+            names,
+            lambda entry: entry.per_joint.position_violation,
+            "Worst position violation per joint [rad], continuous time.",
+        ),
     )
     plants = plant_table(jerk)
     if plants is not None:
