@@ -17,7 +17,7 @@ honoured by the jerk-limited bounds alone and refused by every other model the s
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -148,43 +148,32 @@ class JointLimits(ValueEquality):
         """Per joint, whether ``ddq_min == -ddq_max`` (the paper's setting)."""
         return self.ddq_min == -self.ddq_max
 
+    def _with(self, **changes: object) -> JointLimits:
+        """A copy with ``changes`` to the constructor's arguments, the others unchanged."""
+        arguments: dict[str, Any] = {
+            "q_min": self.q_min,
+            "q_max": self.q_max,
+            "dq_max": self.dq_max,
+            "ddq_max": self.ddq_max,
+            "ddq_min": self.ddq_min,
+            "dddq_max": self.dddq_max,
+            "velocity_envelope": self.velocity_envelope,
+        }
+        return JointLimits(**(arguments | changes))
+
     def with_acc_limits(
         self, ddq_max: npt.ArrayLike, ddq_min: npt.ArrayLike | None = None
     ) -> JointLimits:
         """Return a copy with other acceleration limits (the other limits unchanged)."""
-        return JointLimits(
-            self.q_min,
-            self.q_max,
-            self.dq_max,
-            ddq_max,
-            ddq_min,
-            self.dddq_max,
-            velocity_envelope=self.velocity_envelope,
-        )
+        return self._with(ddq_max=ddq_max, ddq_min=ddq_min)
 
     def with_jerk_limits(self, dddq_max: npt.ArrayLike | None) -> JointLimits:
         """Return a copy with other jerk limits (``None``: unlimited)."""
-        return JointLimits(
-            self.q_min,
-            self.q_max,
-            self.dq_max,
-            self.ddq_max,
-            self.ddq_min,
-            dddq_max,
-            velocity_envelope=self.velocity_envelope,
-        )
+        return self._with(dddq_max=dddq_max)
 
     def with_velocity_envelope(self, envelope: VelocityEnvelope | None) -> JointLimits:
         """Return a copy with another velocity envelope (``None``: constant limits only)."""
-        return JointLimits(
-            self.q_min,
-            self.q_max,
-            self.dq_max,
-            self.ddq_max,
-            self.ddq_min,
-            self.dddq_max,
-            velocity_envelope=envelope,
-        )
+        return self._with(velocity_envelope=envelope)
 
     def without_jerk_limits(self) -> JointLimits:
         """Return a copy without jerk limits (``with_jerk_limits(None)``): the limits that the

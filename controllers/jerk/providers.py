@@ -179,6 +179,24 @@ class JerkViability(IntervalMethod):
         return self.within_jerk_window(info.lb, info.ub, info.repaired, ddq_prev)
 
 
+def klimits_limitation(limits: JointLimits, dt: float, soft_limits: bool = True):
+    """klimits' ``PosVelJerkLimitation`` for ``limits`` at ``dt``, configured as the module
+    docstring says (``soft_limits``: its soft position and velocity limits)."""
+    jerk = jerk_limit(limits)
+    return import_peer("klimits").PosVelJerkLimitation(
+        time_step=dt,
+        pos_limits=np.stack([limits.q_min, limits.q_max], axis=1).tolist(),
+        vel_limits=np.stack([-limits.dq_max, limits.dq_max], axis=1).tolist(),
+        acc_limits=np.stack([limits.ddq_min, limits.ddq_max], axis=1).tolist(),
+        jerk_limits=np.stack([-jerk, jerk], axis=1).tolist(),
+        acceleration_after_max_vel_limit_factor=0.0001,
+        normalize_acc_range=False,
+        num_threads=1,
+        soft_velocity_limits=soft_limits,
+        soft_position_limits=soft_limits,
+    )
+
+
 class KLimits(IntervalMethod):
     """klimits' ``PosVelJerkLimitation`` range (module docstring); ``soft_limits`` sets its
     ``soft_velocity_limits`` and ``soft_position_limits``."""
@@ -187,20 +205,7 @@ class KLimits(IntervalMethod):
 
     def __init__(self, name, limits, dt, multiple=1, soft_limits=True) -> None:
         super().__init__(name, limits, dt, multiple)
-        klimits = import_peer("klimits")
-        jerk = jerk_limit(limits)
-        self._limitation = klimits.PosVelJerkLimitation(
-            time_step=self.dt,
-            pos_limits=np.stack([limits.q_min, limits.q_max], axis=1).tolist(),
-            vel_limits=np.stack([-limits.dq_max, limits.dq_max], axis=1).tolist(),
-            acc_limits=np.stack([limits.ddq_min, limits.ddq_max], axis=1).tolist(),
-            jerk_limits=np.stack([-jerk, jerk], axis=1).tolist(),
-            acceleration_after_max_vel_limit_factor=0.0001,
-            normalize_acc_range=False,
-            num_threads=1,
-            soft_velocity_limits=soft_limits,
-            soft_position_limits=soft_limits,
-        )
+        self._limitation = klimits_limitation(limits, self.dt, soft_limits)
         self._calls = 0
 
     def interval(self, q, dq, ddq_prev) -> Interval:

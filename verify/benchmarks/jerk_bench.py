@@ -83,23 +83,11 @@ def interpreted_kernel(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, number: i
 
 
 def klimits_call(limits: JointLimits):
-    """klimits 1.1.3 set up as its own example does, with its soft position and velocity
-    limits on (as :class:`controllers.jerk.providers.KLimits` runs it), for the same limits and
-    time step."""
-    from controllers.peers import import_peer
+    """klimits 1.1.3 as :class:`controllers.jerk.providers.KLimits` runs it (its own example's
+    settings, soft position and velocity limits on), for the same limits and time step."""
+    from controllers.jerk.providers import klimits_limitation
 
-    limitation = import_peer("klimits").PosVelJerkLimitation(
-        time_step=DT,
-        pos_limits=np.stack([limits.q_min, limits.q_max], axis=1).tolist(),
-        vel_limits=np.stack([-limits.dq_max, limits.dq_max], axis=1).tolist(),
-        acc_limits=np.stack([limits.ddq_min, limits.ddq_max], axis=1).tolist(),
-        jerk_limits=np.stack([-limits.dddq_max, limits.dddq_max], axis=1).tolist(),
-        acceleration_after_max_vel_limit_factor=0.0001,
-        normalize_acc_range=False,
-        num_threads=1,
-        soft_velocity_limits=True,
-        soft_position_limits=True,
-    )
+    limitation = klimits_limitation(limits, DT)
 
     def call(q, dq, ddq):
         return limitation.calculate_valid_acceleration_range(q, dq, ddq, time_step_counter=0)
